@@ -1,0 +1,128 @@
+# vfb — a C toolkit for vibrated gas-fluidized granular beds.
+#
+# Everything is built out of tree under $(BUILD) (build/ by default):
+#   build/libvfb.a      the library (src/*/*.c except the program's main)
+#   build/vfb           the command-line program
+#   build/tests/        the test programs (tests/test_*.c)
+#   build/notebooks/    the literate-C lessons (notebooks-c/*.c), built and run
+#
+# Variants: `make SAN=1 ...` builds into build-san/ with AddressSanitizer and
+# UndefinedBehaviorSanitizer; `make DEBUG=1 ...` builds into build-debug/ with
+# -DVFB_DEBUG (floating-point traps, NaN-filled fresh arrays, asserts).
+#
+# Each stage may add rules in src/<stage>/stage.mk (figures, benchmarks,
+# paper runs) by appending to FIGURE_TARGETS, BENCH_TARGETS, PAPER_TARGETS.
+
+SHELL      := /bin/bash
+CC         ?= gcc
+ifeq ($(CC),cc)
+CC         := gcc
+endif
+
+ifeq ($(SAN),1)
+BUILD      ?= build-san
+OPTFLAGS   := -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+else ifeq ($(DEBUG),1)
+BUILD      ?= build-debug
+OPTFLAGS   := -O0 -g -DVFB_DEBUG
+else
+BUILD      ?= build
+OPTFLAGS   := -O2 -g
+endif
+
+WARN       := -Wall -Wextra -Wpedantic
+ifeq ($(WERROR),1)
+WARN       += -Werror
+endif
+
+PKG_CFLAGS := $(shell pkg-config --cflags gsl inih 2>/dev/null)
+PKG_LIBS   := $(shell pkg-config --libs gsl inih 2>/dev/null)
+SUNDIALS_LIBS := -lsundials_cvode -lsundials_nvecserial -lsundials_sunmatrixband \
+                 -lsundials_sunlinsolband -lsundials_sunmatrixdense -lsundials_sunlinsoldense
+CFLAGS     := -std=c11 -D_GNU_SOURCE $(OPTFLAGS) $(WARN) -fopenmp -Isrc $(PKG_CFLAGS) $(EXTRA_CFLAGS)
+LDLIBS     := $(SUNDIALS_LIBS) $(PKG_LIBS) -lpng -lm -fopenmp
+TEST_LIBS  := $(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka)
+
+MAIN_SRC   := src/core/main.c
+LIB_SRC    := $(filter-out $(MAIN_SRC),$(sort $(wildcard src/*/*.c)))
+LIB_OBJ    := $(patsubst src/%.c,$(BUILD)/obj/%.o,$(LIB_SRC))
+TEST_SRC   := $(sort $(wildcard tests/test_*.c))
+TEST_BIN   := $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
+NB_SRC     := $(sort $(wildcard notebooks-c/[0-9][0-9]-*.c))
+NB_BIN     := $(patsubst notebooks-c/%.c,$(BUILD)/notebooks/%/run,$(NB_SRC))
+LIB        := $(BUILD)/libvfb.a
+VFB        := $(BUILD)/vfb
+
+FIGURE_TARGETS :=
+BENCH_TARGETS  :=
+PAPER_TARGETS  :=
+
+.PHONY: all help deps test test-unit figures notebooks bench paper format lint clean
+.DEFAULT_GOAL := all
+
+all: $(VFB) ## build build/vfb and the library
+
+help: ## list the targets
+	@echo "vfb make targets:"
+	@grep -hE '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | sort -u | \
+	  awk -F':.*## ' '{printf "  %-12s %s\n", $$1, $$2}'
+	@echo "variables: SAN=1 (sanitizers, build-san/), DEBUG=1 (FP traps, build-debug/), WERROR=1"
+
+deps: ## install missing Debian packages (scripts/install-deps)
+	@bash scripts/install-deps
+
+$(BUILD)/obj/%.o: src/%.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) -MMD -MP -c $< -o $@
+
+$(LIB): $(LIB_OBJ)
+	@rm -f $@
+	ar rcs $@ $^
+
+$(VFB): $(BUILD)/obj/core/main.o $(LIB)
+	$(CC) $(CFLAGS) -o $@ $^ $(LDLIBS)
+
+$(BUILD)/tests/%: tests/%.c $(LIB) tests/vfb_test.h
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) -Itests -MMD -MP -o $@ $< $(LIB) $(LDLIBS) $(TEST_LIBS)
+
+$(BUILD)/notebooks/%/run: notebooks-c/%.c $(LIB)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) -MMD -MP -o $@ $< $(LIB) $(LDLIBS)
+
+test: deps ## build and run the whole test suite (unit tests, CLI tests, notebooks)
+	@$(MAKE) --no-print-directory all-tests
+	@bash scripts/run-tests $(BUILD)
+
+.PHONY: all-tests
+all-tests: $(VFB) $(TEST_BIN) $(NB_BIN)
+
+notebooks: deps $(NB_BIN) ## build, run and render every notebooks-c/NN-name.c to NN-name.md
+	@for nb in $(NB_SRC); do bash scripts/notebook $(BUILD) $$nb || exit 1; done
+
+figures: deps ## write every figure into figures/ (grows with each stage)
+	@$(MAKE) --no-print-directory $(VFB)
+	@$(MAKE) --no-print-directory $(FIGURE_TARGETS)
+	@echo "figures written to figures/"
+
+bench: deps ## benchmarks (medians of repeated runs) into build/bench/
+	@$(MAKE) --no-print-directory $(VFB)
+	@$(MAKE) --no-print-directory $(BENCH_TARGETS)
+
+paper: deps ## full-resolution paper runs (long: hours)
+	@$(MAKE) --no-print-directory $(VFB)
+	@$(MAKE) --no-print-directory $(PAPER_TARGETS)
+
+format: ## clang-format every C source in place
+	clang-format -i $(wildcard src/*/*.c src/*/*.h tests/*.c tests/*.h notebooks-c/*.c)
+
+lint: ## cppcheck and clang-tidy
+	cppcheck --quiet --enable=warning,performance,portability --inline-suppr \
+	  --suppress=missingIncludeSystem --error-exitcode=1 -Isrc src tests
+	clang-tidy --quiet $(LIB_SRC) $(MAIN_SRC) -- -std=c11 -D_GNU_SOURCE -Isrc $(PKG_CFLAGS)
+
+clean: ## remove build folders
+	rm -rf build build-san build-debug
+
+-include $(sort $(wildcard src/*/stage.mk))
+-include $(LIB_OBJ:.o=.d) $(BUILD)/obj/core/main.d $(TEST_BIN:=.d)

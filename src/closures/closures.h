@@ -1,0 +1,176 @@
+/**
+ * # The closure library
+ *
+ * Pure functions of scalars in SI units: no globals, no allocation, guard
+ * clauses for degenerate states with the named thresholds of core/constants.h.
+ * One model per function, each with its equation and source in the header
+ * comment of its definition; a dispatcher per family selects the model a
+ * scene names (corrections belong in the dispatcher, never in a model).
+ *
+ * Families and files:
+ *
+ * | file                      | what                                           |
+ * |---------------------------|------------------------------------------------|
+ * | drag.c                    | Ergun, Wen-Yu, Gidaspow, Huilin-Gidaspow blend |
+ * | radial.c                  | g0: Carnahan-Starling, Ma-Ahmadi               |
+ * | kinetic.c                 | Lun et al. (1984) pressure, viscosities,       |
+ * |                           | conductivity, dissipation, algebraic Theta     |
+ * | friction_schaeffer.c      | Schaeffer (1987), MFiX form                    |
+ * | friction_srivastava.c     | Srivastava & Sundaresan (2003), MFiX form      |
+ * | friction_proposed.c       | critical-state model, SI Eq. S1                |
+ * | friction.c                | Eqs. S2-S4 shared by S&S and proposed;         |
+ * |                           | dispatcher; eps_s_cap                          |
+ * | umf.c                     | U_mf: Wen-Yu, Ergun force balance; Ar, tau_p   |
+ * | closures_scene.c          | parameter structs from a scene                 |
+ *
+ * Strain-rate convention (as MFiX): D = sym(grad u_s); the deviatoric
+ * double-dot S:S = tr(D.D) - (tr D)^2/3 [1/s^2]; the shear rate
+ * gamma_dot = sqrt(2 S:S) [1/s]. In simple shear du/dz = G: S:S = G^2/2 and
+ * gamma_dot = G.
+ */
+#ifndef VFB_CLOSURES_H
+#define VFB_CLOSURES_H
+
+#include <stdbool.h>
+
+/* ---------------------------------------------------------------- drag */
+typedef enum { VFB_DRAG_GIDASPOW, VFB_DRAG_GIDASPOW_BLEND } vfb_drag_model;
+
+typedef struct {
+  double d_p;   /* particle diameter [m] */
+  double rho_g; /* gas density [kg/m^3] */
+  double mu_g;  /* gas viscosity [Pa s] */
+} vfb_drag_params;
+
+/* Interphase momentum-exchange coefficient beta [kg/(m^3 s)]; the force on
+ * the solids per unit volume is beta (u_g - u_s). `slip` = |u_g - u_s| [m/s]. */
+double vfb_drag_ergun(const vfb_drag_params *p, double eps_g, double slip);
+double vfb_drag_wen_yu(const vfb_drag_params *p, double eps_g, double slip);
+double vfb_drag_gidaspow(const vfb_drag_params *p, double eps_g, double slip);
+double vfb_drag_gidaspow_blend(const vfb_drag_params *p, double eps_g, double slip);
+double vfb_drag_beta(vfb_drag_model model, const vfb_drag_params *p, double eps_g, double slip);
+/* Blend weight phi_gs of Huilin-Gidaspow (0: Ergun, 1: Wen-Yu). */
+double vfb_drag_blend_weight(double eps_g);
+
+/* ---------------------------------------------------- radial distribution */
+typedef enum { VFB_RDF_CARNAHAN_STARLING, VFB_RDF_MA_AHMADI } vfb_rdf_model;
+double vfb_g0_carnahan_starling(double eps_s);
+double vfb_dg0_carnahan_starling(double eps_s);
+double vfb_g0_ma_ahmadi(double eps_s);
+double vfb_g0(vfb_rdf_model model, double eps_s);
+
+/* ------------------------------------------------------- kinetic theory */
+typedef struct {
+  double d_p;   /* [m] */
+  double rho_s; /* [kg/m^3] */
+  double e;     /* restitution coefficient [-] */
+  vfb_rdf_model rdf;
+} vfb_kinetic_params;
+
+double vfb_lun_pressure(const vfb_kinetic_params *p, double eps_s, double theta);
+double vfb_lun_dpressure_deps(const vfb_kinetic_params *p, double eps_s, double theta);
+/* Shear viscosity mu_kin [Pa s]; beta: drag coefficient (0 for none). */
+double vfb_lun_shear_viscosity(const vfb_kinetic_params *p, double eps_s, double theta,
+                               double beta);
+/* Bulk viscosity eta mu_b = (4/3)(1+e) rho_s d_p eps_s^2 g0 sqrt(Theta/pi) [Pa s]. */
+double vfb_lun_bulk_viscosity(const vfb_kinetic_params *p, double eps_s, double theta);
+/* Granular conductivity k_s [kg/(m s)]. */
+double vfb_lun_conductivity(const vfb_kinetic_params *p, double eps_s, double theta,
+                            double beta);
+/* Collisional dissipation gamma [W/m^3]. */
+double vfb_lun_dissipation(const vfb_kinetic_params *p, double eps_s, double theta);
+/* Local-equilibrium (algebraic) Theta [m^2/s^2] from tr D and tr(D.D). */
+double vfb_theta_algebraic(const vfb_kinetic_params *p, double eps_s, double tr_d,
+                           double tr_d2);
+
+/* ------------------------------------------------------ frictional stress */
+typedef enum {
+  VFB_FRICTION_NONE,
+  VFB_FRICTION_SCHAEFFER,
+  VFB_FRICTION_SRIVASTAVA,
+  VFB_FRICTION_PROPOSED
+} vfb_friction_model;
+
+typedef struct {
+  double eps_s_max;    /* eps_s,max [-] (Table S3: 0.63) */
+  double eps_s_minf;   /* eps_s,minf [-] (0.5) */
+  double a_pc;         /* A_pc [Pa] (1e24) */
+  double n_pc;         /* n_pc [-] (10) */
+  double delta;        /* delta [-] (0.01) */
+  double fr;           /* S&S Fr [Pa] (0.05) */
+  double r, s;         /* S&S exponents [-] (2, 5) */
+  double n_compaction; /* n for div u_s < 0 [-] (1.03) */
+  double phi;          /* angle of internal friction [rad] */
+  double t1_sharpness; /* k of t1 = (2/pi) atan(k (eps_s - eps_s,minf)) [-] (1e4) */
+  double mu_max;       /* Schaeffer viscosity cap [Pa s] (100) */
+  double zeta_min;     /* floor of zeta = sqrt(S:S + Theta/d_p^2) [1/s] */
+  double d_p;          /* [m] */
+  double rho_p;        /* [kg/m^3] */
+  bool schaeffer_onset_minf; /* Schaeffer starts at eps_s,minf (OpenFOAM), not eps_s,max */
+} vfb_friction_params;
+
+typedef struct {
+  double p_f;       /* frictional pressure [Pa] */
+  double mu_f;      /* frictional shear viscosity [Pa s] */
+  double dp_f_deps; /* d p_f / d eps_s at fixed strain [Pa] */
+  double p_c;       /* critical pressure p_c (S&S, proposed) or P* (Schaeffer) [Pa] */
+} vfb_friction_out;
+
+/* The local strain state a frictional model sees. */
+typedef struct {
+  double sds;      /* S:S, deviatoric [1/s^2] */
+  double div_u_s;  /* tr D [1/s] */
+  double theta;    /* granular temperature [m^2/s^2] */
+} vfb_strain;
+
+/* Packing pressures and their slopes d/deps_s (written to *dp if non-NULL). */
+double vfb_p_star_schaeffer(const vfb_friction_params *p, double eps_s, double *dp);
+double vfb_p_c_srivastava(const vfb_friction_params *p, double eps_s, double *dp);
+double vfb_p_c_proposed(const vfb_friction_params *p, double eps_s, double gamma_dot,
+                        double *dp);
+/* Eqs. S2-S4: p_f, mu_f from p_c and the strain state (S&S and proposed). */
+vfb_friction_out vfb_friction_critical_state(const vfb_friction_params *p, double p_c,
+                                             double dp_c, const vfb_strain *st);
+/* The three models. */
+vfb_friction_out vfb_friction_schaeffer(const vfb_friction_params *p, double eps_s,
+                                        const vfb_strain *st);
+vfb_friction_out vfb_friction_srivastava(const vfb_friction_params *p, double eps_s,
+                                         const vfb_strain *st);
+vfb_friction_out vfb_friction_proposed(const vfb_friction_params *p, double eps_s,
+                                       const vfb_strain *st);
+/* Dispatcher. */
+vfb_friction_out vfb_friction(vfb_friction_model model, const vfb_friction_params *p,
+                              double eps_s, const vfb_strain *st);
+const char *vfb_friction_name(vfb_friction_model model);
+/* eps_cap: the packing at which p_f of a bed at rest (no strain, Theta = 0)
+ * reaches `factor` times `weight_per_area` [Pa]; NAN for the model none. */
+double vfb_friction_eps_s_cap(vfb_friction_model model, const vfb_friction_params *p,
+                              double weight_per_area, double factor);
+
+/* ------------------------------------------------- minimum fluidization */
+typedef struct {
+  double d_p, rho_p, rho_g, mu_g; /* [m], [kg/m^3], [kg/m^3], [Pa s] */
+  double g;                       /* gravity [m/s^2] */
+} vfb_umf_params;
+
+/* Archimedes number Ar = rho_g (rho_p - rho_g) g d_p^3 / mu_g^2 [-]. */
+double vfb_archimedes(const vfb_umf_params *p);
+double vfb_umf_wen_yu(const vfb_umf_params *p);
+double vfb_umf_ergun(const vfb_umf_params *p, double eps_s_mf);
+/* Stokes relaxation time tau_p = rho_p d_p^2 / (18 mu_g) [s]. */
+double vfb_particle_relaxation_time(const vfb_umf_params *p);
+/* Terminal velocity from the Wen-Yu single-particle drag at eps_g = 1 [m/s]. */
+double vfb_terminal_velocity(const vfb_umf_params *p);
+
+/* -------------------------------------------------- from a scene */
+struct vfb_scene;
+void vfb_drag_from_scene(const struct vfb_scene *sc, vfb_drag_model *model,
+                         vfb_drag_params *p);
+void vfb_kinetic_from_scene(const struct vfb_scene *sc, vfb_kinetic_params *p);
+void vfb_friction_from_scene(const struct vfb_scene *sc, vfb_friction_model *model,
+                             vfb_friction_params *p);
+void vfb_umf_from_scene(const struct vfb_scene *sc, vfb_umf_params *p);
+/* Bed weight per area, buoyancy included: (rho_p - rho_g) eps_s g H [Pa]. */
+double vfb_bed_weight_per_area(const struct vfb_scene *sc);
+
+#endif

@@ -1,0 +1,125 @@
+/**
+ * # Frictional stress from a critical-state pressure (SI Eqs. S2-S4)
+ *
+ * Shared by Srivastava-Sundaresan and the proposed model, which differ only
+ * in p_c. MFiX `calc_mu_s.f: Friction_princeton` (SAVAGE = 2):
+ * $$\zeta = \sqrt{\mathbf S:\mathbf S + \Theta/d_p^2},\quad
+ *   X = 1 - \frac{\nabla\cdot\mathbf u_s}{n\sqrt2\sin\phi\,\zeta},\quad
+ *   \frac{p_f}{p_c} = X^{\,n-1}\ \text{(S2)}$$
+ * $$n = \frac{\sqrt3}{2\sin\phi}\ (\nabla\cdot\mathbf u_s \ge 0),\quad
+ *   n = 1.03\ (\nabla\cdot\mathbf u_s < 0)\ \text{(S3)}$$
+ * $$\mu_f = \frac{\sqrt2\,p_f\sin\phi}{2\zeta}\Big[n - (n-1)\Big(\frac{p_f}{p_c}\Big)^{1/(n-1)}\Big]
+ *   \ \text{(S4)}$$
+ * Guards as MFiX: X < 0 (strong dilation) gives p_f = 0; p_f/p_c is capped
+ * at (n/(n-1))^(n-1), where mu_f := 0; at div u_s = 0, p_f = p_c. We use
+ * X for (p_f/p_c)^(1/(n-1)) (the power 1/(n-1) = 33 overflows) and floor zeta
+ * at zeta_min (MFiX has no guard: a resting bed with Theta = 0 divides by 0).
+ * dp_f/deps_s = (p_f/p_c) dp_c/deps_s at fixed strain. lambda_f = -(2/3) mu_f.
+ */
+#include "closures/closures.h"
+
+#include "core/constants.h"
+
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_roots.h>
+#include <math.h>
+
+vfb_friction_out vfb_friction_critical_state(const vfb_friction_params *p, double p_c,
+                                             double dp_c, const vfb_strain *st) {
+  vfb_friction_out o = {0};
+  o.p_c = p_c;
+  if (!(p_c > 0)) return o;
+  double sin_phi = sin(p->phi);
+  double zeta = sqrt(fmax(st->sds, 0.0) + fmax(st->theta, 0.0) / (p->d_p * p->d_p));
+  if (zeta < p->zeta_min) zeta = p->zeta_min;
+  double div = st->div_u_s;
+  double n = div >= 0 ? sqrt(3.0) / (2.0 * sin_phi) : p->n_compaction;
+  double ratio, x;
+  int capped = 0;
+  if (div == 0) {
+    ratio = 1.0;
+    x = 1.0;
+  } else {
+    x = 1.0 - div / (n * M_SQRT2 * sin_phi * zeta);
+    if (x < 0) return o; /* strong dilation: no frictional stress */
+    double cap = pow(n / (n - 1.0), n - 1.0);
+    ratio = pow(x, n - 1.0);
+    if (ratio > cap) {
+      ratio = cap;
+      capped = 1;
+    }
+  }
+  o.p_f = p_c * ratio;
+  o.dp_f_deps = dp_c * ratio;
+  o.mu_f = capped ? 0.0 : M_SQRT2 * o.p_f * sin_phi * (n - (n - 1.0) * x) / (2.0 * zeta);
+  if (o.mu_f < 0) o.mu_f = 0.0;
+  return o;
+}
+
+vfb_friction_out vfb_friction(vfb_friction_model model, const vfb_friction_params *p,
+                              double eps_s, const vfb_strain *st) {
+  switch (model) {
+  case VFB_FRICTION_NONE: {
+    vfb_friction_out o = {0};
+    return o;
+  }
+  case VFB_FRICTION_SCHAEFFER: return vfb_friction_schaeffer(p, eps_s, st);
+  case VFB_FRICTION_SRIVASTAVA: return vfb_friction_srivastava(p, eps_s, st);
+  case VFB_FRICTION_PROPOSED: return vfb_friction_proposed(p, eps_s, st);
+  }
+  vfb_friction_out bad = {NAN, NAN, NAN, NAN};
+  return bad;
+}
+
+const char *vfb_friction_name(vfb_friction_model model) {
+  switch (model) {
+  case VFB_FRICTION_NONE: return "none";
+  case VFB_FRICTION_SCHAEFFER: return "schaeffer";
+  case VFB_FRICTION_SRIVASTAVA: return "srivastava";
+  case VFB_FRICTION_PROPOSED: return "proposed";
+  }
+  return "?";
+}
+
+typedef struct {
+  vfb_friction_model model;
+  const vfb_friction_params *p;
+  double target;
+} cap_ctx;
+
+static double cap_residual(double eps_s, void *user) {
+  const cap_ctx *c = user;
+  vfb_strain rest = {0.0, 0.0, 0.0};
+  return vfb_friction(c->model, c->p, eps_s, &rest).p_f - c->target;
+}
+
+/**
+ * ## eps_cap
+ * The packing at which the frictional pressure of a bed at rest reaches
+ * `factor` times the bed's weight per area: beyond it the solids pressure
+ * holds ten beds, so a solver that lets eps_s pass it has lost its implicit
+ * pressure. Root of p_f(eps_s) = factor W by GSL's Brent solver.
+ */
+double vfb_friction_eps_s_cap(vfb_friction_model model, const vfb_friction_params *p,
+                              double weight_per_area, double factor) {
+  if (model == VFB_FRICTION_NONE) return NAN;
+  cap_ctx c = {model, p, factor * weight_per_area};
+  gsl_function fn = {cap_residual, &c};
+  double lo = p->eps_s_minf, hi = p->eps_s_max;
+  while (cap_residual(hi, &c) < 0 && hi < 1.0 - 1e-9) hi = 0.5 * (hi + 1.0);
+  if (cap_residual(hi, &c) < 0) return 1.0;
+  gsl_error_handler_t *old = gsl_set_error_handler_off();
+  gsl_root_fsolver *s = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
+  double root = NAN;
+  if (s && gsl_root_fsolver_set(s, &fn, lo, hi) == GSL_SUCCESS) {
+    for (int it = 0; it < 200; it++) {
+      if (gsl_root_fsolver_iterate(s) != GSL_SUCCESS) break;
+      double a = gsl_root_fsolver_x_lower(s), b = gsl_root_fsolver_x_upper(s);
+      root = gsl_root_fsolver_root(s);
+      if (gsl_root_test_interval(a, b, 1e-14, 1e-13) == GSL_SUCCESS) break;
+    }
+  }
+  if (s) gsl_root_fsolver_free(s);
+  gsl_set_error_handler(old);
+  return root;
+}

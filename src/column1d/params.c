@@ -1,0 +1,12 @@
+/**
+ * # Scene keys of the column1d stage
+ *
+ * Keys of this stage only; shared keys are in src/core/params.c.
+ */
+#include "core/scene.h"
+
+static const vfb_param_def column1d_defs[] = {
+    {NULL, NULL, 0, NULL, 0, 0, 0, NULL, NULL, NULL},
+};
+
+const vfb_param_table vfb_params_column1d = {"column1d", column1d_defs, NULL};

@@ -1,0 +1,615 @@
+/**
+ * # vfb: the command-line program
+ *
+ * Subcommands in the style of git: `vfb COMMAND [options]`, each with
+ * `--help`. A wrong command or option prints usage and exits 2; bad input
+ * (a scene, a value) prints one line `FILE:LINE: what; allowed` and exits 2;
+ * a failed run exits 1.
+ */
+#include "closures/closures.h"
+#include "closures/flow.h"
+#include "core/constants.h"
+#include "core/fpe.h"
+#include "core/output.h"
+#include "core/run.h"
+#include "core/scene.h"
+#include "core/stage.h"
+#include "core/status.h"
+
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#define EXIT_USAGE 2
+#define MAX_SETS 256
+
+int vfb_closures_tabulate(const vfb_scene *sc, const char *dir, int make_figures);
+
+/* ------------------------------------------------------------------ */
+/* Option helpers                                                      */
+
+typedef struct {
+  const char *scene;
+  const char *out;
+  const char *restart;
+  const char *sets[MAX_SETS];
+  int nset;
+  const char *varies[32];
+  int nvary;
+  int jobs;
+  int quiet;
+  int help;
+} cli_opts;
+
+/* Returns the value of an option given as "--name VALUE" or "--name=VALUE". */
+static const char *opt_value(int argc, char **argv, int *i, const char *name) {
+  size_t len = strlen(name);
+  if (!strncmp(argv[*i], name, len)) {
+    if (argv[*i][len] == '=') return argv[*i] + len + 1;
+    if (argv[*i][len] == 0) {
+      if (*i + 1 >= argc) return NULL;
+      return argv[++*i];
+    }
+  }
+  return NULL;
+}
+
+static int is_opt(const char *arg, const char *name) {
+  size_t len = strlen(name);
+  return !strncmp(arg, name, len) && (arg[len] == 0 || arg[len] == '=');
+}
+
+/* Parse the options that a command accepts (a string of flags: o=out,
+ * s=set, v=vary, j=jobs, r=restart, q=quiet). */
+static int parse_opts(int argc, char **argv, const char *accept, cli_opts *o, const char *usage) {
+  memset(o, 0, sizeof *o);
+  for (int i = 1; i < argc; i++) {
+    const char *a = argv[i];
+    const char *v;
+    if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+      o->help = 1;
+      return 0;
+    }
+    if (strchr(accept, 'o') && is_opt(a, "--out")) {
+      if (!(v = opt_value(argc, argv, &i, "--out"))) goto missing;
+      o->out = v;
+    } else if (strchr(accept, 's') && is_opt(a, "--set")) {
+      if (!(v = opt_value(argc, argv, &i, "--set"))) goto missing;
+      if (o->nset >= MAX_SETS) goto bad;
+      o->sets[o->nset++] = v;
+    } else if (strchr(accept, 'v') && is_opt(a, "--vary")) {
+      if (!(v = opt_value(argc, argv, &i, "--vary"))) goto missing;
+      if (o->nvary >= 32) goto bad;
+      o->varies[o->nvary++] = v;
+    } else if (strchr(accept, 'j') && is_opt(a, "--jobs")) {
+      if (!(v = opt_value(argc, argv, &i, "--jobs"))) goto missing;
+      char *end;
+      long j = strtol(v, &end, 10);
+      if (*end || j < 1 || j > 1024) {
+        fprintf(stderr, "vfb: --jobs %s: allowed: an integer from 1 to 1024\n%s", v, usage);
+        return EXIT_USAGE;
+      }
+      o->jobs = (int)j;
+    } else if (strchr(accept, 'r') && is_opt(a, "--restart")) {
+      if (!(v = opt_value(argc, argv, &i, "--restart"))) goto missing;
+      o->restart = v;
+    } else if (strchr(accept, 'q') && !strcmp(a, "--quiet")) {
+      o->quiet = 1;
+    } else if (a[0] == '-' && a[1]) {
+      fprintf(stderr, "vfb: unknown option '%s'\n%s", a, usage);
+      return EXIT_USAGE;
+    } else if (!o->scene) {
+      o->scene = a;
+    } else {
+      fprintf(stderr, "vfb: unexpected argument '%s'\n%s", a, usage);
+      return EXIT_USAGE;
+    }
+    continue;
+  missing:
+    fprintf(stderr, "vfb: option '%s' needs a value\n%s", a, usage);
+    return EXIT_USAGE;
+  bad:
+    fprintf(stderr, "vfb: too many '%s' options\n%s", a, usage);
+    return EXIT_USAGE;
+  }
+  return 0;
+}
+
+static int need_scene(const cli_opts *o, const char *usage) {
+  if (o->scene) return 0;
+  fprintf(stderr, "vfb: a SCENE file is needed\n%s", usage);
+  return EXIT_USAGE;
+}
+
+static int load_scene(const cli_opts *o, vfb_scene **sc) {
+  int st = vfb_scene_load(o->scene, o->sets, o->nset, sc);
+  if (st) {
+    fprintf(stderr, "%s\n", vfb_last_error());
+    return st == VFB_EINVAL ? EXIT_USAGE : 1;
+  }
+  return 0;
+}
+
+/* ------------------------------------------------------------------ */
+/* vfb check                                                           */
+
+static const char usage_check[] =
+    "usage: vfb check SCENE [--set section.key=value]...\n"
+    "  Parse and validate SCENE; print every resolved parameter (defaults included,\n"
+    "  with units), the derived numbers (U_mf, Gamma, Ar, tau_p, ...) and which physics\n"
+    "  the scene switches on. Exit 0 if valid, 2 with FILE:LINE: message if not.\n";
+
+static void print_derived(const vfb_scene *sc, FILE *f) {
+  vfb_umf_params up;
+  vfb_umf_from_scene(sc, &up);
+  vfb_vibration vib;
+  vfb_vibration_from_scene(sc, &vib);
+  vfb_friction_model fm;
+  vfb_friction_params fp;
+  vfb_friction_from_scene(sc, &fm, &fp);
+  double eps = vfb_scene_num(sc, "bed.eps_s_init");
+  double w = vfb_bed_weight_per_area(sc);
+  fprintf(f, "\nderived numbers:\n");
+  fprintf(f, "  %-34s %12.6g  %s\n", "Archimedes number Ar", vfb_archimedes(&up), "-");
+  fprintf(f, "  %-34s %12.6g  %s\n", "U_mf Wen-Yu", vfb_umf_wen_yu(&up), "m/s");
+  fprintf(f, "  %-34s %12.6g  %s (at eps_s = %g)\n", "U_mf Ergun force balance",
+          vfb_umf_ergun(&up, eps), "m/s", eps);
+  fprintf(f, "  %-34s %12.6g  %s\n", "particle relaxation time tau_p",
+          vfb_particle_relaxation_time(&up), "s");
+  fprintf(f, "  %-34s %12.6g  %s\n", "terminal velocity (single particle)",
+          vfb_terminal_velocity(&up), "m/s");
+  fprintf(f, "  %-34s %12.6g  %s\n", "Gamma = (2 pi f)^2 A / g", vfb_vibration_gamma(&vib), "-");
+  fprintf(f, "  %-34s %12.6g  %s\n", "peak plate speed 2 pi f A",
+          2 * M_PI * vib.frequency * vib.amplitude, "m/s");
+  fprintf(f, "  %-34s %12.6g  %s\n", "bed weight per area", w, "Pa");
+  if (fm != VFB_FRICTION_NONE)
+    fprintf(f, "  %-34s %12.6g  %s (p_f at rest = 10 x bed weight)\n", "eps_s_cap",
+            vfb_friction_eps_s_cap(fm, &fp, w, 10.0), "-");
+  vfb_flow flow;
+  if (!vfb_scene_is(sc, "flow.u_mf_model", "auto") && vfb_flow_from_scene(sc, &flow) == 0) {
+    fprintf(f, "  %-34s %12.6g  %s (%s)\n", "U_mf used", flow.u_mf, "m/s", flow.u_mf_how);
+    fprintf(f, "  %-34s %12.6g  %s\n", "U (or U_avg)", flow.u, "m/s");
+  }
+  if (vfb_scene_is(sc, "run.stage", "dem")) {
+    double r = 0.5 * vfb_scene_num(sc, "material.d_p"), rho = vfb_scene_num(sc, "material.rho_p");
+    double e = vfb_scene_num(sc, "material.young_modulus");
+    double nu = vfb_scene_num(sc, "material.poisson_ratio");
+    double g = e / (2.0 * (1.0 + nu));
+    double t_r = M_PI * r * sqrt(rho / g) / (0.1631 * nu + 0.8766);
+    fprintf(f, "  %-34s %12.6g  %s\n", "Rayleigh time t_R", t_r, "s");
+    fprintf(f, "  %-34s %12.6g  %s\n", "dt / t_R", vfb_scene_num(sc, "dem.dt") / t_r, "-");
+    fprintf(f, "  %-34s %12.6g  %s\n", "particle mass", rho * 4.0 / 3.0 * M_PI * r * r * r,
+            "kg");
+  }
+  fprintf(f, "\nphysics switched on:\n");
+  fprintf(f, "  stage       %s\n", vfb_scene_str(sc, "run.stage"));
+  if (vib.amplitude > 0)
+    fprintf(f, "  vibration   yes: f = %g Hz, A = %g m, Gamma = %.3g\n", vib.frequency,
+            vib.amplitude, vfb_vibration_gamma(&vib));
+  else
+    fprintf(f, "  vibration   no\n");
+  double u = vfb_scene_num(sc, "flow.u"), k = vfb_scene_num(sc, "flow.u_over_umf");
+  if (u > 0 || k > 0 || !vfb_scene_is(sc, "flow.mode", "constant"))
+    fprintf(f, "  gas flow    yes: %s\n", vfb_scene_str(sc, "flow.mode"));
+  else
+    fprintf(f, "  gas flow    no (U = 0)\n");
+  fprintf(f, "  friction    %s\n", vfb_scene_str(sc, "friction.model"));
+  fprintf(f, "  Theta       %s\n", vfb_scene_str(sc, "kinetic.theta"));
+  fprintf(f, "  drag        %s\n", vfb_scene_str(sc, "drag.model"));
+}
+
+static int cmd_check(int argc, char **argv) {
+  cli_opts o;
+  int st = parse_opts(argc, argv, "s", &o, usage_check);
+  if (st) return st;
+  if (o.help) {
+    fputs(usage_check, stdout);
+    return 0;
+  }
+  if ((st = need_scene(&o, usage_check))) return st;
+  vfb_scene *sc;
+  if ((st = load_scene(&o, &sc))) return st;
+  printf("scene %s (%s): valid\n\n", vfb_scene_name(sc), vfb_scene_path(sc));
+  vfb_scene_print(sc, stdout);
+  print_derived(sc, stdout);
+  const vfb_stage *stage = vfb_stage_find(vfb_scene_str(sc, "run.stage"));
+  if (stage && stage->check) stage->check(sc, stdout);
+  vfb_scene_free(sc);
+  return 0;
+}
+
+/* ------------------------------------------------------------------ */
+/* vfb closures                                                        */
+
+static const char usage_closures[] =
+    "usage: vfb closures SCENE [--set section.key=value]... [--out DIR]\n"
+    "  Tabulate the closures over eps_s for the scene's parameters ([closures] section):\n"
+    "  DIR/fig6g.dat (eps_s p_schaeffer p_srivastava p_proposed), DIR/closures.dat,\n"
+    "  DIR/fig6g.gp and fig6g.png. DIR defaults to runs/<scene name>/.\n";
+
+static int cmd_closures(int argc, char **argv) {
+  cli_opts o;
+  int st = parse_opts(argc, argv, "so", &o, usage_closures);
+  if (st) return st;
+  if (o.help) {
+    fputs(usage_closures, stdout);
+    return 0;
+  }
+  if ((st = need_scene(&o, usage_closures))) return st;
+  vfb_scene *sc;
+  if ((st = load_scene(&o, &sc))) return st;
+  char dir[PATH_MAX];
+  if (o.out)
+    snprintf(dir, sizeof dir, "%s", o.out);
+  else
+    snprintf(dir, sizeof dir, "runs/%s", vfb_scene_name(sc));
+  st = vfb_mkdir_p(dir);
+  if (!st) st = vfb_closures_tabulate(sc, dir, 1);
+  vfb_scene_free(sc);
+  if (st) {
+    vfb_error_print();
+    return 1;
+  }
+  printf("wrote %s/fig6g.dat, fig6g.gp, fig6g.png, closures.dat\n", dir);
+  return 0;
+}
+
+/* ------------------------------------------------------------------ */
+/* vfb run                                                             */
+
+static const char usage_run[] =
+    "usage: vfb run SCENE [--set section.key=value]... [--out DIR] [--restart DIR] [--quiet]\n"
+    "  Run a scene with the solver its [run] stage names (closures, column1d, tfm2d, dem).\n"
+    "  Writes DIR (default runs/<scene name>/): scene.resolved, log.txt, tables, figures\n"
+    "  and summary.txt (status, wall_s and the stage's headline numbers).\n"
+    "  --restart DIR resumes from the last checkpoint in DIR (stages with checkpoints).\n";
+
+static int cmd_run(int argc, char **argv) {
+  cli_opts o;
+  int st = parse_opts(argc, argv, "sorq", &o, usage_run);
+  if (st) return st;
+  if (o.help) {
+    fputs(usage_run, stdout);
+    return 0;
+  }
+  if ((st = need_scene(&o, usage_run))) return st;
+  vfb_scene *sc;
+  if ((st = load_scene(&o, &sc))) return st;
+  const vfb_stage *stage = vfb_stage_find(vfb_scene_str(sc, "run.stage"));
+  if (!stage) {
+    fprintf(stderr, "vfb: stage '%s' is not available\n", vfb_scene_str(sc, "run.stage"));
+    vfb_scene_free(sc);
+    return EXIT_USAGE;
+  }
+  char dir[PATH_MAX];
+  if (o.out)
+    snprintf(dir, sizeof dir, "%s", o.out);
+  else if (o.restart)
+    snprintf(dir, sizeof dir, "%s", o.restart);
+  else
+    snprintf(dir, sizeof dir, "runs/%s", vfb_scene_name(sc));
+  vfb_run *run;
+  if ((st = vfb_run_open(dir, sc, &run))) {
+    vfb_error_print();
+    vfb_scene_free(sc);
+    return 1;
+  }
+  vfb_run_set_quiet(run, o.quiet);
+  vfb_run_log(run, "vfb run %s: stage %s, output in %s", vfb_scene_path(sc), stage->name, dir);
+  vfb_run_options ro = {o.restart, o.quiet};
+  st = stage->run(sc, run, &ro);
+  vfb_run_summary_str(run, "stage", stage->name);
+  if (st) vfb_run_fail(run, vfb_last_error()[0] ? vfb_last_error() : "the solver failed");
+  vfb_run_log(run, "%s in %.3g s wall; summary in %s/summary.txt", st ? "failed" : "finished",
+              vfb_run_elapsed(run), dir);
+  int cst = vfb_run_close(run);
+  vfb_scene_free(sc);
+  if (cst) vfb_error_print();
+  return st ? (st == VFB_EINVAL ? EXIT_USAGE : 1) : (cst ? 1 : 0);
+}
+
+/* ------------------------------------------------------------------ */
+/* vfb sweep                                                           */
+
+static const char usage_sweep[] =
+    "usage: vfb sweep SCENE --vary section.key=v1,v2,... [--vary ...] [--set k=v]...\n"
+    "                 [--jobs N] [--out DIR]\n"
+    "  Run every combination of the varied values (N at a time, default: the number of\n"
+    "  cores) as `vfb run`, each into DIR/run-NNN/, and tabulate each run's summary keys\n"
+    "  against the varied values in DIR/sweep.dat, with DIR/sweep.gp and sweep.png.\n"
+    "  DIR defaults to runs/<scene name>-sweep/.\n";
+
+typedef struct {
+  char key[128];
+  char *vals[256];
+  int n;
+} vary_axis;
+
+static int split_vary(const char *spec, vary_axis *ax) {
+  const char *eq = strchr(spec, '=');
+  if (!eq || eq == spec || !strchr(spec, '.') || strchr(spec, '.') > eq) return -1;
+  snprintf(ax->key, sizeof ax->key, "%.*s", (int)(eq - spec), spec);
+  ax->n = 0;
+  const char *p = eq + 1;
+  while (*p) {
+    const char *comma = strchr(p, ',');
+    size_t len = comma ? (size_t)(comma - p) : strlen(p);
+    if (len == 0 || ax->n >= 256) return -1;
+    ax->vals[ax->n] = strndup(p, len);
+    ax->n++;
+    if (!comma) break;
+    p = comma + 1;
+    if (!*p) return -1;
+  }
+  return ax->n > 0 ? 0 : -1;
+}
+
+static int cmd_sweep(int argc, char **argv) {
+  cli_opts o;
+  int st = parse_opts(argc, argv, "sovj", &o, usage_sweep);
+  if (st) return st;
+  if (o.help) {
+    fputs(usage_sweep, stdout);
+    return 0;
+  }
+  if ((st = need_scene(&o, usage_sweep))) return st;
+  if (o.nvary == 0) {
+    fprintf(stderr, "vfb: sweep needs at least one --vary\n%s", usage_sweep);
+    return EXIT_USAGE;
+  }
+  vary_axis ax[32];
+  memset(ax, 0, sizeof ax);
+  long ncombo = 1;
+  for (int a = 0; a < o.nvary; a++) {
+    if (split_vary(o.varies[a], &ax[a])) {
+      fprintf(stderr, "vfb: --vary '%s': allowed: section.key=v1,v2,...\n%s", o.varies[a],
+              usage_sweep);
+      return EXIT_USAGE;
+    }
+    ncombo *= ax[a].n;
+    if (ncombo > 10000) {
+      fprintf(stderr, "vfb: sweep of more than 10000 runs refused\n");
+      return EXIT_USAGE;
+    }
+  }
+  /* Validate every combination before anything is written. */
+  if (ncombo < 1 || o.nvary < 1 || o.nvary > 32) return EXIT_USAGE;
+  size_t nslots = (size_t)ncombo * (size_t)o.nvary;
+  char **combo_sets = calloc(nslots < 320000 ? nslots : 320000, sizeof *combo_sets);
+  vfb_scene *base = NULL;
+  if (!combo_sets) return 1;
+  for (long c = 0; c < ncombo; c++) {
+    long rem = c;
+    const char *sets[MAX_SETS + 32];
+    int ns = 0;
+    for (int i = 0; i < o.nset; i++) sets[ns++] = o.sets[i];
+    for (int a = o.nvary - 1; a >= 0; a--) {
+      int idx = (int)(rem % ax[a].n);
+      rem /= ax[a].n;
+      char buf[512];
+      snprintf(buf, sizeof buf, "%s=%s", ax[a].key, ax[a].vals[idx]);
+      combo_sets[c * o.nvary + a] = strdup(buf);
+    }
+    for (int a = 0; a < o.nvary; a++) sets[ns++] = combo_sets[c * o.nvary + a];
+    vfb_scene *sc;
+    st = vfb_scene_load(o.scene, sets, ns, &sc);
+    if (st) {
+      fprintf(stderr, "%s\n", vfb_last_error());
+      return st == VFB_EINVAL ? EXIT_USAGE : 1;
+    }
+    if (c == 0)
+      base = sc;
+    else
+      vfb_scene_free(sc);
+  }
+  char dir[PATH_MAX];
+  if (o.out)
+    snprintf(dir, sizeof dir, "%s", o.out);
+  else
+    snprintf(dir, sizeof dir, "runs/%s-sweep", vfb_scene_name(base));
+  vfb_scene_free(base);
+  if ((st = vfb_mkdir_p(dir))) {
+    vfb_error_print();
+    return 1;
+  }
+  int jobs = o.jobs ? o.jobs : (int)sysconf(_SC_NPROCESSORS_ONLN);
+  if (jobs < 1) jobs = 1;
+  fprintf(stderr, "vfb sweep: %ld runs, %d at a time, into %s\n", ncombo, jobs, dir);
+  double t0 = vfb_wall_time();
+  long next = 0, running = 0, done = 0, failed = 0;
+  while (done < ncombo) {
+    while (running < jobs && next < ncombo) {
+      pid_t pid = fork();
+      if (pid < 0) {
+        perror("vfb: fork");
+        return 1;
+      }
+      if (pid == 0) {
+        char out[PATH_MAX + 32], logp[PATH_MAX + 64];
+        snprintf(out, sizeof out, "%s/run-%03ld", dir, next);
+        char *args[2 * (MAX_SETS + 32) + 8];
+        int na = 0;
+        args[na++] = (char *)vfb_program_path;
+        args[na++] = (char *)"run";
+        args[na++] = (char *)o.scene;
+        for (int i = 0; i < o.nset; i++) {
+          args[na++] = (char *)"--set";
+          args[na++] = (char *)o.sets[i];
+        }
+        for (int a = 0; a < o.nvary; a++) {
+          args[na++] = (char *)"--set";
+          args[na++] = combo_sets[next * o.nvary + a];
+        }
+        args[na++] = (char *)"--out";
+        args[na++] = out;
+        args[na++] = (char *)"--quiet";
+        args[na] = NULL;
+        snprintf(logp, sizeof logp, "%s/run-%03ld.stderr", dir, next);
+        if (!freopen(logp, "w", stderr)) _exit(1);
+        if (!freopen("/dev/null", "w", stdout)) _exit(1);
+        execv(vfb_program_path, args);
+        _exit(127);
+      }
+      next++;
+      running++;
+    }
+    int status;
+    pid_t w = wait(&status);
+    if (w < 0) break;
+    running--;
+    done++;
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) failed++;
+    fprintf(stderr, "\r  %ld/%ld runs done (%ld failed), %.1f s", done, ncombo, failed,
+            vfb_wall_time() - t0);
+  }
+  fprintf(stderr, "\n");
+  /* Collect the numeric summary keys, in the order of the first run that has them. */
+  char keys[128][64];
+  int nkeys = 0;
+  for (long c = 0; c < ncombo; c++) {
+    char path[PATH_MAX + 64], line[1024];
+    snprintf(path, sizeof path, "%s/run-%03ld/summary.txt", dir, c);
+    FILE *f = fopen(path, "r");
+    if (!f) continue;
+    while (fgets(line, sizeof line, f)) {
+      char k[64], v[512];
+      if (sscanf(line, "%63s = %511[^\n]", k, v) != 2) continue;
+      char *end;
+      strtod(v, &end);
+      if (end == v && strcmp(v, "nan")) continue;
+      int have = 0;
+      for (int i = 0; i < nkeys; i++) have |= !strcmp(keys[i], k);
+      if (!have && nkeys < 128) snprintf(keys[nkeys++], sizeof keys[0], "%s", k);
+    }
+    fclose(f);
+  }
+  char path[PATH_MAX + 64];
+  snprintf(path, sizeof path, "%s/sweep.dat", dir);
+  FILE *f = fopen(path, "w");
+  if (!f) {
+    perror("vfb: sweep.dat");
+    return 1;
+  }
+  fprintf(f, "# vfb sweep of %s: one row per run (run-NNN/), ok = 1 when status = ok\n", o.scene);
+  fprintf(f, "# run");
+  for (int a = 0; a < o.nvary; a++) fprintf(f, " %s", ax[a].key);
+  fprintf(f, " ok");
+  for (int i = 0; i < nkeys; i++) fprintf(f, " %s", keys[i]);
+  fprintf(f, "\n");
+  for (long c = 0; c < ncombo; c++) {
+    char sp[PATH_MAX + 64], v[512];
+    snprintf(sp, sizeof sp, "%s/run-%03ld/summary.txt", dir, c);
+    fprintf(f, "%ld", c);
+    for (int a = 0; a < o.nvary; a++) fprintf(f, " %s", strchr(combo_sets[c * o.nvary + a], '=') + 1);
+    int ok = vfb_summary_read(sp, "status", v, sizeof v) == 0 && !strcmp(v, "ok");
+    fprintf(f, " %d", ok);
+    for (int i = 0; i < nkeys; i++) {
+      if (vfb_summary_read(sp, keys[i], v, sizeof v) == 0)
+        fprintf(f, " %s", v);
+      else
+        fprintf(f, " nan");
+    }
+    fprintf(f, "\n");
+  }
+  fclose(f);
+  /* Figure: each numeric summary key against the first varied value. */
+  snprintf(path, sizeof path, "%s/sweep.gp", dir);
+  f = fopen(path, "w");
+  if (f) {
+    int npanel = 0, first = 2 + o.nvary + 1; /* first summary column (1-based) */
+    for (int i = 0; i < nkeys && npanel < 9; i++)
+      if (strcmp(keys[i], "wall_s")) npanel++;
+    int cols = npanel > 4 ? 3 : npanel > 1 ? 2 : 1, rows = (npanel + cols - 1) / cols;
+    fprintf(f, "# summary keys of each run against %s (edit and run: gnuplot sweep.gp)\n",
+            ax[0].key);
+    fprintf(f, "set terminal pngcairo size %d,%d enhanced font 'Sans,10'\n", 420 * cols + 40,
+            320 * rows + 40);
+    fprintf(f, "set output 'sweep.png'\nset datafile missing 'nan'\n");
+    fprintf(f, "set multiplot layout %d,%d title 'vfb sweep: %s'\n", rows > 0 ? rows : 1, cols,
+            o.scene);
+    for (int i = 0, p = 0; i < nkeys && p < npanel; i++) {
+      if (!strcmp(keys[i], "wall_s")) continue;
+      fprintf(f, "set xlabel '%s' noenhanced\nset ylabel '%s' noenhanced\n", ax[0].key, keys[i]);
+      fprintf(f, "plot 'sweep.dat' u 2:%d w lp pt 7 notitle\n", first + i);
+      p++;
+    }
+    fprintf(f, "unset multiplot\n");
+    fclose(f);
+    if (npanel > 0 && vfb_gnuplot(dir, "sweep.gp")) vfb_error_print();
+  }
+  printf("%ld runs (%ld failed) in %.1f s: %s/sweep.dat\n", ncombo, failed, vfb_wall_time() - t0,
+         dir);
+  for (long c = 0; c < ncombo * o.nvary; c++) free(combo_sets[c]);
+  free(combo_sets);
+  for (int a = 0; a < o.nvary; a++)
+    for (int i = 0; i < ax[a].n; i++) free(ax[a].vals[i]);
+  return failed ? 1 : 0;
+}
+
+/* ------------------------------------------------------------------ */
+/* Dispatch                                                            */
+
+typedef struct {
+  const char *name, *summary;
+  int (*fn)(int, char **);
+} core_cmd;
+
+static const core_cmd core_cmds[] = {
+    {"check", "validate a scene; print its parameters and derived numbers", cmd_check},
+    {"closures", "tabulate the closures over eps_s (Fig. 6G)", cmd_closures},
+    {"run", "run a scene with the solver its [run] stage names", cmd_run},
+    {"sweep", "run every combination of varied parameters; tabulate summaries", cmd_sweep},
+    {NULL, NULL, NULL},
+};
+
+static const vfb_command *const *stage_cmds(void) {
+  static const vfb_command *const lists[] = {vfb_column1d_commands, vfb_tfm2d_commands,
+                                             vfb_analysis_commands, vfb_dem_commands, NULL};
+  return lists;
+}
+
+static void usage(FILE *f) {
+  fprintf(f, "usage: vfb COMMAND [options]   (vfb COMMAND --help for each)\n\n"
+             "vfb: a toolkit for vibrated gas-fluidized granular beds (Guo et al., PNAS 2021)\n\n"
+             "commands:\n");
+  for (int i = 0; core_cmds[i].name; i++)
+    fprintf(f, "  %-10s %s\n", core_cmds[i].name, core_cmds[i].summary);
+  for (const vfb_command *const *l = stage_cmds(); *l; l++)
+    for (const vfb_command *c = *l; c->name; c++) fprintf(f, "  %-10s %s\n", c->name, c->summary);
+}
+
+int main(int argc, char **argv) {
+#ifdef VFB_DEBUG
+  vfb_fpe_enable();
+#endif
+  static char self[PATH_MAX];
+  ssize_t len = readlink("/proc/self/exe", self, sizeof self - 1);
+  if (len > 0) {
+    self[len] = 0;
+    vfb_program_path = self;
+  } else {
+    vfb_program_path = argv[0];
+  }
+  if (argc < 2) {
+    usage(stderr);
+    return EXIT_USAGE;
+  }
+  if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
+    usage(stdout);
+    return 0;
+  }
+  for (int i = 0; core_cmds[i].name; i++)
+    if (!strcmp(argv[1], core_cmds[i].name)) return core_cmds[i].fn(argc - 1, argv + 1);
+  for (const vfb_command *const *l = stage_cmds(); *l; l++)
+    for (const vfb_command *c = *l; c->name; c++)
+      if (!strcmp(argv[1], c->name)) return c->main(argc - 1, argv + 1);
+  fprintf(stderr, "vfb: unknown command '%s'\n", argv[1]);
+  usage(stderr);
+  return EXIT_USAGE;
+}

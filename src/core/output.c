@@ -1,0 +1,286 @@
+#include "core/output.h"
+
+#include "core/run.h"
+#include "core/status.h"
+
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+FILE *vfb_table_open(const char *path, const char *comment, const char *columns) {
+  FILE *f = fopen(path, "w");
+  if (!f) {
+    vfb_error_set("cannot write '%s': %s", path, strerror(errno));
+    return NULL;
+  }
+  if (comment) {
+    const char *p = comment;
+    while (*p) {
+      size_t len = strcspn(p, "\n");
+      fprintf(f, "# %.*s\n", (int)len, p);
+      p += len;
+      if (*p == '\n') p++;
+    }
+  }
+  fprintf(f, "# %s\n", columns);
+  return f;
+}
+
+bool vfb_gnuplot_available(void) {
+  return system("gnuplot -e 'set terminal pngcairo' >/dev/null 2>&1") == 0;
+}
+
+int vfb_gnuplot(const char *dir, const char *script) {
+  pid_t pid = fork();
+  if (pid < 0) VFB_ERROR(VFB_EIO, "cannot start gnuplot: %s", strerror(errno));
+  if (pid == 0) {
+    if (chdir(dir) != 0) _exit(126);
+    execlp("gnuplot", "gnuplot", script, (char *)NULL);
+    _exit(127);
+  }
+  int status = 0;
+  if (waitpid(pid, &status, 0) < 0) VFB_ERROR(VFB_EIO, "waiting for gnuplot: %s", strerror(errno));
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 127)
+      VFB_ERROR(VFB_EIO, "gnuplot is not installed (run scripts/install-deps)");
+    VFB_ERROR(VFB_EIO, "gnuplot %s/%s failed (exit %d)", dir, script,
+              WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+  }
+  return VFB_SUCCESS;
+}
+
+/* ---------------------------------------------------------------------- */
+/* VTK                                                                     */
+
+int vfb_vtk_write(const char *path, const vfb_field2d *f, const char *title) {
+  FILE *fp = fopen(path, "w");
+  if (!fp) VFB_ERROR(VFB_EIO, "cannot write '%s': %s", path, strerror(errno));
+  fprintf(fp, "# vtk DataFile Version 3.0\n");
+  fprintf(fp, "%.200s t=%.9g\n", title ? title : "vfb", f->time);
+  fprintf(fp, "ASCII\nDATASET STRUCTURED_POINTS\n");
+  fprintf(fp, "FIELD FieldData 1\nTIME 1 1 double\n%.17g\n", f->time);
+  fprintf(fp, "DIMENSIONS %d %d 1\n", f->nx + 1, f->nz + 1);
+  fprintf(fp, "SPACING %.17g %.17g 1\n", f->dx, f->dz);
+  fprintf(fp, "ORIGIN %.17g %.17g 0\n", f->x0, f->z0);
+  size_t n = (size_t)f->nx * (size_t)f->nz;
+  fprintf(fp, "CELL_DATA %zu\n", n);
+  for (int k = 0; k < f->nfields; k++) {
+    fprintf(fp, "SCALARS %s double 1\nLOOKUP_TABLE default\n", f->names[k]);
+    for (size_t i = 0; i < n; i++)
+      fprintf(fp, "%.9g%c", f->data[k][i], (i + 1) % (size_t)f->nx ? ' ' : '\n');
+  }
+  if (fclose(fp) != 0) VFB_ERROR(VFB_EIO, "cannot write '%s': %s", path, strerror(errno));
+  return VFB_SUCCESS;
+}
+
+void vfb_vtk_free(vfb_field2d *f) {
+  for (int k = 0; k < f->nfields && k < 8; k++) {
+    free(f->data[k]);
+    f->data[k] = NULL;
+  }
+  f->nfields = 0;
+}
+
+int vfb_field_index(const vfb_field2d *f, const char *name) {
+  for (int k = 0; k < f->nfields; k++)
+    if (!strcmp(f->names[k], name)) return k;
+  return -1;
+}
+
+typedef struct {
+  FILE *fp;
+  const char *path;
+  int line;
+  char buf[4096];
+} vtk_reader;
+
+static char *vtk_line(vtk_reader *r) {
+  while (fgets(r->buf, sizeof r->buf, r->fp)) {
+    r->line++;
+    char *p = r->buf;
+    while (*p == ' ' || *p == '\t') p++;
+    if (*p == '\n' || *p == '\r' || *p == 0) continue;
+    return p;
+  }
+  return NULL;
+}
+
+#define VTK_FAIL(r, ...)                                                                         \
+  do {                                                                                           \
+    char m_[1024];                                                                               \
+    snprintf(m_, sizeof m_, __VA_ARGS__);                                                        \
+    vfb_error_set("%s:%d: %s", (r)->path, (r)->line, m_);                                        \
+    fclose((r)->fp);                                                                             \
+    vfb_vtk_free(f);                                                                             \
+    return VFB_EINVAL;                                                                           \
+  } while (0)
+
+int vfb_vtk_read(const char *path, vfb_field2d *f) {
+  memset(f, 0, sizeof *f);
+  vtk_reader r = {0};
+  r.path = path;
+  r.fp = fopen(path, "r");
+  if (!r.fp)
+    VFB_ERROR(VFB_EINVAL, "%s: cannot open: %s; allowed: a readable legacy VTK file", path,
+              strerror(errno));
+  char *l = vtk_line(&r);
+  if (!l || strncmp(l, "# vtk DataFile", 14))
+    VTK_FAIL(&r, "not a legacy VTK file; allowed: a first line '# vtk DataFile Version x.x'");
+  if (!vtk_line(&r)) VTK_FAIL(&r, "missing title line");
+  l = vtk_line(&r);
+  if (!l || strncmp(l, "ASCII", 5)) VTK_FAIL(&r, "unsupported encoding; allowed: ASCII");
+  l = vtk_line(&r);
+  if (!l || !strstr(l, "STRUCTURED_POINTS"))
+    VTK_FAIL(&r, "unsupported dataset; allowed: DATASET STRUCTURED_POINTS");
+  int dims[3] = {0, 0, 0};
+  double sp[3] = {1, 1, 1}, org[3] = {0, 0, 0};
+  bool have_time = false;
+  size_t ncell = 0;
+  while ((l = vtk_line(&r))) {
+    if (!strncmp(l, "FIELD", 5)) {
+      int narr = 0;
+      if (sscanf(l, "FIELD %*s %d", &narr) != 1) VTK_FAIL(&r, "bad FIELD line");
+      for (int a = 0; a < narr; a++) {
+        char name[64];
+        int nc = 0, nt = 0;
+        l = vtk_line(&r);
+        if (!l || sscanf(l, "%63s %d %d", name, &nc, &nt) != 3) VTK_FAIL(&r, "bad field array");
+        for (int v = 0; v < nc * nt; v++) {
+          double x;
+          if (fscanf(r.fp, "%lf", &x) != 1) VTK_FAIL(&r, "bad field value");
+          if (!strcmp(name, "TIME") && v == 0) {
+            f->time = x;
+            have_time = true;
+          }
+        }
+      }
+    } else if (!strncmp(l, "DIMENSIONS", 10)) {
+      if (sscanf(l, "DIMENSIONS %d %d %d", &dims[0], &dims[1], &dims[2]) != 3 || dims[0] < 2 ||
+          dims[1] < 2 || dims[2] != 1)
+        VTK_FAIL(&r, "bad DIMENSIONS; allowed: 'DIMENSIONS nx+1 nz+1 1' with nx, nz >= 1");
+    } else if (!strncmp(l, "SPACING", 7)) {
+      if (sscanf(l, "SPACING %lf %lf %lf", &sp[0], &sp[1], &sp[2]) != 3 || !(sp[0] > 0) ||
+          !(sp[1] > 0))
+        VTK_FAIL(&r, "bad SPACING; allowed: three positive numbers");
+    } else if (!strncmp(l, "ORIGIN", 6)) {
+      if (sscanf(l, "ORIGIN %lf %lf %lf", &org[0], &org[1], &org[2]) != 3)
+        VTK_FAIL(&r, "bad ORIGIN");
+    } else if (!strncmp(l, "CELL_DATA", 9)) {
+      if (sscanf(l, "CELL_DATA %zu", &ncell) != 1) VTK_FAIL(&r, "bad CELL_DATA");
+      if (!dims[0]) VTK_FAIL(&r, "CELL_DATA before DIMENSIONS");
+      f->nx = dims[0] - 1;
+      f->nz = dims[1] - 1;
+      if (ncell != (size_t)f->nx * (size_t)f->nz)
+        VTK_FAIL(&r, "CELL_DATA %zu does not match DIMENSIONS (%d x %d cells)", ncell, f->nx,
+                 f->nz);
+    } else if (!strncmp(l, "SCALARS", 7)) {
+      char name[64];
+      if (!ncell) VTK_FAIL(&r, "SCALARS before CELL_DATA");
+      if (sscanf(l, "SCALARS %63s", name) != 1) VTK_FAIL(&r, "bad SCALARS line");
+      if (f->nfields >= 8) VTK_FAIL(&r, "more than 8 fields");
+      l = vtk_line(&r);
+      if (!l || strncmp(l, "LOOKUP_TABLE", 12)) VTK_FAIL(&r, "missing LOOKUP_TABLE");
+      double *d = malloc(ncell * sizeof *d);
+      if (!d) VTK_FAIL(&r, "out of memory");
+      snprintf(f->names[f->nfields], sizeof f->names[0], "%.31s", name);
+      f->data[f->nfields++] = d;
+      for (size_t i = 0; i < ncell; i++)
+        if (fscanf(r.fp, "%lf", &d[i]) != 1) VTK_FAIL(&r, "field %s: value %zu missing", name, i);
+    } else if (!strncmp(l, "POINT_DATA", 10)) {
+      VTK_FAIL(&r, "POINT_DATA is not supported; allowed: CELL_DATA");
+    } else {
+      VTK_FAIL(&r, "unexpected line '%.40s'", l);
+    }
+  }
+  if (!f->nfields) VTK_FAIL(&r, "no SCALARS field; allowed: at least eps_s");
+  if (!have_time) VTK_FAIL(&r, "no TIME field-data; allowed: FIELD FieldData 1 / TIME 1 1 double");
+  f->dx = sp[0];
+  f->dz = sp[1];
+  f->x0 = org[0];
+  f->z0 = org[1];
+  fclose(r.fp);
+  return VFB_SUCCESS;
+}
+
+/* ---------------------------------------------------------------------- */
+/* Series                                                                  */
+
+int vfb_series_open(vfb_series *s, const char *dir, bool append) {
+  memset(s, 0, sizeof *s);
+  snprintf(s->dir, sizeof s->dir, "%s", dir);
+  VFB_TRY(vfb_mkdir_p(dir));
+  char path[4200];
+  snprintf(path, sizeof path, "%s/index.txt", dir);
+  if (append) {
+    FILE *old = fopen(path, "r");
+    if (old) {
+      char line[512];
+      while (fgets(line, sizeof line, old))
+        if (line[0] != '#') s->count++;
+      fclose(old);
+    }
+  }
+  s->index = fopen(path, append ? "a" : "w");
+  if (!s->index) VFB_ERROR(VFB_EIO, "cannot write '%s': %s", path, strerror(errno));
+  if (!append || s->count == 0) fprintf(s->index, "# file time_s\n");
+  return VFB_SUCCESS;
+}
+
+int vfb_series_write(vfb_series *s, const vfb_field2d *f, const char *title) {
+  char name[64], path[4200];
+  snprintf(name, sizeof name, "%05d.vtk", s->count);
+  snprintf(path, sizeof path, "%s/%s", s->dir, name);
+  VFB_TRY(vfb_vtk_write(path, f, title));
+  fprintf(s->index, "%s %.9g\n", name, f->time);
+  fflush(s->index);
+  s->count++;
+  return VFB_SUCCESS;
+}
+
+void vfb_series_close(vfb_series *s) {
+  if (s->index) fclose(s->index);
+  s->index = NULL;
+}
+
+/* ---------------------------------------------------------------------- */
+/* Progress                                                                */
+
+void vfb_progress_start(vfb_progress *p, double t0, double t_end, bool enabled) {
+  p->wall0 = vfb_wall_time();
+  p->last_print = 0;
+  p->t0 = t0;
+  p->t_end = t_end;
+  p->enabled = enabled && isatty(STDERR_FILENO);
+}
+
+static void fmt_duration(double s, char *buf, size_t n) {
+  if (!(s >= 0) || s > 1e7)
+    snprintf(buf, n, "--");
+  else if (s < 120)
+    snprintf(buf, n, "%.0f s", s);
+  else if (s < 7200)
+    snprintf(buf, n, "%.1f min", s / 60);
+  else
+    snprintf(buf, n, "%.1f h", s / 3600);
+}
+
+void vfb_progress_update(vfb_progress *p, double t, const char *extra) {
+  if (!p->enabled) return;
+  double now = vfb_wall_time();
+  if (now - p->last_print < 0.25) return;
+  p->last_print = now;
+  double el = now - p->wall0, done = t - p->t0, total = p->t_end - p->t0;
+  double speed = el > 0 ? done / el : 0; /* simulated s per wall s */
+  char eta[32];
+  fmt_duration(speed > 0 ? (total - done) / speed : -1, eta, sizeof eta);
+  fprintf(stderr, "\r  t = %.4f s  %5.1f %%  %.3g sim-s/wall-s  ETA %s  %s\033[K", t,
+          total > 0 ? 100 * done / total : 100.0, speed, eta, extra ? extra : "");
+  fflush(stderr);
+}
+
+void vfb_progress_end(vfb_progress *p) {
+  if (p->enabled) fprintf(stderr, "\n");
+  p->enabled = false;
+}

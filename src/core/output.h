@@ -1,0 +1,87 @@
+/**
+ * # Output: tables, gnuplot figures, VTK snapshots, progress
+ *
+ * ## Tables
+ * Plain text that gnuplot reads as it is: `#` comment lines, then one `#`
+ * line naming the columns separated by spaces, then rows of numbers.
+ *
+ * ## Figures
+ * A figure is an editable gnuplot script `NAME.gp` (pngcairo) written beside
+ * its data; `vfb_gnuplot(dir, "NAME.gp")` runs it in `dir`, so the script uses
+ * plain relative names (`plot 'fig6g.dat' ...`). Users edit and re-run it with
+ * `gnuplot NAME.gp`.
+ *
+ * ## Field snapshots (one format for every stage)
+ * Legacy VTK, ASCII, `DATASET STRUCTURED_POINTS`, with the cells of an
+ * nx-by-nz grid stored as CELL_DATA: `DIMENSIONS nx+1 nz+1 1`,
+ * `SPACING dx dz 1`, `ORIGIN x0 z0 0`; x is horizontal (periodic where the
+ * scene says), z vertical, upwards from the distributor; the second VTK axis
+ * (y) is our z. Before the dimensions, a field-data block holds the time:
+ *
+ *     FIELD FieldData 1
+ *     TIME 1 1 double
+ *     0.52
+ *
+ * Then `CELL_DATA nx*nz` and one `SCALARS name double 1` block per field
+ * (eps_s always; p_s, theta, u_s_x, u_s_z, u_g_x, u_g_z where a stage has
+ * them), x fastest. ParaView opens the files directly; `fields/index.txt` lists
+ * `file time` per snapshot.
+ */
+#ifndef VFB_OUTPUT_H
+#define VFB_OUTPUT_H
+
+#include <stdbool.h>
+#include <stdio.h>
+
+/* Open a table for writing; `columns` is "a b c", `comment` may be NULL or
+ * hold several lines (each written with a leading "# "). */
+FILE *vfb_table_open(const char *path, const char *comment, const char *columns);
+
+/* Run `gnuplot script` inside `dir`; VFB_EIO when gnuplot fails or is absent. */
+int vfb_gnuplot(const char *dir, const char *script);
+/* True when a gnuplot with the pngcairo terminal is on PATH. */
+bool vfb_gnuplot_available(void);
+
+/* ---- VTK structured points ---- */
+typedef struct {
+  int nx, nz;        /* cells */
+  double dx, dz;     /* cell size [m] */
+  double x0, z0;     /* origin of the lower-left corner [m] */
+  double time;       /* simulated time [s] */
+  int nfields;
+  char names[8][32]; /* field names */
+  double *data[8];   /* nx*nz values each, x fastest (owned by the caller
+                        when writing, by the struct after vfb_vtk_read) */
+} vfb_field2d;
+
+int vfb_vtk_write(const char *path, const vfb_field2d *f, const char *title);
+/* Read a file written by vfb_vtk_write (or any legacy ASCII structured-points
+ * file with cell scalars). Errors are `FILE:LINE: ...`, VFB_EINVAL. */
+int vfb_vtk_read(const char *path, vfb_field2d *f);
+void vfb_vtk_free(vfb_field2d *f);
+/* Index of a field by name, -1 if absent. */
+int vfb_field_index(const vfb_field2d *f, const char *name);
+
+/* ---- Snapshot series: fields/NNNNN.vtk + fields/index.txt ---- */
+typedef struct {
+  char dir[4096];
+  int count;
+  FILE *index;
+} vfb_series;
+
+int vfb_series_open(vfb_series *s, const char *dir, bool append);
+int vfb_series_write(vfb_series *s, const vfb_field2d *f, const char *title);
+void vfb_series_close(vfb_series *s);
+
+/* ---- Progress line on a terminal ---- */
+typedef struct {
+  double wall0, last_print, t0, t_end;
+  bool enabled;
+} vfb_progress;
+
+void vfb_progress_start(vfb_progress *p, double t0, double t_end, bool enabled);
+/* Print "t = x s (p %), speed, ETA" at most 4 times a second. */
+void vfb_progress_update(vfb_progress *p, double t, const char *extra);
+void vfb_progress_end(vfb_progress *p);
+
+#endif

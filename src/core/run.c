@@ -1,0 +1,173 @@
+#include "core/run.h"
+
+#include "core/status.h"
+
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+
+#define VFB_SUMMARY_MAX 128
+
+struct vfb_run {
+  char dir[PATH_MAX];
+  FILE *log;
+  int quiet;
+  double t0;
+  int failed;
+  char reason[1024];
+  int n;
+  char keys[VFB_SUMMARY_MAX][64];
+  char vals[VFB_SUMMARY_MAX][128];
+};
+
+double vfb_wall_time(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+int vfb_mkdir_p(const char *dir) {
+  char tmp[PATH_MAX];
+  snprintf(tmp, sizeof tmp, "%s", dir);
+  for (char *p = tmp + 1; *p; p++) {
+    if (*p != '/') continue;
+    *p = 0;
+    if (mkdir(tmp, 0777) != 0 && errno != EEXIST)
+      VFB_ERROR(VFB_EIO, "cannot create folder '%s': %s", tmp, strerror(errno));
+    *p = '/';
+  }
+  if (mkdir(tmp, 0777) != 0 && errno != EEXIST)
+    VFB_ERROR(VFB_EIO, "cannot create folder '%s': %s", tmp, strerror(errno));
+  return VFB_SUCCESS;
+}
+
+int vfb_run_open(const char *dir, const vfb_scene *sc, vfb_run **out) {
+  *out = NULL;
+  VFB_TRY(vfb_mkdir_p(dir));
+  vfb_run *run = calloc(1, sizeof *run);
+  if (!run) VFB_ERROR(VFB_ENOMEM, "out of memory");
+  snprintf(run->dir, sizeof run->dir, "%s", dir);
+  run->t0 = vfb_wall_time();
+  char path[PATH_MAX + 64];
+  if (sc) {
+    vfb_run_path(run, "scene.resolved", path, sizeof path);
+    FILE *f = fopen(path, "w");
+    if (!f) {
+      free(run);
+      VFB_ERROR(VFB_EIO, "cannot write '%s': %s", path, strerror(errno));
+    }
+    vfb_scene_write(sc, f, NULL);
+    fclose(f);
+  }
+  vfb_run_path(run, "log.txt", path, sizeof path);
+  run->log = fopen(path, "w");
+  if (!run->log) {
+    free(run);
+    VFB_ERROR(VFB_EIO, "cannot write '%s': %s", path, strerror(errno));
+  }
+  *out = run;
+  return VFB_SUCCESS;
+}
+
+const char *vfb_run_path(const vfb_run *run, const char *name, char *buf, size_t n) {
+  snprintf(buf, n, "%s/%s", run->dir, name);
+  return buf;
+}
+
+const char *vfb_run_dir(const vfb_run *run) { return run->dir; }
+void vfb_run_set_quiet(vfb_run *run, int quiet) { run->quiet = quiet; }
+double vfb_run_elapsed(const vfb_run *run) { return vfb_wall_time() - run->t0; }
+
+void vfb_run_log(vfb_run *run, const char *fmt, ...) {
+  char line[4096];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(line, sizeof line, fmt, ap);
+  va_end(ap);
+  if (run->log) {
+    fprintf(run->log, "%s\n", line);
+    fflush(run->log);
+  }
+  if (!run->quiet) fprintf(stderr, "%s\n", line);
+}
+
+static void summary_put(vfb_run *run, const char *key, const char *value) {
+  for (int i = 0; i < run->n; i++)
+    if (!strcmp(run->keys[i], key)) {
+      snprintf(run->vals[i], sizeof run->vals[i], "%s", value);
+      return;
+    }
+  if (run->n >= VFB_SUMMARY_MAX) return;
+  snprintf(run->keys[run->n], sizeof run->keys[0], "%s", key);
+  snprintf(run->vals[run->n], sizeof run->vals[0], "%s", value);
+  run->n++;
+}
+
+void vfb_run_summary_num(vfb_run *run, const char *key, double value) {
+  char buf[64];
+  if (isfinite(value))
+    snprintf(buf, sizeof buf, "%.10g", value);
+  else
+    snprintf(buf, sizeof buf, "nan");
+  summary_put(run, key, buf);
+}
+
+void vfb_run_summary_str(vfb_run *run, const char *key, const char *value) {
+  summary_put(run, key, value);
+}
+
+void vfb_run_fail(vfb_run *run, const char *reason) {
+  if (!run->failed) snprintf(run->reason, sizeof run->reason, "%s", reason);
+  run->failed = 1;
+  vfb_run_log(run, "run failed: %s", reason);
+}
+
+int vfb_run_close(vfb_run *run) {
+  if (!run) return VFB_SUCCESS;
+  char path[PATH_MAX + 64];
+  vfb_run_path(run, "summary.txt", path, sizeof path);
+  int st = VFB_SUCCESS;
+  FILE *f = fopen(path, "w");
+  if (f) {
+    fprintf(f, "status = %s\n", run->failed ? "failed" : "ok");
+    if (run->failed) {
+      for (char *p = run->reason; *p; p++)
+        if (*p == '\n') *p = ' ';
+      fprintf(f, "reason = %s\n", run->reason);
+    }
+    fprintf(f, "wall_s = %.6g\n", vfb_run_elapsed(run));
+    for (int i = 0; i < run->n; i++) fprintf(f, "%s = %s\n", run->keys[i], run->vals[i]);
+    fclose(f);
+  } else {
+    vfb_error_set("cannot write '%s': %s", path, strerror(errno));
+    st = VFB_EIO;
+  }
+  if (run->log) fclose(run->log);
+  free(run);
+  return st;
+}
+
+int vfb_summary_read(const char *path, const char *key, char *value, size_t n) {
+  FILE *f = fopen(path, "r");
+  if (!f) return -1;
+  char line[1024];
+  size_t kl = strlen(key);
+  int found = -1;
+  while (fgets(line, sizeof line, f)) {
+    if (strncmp(line, key, kl) || (line[kl] != ' ' && line[kl] != '=')) continue;
+    char *eq = strchr(line, '=');
+    if (!eq) continue;
+    eq++;
+    while (*eq == ' ') eq++;
+    eq[strcspn(eq, "\r\n")] = 0;
+    snprintf(value, n, "%s", eq);
+    found = 0;
+  }
+  fclose(f);
+  return found;
+}

@@ -1,0 +1,55 @@
+/**
+ * # The run folder
+ *
+ * `vfb run SCENE` writes everything into one folder (`--out`, default
+ * `runs/<scene name>/`):
+ *
+ *     scene.resolved   every parameter, defaults included (parses as a scene)
+ *     log.txt          what the solver said (the same lines as stderr)
+ *     summary.txt      headline numbers, `key = value` one a line, SI units;
+ *                      always `status` (ok | failed), `reason` when failed,
+ *                      and `wall_s`
+ *     *.dat            gnuplot-readable tables (`#` header naming columns)
+ *     *.gp, *.png      figures and the gnuplot scripts that made them
+ *     fields/          VTK snapshots and fields/index.txt (stages with fields)
+ *
+ * The folder is created only after the scene has been validated, so bad
+ * input writes nothing. The summary is written when the run closes, and also
+ * when it fails: a failed run keeps what it had written.
+ */
+#ifndef VFB_RUN_H
+#define VFB_RUN_H
+
+#include "core/scene.h"
+
+#include <stdio.h>
+
+typedef struct vfb_run vfb_run;
+
+/* Create (or reuse) `dir` and write scene.resolved; open log.txt. */
+int vfb_run_open(const char *dir, const vfb_scene *sc, vfb_run **out);
+/* Path of a file inside the run folder ("fields/x.vtk"); returns buf. */
+const char *vfb_run_path(const vfb_run *run, const char *name, char *buf, size_t n);
+const char *vfb_run_dir(const vfb_run *run);
+/* Write a line to log.txt and to stderr (unless quiet). */
+void vfb_run_log(vfb_run *run, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+void vfb_run_set_quiet(vfb_run *run, int quiet);
+/* Summary entries (kept in insertion order; setting a key again replaces it). */
+void vfb_run_summary_num(vfb_run *run, const char *key, double value);
+void vfb_run_summary_str(vfb_run *run, const char *key, const char *value);
+/* Mark the run as failed with a reason (logged too). */
+void vfb_run_fail(vfb_run *run, const char *reason);
+/* Write summary.txt (status, reason, wall_s and the entries) and free. */
+int vfb_run_close(vfb_run *run);
+/* Seconds since vfb_run_open. */
+double vfb_run_elapsed(const vfb_run *run);
+
+/* Wall clock [s] (monotonic). */
+double vfb_wall_time(void);
+/* mkdir -p. */
+int vfb_mkdir_p(const char *dir);
+
+/* Read `key = value` from a summary.txt (returns 0 if found). */
+int vfb_summary_read(const char *path, const char *key, char *value, size_t n);
+
+#endif

@@ -1,0 +1,12 @@
+/**
+ * # Scene keys of the tfm2d stage
+ *
+ * Keys of this stage only; shared keys are in src/core/params.c.
+ */
+#include "core/scene.h"
+
+static const vfb_param_def tfm2d_defs[] = {
+    {NULL, NULL, 0, NULL, 0, 0, 0, NULL, NULL, NULL},
+};
+
+const vfb_param_table vfb_params_tfm2d = {"tfm2d", tfm2d_defs, NULL};
