@@ -104,7 +104,7 @@ double vfb_lun_conductivity(const vfb_kinetic_params *p, double eps_s, double th
   double a = p->rho_s * eps_s * g0 * theta;
   double k_star = a * k_dil / (a + 1.2 * fmax(beta, 0.0) * k_dil / (p->rho_s * eps_s));
   double eg = eta * eps_s * g0;
-  return (k_star / g0) * ((1.0 + 2.4 * eg) * (1.0 + 2.4 * eta * (4.0 * eta - 3.0) * eps_s * g0) +
+  return (k_star / g0) * ((1.0 + 2.4 * eg) * (1.0 + 2.4 * eta * eta * (4.0 * eta - 3.0) * eps_s * g0) +
                           (64.0 / (25.0 * M_PI)) * (41.0 - 33.0 * eta) * eg * eg);
 }
 

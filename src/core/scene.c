@@ -299,11 +299,34 @@ static int ctx_fail(parse_ctx *c, const char *fmt, ...) {
   return 0; /* tell inih to record an error */
 }
 
+/* Check a section header as the reader sees it, so that an unknown section is
+ * reported at its own line (inih only tells us of sections through keys). */
+static char *check_header(parse_ctx *c, char *line) {
+  const char *p = line;
+  while (*p == ' ' || *p == '\t') p++;
+  if (*p != '[') return line;
+  const char *end = strchr(p, ']');
+  if (!end) return line; /* inih reports the syntax error */
+  char name[128];
+  size_t len = (size_t)(end - p - 1);
+  if (len >= sizeof name) len = sizeof name - 1;
+  memcpy(name, p + 1, len);
+  name[len] = 0;
+  if (!section_known(name)) {
+    char list[2048];
+    section_list(list, sizeof list);
+    ctx_fail(c, "unknown section [%s]; allowed: %s", name, list);
+    return NULL; /* stop reading */
+  }
+  return line;
+}
+
 static char *reader_file(char *str, int num, void *stream) {
   parse_ctx *c = stream;
   char *r = fgets(str, num, c->fp);
-  if (r) c->line++;
-  return r;
+  if (!r) return NULL;
+  c->line++;
+  return check_header(c, r);
 }
 
 static char *reader_text(char *str, int num, void *stream) {
@@ -317,7 +340,7 @@ static char *reader_text(char *str, int num, void *stream) {
   }
   str[k] = 0;
   c->line++;
-  return str;
+  return check_header(c, str);
 }
 
 static int assign(vfb_scene *sc, const vfb_param_def *d, const char *value, const char *origin,

@@ -1,0 +1,172 @@
+#!/usr/bin/env python3
+"""Independent reference values for tests/test_closures.c, at 30 digits (mpmath).
+
+Written from the formulas of the sources (shared/reference/closures.md: MFiX forms),
+not from the C code. Regenerate tests/closures_ref.h with:
+    python3 tests/reference/closures_ref.py > tests/closures_ref.h
+"""
+from mpmath import mp, mpf, sqrt, atan, pi, sin, findroot
+
+mp.dps = 30
+d = mpf('238e-6'); rho_g = mpf('1.2'); mu_g = mpf('1.8e-5'); rho_p = mpf(2500); g = mpf('9.81')
+e = mpf('0.97'); phi = mpf('28.5') * pi / 180
+emax = mpf('0.63'); eminf = mpf('0.5'); apc = mpf('1e24'); npc = 10; delta = mpf('0.01')
+Fr = mpf('0.05'); r = 2; s = 5; ncomp = mpf('1.03')
+
+def ergun(eg, u):
+    es = 1 - eg
+    return 150 * es**2 * mu_g / (eg * d**2) + mpf('1.75') * es * rho_g * u / d
+
+def wenyu(eg, u):
+    es = 1 - eg
+    Re = d * u * rho_g * eg / mu_g
+    cdre = 24 * (1 + mpf('0.15') * Re**mpf('0.687')) if Re <= 1000 else mpf('0.44') * Re
+    return mpf(3) / 4 * cdre * mu_g * es * eg**mpf('-2.65') / d**2
+
+def blend(eg, u):
+    w = atan(mpf('262.5') * (eg - mpf('0.8'))) / pi + mpf(1) / 2
+    return (1 - w) * ergun(eg, u) + w * wenyu(eg, u)
+
+def g0cs(x): return (1 - x / 2) / (1 - x)**3
+def g0ma(x):
+    x = min(x, mpf('0.643'))
+    return (1 + mpf('2.5') * x + mpf('4.5094') * x**2 + mpf('4.515439') * x**3) / (1 - (x / mpf('0.64356'))**3)**mpf('0.678021')
+
+eta = (1 + e) / 2
+def p_kin(x, th): return rho_p * x * th * (1 + 4 * eta * x * g0cs(x))
+def mu_b(x, th): return mpf(4) / 3 * (1 + e) * rho_p * d * x**2 * g0cs(x) * sqrt(th / pi)
+def mu_kin(x, th, beta):
+    g0 = g0cs(x)
+    mu_dil = mpf(5) / 96 * rho_p * d * sqrt(pi * th)
+    a = rho_p * x * g0 * th
+    mus = a * mu_dil / (a + 2 * beta * mu_dil / (rho_p * x))
+    mub = mpf(256) / (5 * pi) * mu_dil * x**2 * g0
+    return (2 + mpf('1.6')) / 3 * (mus / (g0 * eta * (2 - eta)) * (1 + mpf(8) / 5 * eta * x * g0) * (1 + mpf(8) / 5 * eta * (3 * eta - 2) * x * g0) + mpf(3) / 5 * eta * mub)
+def k_s(x, th, beta):
+    g0 = g0cs(x)
+    kdil = 75 * rho_p * d * sqrt(pi * th) / (48 * eta * (41 - 33 * eta))
+    a = rho_p * x * g0 * th
+    ks = a * kdil / (a + mpf(6) / 5 * beta * kdil / (rho_p * x))
+    return ks / g0 * ((1 + mpf(12) / 5 * eta * x * g0) * (1 + mpf(12) / 5 * eta**2 * (4 * eta - 3) * x * g0) + mpf(64) / (25 * pi) * (41 - 33 * eta) * (eta * x * g0)**2)
+def diss(x, th): return 48 / sqrt(pi) * eta * (1 - eta) * rho_p * x**2 * g0cs(x) * th**mpf('1.5') / d
+def theta_alg(x, trd, trd2):
+    g0 = g0cs(x)
+    K1 = 2 * (1 + e) * rho_p * g0
+    K3 = d * rho_p / 2 * (sqrt(pi) / (3 * (3 - e)) * ((3 * e + 1) / 2 + mpf(2) / 5 * (1 + e) * (3 * e - 1) * x * g0) + 8 * x * g0 * (1 + e) / (5 * sqrt(pi)))
+    K2 = 4 * d * rho_p * (1 + e) * x * g0 / (3 * sqrt(pi)) - mpf(2) / 3 * K3
+    K4 = 12 * (1 - e**2) * rho_p * g0 / (d * sqrt(pi))
+    a = K4 * x; b = K1 * x * trd; c = -(K2 * trd**2 + 2 * K3 * trd2)
+    es_sqrt_th = (-b + sqrt(b**2 - 4 * a * c)) / (2 * K4)
+    return es_sqrt_th**2 / x**2
+
+def schaeffer(x, gd):
+    P = apc * max(x - emax, 0)**npc
+    if P == 0: return P, mpf(0)
+    mu = P * sin(phi)**2 / sqrt(4 * sin(phi)**2 * (gd**2 / 4))  # I2D = S:S/2 = gd^2/4
+    return P, min(mu, mpf(100))
+
+def pc_ss(x):
+    if x <= eminf: return mpf(0)
+    xl = emax - delta
+    f = lambda y: Fr * (y - eminf)**r / (emax - y)**s
+    if x <= xl: return f(x)
+    slope = Fr * (r * (xl - eminf)**(r - 1) / (emax - xl)**s + s * (xl - eminf)**r / (emax - xl)**(s + 1))
+    return f(xl) + slope * (x - xl)
+
+def pc_prop(x, gd):
+    if x < eminf: return mpf(0)
+    K = rho_p * ((emax - eminf) * gd * d)**2
+    if x > emax - delta: return K / delta**2 + apc * (x + delta - emax)**npc
+    t1 = 2 * atan(mpf(10)**4 * (x - eminf)) / pi
+    return t1 * K / (emax - x)**2
+
+def s2s4(pc, sds, div, th):
+    """Eqs. S2-S4 as MFiX Friction_princeton (SAVAGE = 2)."""
+    if pc == 0: return mpf(0), mpf(0)
+    zeta = max(sqrt(sds + th / d**2), mpf("1e-3"))  # vfb guard friction.zeta_min (MFiX: none)
+    n = sqrt(3) / (2 * sin(phi)) if div >= 0 else ncomp
+    if div == 0:
+        ratio = mpf(1)
+    else:
+        X = 1 - div / (n * sqrt(2) * sin(phi) * zeta)
+        if X < 0: return mpf(0), mpf(0)
+        ratio = X**(n - 1)
+        cap = (n / (n - 1))**(n - 1)
+        if ratio > cap:
+            return pc * cap, mpf(0)
+    pf = pc * ratio
+    mu = sqrt(2) * pf * sin(phi) / (2 * zeta) * (n - (n - 1) * ratio**(1 / (n - 1)))
+    return pf, mu
+
+def ar(): return rho_g * (rho_p - rho_g) * g * d**3 / mu_g**2
+def umf_wy():
+    Re = sqrt(mpf('33.7')**2 + mpf('0.0408') * ar()) - mpf('33.7')
+    return Re * mu_g / (rho_g * d)
+def umf_ergun(es):
+    eg = 1 - es
+    return findroot(lambda U: 150 * es**2 * mu_g * U / (eg**3 * d**2) + mpf('1.75') * es * rho_g * U**2 / (eg**3 * d) - es * (rho_p - rho_g) * g, mpf('0.05'))
+
+W = (rho_p - rho_g) * mpf('0.55') * g * mpf('0.106')
+
+def row(*v): return '{' + ', '.join(mp.nstr(x, 20) for x in v) + '}'
+
+print('/* Generated by tests/reference/closures_ref.py (mpmath, 30 digits): do not edit. */')
+print('/* Material: d_p 238 um, rho_p 2500, air 1.2 / 1.8e-5, e 0.97, phi 28.5 deg, Table S3. */')
+print('static const double ref_ergun[][3] = {  /* eps_g, slip, beta */')
+for eg, u in [('0.40', '0.01'), ('0.45', '0.1'), ('0.6', '0.5'), ('0.75', '1.0'), ('0.8', '0.05')]:
+    print('  ' + row(mpf(eg), mpf(u), ergun(mpf(eg), mpf(u))) + ',')
+print('};')
+print('static const double ref_wen_yu[][3] = {  /* eps_g, slip, beta (last row: Re > 1000) */')
+for eg, u in [('0.85', '0.01'), ('0.95', '0.5'), ('0.999', '2.0'), ('0.9', '0'), ('0.9', '100')]:
+    print('  ' + row(mpf(eg), mpf(u), wenyu(mpf(eg), mpf(u))) + ',')
+print('};')
+print('static const double ref_blend[][3] = {  /* eps_g, slip, beta */')
+for eg, u in [('0.7', '0.1'), ('0.79', '0.1'), ('0.8', '0.1'), ('0.81', '0.1'), ('0.9', '0.1')]:
+    print('  ' + row(mpf(eg), mpf(u), blend(mpf(eg), mpf(u))) + ',')
+print('};')
+print('static const double ref_g0[][3] = {  /* eps_s, Carnahan-Starling, Ma-Ahmadi */')
+for x in ['0.1', '0.3', '0.55', '0.63', '0.645']:
+    print('  ' + row(mpf(x), g0cs(mpf(x)), g0ma(mpf(x))) + ',')
+print('};')
+print('static const double ref_lun[][9] = {  /* eps_s, Theta, beta, p_kin, mu_kin, eta*mu_b, k_s, dissipation, (spare) */')
+for x, th, b in [('0.05', '1e-2', '0'), ('0.3', '1e-3', '0'), ('0.55', '1e-4', '0'), ('0.62', '1e-2', '0'), ('0.3', '1e-3', '5e4'), ('0.55', '1e-4', '1e5')]:
+    x, th, b = mpf(x), mpf(th), mpf(b)
+    print('  ' + row(x, th, b, p_kin(x, th), mu_kin(x, th, b), mu_b(x, th), k_s(x, th, b), diss(x, th), 0) + ',')
+print('};')
+print('static const double ref_theta_alg[][4] = {  /* eps_s, tr D, tr(D.D), Theta */')
+for x, a, b in [('0.3', '-1', '2'), ('0.55', '0', '50'), ('0.6', '5', '30'), ('0.1', '-20', '500')]:
+    print('  ' + row(mpf(x), mpf(a), mpf(b), theta_alg(mpf(x), mpf(a), mpf(b))) + ',')
+print('};')
+print('static const double ref_schaeffer[][4] = {  /* eps_s, gamma_dot, P*, mu_f */')
+for x, gd in [('0.62', '65'), ('0.635', '65'), ('0.64', '65'), ('0.645', '1000'), ('0.65', '65')]:
+    P, mu = schaeffer(mpf(x), mpf(gd))
+    print('  ' + row(mpf(x), mpf(gd), P, mu) + ',')
+print('};')
+print('/* eps_s, gamma_dot (S:S = gd^2/2), div u_s, Theta, p_c, p_f, mu_f */')
+print('static const double ref_srivastava[][7] = {')
+for x, gd, dv, th in [('0.51', '65', '-10', '1e-4'), ('0.55', '65', '-10', '1e-4'), ('0.6', '65', '-10', '1e-4'),
+                      ('0.615', '10', '3', '1e-3'), ('0.625', '65', '-10', '1e-4'), ('0.65', '1', '0', '0'),
+                      ('0.58', '1', '50', '0'), ('0.58', '0.5', '-1000', '0')]:
+    x, gd, dv, th = map(mpf, (x, gd, dv, th))
+    pc = pc_ss(x); pf, mu = s2s4(pc, gd**2 / 2, dv, th)
+    print('  ' + row(x, gd, dv, th, pc, pf, mu) + ',')
+print('};')
+print('static const double ref_proposed[][7] = {')
+for x, gd, dv, th in [('0.5001', '65', '-10', '1e-4'), ('0.55', '65', '-10', '1e-4'), ('0.6', '65', '-10', '1e-4'),
+                      ('0.615', '10', '3', '1e-3'), ('0.625', '65', '-10', '1e-4'), ('0.64', '65', '-10', '1e-4'),
+                      ('0.625', '0', '0', '0'), ('0.58', '1', '50', '0')]:
+    x, gd, dv, th = map(mpf, (x, gd, dv, th))
+    pc = pc_prop(x, gd); pf, mu = s2s4(pc, gd**2 / 2, dv, th)
+    print('  ' + row(x, gd, dv, th, pc, pf, mu) + ',')
+print('};')
+print('static const double ref_umf_wen_yu = %s;  /* m/s */' % mp.nstr(umf_wy(), 20))
+print('static const double ref_archimedes = %s;' % mp.nstr(ar(), 20))
+print('static const double ref_umf_ergun[][2] = {  /* eps_s,mf, U_mf */')
+for x in ['0.5', '0.55', '0.6', '0.625']:
+    print('  ' + row(mpf(x), umf_ergun(mpf(x))) + ',')
+print('};')
+cap_s = findroot(lambda x: apc * (x - emax)**npc - 10 * W, mpf('0.64'))
+cap_p = findroot(lambda x: apc * (x - emax + delta)**npc - 10 * W, mpf('0.63'))
+cap_ss = findroot(lambda x: pc_ss(x) - 10 * W, mpf('0.597'))
+print('/* eps_cap of a 106 mm bed at eps_s = 0.55 (W = %s Pa): Schaeffer, S&S, proposed */' % mp.nstr(W, 12))
+print('static const double ref_eps_cap[3] = {%s, %s, %s};' % (mp.nstr(cap_s, 20), mp.nstr(cap_ss, 20), mp.nstr(cap_p, 20)))
