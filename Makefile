@@ -86,9 +86,10 @@ $(BUILD)/tests/%: tests/%.c $(LIB) tests/vfb_test.h
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) -Itests -MMD -MP -o $@ $< $(LIB) $(LDLIBS) $(TEST_LIBS)
 
+# Notebooks find the scenes through VFB_ROOT (the source tree).
 $(BUILD)/notebooks/%/run: notebooks-c/%.c $(LIB)
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) -MMD -MP -o $@ $< $(LIB) $(LDLIBS)
+	$(CC) $(CFLAGS) -DVFB_ROOT='"$(CURDIR)"' -MMD -MP -o $@ $< $(LIB) $(LDLIBS)
 
 test: deps ## build and run the whole test suite (unit tests, CLI tests, notebooks)
 	@$(MAKE) --no-print-directory all-tests

@@ -1,0 +1,36 @@
+# Literate C to Markdown (the Basilisk convention): a line that starts, after
+# blanks, with /** opens prose, */ closes it; everything else is C code, put in
+# ```c fences. A leading " * " or the block's indentation is stripped from prose.
+function flush_code() {
+  if (ncode > 0) {
+    # drop leading and trailing blank lines of the chunk
+    s = 1; while (s <= ncode && code[s] ~ /^[ \t]*$/) s++
+    e = ncode; while (e >= s && code[e] ~ /^[ \t]*$/) e--
+    if (s <= e) { print "```c"; for (i = s; i <= e; i++) print code[i]; print "```"; print "" }
+  }
+  ncode = 0
+}
+BEGIN { prose = 0; ncode = 0 }
+{
+  line = $0
+  if (!prose && line ~ /^[ \t]*\/\*\*/) {
+    flush_code()
+    prose = 1
+    match(line, /^[ \t]*/); indent = RLENGTH
+    sub(/^[ \t]*\/\*\*[ ]?/, "", line)
+    if (line ~ /\*\/[ \t]*$/) { sub(/[ \t]*\*\/[ \t]*$/, "", line); if (line != "") print line; print ""; prose = 0; next }
+    if (line != "") print line
+    next
+  }
+  if (prose) {
+    closing = (line ~ /\*\/[ \t]*$/)
+    if (closing) sub(/[ \t]*\*\/[ \t]*$/, "", line)
+    if (line ~ /^[ \t]*\* ?/ && line !~ /^[ \t]*\*\*/) sub(/^[ \t]*\* ?/, "", line)
+    else { k = 0; while (k < indent && substr(line, 1, 1) ~ /[ \t]/) { line = substr(line, 2); k++ } }
+    if (!(closing && line ~ /^[ \t]*$/)) print line
+    if (closing) { print ""; prose = 0 }
+    next
+  }
+  code[++ncode] = line
+}
+END { flush_code() }
