@@ -381,7 +381,7 @@ static int cmd_sweep(int argc, char **argv) {
   /* Validate every combination before anything is written. */
   if (ncombo < 1 || o.nvary < 1 || o.nvary > 32) return EXIT_USAGE;
   size_t nslots = (size_t)ncombo * (size_t)o.nvary;
-  char **combo_sets = calloc(nslots < 320000 ? nslots : 320000, sizeof *combo_sets);
+  char **combo_sets = calloc(nslots, sizeof *combo_sets);
   vfb_scene *base = NULL;
   if (!combo_sets) return 1;
   for (long c = 0; c < ncombo; c++) {
@@ -401,6 +401,11 @@ static int cmd_sweep(int argc, char **argv) {
     st = vfb_scene_load(o.scene, sets, ns, &sc);
     if (st) {
       fprintf(stderr, "%s\n", vfb_last_error());
+      vfb_scene_free(base);
+      for (size_t k = 0; k < nslots; k++) free(combo_sets[k]);
+      free(combo_sets);
+      for (int a = 0; a < o.nvary; a++)
+        for (int i = 0; i < ax[a].n; i++) free(ax[a].vals[i]);
       return st == VFB_EINVAL ? EXIT_USAGE : 1;
     }
     if (c == 0)
