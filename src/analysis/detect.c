@@ -1,0 +1,252 @@
+/**
+ * # Bubble detection: threshold, bed surface, connected components
+ *
+ * We threshold the gas value, cut off the freeboard column by column, label
+ * the connected gas cells with a union-find forest (Hoshen-Kopelman style:
+ * each cell is joined to its already visited neighbours, and across the
+ * periodic x boundary the last column is joined to the first), drop the
+ * components smaller than `min_area` cells, and measure area and centroid.
+ * A component that wraps across x has its centroid taken with the cells
+ * unwrapped about the component's circular mean, so a bubble cut in two by
+ * the boundary is one bubble with its true area and centre.
+ */
+#include "analysis/bubbles.h"
+
+#include "core/constants.h"
+#include "core/status.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+void vfb_bubble_opts_default(vfb_bubble_opts *o) {
+  memset(o, 0, sizeof *o);
+  o->threshold = 0.8;
+  o->connectivity = 8;
+  o->min_area = M_PI * 1.5 * 1.5; /* a circle 3 cells across */
+  o->periodic_x = true;
+  o->find_surface = true;
+  o->region_set = false;
+  o->grayscale_map = false;
+  o->lag = 0;
+  o->lag_1t = 0;
+  o->segment = 1000;
+  o->max_jump = 0;
+}
+
+void vfb_bubble_list_free(vfb_bubble_list *l) {
+  free(l->b);
+  l->b = NULL;
+  l->n = l->cap = 0;
+}
+
+void vfb_bubble_work_free(vfb_bubble_work *w) {
+  free(w->label);
+  free(w->parent);
+  free(w->mask);
+  free(w->surface);
+  memset(w, 0, sizeof *w);
+}
+
+static int work_resize(vfb_bubble_work *w, int nx, int nz) {
+  if (w->nx == nx && w->nz == nz && w->label) return VFB_SUCCESS;
+  vfb_bubble_work_free(w);
+  size_t n = (size_t)nx * (size_t)nz;
+  w->label = malloc(n * sizeof *w->label);
+  w->parent = malloc(n * sizeof *w->parent);
+  w->mask = malloc(n);
+  w->surface = malloc((size_t)nx * sizeof *w->surface);
+  if (!w->label || !w->parent || !w->mask || !w->surface) {
+    vfb_bubble_work_free(w);
+    VFB_ERROR(VFB_ENOMEM, "out of memory for a %d x %d frame", nx, nz);
+  }
+  w->nx = nx;
+  w->nz = nz;
+  return VFB_SUCCESS;
+}
+
+/* Union-find with path halving. */
+static int uf_find(int *parent, int a) {
+  while (parent[a] != a) {
+    parent[a] = parent[parent[a]];
+    a = parent[a];
+  }
+  return a;
+}
+
+static void uf_union(int *parent, int a, int b) {
+  a = uf_find(parent, a);
+  b = uf_find(parent, b);
+  if (a == b) return;
+  if (a < b)
+    parent[b] = a;
+  else
+    parent[a] = b;
+}
+
+static int list_push(vfb_bubble_list *l, const vfb_bubble *b) {
+  if (l->n == l->cap) {
+    int cap = l->cap ? 2 * l->cap : 64;
+    vfb_bubble *nb = realloc(l->b, (size_t)cap * sizeof *nb);
+    if (!nb) VFB_ERROR(VFB_ENOMEM, "out of memory for the bubble list");
+    l->b = nb;
+    l->cap = cap;
+  }
+  l->b[l->n++] = *b;
+  return VFB_SUCCESS;
+}
+
+/* Per-component accumulators. */
+typedef struct {
+  int ncells;
+  double sum_cos, sum_sin, sum_z; /* circular mean of x, mean of z (cell units) */
+  double sum_x;                   /* unwrapped x (second pass) */
+  int out;                        /* index in the output list, -1 if dropped */
+} comp_acc;
+
+int vfb_bubble_region(const vfb_frame *f, const vfb_bubble_opts *o, vfb_region *rg) {
+  *rg = (vfb_region){0, f->nx, 0, f->nz};
+  if (!o->region_set) return VFB_SUCCESS;
+  /* Cell i is inside when x0 <= x0 + (i + 1/2) dx < x1. */
+  rg->i0 = (int)ceil((o->region[0] - f->x0) / f->dx - 0.5);
+  rg->i1 = (int)ceil((o->region[1] - f->x0) / f->dx - 0.5);
+  rg->j0 = (int)ceil((o->region[2] - f->z0) / f->dz - 0.5);
+  rg->j1 = (int)ceil((o->region[3] - f->z0) / f->dz - 0.5);
+  if (rg->i0 < 0) rg->i0 = 0;
+  if (rg->j0 < 0) rg->j0 = 0;
+  if (rg->i1 > f->nx) rg->i1 = f->nx;
+  if (rg->j1 > f->nz) rg->j1 = f->nz;
+  if (rg->i1 <= rg->i0 || rg->j1 <= rg->j0)
+    VFB_ERROR(VFB_EINVAL,
+              "--region %g,%g,%g,%g holds no cell of the %d x %d frame (x %g..%g m, z %g..%g m); "
+              "allowed: x_min < x_max, z_min < z_max inside the frame",
+              o->region[0], o->region[1], o->region[2], o->region[3], f->nx, f->nz, f->x0,
+              f->x0 + f->nx * f->dx, f->z0, f->z0 + f->nz * f->dz);
+  return VFB_SUCCESS;
+}
+
+int vfb_bubbles_detect(const vfb_frame *f, const vfb_bubble_opts *o, vfb_bubble_work *w,
+                       vfb_bubble_list *out) {
+  const int nx = f->nx, nz = f->nz;
+  VFB_TRY(work_resize(w, nx, nz));
+  out->n = 0;
+  vfb_region rg;
+  VFB_TRY(vfb_bubble_region(f, o, &rg));
+  /* Periodic wrap only when the region spans the whole width. */
+  const bool wrap = o->periodic_x && rg.i0 == 0 && rg.i1 == nx && nx > 2;
+
+  /* 1. Threshold inside the region. */
+  for (int j = 0; j < nz; j++)
+    for (int i = 0; i < nx; i++) {
+      size_t c = (size_t)i + (size_t)nx * j;
+      bool in = i >= rg.i0 && i < rg.i1 && j >= rg.j0 && j < rg.j1;
+      w->mask[c] = in && f->gas[c] > o->threshold;
+    }
+
+  /* 2. Bed surface, column by column: from the top of the region down, the
+   * gas cells before the first dense cell are freeboard. */
+  for (int i = 0; i < nx; i++) {
+    w->surface[i] = rg.j1;
+    if (!o->find_surface || i < rg.i0 || i >= rg.i1) continue;
+    int j = rg.j1 - 1;
+    while (j >= rg.j0 && w->mask[(size_t)i + (size_t)nx * j]) {
+      w->mask[(size_t)i + (size_t)nx * j] = 0;
+      j--;
+    }
+    w->surface[i] = j + 1;
+  }
+
+  /* 3. Union-find over the gas cells: join each cell to its visited
+   * neighbours (left, below, below-left, below-right), then across x. */
+  for (int j = 0; j < nz; j++)
+    for (int i = 0; i < nx; i++) {
+      int c = i + nx * j;
+      w->parent[c] = c;
+      if (!w->mask[c]) continue;
+      if (i > 0 && w->mask[c - 1]) uf_union(w->parent, c, c - 1);
+      if (j > 0) {
+        if (w->mask[c - nx]) uf_union(w->parent, c, c - nx);
+        if (o->connectivity == 8) {
+          if (i > 0 && w->mask[c - nx - 1]) uf_union(w->parent, c, c - nx - 1);
+          if (i < nx - 1 && w->mask[c - nx + 1]) uf_union(w->parent, c, c - nx + 1);
+        }
+      }
+    }
+  if (wrap)
+    for (int j = 0; j < nz; j++) {
+      int a = nx * j, b = nx - 1 + nx * j; /* first and last cell of row j */
+      if (w->mask[a] && w->mask[b]) uf_union(w->parent, a, b);
+      if (o->connectivity == 8 && j > 0) {
+        if (w->mask[a] && w->mask[b - nx]) uf_union(w->parent, a, b - nx);
+        if (w->mask[b] && w->mask[a - nx]) uf_union(w->parent, b, a - nx);
+      }
+    }
+
+  /* 4. Number the roots and accumulate. */
+  int ncomp = 0;
+  for (int c = 0; c < nx * nz; c++) {
+    w->label[c] = -1;
+    if (w->mask[c] && uf_find(w->parent, c) == c) w->label[c] = ncomp++;
+  }
+  comp_acc *acc = calloc(ncomp ? (size_t)ncomp : 1, sizeof *acc);
+  if (!acc) VFB_ERROR(VFB_ENOMEM, "out of memory for %d components", ncomp);
+  const double two_pi_over_nx = 2 * M_PI / nx;
+  for (int c = 0; c < nx * nz; c++) {
+    if (!w->mask[c]) continue;
+    int k = w->label[uf_find(w->parent, c)];
+    w->label[c] = k;
+    double i = c % nx + 0.5, j = c / nx + 0.5;
+    acc[k].ncells++;
+    acc[k].sum_cos += cos(two_pi_over_nx * i);
+    acc[k].sum_sin += sin(two_pi_over_nx * i);
+    acc[k].sum_z += j;
+  }
+  /* 5. Unwrapped x about the circular mean (plain x without wrap). */
+  double *centre = malloc((ncomp ? (size_t)ncomp : 1) * sizeof *centre);
+  if (!centre) {
+    free(acc);
+    VFB_ERROR(VFB_ENOMEM, "out of memory for %d components", ncomp);
+  }
+  for (int k = 0; k < ncomp; k++) {
+    double a = atan2(acc[k].sum_sin, acc[k].sum_cos);
+    if (a < 0) a += 2 * M_PI;
+    centre[k] = a / two_pi_over_nx;
+  }
+  for (int c = 0; c < nx * nz; c++) {
+    if (!w->mask[c]) continue;
+    int k = w->label[c];
+    double i = c % nx + 0.5;
+    if (wrap) {
+      while (i - centre[k] > 0.5 * nx) i -= nx;
+      while (i - centre[k] < -0.5 * nx) i += nx;
+    }
+    acc[k].sum_x += i;
+  }
+  /* 6. Keep the components of at least min_area cells. */
+  int st = VFB_SUCCESS;
+  for (int k = 0; k < ncomp && st == VFB_SUCCESS; k++) {
+    acc[k].out = -1;
+    if (acc[k].ncells < o->min_area) continue;
+    vfb_bubble b;
+    b.ncells = acc[k].ncells;
+    double xc = acc[k].sum_x / b.ncells;
+    if (wrap) xc = fmod(fmod(xc, nx) + nx, nx);
+    b.x = f->x0 + xc * f->dx;
+    b.z = f->z0 + acc[k].sum_z / b.ncells * f->dz;
+    b.area = b.ncells * f->dx * f->dz;
+    b.d_eq = sqrt(4 * b.area / M_PI);
+    b.label = out->n + 1;
+    b.track = -1;
+    b.u_rise = NAN;
+    acc[k].out = out->n;
+    st = list_push(out, &b);
+  }
+  /* 7. The label map: 0 outside bubbles, list index + 1 inside. */
+  for (int c = 0; c < nx * nz; c++) {
+    int k = w->mask[c] ? w->label[c] : -1;
+    w->label[c] = (k >= 0 && acc[k].out >= 0) ? acc[k].out + 1 : 0;
+  }
+  free(centre);
+  free(acc);
+  return st;
+}
