@@ -120,7 +120,8 @@ format: ## clang-format every C source in place
 lint: ## cppcheck and clang-tidy
 	cppcheck --quiet --enable=warning,performance,portability --inline-suppr \
 	  --suppress=missingIncludeSystem --error-exitcode=1 -Isrc src tests
-	clang-tidy --quiet $(LIB_SRC) $(MAIN_SRC) -- -std=c11 -D_GNU_SOURCE -Isrc $(PKG_CFLAGS)
+	clang-tidy --quiet $(LIB_SRC) $(MAIN_SRC) -- -std=c11 -D_GNU_SOURCE -Isrc $(PKG_CFLAGS) 2>&1 | \
+	  grep -E '^(/|src).*(warning|error):' ; test $${PIPESTATUS[0]} -eq 0
 
 clean: ## remove build folders
 	rm -rf build build-san build-debug

@@ -295,7 +295,7 @@ static int cmd_run(int argc, char **argv) {
   else
     snprintf(dir, sizeof dir, "runs/%s", vfb_scene_name(sc));
   vfb_run *run;
-  if ((st = vfb_run_open(dir, sc, &run))) {
+  if (vfb_run_open(dir, sc, &run) != VFB_SUCCESS) {
     vfb_error_print();
     vfb_scene_free(sc);
     return 1;
@@ -366,24 +366,35 @@ static int cmd_sweep(int argc, char **argv) {
   vary_axis ax[32];
   memset(ax, 0, sizeof ax);
   long ncombo = 1;
+  int rc = 0;
+  char **combo_sets = NULL;
+  size_t nslots = 0;
+  vfb_scene *base = NULL;
   for (int a = 0; a < o.nvary; a++) {
     if (split_vary(o.varies[a], &ax[a])) {
       fprintf(stderr, "vfb: --vary '%s': allowed: section.key=v1,v2,...\n%s", o.varies[a],
               usage_sweep);
-      return EXIT_USAGE;
+      rc = EXIT_USAGE;
+      goto done;
     }
     ncombo *= ax[a].n;
     if (ncombo > 10000) {
-      fprintf(stderr, "vfb: sweep of more than 10000 runs refused\n");
-      return EXIT_USAGE;
+      fprintf(stderr, "vfb: sweep of more than 10000 runs refused; allowed: fewer combinations\n");
+      rc = EXIT_USAGE;
+      goto done;
     }
   }
   /* Validate every combination before anything is written. */
-  if (ncombo < 1 || o.nvary < 1 || o.nvary > 32) return EXIT_USAGE;
-  size_t nslots = (size_t)ncombo * (size_t)o.nvary;
-  char **combo_sets = calloc(nslots, sizeof *combo_sets);
-  vfb_scene *base = NULL;
-  if (!combo_sets) return 1;
+  if (ncombo < 1 || o.nvary < 1 || o.nvary > 32) {
+    rc = EXIT_USAGE;
+    goto done;
+  }
+  nslots = (size_t)ncombo * (size_t)o.nvary;
+  combo_sets = calloc(nslots, sizeof *combo_sets);
+  if (!combo_sets) {
+    rc = 1;
+    goto done;
+  }
   for (long c = 0; c < ncombo; c++) {
     long rem = c;
     const char *sets[MAX_SETS + 32];
@@ -394,19 +405,15 @@ static int cmd_sweep(int argc, char **argv) {
       rem /= ax[a].n;
       char buf[512];
       snprintf(buf, sizeof buf, "%s=%s", ax[a].key, ax[a].vals[idx]);
-      combo_sets[c * o.nvary + a] = strdup(buf);
+      combo_sets[c * o.nvary + a] = strdup(buf); /* NOLINT: freed at done: */
     }
     for (int a = 0; a < o.nvary; a++) sets[ns++] = combo_sets[c * o.nvary + a];
     vfb_scene *sc;
     st = vfb_scene_load(o.scene, sets, ns, &sc);
     if (st) {
       fprintf(stderr, "%s\n", vfb_last_error());
-      vfb_scene_free(base);
-      for (size_t k = 0; k < nslots; k++) free(combo_sets[k]);
-      free(combo_sets);
-      for (int a = 0; a < o.nvary; a++)
-        for (int i = 0; i < ax[a].n; i++) free(ax[a].vals[i]);
-      return st == VFB_EINVAL ? EXIT_USAGE : 1;
+      rc = st == VFB_EINVAL ? EXIT_USAGE : 1;
+      goto done;
     }
     if (c == 0)
       base = sc;
@@ -418,10 +425,10 @@ static int cmd_sweep(int argc, char **argv) {
     snprintf(dir, sizeof dir, "%s", o.out);
   else
     snprintf(dir, sizeof dir, "runs/%s-sweep", vfb_scene_name(base));
-  vfb_scene_free(base);
-  if ((st = vfb_mkdir_p(dir))) {
+  if (vfb_mkdir_p(dir)) {
     vfb_error_print();
-    return 1;
+    rc = 1;
+    goto done;
   }
   int jobs = o.jobs ? o.jobs : (int)sysconf(_SC_NPROCESSORS_ONLN);
   if (jobs < 1) jobs = 1;
@@ -433,7 +440,8 @@ static int cmd_sweep(int argc, char **argv) {
       pid_t pid = fork();
       if (pid < 0) {
         perror("vfb: fork");
-        return 1;
+        rc = 1;
+        goto done;
       }
       if (pid == 0) {
         char out[PATH_MAX + 32], logp[PATH_MAX + 64];
@@ -499,7 +507,8 @@ static int cmd_sweep(int argc, char **argv) {
   FILE *f = fopen(path, "w");
   if (!f) {
     perror("vfb: sweep.dat");
-    return 1;
+    rc = 1;
+    goto done;
   }
   fprintf(f, "# vfb sweep of %s: one row per run (run-NNN/), ok = 1 when status = ok\n", o.scene);
   fprintf(f, "# run");
@@ -550,11 +559,15 @@ static int cmd_sweep(int argc, char **argv) {
   }
   printf("%ld runs (%ld failed) in %.1f s: %s/sweep.dat\n", ncombo, failed, vfb_wall_time() - t0,
          dir);
-  for (long c = 0; c < ncombo * o.nvary; c++) free(combo_sets[c]);
+  rc = failed ? 1 : 0;
+done:
+  vfb_scene_free(base);
+  if (combo_sets)
+    for (size_t k = 0; k < nslots; k++) free(combo_sets[k]);
   free(combo_sets);
   for (int a = 0; a < o.nvary; a++)
     for (int i = 0; i < ax[a].n; i++) free(ax[a].vals[i]);
-  return failed ? 1 : 0;
+  return rc;
 }
 
 /* ------------------------------------------------------------------ */
