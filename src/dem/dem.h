@@ -1,0 +1,163 @@
+/**
+ * # A compact soft-sphere DEM
+ *
+ * Spheres with Hertz-Mindlin contacts in the LIGGGHTS form (`pair gran model
+ * hertz tangential history`, ../shared/reference/closures.md section 9),
+ * integrated by velocity Verlet (kick-drift-kick, as LIGGGHTS' `fix
+ * nve/sphere`: the contact forces see the half-step velocities).
+ *
+ * ## Domain
+ * Periodic in x (width Lx), walls at y = 0 and y = Ly (the depth of the
+ * quasi-2D slab), a wall at the bottom z = 0 and, optionally, a lid at z = Lz.
+ * Gravity points down (-z) with magnitude g(t) (oscillating gravity for
+ * vibration, core/flow.h); a tilt by theta in the x-z plane turns the bottom
+ * into an incline.
+ *
+ * ## Data layout
+ * Structure of arrays, index i = 0..n-1: x[3i+k] is component k of the
+ * position of particle i. Each particle keeps the tangential history of its
+ * own contacts in MAXC slots: partner id (j >= 0 a particle, < 0 a wall) and
+ * the shear displacement xi. Every pair contact is evaluated from both sides
+ * (a full neighbour list): the two evaluations are exact negatives of each
+ * other in IEEE arithmetic, so Newton's third law holds to the last bit, and
+ * the loop over particles runs in parallel without atomics.
+ *
+ * ## Neighbours
+ * Verlet lists with a skin, built from linked cells (counting sort); the list
+ * is rebuilt when a particle has moved more than half the skin. skin = 0
+ * rebuilds every step (plain linked cells).
+ */
+#ifndef VFB_DEM_H
+#define VFB_DEM_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#define VFB_DEM_MAXC 24 /* contact slots per particle (12 for equal spheres + walls) */
+
+enum { VFB_DEM_WALL_BOTTOM = -1, VFB_DEM_WALL_Y0 = -2, VFB_DEM_WALL_Y1 = -3, VFB_DEM_WALL_TOP = -4 };
+
+/* Material and contact law (same material for particles and walls). */
+typedef struct {
+  double young;       /* Young's modulus E [Pa] */
+  double poisson;     /* Poisson's ratio nu [-] */
+  double restitution; /* e in (0, 1] [-] */
+  double friction;    /* Coulomb friction mu, particle-particle and particle-wall [-] */
+  double rho_p;       /* particle density [kg/m^3] */
+  /* derived by vfb_dem_law_init */
+  double y_star;      /* Y* = E / (2 (1 - nu^2)) [Pa] */
+  double g_star;      /* G* = E / (4 (2 - nu)(1 + nu)) [Pa] */
+  double beta;        /* ln e / sqrt(ln^2 e + pi^2) [-] */
+  double y_star_wall, g_star_wall; /* wall: E_wall -> infinity is not LIGGGHTS; same material */
+} vfb_dem_law;
+
+void vfb_dem_law_init(vfb_dem_law *law);
+
+/* One Hertz-Mindlin contact (LIGGGHTS hertz + tangential history).
+ *   delta  overlap > 0 [m];  r_eff, m_eff  R*, m* [m], [kg]
+ *   n      unit normal from the partner to this particle
+ *   v_rel  velocity of this particle's contact point relative to the partner's [m/s]
+ *   xi     shear displacement (in: last step's, out: this step's) [m]
+ * Out: f_n (normal force on this particle, vector), f_t (tangential force);
+ * returns the elastic energy stored in the normal spring (8/15) Y* sqrt(R*) delta^(5/2)
+ * plus the tangential spring k_t |xi|^2 / 2 [J]. */
+double vfb_dem_contact(const vfb_dem_law *law, double y_star, double g_star, double delta,
+                       double r_eff, double m_eff, const double n[3], const double v_rel[3],
+                       double xi[3], double dt, double f_n[3], double f_t[3]);
+
+/* Rayleigh time t_R = pi R sqrt(rho/G) / (0.1631 nu + 0.8766), G = E / (2 (1 + nu))
+ * (LIGGGHTS fix check/timestep/gran) [s]. */
+double vfb_dem_rayleigh_time(double radius, double rho_p, double young, double poisson);
+/* Hertz contact duration of a head-on elastic impact at relative speed v:
+ * t_H = 2.87 (m*^2 / (R* Y*^2 v))^(1/5) (Johnson 1985, Eq. 11.24) [s]. */
+double vfb_dem_hertz_time(double m_eff, double r_eff, double y_star, double v);
+
+/* Gas seen by the particles (NULL: no gas, nothing is computed). */
+typedef struct {
+  double rho_g, mu_g;       /* [kg/m^3], [Pa s] */
+  int drag_model;           /* vfb_drag_model */
+  double u_g[3];            /* uniform interstitial gas velocity [m/s] */
+  double dp_dz;             /* gas pressure gradient dp/dz (hydrostatic: -rho_g g) [Pa/m] */
+  /* eps_s on an nx-by-nz grid over the slab (cell-volume method) */
+  int nx, nz;
+  double dx, dz;
+  double *eps_s;            /* nx*nz, x fastest */
+} vfb_dem_gas;
+
+typedef struct {
+  /* particles */
+  int n, cap;
+  double *x, *v, *w;        /* position, velocity, angular velocity (3n each) */
+  double *f, *t;            /* force, torque on each particle (3n) */
+  double *r, *m, *inertia;  /* radius, mass, moment of inertia (n) */
+  double *fc;               /* total contact force (3n) */
+  double *fc_n;             /* normal part of the contact force (3n) */
+  double *fc_sum;           /* sum of contact-force magnitudes (n) [N] */
+  double *x_list;           /* positions at the last list build (3n) */
+  int *hist_id[2];          /* contact slots (MAXC n), -9 = empty */
+  double *hist_xi[2];       /* shear displacements (3 MAXC n) */
+  int hist_cur;
+  /* domain */
+  double lx, ly, lz;        /* [m]; lz is the lid height when top_wall */
+  bool top_wall;
+  /* driving */
+  double g;                 /* gravity magnitude now [m/s^2] */
+  double tilt;              /* tilt of gravity in the x-z plane [rad] */
+  double dt, time;
+  long steps;
+  vfb_dem_law law;
+  vfb_dem_gas *gas;
+  /* neighbours */
+  double skin;              /* [m] */
+  int *nbr, nbr_cap, *nbr_n;
+  int *cell_start, *cell_part, ncx, ncy, ncz, ncell_cap;
+  double cell_size;
+  long list_builds;
+  /* diagnostics of the last force evaluation */
+  double wall_force[4][3];  /* force the particles exert on each wall [N] */
+  double e_elastic;         /* elastic energy in contacts [J] */
+  int max_contacts;
+  int overflow;             /* set when a slot or list overflowed */
+} vfb_dem;
+
+int vfb_dem_init(vfb_dem *s, int cap, double lx, double ly, double lz, bool top_wall,
+                 const vfb_dem_law *law, double dt, double skin);
+void vfb_dem_free(vfb_dem *s);
+/* Append a particle (returns its index or -1 when full). */
+int vfb_dem_add(vfb_dem *s, const double x[3], const double v[3], double d);
+/* Compute forces for the current positions (call once before the first step). */
+int vfb_dem_forces(vfb_dem *s);
+/* One velocity-Verlet step. VFB_ESOLVER on a NaN or an overflow (message set). */
+int vfb_dem_step(vfb_dem *s);
+/* Energies [J]: translational + rotational kinetic, gravitational (z), elastic. */
+double vfb_dem_kinetic_energy(const vfb_dem *s);
+double vfb_dem_potential_energy(const vfb_dem *s);
+/* Largest speed [m/s]. */
+double vfb_dem_max_speed(const vfb_dem *s);
+
+/* Random insertion without overlap into [0,lx] x [0,ly] x [z0, z1] (GSL mt19937).
+ * Returns the number inserted (may be fewer than n when the region is full). */
+int vfb_dem_insert_random(vfb_dem *s, int n, double d, double d_spread, double z0, double z1,
+                          unsigned long seed, double gap);
+/* Check a set of particles: overlaps beyond tol x the smaller diameter and
+ * particles outside the box. Returns -1 if fine, else the index of the first
+ * offending particle, with `why` filled. */
+int vfb_dem_check_state(const vfb_dem *s, double tol, char *why, size_t n);
+
+/* ---- gas coupling pieces (separate so that a coupled solver can reuse them) ---- */
+/* eps_s by the cell-volume method: each particle's whole volume goes to the
+ * cell holding its centre; eps_s = sum V_p / (dx dz Ly). */
+void vfb_dem_eps_s_cells(const vfb_dem *s, int nx, int nz, double dx, double dz, double *eps_s);
+/* Drag on one particle from the continuum coefficient beta (Gidaspow):
+ * F = beta V_p (u_g - v_p) / eps_s, with beta = vfb_drag_beta(eps_g, |u_g - v_p|) of the cell.
+ * For eps_s -> 0 beta/eps_s has a finite limit (Wen-Yu); eps_s is floored at VFB_EPS_S_TINY. */
+void vfb_dem_drag_force(int drag_model, double rho_g, double mu_g, double d_p, double eps_s,
+                        const double u_g[3], const double v_p[3], double f[3]);
+
+/* Particle CSV: header "x y z vx vy vz d" (commas or spaces), one particle a line. */
+int vfb_dem_read_csv(const char *path, double **rows, int *n);
+int vfb_dem_write_csv(const vfb_dem *s, const char *path);
+/* Legacy VTK polydata: points with velocity, radius, contact force over weight. */
+int vfb_dem_write_vtk(const vfb_dem *s, const char *path);
+
+#endif
