@@ -69,6 +69,8 @@ static const vfb_param_def core_defs[] = {
            "Gidaspow (Ergun below eps_g 0.8, Wen-Yu above) or the Huilin-Gidaspow atan blend"),
 
     /* [kinetic] : Lun et al. (1984) kinetic theory */
+    CHOICE("kinetic", "model", "lun", "lun",
+           "kinetic theory of the solids stress (Table S4: Lun et al. 1984, MFiX LUN_1984)"),
     CHOICE("kinetic", "radial", "carnahan_starling", "carnahan_starling|ma_ahmadi",
            "radial distribution function g0"),
     CHOICE("kinetic", "theta", "algebraic", "algebraic|pde",

@@ -116,8 +116,8 @@ print('static const double ref_ergun[][3] = {  /* eps_g, slip, beta */')
 for eg, u in [('0.40', '0.01'), ('0.45', '0.1'), ('0.6', '0.5'), ('0.75', '1.0'), ('0.8', '0.05')]:
     print('  ' + row(mpf(eg), mpf(u), ergun(mpf(eg), mpf(u))) + ',')
 print('};')
-print('static const double ref_wen_yu[][3] = {  /* eps_g, slip, beta (last row: Re > 1000) */')
-for eg, u in [('0.85', '0.01'), ('0.95', '0.5'), ('0.999', '2.0'), ('0.9', '0'), ('0.9', '100')]:
+print('static const double ref_wen_yu[][3] = {  /* eps_g, slip, beta (last 3 rows: Re > 1000) */')
+for eg, u in [('0.85', '0.01'), ('0.95', '0.5'), ('0.999', '2.0'), ('0.9', '0'), ('0.9', '100'), ('0.95', '50'), ('0.85', '80')]:
     print('  ' + row(mpf(eg), mpf(u), wenyu(mpf(eg), mpf(u))) + ',')
 print('};')
 print('static const double ref_blend[][3] = {  /* eps_g, slip, beta */')
@@ -143,10 +143,12 @@ for x, gd in [('0.62', '65'), ('0.635', '65'), ('0.64', '65'), ('0.645', '1000')
     print('  ' + row(mpf(x), mpf(gd), P, mu) + ',')
 print('};')
 print('/* eps_s, gamma_dot (S:S = gd^2/2), div u_s, Theta, p_c, p_f, mu_f */')
+print('/* rows per branch: S&S zero (eps <= minf), power law, linear extension, and the X < 0 and cap cases of Eq. S2 */')
 print('static const double ref_srivastava[][7] = {')
 for x, gd, dv, th in [('0.51', '65', '-10', '1e-4'), ('0.55', '65', '-10', '1e-4'), ('0.6', '65', '-10', '1e-4'),
                       ('0.615', '10', '3', '1e-3'), ('0.625', '65', '-10', '1e-4'), ('0.65', '1', '0', '0'),
-                      ('0.58', '1', '50', '0'), ('0.58', '0.5', '-1000', '0')]:
+                      ('0.7', '20', '-1', '1e-3'), ('0.58', '1', '50', '0'), ('0.58', '0.5', '-1000', '0'),
+                      ('0', '65', '-10', '1e-4'), ('0.3', '65', '-10', '1e-4'), ('0.5', '65', '-10', '1e-4')]:
     x, gd, dv, th = map(mpf, (x, gd, dv, th))
     pc = pc_ss(x); pf, mu = s2s4(pc, gd**2 / 2, dv, th)
     print('  ' + row(x, gd, dv, th, pc, pf, mu) + ',')
@@ -154,7 +156,8 @@ print('};')
 print('static const double ref_proposed[][7] = {')
 for x, gd, dv, th in [('0.5001', '65', '-10', '1e-4'), ('0.55', '65', '-10', '1e-4'), ('0.6', '65', '-10', '1e-4'),
                       ('0.615', '10', '3', '1e-3'), ('0.625', '65', '-10', '1e-4'), ('0.64', '65', '-10', '1e-4'),
-                      ('0.625', '0', '0', '0'), ('0.58', '1', '50', '0')]:
+                      ('0.625', '0', '0', '0'), ('0.58', '1', '50', '0'),
+                      ('0', '65', '-10', '1e-4'), ('0.3', '65', '-10', '1e-4'), ('0.4999', '65', '-10', '1e-4')]:
     x, gd, dv, th = map(mpf, (x, gd, dv, th))
     pc = pc_prop(x, gd); pf, mu = s2s4(pc, gd**2 / 2, dv, th)
     print('  ' + row(x, gd, dv, th, pc, pf, mu) + ',')
