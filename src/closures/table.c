@@ -80,7 +80,7 @@ static int write_mu_gp(const char *dir, double lo, double hi) {
           "set ylabel 'frictional viscosity {/Symbol m}_s^f (Pa s)'\n"
           "set key top left box opaque\n"
           "pos(y) = (y > 0 ? y : 1/0)\n"
-          "plot 'closures.dat' u 1:(pos($10)) w l lw 2.5 t 'Schaeffer (capped at mu_max)', \\\n"
+          "plot 'closures.dat' u 1:(pos($10)) w l lw 2.5 t 'Schaeffer (capped at 100 Pa s)', \\\n"
           "     '' u 1:(pos($12)) w l lw 2.5 t 'Srivastava-Sundaresan', \\\n"
           "     '' u 1:(pos($14)) w l lw 2.5 t 'proposed'\n",
           lo, hi);
