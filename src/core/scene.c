@@ -532,20 +532,23 @@ int vfb_scene_set(vfb_scene *sc, const char *assignment, int index) {
   return VFB_SUCCESS;
 }
 
-int vfb_scene_load(const char *path, const char *const *sets, int nset, vfb_scene **out) {
-  *out = NULL;
+/* A new scene named after `name`, with an include stack; NULL on no memory. */
+static vfb_scene *scene_begin(const char *name, char (**stack)[PATH_MAX]) {
   vfb_scene *sc = scene_new();
-  if (!sc) VFB_ERROR(VFB_ENOMEM, "out of memory");
-  char(*stack)[PATH_MAX] = calloc(VFB_SCENE_MAX_DEPTH, PATH_MAX);
-  if (!stack) {
+  *stack = sc ? calloc(VFB_SCENE_MAX_DEPTH, PATH_MAX) : NULL;
+  if (!*stack) {
     vfb_scene_free(sc);
-    VFB_ERROR(VFB_ENOMEM, "out of memory");
+    vfb_error_set("out of memory");
+    return NULL;
   }
-  snprintf(sc->path, sizeof sc->path, "%s", path);
-  set_name(sc, path);
-  int st = parse_file(sc, path, NULL, 0, stack);
+  snprintf(sc->path, sizeof sc->path, "%s", name);
+  set_name(sc, name);
+  return sc;
+}
+
+/* Validate and hand over the scene, or free it on failure. */
+static int scene_end(vfb_scene *sc, char (*stack)[PATH_MAX], int st, vfb_scene **out) {
   free(stack);
-  for (int i = 0; !st && i < nset; i++) st = vfb_scene_set(sc, sets[i], i + 1);
   if (!st) st = validate(sc);
   if (st) {
     vfb_scene_free(sc);
@@ -555,17 +558,21 @@ int vfb_scene_load(const char *path, const char *const *sets, int nset, vfb_scen
   return VFB_SUCCESS;
 }
 
+int vfb_scene_load(const char *path, const char *const *sets, int nset, vfb_scene **out) {
+  *out = NULL;
+  char(*stack)[PATH_MAX];
+  vfb_scene *sc = scene_begin(path, &stack);
+  if (!sc) return VFB_ENOMEM;
+  int st = parse_file(sc, path, NULL, 0, stack);
+  for (int i = 0; !st && i < nset; i++) st = vfb_scene_set(sc, sets[i], i + 1);
+  return scene_end(sc, stack, st, out);
+}
+
 int vfb_scene_load_string(const char *name, const char *text, vfb_scene **out) {
   *out = NULL;
-  vfb_scene *sc = scene_new();
-  if (!sc) VFB_ERROR(VFB_ENOMEM, "out of memory");
-  char(*stack)[PATH_MAX] = calloc(VFB_SCENE_MAX_DEPTH, PATH_MAX);
-  if (!stack) {
-    vfb_scene_free(sc);
-    VFB_ERROR(VFB_ENOMEM, "out of memory");
-  }
-  snprintf(sc->path, sizeof sc->path, "%s", name);
-  set_name(sc, name);
+  char(*stack)[PATH_MAX];
+  vfb_scene *sc = scene_begin(name, &stack);
+  if (!sc) return VFB_ENOMEM;
   parse_ctx c = {0};
   c.sc = sc;
   c.file = name;
@@ -574,15 +581,7 @@ int vfb_scene_load_string(const char *name, const char *text, vfb_scene **out) {
   c.file_id = sc->next_file_id++;
   snprintf(c.dir, sizeof c.dir, ".");
   snprintf(stack[0], PATH_MAX, "<string:%s>", name);
-  int st = run_parser(&c, reader_text);
-  free(stack);
-  if (!st) st = validate(sc);
-  if (st) {
-    vfb_scene_free(sc);
-    return st;
-  }
-  *out = sc;
-  return VFB_SUCCESS;
+  return scene_end(sc, stack, run_parser(&c, reader_text), out);
 }
 
 /* ---------------------------------------------------------------------- */
