@@ -341,9 +341,6 @@ static int cmd_analyze(int argc, char **argv) {
       fprintf(stderr, "vfb analyze: warning: %g frames per vibration period is not an integer; "
                       "lags rounded to %d and %d frames\n",
               per, o.lag_1t, o.lag);
-  } else if (!o.lag) {
-    fprintf(stderr, "vfb analyze: warning: no vibration frequency known (give --frequency or "
-                    "--lag); correlations are nan\n");
   }
   snprintf(summary, sizeof summary, "%s/summary.txt", out_dir);
   vfb_analysis_output out = {out_dir, summary, figure_frame, figure, frequency, desc};
@@ -354,6 +351,9 @@ static int cmd_analyze(int argc, char **argv) {
     vfb_error_print();
     return st == VFB_EINVAL ? EXIT_USAGE : 1;
   }
+  if (!o.lag)
+    fprintf(stderr, "vfb analyze: warning: no vibration frequency known (give --frequency or "
+                    "--lag); correlations are nan\n");
   printf("%d frames, %d segments, %.2f bubbles per frame\n", sum.frames, sum.segments,
          sum.count.mean);
   printf("D_b = %.3g mm (sd over segments %.2g), u_b = %.3g m/s, lambda_H = %.3g mm, "

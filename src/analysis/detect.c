@@ -102,6 +102,7 @@ typedef struct {
   double sum_cos, sum_sin, sum_z; /* circular mean of x, mean of z (cell units) */
   double sum_x;                   /* unwrapped x (second pass) */
   int out;                        /* index in the output list, -1 if dropped */
+  int freeboard;                  /* holds a freeboard cell */
 } comp_acc;
 
 int vfb_bubble_region(const vfb_frame *f, const vfb_bubble_opts *o, vfb_region *rg) {
@@ -144,13 +145,13 @@ int vfb_bubbles_detect(const vfb_frame *f, const vfb_bubble_opts *o, vfb_bubble_
     }
 
   /* 2. Bed surface, column by column: from the top of the region down, the
-   * gas cells before the first dense cell are freeboard. */
+   * gas cells before the first dense cell are freeboard (mask 2). */
   for (int i = 0; i < nx; i++) {
     w->surface[i] = rg.j1;
     if (!o->find_surface || i < rg.i0 || i >= rg.i1) continue;
     int j = rg.j1 - 1;
     while (j >= rg.j0 && w->mask[(size_t)i + (size_t)nx * j]) {
-      w->mask[(size_t)i + (size_t)nx * j] = 0;
+      w->mask[(size_t)i + (size_t)nx * j] = 2; /* freeboard */
       j--;
     }
     w->surface[i] = j + 1;
@@ -182,7 +183,8 @@ int vfb_bubbles_detect(const vfb_frame *f, const vfb_bubble_opts *o, vfb_bubble_
       }
     }
 
-  /* 4. Number the roots and accumulate. */
+  /* 4. Number the roots and accumulate; a component holding a freeboard
+   * cell (a bubble that has opened into the freeboard) is freeboard. */
   int ncomp = 0;
   for (int c = 0; c < nx * nz; c++) {
     w->label[c] = -1;
@@ -197,6 +199,7 @@ int vfb_bubbles_detect(const vfb_frame *f, const vfb_bubble_opts *o, vfb_bubble_
     w->label[c] = k;
     double i = c % nx + 0.5, j = c / nx + 0.5;
     acc[k].ncells++;
+    if (w->mask[c] == 2) acc[k].freeboard = 1;
     acc[k].sum_cos += cos(two_pi_over_nx * i);
     acc[k].sum_sin += sin(two_pi_over_nx * i);
     acc[k].sum_z += j;
@@ -226,7 +229,7 @@ int vfb_bubbles_detect(const vfb_frame *f, const vfb_bubble_opts *o, vfb_bubble_
   int st = VFB_SUCCESS;
   for (int k = 0; k < ncomp && st == VFB_SUCCESS; k++) {
     acc[k].out = -1;
-    if (acc[k].ncells < o->min_area) continue;
+    if (acc[k].freeboard || acc[k].ncells < o->min_area) continue;
     vfb_bubble b;
     b.ncells = acc[k].ncells;
     double xc = acc[k].sum_x / b.ncells;
