@@ -1,0 +1,304 @@
+/** # Lesson 5: measuring bubbles the way the experiments do
+
+Guo et al. (PNAS 2021) film their vibrated bed at 50 frames per second and
+describe structured bubbling by five numbers: the bubble diameter $D_b$, the
+rise velocity $u_b$, the horizontal and the vertical bubble distances
+$\lambda_H$ and $\lambda_V$, and a *correlation coefficient* that says how
+well the bubble pattern repeats. Their SI ("Experiments") says how the
+numbers are averaged: every frame is measured, the 9000 frames of a
+3-minute film are split into 9 segments of 1000 frames, each quantity is
+averaged within a segment, and the table reports the mean ± standard
+deviation of the 9 segment averages. The exact definitions of the five
+numbers are in the main paper, not in our sources, so vfb makes each choice
+explicit and an option of `vfb analyze`.
+
+In this lesson we build a synthetic bed whose answers we know, measure it
+step by step with the functions of `src/analysis/bubbles.h`, and then run
+the whole analysis as `vfb analyze` does. A two-fluid (tfm2d) run does not
+exist yet in vfb; at the end we show the two commands that will analyse one,
+and those for a folder of camera frames.
+*/
+#include "analysis/bubbles.h"
+#include "core/output.h"
+#include "core/run.h"
+#include "core/status.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static void check(int st) {
+  if (st != VFB_SUCCESS) {
+    fprintf(stderr, "%s\n", vfb_last_error());
+    exit(1);
+  }
+}
+
+/** ## A bed with known bubbles
+
+Our synthetic bed is an emulsion of solids fraction $\varepsilon_s = 0.55$
+up to a flat surface at 100 mm, with an empty freeboard above. Circular voids
+of diameter $D = 8$ mm rise at $u = 0.1$ m/s. One row of five bubbles leaves
+$z = 10$ mm every vibration period $T = 1/f$ ($f = 5$ Hz), and successive rows
+sit at alternating positions, half a spacing apart: a triangular lattice.
+So the answers are
+$$D_b = 8\ \mathrm{mm},\quad \lambda_H = L/5 = 20\ \mathrm{mm},\quad
+  \lambda_V = u/f = 20\ \mathrm{mm},\quad u_b = 0.1\ \mathrm{m/s},$$
+and the pattern repeats after *two* periods (after one, the rows have
+swapped positions). With 50 frames per second a period is $N_T = 10$ frames
+and the pattern period $N_P = 20$ frames. The cells are 0.5 mm, like a fine
+two-fluid grid or a coarse camera. We write the snapshots as a run folder,
+in the VTK format that every vfb stage writes (`fields/NNNNN.vtk` and
+`fields/index.txt`). */
+int main(void) {
+  const int quick = getenv("VFB_NOTEBOOK_TEST") != NULL;
+  const int frames = quick ? 40 : 200;
+  vfb_synthetic_bed bed;
+  vfb_synthetic_default(&bed);
+  check(vfb_synthetic_run(&bed, frames, "lattice"));
+  printf("synthetic lattice: %d frames of %d x %d cells, D = %g mm, lambda_H = %g mm, "
+         "u = %g m/s, lambda_V = u/f = %g mm\n",
+         frames, bed.nx, bed.nz, 1e3 * bed.diameter, 1e3 * bed.lambda_h, bed.u_rise,
+         1e3 * bed.u_rise / bed.frequency);
+
+  /** ## One frame, step by step
+
+  We read one snapshot back. A simulation gives $\varepsilon_s$; we look at
+  the gas fraction $\varepsilon_g = 1 - \varepsilon_s$, so that "bubble" is
+  always "value above a threshold" (for camera frames the value is the
+  normalized intensity, or one minus it when bubbles are dark). */
+  vfb_frame_source *src = NULL;
+  check(vfb_source_open_run("lattice", &src));
+  vfb_frame f = {0};
+  check(vfb_source_read(src, 7, &f));
+
+  /** **Threshold.** A cell is gas where $\varepsilon_g > 0.8$ (an emulsion
+  at minimum fluidization has $\varepsilon_g \approx 0.45$, a bubble close to
+  1).
+
+  **Freeboard.** Above the bed surface everything is gas too, and it is
+  not a bubble. We find the surface column by column: scanning a column
+  from the top down, the gas cells met before the first dense cell are
+  freeboard. A bubble that has opened into the freeboard is connected to it
+  and is dropped with it.
+
+  **Connected components.** Gas cells that touch (8 neighbours by default,
+  4 as an option) form one bubble. We label them with a union-find forest:
+  each cell is joined to its already visited neighbours, and, because the
+  simulated bed is periodic in $x$, the last column is joined to the first,
+  so a bubble cut by the boundary counts once, with its whole area.
+  Regions smaller than a circle three cells across ($\pi\,1.5^2 \approx 7$
+  cells) are noise and dropped.
+
+  **Size.** Each bubble's area $A$ gives its equivalent-circle diameter
+  $D = \sqrt{4A/\pi}$; the frame's $D_b$ is the number average. */
+  vfb_bubble_opts o;
+  vfb_bubble_opts_default(&o);
+  vfb_bubble_work w = {0};
+  vfb_bubble_list l = {0};
+  check(vfb_bubbles_detect(&f, &o, &w, &l));
+  double d_b, sd_d_b, lambda_h, lambda_v;
+  vfb_bubbles_diameter(&l, &d_b, &sd_d_b);
+  printf("\nframe 7 (t = %.2f s): %d bubbles, bed surface at z = %.1f mm\n", f.time, l.n,
+         1e3 * (f.z0 + w.surface[0] * f.dz));
+  printf("  first bubbles:   x [mm]   z [mm]   cells   D [mm]\n");
+  for (int k = 0; k < l.n && k < 6; k++)
+    printf("               %8.2f %8.2f %7d %8.3f\n", 1e3 * l.b[k].x, 1e3 * l.b[k].z,
+           l.b[k].ncells, 1e3 * l.b[k].d_eq);
+  printf("  D_b = %.3f mm (true 8), sigma_Db/D_b = %.3f\n", 1e3 * d_b, sd_d_b / d_b);
+
+  /** The measured $D_b$ is 8.14 mm, 1.7 % above the true 8 mm: a disc of
+  16 cells across drawn on a grid (a cell counts when its centre is inside)
+  holds a few more cells than $\pi D^2/4$. This pixelation error falls as the
+  bubble spans more cells; at 3 cells across it would be tens of per cent,
+  which is one reason for the minimum area.
+
+  **Distances.** For each bubble, $\lambda_H$ is the horizontal distance to
+  the nearest other bubble whose centroid is within one bubble diameter in
+  height (its row), across the periodic boundary too; $\lambda_V$ is the
+  vertical distance to the nearest bubble centroid more than one diameter
+  higher (in the row above). Bubbles with no such partner (alone in a row,
+  or in the top row) do not count; a frame where none has one gets `nan`,
+  never 0. */
+  vfb_bubbles_spacing(&l, f.nx * f.dx, o.periodic_x, &lambda_h, &lambda_v);
+  printf("  lambda_H = %.2f mm (true 20), lambda_V = %.2f mm (true 20)\n", 1e3 * lambda_h,
+         1e3 * lambda_v);
+
+  /** **Rise velocity.** We match each bubble of a frame to the next frame's
+  by mutual nearest neighbours, within a largest jump (by default the
+  bubble's own diameter: at 50 fps a bubble moves 2 mm, its neighbours are
+  20 mm away). A bubble claimed by two (a split or a coalescence) ends its
+  track. The rise speed is $u = \Delta z/\Delta t$ of the centroid, and $u_b$
+  the number average over the matched bubbles. */
+  vfb_frame g = {0};
+  vfb_bubble_list l2 = {0};
+  check(vfb_source_read(src, 8, &g));
+  check(vfb_bubbles_detect(&g, &o, &w, &l2));
+  int next_track = 0;
+  int matched =
+      vfb_bubbles_track(&l, &l2, g.time - f.time, f.nx * f.dx, o.periodic_x, 0, &next_track);
+  double u_sum = 0;
+  for (int k = 0; k < l.n; k++)
+    if (isfinite(l.b[k].u_rise)) u_sum += l.b[k].u_rise;
+  printf("  frames 7 -> 8: %d of %d bubbles matched, u_b = %.4f m/s (true 0.1)\n", matched, l.n,
+         u_sum / matched);
+
+  /** ## The correlation coefficient
+
+  The experiments call a bed *structured* when its bubble pattern repeats.
+  We measure that with the Pearson coefficient between the bubble map of
+  frame $k$ (1 inside a counted bubble, 0 elsewhere) and that of frame
+  $k + N$, over the bed region:
+  $$r_N = \frac{\sum_c (a_c - \bar a)(b_c - \bar b)}
+               {\sqrt{\sum_c (a_c - \bar a)^2 \sum_c (b_c - \bar b)^2}}.$$
+  Below we compute $r_N$ for every lag $N$ from 1 to 30 frames, averaged
+  over the frames, and plot it: the correlogram. */
+  const int nlag = 30, nuse = frames - nlag;
+  size_t ncell = (size_t)f.nx * f.nz;
+  double **maps = calloc((size_t)frames, sizeof *maps);
+  for (int k = 0; k < frames; k++) {
+    vfb_frame h = {0};
+    vfb_bubble_list lh = {0};
+    check(vfb_source_read(src, k, &h));
+    check(vfb_bubbles_detect(&h, &o, &w, &lh));
+    maps[k] = malloc(ncell * sizeof **maps);
+    for (size_t c = 0; c < ncell; c++) maps[k][c] = w.label[c] > 0;
+    vfb_bubble_list_free(&lh);
+    vfb_frame_free(&h);
+  }
+  FILE *cg = vfb_table_open("correlogram.dat",
+                            "mean Pearson coefficient of the bubble maps of frames k and k+lag",
+                            "lag_frames lag_periods r_lattice");
+  printf("\ncorrelogram of the lattice (50 fps, 5 Hz: 10 frames per period)\n");
+  for (int lag = 1; lag <= nlag && nuse > 0; lag++) {
+    double s = 0;
+    for (int k = 0; k < nuse; k++) s += vfb_map_correlation(maps[k], maps[k + lag], ncell);
+    fprintf(cg, "%d %.3f %.4f\n", lag, lag / 10.0, s / nuse);
+    if (lag % 5 == 0) printf("  lag %2d frames: r = %+.3f\n", lag, s / nuse);
+  }
+  fclose(cg);
+
+  /** At one period (10 frames) the rows are at the same heights but half a
+  spacing aside: $r \approx -0.1$. At two periods (20 frames) the lattice is
+  back: $r$ is almost 1. It falls short of 1 only in the frames where a row
+  is released or removed between the two maps. That is why the default
+  pattern lag is $N_P = 2\,f_{\rm camera}/f$. `vfb analyze` reports it as
+  `correlation`, and the coefficient at one period as `correlation_1t`; both
+  lags are options (`--lag`, `--lag-1t`), and so is correlating the gray
+  values instead of the binary map (`--map grayscale`).
+
+  ~~~gnuplot The correlogram of the synthetic lattice
+  set terminal pngcairo size 700,420
+  set output 'correlogram.png'
+  set xlabel 'lag (vibration periods)'
+  set ylabel 'correlation coefficient r'
+  set yrange [-0.4:1.05]
+  set grid
+  plot 'correlogram.dat' using 2:3 with linespoints pt 7 title 'triangular lattice'
+  ~~~
+  */
+  FILE *gp = fopen("correlogram.gp", "w");
+  fprintf(gp, "set terminal pngcairo size 700,420\nset output 'correlogram.png'\n"
+              "set xlabel 'lag (vibration periods)'\nset ylabel 'correlation coefficient r'\n"
+              "set yrange [-0.4:1.05]\nset grid\n"
+              "plot 'correlogram.dat' using 2:3 with linespoints pt 7 title 'triangular "
+              "lattice'\n");
+  fclose(gp);
+  if (vfb_gnuplot_available()) check(vfb_gnuplot(".", "correlogram.gp"));
+  for (int k = 0; k < frames; k++) free(maps[k]);
+  free(maps);
+
+  /** ![Correlogram: r against the lag](05-bubble-statistics/correlogram.png)
+
+  ## The whole analysis, with segments
+
+  `vfb analyze RUN_DIR` does all of the above for every frame and writes
+  `bubbles.dat` (one row per frame), `tracks.dat`, `bubbles.md` and a figure
+  of one frame with the counted bubbles outlined and numbered. Then it splits
+  the frames into segments (1000 by default, as in the paper; here 20),
+  averages each quantity per segment, and reports mean ± sd over the
+  segments, in summary.txt and in the layout of the paper's Table 1. */
+  vfb_source_close(src);
+  check(vfb_source_open_run("lattice", &src));
+  o.lag = 20;
+  o.lag_1t = 10;
+  o.segment = 20;
+  vfb_analysis_output out = {".", "summary.txt", 7, vfb_gnuplot_available(), 5,
+                             "synthetic triangular lattice"};
+  vfb_bubble_summary sum;
+  check(vfb_analyze(src, &o, &out, &sum));
+  vfb_source_close(src);
+  printf("\nlattice, %d frames in %d segments:\n", sum.frames, sum.segments);
+  printf("  D_b = %.3f ± %.3f mm, u_b = %.4f ± %.4f m/s, lambda_H = %.2f ± %.2f mm, "
+         "lambda_V = %.2f ± %.2f mm\n  correlation = %.3f ± %.3f, at one period %.3f\n",
+         1e3 * sum.d_b.mean, 1e3 * sum.d_b.sd, sum.u_b.mean, sum.u_b.sd, 1e3 * sum.lambda_h.mean,
+         1e3 * sum.lambda_h.sd, 1e3 * sum.lambda_v.mean, 1e3 * sum.lambda_v.sd, sum.r.mean,
+         sum.r.sd, sum.r_1t.mean);
+  FILE *md = fopen("bubbles.md", "r");
+  char line[1024];
+  printf("\nbubbles.md:\n");
+  while (md && fgets(line, sizeof line, md))
+    if (line[0] == '|') printf("  %s", line);
+  if (md) fclose(md);
+
+  /** ![Frame 7 with the counted bubbles outlined and numbered; the green
+  line is the bed surface found column by column](05-bubble-statistics/bubbles_frame.png)
+
+  ## The same bubbles, placed at random
+
+  To see that the correlation coefficient measures *structure* and not the
+  mere presence of bubbles, we keep the bubbles (same size, number and
+  speed) but place them at random at the start of every period. $D_b$ and
+  $u_b$ hardly change; the correlation at the pattern period falls near 0. */
+  bed.random = true;
+  check(vfb_synthetic_run(&bed, frames, "random"));
+  check(vfb_source_open_run("random", &src));
+  vfb_analysis_output out_r = {"random", "random/summary.txt", -1, false, 5, "random bubbles"};
+  check(vfb_analyze(src, &o, &out_r, &sum));
+  vfb_source_close(src);
+  printf("\nrandom placement: D_b = %.3f mm, u_b = %.4f m/s, correlation = %.3f (lattice: "
+         "near 1)\n",
+         1e3 * sum.d_b.mean, sum.u_b.mean, sum.r.mean);
+
+  /** ## On a simulation, on camera frames
+
+  A two-fluid run does not exist in vfb yet (the tfm2d stage is being
+  written). Once it does, a run writes its $\varepsilon_s$ snapshots every
+  `output.interval` = 0.02 s (50 per second, the camera's rate), and
+
+      vfb run models/tfm2d/SCENE.scene          # writes runs/NAME/fields/
+      vfb analyze runs/NAME                     # adds the bubble keys to runs/NAME/summary.txt
+
+  measures it: the frequency and the periodic boundary come from the run's
+  `scene.resolved`. A folder of camera frames (grayscale PNG, 8 or 16 bit)
+  needs the frame rate, the pixel size and the frequency:
+
+      vfb analyze --frames DIR --fps 50 --px 1e-4 --frequency 5 \
+                  --bubbles light --region 0,0.2,0.01,0.12 --out DIR-analysis
+
+  Every definition above is an option (`vfb analyze --help`): the threshold,
+  4- or 8-connectivity, the minimum area, periodic x, the surface cut, the
+  bed region, the lags, binary or grayscale maps, the segment size and the
+  largest tracking jump. When the numbers matter, vary them and report how
+  much the result moves.
+
+  ## Exercises
+  1. Halve the resolution (`bed.dx = 1e-3`, `bed.nx = 100`, `bed.nz = 120`)
+     and watch the pixelation error of $D_b$ grow.
+  2. Raise the threshold to 0.99 and to 0.3: which statistic breaks first,
+     and why?
+  3. Give the lattice a lag of 15 frames: what does $r$ say?
+
+  ## See also
+  `src/analysis/README.md` (the command, its options and outputs),
+  `src/analysis/bubbles.h` (the definitions in code), the SI of Guo et al.
+  (2021), section "Experiments".
+  */
+  vfb_bubble_list_free(&l);
+  vfb_bubble_list_free(&l2);
+  vfb_bubble_work_free(&w);
+  vfb_frame_free(&f);
+  vfb_frame_free(&g);
+  return 0;
+}
