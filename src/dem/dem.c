@@ -89,7 +89,7 @@ int vfb_dem_add(vfb_dem *s, const double x[3], const double v[3], double d) {
   s->r[i] = 0.5 * d;
   s->m[i] = s->law.rho_p * M_PI / 6.0 * d * d * d;
   s->inertia[i] = 0.4 * s->m[i] * s->r[i] * s->r[i];
-  s->nbr_n[i] = -1; /* forces a list build */
+  s->need_build = true;
   return i;
 }
 
@@ -205,20 +205,6 @@ static int build_lists(vfb_dem *s) {
   return VFB_SUCCESS;
 }
 
-static bool lists_stale(const vfb_dem *s) {
-  double lim2 = 0.25 * s->skin * s->skin;
-  int stale = 0;
-  for (int i = 0; i < s->n; i++)
-    if (s->nbr_n[i] < 0) return true;
-#pragma omp parallel for schedule(static) if (s->n > 512) reduction(| : stale)
-  for (int i = 0; i < s->n; i++) {
-    double dx = wrap_dx(s->x[3 * i] - s->x_list[3 * i], s->lx);
-    double dy = s->x[3 * i + 1] - s->x_list[3 * i + 1], dz = s->x[3 * i + 2] - s->x_list[3 * i + 2];
-    if (dx * dx + dy * dy + dz * dz >= lim2) stale = 1;
-  }
-  return stale;
-}
-
 /* --------------------------------------------------------------- forces */
 static inline void cross(const double a[3], const double b[3], double c[3]) {
   c[0] = a[1] * b[2] - a[2] * b[1];
@@ -275,8 +261,11 @@ static inline double wall_contact(vfb_dem *s, int i, int id, double gap, const d
   return e;
 }
 
-int vfb_dem_forces(vfb_dem *s) {
-  if (lists_stale(s)) VFB_TRY(build_lists(s));
+/* Forces for the current positions and (half-step) velocities. The closing
+ * half kick cannot go into this loop: particle i reads the velocities of its
+ * neighbours, which another thread would be kicking. */
+static int forces(vfb_dem *s, bool rebuild) {
+  if (rebuild) VFB_TRY(build_lists(s));
   int nxt = 1 - s->hist_cur;
   double gx = s->g * sin(s->tilt), gz = -s->g * cos(s->tilt);
   double wf[12] = {0};
@@ -380,10 +369,22 @@ int vfb_dem_forces(vfb_dem *s) {
   return VFB_SUCCESS;
 }
 
+int vfb_dem_forces(vfb_dem *s) {
+  bool rebuild = s->list_builds == 0 || s->need_build;
+  for (int i = 0; i < s->n && !rebuild; i++) {
+    double dx = wrap_dx(s->x[3 * i] - s->x_list[3 * i], s->lx);
+    double dy = s->x[3 * i + 1] - s->x_list[3 * i + 1], dz = s->x[3 * i + 2] - s->x_list[3 * i + 2];
+    if (dx * dx + dy * dy + dz * dz >= 0.25 * s->skin * s->skin) rebuild = true;
+  }
+  s->need_build = false;
+  return forces(s, rebuild);
+}
+
 int vfb_dem_step(vfb_dem *s) {
   double h = 0.5 * s->dt, dt = s->dt;
-  int bad = -1;
-#pragma omp parallel for schedule(static) if (s->n > 512) reduction(max : bad)
+  int bad = -1, stale = s->need_build || s->list_builds == 0;
+  double lim2 = 0.25 * s->skin * s->skin;
+#pragma omp parallel for schedule(static) if (s->n > 512) reduction(max : bad) reduction(| : stale)
   for (int i = 0; i < s->n; i++) {
     double im = 1.0 / s->m[i], ii = 1.0 / s->inertia[i];
     for (int k = 0; k < 3; k++) {
@@ -395,6 +396,9 @@ int vfb_dem_step(vfb_dem *s) {
     if (x[0] >= s->lx) x[0] -= s->lx;
     else if (x[0] < 0) x[0] += s->lx;
     if (!isfinite(x[0] + x[1] + x[2])) bad = i;
+    double dx = wrap_dx(x[0] - s->x_list[3 * i], s->lx);
+    double dy = x[1] - s->x_list[3 * i + 1], dz = x[2] - s->x_list[3 * i + 2];
+    if (dx * dx + dy * dy + dz * dz >= lim2) stale = 1;
   }
   if (bad >= 0)
     VFB_ERROR(VFB_ESOLVER,
@@ -403,13 +407,14 @@ int vfb_dem_step(vfb_dem *s) {
               bad, s->time);
   s->time += dt;
   s->steps++;
-  VFB_TRY(vfb_dem_forces(s));
+  s->need_build = false;
+  VFB_TRY(forces(s, stale));
 #pragma omp parallel for schedule(static) if (s->n > 512)
   for (int i = 0; i < s->n; i++) {
-    double im = 1.0 / s->m[i], ii = 1.0 / s->inertia[i];
+    double im = h / s->m[i], ii = h / s->inertia[i];
     for (int k = 0; k < 3; k++) {
-      s->v[3 * i + k] += h * s->f[3 * i + k] * im;
-      s->w[3 * i + k] += h * s->t[3 * i + k] * ii;
+      s->v[3 * i + k] += s->f[3 * i + k] * im;
+      s->w[3 * i + k] += s->t[3 * i + k] * ii;
     }
   }
   return VFB_SUCCESS;

@@ -113,6 +113,7 @@ typedef struct {
   int *cell_start, *cell_part, ncx, ncy, ncz, ncell_cap;
   double cell_size;
   long list_builds;
+  bool need_build;          /* set when particles were added */
   /* diagnostics of the last force evaluation */
   double wall_force[4][3];  /* force the particles exert on each wall [N] */
   double e_elastic;         /* elastic energy in contacts [J] */

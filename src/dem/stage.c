@@ -1,14 +1,353 @@
 /**
- * # The dem stage (placeholder until the stage lands)
+ * # The dem stage: `vfb run` for [run] stage = dem
+ *
+ * Sets the particles up (pour, file or a colliding pair), steps them to
+ * run.t_end under g(t) (oscillating gravity for vibration) and writes into
+ * the run folder:
+ *
+ *     series.dat          t, kinetic energy, bed height, forces on the walls
+ *     particles/NNNNN.vtk particle snapshots (polydata) + particles/index.txt
+ *     fields/NNNNN.vtk    eps_s on the grid.dx grid (cell-volume method), the
+ *                         same format as tfm2d, so `vfb analyze` reads it
+ *     particles.csv       the final state (reads back with dem.setup = file)
+ *     summary.txt         particles, steps, wall_s, particle_steps_per_s, and
+ *                         per setup: the collision numbers, or the weight balance
+ *
+ * A scene without gas (dem.gas = none) never touches the gas code.
  */
 #include "core/stage.h"
 
-static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt) {
-  (void)sc;
-  (void)opt;
-  vfb_run_fail(run, "the dem stage is not implemented yet");
-  return 5;
+#include "closures/closures.h"
+#include "closures/flow.h"
+#include "core/constants.h"
+#include "core/output.h"
+#include "core/status.h"
+#include "dem/dem.h"
+#include "dem/dem_scene.h"
+
+#include <math.h>
+#include <omp.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct {
+  double t0, t1;             /* averaging window */
+  double wall[4][3];         /* time integral of the wall forces */
+  double eps_s, h_bed;       /* time integral of bulk eps_s and bed height */
+  double time;               /* integrated time */
+} averages;
+
+static int cmp_double(const void *a, const void *b) {
+  double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
 }
 
-const vfb_stage vfb_stage_dem = {"dem", dem_run, NULL};
+/* Bed height: the height below which 99 % of the particle volume lies; bulk
+ * solids fraction between 1.5 d above the floor and 1.5 d below that height. */
+static void bed_stats(const vfb_dem *s, double *h_bed, double *eps_bulk) {
+  int n = s->n;
+  if (n == 0) { *h_bed = 0; *eps_bulk = 0; return; }
+  double *z = malloc((size_t)n * sizeof(double));
+  double dmean = 0;
+  for (int i = 0; i < n; i++) { z[i] = s->x[3 * i + 2]; dmean += 2 * s->r[i] / n; }
+  qsort(z, (size_t)n, sizeof(double), cmp_double);
+  double h = z[(int)floor(0.99 * (n - 1))] + 0.5 * dmean;
+  free(z);
+  double lo = 1.5 * dmean, hi = h - 1.5 * dmean, vol = 0;
+  for (int i = 0; i < n; i++) {
+    double zi = s->x[3 * i + 2];
+    if (zi >= lo && zi < hi) vol += 4.0 / 3.0 * M_PI * s->r[i] * s->r[i] * s->r[i];
+  }
+  *h_bed = h;
+  *eps_bulk = hi > lo ? vol / (s->lx * s->ly * (hi - lo)) : NAN;
+}
+
+static int write_fields(const vfb_dem *s, vfb_series *series, double dx) {
+  int nx = (int)floor(s->lx / dx + 0.5), nz = (int)ceil(s->lz / dx);
+  if (nx < 1) nx = 1;
+  if (nz < 1) nz = 1;
+  vfb_field2d f;
+  memset(&f, 0, sizeof f);
+  f.nx = nx; f.nz = nz; f.dx = s->lx / nx; f.dz = dx; f.time = s->time;
+  f.nfields = 1;
+  snprintf(f.names[0], sizeof f.names[0], "eps_s");
+  f.data[0] = malloc((size_t)nx * nz * sizeof(double));
+  if (!f.data[0]) VFB_ERROR(VFB_ENOMEM, "dem: out of memory for the eps_s field");
+  vfb_dem_eps_s_cells(s, nx, nz, f.dx, f.dz, f.data[0]);
+  int st = vfb_series_write(series, &f, "vfb dem eps_s (cell-volume method)");
+  free(f.data[0]);
+  return st;
+}
+
+static int write_particles(const vfb_dem *s, vfb_run *run, int *count, FILE *index) {
+  char name[64], path[4200];
+  snprintf(name, sizeof name, "particles/%05d.vtk", *count);
+  vfb_run_path(run, name, path, sizeof path);
+  VFB_TRY(vfb_dem_write_vtk(s, path));
+  fprintf(index, "%05d.vtk %.9g\n", *count, s->time);
+  fflush(index);
+  (*count)++;
+  return VFB_SUCCESS;
+}
+
+static int setup_particles(const vfb_scene *sc, vfb_dem *s, vfb_run *run) {
+  double d = vfb_scene_num(sc, "material.d_p");
+  if (vfb_scene_is(sc, "dem.setup", "pair")) {
+    double v = vfb_scene_num(sc, "dem.impact_speed"), b = vfb_scene_num(sc, "dem.impact_offset");
+    double xc = 0.5 * s->lx, yc = 0.5 * s->ly, zc = fmin(0.5 * s->lz, 0.5 * s->lx);
+    double gap = 0.05 * d;
+    double xa[3] = {xc - 0.5 * d - gap, yc, zc}, xb[3] = {xc + 0.5 * d + gap, yc, zc + b * d};
+    double va[3] = {0.5 * v, 0, 0}, vb[3] = {-0.5 * v, 0, 0};
+    vfb_dem_add(s, xa, va, d);
+    vfb_dem_add(s, xb, vb, d);
+    return VFB_SUCCESS;
+  }
+  if (vfb_scene_is(sc, "dem.setup", "file")) {
+    char path[4096];
+    vfb_dem_particle_path(sc, path, sizeof path);
+    double *rows;
+    int n;
+    VFB_TRY(vfb_dem_read_csv(path, &rows, &n));
+    for (int i = 0; i < n; i++) vfb_dem_add(s, rows + 7 * i, rows + 7 * i + 3, rows[7 * i + 6]);
+    free(rows);
+    vfb_run_log(run, "read %d particles from %s", n, path);
+    return VFB_SUCCESS;
+  }
+  long n = vfb_dem_particle_count(sc);
+  double h = n * M_PI / 6 * d * d * d / (s->lx * s->ly * vfb_scene_num(sc, "dem.insert_eps_s"));
+  int got = vfb_dem_insert_random(s, (int)n, d, vfb_scene_num(sc, "dem.d_spread"), 0, h,
+                                  (unsigned long)vfb_scene_int(sc, "run.seed"), 0.02 * d);
+  vfb_run_log(run, "poured %d particles into 0 < z < %.4g m (insertion eps_s %.2f)", got, h,
+              vfb_scene_num(sc, "dem.insert_eps_s"));
+  if (got < n)
+    VFB_ERROR(VFB_EINVAL, "%s: only %d of %ld particles fit into the insertion region; allowed: "
+              "a smaller dem.insert_eps_s", vfb_scene_path(sc), got, n);
+  return VFB_SUCCESS;
+}
+
+static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt) {
+  int threads = (int)vfb_scene_int(sc, "dem.threads");
+  if (threads > 0) omp_set_num_threads(threads);
+  vfb_dem_law law;
+  vfb_dem_law_from_scene(sc, &law);
+  vfb_vibration vib;
+  vfb_vibration_from_scene(sc, &vib);
+  bool gravity = vfb_scene_bool(sc, "dem.gravity");
+  double d = vfb_scene_num(sc, "material.d_p");
+  long cap = vfb_dem_particle_count(sc);
+  if (vfb_scene_is(sc, "dem.setup", "pair")) cap = 2;
+  if (vfb_scene_is(sc, "dem.setup", "file")) {
+    char path[4096];
+    double *rows;
+    int n;
+    vfb_dem_particle_path(sc, path, sizeof path);
+    VFB_TRY(vfb_dem_read_csv(path, &rows, &n));
+    free(rows);
+    cap = n;
+  }
+  vfb_dem s;
+  int st = vfb_dem_init(&s, (int)cap, vfb_scene_num(sc, "domain.width"),
+                        vfb_scene_num(sc, "domain.depth"), vfb_scene_num(sc, "domain.height"),
+                        vfb_scene_bool(sc, "dem.top_wall"), &law, vfb_scene_num(sc, "dem.dt"),
+                        vfb_scene_num(sc, "dem.skin") * d);
+  if (st) { vfb_run_fail(run, vfb_last_error()); return st; }
+  s.tilt = vfb_scene_num(sc, "dem.tilt_deg") * M_PI / 180;
+  s.g = gravity ? vfb_gravity(&vib, 0) : 0.0;
+  if ((st = setup_particles(sc, &s, run))) {
+    vfb_run_fail(run, vfb_last_error());
+    vfb_dem_free(&s);
+    return st;
+  }
+
+  /* gas: only when the scene asks for it */
+  vfb_dem_gas gas;
+  memset(&gas, 0, sizeof gas);
+  double dt_cfd = vfb_scene_num(sc, "dem.dt_cfd");
+  if (vfb_scene_is(sc, "dem.gas", "uniform")) {
+    vfb_drag_model dm;
+    vfb_drag_params dp;
+    vfb_drag_from_scene(sc, &dm, &dp);
+    gas.rho_g = dp.rho_g;
+    gas.mu_g = dp.mu_g;
+    gas.drag_model = (int)dm;
+    gas.u_g[2] = vfb_scene_num(sc, "dem.gas_u_z");
+    double gx = vfb_scene_num(sc, "grid.dx");
+    gas.nx = (int)fmax(1, floor(s.lx / gx + 0.5));
+    gas.nz = (int)fmax(1, ceil(s.lz / gx));
+    gas.dx = s.lx / gas.nx;
+    gas.dz = gx;
+    gas.eps_s = calloc((size_t)gas.nx * gas.nz, sizeof(double));
+    if (!gas.eps_s) { vfb_dem_free(&s); VFB_ERROR(VFB_ENOMEM, "dem: out of memory for the gas grid"); }
+    vfb_dem_eps_s_cells(&s, gas.nx, gas.nz, gas.dx, gas.dz, gas.eps_s);
+    s.gas = &gas;
+  }
+
+  double t_r = vfb_dem_rayleigh_time(0.5 * d * (1 - vfb_scene_num(sc, "dem.d_spread")),
+                                     law.rho_p, law.young, law.poisson);
+  vfb_run_log(run, "dem: %d particles, box %g x %g x %g m, dt = %g s = %.3g t_R, %d threads", s.n,
+              s.lx, s.ly, s.lz, s.dt, s.dt / t_r, omp_get_max_threads());
+
+  /* outputs */
+  char path[4200];
+  vfb_progress prog;
+  memset(&prog, 0, sizeof prog);
+  vfb_series fields;
+  memset(&fields, 0, sizeof fields);
+  FILE *pindex = NULL;
+  FILE *series_dat = vfb_table_open(vfb_run_path(run, "series.dat", path, sizeof path),
+                                    "vfb dem time series (SI units); F_* = force of the particles "
+                                    "on the wall, z component; W = weight",
+                                    "t g E_kin h_bed F_bottom_z F_walls_y_z W");
+  if ((st = vfb_dem_forces(&s))) goto fail;
+  bool want_fields = vfb_scene_bool(sc, "output.fields");
+  bool want_particles = vfb_scene_bool(sc, "dem.particle_snapshots");
+  int pcount = 0;
+  if (want_fields) {
+    vfb_run_path(run, "fields", path, sizeof path);
+    if ((st = vfb_series_open(&fields, path, false))) goto fail;
+  }
+  if (want_particles) {
+    vfb_run_path(run, "particles", path, sizeof path);
+    vfb_mkdir_p(path);
+    vfb_run_path(run, "particles/index.txt", path, sizeof path);
+    pindex = fopen(path, "w");
+    if (pindex) fprintf(pindex, "# file time\n");
+  }
+
+  double t_end = vfb_scene_num(sc, "run.t_end");
+  double out_dt = vfb_scene_num(sc, "output.interval");
+  double stats_dt = vfb_scene_num(sc, "dem.stats_interval");
+  double avg_window = vfb_scene_num(sc, "dem.average_window");
+  long n_steps = (long)ceil(t_end / s.dt - 1e-9);
+  long out_every = (long)fmax(1, floor(out_dt / s.dt + 0.5));
+  long stats_every = (long)fmax(1, floor(stats_dt / s.dt + 0.5));
+  long cfd_every = (long)fmax(1, floor(dt_cfd / s.dt + 0.5));
+  long avg_from = n_steps - (long)floor(avg_window / s.dt + 0.5);
+  averages avg;
+  memset(&avg, 0, sizeof avg);
+  bool pair = vfb_scene_is(sc, "dem.setup", "pair");
+  double t_on = -1, t_off = -1, n0[3] = {1, 0, 0}, vn_before = 0, vn_after = NAN;
+
+  vfb_progress_start(&prog, 0, t_end, !opt->quiet && vfb_scene_bool(sc, "run.progress"));
+  double wall0 = vfb_wall_time();
+  double weight = 0;
+  for (int i = 0; i < s.n; i++) weight += s.m[i];
+  for (long k = 0; k <= n_steps; k++) {
+    if (k > 0) {
+      s.g = gravity ? vfb_gravity(&vib, s.time + s.dt) : 0.0;
+      if (s.gas && k % cfd_every == 0)
+        vfb_dem_eps_s_cells(&s, gas.nx, gas.nz, gas.dx, gas.dz, gas.eps_s);
+      if ((st = vfb_dem_step(&s))) goto fail;
+    }
+    if (pair) {
+      double dx = s.x[3] - s.x[0], dy = s.x[4] - s.x[1], dz = s.x[5] - s.x[2];
+      double dist = sqrt(dx * dx + dy * dy + dz * dz);
+      bool touching = dist < s.r[0] + s.r[1];
+      if (touching && t_on < 0) {
+        t_on = s.time;
+        n0[0] = -dx / dist; n0[1] = -dy / dist; n0[2] = -dz / dist;
+        vn_before = vfb_scene_num(sc, "dem.impact_speed") * n0[0]; /* approach: < 0 */
+      }
+      if (!touching && t_on >= 0 && t_off < 0) {
+        t_off = s.time;
+        vn_after = (s.v[0] - s.v[3]) * n0[0] + (s.v[1] - s.v[4]) * n0[1] + (s.v[2] - s.v[5]) * n0[2];
+      }
+    }
+    if (k >= avg_from && k > 0) {
+      for (int w = 0; w < 4; w++)
+        for (int c = 0; c < 3; c++) avg.wall[w][c] += s.wall_force[w][c] * s.dt;
+      avg.time += s.dt;
+    }
+    if (k % stats_every == 0 && series_dat) {
+      double h, eb;
+      bed_stats(&s, &h, &eb);
+      fprintf(series_dat, "%.9g %.6g %.6g %.6g %.6g %.6g %.6g\n", s.time, s.g,
+              vfb_dem_kinetic_energy(&s), h, s.wall_force[0][2],
+              s.wall_force[1][2] + s.wall_force[2][2], weight * s.g);
+    }
+    if (k % out_every == 0 || k == n_steps) {
+      if (want_fields && (st = write_fields(&s, &fields, vfb_scene_num(sc, "grid.dx")))) goto fail;
+      if (pindex && (st = write_particles(&s, run, &pcount, pindex))) goto fail;
+      char extra[96];
+      snprintf(extra, sizeof extra, "%d particles, KE %.3g J", s.n, vfb_dem_kinetic_energy(&s));
+      vfb_progress_update(&prog, s.time, extra);
+    }
+  }
+  vfb_progress_end(&prog);
+  double wall = vfb_wall_time() - wall0;
+
+  vfb_run_summary_num(run, "particles", s.n);
+  vfb_run_summary_num(run, "steps", (double)s.steps);
+  vfb_run_summary_num(run, "step_wall_s", wall);
+  vfb_run_summary_num(run, "particle_steps_per_s", s.n * (double)s.steps / wall);
+  vfb_run_summary_num(run, "threads", omp_get_max_threads());
+  vfb_run_summary_num(run, "list_builds", (double)s.list_builds);
+  vfb_run_summary_num(run, "dt_over_rayleigh", s.dt / t_r);
+  vfb_run_summary_num(run, "kinetic_energy_J", vfb_dem_kinetic_energy(&s));
+  if (pair) {
+    double v = vfb_scene_num(sc, "dem.impact_speed");
+    vfb_run_summary_num(run, "impact_speed", v);
+    if (t_off > 0) {
+      double e = -vn_after / vn_before;
+      double m = s.m[0];
+      double t_h = vfb_dem_hertz_time(0.5 * m, 0.5 * s.r[0], law.y_star, -vn_before);
+      vfb_run_summary_num(run, "restitution_measured", e);
+      vfb_run_summary_num(run, "contact_time_s", t_off - t_on);
+      vfb_run_summary_num(run, "contact_time_hertz_s", t_h);
+      vfb_run_log(run, "collision at %g m/s: e = %.5f (scene %g), contact %.4g s (Hertz %.4g s)",
+                  v, e, law.restitution, t_off - t_on, t_h);
+    } else {
+      vfb_run_log(run, "the particles did not separate before t_end");
+      vfb_run_summary_str(run, "restitution_measured", "nan");
+    }
+  } else if (avg.time > 0 && gravity) {
+    double w = weight * vfb_gravity(&vib, s.time);
+    double bottom = -avg.wall[0][2] / avg.time, walls = -(avg.wall[1][2] + avg.wall[2][2]) / avg.time;
+    double h, eb;
+    bed_stats(&s, &h, &eb);
+    vfb_run_summary_num(run, "weight_N", w);
+    vfb_run_summary_num(run, "bottom_force_N", bottom);
+    vfb_run_summary_num(run, "wall_force_N", walls);
+    vfb_run_summary_num(run, "support_over_weight", (bottom + walls) / w);
+    vfb_run_summary_num(run, "wall_share", walls / w);
+    vfb_run_summary_num(run, "bed_height_m", h);
+    vfb_run_summary_num(run, "eps_s_bulk", eb);
+    vfb_run_log(run, "support: bottom %.4g N + walls %.4g N = %.5f x weight; wall share %.3f; "
+                "bed %.4g m, eps_s %.3f", bottom, walls, (bottom + walls) / w, walls / w, h, eb);
+  }
+  vfb_run_path(run, "particles.csv", path, sizeof path);
+  st = vfb_dem_write_csv(&s, path);
+  if (series_dat) fclose(series_dat);
+  if (want_fields) vfb_series_close(&fields);
+  if (pindex) fclose(pindex);
+  free(gas.eps_s);
+  vfb_dem_free(&s);
+  if (st) vfb_run_fail(run, vfb_last_error());
+  return st;
+
+fail:
+  vfb_progress_end(&prog);
+  if (series_dat) fclose(series_dat);
+  if (fields.index) vfb_series_close(&fields);
+  if (pindex) fclose(pindex);
+  vfb_run_fail(run, vfb_last_error());
+  vfb_run_path(run, "particles.csv", path, sizeof path);
+  vfb_dem_write_csv(&s, path); /* keep the last state */
+  free(gas.eps_s);
+  vfb_dem_free(&s);
+  return st;
+}
+
+static void dem_check(const vfb_scene *sc, FILE *out) {
+  long n = vfb_dem_particle_count(sc);
+  fprintf(out, "  %-34s %12ld  %s\n", "DEM particles (pour)", n, "-");
+  double d = vfb_scene_num(sc, "material.d_p");
+  vfb_dem_law law;
+  vfb_dem_law_from_scene(sc, &law);
+  double m = law.rho_p * M_PI / 6 * d * d * d;
+  fprintf(out, "  %-34s %12.6g  %s\n", "Hertz contact time at 0.25 m/s",
+          vfb_dem_hertz_time(0.5 * m, 0.25 * d, law.y_star, 0.25), "s");
+}
+
+const vfb_stage vfb_stage_dem = {"dem", dem_run, dem_check};
 const vfb_command vfb_dem_commands[] = {{NULL, NULL, NULL}};
