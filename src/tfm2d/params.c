@@ -1,12 +1,84 @@
 /**
  * # Scene keys of the tfm2d stage
  *
- * Keys of this stage only; shared keys are in src/core/params.c.
+ * Keys of this stage only ([tfm2d]); shared keys (material, gas, closures,
+ * bed, domain, grid, vibration, flow, output, run) are in src/core/params.c.
  */
 #include "core/scene.h"
 
+#include "core/status.h"
+
+#include <math.h>
+#include <stddef.h>
+
+#define NUM(sec, key, def, lo, hi, fl, unit, doc)                                                \
+  { sec, key, VFB_P_NUM, def, lo, hi, fl, NULL, unit, doc }
+#define INT(sec, key, def, lo, hi, fl, unit, doc)                                                \
+  { sec, key, VFB_P_INT, def, lo, hi, fl, NULL, unit, doc }
+#define CHOICE(sec, key, def, choices, doc)                                                      \
+  { sec, key, VFB_P_CHOICE, def, 0, 0, 0, choices, "-", doc }
+#define BOOL(sec, key, def, doc)                                                                 \
+  { sec, key, VFB_P_BOOL, def, 0, 0, 0, NULL, "-", doc }
+
 static const vfb_param_def tfm2d_defs[] = {
+    NUM("tfm2d", "dt_max", "auto", 0, 0, VFB_P_MIN_OPEN | VFB_P_NOMAX | VFB_P_AUTO, "s",
+        "largest time step; auto = 1e-4 s x (grid.dx / 1 mm), Table S4's 1e-4 s at 1 mm"),
+    NUM("tfm2d", "dt_min", "1e-7", 0, 0, VFB_P_MIN_OPEN | VFB_P_NOMAX, "s",
+        "smallest time step: below it a failing step stops the run (MFiX dt_min)"),
+    NUM("tfm2d", "dt_init", "1e-5", 0, 0, VFB_P_MIN_OPEN | VFB_P_NOMAX, "s", "first time step"),
+    NUM("tfm2d", "cfl", "0.3", 0, 1, VFB_P_MIN_OPEN, "-",
+        "target solids Courant number |u_s| dt / dx (TVD transport needs <= 0.5)"),
+    INT("tfm2d", "outer_iterations", "1", 1, 20, 0, "-",
+        "solids-pressure / gas-pressure iterations per step (mixture flux updated between)"),
+    INT("tfm2d", "newton_iterations", "8", 1, 50, 0, "-",
+        "most Newton iterations of the implicit p_s(eps_s) (converged: p_s mismatch < 1e-3 W); "
+        "more: the step is retried with dt/2"),
+    NUM("tfm2d", "mg_rtol", "1e-9", 0, 1, VFB_P_MIN_OPEN | VFB_P_MAX_OPEN, "-",
+        "relative residual of every multigrid-CG solve"),
+    INT("tfm2d", "mg_max_iter", "200", 1, 100000, 0, "-", "CG iterations before a solve fails"),
+    NUM("tfm2d", "mu_s_max", "100", 0, 0, VFB_P_MIN_OPEN | VFB_P_NOMAX, "Pa s",
+        "cap of the total solids shear viscosity (MFiX caps Schaeffer's at 1000 poise)"),
+    NUM("tfm2d", "theta_max", "0.1", 0, 0, VFB_P_MIN_OPEN | VFB_P_NOMAX, "m^2/s^2",
+        "cap of the algebraic granular temperature (sqrt = 0.3 m/s, above any fluctuation of this "
+        "bed; keeps a dilute bed surface from running away)"),
+    NUM("tfm2d", "eps_cap_factor", "10", 1, 0, VFB_P_NOMAX, "-",
+        "eps_s_cap: packing where p_f of a bed at rest is this many bed weights per area"),
+    CHOICE("tfm2d", "limiter", "superbee", "superbee|van_leer|upwind",
+           "TVD limiter of the eps_s face values (MFiX discretization scheme 2 = Superbee)"),
+    BOOL("tfm2d", "implicit_solids_pressure", "true",
+         "solids pressure implicit through dp_s/deps_s (false only to show why it is needed)"),
+    BOOL("tfm2d", "implicit_viscous", "true",
+         "solids viscous stress implicit (false only to show why it is needed)"),
+    NUM("tfm2d", "series_interval", "0.002", 0, 0, VFB_P_MIN_OPEN | VFB_P_NOMAX, "s",
+        "simulated time between rows of timeseries.dat"),
+    NUM("tfm2d", "average_from", "auto", 0, 0, VFB_P_NOMAX | VFB_P_AUTO, "s",
+        "start of the time averages of summary.txt; auto = min(1 s, t_end / 2)"),
     {NULL, NULL, 0, NULL, 0, 0, 0, NULL, NULL, NULL},
 };
 
-const vfb_param_table vfb_params_tfm2d = {"tfm2d", tfm2d_defs, NULL};
+static int tfm2d_validate(const vfb_scene *sc) {
+  if (!vfb_scene_is(sc, "run.stage", "tfm2d")) return VFB_SUCCESS;
+  double dx = vfb_scene_num(sc, "grid.dx");
+  double w = vfb_scene_num(sc, "domain.width"), hgt = vfb_scene_num(sc, "domain.height");
+  double nx = w / dx, nz = hgt / dx;
+  if (fabs(nx - round(nx)) > 1e-6 * nx || round(nx) < 2)
+    return vfb_scene_fail(sc, "grid.dx",
+                          "domain.width / grid.dx = %g is not a whole number of at least 2 cells; "
+                          "allowed: dx dividing the width",
+                          nx);
+  if (fabs(nz - round(nz)) > 1e-6 * nz || round(nz) < 4)
+    return vfb_scene_fail(sc, "grid.dx",
+                          "domain.height / grid.dx = %g is not a whole number of at least 4 cells; "
+                          "allowed: dx dividing the height",
+                          nz);
+  if (vfb_scene_is(sc, "kinetic.theta", "pde"))
+    return vfb_scene_fail(sc, "kinetic.theta",
+                          "the granular-temperature transport equation is not implemented in "
+                          "tfm2d yet; allowed: algebraic");
+  if (!vfb_scene_is_auto(sc, "tfm2d.dt_max") &&
+      vfb_scene_num(sc, "tfm2d.dt_max") < vfb_scene_num(sc, "tfm2d.dt_min"))
+    return vfb_scene_fail(sc, "tfm2d.dt_max", "dt_max is below dt_min; allowed: dt_min <= dt_max");
+  return VFB_SUCCESS;
+}
+
+const vfb_param_table vfb_params_tfm2d = {"tfm2d", tfm2d_defs, tfm2d_validate};

@@ -1,14 +1,263 @@
 /**
- * # The tfm2d stage (placeholder until the stage lands)
+ * # The tfm2d stage: `vfb run SCENE` for the two-fluid solver
+ *
+ * Writes into the run folder: timeseries.dat (time, plate pressure drop,
+ * bed height, solids volume, max eps_s, dt, CG iterations), fields/ (VTK
+ * snapshots at output.interval: eps_s, p_s, theta, u_s_x, u_s_z, u_g_x,
+ * u_g_z, p_g) with fields/index.txt, checkpoint.bin at
+ * run.checkpoint_interval (and at the end), summary.txt. `--restart DIR`
+ * resumes from DIR/checkpoint.bin bit for bit.
  */
+#include "core/output.h"
 #include "core/stage.h"
+#include "core/status.h"
+#include "tfm2d/tfm2d.h"
 
-static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt) {
-  (void)sc;
-  (void)opt;
-  vfb_run_fail(run, "the tfm2d stage is not implemented yet");
-  return 5;
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+/* What the stage keeps across a restart besides the solver state. */
+typedef struct {
+  double next_field, next_series, next_ckpt;
+  double dp_sum, dp_w;      /* time integral of plate dp and its weight (from average_from) */
+  double max_eps;           /* over the run */
+  double max_drift;         /* max |V - V0| / V0 */
+  double dp_sum_all, dp_w_all;
+} run_extra;
+
+static const char *FIELD_NAMES[] = {"eps_s", "p_s", "theta", "u_s_x", "u_s_z", "u_g_x", "u_g_z", "p_g"};
+
+static int write_fields(vfb_tfm2d *S, vfb_series *ser, double *buf) {
+  vfb_field2d f;
+  memset(&f, 0, sizeof f);
+  f.nx = S->P.nx;
+  f.nz = S->P.nz;
+  f.dx = f.dz = S->P.h;
+  f.time = S->t;
+  f.nfields = 8;
+  for (int k = 0; k < 8; k++) {
+    snprintf(f.names[k], sizeof f.names[k], "%s", FIELD_NAMES[k]);
+    f.data[k] = buf + (size_t)k * S->P.nx * S->P.nz;
+    vfb_tfm2d_cell_field(S, FIELD_NAMES[k], f.data[k]);
+  }
+  return vfb_series_write(ser, &f, "vfb tfm2d");
 }
 
-const vfb_stage vfb_stage_tfm2d = {"tfm2d", tfm2d_run, NULL};
+/* Keep the rows of a table whose first number is <= t (restart). */
+static void truncate_table(const char *path, double t, int *kept) {
+  FILE *f = fopen(path, "r");
+  if (!f) return;
+  char tmp[4200];
+  snprintf(tmp, sizeof tmp, "%s.tmp", path);
+  FILE *o = fopen(tmp, "w");
+  if (!o) {
+    fclose(f);
+    return;
+  }
+  char line[4096];
+  int n = 0;
+  while (fgets(line, sizeof line, f)) {
+    if (line[0] == '#') {
+      fputs(line, o);
+      continue;
+    }
+    double v;
+    const char *sp = strchr(line, ' ');
+    if (kept && sp) v = atof(sp + 1); /* index.txt: "file time" */
+    else v = atof(line);
+    if (v <= t * (1 + 1e-12) + 1e-12) {
+      fputs(line, o);
+      n++;
+    }
+  }
+  fclose(f);
+  fclose(o);
+  rename(tmp, path);
+  if (kept) *kept = n;
+}
+
+static void series_row(FILE *ts, vfb_tfm2d *S) {
+  double W = vfb_tfm2d_weight(S);
+  fprintf(ts, "%.9g %.9g %.9g %.9g %.9g %.15g %.9g %.6g %ld %.9g %.9g\n", S->t, vfb_tfm2d_plate_dp(S),
+          vfb_tfm2d_plate_dp(S) / W, vfb_tfm2d_plate_stress(S) / W, vfb_tfm2d_bed_height(S),
+          vfb_tfm2d_solids_volume(S), vfb_tfm2d_max_eps(S, NULL, NULL), S->dt, S->mg_iterations,
+          vfb_flow_u(&S->P.flow, S->t), vfb_gravity(&S->P.vib, S->t));
+}
+
+static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt) {
+  vfb_tfm2d_params P;
+  int st = vfb_tfm2d_params_from_scene(sc, &P);
+  if (st) {
+    vfb_run_fail(run, vfb_last_error());
+    return st;
+  }
+  vfb_tfm2d *S = vfb_tfm2d_create(&P);
+  if (!S) {
+    vfb_run_fail(run, "out of memory");
+    return VFB_ENOMEM;
+  }
+  double t_end = vfb_scene_num(sc, "run.t_end");
+  double out_dt = vfb_scene_num(sc, "output.interval");
+  double ser_dt = vfb_scene_num(sc, "tfm2d.series_interval");
+  double ck_dt = vfb_scene_num(sc, "run.checkpoint_interval");
+  double avg_from = vfb_scene_is_auto(sc, "tfm2d.average_from") ? fmin(1.0, 0.5 * t_end)
+                                                                 : vfb_scene_num(sc, "tfm2d.average_from");
+  bool fields = vfb_scene_bool(sc, "output.fields");
+  char path[4200], fdir[4200], ckpath[4200];
+  vfb_run_path(run, "timeseries.dat", path, sizeof path);
+  vfb_run_path(run, "fields", fdir, sizeof fdir);
+  vfb_run_path(run, "checkpoint.bin", ckpath, sizeof ckpath);
+
+  run_extra X = {0, 0, ck_dt, 0, 0, 0, 0, 0, 0};
+  FILE *ts = NULL;
+  vfb_series ser;
+  bool ser_open = false;
+  if (opt && opt->restart) {
+    char rp[4200];
+    snprintf(rp, sizeof rp, "%s/checkpoint.bin", opt->restart);
+    if ((st = vfb_tfm2d_checkpoint_read(S, rp, &X, sizeof X))) {
+      vfb_run_fail(run, vfb_last_error());
+      vfb_tfm2d_free(S);
+      return st;
+    }
+    truncate_table(path, S->t, NULL);
+    char idx[4300];
+    snprintf(idx, sizeof idx, "%s/index.txt", fdir);
+    int kept = 0;
+    truncate_table(idx, S->t, &kept);
+    ts = fopen(path, "a");
+    vfb_run_log(run, "tfm2d: restarted from %s at t = %.6f s (step %ld)", rp, S->t, S->steps);
+  } else {
+    ts = vfb_table_open(path,
+                        "tfm2d time series: plate dp = gas pressure at the plate minus the gas column; "
+                        "stress = dp + solids normal stress on the plate; W = bed weight per area",
+                        "t_s dp_plate_Pa dp_over_weight plate_stress_over_weight bed_height_m "
+                        "solids_volume_m2 max_eps_s dt_s cg_iterations U_m_s g_m_s2");
+  }
+  if (!ts) {
+    vfb_run_fail(run, "cannot write timeseries.dat");
+    vfb_tfm2d_free(S);
+    return VFB_EIO;
+  }
+  if (fields) {
+    if ((st = vfb_series_open(&ser, fdir, opt && opt->restart))) {
+      vfb_run_fail(run, vfb_last_error());
+      fclose(ts);
+      vfb_tfm2d_free(S);
+      return st;
+    }
+    ser_open = true;
+  }
+  vfb_run_log(run,
+              "tfm2d: %d x %d cells of %.3g mm, friction %s, U_mf = %.4g m/s (%s), U = %.4g m/s, "
+              "A = %.3g mm, f = %.3g Hz (Gamma %.3f), eps_s_cap = %.5f, dt_max = %.3g s, %s limiter",
+              P.nx, P.nz, P.h * 1e3, vfb_friction_name(P.friction), P.flow.u_mf, P.flow.u_mf_how,
+              P.flow.u, P.vib.amplitude * 1e3, P.vib.frequency, vfb_vibration_gamma(&P.vib),
+              P.eps_s_cap, P.dt_max, vfb_scene_str(sc, "tfm2d.limiter"));
+  double *buf = malloc(sizeof(double) * 8 * (size_t)P.nx * P.nz);
+  vfb_progress prog;
+  bool show = !(opt && opt->quiet) && vfb_scene_bool(sc, "run.progress") && isatty(2);
+  vfb_progress_start(&prog, S->t, t_end, show);
+  double wall0 = vfb_wall_time();
+  long steps0 = S->steps;
+  if (S->t == 0) {
+    series_row(ts, S);
+    if (fields) write_fields(S, &ser, buf);
+    X.next_field = out_dt;
+    X.next_series = ser_dt;
+  }
+  st = VFB_SUCCESS;
+  while (S->t < t_end - 1e-12) {
+    double stop = fmin(t_end, fmin(X.next_field, fmin(X.next_series, X.next_ckpt)));
+    if (!fields) stop = fmin(t_end, fmin(X.next_series, X.next_ckpt));
+    double t0 = S->t;
+    st = vfb_tfm2d_step(S, stop);
+    if (S->last_note[0]) vfb_run_log(run, "tfm2d: %s", S->last_note);
+    if (st) break;
+    double dp = vfb_tfm2d_plate_dp(S), dtt = S->t - t0;
+    X.dp_sum_all += dp * dtt;
+    X.dp_w_all += dtt;
+    if (S->t > avg_from) {
+      X.dp_sum += dp * dtt;
+      X.dp_w += dtt;
+    }
+    double me = vfb_tfm2d_max_eps(S, NULL, NULL);
+    if (me > X.max_eps) X.max_eps = me;
+    double drift = fabs(vfb_tfm2d_solids_volume(S) - S->solids_volume0) / S->solids_volume0;
+    if (drift > X.max_drift) X.max_drift = drift;
+    if (S->t >= X.next_series - 1e-12) {
+      series_row(ts, S);
+      fflush(ts);
+      X.next_series += ser_dt;
+    }
+    if (fields && S->t >= X.next_field - 1e-12) {
+      if ((st = write_fields(S, &ser, buf))) break;
+      X.next_field += out_dt;
+    }
+    if (S->t >= X.next_ckpt - 1e-12) {
+      X.next_ckpt += ck_dt;
+      if ((st = vfb_tfm2d_checkpoint_write(S, ckpath, &X, sizeof X))) break;
+    }
+    char extra[96];
+    snprintf(extra, sizeof extra, "dt %.2g s, max eps_s %.4f", S->dt, me);
+    vfb_progress_update(&prog, S->t, extra);
+  }
+  vfb_progress_end(&prog);
+  double wall = vfb_wall_time() - wall0;
+  long steps = S->steps - steps0;
+  double cells = (double)P.nx * P.nz;
+  vfb_run_summary_num(run, "steps", (double)S->steps);
+  vfb_run_summary_num(run, "rejected_steps", (double)S->rejected);
+  vfb_run_summary_num(run, "cells", cells);
+  vfb_run_summary_num(run, "solver_wall_s", wall);
+  vfb_run_summary_num(run, "cell_updates_per_s", wall > 0 ? cells * steps / wall : 0);
+  vfb_run_summary_num(run, "cg_iterations_per_step", S->steps ? (double)S->mg_iterations_all / S->steps : 0);
+  vfb_run_summary_num(run, "t_reached_s", S->t);
+  vfb_run_summary_num(run, "solids_mass_rel_drift", X.max_drift);
+  vfb_run_summary_num(run, "max_eps_s", X.max_eps);
+  vfb_run_summary_num(run, "eps_s_cap", P.eps_s_cap);
+  vfb_run_summary_num(run, "weight_per_area_Pa", vfb_tfm2d_weight(S));
+  double W = vfb_tfm2d_weight(S);
+  vfb_run_summary_num(run, "dp_over_weight", X.dp_w > 0 ? X.dp_sum / X.dp_w / W : X.dp_w_all > 0 ? X.dp_sum_all / X.dp_w_all / W : NAN);
+  vfb_run_summary_num(run, "average_from_s", X.dp_w > 0 ? avg_from : 0);
+  vfb_run_summary_num(run, "u_mf_m_s", P.flow.u_mf);
+  vfb_run_summary_str(run, "u_mf_how", P.flow.u_mf_how);
+  vfb_run_summary_num(run, "U_m_s", P.flow.u);
+  vfb_run_summary_num(run, "bed_height_m", vfb_tfm2d_bed_height(S));
+  vfb_run_summary_num(run, "plate_stress_over_weight", vfb_tfm2d_plate_stress(S) / W);
+  vfb_run_summary_num(run, "max_u_s_m_s", vfb_tfm2d_max_us(S));
+  vfb_run_summary_str(run, "friction", vfb_friction_name(P.friction));
+  if (st) {
+    vfb_run_log(run, "tfm2d: %s", vfb_last_error());
+    vfb_run_fail(run, vfb_last_error());
+    st = VFB_ESOLVER;
+  } else {
+    int cst = vfb_tfm2d_checkpoint_write(S, ckpath, &X, sizeof X);
+    if (cst) vfb_run_log(run, "tfm2d: %s", vfb_last_error());
+    vfb_run_log(run, "tfm2d: done, t = %.4f s, %ld steps (%ld rejected), %.3g cell-updates/s, max eps_s %.5f (cap %.5f)",
+                S->t, S->steps, S->rejected, wall > 0 ? cells * steps / wall : 0, X.max_eps, P.eps_s_cap);
+  }
+  if (ser_open) vfb_series_close(&ser);
+  fclose(ts);
+  free(buf);
+  vfb_tfm2d_free(S);
+  return st;
+}
+
+static void tfm2d_check(const vfb_scene *sc, FILE *out) {
+  vfb_tfm2d_params P;
+  if (vfb_tfm2d_params_from_scene(sc, &P)) {
+    fprintf(out, "tfm2d: %s\n", vfb_last_error());
+    return;
+  }
+  fprintf(out, "tfm2d: grid %d x %d = %d cells of %.3g mm; dt_max %.3g s; U_mf %.4g m/s (%s); U %.4g m/s; "
+               "eps_s_cap %.5f; Gamma %.3f\n",
+          P.nx, P.nz, P.nx * P.nz, P.h * 1e3, P.dt_max, P.flow.u_mf, P.flow.u_mf_how, P.flow.u, P.eps_s_cap,
+          vfb_vibration_gamma(&P.vib));
+}
+
+const vfb_stage vfb_stage_tfm2d = {"tfm2d", tfm2d_run, tfm2d_check};
 const vfb_command vfb_tfm2d_commands[] = {{NULL, NULL, NULL}};

@@ -1,0 +1,351 @@
+/**
+ * # Geometric multigrid-preconditioned CG (see multigrid.h)
+ */
+#include "tfm2d/multigrid.h"
+
+#include "core/status.h"
+
+#include <math.h>
+
+/* loops smaller than this run on one thread (the fork costs more) */
+#ifndef VFB_OMP_MIN_WORK
+#define VFB_OMP_MIN_WORK 20000
+#endif
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct {
+  int nx, nz, n;
+  double *tx, *tz, *diag, *dsum; /* dsum: diag + all conductances (GS denominator) */
+  double *x, *b, *r;             /* work vectors of this level */
+} mg_level;
+
+#define MG_MAX_LEVELS 16
+#define MG_COARSEST_CELLS 256
+
+struct vfb_mg {
+  int nlev;
+  mg_level lev[MG_MAX_LEVELS];
+  double *chol; /* coarsest: lower band, n x (bw+1), row p holds L(p, p-bw .. p) */
+  int bw;
+  double *rowsum; /* per-row partial sums (deterministic dot products) */
+  double *cg_r, *cg_z, *cg_p, *cg_q;
+};
+
+static int level_alloc(mg_level *L, int nx, int nz) {
+  L->nx = nx;
+  L->nz = nz;
+  L->n = nx * nz;
+  size_t n = (size_t)L->n, nf = (size_t)nx * (size_t)(nz + 1);
+  L->tx = calloc(n, sizeof(double));
+  L->tz = calloc(nf, sizeof(double));
+  L->diag = calloc(n, sizeof(double));
+  L->dsum = calloc(n, sizeof(double));
+  L->x = calloc(n, sizeof(double));
+  L->b = calloc(n, sizeof(double));
+  L->r = calloc(n, sizeof(double));
+  return (L->tx && L->tz && L->diag && L->dsum && L->x && L->b && L->r) ? 0 : -1;
+}
+
+static void level_free(mg_level *L) {
+  free(L->tx);
+  free(L->tz);
+  free(L->diag);
+  free(L->dsum);
+  free(L->x);
+  free(L->b);
+  free(L->r);
+}
+
+vfb_mg *vfb_mg_create(int nx, int nz) {
+  if (nx < 1 || nz < 1) return NULL;
+  vfb_mg *mg = calloc(1, sizeof *mg);
+  if (!mg) return NULL;
+  int cx = nx, cz = nz;
+  mg->nlev = 0;
+  for (;;) {
+    if (level_alloc(&mg->lev[mg->nlev], cx, cz)) {
+      mg->nlev++;
+      vfb_mg_free(mg);
+      return NULL;
+    }
+    mg->nlev++;
+    if (mg->nlev == MG_MAX_LEVELS || cx % 2 || cz % 2 || cx * cz <= MG_COARSEST_CELLS) break;
+    cx /= 2;
+    cz /= 2;
+  }
+  mg_level *C = &mg->lev[mg->nlev - 1];
+  mg->bw = C->nx;
+  mg->chol = calloc((size_t)C->n * (size_t)(mg->bw + 1), sizeof(double));
+  mg->rowsum = calloc((size_t)nz + 1, sizeof(double));
+  size_t n = (size_t)nx * (size_t)nz;
+  mg->cg_r = calloc(n, sizeof(double));
+  mg->cg_z = calloc(n, sizeof(double));
+  mg->cg_p = calloc(n, sizeof(double));
+  mg->cg_q = calloc(n, sizeof(double));
+  if (!mg->chol || !mg->rowsum || !mg->cg_r || !mg->cg_z || !mg->cg_p || !mg->cg_q) {
+    vfb_mg_free(mg);
+    return NULL;
+  }
+  return mg;
+}
+
+void vfb_mg_free(vfb_mg *mg) {
+  if (!mg) return;
+  for (int l = 0; l < mg->nlev; l++) level_free(&mg->lev[l]);
+  free(mg->chol);
+  free(mg->rowsum);
+  free(mg->cg_r);
+  free(mg->cg_z);
+  free(mg->cg_p);
+  free(mg->cg_q);
+  free(mg);
+}
+
+double *vfb_mg_tx(vfb_mg *mg) { return mg->lev[0].tx; }
+double *vfb_mg_tz(vfb_mg *mg) { return mg->lev[0].tz; }
+double *vfb_mg_diag(vfb_mg *mg) { return mg->lev[0].diag; }
+int vfb_mg_levels(const vfb_mg *mg) { return mg->nlev; }
+
+static inline int wrap_w(int i, int nx) { return i == 0 ? nx - 1 : i - 1; }
+static inline int wrap_e(int i, int nx) { return i == nx - 1 ? 0 : i + 1; }
+
+static void level_dsum(mg_level *L) {
+  int nx = L->nx, nz = L->nz;
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+  for (int j = 0; j < nz; j++)
+    for (int i = 0; i < nx; i++) {
+      int p = j * nx + i;
+      double s = L->diag[p] + L->tz[p] + L->tz[p + nx];
+      if (nx > 1) s += L->tx[p] + L->tx[j * nx + wrap_e(i, nx)];
+      L->dsum[p] = s;
+    }
+}
+
+/* A x at cell p (level L). */
+static inline double apply_at(const mg_level *L, const double *x, int i, int j) {
+  int nx = L->nx, p = j * nx + i;
+  double xp = x[p];
+  double a = L->diag[p] * xp;
+  if (nx > 1) {
+    a += L->tx[p] * (xp - x[j * nx + wrap_w(i, nx)]);
+    int e = wrap_e(i, nx);
+    a += L->tx[j * nx + e] * (xp - x[j * nx + e]);
+  }
+  a += L->tz[p] * (j > 0 ? xp - x[p - nx] : xp);
+  a += L->tz[p + nx] * (j < L->nz - 1 ? xp - x[p + nx] : xp);
+  return a;
+}
+
+static void level_residual(const mg_level *L, const double *x, const double *b, double *r) {
+#pragma omp parallel for schedule(static) if ((L->nz) * (L->nx) > VFB_OMP_MIN_WORK)
+  for (int j = 0; j < L->nz; j++)
+    for (int i = 0; i < L->nx; i++) r[j * L->nx + i] = b[j * L->nx + i] - apply_at(L, x, i, j);
+}
+
+/* One colour of Gauss-Seidel: cells with (i + j) % 2 == colour. Rows in
+ * parallel (vertical neighbours have the other colour); each row in order. */
+static void gs_colour(const mg_level *L, double *x, const double *b, int colour) {
+  int nx = L->nx, nz = L->nz;
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+  for (int j = 0; j < nz; j++) {
+    for (int i = (j + colour) % 2; i < nx; i += 2) {
+      int p = j * nx + i;
+      if (!(L->dsum[p] > 0)) continue;
+      double s = b[p];
+      if (nx > 1) {
+        int w = wrap_w(i, nx), e = wrap_e(i, nx);
+        s += L->tx[p] * x[j * nx + w] + L->tx[j * nx + e] * x[j * nx + e];
+      }
+      if (j > 0) s += L->tz[p] * x[p - nx];
+      if (j < nz - 1) s += L->tz[p + nx] * x[p + nx];
+      x[p] = s / L->dsum[p];
+    }
+  }
+}
+
+static void coarsen(const mg_level *F, mg_level *C) {
+  int nx = C->nx, nz = C->nz, fx = F->nx;
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+  for (int J = 0; J < nz; J++)
+    for (int I = 0; I < nx; I++) {
+      int p = J * nx + I, f0 = (2 * J) * fx + 2 * I, f1 = f0 + fx;
+      C->diag[p] = F->diag[f0] + F->diag[f0 + 1] + F->diag[f1] + F->diag[f1 + 1];
+      C->tx[p] = 0.5 * (F->tx[f0] + F->tx[f1]);
+    }
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+  for (int J = 0; J <= nz; J++)
+    for (int I = 0; I < nx; I++) {
+      int f0 = (2 * J) * fx + 2 * I;
+      C->tz[J * nx + I] = 0.5 * (F->tz[f0] + F->tz[f0 + 1]);
+    }
+}
+
+/* Banded Cholesky of the coarsest operator: L(p, q) at chol[p*(bw+1) + (q - p + bw)]. */
+static int factor_coarsest(vfb_mg *mg) {
+  mg_level *C = &mg->lev[mg->nlev - 1];
+  int n = C->n, nx = C->nx, bw = mg->bw, w1 = bw + 1;
+  double *A = mg->chol;
+  memset(A, 0, sizeof(double) * (size_t)n * (size_t)w1);
+#define BAND(p, q) A[(size_t)(p) * w1 + (size_t)((q) - (p) + bw)]
+  for (int j = 0; j < C->nz; j++)
+    for (int i = 0; i < nx; i++) {
+      int p = j * nx + i;
+      BAND(p, p) += C->diag[p];
+      if (j == 0) BAND(p, p) += C->tz[p];               /* bottom boundary */
+      if (j == C->nz - 1) BAND(p, p) += C->tz[p + nx];  /* top boundary */
+      if (j > 0) {                                      /* face (j-1, j) */
+        double t = C->tz[p];
+        BAND(p, p) += t;
+        BAND(p - nx, p - nx) += t;
+        BAND(p, p - nx) -= t;
+      }
+      if (nx > 1) { /* face (i-1, i), periodic */
+        int w = j * nx + wrap_w(i, nx);
+        double t = C->tx[p];
+        BAND(p, p) += t;
+        BAND(w, w) += t;
+        int hi = p > w ? p : w, lo = p > w ? w : p;
+        BAND(hi, lo) -= t;
+      }
+    }
+  for (int p = 0; p < n; p++) {
+    int q0 = p - bw < 0 ? 0 : p - bw;
+    for (int q = q0; q <= p; q++) {
+      double s = BAND(p, q);
+      int r0 = (q - bw > q0) ? q - bw : q0;
+      for (int r = r0; r < q; r++) s -= BAND(p, r) * BAND(q, r);
+      if (q == p) {
+        if (!(s > 0)) VFB_ERROR(VFB_ESOLVER, "multigrid: the coarsest operator is not positive "
+                                             "definite (a singular problem: pure Neumann and no diag?)");
+        BAND(p, p) = sqrt(s);
+      } else {
+        BAND(p, q) = s / BAND(q, q);
+      }
+    }
+  }
+#undef BAND
+  return VFB_SUCCESS;
+}
+
+static void solve_coarsest(vfb_mg *mg, double *x, const double *b) {
+  mg_level *C = &mg->lev[mg->nlev - 1];
+  int n = C->n, bw = mg->bw, w1 = bw + 1;
+  const double *A = mg->chol;
+#define BAND(p, q) A[(size_t)(p) * w1 + (size_t)((q) - (p) + bw)]
+  for (int p = 0; p < n; p++) {
+    double s = b[p];
+    int q0 = p - bw < 0 ? 0 : p - bw;
+    for (int q = q0; q < p; q++) s -= BAND(p, q) * x[q];
+    x[p] = s / BAND(p, p);
+  }
+  for (int p = n - 1; p >= 0; p--) {
+    double s = x[p];
+    int q1 = p + bw > n - 1 ? n - 1 : p + bw;
+    for (int q = p + 1; q <= q1; q++) s -= BAND(q, p) * x[q];
+    x[p] = s / BAND(p, p);
+  }
+#undef BAND
+}
+
+int vfb_mg_setup(vfb_mg *mg) {
+  /* the interior z-faces couple both cells; the boundary rows only one: the
+     apply/GS code handles both, the coarsening averages them alike */
+  for (int l = 0; l + 1 < mg->nlev; l++) coarsen(&mg->lev[l], &mg->lev[l + 1]);
+  for (int l = 0; l < mg->nlev; l++) level_dsum(&mg->lev[l]);
+  return factor_coarsest(mg);
+}
+
+/* x = V-cycle(b) from x = 0 on level l. */
+static void vcycle(vfb_mg *mg, int l, const double *b, double *x) {
+  mg_level *L = &mg->lev[l];
+  if (l == mg->nlev - 1) {
+    solve_coarsest(mg, x, b);
+    return;
+  }
+  memset(x, 0, sizeof(double) * (size_t)L->n);
+  for (int s = 0; s < 2; s++) {
+    gs_colour(L, x, b, 0);
+    gs_colour(L, x, b, 1);
+  }
+  level_residual(L, x, b, L->r);
+  mg_level *C = &mg->lev[l + 1];
+  int fx = L->nx;
+#pragma omp parallel for schedule(static) if ((C->nz) * (C->nx) > VFB_OMP_MIN_WORK)
+  for (int J = 0; J < C->nz; J++)
+    for (int I = 0; I < C->nx; I++) {
+      int f0 = 2 * J * fx + 2 * I, f1 = f0 + fx;
+      C->b[J * C->nx + I] = L->r[f0] + L->r[f0 + 1] + L->r[f1] + L->r[f1 + 1];
+    }
+  vcycle(mg, l + 1, C->b, C->x);
+#pragma omp parallel for schedule(static) if ((L->nz) * (L->nx) > VFB_OMP_MIN_WORK)
+  for (int j = 0; j < L->nz; j++)
+    for (int i = 0; i < L->nx; i++) x[j * fx + i] += C->x[(j / 2) * C->nx + i / 2];
+  for (int s = 0; s < 2; s++) {
+    gs_colour(L, x, b, 1);
+    gs_colour(L, x, b, 0);
+  }
+}
+
+static double dot(vfb_mg *mg, const double *a, const double *b) {
+  const mg_level *L = &mg->lev[0];
+  int nx = L->nx;
+#pragma omp parallel for schedule(static) if ((L->n) > VFB_OMP_MIN_WORK)
+  for (int j = 0; j < L->nz; j++) {
+    double s = 0;
+    for (int i = 0; i < nx; i++) s += a[j * nx + i] * b[j * nx + i];
+    mg->rowsum[j] = s;
+  }
+  double s = 0;
+  for (int j = 0; j < L->nz; j++) s += mg->rowsum[j];
+  return s;
+}
+
+void vfb_mg_residual(vfb_mg *mg, const double *f, const double *phi, double *r) {
+  level_residual(&mg->lev[0], phi, f, r);
+}
+
+int vfb_mg_solve(vfb_mg *mg, const double *f, double *phi, double rtol, double atol,
+                 int max_iter, vfb_mg_report *rep) {
+  mg_level *L = &mg->lev[0];
+  int n = L->n;
+  double *r = mg->cg_r, *z = mg->cg_z, *p = mg->cg_p, *q = mg->cg_q;
+  double fnorm = sqrt(dot(mg, f, f));
+  level_residual(L, phi, f, r);
+  double rnorm = sqrt(dot(mg, r, r));
+  double tol = rtol * fnorm + atol;
+  vfb_mg_report local = {0, rnorm, rnorm, fnorm};
+  if (!rep) rep = &local;
+  *rep = local;
+  if (!isfinite(rnorm)) VFB_ERROR(VFB_ESOLVER, "multigrid: non-finite residual on entry");
+  if (rnorm <= tol) return VFB_SUCCESS;
+  vcycle(mg, 0, r, z);
+  memcpy(p, z, sizeof(double) * (size_t)n);
+  double rz = dot(mg, r, z);
+  for (int it = 1; it <= max_iter; it++) {
+#pragma omp parallel for schedule(static) if ((L->nz) * (L->nx) > VFB_OMP_MIN_WORK)
+    for (int j = 0; j < L->nz; j++)
+      for (int i = 0; i < L->nx; i++) q[j * L->nx + i] = apply_at(L, p, i, j);
+    double pq = dot(mg, p, q);
+    if (!(pq > 0)) VFB_ERROR(VFB_ESOLVER, "multigrid: CG breakdown (p.Ap = %g)", pq);
+    double alpha = rz / pq;
+#pragma omp parallel for schedule(static) if ((n) > VFB_OMP_MIN_WORK)
+    for (int k = 0; k < n; k++) {
+      phi[k] += alpha * p[k];
+      r[k] -= alpha * q[k];
+    }
+    rnorm = sqrt(dot(mg, r, r));
+    rep->iterations = it;
+    rep->res = rnorm;
+    if (!isfinite(rnorm)) VFB_ERROR(VFB_ESOLVER, "multigrid: non-finite residual");
+    if (rnorm <= tol) return VFB_SUCCESS;
+    vcycle(mg, 0, r, z);
+    double rz_new = dot(mg, r, z);
+    double beta = rz_new / rz;
+    rz = rz_new;
+#pragma omp parallel for schedule(static) if ((n) > VFB_OMP_MIN_WORK)
+    for (int k = 0; k < n; k++) p[k] = z[k] + beta * p[k];
+  }
+  VFB_ERROR(VFB_EMAXITER, "multigrid: no convergence in %d iterations (|r| = %.3g, target %.3g)",
+            max_iter, rnorm, tol);
+}

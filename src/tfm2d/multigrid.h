@@ -1,0 +1,62 @@
+/**
+ * # A geometric multigrid solver for 5-point flux-form operators (O(N))
+ *
+ * Solves, on an nx x nz cell grid periodic in x,
+ *
+ *     diag_P phi_P + sum over the faces of P of T_f (phi_P - phi_nb) = f_P
+ *
+ * i.e. the finite-volume form of  c phi - div(k grad phi) = f  integrated over
+ * each cell (for square cells T = k on the face). `tx[j*nx + i]` is the
+ * conductance of the face between cells (i-1, j) and (i, j) (i = 0 couples to
+ * nx-1: periodic); `tz[j*nx + i]`, j = 0 .. nz, that of the face between
+ * (i, j-1) and (i, j), where rows 0 and nz are the bottom and top boundaries:
+ * a conductance there couples P to a Dirichlet value 0 beyond the boundary,
+ * and 0 means no flux (Neumann). All T >= 0, diag >= 0, and the operator must
+ * be non-singular (some diag > 0 or some boundary conductance > 0).
+ *
+ * Method: conjugate gradients preconditioned by one symmetric V(2,2) cycle:
+ * red-black Gauss-Seidel smoothing (red-black forward before the coarse
+ * correction, black-red after, so the preconditioner is symmetric), cell
+ * aggregation 2 x 2 (coarse conductance = mean of the two fine faces on the
+ * coarse face, coarse diag = sum of the four), piecewise-constant transfer,
+ * and a banded Cholesky factorization on the coarsest grid (half-bandwidth nx,
+ * the periodic wrap included). Coarsening goes on while nx and nz are even and
+ * the grid has more than 256 cells, so grids of 2^k times a small number are
+ * fastest. Work per cycle is O(N); with the CG acceleration the iterations are
+ * nearly independent of N (measured in tests/test_tfm2d_mg.c). OpenMP over rows;
+ * every sum is taken in a fixed order, so results do not depend on timing
+ * (bit-for-bit restarts).
+ */
+#ifndef VFB_TFM2D_MULTIGRID_H
+#define VFB_TFM2D_MULTIGRID_H
+
+typedef struct vfb_mg vfb_mg;
+
+typedef struct {
+  int iterations;   /* CG iterations taken */
+  double res0, res; /* initial and final residual 2-norms */
+  double fnorm;     /* 2-norm of f */
+} vfb_mg_report;
+
+/* A solver for an nx x nz grid (nx, nz >= 1); NULL when out of memory. */
+vfb_mg *vfb_mg_create(int nx, int nz);
+void vfb_mg_free(vfb_mg *mg);
+/* The finest level's coefficient arrays, to be filled by the caller before
+ * vfb_mg_setup: tx (nx*nz), tz (nx*(nz+1)), diag (nx*nz). */
+double *vfb_mg_tx(vfb_mg *mg);
+double *vfb_mg_tz(vfb_mg *mg);
+double *vfb_mg_diag(vfb_mg *mg);
+/* Build the coarse levels and factor the coarsest; VFB_ESOLVER if the
+ * coarsest operator is not positive definite (a singular problem). */
+int vfb_mg_setup(vfb_mg *mg);
+/* Solve A phi = f (phi holds the initial guess on entry) until
+ * |r| <= rtol |f| + atol (2-norms); VFB_EMAXITER after max_iter iterations
+ * (phi then holds the last iterate). `rep` may be NULL. */
+int vfb_mg_solve(vfb_mg *mg, const double *f, double *phi, double rtol, double atol,
+                 int max_iter, vfb_mg_report *rep);
+/* r = f - A phi on the finest level (for tests). */
+void vfb_mg_residual(vfb_mg *mg, const double *f, const double *phi, double *r);
+/* Number of levels (1 = direct solve only). */
+int vfb_mg_levels(const vfb_mg *mg);
+
+#endif

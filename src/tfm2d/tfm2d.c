@@ -1,0 +1,1087 @@
+/**
+ * # The two-fluid solver (see tfm2d.h for the algorithm)
+ */
+#include "tfm2d/tfm2d.h"
+
+#include "core/constants.h"
+#include "core/status.h"
+
+#include <math.h>
+
+/* loops smaller than this run on one thread (the fork costs more) */
+#ifndef VFB_OMP_MIN_WORK
+#define VFB_OMP_MIN_WORK 20000
+#endif
+#include <stdlib.h>
+#include <string.h>
+
+#define EPS_FLOOR 1e-6     /* solids fraction floor in the face inertia and drag [-] */
+#define C_FLOOR 1e-6       /* floor of dp_s/deps_s [Pa] */
+#define EPS_NEG_TOL 1e-9   /* most negative eps_s accepted [-] */
+#define GAS_CFL 1.0        /* max |u_g| dt / h (explicit gas advection) */
+#define EPS_DILUTE 1e-5    /* faces with less solids on both sides carry no solids momentum */
+
+/* ------------------------------------------------------------ helpers */
+#define AT(f, i, j) (f)[vfb_grid2d_at(&S->g, (i), (j))]
+
+static double limiter(vfb_limiter lim, double r) {
+  switch (lim) {
+  case VFB_LIMITER_UPWIND: return 0.0;
+  case VFB_LIMITER_VAN_LEER: return (r + fabs(r)) / (1.0 + fabs(r));
+  case VFB_LIMITER_SUPERBEE: {
+    double a = fmin(2.0 * r, 1.0), b = fmin(r, 2.0);
+    return fmax(0.0, fmax(a, b));
+  }
+  }
+  return 0.0;
+}
+
+/* TVD face value from upwind-upwind, upwind, downwind cell values. */
+static double tvd_face(vfb_limiter lim, double uu, double u, double d) {
+  double den = d - u;
+  if (fabs(den) < 1e-14) return u;
+  double r = (u - uu) / den;
+  return u + 0.5 * limiter(lim, r) * den;
+}
+
+/* ------------------------------------------------------------ creation */
+static const struct {
+  size_t off;
+  vfb_field_kind kind;
+} FIELDS[] = {
+#define F(name, kind) {offsetof(vfb_tfm2d, name), kind}
+    F(eps, VFB_FIELD_CELL),     F(eps_n, VFB_FIELD_CELL),  F(p, VFB_FIELD_CELL),
+    F(ps, VFB_FIELD_CELL),      F(ps_n, VFB_FIELD_CELL),   F(cps, VFB_FIELD_CELL),
+    F(mu, VFB_FIELD_CELL),      F(lam, VFB_FIELD_CELL),    F(theta, VFB_FIELD_CELL),
+    F(sds, VFB_FIELD_CELL),     F(divu, VFB_FIELD_CELL),   F(phi, VFB_FIELD_CELL),
+    F(us, VFB_FIELD_XFACE),     F(ug, VFB_FIELD_XFACE),    F(us_star, VFB_FIELD_XFACE),
+    F(jx, VFB_FIELD_XFACE),     F(ex, VFB_FIELD_XFACE),    F(xs_hat, VFB_FIELD_XFACE),
+    F(xg_hat, VFB_FIELD_XFACE), F(xGs, VFB_FIELD_XFACE),   F(xGg, VFB_FIELD_XFACE),
+    F(xHs, VFB_FIELD_XFACE),    F(xHg, VFB_FIELD_XFACE),   F(xJhat, VFB_FIELD_XFACE),
+    F(xK, VFB_FIELD_XFACE),     F(xL, VFB_FIELD_XFACE),    F(xF, VFB_FIELD_XFACE),
+    F(ws, VFB_FIELD_ZFACE),     F(wg, VFB_FIELD_ZFACE),    F(ws_star, VFB_FIELD_ZFACE),
+    F(jz, VFB_FIELD_ZFACE),     F(ez, VFB_FIELD_ZFACE),    F(zs_hat, VFB_FIELD_ZFACE),
+    F(zg_hat, VFB_FIELD_ZFACE), F(zGs, VFB_FIELD_ZFACE),   F(zGg, VFB_FIELD_ZFACE),
+    F(zHs, VFB_FIELD_ZFACE),    F(zHg, VFB_FIELD_ZFACE),   F(zJhat, VFB_FIELD_ZFACE),
+    F(zK, VFB_FIELD_ZFACE),     F(zL, VFB_FIELD_ZFACE),    F(zF, VFB_FIELD_ZFACE),
+#undef F
+};
+#define NFIELDS (sizeof FIELDS / sizeof FIELDS[0])
+
+/* The state a step changes and a checkpoint holds. */
+static double **state_field(vfb_tfm2d *S, int k, vfb_field_kind *kind) {
+  switch (k) {
+  case 0: *kind = VFB_FIELD_CELL; return &S->eps;
+  case 1: *kind = VFB_FIELD_CELL; return &S->p;
+  case 2: *kind = VFB_FIELD_XFACE; return &S->us;
+  case 3: *kind = VFB_FIELD_XFACE; return &S->ug;
+  case 4: *kind = VFB_FIELD_XFACE; return &S->jx;
+  case 5: *kind = VFB_FIELD_ZFACE; return &S->ws;
+  case 6: *kind = VFB_FIELD_ZFACE; return &S->wg;
+  default: *kind = VFB_FIELD_ZFACE; return &S->jz;
+  }
+}
+#define NSTATE_ALL 8
+
+void vfb_tfm2d_free(vfb_tfm2d *S) {
+  if (!S) return;
+  for (size_t k = 0; k < NFIELDS; k++) free(*(double **)((char *)S + FIELDS[k].off));
+  free(S->save);
+  vfb_mg_free(S->mg_p);
+  vfb_mg_free(S->mg_phi);
+  vfb_mg_free(S->mg_u);
+  vfb_mg_free(S->mg_w);
+  free(S->buf_f);
+  free(S->buf_x);
+  free(S);
+}
+
+static void initial_state(vfb_tfm2d *S) {
+  const vfb_tfm2d_params *P = &S->P;
+  int nx = P->nx, nz = P->nz;
+  double h = P->h, U = vfb_flow_u(&P->flow, 0.0);
+  for (int j = 0; j < nz; j++) {
+    double z0 = j * h, z1 = z0 + h;
+    double frac = P->bed_height >= z1 ? 1.0 : P->bed_height <= z0 ? 0.0 : (P->bed_height - z0) / h;
+    for (int i = 0; i < nx; i++) AT(S->eps, i, j) = P->eps_s_init * frac;
+  }
+  /* gas pressure: the gas column, plus the share of the bed weight the gas carries */
+  double carry = P->flow.u_mf > 0 ? fmin(1.0, U / P->flow.u_mf) : 0.0;
+  for (int j = 0; j < nz; j++) {
+    double zc = (j + 0.5) * h;
+    double above = fmax(0.0, P->bed_height - zc) / P->bed_height;
+    for (int i = 0; i < nx; i++)
+      AT(S->p, i, j) = P->rho_g * VFB_G0_EARTH * (P->height - zc) + carry * P->weight_per_area * above;
+  }
+  for (int j = 0; j <= nz; j++)
+    for (int i = 0; i < nx; i++) {
+      double e = j == 0 ? AT(S->eps, i, 0) : j == nz ? AT(S->eps, i, nz - 1)
+                                                      : 0.5 * (AT(S->eps, i, j - 1) + AT(S->eps, i, j));
+      AT(S->wg, i, j) = U / (1.0 - e);
+      AT(S->jz, i, j) = U;
+    }
+}
+
+vfb_tfm2d *vfb_tfm2d_create(const vfb_tfm2d_params *P) {
+  vfb_tfm2d *S = calloc(1, sizeof *S);
+  if (!S) return NULL;
+  S->P = *P;
+  S->g.nx = P->nx;
+  S->g.nz = P->nz;
+  S->g.h = P->h;
+  S->g.stride = P->nx + 2 * VFB_HALO;
+  for (size_t k = 0; k < NFIELDS; k++) {
+    double **f = (double **)((char *)S + FIELDS[k].off);
+    *f = vfb_grid2d_alloc(&S->g, FIELDS[k].kind);
+    if (!*f) goto oom;
+  }
+  S->save_n = 0;
+  for (int k = 0; k < NSTATE_ALL; k++) {
+    vfb_field_kind kind;
+    state_field(S, k, &kind);
+    S->save_n += vfb_grid2d_size(&S->g, kind);
+  }
+  S->save = malloc(sizeof(double) * S->save_n);
+  S->mg_p = vfb_mg_create(P->nx, P->nz);
+  S->mg_phi = vfb_mg_create(P->nx, P->nz);
+  S->mg_u = vfb_mg_create(P->nx, P->nz);
+  S->mg_w = vfb_mg_create(P->nx, P->nz - 1);
+  size_t n = (size_t)P->nx * (size_t)(P->nz + 1);
+  S->buf_f = calloc(n, sizeof(double));
+  S->buf_x = calloc(n, sizeof(double));
+  if (!S->save || !S->mg_p || !S->mg_phi || !S->mg_u || !S->mg_w || !S->buf_f || !S->buf_x)
+    goto oom;
+  initial_state(S);
+  S->dt = P->dt_init;
+  S->solids_volume0 = vfb_tfm2d_solids_volume(S);
+  return S;
+oom:
+  vfb_tfm2d_free(S);
+  return NULL;
+}
+
+static void save_state(vfb_tfm2d *S) {
+  size_t o = 0;
+  for (int k = 0; k < NSTATE_ALL; k++) {
+    vfb_field_kind kind;
+    double **f = state_field(S, k, &kind);
+    size_t n = vfb_grid2d_size(&S->g, kind);
+    memcpy(S->save + o, *f, n * sizeof(double));
+    o += n;
+  }
+}
+
+static void restore_state(vfb_tfm2d *S) {
+  size_t o = 0;
+  for (int k = 0; k < NSTATE_ALL; k++) {
+    vfb_field_kind kind;
+    double **f = state_field(S, k, &kind);
+    size_t n = vfb_grid2d_size(&S->g, kind);
+    memcpy(*f, S->save + o, n * sizeof(double));
+    o += n;
+  }
+}
+
+/* ------------------------------------------------------------ closures */
+/* Strain of a solids velocity field at cell (i, j): tr D, tr(D.D), S:S. */
+static void cell_strain(const vfb_tfm2d *S, const double *u, const double *w, int i, int j,
+                        double *tr, double *tr2, double *sds) {
+  double h = S->P.h;
+  double dudx = (AT(u, i + 1, j) - AT(u, i, j)) / h;
+  double dwdz = (AT(w, i, j + 1) - AT(w, i, j)) / h;
+  /* shear du/dz + dw/dx at the four corners */
+  double g = 0;
+  for (int a = 0; a <= 1; a++)
+    for (int b = 0; b <= 1; b++) {
+      int ci = i + a, cj = j + b;
+      double dudz = (AT(u, ci, cj) - AT(u, ci, cj - 1)) / h;
+      double dwdx = (AT(w, ci, cj) - AT(w, ci - 1, cj)) / h;
+      if (cj == 0 || cj == S->P.nz) dudz = 0.0; /* free slip */
+      g += 0.25 * (dudz + dwdx);
+    }
+  double dxz = 0.5 * g;
+  *tr = dudx + dwdz;
+  *tr2 = dudx * dudx + dwdz * dwdz + 2.0 * dxz * dxz;
+  *sds = fmax(0.0, *tr2 - (*tr) * (*tr) / 3.0);
+}
+
+/* p_s and dp_s/deps_s at a packing, with the strain of cell (i, j) stored. */
+static void cell_pressure(const vfb_tfm2d *S, int i, int j, double eps, double *ps, double *c,
+                          double *mu_f) {
+  const vfb_tfm2d_params *P = &S->P;
+  double th = AT(S->theta, i, j);
+  double pk = 0, dpk = 0;
+  if (eps > VFB_EPS_S_TINY && th > 0) {
+    pk = vfb_lun_pressure(&P->kin, eps, th);
+    dpk = vfb_lun_dpressure_deps(&P->kin, eps, th);
+  }
+  vfb_strain st = {AT(S->sds, i, j), AT(S->divu, i, j), th};
+  vfb_friction_out fo = vfb_friction(P->friction, &P->fric, eps, &st);
+  *ps = pk + fo.p_f;
+  *c = fmax(dpk + fo.dp_f_deps, C_FLOOR);
+  if (mu_f) *mu_f = fo.mu_f;
+}
+
+static void closures(vfb_tfm2d *S) {
+  const vfb_tfm2d_params *P = &S->P;
+  int nx = P->nx, nz = P->nz;
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+  for (int j = 0; j < nz; j++)
+    for (int i = 0; i < nx; i++) {
+      double eps = AT(S->eps, i, j), tr, tr2, sds;
+      cell_strain(S, S->us, S->ws, i, j, &tr, &tr2, &sds);
+      double th = 0;
+      if (eps > VFB_EPS_S_TINY) th = vfb_theta_algebraic(&P->kin, eps, tr, tr2);
+      if (!(th >= 0)) th = 0;
+      if (th > P->theta_max) th = P->theta_max;
+      AT(S->theta, i, j) = th;
+      AT(S->sds, i, j) = sds;
+      AT(S->divu, i, j) = tr;
+      double ps, c, mu_f;
+      cell_pressure(S, i, j, eps, &ps, &c, &mu_f);
+      double mu_k = 0, lam = 0;
+      if (eps > VFB_EPS_S_TINY && th > 0) {
+        mu_k = vfb_lun_shear_viscosity(&P->kin, eps, th, 0.0);
+        lam = vfb_lun_bulk_viscosity(&P->kin, eps, th);
+      }
+      AT(S->ps, i, j) = ps;
+      AT(S->ps_n, i, j) = ps;
+      AT(S->cps, i, j) = c;
+      AT(S->mu, i, j) = fmin(mu_k + mu_f, P->mu_s_max);
+      AT(S->lam, i, j) = fmin(lam, P->mu_s_max);
+    }
+  vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->ps, VFB_HALO_EVEN, VFB_HALO_EVEN);
+  vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->ps_n, VFB_HALO_EVEN, VFB_HALO_EVEN);
+  vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->cps, VFB_HALO_EVEN, VFB_HALO_EVEN);
+  vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->mu, VFB_HALO_EVEN, VFB_HALO_EVEN);
+  vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->lam, VFB_HALO_EVEN, VFB_HALO_EVEN);
+}
+
+/* corner viscosity at (x_i, z_j): mean of the four cells around it */
+static inline double mu_corner(const vfb_tfm2d *S, int i, int j) {
+  return 0.25 * (AT(S->mu, i - 1, j - 1) + AT(S->mu, i, j - 1) + AT(S->mu, i - 1, j) + AT(S->mu, i, j));
+}
+/* normal-stress coefficient 2 mu + lambda' = 4/3 mu + lambda_b at a cell */
+static inline double k_normal(const vfb_tfm2d *S, int i, int j) {
+  return 4.0 / 3.0 * AT(S->mu, i, j) + AT(S->lam, i, j);
+}
+static inline double lam_prime(const vfb_tfm2d *S, int i, int j) {
+  return AT(S->lam, i, j) - 2.0 / 3.0 * AT(S->mu, i, j);
+}
+
+/* Solids viscous force per volume on x-face (i, j) and z-face (i, j) of (u, w):
+ * div of tau = 2 mu D + (lambda_b - 2/3 mu) tr D I. `part`: 0 all, 1 only
+ * the cross derivatives (the part the predictor keeps explicit). */
+static double visc_x(const vfb_tfm2d *S, const double *u, const double *w, int i, int j, int part) {
+  double h = S->P.h;
+  double txx[2], txz[2];
+  for (int a = 0; a < 2; a++) {
+    int c = i - 1 + a;
+    double dudx = (AT(u, c + 1, j) - AT(u, c, j)) / h, dwdz = (AT(w, c, j + 1) - AT(w, c, j)) / h;
+    txx[a] = (part ? 0.0 : k_normal(S, c, j) * dudx) + lam_prime(S, c, j) * dwdz;
+  }
+  for (int b = 0; b < 2; b++) {
+    int cj = j + b;
+    if (cj == 0 || cj == S->P.nz) {
+      txz[b] = 0.0;
+      continue;
+    }
+    double dudz = (AT(u, i, cj) - AT(u, i, cj - 1)) / h, dwdx = (AT(w, i, cj) - AT(w, i - 1, cj)) / h;
+    txz[b] = mu_corner(S, i, cj) * ((part ? 0.0 : dudz) + dwdx);
+  }
+  return (txx[1] - txx[0]) / h + (txz[1] - txz[0]) / h;
+}
+
+static double visc_z(const vfb_tfm2d *S, const double *u, const double *w, int i, int j, int part) {
+  double h = S->P.h;
+  double tzz[2], txz[2];
+  for (int b = 0; b < 2; b++) {
+    int c = j - 1 + b;
+    double dudx = (AT(u, i + 1, c) - AT(u, i, c)) / h, dwdz = (AT(w, i, c + 1) - AT(w, i, c)) / h;
+    tzz[b] = (part ? 0.0 : k_normal(S, i, c) * dwdz) + lam_prime(S, i, c) * dudx;
+  }
+  for (int a = 0; a < 2; a++) {
+    int ci = i + a;
+    double dudz = (AT(u, ci, j) - AT(u, ci, j - 1)) / h, dwdx = (AT(w, ci, j) - AT(w, ci - 1, j)) / h;
+    txz[a] = mu_corner(S, ci, j) * (dudz + (part ? 0.0 : dwdx));
+  }
+  return (tzz[1] - tzz[0]) / h + (txz[1] - txz[0]) / h;
+}
+
+/* face drag coefficient from the face packing and the slip */
+static double face_beta(const vfb_tfm2d *S, double eps_f, double slip) {
+  double e = fmax(eps_f, EPS_FLOOR);
+  return vfb_drag_beta(S->P.drag, &S->P.dragp, 1.0 - e, slip);
+}
+
+/* tangential velocity at an x-face from the z-faces around it, and vice versa */
+static inline double w_at_x(const vfb_tfm2d *S, const double *w, int i, int j) {
+  return 0.25 * (AT(w, i - 1, j) + AT(w, i, j) + AT(w, i - 1, j + 1) + AT(w, i, j + 1));
+}
+static inline double u_at_z(const vfb_tfm2d *S, const double *u, int i, int j) {
+  return 0.25 * (AT(u, i, j - 1) + AT(u, i + 1, j - 1) + AT(u, i, j) + AT(u, i + 1, j));
+}
+
+/* upwind advection (u.grad) q of x-face field q at (i, j) */
+static double adv_x(const vfb_tfm2d *S, const double *q, const double *w, int i, int j) {
+  double h = S->P.h, u = AT(q, i, j), wv = w_at_x(S, w, i, j);
+  double dqx = u > 0 ? AT(q, i, j) - AT(q, i - 1, j) : AT(q, i + 1, j) - AT(q, i, j);
+  double dqz = wv > 0 ? AT(q, i, j) - AT(q, i, j - 1) : AT(q, i, j + 1) - AT(q, i, j);
+  return (u * dqx + wv * dqz) / h;
+}
+static double adv_z(const vfb_tfm2d *S, const double *q, const double *u, int i, int j) {
+  double h = S->P.h, w = AT(q, i, j), uv = u_at_z(S, u, i, j);
+  double dqx = uv > 0 ? AT(q, i, j) - AT(q, i - 1, j) : AT(q, i + 1, j) - AT(q, i, j);
+  double dqz = w > 0 ? AT(q, i, j) - AT(q, i, j - 1) : AT(q, i, j + 1) - AT(q, i, j);
+  return (uv * dqx + w * dqz) / h;
+}
+
+static void fill_velocity_halos(vfb_tfm2d *S) {
+  vfb_grid2d_fill_halo(&S->g, VFB_FIELD_XFACE, S->us, VFB_HALO_EVEN, VFB_HALO_EVEN);
+  vfb_grid2d_fill_halo(&S->g, VFB_FIELD_XFACE, S->ug, VFB_HALO_EVEN, VFB_HALO_EVEN);
+  vfb_grid2d_fill_halo(&S->g, VFB_FIELD_ZFACE, S->ws, VFB_HALO_WALL, VFB_HALO_WALL);
+  vfb_grid2d_fill_halo(&S->g, VFB_FIELD_ZFACE, S->wg, VFB_HALO_WALL, VFB_HALO_WALL);
+}
+
+/* ------------------------------------------------------------ one try */
+typedef struct {
+  double g, U, dt;
+  int fail_i, fail_j;
+  const char *fail_var;
+} step_ctx;
+
+static int mg_solve(vfb_tfm2d *S, vfb_mg *mg, const char *what, double *x, int n) {
+  vfb_mg_report rep;
+  VFB_TRY(vfb_mg_setup(mg));
+  int st = vfb_mg_solve(mg, S->buf_f, x, S->P.mg_rtol, 0.0, S->P.mg_max_iter, &rep);
+  S->mg_iterations += rep.iterations;
+  (void)n;
+  if (st) {
+    char msg[300];
+    snprintf(msg, sizeof msg, "%s solve: %s", what, vfb_last_error());
+    vfb_error_set("%s", msg);
+  }
+  return st;
+}
+
+/* Predictor u_s*, w_s* (implicit viscous, implicit drag to u_g^n). */
+static int predictor(vfb_tfm2d *S, const step_ctx *C) {
+  const vfb_tfm2d_params *P = &S->P;
+  int nx = P->nx, nz = P->nz;
+  double h = P->h, h2 = h * h, dt = C->dt;
+  /* x-faces */
+  {
+    double *tx = vfb_mg_tx(S->mg_u), *tz = vfb_mg_tz(S->mg_u), *dg = vfb_mg_diag(S->mg_u);
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+    for (int j = 0; j < nz; j++)
+      for (int i = 0; i < nx; i++) {
+        int q = j * nx + i;
+        double ea = 0.5 * (AT(S->eps, i - 1, j) + AT(S->eps, i, j));
+        double a_s = fmax(ea, EPS_FLOOR) * P->rho_s / dt;
+        double us = AT(S->us, i, j), ug = AT(S->ug, i, j);
+        double dw = w_at_x(S, S->wg, i, j) - w_at_x(S, S->ws, i, j);
+        double beta = face_beta(S, ea, hypot(ug - us, dw));
+        double rhs = a_s * us + beta * ug - fmax(ea, EPS_FLOOR) * P->rho_s * adv_x(S, S->us, S->ws, i, j) -
+                     ea * (AT(S->p, i, j) - AT(S->p, i - 1, j)) / h -
+                     (AT(S->ps, i, j) - AT(S->ps, i - 1, j)) / h;
+        if (P->implicit_viscous) {
+          rhs += visc_x(S, S->us, S->ws, i, j, 1);
+          tx[q] = k_normal(S, i - 1, j);
+          tz[q] = (j == 0) ? 0.0 : mu_corner(S, i, j);
+        } else {
+          rhs += visc_x(S, S->us, S->ws, i, j, 0);
+          tx[q] = 0;
+          tz[q] = 0;
+        }
+        dg[q] = (a_s + beta) * h2;
+        S->buf_f[q] = rhs * h2;
+        S->buf_x[q] = us;
+        if (AT(S->eps, i - 1, j) < EPS_DILUTE && AT(S->eps, i, j) < EPS_DILUTE) {
+          S->buf_f[q] = 0;
+          S->buf_x[q] = 0;
+        }
+      }
+    for (int i = 0; i < nx; i++) tz[nz * nx + i] = 0.0;
+    VFB_TRY(mg_solve(S, S->mg_u, "solids x-momentum", S->buf_x, nx * nz));
+    vfb_grid2d_unpack(&S->g, VFB_FIELD_XFACE, S->buf_x, S->us_star);
+  }
+  /* interior z-faces j = 1 .. nz-1 -> rows 0 .. nz-2 */
+  {
+    double *tx = vfb_mg_tx(S->mg_w), *tz = vfb_mg_tz(S->mg_w), *dg = vfb_mg_diag(S->mg_w);
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+    for (int j = 1; j < nz; j++)
+      for (int i = 0; i < nx; i++) {
+        int q = (j - 1) * nx + i;
+        double ea = 0.5 * (AT(S->eps, i, j - 1) + AT(S->eps, i, j));
+        double a_s = fmax(ea, EPS_FLOOR) * P->rho_s / dt;
+        double ws = AT(S->ws, i, j), wg = AT(S->wg, i, j);
+        double du = u_at_z(S, S->ug, i, j) - u_at_z(S, S->us, i, j);
+        double beta = face_beta(S, ea, hypot(wg - ws, du));
+        double rhs = a_s * ws + beta * wg - fmax(ea, EPS_FLOOR) * P->rho_s * adv_z(S, S->ws, S->us, i, j) -
+                     ea * (AT(S->p, i, j) - AT(S->p, i, j - 1)) / h -
+                     (AT(S->ps, i, j) - AT(S->ps, i, j - 1)) / h - ea * P->rho_s * C->g;
+        if (P->implicit_viscous) {
+          rhs += visc_z(S, S->us, S->ws, i, j, 1);
+          tx[q] = mu_corner(S, i, j);
+          tz[q] = k_normal(S, i, j - 1);
+        } else {
+          rhs += visc_z(S, S->us, S->ws, i, j, 0);
+          tx[q] = 0;
+          tz[q] = 0;
+        }
+        dg[q] = (a_s + beta) * h2;
+        S->buf_f[q] = rhs * h2;
+        S->buf_x[q] = ws;
+        if (AT(S->eps, i, j - 1) < EPS_DILUTE && AT(S->eps, i, j) < EPS_DILUTE) {
+          S->buf_f[q] = 0;
+          S->buf_x[q] = 0;
+        }
+      }
+    for (int i = 0; i < nx; i++) tz[(nz - 1) * nx + i] = P->implicit_viscous ? k_normal(S, i, nz - 1) : 0.0;
+    VFB_TRY(mg_solve(S, S->mg_w, "solids z-momentum", S->buf_x, nx * (nz - 1)));
+    for (int j = 1; j < nz; j++)
+      for (int i = 0; i < nx; i++) AT(S->ws_star, i, j) = S->buf_x[(j - 1) * nx + i];
+    for (int i = 0; i < nx; i++) AT(S->ws_star, i, 0) = AT(S->ws_star, i, nz) = 0.0;
+  }
+  vfb_grid2d_fill_halo(&S->g, VFB_FIELD_XFACE, S->us_star, VFB_HALO_EVEN, VFB_HALO_EVEN);
+  vfb_grid2d_fill_halo(&S->g, VFB_FIELD_ZFACE, S->ws_star, VFB_HALO_WALL, VFB_HALO_WALL);
+  return VFB_SUCCESS;
+}
+
+/* The per-face 2x2 systems (partial elimination of drag). */
+static void face_systems(vfb_tfm2d *S, const step_ctx *C) {
+  const vfb_tfm2d_params *P = &S->P;
+  int nx = P->nx, nz = P->nz;
+  double h = P->h, dt = C->dt;
+  vfb_limiter lim = P->limiter;
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+  for (int j = 0; j < nz; j++)
+    for (int i = 0; i < nx; i++) {
+      double ea = 0.5 * (AT(S->eps, i - 1, j) + AT(S->eps, i, j)), eg = 1.0 - ea;
+      double a_s = fmax(ea, EPS_FLOOR) * P->rho_s / dt, a_g = eg * P->rho_g / dt;
+      double us = AT(S->us, i, j), ug = AT(S->ug, i, j);
+      double dw = w_at_x(S, S->wg, i, j) - w_at_x(S, S->ws, i, j);
+      double beta = face_beta(S, ea, hypot(ug - us, dw));
+      double bs = a_s * us - fmax(ea, EPS_FLOOR) * P->rho_s * adv_x(S, S->us, S->ws, i, j) +
+                  visc_x(S, S->us_star, S->ws_star, i, j, 0) - (AT(S->ps, i, j) - AT(S->ps, i - 1, j)) / h;
+      double lap = (AT(S->ug, i + 1, j) + AT(S->ug, i - 1, j) + AT(S->ug, i, j + 1) + AT(S->ug, i, j - 1) -
+                    4.0 * ug) / (h * h);
+      double bg = a_g * ug - eg * P->rho_g * adv_x(S, S->ug, S->wg, i, j) + eg * P->mu_g * lap;
+      double A11 = a_s + beta, A22 = a_g + beta, det = A11 * A22 - beta * beta;
+      double Mss = A22 / det, Msg = beta / det, Mgg = A11 / det;
+      double sh = Mss * bs + Msg * bg, gh = Msg * bs + Mgg * bg;
+      double Gs = Mss * ea + Msg * eg, Gg = Msg * ea + Mgg * eg;
+      if (AT(S->eps, i - 1, j) < EPS_DILUTE && AT(S->eps, i, j) < EPS_DILUTE) {
+        /* no solids: the gas alone, u_s = 0 */
+        sh = 0;
+        Gs = 0;
+        Mss = 0;
+        Msg = 0;
+        gh = bg / (a_g + beta);
+        Gg = eg / (a_g + beta);
+      }
+      double usr = AT(S->us_star, i, j);
+      double e = usr >= 0 ? tvd_face(lim, AT(S->eps, i - 2, j), AT(S->eps, i - 1, j), AT(S->eps, i, j))
+                          : tvd_face(lim, AT(S->eps, i + 1, j), AT(S->eps, i, j), AT(S->eps, i - 1, j));
+      AT(S->ex, i, j) = e;
+      AT(S->xs_hat, i, j) = sh;
+      AT(S->xg_hat, i, j) = gh;
+      AT(S->xGs, i, j) = Gs;
+      AT(S->xGg, i, j) = Gg;
+      AT(S->xHs, i, j) = Mss;
+      AT(S->xHg, i, j) = Msg;
+      AT(S->xJhat, i, j) = e * sh + (1 - e) * gh;
+      AT(S->xK, i, j) = e * Gs + (1 - e) * Gg;
+      AT(S->xL, i, j) = e * Mss + (1 - e) * Msg;
+    }
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+  for (int j = 1; j <= nz; j++)
+    for (int i = 0; i < nx; i++) {
+      if (j == nz) { /* outlet: gas only, solids wall */
+        double es = AT(S->eps, i, nz - 1), eg = 1.0 - es;
+        double a_g = eg * P->rho_g / dt;
+        double beta = face_beta(S, es, fabs(AT(S->wg, i, j)));
+        double bg = a_g * AT(S->wg, i, j) - eg * P->rho_g * C->g;
+        double Gg = eg / (a_g + beta);
+        AT(S->ez, i, j) = es;
+        AT(S->zs_hat, i, j) = 0;
+        AT(S->zg_hat, i, j) = bg / (a_g + beta);
+        AT(S->zGs, i, j) = 0;
+        AT(S->zGg, i, j) = Gg;
+        AT(S->zHs, i, j) = 0;
+        AT(S->zHg, i, j) = 0;
+        AT(S->zJhat, i, j) = eg * bg / (a_g + beta);
+        AT(S->zK, i, j) = eg * Gg;
+        AT(S->zL, i, j) = 0;
+        continue;
+      }
+      double ea = 0.5 * (AT(S->eps, i, j - 1) + AT(S->eps, i, j)), eg = 1.0 - ea;
+      double a_s = fmax(ea, EPS_FLOOR) * P->rho_s / dt, a_g = eg * P->rho_g / dt;
+      double ws = AT(S->ws, i, j), wg = AT(S->wg, i, j);
+      double du = u_at_z(S, S->ug, i, j) - u_at_z(S, S->us, i, j);
+      double beta = face_beta(S, ea, hypot(wg - ws, du));
+      double bs = a_s * ws - fmax(ea, EPS_FLOOR) * P->rho_s * adv_z(S, S->ws, S->us, i, j) +
+                  visc_z(S, S->us_star, S->ws_star, i, j, 0) - (AT(S->ps, i, j) - AT(S->ps, i, j - 1)) / h -
+                  ea * P->rho_s * C->g;
+      double lap = (AT(S->wg, i + 1, j) + AT(S->wg, i - 1, j) + AT(S->wg, i, j + 1) + AT(S->wg, i, j - 1) -
+                    4.0 * wg) / (h * h);
+      double bg = a_g * wg - eg * P->rho_g * adv_z(S, S->wg, S->ug, i, j) + eg * P->mu_g * lap -
+                  eg * P->rho_g * C->g;
+      double A11 = a_s + beta, A22 = a_g + beta, det = A11 * A22 - beta * beta;
+      double Mss = A22 / det, Msg = beta / det, Mgg = A11 / det;
+      double sh = Mss * bs + Msg * bg, gh = Msg * bs + Mgg * bg;
+      double Gs = Mss * ea + Msg * eg, Gg = Msg * ea + Mgg * eg;
+      if (AT(S->eps, i, j - 1) < EPS_DILUTE && AT(S->eps, i, j) < EPS_DILUTE) {
+        sh = 0;
+        Gs = 0;
+        Mss = 0;
+        Msg = 0;
+        gh = bg / (a_g + beta);
+        Gg = eg / (a_g + beta);
+      }
+      double wsr = AT(S->ws_star, i, j);
+      double e = wsr >= 0 ? tvd_face(lim, AT(S->eps, i, j - 2), AT(S->eps, i, j - 1), AT(S->eps, i, j))
+                          : tvd_face(lim, AT(S->eps, i, j + 1), AT(S->eps, i, j), AT(S->eps, i, j - 1));
+      AT(S->ez, i, j) = e;
+      AT(S->zs_hat, i, j) = sh;
+      AT(S->zg_hat, i, j) = gh;
+      AT(S->zGs, i, j) = Gs;
+      AT(S->zGg, i, j) = Gg;
+      AT(S->zHs, i, j) = Mss;
+      AT(S->zHg, i, j) = Msg;
+      AT(S->zJhat, i, j) = e * sh + (1 - e) * gh;
+      AT(S->zK, i, j) = e * Gs + (1 - e) * Gg;
+      AT(S->zL, i, j) = e * Mss + (1 - e) * Msg;
+    }
+  for (int i = 0; i < nx; i++) {
+    AT(S->ez, i, 0) = AT(S->eps, i, 0);
+    AT(S->zK, i, 0) = 0;
+  }
+}
+
+/* Schur flux F0 and mobility E at an x-face / z-face (fixed mixture flux J*). */
+static inline void schur(double e, double sh, double Gs, double Hs, double Jhat, double K, double L,
+                         double Jstar, double *F0, double *E) {
+  if (!(K > 0)) {
+    *F0 = e * sh;
+    *E = 0;
+    return;
+  }
+  *F0 = e * sh - e * Gs * (Jhat - Jstar) / K;
+  *E = fmax(0.0, e * (Hs - Gs * L / K));
+}
+
+static void update_eps(vfb_tfm2d *S, double dt) {
+  int nx = S->P.nx, nz = S->P.nz;
+  double h = S->P.h;
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+  for (int j = 0; j < nz; j++)
+    for (int i = 0; i < nx; i++) {
+      double out = AT(S->xF, i + 1, j) - AT(S->xF, i, j) + AT(S->zF, i, j + 1) - AT(S->zF, i, j);
+      AT(S->eps, i, j) = AT(S->eps_n, i, j) - dt * out / h;
+    }
+}
+
+/* Solids continuity with implicit p_s (Newton on phi). */
+static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
+  const vfb_tfm2d_params *P = &S->P;
+  int nx = P->nx, nz = P->nz;
+  double h = P->h, h2 = h * h, dt = C->dt;
+  if (!P->implicit_solids_pressure) {
+    for (size_t k = 0; k < vfb_grid2d_size(&S->g, VFB_FIELD_CELL); k++) S->phi[k] = 0;
+    return VFB_SUCCESS;
+  }
+  double *tx = vfb_mg_tx(S->mg_phi), *tz = vfb_mg_tz(S->mg_phi), *dg = vfb_mg_diag(S->mg_phi);
+  /* face mobilities and Schur fluxes (independent of the Newton iterate) */
+  double *F0x = S->xF, *F0z = S->zF;
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+  for (int j = 0; j < nz; j++)
+    for (int i = 0; i < nx; i++) {
+      double F0, E;
+      schur(AT(S->ex, i, j), AT(S->xs_hat, i, j), AT(S->xGs, i, j), AT(S->xHs, i, j), AT(S->xJhat, i, j),
+            AT(S->xK, i, j), AT(S->xL, i, j), AT(S->jx, i, j), &F0, &E);
+      AT(F0x, i, j) = F0;
+      tx[j * nx + i] = E;
+    }
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+  for (int j = 0; j <= nz; j++)
+    for (int i = 0; i < nx; i++) {
+      double F0 = 0, E = 0;
+      if (j > 0 && j < nz)
+        schur(AT(S->ez, i, j), AT(S->zs_hat, i, j), AT(S->zGs, i, j), AT(S->zHs, i, j),
+              AT(S->zJhat, i, j), AT(S->zK, i, j), AT(S->zL, i, j), AT(S->jz, i, j), &F0, &E);
+      AT(F0z, i, j) = F0;
+      tz[j * nx + i] = E;
+    }
+  vfb_grid2d_fill_halo(&S->g, VFB_FIELD_XFACE, F0x, VFB_HALO_EVEN, VFB_HALO_EVEN);
+  /* Newton: eps^k starts at eps^n; converged when p_s(eps^{k+1}) matches
+     p_s^n + phi within newton_tol_pa (or eps moves less than 1e-9) */
+  double tol_p = 1e-3 * P->weight_per_area;
+  for (int it = 0;; it++) {
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+    for (int j = 0; j < nz; j++)
+      for (int i = 0; i < nx; i++) {
+        int q = j * nx + i;
+        double ek = AT(S->eps, i, j), en = AT(S->eps_n, i, j);
+        double psk, ck;
+        if (it == 0) {
+          psk = AT(S->ps_n, i, j);
+          ck = AT(S->cps, i, j);
+        } else {
+          cell_pressure(S, i, j, ek, &psk, &ck, NULL);
+        }
+        double delta = (psk - AT(S->ps_n, i, j)) / ck - (ek - en);
+        double div0 = AT(F0x, i + 1, j) - AT(F0x, i, j) + AT(F0z, i, j + 1) - AT(F0z, i, j);
+        dg[q] = h2 / (ck * dt);
+        S->buf_f[q] = -h * div0 + h2 * delta / dt;
+        S->buf_x[q] = AT(S->phi, i, j);
+      }
+    VFB_TRY(mg_solve(S, S->mg_phi, "solids pressure (eps_s)", S->buf_x, nx * nz));
+    vfb_grid2d_unpack(&S->g, VFB_FIELD_CELL, S->buf_x, S->phi);
+    vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->phi, VFB_HALO_EVEN, VFB_HALO_EVEN);
+    /* the iterate: conservative eps from these fluxes; the mismatch of p_s */
+    double worst = 0, worst_de = 0;
+    int wi = 0, wj = 0;
+    for (int j = 0; j < nz; j++)
+      for (int i = 0; i < nx; i++) {
+        double fe = AT(F0x, i + 1, j) - tx[j * nx + (i + 1) % nx] * (AT(S->phi, i + 1, j) - AT(S->phi, i, j)) / h;
+        double fw = AT(F0x, i, j) - tx[j * nx + i] * (AT(S->phi, i, j) - AT(S->phi, i - 1, j)) / h;
+        double fn = j + 1 < nz ? AT(F0z, i, j + 1) - tz[(j + 1) * nx + i] * (AT(S->phi, i, j + 1) - AT(S->phi, i, j)) / h : 0.0;
+        double fs = j > 0 ? AT(F0z, i, j) - tz[j * nx + i] * (AT(S->phi, i, j) - AT(S->phi, i, j - 1)) / h : 0.0;
+        double enew = AT(S->eps_n, i, j) - dt * (fe - fw + fn - fs) / h;
+        double de = fabs(enew - AT(S->eps, i, j));
+        AT(S->eps, i, j) = enew;
+        double psn, cn;
+        cell_pressure(S, i, j, enew, &psn, &cn, NULL);
+        double mis = fabs(psn - AT(S->ps_n, i, j) - AT(S->phi, i, j));
+        if (!(mis <= worst)) worst = mis, wi = i, wj = j;
+        if (de > worst_de) worst_de = de;
+      }
+    if (worst <= tol_p || worst_de < 1e-10) break;
+    if (it + 1 >= P->newton_iterations)
+      VFB_ERROR(VFB_EMAXITER,
+                "solids pressure: Newton did not converge in %d iterations (p_s mismatch %.3g Pa "
+                "at cell (%d, %d), eps_s %.6f)",
+                P->newton_iterations, worst, wi, wj, AT(S->eps, wi, wj));
+  }
+  return VFB_SUCCESS;
+}
+
+/* The pressure equation: div J = 0. */
+static int pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
+  const vfb_tfm2d_params *P = &S->P;
+  int nx = P->nx, nz = P->nz;
+  double h = P->h;
+  double *tx = vfb_mg_tx(S->mg_p), *tz = vfb_mg_tz(S->mg_p), *dg = vfb_mg_diag(S->mg_p);
+  /* x-face and z-face known fluxes J0 = Jhat - L grad phi, kept in xF/zF */
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+  for (int j = 0; j < nz; j++)
+    for (int i = 0; i < nx; i++) {
+      tx[j * nx + i] = AT(S->xK, i, j);
+      AT(S->xF, i, j) = AT(S->xJhat, i, j) - AT(S->xL, i, j) * (AT(S->phi, i, j) - AT(S->phi, i - 1, j)) / h;
+    }
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+  for (int j = 0; j <= nz; j++)
+    for (int i = 0; i < nx; i++) {
+      if (j == 0) {
+        tz[i] = 0;
+        AT(S->zF, i, j) = C->U;
+      } else if (j == nz) {
+        tz[j * nx + i] = 2.0 * AT(S->zK, i, j);
+        AT(S->zF, i, j) = AT(S->zJhat, i, j);
+      } else {
+        tz[j * nx + i] = AT(S->zK, i, j);
+        AT(S->zF, i, j) = AT(S->zJhat, i, j) - AT(S->zL, i, j) * (AT(S->phi, i, j) - AT(S->phi, i, j - 1)) / h;
+      }
+    }
+  vfb_grid2d_fill_halo(&S->g, VFB_FIELD_XFACE, S->xF, VFB_HALO_EVEN, VFB_HALO_EVEN);
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+  for (int j = 0; j < nz; j++)
+    for (int i = 0; i < nx; i++) {
+      int q = j * nx + i;
+      dg[q] = 0;
+      double out = AT(S->xF, i + 1, j) - AT(S->xF, i, j) + AT(S->zF, i, j + 1) - AT(S->zF, i, j);
+      S->buf_f[q] = -h * out;
+      S->buf_x[q] = AT(S->p, i, j);
+    }
+  VFB_TRY(mg_solve(S, S->mg_p, "gas pressure", S->buf_x, nx * nz));
+  vfb_grid2d_unpack(&S->g, VFB_FIELD_CELL, S->buf_x, S->p);
+  vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->p, VFB_HALO_EVEN, VFB_HALO_ODD);
+  return VFB_SUCCESS;
+}
+
+/* Velocities, fluxes and the mixture flux from p and phi. */
+static void velocities(vfb_tfm2d *S, const step_ctx *C) {
+  const vfb_tfm2d_params *P = &S->P;
+  int nx = P->nx, nz = P->nz;
+  double h = P->h;
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+  for (int j = 0; j < nz; j++)
+    for (int i = 0; i < nx; i++) {
+      double dp = (AT(S->p, i, j) - AT(S->p, i - 1, j)) / h;
+      double dphi = (AT(S->phi, i, j) - AT(S->phi, i - 1, j)) / h;
+      double us = AT(S->xs_hat, i, j) - AT(S->xGs, i, j) * dp - AT(S->xHs, i, j) * dphi;
+      double ug = AT(S->xg_hat, i, j) - AT(S->xGg, i, j) * dp - AT(S->xHg, i, j) * dphi;
+      double e = AT(S->ex, i, j);
+      AT(S->us, i, j) = us;
+      AT(S->ug, i, j) = ug;
+      AT(S->xF, i, j) = e * us;
+      AT(S->jx, i, j) = e * us + (1 - e) * ug;
+    }
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+  for (int j = 0; j <= nz; j++)
+    for (int i = 0; i < nx; i++) {
+      double e = AT(S->ez, i, j);
+      if (j == 0) {
+        AT(S->ws, i, j) = 0;
+        AT(S->wg, i, j) = C->U / (1.0 - AT(S->eps, i, 0));
+        AT(S->zF, i, j) = 0;
+        AT(S->jz, i, j) = C->U;
+        continue;
+      }
+      double dp = j == nz ? (0.0 - AT(S->p, i, nz - 1)) / (0.5 * h) : (AT(S->p, i, j) - AT(S->p, i, j - 1)) / h;
+      double dphi = j == nz ? 0.0 : (AT(S->phi, i, j) - AT(S->phi, i, j - 1)) / h;
+      double ws = AT(S->zs_hat, i, j) - AT(S->zGs, i, j) * dp - AT(S->zHs, i, j) * dphi;
+      double wg = AT(S->zg_hat, i, j) - AT(S->zGg, i, j) * dp - AT(S->zHg, i, j) * dphi;
+      if (j == nz) ws = 0;
+      AT(S->ws, i, j) = ws;
+      AT(S->wg, i, j) = wg;
+      AT(S->zF, i, j) = e * ws;
+      AT(S->jz, i, j) = e * ws + (1 - e) * wg;
+    }
+}
+
+/* One try of a step of size dt; on failure the reason in S->last_note. */
+static int step_try(vfb_tfm2d *S, double dt, step_ctx *C) {
+  const vfb_tfm2d_params *P = &S->P;
+  C->dt = dt;
+  C->g = vfb_gravity(&P->vib, S->t + dt);
+  C->U = vfb_flow_u(&P->flow, S->t + dt);
+  C->fail_var = NULL;
+  S->mg_iterations = 0;
+  memcpy(S->eps_n, S->eps, sizeof(double) * vfb_grid2d_size(&S->g, VFB_FIELD_CELL));
+  vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->eps, VFB_HALO_EVEN, VFB_HALO_EVEN);
+  vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->eps_n, VFB_HALO_EVEN, VFB_HALO_EVEN);
+  vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->p, VFB_HALO_EVEN, VFB_HALO_ODD);
+  fill_velocity_halos(S);
+  closures(S);
+  int st = predictor(S, C);
+  if (st) return st;
+  face_systems(S, C);
+  for (size_t k = 0; k < vfb_grid2d_size(&S->g, VFB_FIELD_CELL); k++) S->phi[k] = 0;
+  for (int outer = 0; outer < P->outer_iterations; outer++) {
+    memcpy(S->eps, S->eps_n, sizeof(double) * vfb_grid2d_size(&S->g, VFB_FIELD_CELL));
+    if ((st = solids_pressure_solve(S, C))) return st;
+    if ((st = pressure_solve(S, C))) return st;
+    velocities(S, C);
+    vfb_grid2d_fill_halo(&S->g, VFB_FIELD_XFACE, S->jx, VFB_HALO_EVEN, VFB_HALO_EVEN);
+    vfb_grid2d_fill_halo(&S->g, VFB_FIELD_XFACE, S->xF, VFB_HALO_EVEN, VFB_HALO_EVEN);
+  }
+  update_eps(S, dt);
+  return VFB_SUCCESS;
+}
+
+/* Checks after a try: finite, bounded, CFL. Returns 0 when accepted. */
+static int check_state(vfb_tfm2d *S, const step_ctx *C, char *why, size_t n, int *ci, int *cj,
+                       const char **var) {
+  const vfb_tfm2d_params *P = &S->P;
+  int nx = P->nx, nz = P->nz;
+  double h = P->h;
+  *ci = *cj = -1;
+  *var = NULL;
+  for (int j = 0; j < nz; j++)
+    for (int i = 0; i < nx; i++) {
+      double e = AT(S->eps, i, j), p = AT(S->p, i, j);
+      if (!isfinite(e) || !isfinite(p)) {
+        *ci = i, *cj = j, *var = !isfinite(e) ? "eps_s" : "p_g";
+        snprintf(why, n, "%s is not finite", *var);
+        return 1;
+      }
+      if (e > P->eps_s_cap) {
+        *ci = i, *cj = j, *var = "eps_s";
+        snprintf(why, n, "eps_s = %.6f exceeds eps_s_cap = %.6f (overpacking)", e, P->eps_s_cap);
+        return 1;
+      }
+      if (e < -EPS_NEG_TOL) {
+        *ci = i, *cj = j, *var = "eps_s";
+        snprintf(why, n, "eps_s = %.3g is negative", e);
+        return 1;
+      }
+    }
+  double cfl_s = 0, cfl_g = 0;
+  int wi = 0, wj = 0;
+  for (int j = 0; j <= nz; j++)
+    for (int i = 0; i < nx; i++) {
+      double w = AT(S->ws, i, j), wg = AT(S->wg, i, j);
+      if (!isfinite(w) || !isfinite(wg)) {
+        *ci = i, *cj = j, *var = !isfinite(w) ? "u_s_z" : "u_g_z";
+        snprintf(why, n, "%s is not finite", *var);
+        return 1;
+      }
+      double ez = AT(S->ez, i, j);
+      if (ez > 1e-6 && fabs(w) * C->dt / h > cfl_s) cfl_s = fabs(w) * C->dt / h, wi = i, wj = j;
+      if (fabs(wg) * C->dt / h > cfl_g) cfl_g = fabs(wg) * C->dt / h;
+      if (j < nz) {
+        double u = AT(S->us, i, j), ug = AT(S->ug, i, j);
+        if (!isfinite(u) || !isfinite(ug)) {
+          *ci = i, *cj = j, *var = !isfinite(u) ? "u_s_x" : "u_g_x";
+          snprintf(why, n, "%s is not finite", *var);
+          return 1;
+        }
+        if (AT(S->ex, i, j) > 1e-6 && fabs(u) * C->dt / h > cfl_s) cfl_s = fabs(u) * C->dt / h, wi = i, wj = j;
+        if (fabs(ug) * C->dt / h > cfl_g) cfl_g = fabs(ug) * C->dt / h;
+      }
+    }
+  if (cfl_s > 1.5 * P->cfl) {
+    *ci = wi, *cj = wj, *var = "u_s";
+    snprintf(why, n, "solids CFL %.3f above %.3f", cfl_s, 1.5 * P->cfl);
+    return 1;
+  }
+  if (cfl_g > 1.5 * GAS_CFL) {
+    *var = "u_g";
+    snprintf(why, n, "gas CFL %.3f above %.3f", cfl_g, 1.5 * GAS_CFL);
+    return 1;
+  }
+  return 0;
+}
+
+static double cfl_dt(const vfb_tfm2d *S) {
+  const vfb_tfm2d_params *P = &S->P;
+  double vs = 1e-12, vg = 1e-12;
+  for (int j = 0; j <= P->nz; j++)
+    for (int i = 0; i < P->nx; i++) {
+      if (AT(S->ez, i, j) > 1e-6) vs = fmax(vs, fabs(AT(S->ws, i, j)));
+      vg = fmax(vg, fabs(AT(S->wg, i, j)));
+      if (j < P->nz) {
+        if (AT(S->ex, i, j) > 1e-6) vs = fmax(vs, fabs(AT(S->us, i, j)));
+        vg = fmax(vg, fabs(AT(S->ug, i, j)));
+      }
+    }
+  return fmin(P->cfl * P->h / vs, GAS_CFL * P->h / vg);
+}
+
+int vfb_tfm2d_step(vfb_tfm2d *S, double t_stop) {
+  const vfb_tfm2d_params *P = &S->P;
+  save_state(S);
+  S->last_note[0] = 0;
+  for (;;) {
+    double dt = fmin(S->dt, P->dt_max);
+    bool last = false;
+    if (S->t + dt >= t_stop - 1e-12 * fmax(1.0, t_stop)) {
+      dt = t_stop - S->t;
+      last = true;
+    }
+    step_ctx C;
+    char why[256] = "";
+    int ci = -1, cj = -1;
+    const char *var = NULL;
+    int st = step_try(S, dt, &C);
+    if (st) {
+      snprintf(why, sizeof why, "%s", vfb_last_error());
+      var = "solver";
+    } else if (check_state(S, &C, why, sizeof why, &ci, &cj, &var) == 0) {
+      S->t = last ? t_stop : S->t + dt;
+      S->steps++;
+      S->mg_iterations_all += S->mg_iterations;
+      double dnext = fmin(P->dt_max, fmin(1.2 * dt, cfl_dt(S)));
+      if (!last || dnext < S->dt) S->dt = fmax(dnext, P->dt_min);
+      return VFB_SUCCESS;
+    }
+    /* rejected: back off */
+    restore_state(S);
+    S->rejected++;
+    snprintf(S->last_note, sizeof S->last_note, "t = %.6f s: dt %.3g s rejected (%s) at cell (%d, %d); retry with dt/2",
+             S->t, dt, why, ci, cj);
+    if (S->log) fprintf(S->log, "tfm2d: %s\n", S->last_note);
+    if (dt * 0.5 < P->dt_min) {
+      VFB_ERROR(VFB_ESOLVER,
+                "tfm2d stopped at t = %.6f s: %s at cell (i = %d, j = %d, x = %.4g m, z = %.4g m), "
+                "variable %s, with dt = %.3g s at its minimum; hint: %s",
+                S->t, why, ci, cj, (ci + 0.5) * P->h, (cj + 0.5) * P->h, var ? var : "?", dt,
+                strstr(why, "overpack") ? "the frictional pressure did not hold the packing: check "
+                                          "friction.* (eps_s_max, a_pc) and tfm2d.newton_iterations"
+                : strstr(why, "CFL")   ? "velocities grew without bound: check the driving (U, A, f) "
+                                         "and tfm2d.dt_min"
+                                       : "lower tfm2d.dt_max, raise tfm2d.mg_max_iter, or check the scene");
+    }
+    S->dt = 0.5 * dt;
+  }
+}
+
+int vfb_tfm2d_advance(vfb_tfm2d *S, double t_end) {
+  while (S->t < t_end - 1e-12 * fmax(1.0, t_end)) VFB_TRY(vfb_tfm2d_step(S, t_end));
+  return VFB_SUCCESS;
+}
+
+/* ------------------------------------------------------------ diagnostics */
+double vfb_tfm2d_solids_volume(const vfb_tfm2d *S) {
+  double s = 0;
+  for (int j = 0; j < S->P.nz; j++)
+    for (int i = 0; i < S->P.nx; i++) s += AT(S->eps, i, j);
+  return s * S->P.h * S->P.h;
+}
+
+double vfb_tfm2d_max_eps(const vfb_tfm2d *S, int *ci, int *cj) {
+  double m = -1;
+  for (int j = 0; j < S->P.nz; j++)
+    for (int i = 0; i < S->P.nx; i++)
+      if (AT(S->eps, i, j) > m) {
+        m = AT(S->eps, i, j);
+        if (ci) *ci = i;
+        if (cj) *cj = j;
+      }
+  return m;
+}
+
+double vfb_tfm2d_min_eps(const vfb_tfm2d *S) {
+  double m = 2;
+  for (int j = 0; j < S->P.nz; j++)
+    for (int i = 0; i < S->P.nx; i++) m = fmin(m, AT(S->eps, i, j));
+  return m;
+}
+
+double vfb_tfm2d_max_us(const vfb_tfm2d *S) {
+  double m = 0;
+  for (int j = 0; j <= S->P.nz; j++)
+    for (int i = 0; i < S->P.nx; i++) {
+      if (AT(S->ez, i, j) > 1e-3) m = fmax(m, fabs(AT(S->ws, i, j)));
+      if (j < S->P.nz && AT(S->ex, i, j) > 1e-3) m = fmax(m, fabs(AT(S->us, i, j)));
+    }
+  return m;
+}
+
+double vfb_tfm2d_plate_dp(const vfb_tfm2d *S) {
+  double s = 0;
+  for (int i = 0; i < S->P.nx; i++) s += 1.5 * AT(S->p, i, 0) - 0.5 * AT(S->p, i, 1);
+  return s / S->P.nx - S->P.rho_g * vfb_gravity(&S->P.vib, S->t) * S->P.height;
+}
+
+double vfb_tfm2d_plate_stress(const vfb_tfm2d *S) {
+  double s = 0;
+  for (int i = 0; i < S->P.nx; i++) s += 1.5 * AT(S->ps, i, 0) - 0.5 * AT(S->ps, i, 1);
+  return vfb_tfm2d_plate_dp(S) + s / S->P.nx;
+}
+
+double vfb_tfm2d_weight(const vfb_tfm2d *S) {
+  return (S->P.rho_s - S->P.rho_g) * VFB_G0_EARTH * vfb_tfm2d_solids_volume(S) / S->P.width;
+}
+
+double vfb_tfm2d_bed_height(const vfb_tfm2d *S) {
+  double thr = 0.5 * S->P.eps_s_init, prev = 0;
+  for (int j = S->P.nz - 1; j >= 0; j--) {
+    double m = 0;
+    for (int i = 0; i < S->P.nx; i++) m += AT(S->eps, i, j);
+    m /= S->P.nx;
+    if (m >= thr) {
+      double f = (m - thr) / fmax(m - prev, 1e-30);
+      return (j + 0.5 + f) * S->P.h;
+    }
+    prev = m;
+  }
+  return 0;
+}
+
+int vfb_tfm2d_cell_field(const vfb_tfm2d *S, const char *name, double *out) {
+  int nx = S->P.nx, nz = S->P.nz;
+  for (int j = 0; j < nz; j++)
+    for (int i = 0; i < nx; i++) {
+      double v;
+      if (!strcmp(name, "eps_s")) v = AT(S->eps, i, j);
+      else if (!strcmp(name, "p_s")) v = AT(S->ps, i, j);
+      else if (!strcmp(name, "theta")) v = AT(S->theta, i, j);
+      else if (!strcmp(name, "p_g")) v = AT(S->p, i, j);
+      else if (!strcmp(name, "u_s_x")) v = 0.5 * (AT(S->us, i, j) + AT(S->us, (i + 1) % nx, j));
+      else if (!strcmp(name, "u_g_x")) v = 0.5 * (AT(S->ug, i, j) + AT(S->ug, (i + 1) % nx, j));
+      else if (!strcmp(name, "u_s_z")) v = 0.5 * (AT(S->ws, i, j) + AT(S->ws, i, j + 1));
+      else if (!strcmp(name, "u_g_z")) v = 0.5 * (AT(S->wg, i, j) + AT(S->wg, i, j + 1));
+      else return -1;
+      out[j * nx + i] = v;
+    }
+  return 0;
+}
+
+/* ------------------------------------------------------------ checkpoints */
+#define CKPT_MAGIC 0x7466326d /* "tf2m" */
+
+int vfb_tfm2d_checkpoint_write(const vfb_tfm2d *S, const char *path, const void *extra,
+                               size_t extra_n) {
+  char tmp[4200];
+  snprintf(tmp, sizeof tmp, "%s.tmp", path);
+  FILE *f = fopen(tmp, "wb");
+  if (!f) VFB_ERROR(VFB_EIO, "cannot write checkpoint '%s'", tmp);
+  unsigned magic = CKPT_MAGIC;
+  int dims[2] = {S->P.nx, S->P.nz};
+  size_t ok = 0;
+  ok += fwrite(&magic, sizeof magic, 1, f);
+  ok += fwrite(dims, sizeof dims, 1, f);
+  ok += fwrite(&S->t, sizeof S->t, 1, f);
+  ok += fwrite(&S->dt, sizeof S->dt, 1, f);
+  ok += fwrite(&S->steps, sizeof S->steps, 1, f);
+  ok += fwrite(&S->rejected, sizeof S->rejected, 1, f);
+  ok += fwrite(&S->mg_iterations_all, sizeof S->mg_iterations_all, 1, f);
+  ok += fwrite(&S->solids_volume0, sizeof S->solids_volume0, 1, f);
+  size_t want = 8;
+  vfb_tfm2d *W = (vfb_tfm2d *)S;
+  for (int k = 0; k < NSTATE_ALL; k++) {
+    vfb_field_kind kind;
+    double **fp = state_field(W, k, &kind);
+    size_t n = vfb_grid2d_size(&S->g, kind);
+    ok += fwrite(*fp, sizeof(double), n, f) == n;
+    want++;
+  }
+  /* face fractions decide the CFL of the next step */
+  ok += fwrite(S->ex, sizeof(double), vfb_grid2d_size(&S->g, VFB_FIELD_XFACE), f) ==
+        vfb_grid2d_size(&S->g, VFB_FIELD_XFACE);
+  ok += fwrite(S->ez, sizeof(double), vfb_grid2d_size(&S->g, VFB_FIELD_ZFACE), f) ==
+        vfb_grid2d_size(&S->g, VFB_FIELD_ZFACE);
+  want += 2;
+  if (extra_n) {
+    ok += fwrite(extra, 1, extra_n, f) == extra_n;
+    want++;
+  }
+  if (fclose(f) != 0 || ok != want) VFB_ERROR(VFB_EIO, "writing checkpoint '%s' failed", tmp);
+  if (rename(tmp, path)) VFB_ERROR(VFB_EIO, "cannot rename checkpoint to '%s'", path);
+  return VFB_SUCCESS;
+}
+
+int vfb_tfm2d_checkpoint_read(vfb_tfm2d *S, const char *path, void *extra, size_t extra_n) {
+  FILE *f = fopen(path, "rb");
+  if (!f) VFB_ERROR(VFB_EINVAL, "%s: cannot read the checkpoint; allowed: a run folder with checkpoint.bin", path);
+  unsigned magic = 0;
+  int dims[2] = {0, 0};
+  size_t ok = 0;
+  ok += fread(&magic, sizeof magic, 1, f);
+  ok += fread(dims, sizeof dims, 1, f);
+  if (ok != 2 || magic != CKPT_MAGIC || dims[0] != S->P.nx || dims[1] != S->P.nz) {
+    fclose(f);
+    VFB_ERROR(VFB_EINVAL, "%s: not a tfm2d checkpoint of this grid (%d x %d); allowed: a checkpoint "
+                          "of the same scene", path, S->P.nx, S->P.nz);
+  }
+  ok = 0;
+  ok += fread(&S->t, sizeof S->t, 1, f);
+  ok += fread(&S->dt, sizeof S->dt, 1, f);
+  ok += fread(&S->steps, sizeof S->steps, 1, f);
+  ok += fread(&S->rejected, sizeof S->rejected, 1, f);
+  ok += fread(&S->mg_iterations_all, sizeof S->mg_iterations_all, 1, f);
+  ok += fread(&S->solids_volume0, sizeof S->solids_volume0, 1, f);
+  size_t want = 6;
+  for (int k = 0; k < NSTATE_ALL; k++) {
+    vfb_field_kind kind;
+    double **fp = state_field(S, k, &kind);
+    size_t n = vfb_grid2d_size(&S->g, kind);
+    ok += fread(*fp, sizeof(double), n, f) == n;
+    want++;
+  }
+  ok += fread(S->ex, sizeof(double), vfb_grid2d_size(&S->g, VFB_FIELD_XFACE), f) ==
+        vfb_grid2d_size(&S->g, VFB_FIELD_XFACE);
+  ok += fread(S->ez, sizeof(double), vfb_grid2d_size(&S->g, VFB_FIELD_ZFACE), f) ==
+        vfb_grid2d_size(&S->g, VFB_FIELD_ZFACE);
+  want += 2;
+  if (extra_n) {
+    ok += fread(extra, 1, extra_n, f) == extra_n;
+    want++;
+  }
+  fclose(f);
+  if (ok != want) VFB_ERROR(VFB_EINVAL, "%s: truncated checkpoint", path);
+  return VFB_SUCCESS;
+}

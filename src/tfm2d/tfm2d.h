@@ -1,0 +1,144 @@
+/**
+ * # The two-fluid (Euler-Euler) solver of the vibrated bed, 2D
+ *
+ * Two interpenetrating incompressible phases on a staggered (MAC) grid
+ * (grid2d.h): eps_s and the pressures at cell centres, velocities on the
+ * faces. Periodic in x; at z = 0 the distributor (gas in at U(t), a wall for
+ * the solids); at the top an outlet at p = p_atm (gauge 0) that the solids
+ * cannot cross. Walls are free-slip for both phases. Vibration enters as the
+ * oscillating gravity g(t) of the plate frame (closures/flow.h).
+ *
+ * ## One time step (algorithm; notebooks-c/04-two-fluid.c explains why)
+ * 1. Cell closures from eps_s^n and the strain of u_s^n: algebraic Theta,
+ *    Lun et al. pressure and viscosities, the scene's frictional model;
+ *    p_s = p_kin + p_f, c = dp_s/deps_s at fixed strain; mu_s capped at
+ *    tfm2d.mu_s_max.
+ * 2. Solids momentum predictor u_s*: implicit in the viscous stress (the
+ *    normal and the shear derivative of each component implicit, the cross
+ *    derivatives explicit, as MFiX), implicit in drag against u_g^n, old
+ *    pressures. Two multigrid solves (x and z components).
+ * 3. Per face, the 2 x 2 momentum system of both phases with the drag
+ *    implicit (partial elimination), viscous force of u_s*, gravity,
+ *    upwind advection:  u_k = uhat_k - G_k grad p - H_k grad phi, where
+ *    phi = p_s^{n+1} - p_s^n.
+ * 4. The solids continuity with the solids pressure implicit through
+ *    dp_s/deps_s (phi = c (eps^{n+1} - eps^n), Newton iterations): with the
+ *    mixture flux J held at its latest value, the gas pressure is eliminated
+ *    face by face, which gives the drag-limited solids mobility
+ *    E = e (1-e) eps_g / (det A K) ~ eps_s eps_g^2 / beta. One multigrid
+ *    solve (Helmholtz) per Newton iteration.
+ * 5. The pressure equation: div(eps_s u_s + eps_g u_g) = 0 with the face
+ *    fractions of the transport, a variable-coefficient Poisson equation
+ *    (multigrid), Neumann (flux U) at the distributor, Dirichlet at the top.
+ * 6. Velocities, fluxes F = e u_s with e the TVD (van Leer or Superbee) face
+ *    value of eps_s^n upwind of u_s*, and the conservative update
+ *    eps^{n+1} = eps^n - dt div F (solids mass exact to round-off).
+ * Steps 4-6 repeat `tfm2d.outer_iterations` times with J updated.
+ * The step is rejected and retried with dt/2 (logged) when a solve fails, a
+ * value is not finite, eps_s leaves [-1e-9, eps_cap], or the CFL number
+ * exceeds its bound; below dt_min the run stops with time, cell, variable,
+ * and a hint.
+ */
+#ifndef VFB_TFM2D_H
+#define VFB_TFM2D_H
+
+#include "closures/closures.h"
+#include "closures/flow.h"
+#include "core/scene.h"
+#include "tfm2d/grid2d.h"
+#include "tfm2d/multigrid.h"
+
+#include <stdbool.h>
+#include <stdio.h>
+
+typedef enum { VFB_LIMITER_UPWIND, VFB_LIMITER_VAN_LEER, VFB_LIMITER_SUPERBEE } vfb_limiter;
+
+typedef struct {
+  int nx, nz;
+  double h;                       /* cell size [m] */
+  double width, height;           /* domain [m] */
+  double rho_s, rho_g, mu_g;
+  vfb_drag_model drag;
+  vfb_drag_params dragp;
+  vfb_kinetic_params kin;
+  vfb_friction_model friction;
+  vfb_friction_params fric;
+  vfb_flow flow;
+  vfb_vibration vib;
+  double bed_height, eps_s_init;
+  double dt_max, dt_min, dt_init; /* [s] */
+  double cfl;                     /* max |u_s| dt / h */
+  int outer_iterations, newton_iterations;
+  double mg_rtol;
+  int mg_max_iter;
+  double mu_s_max;                /* cap of the solids shear viscosity [Pa s] */
+  double theta_max;               /* cap of the algebraic Theta [m^2/s^2] */
+  double eps_s_cap;               /* overpacking bound (computed) */
+  vfb_limiter limiter;
+  bool implicit_solids_pressure;  /* false: p_s explicit (for the lesson) */
+  bool implicit_viscous;          /* false: solids viscous stress explicit (lesson) */
+  double weight_per_area;         /* (rho_s - rho_g) g0 eps_s H [Pa] */
+} vfb_tfm2d_params;
+
+typedef struct {
+  vfb_tfm2d_params P;
+  vfb_grid2d g;
+  /* cell fields */
+  double *eps, *eps_n, *p, *ps, *ps_n, *cps, *mu, *lam, *theta, *sds, *divu, *phi;
+  /* x-face fields */
+  double *us, *ug, *us_star, *jx, *ex;
+  double *xs_hat, *xg_hat, *xGs, *xGg, *xHs, *xHg, *xJhat, *xK, *xL, *xF;
+  /* z-face fields */
+  double *ws, *wg, *ws_star, *jz, *ez;
+  double *zs_hat, *zg_hat, *zGs, *zGg, *zHs, *zHg, *zJhat, *zK, *zL, *zF;
+  /* saved state for a retried step */
+  double *save;
+  size_t save_n;
+  vfb_mg *mg_p, *mg_phi, *mg_u, *mg_w;
+  double *buf_f, *buf_x; /* packed rhs / solution */
+  double t, dt;
+  long steps, rejected;
+  long mg_iterations;     /* CG iterations of the last step (all solves) */
+  long mg_iterations_all; /* since start */
+  double solids_volume0;  /* initial sum eps h^2 [m^2] */
+  char last_note[256];    /* why the last step was retried (empty if not) */
+  FILE *log;              /* where back-offs are reported (may be NULL) */
+} vfb_tfm2d;
+
+/* Parameters from a scene (VFB_EINVAL with a message when something does not fit). */
+int vfb_tfm2d_params_from_scene(const vfb_scene *sc, vfb_tfm2d_params *P);
+/* A solver with the bed of the parameters at rest (uniform eps_s_init below
+ * bed_height, gas at its inflow velocity). NULL when out of memory. */
+vfb_tfm2d *vfb_tfm2d_create(const vfb_tfm2d_params *P);
+void vfb_tfm2d_free(vfb_tfm2d *S);
+/* Advance by one accepted step of at most t_stop - t (adaptive dt, retries).
+ * On failure: VFB_ESOLVER with time, cell, variable and a hint
+ * (vfb_last_error()), the state is that of the last accepted step. */
+int vfb_tfm2d_step(vfb_tfm2d *S, double t_stop);
+/* Advance to t_end (calls vfb_tfm2d_step). */
+int vfb_tfm2d_advance(vfb_tfm2d *S, double t_end);
+
+/* Diagnostics. */
+double vfb_tfm2d_solids_volume(const vfb_tfm2d *S); /* sum eps h^2 [m^2 per m depth] */
+double vfb_tfm2d_max_eps(const vfb_tfm2d *S, int *ci, int *cj);
+double vfb_tfm2d_min_eps(const vfb_tfm2d *S);
+double vfb_tfm2d_max_us(const vfb_tfm2d *S);     /* max |u_s| over solid-laden faces [m/s] */
+/* Gas pressure drop from the plate to the outlet minus the gas column
+ * rho_g g(t) L_z [Pa], averaged over the width. */
+double vfb_tfm2d_plate_dp(const vfb_tfm2d *S);
+/* Plate stress: plate_dp + the solids normal stress on the plate [Pa]. */
+double vfb_tfm2d_plate_stress(const vfb_tfm2d *S);
+/* Bed weight per area from the solids inventory: (rho_s - rho_g) g0 V / L_x [Pa]. */
+double vfb_tfm2d_weight(const vfb_tfm2d *S);
+/* Bed height: where the width-averaged eps_s falls below 0.5 eps_s_init [m]. */
+double vfb_tfm2d_bed_height(const vfb_tfm2d *S);
+/* Cell-centred value of a named field into out (nx*nz, x fastest): eps_s,
+ * p_s, theta, u_s_x, u_s_z, u_g_x, u_g_z, p_g. 0 on success. */
+int vfb_tfm2d_cell_field(const vfb_tfm2d *S, const char *name, double *out);
+
+/* Checkpoints: the whole state, bit for bit. */
+int vfb_tfm2d_checkpoint_write(const vfb_tfm2d *S, const char *path, const void *extra,
+                               size_t extra_n);
+int vfb_tfm2d_checkpoint_read(vfb_tfm2d *S, const char *path, void *extra, size_t extra_n);
+
+#endif
