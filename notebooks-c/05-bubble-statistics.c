@@ -104,8 +104,8 @@ int main(void) {
          1e3 * (f.z0 + w.surface[0] * f.dz));
   printf("  first bubbles:   x [mm]   z [mm]   cells   D [mm]\n");
   for (int k = 0; k < l.n && k < 6; k++)
-    printf("               %8.2f %8.2f %7d %8.3f\n", 1e3 * l.b[k].x, 1e3 * l.b[k].z,
-           l.b[k].ncells, 1e3 * l.b[k].d_eq);
+    printf("               %8.2f %8.2f %7d %8.3f\n", 1e3 * l.b[k].x, 1e3 * l.b[k].z, l.b[k].ncells,
+           1e3 * l.b[k].d_eq);
   printf("  D_b = %.3f mm (true 8), sigma_Db/D_b = %.3f\n", 1e3 * d_b, sd_d_b / d_b);
 
   /** The measured $D_b$ is 8.14 mm, 1.7 % above the true 8 mm: a disc of
@@ -163,7 +163,8 @@ int main(void) {
     check(vfb_source_read(src, k, &h));
     check(vfb_bubbles_detect(&h, &o, &w, &lh));
     maps[k] = malloc(ncell * sizeof **maps);
-    for (size_t c = 0; c < ncell; c++) maps[k][c] = w.label[c] > 0;
+    for (size_t c = 0; c < ncell; c++)
+      maps[k][c] = w.label[c] > 0;
     vfb_bubble_list_free(&lh);
     vfb_frame_free(&h);
   }
@@ -173,7 +174,8 @@ int main(void) {
   printf("\ncorrelogram of the lattice (50 fps, 5 Hz: 10 frames per period)\n");
   for (int lag = 1; lag <= nlag && nuse > 0; lag++) {
     double s = 0;
-    for (int k = 0; k < nuse; k++) s += vfb_map_correlation(maps[k], maps[k + lag], ncell);
+    for (int k = 0; k < nuse; k++)
+      s += vfb_map_correlation(maps[k], maps[k + lag], ncell);
     fprintf(cg, "%d %.3f %.4f\n", lag, lag / 10.0, s / nuse);
     if (lag % 5 == 0) printf("  lag %2d frames: r = %+.3f\n", lag, s / nuse);
   }
@@ -188,25 +190,17 @@ int main(void) {
   lags are options (`--lag`, `--lag-1t`), and so is correlating the gray
   values instead of the binary map (`--map grayscale`).
 
-  ~~~gnuplot The correlogram of the synthetic lattice
-  set terminal pngcairo size 700,420
-  set output 'correlogram.png'
-  set xlabel 'lag (vibration periods)'
-  set ylabel 'correlation coefficient r'
-  set yrange [-0.4:1.05]
-  set grid
-  plot 'correlogram.dat' using 2:3 with linespoints pt 7 title 'triangular lattice'
-  ~~~
-  */
+  We write the plot as an editable gnuplot script beside its data. */
   FILE *gp = fopen("correlogram.gp", "w");
   fprintf(gp, "set terminal pngcairo size 700,420\nset output 'correlogram.png'\n"
               "set xlabel 'lag (vibration periods)'\nset ylabel 'correlation coefficient r'\n"
-              "set yrange [-0.4:1.05]\nset grid\n"
+              "set yrange [-0.4:1.05]\nset grid\nset key bottom right\n"
               "plot 'correlogram.dat' using 2:3 with linespoints pt 7 title 'triangular "
               "lattice'\n");
   fclose(gp);
   if (vfb_gnuplot_available()) check(vfb_gnuplot(".", "correlogram.gp"));
-  for (int k = 0; k < frames; k++) free(maps[k]);
+  for (int k = 0; k < frames; k++)
+    free(maps[k]);
   free(maps);
 
   /** ![Correlogram: r against the lag](05-bubble-statistics/correlogram.png)
@@ -224,8 +218,8 @@ int main(void) {
   o.lag = 20;
   o.lag_1t = 10;
   o.segment = 20;
-  vfb_analysis_output out = {".", "summary.txt", 7, vfb_gnuplot_available(), 5,
-                             "synthetic triangular lattice"};
+  vfb_analysis_output out = {
+      ".", "summary.txt", 7, vfb_gnuplot_available(), 5, "synthetic triangular lattice"};
   vfb_bubble_summary sum;
   check(vfb_analyze(src, &o, &out, &sum));
   vfb_source_close(src);

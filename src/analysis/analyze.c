@@ -67,15 +67,16 @@ void vfb_bubble_summarize(const vfb_frame_stats *st, int n, int segment, vfb_bub
   double *x = calloc((size_t)(n > 0 ? n : 1), sizeof *x);
   vfb_seg_stat nan2 = {NAN, NAN};
   if (!x || n == 0) {
-    sum->d_b = sum->sd_d_b = sum->rel_sd_d_b = sum->u_b = sum->lambda_h = sum->lambda_v =
-        sum->r = sum->r_1t = sum->count = nan2;
+    sum->d_b = sum->sd_d_b = sum->rel_sd_d_b = sum->u_b = sum->lambda_h = sum->lambda_v = sum->r =
+        sum->r_1t = sum->count = nan2;
     free(x);
     return;
   }
-#define SEG(field, expr)                                                                         \
-  do {                                                                                           \
-    for (int k = 0; k < n; k++) x[k] = (expr);                                                   \
-    sum->field = seg_stat(x, n, nseg);                                                           \
+#define SEG(field, expr)                                                                           \
+  do {                                                                                             \
+    for (int k = 0; k < n; k++)                                                                    \
+      x[k] = (expr);                                                                               \
+    sum->field = seg_stat(x, n, nseg);                                                             \
   } while (0)
   SEG(d_b, st[k].d_b);
   SEG(sd_d_b, st[k].sd_d_b);
@@ -214,8 +215,8 @@ static int write_tracks_dat(const char *dir, vfb_bubble_list *lists, const vfb_f
   for (size_t q = 0; q < m; q++) {
     if (q > 0 && e[q].track != e[q - 1].track) fprintf(f, "\n\n");
     const vfb_bubble *b = &lists[e[q].frame].b[e[q].index];
-    fprintf(f, "%d %d %.9g %.6g %.6g %.6g", e[q].track, e[q].frame, st[e[q].frame].time, b->x,
-            b->z, b->d_eq);
+    fprintf(f, "%d %d %.9g %.6g %.6g %.6g", e[q].track, e[q].frame, st[e[q].frame].time, b->x, b->z,
+            b->d_eq);
     fmt_num(f, b->u_rise);
     fputc('\n', f);
   }
@@ -248,8 +249,9 @@ static int write_bubbles_md(const char *dir, const vfb_bubble_summary *s, const 
   if (!f) VFB_ERROR(VFB_EIO, "cannot write '%s': %s", path, strerror(errno));
   fprintf(f, "# Bubble statistics\n\n");
   fprintf(f, "Source: %s\n\n", desc);
-  fprintf(f, "In the layout of the paper's Table 1: each value is the mean ± standard deviation "
-             "of the segment averages (%d frames in %d segments).\n\n",
+  fprintf(f,
+          "In the layout of the paper's Table 1: each value is the mean ± standard deviation "
+          "of the segment averages (%d frames in %d segments).\n\n",
           s->frames, s->segments);
   fprintf(f, "| Case | D_b (mm) | u_b (m/s) | λ_H (mm) | λ_V (mm) | Correlation coefficient |\n");
   fprintf(f, "|---|---|---|---|---|---|\n");
@@ -272,11 +274,12 @@ static int write_bubbles_md(const char *dir, const vfb_bubble_summary *s, const 
   md_cell(f, s->r_1t, 1, "%.3f");
   fprintf(f, "\n| bubbles per frame |");
   md_cell(f, s->count, 1, "%.2f");
-  fprintf(f, "\n\nDefinitions: bubble = %d-connected region with gas value > %g, at least "
-             "%.3g cells, below the bed surface (freeboard cut %s), periodic x %s; correlation "
-             "of %s bubble maps at a lag of %d frames (one vibration period: %d frames). "
-             "`–`: a standard deviation over segments needs two segments or more; `nan`: not "
-             "measurable (no bubbles, no partner, too few frames).\n",
+  fprintf(f,
+          "\n\nDefinitions: bubble = %d-connected region with gas value > %g, at least "
+          "%.3g cells, below the bed surface (freeboard cut %s), periodic x %s; correlation "
+          "of %s bubble maps at a lag of %d frames (one vibration period: %d frames). "
+          "`–`: a standard deviation over segments needs two segments or more; `nan`: not "
+          "measurable (no bubbles, no partner, too few frames).\n",
           o->connectivity, o->threshold, o->min_area, o->find_surface ? "on" : "off",
           o->periodic_x ? "on" : "off", o->grayscale_map ? "grayscale" : "binary", o->lag,
           o->lag_1t);
@@ -286,9 +289,8 @@ static int write_bubbles_md(const char *dir, const vfb_bubble_summary *s, const 
 
 /* The figure: the frame as an image, the outline cells of each bubble and
  * its number at the centroid (mm). */
-static int write_figure(const char *dir, const vfb_frame *f, const int *label,
-                        const int *surface, const vfb_bubble_list *l, bool periodic_x, int frame,
-                        bool run_gnuplot) {
+static int write_figure(const char *dir, const vfb_frame *f, const int *label, const int *surface,
+                        const vfb_bubble_list *l, bool periodic_x, int frame, bool run_gnuplot) {
   char path[4200];
   snprintf(path, sizeof path, "%s/bubbles_surface.dat", dir);
   FILE *sf = fopen(path, "w");
@@ -336,8 +338,7 @@ static int write_figure(const char *dir, const vfb_frame *f, const int *label,
   if (!d) VFB_ERROR(VFB_EIO, "cannot write '%s': %s", path, strerror(errno));
   fprintf(d, "# bubble centroids\n# x_mm z_mm bubble d_eq_mm\n");
   for (int k = 0; k < l->n; k++)
-    fprintf(d, "%.6g %.6g %d %.4g\n", 1e3 * l->b[k].x, 1e3 * l->b[k].z, k + 1,
-            1e3 * l->b[k].d_eq);
+    fprintf(d, "%.6g %.6g %d %.4g\n", 1e3 * l->b[k].x, 1e3 * l->b[k].z, k + 1, 1e3 * l->b[k].d_eq);
   fclose(d);
   snprintf(path, sizeof path, "%s/bubbles_frame.gp", dir);
   d = fopen(path, "w");
@@ -363,13 +364,14 @@ static int write_figure(const char *dir, const vfb_frame *f, const int *label,
           "title 'bubble edge', \\\n"
           "     'bubbles_labels.dat' using 1:2:(sprintf('%%d', $3)) with labels "
           "tc rgb '#ffbf00' font ',9' notitle\n",
-          frame, f->time, l->n, px_w, px_h, frame, f->time, l->n, 1e3 * f->x0,
-          1e3 * f->x0 + w_mm, 1e3 * f->z0, 1e3 * f->z0 + h_mm);
+          frame, f->time, l->n, px_w, px_h, frame, f->time, l->n, 1e3 * f->x0, 1e3 * f->x0 + w_mm,
+          1e3 * f->z0, 1e3 * f->z0 + h_mm);
   fclose(d);
   if (run_gnuplot) {
     if (!vfb_gnuplot_available()) {
-      fprintf(stderr, "vfb analyze: gnuplot (pngcairo) not found; wrote %s/bubbles_frame.gp "
-                      "without its PNG\n",
+      fprintf(stderr,
+              "vfb analyze: gnuplot (pngcairo) not found; wrote %s/bubbles_frame.gp "
+              "without its PNG\n",
               dir);
       return VFB_SUCCESS;
     }
@@ -440,8 +442,8 @@ int vfb_analyze(vfb_frame_source *src, const vfb_bubble_opts *o, const vfb_analy
     vfb_bubbles_spacing(&lists[k], nx * f.dx, o->periodic_x, &s->lambda_h, &s->lambda_v);
     s->u_b = s->r = s->r_1t = NAN;
     if (k > 0)
-      vfb_bubbles_track(&lists[k - 1], &lists[k], f.time - fs[k - 1].time, nx * f.dx,
-                        o->periodic_x, o->max_jump, &next_track);
+      vfb_bubbles_track(&lists[k - 1], &lists[k], f.time - fs[k - 1].time, nx * f.dx, o->periodic_x,
+                        o->max_jump, &next_track);
     /* The bubble map of this frame over the region. */
     double *map = ring[k % nring];
     size_t m = 0;
@@ -493,33 +495,43 @@ int vfb_analyze(vfb_frame_source *src, const vfb_bubble_opts *o, const vfb_analy
   if (!st) st = write_tracks_dat(out->out_dir, lists, fs, n);
   if (!st) st = write_bubbles_md(out->out_dir, sum, desc, o, out->frequency);
   if (!st && out->figure && fig.gas)
-    st = write_figure(out->out_dir, &fig, fig_label, fig_surface, &lists[fig_k], o->periodic_x, fig_k, true);
+    st = write_figure(out->out_dir, &fig, fig_label, fig_surface, &lists[fig_k], o->periodic_x,
+                      fig_k, true);
   if (!st && out->summary) {
-    const char *keys[] = {"d_b_mm",        "d_b_mm_sd",         "sd_d_b_mm",
-                          "sd_d_b_over_d_b", "u_b_m_s",         "u_b_m_s_sd",
-                          "lambda_h_mm",   "lambda_h_mm_sd",    "lambda_v_mm",
-                          "lambda_v_mm_sd", "correlation",      "correlation_sd",
-                          "correlation_1t", "correlation_1t_sd", "bubbles_per_frame",
-                          "frames",        "segments"};
-    double vals[] = {1e3 * sum->d_b.mean,      1e3 * sum->d_b.sd,
-                     1e3 * sum->sd_d_b.mean,   sum->rel_sd_d_b.mean,
-                     sum->u_b.mean,            sum->u_b.sd,
-                     1e3 * sum->lambda_h.mean, 1e3 * sum->lambda_h.sd,
-                     1e3 * sum->lambda_v.mean, 1e3 * sum->lambda_v.sd,
-                     sum->r.mean,              sum->r.sd,
-                     sum->r_1t.mean,           sum->r_1t.sd,
-                     sum->count.mean,          sum->frames,
+    const char *keys[] = {
+        "d_b_mm",      "d_b_mm_sd",      "sd_d_b_mm",      "sd_d_b_over_d_b",   "u_b_m_s",
+        "u_b_m_s_sd",  "lambda_h_mm",    "lambda_h_mm_sd", "lambda_v_mm",       "lambda_v_mm_sd",
+        "correlation", "correlation_sd", "correlation_1t", "correlation_1t_sd", "bubbles_per_frame",
+        "frames",      "segments"};
+    double vals[] = {1e3 * sum->d_b.mean,
+                     1e3 * sum->d_b.sd,
+                     1e3 * sum->sd_d_b.mean,
+                     sum->rel_sd_d_b.mean,
+                     sum->u_b.mean,
+                     sum->u_b.sd,
+                     1e3 * sum->lambda_h.mean,
+                     1e3 * sum->lambda_h.sd,
+                     1e3 * sum->lambda_v.mean,
+                     1e3 * sum->lambda_v.sd,
+                     sum->r.mean,
+                     sum->r.sd,
+                     sum->r_1t.mean,
+                     sum->r_1t.sd,
+                     sum->count.mean,
+                     sum->frames,
                      sum->segments};
     st = vfb_summary_update(out->summary, keys, vals, (int)(sizeof vals / sizeof vals[0]));
   }
 
 cleanup:
   if (lists)
-    for (int k = 0; k < n; k++) vfb_bubble_list_free(&lists[k]);
+    for (int k = 0; k < n; k++)
+      vfb_bubble_list_free(&lists[k]);
   free(lists);
   free(fs);
   if (ring)
-    for (int q = 0; q < nring; q++) free(ring[q]);
+    for (int q = 0; q < nring; q++)
+      free(ring[q]);
   free(ring);
   free(fig_label);
   free(fig_surface);

@@ -47,11 +47,11 @@
 
 /* One frame of "gas" values on a regular grid. */
 typedef struct {
-  int nx, nz;     /* cells (pixels) */
-  double dx, dz;  /* cell size [m] */
-  double x0, z0;  /* lower-left corner [m] */
-  double time;    /* [s] */
-  double *gas;    /* nx*nz values, x fastest, j = 0 at the bottom (owned) */
+  int nx, nz;    /* cells (pixels) */
+  double dx, dz; /* cell size [m] */
+  double x0, z0; /* lower-left corner [m] */
+  double time;   /* [s] */
+  double *gas;   /* nx*nz values, x fastest, j = 0 at the bottom (owned) */
 } vfb_frame;
 
 /* The region of a frame that is analysed, in cells: [i0, i1) x [j0, j1). */
@@ -60,20 +60,20 @@ typedef struct {
 } vfb_region;
 
 typedef struct {
-  double threshold;     /* gas where value > threshold (eps_g: 0.8) [-] */
-  int connectivity;     /* 8 or 4 */
-  double min_area;      /* smallest bubble [cells] (pi 1.5^2: 3 cells across) */
-  bool periodic_x;      /* components and distances wrap across x */
-  bool find_surface;    /* exclude the freeboard (column-by-column surface) */
-  bool region_set;      /* analyse `region` only (else the whole frame) */
-  double region[4];     /* x_min, x_max, z_min, z_max [m]: the cells whose
+  double threshold;   /* gas where value > threshold (eps_g: 0.8) [-] */
+  int connectivity;   /* 8 or 4 */
+  double min_area;    /* smallest bubble [cells] (pi 1.5^2: 3 cells across) */
+  bool periodic_x;    /* components and distances wrap across x */
+  bool find_surface;  /* exclude the freeboard (column-by-column surface) */
+  bool region_set;    /* analyse `region` only (else the whole frame) */
+  double region[4];   /* x_min, x_max, z_min, z_max [m]: the cells whose
                            centres lie inside; x wraps only when it spans
                            every column */
-  bool grayscale_map;   /* correlate the gas values instead of binary maps */
-  int lag;              /* frames in one pattern period (0: unknown) */
-  int lag_1t;           /* frames in one vibration period (0: unknown) */
-  int segment;          /* frames per segment (1000) */
-  double max_jump;      /* largest centroid jump between frames [m]; <= 0: the
+  bool grayscale_map; /* correlate the gas values instead of binary maps */
+  int lag;            /* frames in one pattern period (0: unknown) */
+  int lag_1t;         /* frames in one vibration period (0: unknown) */
+  int segment;        /* frames per segment (1000) */
+  double max_jump;    /* largest centroid jump between frames [m]; <= 0: the
                            bubble's own diameter */
 } vfb_bubble_opts;
 
@@ -82,9 +82,9 @@ void vfb_bubble_opts_default(vfb_bubble_opts *o);
 
 /* One detected bubble. */
 typedef struct {
-  double x, z;   /* centroid [m] (x in [x0, x0 + nx dx) when periodic) */
-  double area;   /* [m^2] */
-  double d_eq;   /* sqrt(4 area / pi) [m] */
+  double x, z; /* centroid [m] (x in [x0, x0 + nx dx) when periodic) */
+  double area; /* [m^2] */
+  double d_eq; /* sqrt(4 area / pi) [m] */
   int ncells;
   int label;     /* index into the label map (1-based) */
   int track;     /* track id (-1 until tracked) */
@@ -102,10 +102,10 @@ void vfb_bubble_list_free(vfb_bubble_list *l);
  * k >= 1 = bubble k-1 of the list), the mask, the surface. */
 typedef struct {
   int nx, nz;
-  int *label;      /* nx*nz */
-  int *parent;     /* union-find forest */
+  int *label;  /* nx*nz */
+  int *parent; /* union-find forest */
   unsigned char *mask;
-  int *surface;    /* per column: first freeboard row (nz: none) */
+  int *surface; /* per column: first freeboard row (nz: none) */
 } vfb_bubble_work;
 
 void vfb_bubble_work_free(vfb_bubble_work *w);
@@ -121,8 +121,8 @@ int vfb_bubbles_detect(const vfb_frame *f, const vfb_bubble_opts *o, vfb_bubble_
  * with fewer than two bubbles). */
 void vfb_bubbles_diameter(const vfb_bubble_list *l, double *d_mean, double *d_sd);
 /* lambda_H and lambda_V of a frame (NAN when no bubble has a partner). */
-void vfb_bubbles_spacing(const vfb_bubble_list *l, double width, bool periodic_x,
-                         double *lambda_h, double *lambda_v);
+void vfb_bubbles_spacing(const vfb_bubble_list *l, double width, bool periodic_x, double *lambda_h,
+                         double *lambda_v);
 /* Match `prev` to `next` (mutual nearest, within max_jump, one-to-one); sets
  * prev->b[i].u_rise and propagates track ids (new ids from *next_track).
  * Returns the number of matches. */
@@ -173,12 +173,12 @@ typedef struct {
 void vfb_bubble_summarize(const vfb_frame_stats *st, int n, int segment, vfb_bubble_summary *sum);
 
 typedef struct {
-  const char *out_dir;    /* where bubbles.dat, tracks.dat, bubbles.md, the figure go */
-  const char *summary;    /* summary.txt to update (keys added or replaced) */
-  int figure_frame;       /* frame drawn in bubbles_frame.png (-1: the middle one) */
-  bool figure;            /* write the figure (needs gnuplot) */
-  double frequency;       /* vibration frequency for the table [Hz] (NAN: unknown) */
-  const char *source_desc;/* one line for the headers */
+  const char *out_dir;     /* where bubbles.dat, tracks.dat, bubbles.md, the figure go */
+  const char *summary;     /* summary.txt to update (keys added or replaced) */
+  int figure_frame;        /* frame drawn in bubbles_frame.png (-1: the middle one) */
+  bool figure;             /* write the figure (needs gnuplot) */
+  double frequency;        /* vibration frequency for the table [Hz] (NAN: unknown) */
+  const char *source_desc; /* one line for the headers */
 } vfb_analysis_output;
 
 /* Read every frame, measure, write the outputs. On bad input (a frame that
@@ -193,18 +193,18 @@ int vfb_summary_update(const char *path, const char *const *keys, const double *
 
 /* ---- Synthetic beds (tests, lesson, figure) ---- */
 typedef struct {
-  int nx, nz;         /* cells */
-  double dx;          /* cell size [m] (square cells) */
-  double bed_height;  /* z of the bed surface [m]; above it eps_s = 0 */
-  double eps_s_bed;   /* solids fraction of the emulsion */
-  double diameter;    /* bubble diameter [m] */
-  double lambda_h;    /* horizontal spacing in a row [m] */
-  double u_rise;      /* rise speed [m/s] */
-  double frequency;   /* one row released per period [Hz] */
-  double z_release;   /* height where rows appear [m] */
-  double z_vanish;    /* height where bubbles are removed [m] */
-  double fps;         /* frames per second */
-  bool random;        /* place the same bubbles at random each period */
+  int nx, nz;        /* cells */
+  double dx;         /* cell size [m] (square cells) */
+  double bed_height; /* z of the bed surface [m]; above it eps_s = 0 */
+  double eps_s_bed;  /* solids fraction of the emulsion */
+  double diameter;   /* bubble diameter [m] */
+  double lambda_h;   /* horizontal spacing in a row [m] */
+  double u_rise;     /* rise speed [m/s] */
+  double frequency;  /* one row released per period [Hz] */
+  double z_release;  /* height where rows appear [m] */
+  double z_vanish;   /* height where bubbles are removed [m] */
+  double fps;        /* frames per second */
+  bool random;       /* place the same bubbles at random each period */
   unsigned long seed;
 } vfb_synthetic_bed;
 

@@ -85,10 +85,11 @@ static int parse_int(const char *opt, const char *v, long lo, long hi, const cha
   return 0;
 }
 
-static int parse_onoff(const char *opt, const char *v, const char *on, const char *off,
-                       bool *out) {
-  if (!strcmp(v, on)) *out = true;
-  else if (!strcmp(v, off)) *out = false;
+static int parse_onoff(const char *opt, const char *v, const char *on, const char *off, bool *out) {
+  if (!strcmp(v, on))
+    *out = true;
+  else if (!strcmp(v, off))
+    *out = false;
   else {
     fprintf(stderr, "vfb analyze: %s %s: allowed: %s or %s\n", opt, v, on, off);
     return EXIT_USAGE;
@@ -105,9 +106,11 @@ typedef struct {
 } run_scene;
 
 static char *trim(char *s) {
-  while (isspace((unsigned char)*s)) s++;
+  while (isspace((unsigned char)*s))
+    s++;
   char *e = s + strlen(s);
-  while (e > s && isspace((unsigned char)e[-1])) *--e = 0;
+  while (e > s && isspace((unsigned char)e[-1]))
+    *--e = 0;
   return s;
 }
 
@@ -144,8 +147,8 @@ static void read_run_scene(const char *run_dir, run_scene *rs) {
     else if (!strcmp(section, "flow") && !strcmp(key, "mode"))
       rs->pulsed = !strcmp(val, "pulsed");
     else if (strstr(key, "periodic") && (strstr(key, "x") || !strcmp(key, "periodic")))
-      rs->periodic = !strcmp(val, "true") || !strcmp(val, "yes") || !strcmp(val, "on") ||
-                     !strcmp(val, "1");
+      rs->periodic =
+          !strcmp(val, "true") || !strcmp(val, "yes") || !strcmp(val, "on") || !strcmp(val, "1");
   }
   fclose(f);
 }
@@ -188,9 +191,12 @@ static int cmd_analyze(int argc, char **argv) {
     }
     if (!v) return usage_error("option '%s' needs a value%s", name, "");
     int st = 0;
-    if (!strcmp(name, "--frames")) frames = v;
-    else if (!strcmp(name, "--out")) out_dir = v;
-    else if (!strcmp(name, "--make-synthetic")) synth = v;
+    if (!strcmp(name, "--frames"))
+      frames = v;
+    else if (!strcmp(name, "--out"))
+      out_dir = v;
+    else if (!strcmp(name, "--make-synthetic"))
+      synth = v;
     else if (!strcmp(name, "--pattern")) {
       bool lat;
       st = parse_onoff(name, v, "lattice", "random", &lat);
@@ -226,8 +232,9 @@ static int cmd_analyze(int argc, char **argv) {
       char tail;
       if (sscanf(v, "%lf,%lf,%lf,%lf%c", &r[0], &r[1], &r[2], &r[3], &tail) != 4 ||
           !(r[1] > r[0]) || !(r[3] > r[2])) {
-        fprintf(stderr, "vfb analyze: --region %s: allowed: X0,X1,Z0,Z1 in m with X0 < X1, "
-                        "Z0 < Z1\n",
+        fprintf(stderr,
+                "vfb analyze: --region %s: allowed: X0,X1,Z0,Z1 in m with X0 < X1, "
+                "Z0 < Z1\n",
                 v);
         st = EXIT_USAGE;
       } else {
@@ -245,8 +252,8 @@ static int cmd_analyze(int argc, char **argv) {
     } else if (!strcmp(name, "--segment"))
       st = parse_int(name, v, 1, 100000000, "an integer number of frames >= 1", &o.segment);
     else if (!strcmp(name, "--max-jump"))
-      st = parse_num(name, v, 0, 1e3, false, "a distance >= 0 [m] (0: the bubble's D)",
-                     &o.max_jump);
+      st =
+          parse_num(name, v, 0, 1e3, false, "a distance >= 0 [m] (0: the bubble's D)", &o.max_jump);
     else if (!strcmp(name, "--figure-frame"))
       st = parse_int(name, v, 0, 100000000, "a frame index >= 0", &figure_frame);
     else
@@ -271,14 +278,14 @@ static int cmd_analyze(int argc, char **argv) {
            1e3 * sb.lambda_h, sb.u_rise, 1e3 * sb.u_rise / sb.frequency);
     return 0;
   }
-  if (!!run_dir == !!frames)
-    return usage_error("give either RUN_DIR or --frames DIR%s%s", "", "");
+  if (!!run_dir == !!frames) return usage_error("give either RUN_DIR or --frames DIR%s%s", "", "");
 
   vfb_frame_source *src = NULL;
   char out_buf[4200], summary[4300], desc[4400];
   int st;
   if (frames) {
-    if (!isfinite(fps)) return usage_error("--frames needs --fps F (frames per second)%s%s", "", "");
+    if (!isfinite(fps))
+      return usage_error("--frames needs --fps F (frames per second)%s%s", "", "");
     if (!isfinite(px)) return usage_error("--frames needs --px M (pixel size in m)%s%s", "", "");
     if (!isfinite(frequency) && !o.lag)
       return usage_error("--frames needs --frequency HZ (or --lag N)%s%s", "", "");
@@ -287,7 +294,8 @@ static int cmd_analyze(int argc, char **argv) {
     st = vfb_source_open_png(frames, fps, px, bubble_light, &src);
     if (!out_dir) {
       size_t l = strlen(frames);
-      while (l > 1 && frames[l - 1] == '/') l--;
+      while (l > 1 && frames[l - 1] == '/')
+        l--;
       snprintf(out_buf, sizeof out_buf, "%.*s-analysis", (int)l, frames);
       out_dir = out_buf;
     }
@@ -297,8 +305,10 @@ static int cmd_analyze(int argc, char **argv) {
     run_scene rs;
     read_run_scene(run_dir, &rs);
     if (!isfinite(frequency)) {
-      if (rs.vib_amplitude > 0 && rs.vib_frequency > 0) frequency = rs.vib_frequency;
-      else if (rs.pulsed && rs.flow_frequency > 0) frequency = rs.flow_frequency;
+      if (rs.vib_amplitude > 0 && rs.vib_frequency > 0)
+        frequency = rs.vib_frequency;
+      else if (rs.pulsed && rs.flow_frequency > 0)
+        frequency = rs.flow_frequency;
     }
     o.periodic_x = periodic_given ? periodic : (rs.periodic >= 0 ? rs.periodic == 1 : true);
     st = vfb_source_open_run(run_dir, &src);
@@ -328,7 +338,8 @@ static int cmd_analyze(int argc, char **argv) {
       vfb_source_close(src);
       return st == VFB_EINVAL ? EXIT_USAGE : 1;
     }
-    for (int k = 1; k < m; k++) dt[k - 1] = t[k] - t[k - 1];
+    for (int k = 1; k < m; k++)
+      dt[k - 1] = t[k] - t[k - 1];
     gsl_sort(dt, 1, (size_t)(m - 1));
     double med = gsl_stats_median_from_sorted_data(dt, 1, (size_t)(m - 1));
     if (med > 0) fps = 1.0 / med;
@@ -338,8 +349,9 @@ static int cmd_analyze(int argc, char **argv) {
     if (!o.lag_1t) o.lag_1t = (int)lround(per);
     if (!o.lag) o.lag = 2 * (int)lround(per);
     if (fabs(per - lround(per)) > 0.05)
-      fprintf(stderr, "vfb analyze: warning: %g frames per vibration period is not an integer; "
-                      "lags rounded to %d and %d frames\n",
+      fprintf(stderr,
+              "vfb analyze: warning: %g frames per vibration period is not an integer; "
+              "lags rounded to %d and %d frames\n",
               per, o.lag_1t, o.lag);
   }
   snprintf(summary, sizeof summary, "%s/summary.txt", out_dir);
@@ -368,7 +380,8 @@ static int cmd_analyze(int argc, char **argv) {
 }
 
 const vfb_command vfb_analysis_commands[] = {
-    {"analyze", "bubble statistics (D_b, u_b, lambda_H, lambda_V, correlation) of a run or of "
-                "camera frames",
+    {"analyze",
+     "bubble statistics (D_b, u_b, lambda_H, lambda_V, correlation) of a run or of "
+     "camera frames",
      cmd_analyze},
     {NULL, NULL, NULL}};

@@ -52,7 +52,8 @@ double vfb_source_time(const vfb_frame_source *s, int k) {
 
 void vfb_source_close(vfb_frame_source *s) {
   if (!s) return;
-  for (int k = 0; k < s->n; k++) free(s->paths[k]);
+  for (int k = 0; k < s->n; k++)
+    free(s->paths[k]);
   free(s->paths);
   free(s->times);
   free(s);
@@ -108,7 +109,8 @@ static int list_dir(const char *dir, const char *ext, char ***names, int *n) {
 }
 
 static void free_names(char **names, int n) {
-  for (int k = 0; k < n; k++) free(names[k]);
+  for (int k = 0; k < n; k++)
+    free(names[k]);
   free(names);
 }
 
@@ -126,7 +128,8 @@ int vfb_source_open_run(const char *run_dir, vfb_frame_source **out) {
     while (st == VFB_SUCCESS && fgets(line, sizeof line, idx)) {
       lineno++;
       char *p = line;
-      while (*p == ' ' || *p == '\t') p++;
+      while (*p == ' ' || *p == '\t')
+        p++;
       if (*p == '#' || *p == '\n' || *p == 0) continue;
       char name[512];
       double t;
@@ -224,7 +227,8 @@ static int read_vtk(vfb_frame_source *s, int k, vfb_frame *f) {
     VFB_ERROR(VFB_ENOMEM, "out of memory");
   }
   f->gas = g;
-  for (size_t c = 0; c < n; c++) g[c] = 1.0 - fld.data[ie][c];
+  for (size_t c = 0; c < n; c++)
+    g[c] = 1.0 - fld.data[ie][c];
   f->nx = fld.nx;
   f->nz = fld.nz;
   f->dx = fld.dx;
@@ -261,8 +265,8 @@ static int read_png(vfb_frame_source *s, int k, vfb_frame *f) {
     VFB_ERROR(VFB_EINVAL, "%s: not a PNG file; allowed: grayscale PNG frames (8 or 16 bit)", path);
   }
   png_err_ctx ctx = {{0}};
-  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &ctx, png_on_error,
-                                           png_on_warning);
+  png_structp png =
+      png_create_read_struct(PNG_LIBPNG_VER_STRING, &ctx, png_on_error, png_on_warning);
   png_infop info = png ? png_create_info_struct(png) : NULL;
   unsigned char *volatile pixels = NULL;
   png_bytep *volatile rows = NULL;
@@ -299,7 +303,8 @@ static int read_png(vfb_frame_source *s, int k, vfb_frame *f) {
   pixels = malloc(rowbytes * h);
   rows = malloc(h * sizeof(png_bytep));
   if (!pixels || !rows) png_error(png, "out of memory");
-  for (png_uint_32 r = 0; r < h; r++) rows[r] = pixels + r * rowbytes;
+  for (png_uint_32 r = 0; r < h; r++)
+    rows[r] = pixels + r * rowbytes;
   png_read_image(png, rows);
   png_read_end(png, NULL);
   png_destroy_read_struct(&png, &info, NULL);

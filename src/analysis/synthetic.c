@@ -68,12 +68,13 @@ static int synthetic_centres(const vfb_synthetic_bed *s, double t, centre *c, in
   /* Random: the count the lattice has at the start of period p, placed at
    * random (seeded by the period) and risen for t - p T. */
   long p = (long)floor(t * s->frequency + 1e-9);
-  int count = synthetic_centres(&(vfb_synthetic_bed){.nx = s->nx, .dx = s->dx,
-                                                       .lambda_h = s->lambda_h,
-                                                       .u_rise = s->u_rise,
-                                                       .frequency = s->frequency,
-                                                       .z_release = s->z_release,
-                                                       .z_vanish = s->z_vanish},
+  int count = synthetic_centres(&(vfb_synthetic_bed){.nx = s->nx,
+                                                     .dx = s->dx,
+                                                     .lambda_h = s->lambda_h,
+                                                     .u_rise = s->u_rise,
+                                                     .frequency = s->frequency,
+                                                     .z_release = s->z_release,
+                                                     .z_vanish = s->z_vanish},
                                 p * T, c, cap);
   gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
   if (!rng) return 0;
@@ -96,7 +97,8 @@ static int synthetic_centres(const vfb_synthetic_bed *s, double t, centre *c, in
     }
   }
   gsl_rng_free(rng);
-  for (int k = 0; k < n; k++) c[k].z += s->u_rise * (t - p * T);
+  for (int k = 0; k < n; k++)
+    c[k].z += s->u_rise * (t - p * T);
   return n;
 }
 
@@ -149,8 +151,9 @@ int vfb_synthetic_run(const vfb_synthetic_bed *s, int frames, const char *run_di
   snprintf(path, sizeof path, "%s/scene.resolved", run_dir);
   FILE *sc = fopen(path, "w");
   if (!sc) VFB_ERROR(VFB_EIO, "cannot write '%s'", path);
-  fprintf(sc, "# synthetic %s bed (vfb analyze --make-synthetic): D = %g m, lambda_H = %g m, "
-              "u_b = %g m/s, lambda_V = %g m\n[vibration]\nfrequency = %g\namplitude = 0.0045\n",
+  fprintf(sc,
+          "# synthetic %s bed (vfb analyze --make-synthetic): D = %g m, lambda_H = %g m, "
+          "u_b = %g m/s, lambda_V = %g m\n[vibration]\nfrequency = %g\namplitude = 0.0045\n",
           s->random ? "random" : "lattice", s->diameter, s->lambda_h, s->u_rise,
           s->u_rise / s->frequency, s->frequency);
   fclose(sc);
