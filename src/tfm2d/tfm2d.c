@@ -44,6 +44,18 @@ static double tvd_face(vfb_limiter lim, double uu, double u, double d) {
   return u + 0.5 * limiter(lim, r) * den;
 }
 
+/* The transported face fraction: the TVD value upwind of u; below
+ * U_BLEND_M_S the two upwind values are blended linearly, so that a face at
+ * rest (u = +-0 by round-off, on a symmetry axis) does not pick a side. The
+ * flux e u there is below 1e-9 eps_s m/s either way. */
+#define U_BLEND_M_S 1e-9
+static inline double face_fraction(double u, double e_from_left, double e_from_right) {
+  if (u >= U_BLEND_M_S) return e_from_left;
+  if (u <= -U_BLEND_M_S) return e_from_right;
+  double w = 0.5 + 0.5 * u / U_BLEND_M_S;
+  return w * e_from_left + (1.0 - w) * e_from_right;
+}
+
 /* ------------------------------------------------------------ creation */
 static const struct {
   size_t off;
@@ -481,8 +493,8 @@ static void face_systems(vfb_tfm2d *S, const step_ctx *C) {
         Gg = eg / (a_g + beta);
       }
       double usr = AT(S->us_star, i, j);
-      double e = usr >= 0 ? tvd_face(lim, AT(S->eps, i - 2, j), AT(S->eps, i - 1, j), AT(S->eps, i, j))
-                          : tvd_face(lim, AT(S->eps, i + 1, j), AT(S->eps, i, j), AT(S->eps, i - 1, j));
+      double e = face_fraction(usr, tvd_face(lim, AT(S->eps, i - 2, j), AT(S->eps, i - 1, j), AT(S->eps, i, j)),
+                               tvd_face(lim, AT(S->eps, i + 1, j), AT(S->eps, i, j), AT(S->eps, i - 1, j)));
       AT(S->ex, i, j) = e;
       AT(S->xs_hat, i, j) = sh;
       AT(S->xg_hat, i, j) = gh;
@@ -540,8 +552,8 @@ static void face_systems(vfb_tfm2d *S, const step_ctx *C) {
         Gg = eg / (a_g + beta);
       }
       double wsr = AT(S->ws_star, i, j);
-      double e = wsr >= 0 ? tvd_face(lim, AT(S->eps, i, j - 2), AT(S->eps, i, j - 1), AT(S->eps, i, j))
-                          : tvd_face(lim, AT(S->eps, i, j + 1), AT(S->eps, i, j), AT(S->eps, i, j - 1));
+      double e = face_fraction(wsr, tvd_face(lim, AT(S->eps, i, j - 2), AT(S->eps, i, j - 1), AT(S->eps, i, j)),
+                               tvd_face(lim, AT(S->eps, i, j + 1), AT(S->eps, i, j), AT(S->eps, i, j - 1)));
       AT(S->ez, i, j) = e;
       AT(S->zs_hat, i, j) = sh;
       AT(S->zg_hat, i, j) = gh;

@@ -1,0 +1,251 @@
+/**
+ * # Tests of the two-fluid solver (small grids, short times)
+ *
+ * Physical facts: a bed at rest stays at rest and the plate carries its
+ * weight; solids mass is conserved to round-off; at U = 1.5 U_mf the gas
+ * carries the bed; mirror symmetry survives; NaN and overpacking stop the
+ * run with the time, the cell, the variable and a hint; the extremes run or
+ * stop cleanly. And the multigrid solver against its own residual.
+ */
+#include "vfb_test.h"
+
+#include "core/scene.h"
+#include "core/status.h"
+#include "tfm2d/multigrid.h"
+#include "tfm2d/tfm2d.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+/* A narrow Table S4 bed (32 mm wide, 4 mm cells: 8 x 40). */
+/* `sets`: overrides "section.key=value" separated by ';'. */
+static vfb_tfm2d *make(const char *sets, vfb_tfm2d_params *Pout) {
+  char text[4096];
+  snprintf(text, sizeof text,
+           "include = models/base/glass-238um.scene\n"
+           "[run]\nstage = tfm2d\n"
+           "[domain]\nwidth = 0.032\n"
+           "[grid]\ndx = 0.004\n"
+           "[flow]\nu_mf_model = value\nu_mf_value = 0.0423\n"
+           "[friction]\nmodel = proposed\nzeta_min = 10\n");
+  vfb_scene *sc = NULL;
+  if (vfb_scene_load_string("test", text, &sc)) fail_msg("scene: %s", vfb_last_error());
+  char buf[1024];
+  snprintf(buf, sizeof buf, "%s", sets ? sets : "");
+  int k = 1;
+  for (char *tok = strtok(buf, ";"); tok; tok = strtok(NULL, ";"))
+    if (vfb_scene_set(sc, tok, k++)) fail_msg("set %s: %s", tok, vfb_last_error());
+  vfb_tfm2d_params P;
+  if (vfb_tfm2d_params_from_scene(sc, &P)) fail_msg("params: %s", vfb_last_error());
+  vfb_scene_free(sc);
+  if (Pout) *Pout = P;
+  vfb_tfm2d *S = vfb_tfm2d_create(&P);
+  assert_non_null(S);
+  return S;
+}
+
+static void all_finite(const vfb_tfm2d *S) {
+  size_t n = vfb_grid2d_size(&S->g, VFB_FIELD_CELL);
+  for (size_t k = 0; k < n; k++) {
+    if (!isfinite(S->eps[k])) fail_msg("eps_s not finite at %zu", k);
+    if (!isfinite(S->p[k])) fail_msg("p_g not finite at %zu", k);
+  }
+}
+
+/* ---------------------------------------------------------------- multigrid */
+static void test_multigrid_residual(void **state) {
+  (void)state;
+  int nx = 64, nz = 48;
+  vfb_mg *mg = vfb_mg_create(nx, nz);
+  assert_non_null(mg);
+  assert_true(vfb_mg_levels(mg) >= 3);
+  double *tx = vfb_mg_tx(mg), *tz = vfb_mg_tz(mg), *dg = vfb_mg_diag(mg);
+  srand(7);
+  /* coefficients varying over 4 decades, as K across bed and freeboard */
+  for (int k = 0; k < nx * nz; k++) {
+    int j = k / nx;
+    double big = j < nz / 2 ? 1.0 : 1e-4;
+    tx[k] = big * (0.5 + rand() / (double)RAND_MAX);
+    dg[k] = 0;
+  }
+  for (int k = 0; k < nx * (nz + 1); k++) {
+    int j = k / nx;
+    double big = j <= nz / 2 ? 1.0 : 1e-4;
+    tz[k] = j == 0 ? 0.0 : big * (0.5 + rand() / (double)RAND_MAX);
+  }
+  double *f = calloc((size_t)nx * nz, sizeof(double)), *x = calloc((size_t)nx * nz, sizeof(double));
+  double *r = calloc((size_t)nx * nz, sizeof(double));
+  for (int k = 0; k < nx * nz; k++) f[k] = sin(0.1 * k) + 0.3;
+  assert_int_equal(vfb_mg_setup(mg), VFB_SUCCESS);
+  vfb_mg_report rep;
+  assert_int_equal(vfb_mg_solve(mg, f, x, 1e-10, 0, 100, &rep), VFB_SUCCESS);
+  /* the residual recomputed independently of the CG recursion */
+  vfb_mg_residual(mg, f, x, r);
+  double rn = 0, fn = 0;
+  for (int k = 0; k < nx * nz; k++) rn += r[k] * r[k], fn += f[k] * f[k];
+  /* round-off bound: coefficients over 4 decades lose ~1e-9 of |f| */
+  if (!(sqrt(rn) <= 1e-8 * sqrt(fn))) fail_msg("true residual %g of |f| %g", sqrt(rn), sqrt(fn));
+  assert_true(rep.iterations <= 40); /* O(N): a few tens, not hundreds */
+  free(f);
+  free(x);
+  free(r);
+  vfb_mg_free(mg);
+}
+
+/* ---------------------------------------------------------------- bed at rest */
+static void test_settled_bed_at_rest(void **state) {
+  (void)state;
+  vfb_tfm2d *S = make("flow.u=0", NULL);
+  double v0 = vfb_tfm2d_solids_volume(S);
+  assert_int_equal(vfb_tfm2d_advance(S, 0.5), VFB_SUCCESS);
+  double umax = 0;
+  /* from 0.5 s on, the bed is still */
+  while (S->t < 0.6 - 1e-12) {
+    assert_int_equal(vfb_tfm2d_step(S, 0.6), VFB_SUCCESS);
+    umax = fmax(umax, vfb_tfm2d_max_us(S));
+  }
+  assert_true(umax < 1e-3);
+  /* the plate carries the weight, buoyancy included (1 %) */
+  assert_rel(vfb_tfm2d_plate_stress(S), vfb_tfm2d_weight(S), 0.01);
+  /* solids mass: round-off only */
+  assert_rel(vfb_tfm2d_solids_volume(S), v0, 1e-10);
+  /* the bed compacted to the proposed model's packing, below eps_cap */
+  assert_true(vfb_tfm2d_max_eps(S, NULL, NULL) > S->P.fric.eps_s_max - S->P.fric.delta);
+  assert_true(vfb_tfm2d_max_eps(S, NULL, NULL) <= S->P.eps_s_cap);
+  all_finite(S);
+  vfb_tfm2d_free(S);
+}
+
+/* ---------------------------------------------------------------- fluidized */
+static void test_fluidized_dp_equals_weight(void **state) {
+  (void)state;
+  vfb_tfm2d *S = make("flow.u_over_umf=1.5", NULL);
+  double v0 = vfb_tfm2d_solids_volume(S);
+  assert_int_equal(vfb_tfm2d_advance(S, 0.5), VFB_SUCCESS);
+  double sum = 0, wsum = 0;
+  while (S->t < 1.5 - 1e-12) {
+    double t0 = S->t;
+    assert_int_equal(vfb_tfm2d_step(S, 1.5), VFB_SUCCESS);
+    sum += vfb_tfm2d_plate_dp(S) * (S->t - t0);
+    wsum += S->t - t0;
+  }
+  assert_rel(sum / wsum, vfb_tfm2d_weight(S), 0.02);
+  assert_rel(vfb_tfm2d_solids_volume(S), v0, 1e-10);
+  assert_true(vfb_tfm2d_max_eps(S, NULL, NULL) <= S->P.eps_s_cap);
+  vfb_tfm2d_free(S);
+}
+
+/* ---------------------------------------------------------------- symmetry */
+static void test_mirror_symmetry(void **state) {
+  (void)state;
+  vfb_tfm2d_params P;
+  vfb_tfm2d *S = make("domain.width=0.064;flow.u_over_umf=2", &P);
+  int nx = P.nx;
+  /* a void off the axis, mirrored: two bubbles at x = W/2 -+ 12 mm */
+  for (int j = 0; j < P.nz; j++)
+    for (int i = 0; i < nx; i++) {
+      double x = (i + 0.5) * P.h, z = (j + 0.5) * P.h;
+      double d1 = hypot(x - (0.5 * P.width - 0.012), z - 0.03), d2 = hypot(x - (0.5 * P.width + 0.012), z - 0.03);
+      if (d1 < 0.008 || d2 < 0.008) S->eps[vfb_grid2d_at(&S->g, i, j)] = 0.1;
+    }
+  double v0 = vfb_tfm2d_solids_volume(S);
+  assert_int_equal(vfb_tfm2d_advance(S, 0.05), VFB_SUCCESS);
+  double worst = 0, moved = 0;
+  for (int j = 0; j < P.nz; j++)
+    for (int i = 0; i < nx; i++) {
+      double a = S->eps[vfb_grid2d_at(&S->g, i, j)], b = S->eps[vfb_grid2d_at(&S->g, nx - 1 - i, j)];
+      worst = fmax(worst, fabs(a - b));
+      moved = fmax(moved, fabs(S->us[vfb_grid2d_at(&S->g, i, j)]));
+    }
+  if (!(worst <= 1e-10)) fail_msg("mirror asymmetry %g", worst);
+  assert_true(moved > 1e-4); /* the state did evolve (the test can fail) */
+  assert_rel(vfb_tfm2d_solids_volume(S), v0, 1e-10);
+  vfb_tfm2d_free(S);
+}
+
+/* ---------------------------------------------------------------- detection */
+static void test_nan_stops_with_cell(void **state) {
+  (void)state;
+  vfb_tfm2d *S = make("flow.u_over_umf=1.5;tfm2d.dt_min=1e-6", NULL);
+  assert_int_equal(vfb_tfm2d_advance(S, 0.01), VFB_SUCCESS);
+  double keep = S->t;
+  S->eps[vfb_grid2d_at(&S->g, 3, 5)] = NAN;
+  int st = vfb_tfm2d_step(S, 1.0);
+  assert_int_equal(st, VFB_ESOLVER);
+  const char *m = vfb_last_error();
+  assert_non_null(strstr(m, "t = "));
+  assert_non_null(strstr(m, "cell"));
+  assert_non_null(strstr(m, "hint"));
+  assert_true(S->t == keep);
+  vfb_tfm2d_free(S);
+}
+
+static void test_overpacking_stops(void **state) {
+  (void)state;
+  vfb_tfm2d_params P;
+  vfb_tfm2d *S = make("flow.u=0;tfm2d.dt_min=1e-6", &P);
+  S->P.eps_s_cap = 0.58; /* a bound the settling bed must cross */
+  int st = vfb_tfm2d_advance(S, 0.5);
+  assert_int_equal(st, VFB_ESOLVER);
+  const char *m = vfb_last_error();
+  assert_non_null(strstr(m, "overpacking"));
+  assert_non_null(strstr(m, "eps_s"));
+  assert_non_null(strstr(m, "cell"));
+  /* what is left is the last good state: bounded and finite */
+  all_finite(S);
+  assert_true(vfb_tfm2d_max_eps(S, NULL, NULL) <= 0.58);
+  vfb_tfm2d_free(S);
+}
+
+/* ---------------------------------------------------------------- extremes */
+static void run_extreme(const char *extra, double t_end) {
+  vfb_tfm2d *S = make(extra, NULL);
+  double v0 = vfb_tfm2d_solids_volume(S);
+  bool above = vfb_tfm2d_max_eps(S, NULL, NULL) > S->P.eps_s_cap;
+  int st = vfb_tfm2d_advance(S, t_end);
+  if (st) {
+    const char *m = vfb_last_error();
+    if (!strstr(m, "cell") || !strstr(m, "hint")) fail_msg("unclear stop: %s", m);
+    print_message("extreme [%s] stopped at t = %.4f s: %.160s\n", extra, S->t, m);
+  } else {
+    print_message("extreme [%s] ran to %.3f s, max eps_s %.5f (cap %.5f)\n", extra, S->t,
+                  vfb_tfm2d_max_eps(S, NULL, NULL), S->P.eps_s_cap);
+  }
+  all_finite(S);
+  /* a bed that starts above its own cap must stop at once, never run on */
+  if (above) assert_int_equal(st, VFB_ESOLVER);
+  else assert_true(vfb_tfm2d_max_eps(S, NULL, NULL) <= S->P.eps_s_cap);
+  assert_rel(vfb_tfm2d_solids_volume(S), v0, 1e-10);
+  vfb_tfm2d_free(S);
+}
+
+static void test_extreme_packed_each_model(void **state) {
+  (void)state;
+  const char *models[] = {"schaeffer", "srivastava", "proposed"};
+  for (int k = 0; k < 3; k++) {
+    char extra[256];
+    snprintf(extra, sizeof extra, "bed.eps_s_init=0.625;bed.height=0.09;friction.model=%s;flow.u_over_umf=1",
+             models[k]);
+    run_extreme(extra, 0.1);
+  }
+}
+
+static void test_extreme_gamma3_dt_max(void **state) {
+  (void)state;
+  /* Gamma = 3 at 5 Hz: A = 3 g / (2 pi f)^2 = 0.0298 m; dt starts at dt_max */
+  run_extreme("vibration.amplitude=0.0298;vibration.frequency=5;flow.u_over_umf=1.37;tfm2d.dt_init=4e-4", 0.2);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_multigrid_residual),
+      cmocka_unit_test(test_settled_bed_at_rest),
+      cmocka_unit_test(test_fluidized_dp_equals_weight),
+      cmocka_unit_test(test_mirror_symmetry),
+      cmocka_unit_test(test_nan_stops_with_cell),
+      cmocka_unit_test(test_overpacking_stops),
+      cmocka_unit_test(test_extreme_packed_each_model),
+      cmocka_unit_test(test_extreme_gamma3_dt_max),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
