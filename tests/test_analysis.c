@@ -19,6 +19,7 @@
 #include "analysis/bubbles.h"
 #include "core/output.h"
 #include "core/run.h"
+#include "core/stage.h"
 #include "core/status.h"
 
 #include <png.h>
@@ -211,6 +212,25 @@ static void test_lattice_png_8bit_light(void **state) {
   assert_int_equal(vfb_analyze(src, &o, NULL, &s), VFB_SUCCESS);
   vfb_source_close(src);
   check_lattice(&s, &b);
+  /* The same through the command line: `vfb analyze --frames DIR ...`. */
+  char px[32];
+  snprintf(px, sizeof px, "%.17g", b.dx);
+  const char *out = tmp_path("lattice-png8-out");
+  char *argv[] = {"analyze", "--frames",    (char *)dir, "--fps",       "50",  "--px",
+                  px,        "--frequency", "5",         "--threshold", "0.8", "--segment",
+                  "20",      "--no-figure", "--out",     (char *)out,   NULL};
+  assert_string_equal(vfb_analysis_commands[0].name, "analyze");
+  assert_int_equal(vfb_analysis_commands[0].main(16, argv), 0);
+  char path[600], v[64];
+  snprintf(path, sizeof path, "%s/summary.txt", out);
+  assert_int_equal(vfb_summary_read(path, "d_b_mm", v, sizeof v), 0);
+  assert_rel(atof(v), 8.0, 0.03);
+  assert_int_equal(vfb_summary_read(path, "lambda_v_mm", v, sizeof v), 0);
+  assert_rel(atof(v), 1e3 * b.u_rise / b.frequency, 0.03);
+  assert_int_equal(vfb_summary_read(path, "correlation", v, sizeof v), 0);
+  assert_true(atof(v) > 0.95);
+  assert_int_equal(vfb_summary_read(path, "segments", v, sizeof v), 0);
+  assert_string_equal(v, "3");
 }
 
 static void test_lattice_png_16bit_dark(void **state) {

@@ -359,13 +359,16 @@ static int write_figure(const char *dir, const vfb_frame *f, const int *label, c
           "set key outside bottom center horizontal\n"
           "plot 'bubbles_frame.dat' using 1:2:3 with image notitle, \\\n"
           "     'bubbles_surface.dat' using 1:2 with lines lw 2 lc rgb '#2ca02c' "
-          "title 'bed surface', \\\n"
-          "     'bubbles_outline.dat' using 1:2 with points pt 5 ps 0.25 lc rgb '#d62728' "
-          "title 'bubble edge', \\\n"
-          "     'bubbles_labels.dat' using 1:2:(sprintf('%%d', $3)) with labels "
-          "tc rgb '#ffbf00' font ',9' notitle\n",
+          "title 'bed surface'%s\n",
           frame, f->time, l->n, px_w, px_h, frame, f->time, l->n, 1e3 * f->x0, 1e3 * f->x0 + w_mm,
-          1e3 * f->z0, 1e3 * f->z0 + h_mm);
+          1e3 * f->z0, 1e3 * f->z0 + h_mm,
+          /* gnuplot warns on an empty file: the bubbles only when there are some */
+          l->n ? ", \\\n"
+                 "     'bubbles_outline.dat' using 1:2 with points pt 5 ps 0.25 lc rgb '#d62728' "
+                 "title 'bubble edge', \\\n"
+                 "     'bubbles_labels.dat' using 1:2:(sprintf('%d', $3)) with labels "
+                 "tc rgb '#ffbf00' font ',9' notitle"
+               : "");
   fclose(d);
   if (run_gnuplot) {
     if (!vfb_gnuplot_available()) {

@@ -14,6 +14,7 @@
  */
 #include "analysis/bubbles.h"
 
+#include "core/fpe.h"
 #include "core/stage.h"
 #include "core/status.h"
 
@@ -156,6 +157,10 @@ static void read_run_scene(const char *run_dir, run_scene *rs) {
 /* ---- vfb analyze ---- */
 
 static int cmd_analyze(int argc, char **argv) {
+  /* NAN is this command's documented "not measurable" (no bubble, no
+   * partner, one frame), compared and averaged on purpose: the floating-point
+   * traps of the debug build would stop it, so they are off here. */
+  vfb_fpe_disable();
   const char *run_dir = NULL, *frames = NULL, *out_dir = NULL, *synth = NULL;
   double fps = NAN, px = NAN, frequency = NAN;
   bool bubble_light = true, periodic = true, periodic_given = false, threshold_given = false;
