@@ -1,0 +1,52 @@
+# Command-line tests of the tfm2d stage: a short run writes every output;
+# --restart resumes bit for bit; bad input is one FILE:LINE message, exit 2,
+# nothing written.
+source tests/lib.sh
+
+SC=models/tfm2d/settled.scene
+SMALL=(--set grid.dx=0.004 --set domain.width=0.032 --set flow.u_over_umf=1.5 --set tfm2d.average_from=0.05)
+
+# a short run: outputs and summary keys
+expect_exit 0 "tfm2d run (8 x 40, 0.1 s)" "$VFB" run "$SC" "${SMALL[@]}" --set run.t_end=0.1 \
+  --set output.interval=0.05 --out "$TMP/a" --quiet
+for k in wall_s steps cells cell_updates_per_s solids_mass_rel_drift max_eps_s eps_s_cap dp_over_weight; do
+  v=$(summary_value "$TMP/a/summary.txt" "$k")
+  if [ -n "$v" ]; then ok "summary has $k"; else bad "summary has $k" "missing"; fi
+done
+[ "$(summary_value "$TMP/a/summary.txt" status)" = ok ] && ok "status ok" || bad "status ok" "$(cat "$TMP/a/summary.txt")"
+drift=$(summary_value "$TMP/a/summary.txt" solids_mass_rel_drift)
+awk -v d="$drift" 'BEGIN { exit !(d < 1e-10) }' && ok "solids mass drift $drift < 1e-10" || bad "mass drift" "$drift"
+[ -f "$TMP/a/fields/00002.vtk" ] && ok "three snapshots" || bad "three snapshots" "$(ls "$TMP/a/fields")"
+grep -q "^TIME 1 1 double" "$TMP/a/fields/00001.vtk" && ok "snapshot has TIME" || bad "TIME" "no TIME field"
+grep -q "SCALARS theta double 1" "$TMP/a/fields/00001.vtk" && ok "snapshot has theta" || bad "theta" "missing"
+[ "$(grep -vc '^#' "$TMP/a/fields/index.txt")" -eq 3 ] && ok "index lists 3" || bad "index" "$(cat "$TMP/a/fields/index.txt")"
+grep -q "dp_plate_Pa" "$TMP/a/timeseries.dat" && ok "time series table" || bad "time series" "no header"
+
+# restart bit for bit: 0.1 s + 0.1 s == 0.2 s
+expect_exit 0 "straight run to 0.2 s" "$VFB" run "$SC" "${SMALL[@]}" --set run.t_end=0.2 \
+  --set run.checkpoint_interval=0.1 --set output.fields=false --out "$TMP/b" --quiet
+expect_exit 0 "run to 0.1 s" "$VFB" run "$SC" "${SMALL[@]}" --set run.t_end=0.1 \
+  --set run.checkpoint_interval=0.1 --set output.fields=false --out "$TMP/c" --quiet
+expect_exit 0 "restart to 0.2 s" "$VFB" run "$SC" "${SMALL[@]}" --set run.t_end=0.2 \
+  --set run.checkpoint_interval=0.1 --set output.fields=false --restart "$TMP/c" --quiet
+if cmp -s "$TMP/b/checkpoint.bin" "$TMP/c/checkpoint.bin"; then ok "restart is bit for bit"
+else bad "restart is bit for bit" "checkpoints differ"; fi
+if cmp -s <(grep -v '^#' "$TMP/b/timeseries.dat") <(grep -v '^#' "$TMP/c/timeseries.dat"); then
+  ok "restarted time series equals the straight one"
+else bad "restarted time series" "differs"; fi
+
+# bad input: one line FILE:LINE, exit 2, nothing written
+cat > "$TMP/bad.scene" <<'EOS'
+include = ../../work/main/models/base/glass-238um.scene
+[run]
+stage = tfm2d
+[grid]
+dx = 0.003
+EOS
+sed -i "s|include = .*|include = $(pwd)/models/base/glass-238um.scene|" "$TMP/bad.scene"
+expect_exit 2 "dx not dividing the domain: exit 2" "$VFB" run "$TMP/bad.scene" --out "$TMP/bad" --quiet
+expect_stderr "bad.scene:5: .*grid.dx|bad.scene:5:" "message names FILE:LINE"
+[ ! -e "$TMP/bad" ] && ok "nothing written" || bad "nothing written" "$TMP/bad exists"
+expect_exit 2 "theta pde refused" "$VFB" run "$SC" --set kinetic.theta=pde --out "$TMP/bad2" --quiet
+expect_stderr "allowed: algebraic" "pde message says what is allowed"
+finish
