@@ -97,6 +97,25 @@ static void test_good_scene_with_include(void **state) {
   vfb_scene_free(sc);
 }
 
+static void test_long_lines(void **state) {
+  (void)state;
+  /* a long comment after a value is fine (inih's own buffer holds 200 characters) */
+  char text[2048] = "[closures]\ngamma_dot = 12.5   # ";
+  for (int i = 0; i < 400; i++) strcat(text, i % 10 ? "x" : " ");
+  strcat(text, "\ntheta = 2e-4 ; short\n");
+  write_file("long.scene", text);
+  vfb_scene *sc = NULL;
+  assert_int_equal(load("long.scene", &sc), VFB_SUCCESS);
+  assert_rel(vfb_scene_num(sc, "closures.gamma_dot"), 12.5, 0);
+  assert_rel(vfb_scene_num(sc, "closures.theta"), 2e-4, 0);
+  vfb_scene_free(sc);
+  /* a value too long for a line is refused with its line number */
+  char longval[1024] = "[run]\n\nname = ";
+  for (int i = 0; i < 300; i++) strcat(longval, "n");
+  strcat(longval, "\n");
+  bad(longval, 3, "line longer than");
+}
+
 static void test_unknown_section_and_key(void **state) {
   (void)state;
   bad("[material]\nd_p = 1e-4\n[materials]\nrho_p = 1\n", 3, "unknown section [materials]");
@@ -215,7 +234,7 @@ static int teardown(void **state) {
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_defaults_and_getters), cmocka_unit_test(test_good_scene_with_include),
-      cmocka_unit_test(test_unknown_section_and_key), cmocka_unit_test(test_malformed_numbers),
+      cmocka_unit_test(test_long_lines), cmocka_unit_test(test_unknown_section_and_key), cmocka_unit_test(test_malformed_numbers),
       cmocka_unit_test(test_out_of_range), cmocka_unit_test(test_duplicates_and_includes),
       cmocka_unit_test(test_missing_file), cmocka_unit_test(test_set_overrides),
   };

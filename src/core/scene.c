@@ -321,26 +321,55 @@ static char *check_header(parse_ctx *c, char *line) {
   return line;
 }
 
+/* Hand inih one line without its comment: inih's line buffer is short (200
+ * characters in Debian's build, whatever ini_max_line says), and comments are
+ * what make lines long. A '#' or ';' at the start or after a blank starts a
+ * comment, as inih itself has it. */
+static char *hand_over(parse_ctx *c, const char *line, char *str, int num) {
+  size_t len = strcspn(line, "\r\n");
+  for (size_t i = 0; i < len; i++)
+    if ((line[i] == '#' || line[i] == ';') && (i == 0 || line[i - 1] == ' ' || line[i - 1] == '\t')) {
+      len = i;
+      break;
+    }
+  while (len > 0 && (line[len - 1] == ' ' || line[len - 1] == '\t')) len--;
+  if (len + 2 > (size_t)num) {
+    ctx_fail(c, "line longer than %d characters without its comment; allowed: shorter lines",
+             num - 2);
+    return NULL;
+  }
+  memcpy(str, line, len);
+  str[len] = '\n';
+  str[len + 1] = 0;
+  return check_header(c, str);
+}
+
 static char *reader_file(char *str, int num, void *stream) {
   parse_ctx *c = stream;
-  char *r = fgets(str, num, c->fp);
-  if (!r) return NULL;
+  char *line = NULL;
+  size_t cap = 0;
+  if (getline(&line, &cap, c->fp) < 0) {
+    free(line);
+    return NULL;
+  }
   c->line++;
-  return check_header(c, r);
+  char *r = hand_over(c, line, str, num);
+  free(line);
+  return r;
 }
 
 static char *reader_text(char *str, int num, void *stream) {
   parse_ctx *c = stream;
-  if (!c->text[c->text_pos]) return NULL;
-  int k = 0;
-  while (k < num - 1 && c->text[c->text_pos]) {
-    char ch = c->text[c->text_pos++];
-    str[k++] = ch;
-    if (ch == '\n') break;
-  }
-  str[k] = 0;
+  const char *p = c->text + c->text_pos;
+  if (!*p) return NULL;
+  size_t len = strcspn(p, "\n");
+  c->text_pos += len + (p[len] == '\n');
   c->line++;
-  return check_header(c, str);
+  char *line = strndup(p, len);
+  if (!line) return NULL;
+  char *r = hand_over(c, line, str, num);
+  free(line);
+  return r;
 }
 
 static int assign(vfb_scene *sc, const vfb_param_def *d, const char *value, const char *origin,
