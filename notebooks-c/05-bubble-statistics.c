@@ -257,9 +257,11 @@ int main(void) {
 
   /** ## On a simulation, on camera frames
 
-  A two-fluid run does not exist in vfb yet (the tfm2d stage is being
-  written). Once it does, a run writes its $\varepsilon_s$ snapshots every
-  `output.interval` = 0.02 s (50 per second, the camera's rate), and
+  When this lesson was written, the two-fluid stage (tfm2d) had just landed
+  with a single scene, a bed at rest (`models/tfm2d/settled.scene`); there is
+  no tfm2d run of structured bubbling yet to measure. Once there is, a run
+  writes its $\varepsilon_s$ snapshots every `output.interval` = 0.02 s (50
+  per second, the camera's rate), and
 
       vfb run models/tfm2d/SCENE.scene          # writes runs/NAME/fields/
       vfb analyze runs/NAME                     # adds the bubble keys to runs/NAME/summary.txt
@@ -270,6 +272,11 @@ int main(void) {
 
       vfb analyze --frames DIR --fps 50 --px 1e-4 --frequency 5 \
                   --bubbles light --region 0,0.2,0.01,0.12 --out DIR-analysis
+
+  A region of gas that spans the whole width (a slug, or the horizontal
+  voidage bands that a two-fluid bed started without any horizontal
+  disturbance forms) is not a bubble: `vfb analyze` counts it apart, as
+  `bands_per_frame`.
 
   Every definition above is an option (`vfb analyze --help`): the threshold,
   4- or 8-connectivity, the minimum area, periodic x, the surface cut, the

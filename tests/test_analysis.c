@@ -371,6 +371,19 @@ static void test_connectivity_and_min_area(void **state) {
   o.min_area = 0;
   assert_int_equal(vfb_bubbles_detect(&f, &o, &w, &l), VFB_SUCCESS);
   assert_int_equal(l.n, 3);
+  /* A band of gas across the whole periodic width is a slug, not a bubble;
+   * with the wrap off it still spans every column. */
+  for (int i = 0; i < 40; i++)
+    for (int j = 20; j < 23; j++)
+      f.gas[i + 40 * j] = 1;
+  o.connectivity = 8;
+  o.min_area = M_PI * 1.5 * 1.5;
+  assert_int_equal(vfb_bubbles_detect(&f, &o, &w, &l), VFB_SUCCESS);
+  assert_int_equal(l.n, 1);
+  assert_int_equal(l.bands, 1);
+  o.periodic_x = false;
+  assert_int_equal(vfb_bubbles_detect(&f, &o, &w, &l), VFB_SUCCESS);
+  assert_int_equal(l.bands, 1);
   /* A threshold above every value: nothing. */
   o.threshold = 1.0;
   assert_int_equal(vfb_bubbles_detect(&f, &o, &w, &l), VFB_SUCCESS);
@@ -399,10 +412,12 @@ static void test_freeboard_and_region(void **state) {
   assert_abs(l.b[0].z, 0.020, 1e-4);
   for (int i = 0; i < 60; i++)
     if (i < 5 || i > 16) assert_int_equal(w.surface[i], 50 + (i % 7));
-  /* Without the surface cut the freeboard is one huge "bubble". */
+  /* Without the surface cut the freeboard (with the eruption) is one region
+   * across the whole width: a band, not a bubble. */
   o.find_surface = false;
   assert_int_equal(vfb_bubbles_detect(&f, &o, &w, &l), VFB_SUCCESS);
-  assert_int_equal(l.n, 2);
+  assert_int_equal(l.n, 1);
+  assert_int_equal(l.bands, 1);
   /* A region below the eruption keeps only the inner bubble, and its wrap
    * is off (it does not span the width). */
   o.find_surface = true;
@@ -544,7 +559,7 @@ static void test_degenerate_frames(void **state) {
   assert_summary_nan("empty", "correlation");
   snprintf(path, sizeof path, "%s/empty/bubbles.dat", tmp_root);
   assert_int_equal(dat_rows(path, rows, 16), 4);
-  assert_string_equal(rows[0], "0 0 nan nan nan nan nan nan nan\n");
+  assert_string_equal(rows[0], "0 0 nan nan nan nan nan nan nan 0\n");
   /* All gas: the whole frame is freeboard, nothing counted. */
   degenerate_run("allgas", 0.0, 1.0, 0, 3, &s);
   assert_abs(s.count.mean, 0, 0);
@@ -648,7 +663,15 @@ static void test_segments(void **state) {
    * left out of the averages. */
   vfb_frame_stats st[10];
   for (int k = 0; k < 10; k++) {
-    st[k] = (vfb_frame_stats){0.02 * k, 1, k < 5 ? 1e-3 : 3e-3, NAN, NAN, NAN, NAN, NAN, NAN};
+    st[k] = (vfb_frame_stats){.time = 0.02 * k,
+                              .count = 1,
+                              .d_b = k < 5 ? 1e-3 : 3e-3,
+                              .sd_d_b = NAN,
+                              .u_b = NAN,
+                              .lambda_h = NAN,
+                              .lambda_v = NAN,
+                              .r = NAN,
+                              .r_1t = NAN};
   }
   st[2].d_b = NAN;
   vfb_bubble_summary s;

@@ -87,6 +87,7 @@ void vfb_bubble_summarize(const vfb_frame_stats *st, int n, int segment, vfb_bub
   SEG(r, st[k].r);
   SEG(r_1t, st[k].r_1t);
   SEG(count, (double)st[k].count);
+  SEG(bands, (double)st[k].bands);
 #undef SEG
   free(x);
 }
@@ -160,8 +161,8 @@ static int write_bubbles_dat(const char *dir, const vfb_frame_stats *st, int n, 
            desc, o->threshold, o->connectivity, o->min_area, o->periodic_x ? "on" : "off",
            o->find_surface ? "on" : "off", o->lag, o->lag_1t,
            o->grayscale_map ? "grayscale" : "binary");
-  FILE *f = vfb_table_open(path, comment,
-                           "time_s count d_b_m sd_d_b_m u_b_m_s lambda_h_m lambda_v_m r r_1t");
+  FILE *f = vfb_table_open(
+      path, comment, "time_s count d_b_m sd_d_b_m u_b_m_s lambda_h_m lambda_v_m r r_1t bands");
   if (!f) return VFB_EIO;
   for (int k = 0; k < n; k++) {
     fprintf(f, "%.9g %d", st[k].time, st[k].count);
@@ -172,7 +173,7 @@ static int write_bubbles_dat(const char *dir, const vfb_frame_stats *st, int n, 
     fmt_num(f, st[k].lambda_v);
     fmt_num(f, st[k].r);
     fmt_num(f, st[k].r_1t);
-    fputc('\n', f);
+    fprintf(f, " %d\n", st[k].bands);
   }
   if (fclose(f) != 0) VFB_ERROR(VFB_EIO, "cannot write '%s'", path);
   return VFB_SUCCESS;
@@ -274,6 +275,8 @@ static int write_bubbles_md(const char *dir, const vfb_bubble_summary *s, const 
   md_cell(f, s->r_1t, 1, "%.3f");
   fprintf(f, "\n| bubbles per frame |");
   md_cell(f, s->count, 1, "%.2f");
+  fprintf(f, "\n| bands across the width (slugs, not counted as bubbles) per frame |");
+  md_cell(f, s->bands, 1, "%.2f");
   fprintf(f,
           "\n\nDefinitions: bubble = %d-connected region with gas value > %g, at least "
           "%.3g cells, below the bed surface (freeboard cut %s), periodic x %s; correlation "
@@ -441,6 +444,7 @@ int vfb_analyze(vfb_frame_source *src, const vfb_bubble_opts *o, const vfb_analy
     vfb_frame_stats *s = &fs[k];
     s->time = f.time;
     s->count = lists[k].n;
+    s->bands = lists[k].bands;
     vfb_bubbles_diameter(&lists[k], &s->d_b, &s->sd_d_b);
     vfb_bubbles_spacing(&lists[k], nx * f.dx, o->periodic_x, &s->lambda_h, &s->lambda_v);
     s->u_b = s->r = s->r_1t = NAN;
@@ -502,10 +506,11 @@ int vfb_analyze(vfb_frame_source *src, const vfb_bubble_opts *o, const vfb_analy
                       fig_k, true);
   if (!st && out->summary) {
     const char *keys[] = {
-        "d_b_mm",      "d_b_mm_sd",      "sd_d_b_mm",      "sd_d_b_over_d_b",   "u_b_m_s",
-        "u_b_m_s_sd",  "lambda_h_mm",    "lambda_h_mm_sd", "lambda_v_mm",       "lambda_v_mm_sd",
-        "correlation", "correlation_sd", "correlation_1t", "correlation_1t_sd", "bubbles_per_frame",
-        "frames",      "segments"};
+        "d_b_mm",         "d_b_mm_sd",         "sd_d_b_mm",         "sd_d_b_over_d_b",
+        "u_b_m_s",        "u_b_m_s_sd",        "lambda_h_mm",       "lambda_h_mm_sd",
+        "lambda_v_mm",    "lambda_v_mm_sd",    "correlation",       "correlation_sd",
+        "correlation_1t", "correlation_1t_sd", "bubbles_per_frame", "bands_per_frame",
+        "frames",         "segments"};
     double vals[] = {1e3 * sum->d_b.mean,
                      1e3 * sum->d_b.sd,
                      1e3 * sum->sd_d_b.mean,
@@ -521,6 +526,7 @@ int vfb_analyze(vfb_frame_source *src, const vfb_bubble_opts *o, const vfb_analy
                      sum->r_1t.mean,
                      sum->r_1t.sd,
                      sum->count.mean,
+                     sum->bands.mean,
                      sum->frames,
                      sum->segments};
     st = vfb_summary_update(out->summary, keys, vals, (int)(sizeof vals / sizeof vals[0]));

@@ -19,7 +19,8 @@
  *
  * ## Definitions (each one an option of vfb_bubble_opts)
  * - Bubble: a connected set of gas cells (8- or 4-connected, wrapping across x
- *   when periodic), at least `min_area` cells, below the bed surface. The
+ *   when periodic), at least `min_area` cells, below the bed surface, not
+ *   spanning every column (such a region is a band, a slug, counted apart). The
  *   surface is found column by column: scanning a column from the top down,
  *   the gas cells met before the first dense cell are freeboard, not bubble
  *   (a bubble that has opened into the freeboard is freeboard too).
@@ -94,6 +95,7 @@ typedef struct {
 typedef struct {
   int n, cap;
   vfb_bubble *b;
+  int bands; /* gas regions across the whole width (slugs), not bubbles */
 } vfb_bubble_list;
 
 void vfb_bubble_list_free(vfb_bubble_list *l);
@@ -154,7 +156,7 @@ void vfb_frame_free(vfb_frame *f);
 /* Per-frame statistics (NAN where missing). */
 typedef struct {
   double time;
-  int count;
+  int count, bands;
   double d_b, sd_d_b, u_b, lambda_h, lambda_v, r, r_1t;
 } vfb_frame_stats;
 
@@ -165,7 +167,7 @@ typedef struct {
 
 typedef struct {
   int frames, segments;
-  vfb_seg_stat d_b, sd_d_b, rel_sd_d_b, u_b, lambda_h, lambda_v, r, r_1t, count;
+  vfb_seg_stat d_b, sd_d_b, rel_sd_d_b, u_b, lambda_h, lambda_v, r, r_1t, count, bands;
 } vfb_bubble_summary;
 
 /* Segment statistics of `n` frames (segments of o->segment frames; fewer

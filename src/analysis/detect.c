@@ -103,6 +103,7 @@ typedef struct {
   double sum_x;                   /* unwrapped x (second pass) */
   int out;                        /* index in the output list, -1 if dropped */
   int freeboard;                  /* holds a freeboard cell */
+  int ncols, last_col;            /* columns it occupies; last counted + 1 */
 } comp_acc;
 
 int vfb_bubble_region(const vfb_frame *f, const vfb_bubble_opts *o, vfb_region *rg) {
@@ -204,6 +205,18 @@ int vfb_bubbles_detect(const vfb_frame *f, const vfb_bubble_opts *o, vfb_bubble_
     acc[k].sum_sin += sin(two_pi_over_nx * i);
     acc[k].sum_z += j;
   }
+  /* A component occupying every column of the region is a band of gas
+   * across the bed (a slug, or a voidage wave of a 2D model), not a bubble. */
+  for (int i = 0; i < nx; i++)
+    for (int j = 0; j < nz; j++) {
+      int c = i + nx * j;
+      if (!w->mask[c]) continue;
+      int k = w->label[c];
+      if (acc[k].last_col != i + 1) {
+        acc[k].ncols++;
+        acc[k].last_col = i + 1;
+      }
+    }
   /* 5. Unwrapped x about the circular mean (plain x without wrap). */
   double *centre = malloc((ncomp ? (size_t)ncomp : 1) * sizeof *centre);
   if (!centre) {
@@ -227,11 +240,17 @@ int vfb_bubbles_detect(const vfb_frame *f, const vfb_bubble_opts *o, vfb_bubble_
     }
     acc[k].sum_x += i;
   }
-  /* 6. Keep the components of at least min_area cells. */
+  /* 6. Keep the components of at least min_area cells that are neither
+   * freeboard nor bands (bands are counted apart). */
   int st = VFB_SUCCESS;
+  out->bands = 0;
   for (int k = 0; k < ncomp && st == VFB_SUCCESS; k++) {
     acc[k].out = -1;
     if (acc[k].freeboard || acc[k].ncells < o->min_area) continue;
+    if (acc[k].ncols >= rg.i1 - rg.i0 && rg.i1 - rg.i0 > 1) {
+      out->bands++;
+      continue;
+    }
     vfb_bubble b;
     b.ncells = acc[k].ncells;
     double xc = acc[k].sum_x / b.ncells;
