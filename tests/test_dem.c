@@ -9,15 +9,19 @@
 #include "vfb_test.h"
 
 #include "core/constants.h"
+#include "closures/closures.h"
 #include "dem/dem.h"
+
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_roots.h>
 
 #include <float.h>
 #include <math.h>
 #include <stdlib.h>
 
 static vfb_dem_law table_s2(double e, double mu) {
-  vfb_dem_law law = {.young = 1e6, .poisson = 0.22, .restitution = e, .friction = mu,
-                     .rho_p = 2500};
+  vfb_dem_law law = {
+      .young = 1e6, .poisson = 0.22, .restitution = e, .friction = mu, .rho_p = 2500};
   vfb_dem_law_init(&law);
   return law;
 }
@@ -34,7 +38,8 @@ static void test_free_fall(void **state) {
   double x0[3] = {0.005, 0.001, 0.5}, v0[3] = {0.01, 0.0, 0.3};
   vfb_dem_add(&s, x0, v0, D);
   assert_int_equal(vfb_dem_forces(&s), 0);
-  for (int k = 0; k < 20000; k++) assert_int_equal(vfb_dem_step(&s), 0);
+  for (int k = 0; k < 20000; k++)
+    assert_int_equal(vfb_dem_step(&s), 0);
   double t = s.time;
   double z = x0[2] + v0[2] * t - 0.5 * VFB_G0_EARTH * t * t;
   double vz = v0[2] - VFB_G0_EARTH * t;
@@ -78,7 +83,9 @@ static impact collide(double e, double mu, double v, double b_over_d, double dt)
     bool touching = dist < D;
     if (touching && t_on < 0) {
       t_on = s.time;
-      n0[0] = -dx / dist; n0[1] = -dy / dist; n0[2] = -dz / dist;
+      n0[0] = -dx / dist;
+      n0[1] = -dy / dist;
+      n0[2] = -dz / dist;
     }
     if (touching) {
       /* impulses on particle 0: normal and tangential parts of the contact force */
@@ -90,7 +97,10 @@ static impact collide(double e, double mu, double v, double b_over_d, double dt)
       out.jt += dt * ft_mag;
       if (mu > 0 && fn_mag > 0) out.ratio_max = fmax(out.ratio_max, ft_mag / (mu * fn_mag));
     }
-    if (!touching && t_on > 0) { t_off = s.time; break; }
+    if (!touching && t_on > 0) {
+      t_off = s.time;
+      break;
+    }
   }
   /* normal restitution along the line of centres at first touch */
   double vrel0 = v * n0[0];
@@ -159,7 +169,8 @@ static void test_energy(void **state) {
   assert_int_equal(n, 27);
   /* random velocities of up to 0.2 m/s */
   for (int i = 0; i < s.n; i++)
-    for (int k = 0; k < 3; k++) s.v[3 * i + k] = 0.2 * (((i * 7 + k * 13) % 17) / 8.0 - 1.0);
+    for (int k = 0; k < 3; k++)
+      s.v[3 * i + k] = 0.2 * (((i * 7 + k * 13) % 17) / 8.0 - 1.0);
   assert_int_equal(vfb_dem_forces(&s), 0);
   double e0 = vfb_dem_kinetic_energy(&s) + vfb_dem_potential_energy(&s);
   double worst = 0;
@@ -172,8 +183,9 @@ static void test_energy(void **state) {
       contacts += s.e_elastic > 0;
     }
   }
-  print_message("energy: worst relative drift %.3g over 1e5 steps, %ld of 1000 samples in contact\n",
-                worst, contacts);
+  print_message(
+      "energy: worst relative drift %.3g over 1e5 steps, %ld of 1000 samples in contact\n", worst,
+      contacts);
   assert_true(contacts > 100); /* the test must exercise contacts */
   assert_true(worst < 1e-4);
   /* momentum in x (periodic, no walls in x) is conserved to round-off */
@@ -212,14 +224,16 @@ static double incline_acceleration(double theta, double mu, double *spin_ratio) 
   s.tilt = theta;
   double m = 2500 * M_PI / 6 * D * D * D;
   /* start at the static overlap: (4/3) Y* sqrt(R) delta^1.5 = m g cos(theta) */
-  double delta = pow(m * VFB_G0_EARTH * cos(theta) / (4.0 / 3.0 * law.y_star * sqrt(0.5 * D)),
-                     2.0 / 3.0);
+  double delta =
+      pow(m * VFB_G0_EARTH * cos(theta) / (4.0 / 3.0 * law.y_star * sqrt(0.5 * D)), 2.0 / 3.0);
   double x[3] = {0.001, 0.002, 0.5 * D - delta}, v[3] = {0, 0, 0};
   vfb_dem_add(&s, x, v, D);
   vfb_dem_forces(&s);
-  while (s.time < 0.01 - 1e-12) vfb_dem_step(&s);
+  while (s.time < 0.01 - 1e-12)
+    vfb_dem_step(&s);
   double v1 = s.v[0], t1 = s.time;
-  while (s.time < 0.03 - 1e-12) vfb_dem_step(&s);
+  while (s.time < 0.03 - 1e-12)
+    vfb_dem_step(&s);
   double a = (s.v[0] - v1) / (s.time - t1);
   /* rolling: v = w R (w about +y for motion along +x on a floor below) */
   *spin_ratio = s.w[1] * 0.5 * D / s.v[0];
@@ -236,12 +250,78 @@ static void test_incline(void **state) {
     double th = thetas_deg[k] * M_PI / 180, spin;
     double a = incline_acceleration(th, mu, &spin);
     double want = th < theta_c ? 5.0 / 7.0 * g * sin(th) : g * (sin(th) - mu * cos(th));
-    print_message("theta = %.0f deg: a = %.5g, expected %.5g (%s), w R / v = %.4f\n",
-                  thetas_deg[k], a, want, th < theta_c ? "rolling" : "sliding", spin);
+    print_message("theta = %.0f deg: a = %.5g, expected %.5g (%s), w R / v = %.4f\n", thetas_deg[k],
+                  a, want, th < theta_c ? "rolling" : "sliding", spin);
     assert_rel(a, want, 0.01);
-    if (th < theta_c) assert_rel(spin, 1.0, 0.01);
-    else assert_true(spin < 0.98);
+    if (th < theta_c)
+      assert_rel(spin, 1.0, 0.01);
+    else
+      assert_true(spin < 0.98);
   }
+}
+
+/* A single particle settling in still gas (uniform prescribed gas, the
+ * pressure gradient of the hydrostatic gas giving buoyancy) reaches the
+ * terminal velocity of the drag law within 2 %: the root v_t of
+ *   beta(eps_g, v) V_p v / eps_s = (rho_p - rho_g) V_p g
+ * with the eps_s of the particle's cell (cell-volume method), found by GSL
+ * Brent. */
+typedef struct {
+  double eps_s, d;
+} settle_par;
+
+static double settle_residual(double v, void *par) {
+  const settle_par *p = par;
+  double vp[3] = {0, 0, -v}, ug[3] = {0, 0, 0}, f[3];
+  vfb_dem_drag_force(VFB_DRAG_GIDASPOW, 1.2, 1.8e-5, p->d, p->eps_s, ug, vp, f);
+  double vol = M_PI / 6 * p->d * p->d * p->d;
+  return f[2] - (2500 - 1.2) * vol * VFB_G0_EARTH;
+}
+
+static void test_settling_in_gas(void **state) {
+  (void)state;
+  vfb_dem_law law = table_s2(0.97, 0.35);
+  vfb_dem s;
+  double lx = 1e-3, ly = 2e-3;
+  assert_int_equal(vfb_dem_init(&s, 1, lx, ly, 1.0, false, &law, 1e-5, 1e3), 0);
+  double x[3] = {0.5e-3, 1e-3, 50.0}, v[3] = {0, 0, 0};
+  vfb_dem_add(&s, x, v, D);
+  double eps = 0;
+  vfb_dem_gas gas = {.rho_g = 1.2,
+                     .mu_g = 1.8e-5,
+                     .drag_model = VFB_DRAG_GIDASPOW,
+                     .dp_dz = -1.2 * VFB_G0_EARTH,
+                     .nx = 1,
+                     .nz = 1,
+                     .dx = lx,
+                     .dz = 1e-3,
+                     .eps_s = &eps};
+  vfb_dem_eps_s_cells(&s, 1, 1, lx, 1e-3, &eps);
+  assert_rel(eps, M_PI / 6 * D * D * D / (lx * 1e-3 * ly), 1e-12);
+  s.gas = &gas;
+  vfb_dem_forces(&s);
+  while (s.time < 2.0)
+    vfb_dem_step(&s);
+  settle_par par = {eps, D};
+  gsl_function fn = {settle_residual, &par};
+  gsl_root_fsolver *solver = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
+  assert_int_equal(gsl_root_fsolver_set(solver, &fn, 1e-6, 20.0), GSL_SUCCESS);
+  double v_t = 0;
+  for (int it = 0; it < 100; it++) {
+    assert_int_equal(gsl_root_fsolver_iterate(solver), GSL_SUCCESS);
+    v_t = gsl_root_fsolver_root(solver);
+    if (gsl_root_test_interval(gsl_root_fsolver_x_lower(solver), gsl_root_fsolver_x_upper(solver),
+                               0, 1e-10) == GSL_SUCCESS)
+      break;
+  }
+  gsl_root_fsolver_free(solver);
+  vfb_umf_params up = {.d_p = D, .rho_p = 2500, .rho_g = 1.2, .mu_g = 1.8e-5, .g = VFB_G0_EARTH};
+  print_message("settling: v = %.5f m/s, drag-law terminal %.5f m/s (eps_s %.2e), "
+                "Wen-Yu at eps_g = 1: %.5f m/s\n",
+                -s.v[2], v_t, eps, vfb_terminal_velocity(&up));
+  assert_rel(-s.v[2], v_t, 0.02);
+  assert_rel(-s.v[2], vfb_terminal_velocity(&up), 0.02);
+  vfb_dem_free(&s);
 }
 
 int main(void) {
@@ -249,7 +329,7 @@ int main(void) {
       cmocka_unit_test(test_free_fall),   cmocka_unit_test(test_rayleigh),
       cmocka_unit_test(test_restitution), cmocka_unit_test(test_contact_time),
       cmocka_unit_test(test_energy),      cmocka_unit_test(test_oblique),
-      cmocka_unit_test(test_incline),
+      cmocka_unit_test(test_incline),     cmocka_unit_test(test_settling_in_gas),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -13,12 +13,14 @@
  * otherwise.
  */
 #include "dem/dem.h"
+#include "dem/contact_law.h"
 
 #include "closures/closures.h"
 #include "core/constants.h"
 #include "core/status.h"
 
 #include <gsl/gsl_rng.h>
+#include <limits.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -66,15 +68,32 @@ int vfb_dem_init(vfb_dem *s, int cap, double lx, double ly, double lz, bool top_
     vfb_dem_free(s);
     VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate %d particles", cap);
   }
-  for (size_t k = 0; k < (size_t)cap * VFB_DEM_MAXC; k++) s->hist_id[0][k] = s->hist_id[1][k] = EMPTY_SLOT;
+  for (size_t k = 0; k < (size_t)cap * VFB_DEM_MAXC; k++)
+    s->hist_id[0][k] = s->hist_id[1][k] = EMPTY_SLOT;
   return VFB_SUCCESS;
 }
 
 void vfb_dem_free(vfb_dem *s) {
-  free(s->x); free(s->v); free(s->w); free(s->f); free(s->t); free(s->fc); free(s->fc_n);
-  free(s->x_list); free(s->r); free(s->m); free(s->inertia); free(s->fc_sum); free(s->nbr_n);
-  for (int b = 0; b < 2; b++) { free(s->hist_id[b]); free(s->hist_xi[b]); }
-  free(s->nbr); free(s->cell_start); free(s->cell_part);
+  free(s->x);
+  free(s->v);
+  free(s->w);
+  free(s->f);
+  free(s->t);
+  free(s->fc);
+  free(s->fc_n);
+  free(s->x_list);
+  free(s->r);
+  free(s->m);
+  free(s->inertia);
+  free(s->fc_sum);
+  free(s->nbr_n);
+  for (int b = 0; b < 2; b++) {
+    free(s->hist_id[b]);
+    free(s->hist_xi[b]);
+  }
+  free(s->nbr);
+  free(s->cell_start);
+  free(s->cell_part);
   memset(s, 0, sizeof *s);
 }
 
@@ -96,7 +115,8 @@ int vfb_dem_add(vfb_dem *s, const double x[3], const double v[3], double d) {
 /* ---------------------------------------------------------------- lists */
 static double max_radius(const vfb_dem *s) {
   double r = 0;
-  for (int i = 0; i < s->n; i++) r = s->r[i] > r ? s->r[i] : r;
+  for (int i = 0; i < s->n; i++)
+    r = s->r[i] > r ? s->r[i] : r;
   return r;
 }
 
@@ -112,7 +132,8 @@ static int build_lists(vfb_dem *s) {
   double rmax = max_radius(s);
   double cs = 2.0 * rmax + s->skin;
   double zmax = 0;
-  for (int i = 0; i < s->n; i++) zmax = fmax(zmax, s->x[3 * i + 2]);
+  for (int i = 0; i < s->n; i++)
+    zmax = fmax(zmax, s->x[3 * i + 2]);
   int ncx = (int)floor(s->lx / cs);
   if (ncx < 1) ncx = 1; /* below 3 columns every column is visited once */
   double csx = s->lx / ncx;
@@ -144,15 +165,23 @@ static int build_lists(vfb_dem *s) {
     cell_of[i] = (cz * ncy + cy) * ncx + cx;
     s->cell_start[cell_of[i] + 1]++;
   }
-  for (int c = 0; c < ncell; c++) s->cell_start[c + 1] += s->cell_start[c];
+  for (int c = 0; c < ncell; c++)
+    s->cell_start[c + 1] += s->cell_start[c];
   {
     int *fill = malloc((size_t)ncell * sizeof(int) + 1);
-    if (!fill) { free(cell_of); VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the cell list"); }
+    if (!fill) {
+      free(cell_of);
+      VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the cell list");
+    }
     memcpy(fill, s->cell_start, (size_t)ncell * sizeof(int));
-    for (int i = 0; i < s->n; i++) s->cell_part[fill[cell_of[i]]++] = i;
+    for (int i = 0; i < s->n; i++)
+      s->cell_part[fill[cell_of[i]]++] = i;
     free(fill);
   }
-  s->ncx = ncx; s->ncy = ncy; s->ncz = ncz; s->cell_size = cs;
+  s->ncx = ncx;
+  s->ncy = ncy;
+  s->ncz = ncz;
+  s->cell_size = cs;
 
   int overflow;
   do {
@@ -194,7 +223,10 @@ static int build_lists(vfb_dem *s) {
     if (overflow) {
       int newcap = 2 * overflow;
       int *nb = realloc(s->nbr, (size_t)s->cap * newcap * sizeof(int));
-      if (!nb) { free(cell_of); VFB_ERROR(VFB_ENOMEM, "dem: cannot grow the neighbour list"); }
+      if (!nb) {
+        free(cell_of);
+        VFB_ERROR(VFB_ENOMEM, "dem: cannot grow the neighbour list");
+      }
       s->nbr = nb;
       s->nbr_cap = newcap;
     }
@@ -219,7 +251,9 @@ static inline void old_history(const vfb_dem *s, int i, int id, double xi[3]) {
   for (int k = 0; k < VFB_DEM_MAXC; k++) {
     if (ids[k] == EMPTY_SLOT) break;
     if (ids[k] == id) {
-      xi[0] = xs[3 * k]; xi[1] = xs[3 * k + 1]; xi[2] = xs[3 * k + 2];
+      xi[0] = xs[3 * k];
+      xi[1] = xs[3 * k + 1];
+      xi[2] = xs[3 * k + 2];
       return;
     }
   }
@@ -237,12 +271,13 @@ static inline double wall_contact(vfb_dem *s, int i, int id, double gap, const d
   const double *vi = s->v + 3 * i, *wi = s->w + 3 * i;
   double rwn[3] = {ri * wi[0], ri * wi[1], ri * wi[2]};
   cross(rwn, n, wr);
-  for (int k = 0; k < 3; k++) rw[k] = vi[k] - wr[k];
+  for (int k = 0; k < 3; k++)
+    rw[k] = vi[k] - wr[k];
   double xi[3];
   old_history(s, i, id, xi);
   double f_n[3], f_t[3];
-  double e = vfb_dem_contact(&s->law, s->law.y_star_wall, s->law.g_star_wall, delta, ri, s->m[i],
-                             n, rw, xi, s->dt, f_n, f_t);
+  double e = vfb_dem_contact_inline(&s->law, s->law.y_star_wall, s->law.g_star_wall, delta, ri,
+                                    s->m[i], n, rw, xi, s->dt, f_n, f_t);
   double tq[3], rn[3] = {-ri * n[0], -ri * n[1], -ri * n[2]};
   cross(rn, f_t, tq);
   for (int k = 0; k < 3; k++) {
@@ -255,7 +290,9 @@ static inline double wall_contact(vfb_dem *s, int i, int id, double gap, const d
                (f_n[2] + f_t[2]) * (f_n[2] + f_t[2]));
   if (*slot < VFB_DEM_MAXC) {
     nid[*slot] = id;
-    nxi[3 * *slot] = xi[0]; nxi[3 * *slot + 1] = xi[1]; nxi[3 * *slot + 2] = xi[2];
+    nxi[3 * *slot] = xi[0];
+    nxi[3 * *slot + 1] = xi[1];
+    nxi[3 * *slot + 2] = xi[2];
   }
   (*slot)++;
   return e;
@@ -304,8 +341,8 @@ static int forces(vfb_dem *s, bool rebuild) {
       double r_eff = ri * s->r[j] / rsum;
       double m_eff = s->m[i] * s->m[j] / (s->m[i] + s->m[j]);
       double f_n[3], f_t[3];
-      e_el += 0.5 * vfb_dem_contact(&s->law, s->law.y_star, s->law.g_star, delta, r_eff, m_eff, n,
-                                    vrel, xi, s->dt, f_n, f_t);
+      e_el += 0.5 * vfb_dem_contact_inline(&s->law, s->law.y_star, s->law.g_star, delta, r_eff,
+                                           m_eff, n, vrel, xi, s->dt, f_n, f_t);
       double rn[3] = {-ri * n[0], -ri * n[1], -ri * n[2]}, tq[3];
       cross(rn, f_t, tq);
       for (int k = 0; k < 3; k++) {
@@ -317,25 +354,28 @@ static int forces(vfb_dem *s, bool rebuild) {
                   (f_n[2] + f_t[2]) * (f_n[2] + f_t[2]));
       if (slot < VFB_DEM_MAXC) {
         nid[slot] = j;
-        nxi[3 * slot] = xi[0]; nxi[3 * slot + 1] = xi[1]; nxi[3 * slot + 2] = xi[2];
+        nxi[3 * slot] = xi[0];
+        nxi[3 * slot + 1] = xi[1];
+        nxi[3 * slot + 2] = xi[2];
       }
       slot++;
     }
     /* walls: bottom z = 0, y = 0, y = Ly, lid z = Lz */
     static const double n_bottom[3] = {0, 0, 1}, n_y0[3] = {0, 1, 0}, n_y1[3] = {0, -1, 0},
                         n_top[3] = {0, 0, -1};
-    e_el += wall_contact(s, i, VFB_DEM_WALL_BOTTOM, xi_[2], n_bottom, fi, ti, fcn, &fcs, &slot,
-                         nid, nxi, wf + 0);
+    e_el += wall_contact(s, i, VFB_DEM_WALL_BOTTOM, xi_[2], n_bottom, fi, ti, fcn, &fcs, &slot, nid,
+                         nxi, wf + 0);
     e_el += wall_contact(s, i, VFB_DEM_WALL_Y0, xi_[1], n_y0, fi, ti, fcn, &fcs, &slot, nid, nxi,
                          wf + 3);
-    e_el += wall_contact(s, i, VFB_DEM_WALL_Y1, s->ly - xi_[1], n_y1, fi, ti, fcn, &fcs, &slot,
-                         nid, nxi, wf + 6);
+    e_el += wall_contact(s, i, VFB_DEM_WALL_Y1, s->ly - xi_[1], n_y1, fi, ti, fcn, &fcs, &slot, nid,
+                         nxi, wf + 6);
     if (s->top_wall)
-      e_el += wall_contact(s, i, VFB_DEM_WALL_TOP, s->lz - xi_[2], n_top, fi, ti, fcn, &fcs,
-                           &slot, nid, nxi, wf + 9);
+      e_el += wall_contact(s, i, VFB_DEM_WALL_TOP, s->lz - xi_[2], n_top, fi, ti, fcn, &fcs, &slot,
+                           nid, nxi, wf + 9);
     if (slot < VFB_DEM_MAXC) nid[slot] = EMPTY_SLOT;
     if (slot > maxc) maxc = slot;
-    for (int k = 0; k < 3; k++) s->fc[3 * i + k] = fi[k] - fg[k];
+    for (int k = 0; k < 3; k++)
+      s->fc[3 * i + k] = fi[k] - fg[k];
     /* gas: drag and the pressure-gradient force (only when a scene has gas) */
     if (s->gas) {
       const vfb_dem_gas *g = s->gas;
@@ -393,8 +433,10 @@ int vfb_dem_step(vfb_dem *s) {
       s->x[3 * i + k] += dt * s->v[3 * i + k];
     }
     double *x = s->x + 3 * i;
-    if (x[0] >= s->lx) x[0] -= s->lx;
-    else if (x[0] < 0) x[0] += s->lx;
+    if (x[0] >= s->lx)
+      x[0] -= s->lx;
+    else if (x[0] < 0)
+      x[0] += s->lx;
     if (!isfinite(x[0] + x[1] + x[2])) bad = i;
     double dx = wrap_dx(x[0] - s->x_list[3 * i], s->lx);
     double dy = x[1] - s->x_list[3 * i + 1], dz = x[2] - s->x_list[3 * i + 2];
@@ -432,7 +474,8 @@ double vfb_dem_kinetic_energy(const vfb_dem *s) {
 
 double vfb_dem_potential_energy(const vfb_dem *s) {
   double e = 0;
-  for (int i = 0; i < s->n; i++) e += s->m[i] * s->g * cos(s->tilt) * s->x[3 * i + 2];
+  for (int i = 0; i < s->n; i++)
+    e += s->m[i] * s->g * cos(s->tilt) * s->x[3 * i + 2];
   return e + s->e_elastic;
 }
 
@@ -453,15 +496,22 @@ int vfb_dem_insert_random(vfb_dem *s, int n, double d, double d_spread, double z
   gsl_rng_set(rng, seed);
   /* a coarse occupancy grid of cells of one largest diameter for the overlap test */
   double dmax = d * (1.0 + d_spread) + gap;
-  int gx = (int)floor(s->lx / dmax), gy = (int)floor(s->ly / dmax), gz = (int)floor((z1 - z0) / dmax);
+  int gx = (int)floor(s->lx / dmax), gy = (int)floor(s->ly / dmax),
+      gz = (int)floor((z1 - z0) / dmax);
   if (gx < 1) gx = 1;
   if (gy < 1) gy = 1;
   if (gz < 1) gz = 1;
   double cx = s->lx / gx, cy = s->ly / gy, cz = (z1 - z0) / gz;
   size_t ncell = (size_t)gx * gy * gz;
   int *head = malloc(ncell * sizeof(int)), *next = malloc(((size_t)s->cap + 1) * sizeof(int));
-  if (!head || !next) { free(head); free(next); gsl_rng_free(rng); return 0; }
-  for (size_t c = 0; c < ncell; c++) head[c] = -1;
+  if (!head || !next) {
+    free(head);
+    free(next);
+    gsl_rng_free(rng);
+    return 0;
+  }
+  for (size_t c = 0; c < ncell; c++)
+    head[c] = -1;
   int first = s->n, placed = 0;
   long tries = 0, max_tries = 200L * n + 1000;
   while (placed < n && tries < max_tries && s->n < s->cap) {
@@ -472,7 +522,9 @@ int vfb_dem_insert_random(vfb_dem *s, int n, double d, double d_spread, double z
                    z0 + ri + (z1 - z0 - di) * gsl_rng_uniform(rng)};
     if (s->top_wall && p[2] + ri > s->lz) continue;
     int ix = (int)(p[0] / cx), iy = (int)(p[1] / cy), iz = (int)((p[2] - z0) / cz);
-    ix = ix >= gx ? gx - 1 : ix; iy = iy >= gy ? gy - 1 : iy; iz = iz >= gz ? gz - 1 : iz;
+    ix = ix >= gx ? gx - 1 : ix;
+    iy = iy >= gy ? gy - 1 : iy;
+    iz = iz >= gz ? gz - 1 : iz;
     bool ok = true;
     for (int dz = -1; dz <= 1 && ok; dz++)
       for (int dy = -1; dy <= 1 && ok; dy++)
@@ -483,7 +535,10 @@ int vfb_dem_insert_random(vfb_dem *s, int n, double d, double d_spread, double z
             double ddx = wrap_dx(p[0] - s->x[3 * j], s->lx), ddy = p[1] - s->x[3 * j + 1],
                    ddz = p[2] - s->x[3 * j + 2];
             double rc = ri + s->r[j] + gap;
-            if (ddx * ddx + ddy * ddy + ddz * ddz < rc * rc) { ok = false; break; }
+            if (ddx * ddx + ddy * ddy + ddz * ddz < rc * rc) {
+              ok = false;
+              break;
+            }
           }
         }
     if (!ok) continue;
@@ -496,6 +551,33 @@ int vfb_dem_insert_random(vfb_dem *s, int n, double d, double d_spread, double z
   }
   free(head);
   free(next);
+  gsl_rng_free(rng);
+  return placed;
+}
+
+int vfb_dem_insert_lattice(vfb_dem *s, int n, double d, double d_spread, unsigned long seed,
+                           double gap) {
+  gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+  if (!rng) return 0;
+  gsl_rng_set(rng, seed);
+  double a = d * (1.0 + d_spread) * (1.0 + gap);
+  int nx = (int)floor(s->lx / a), ny = (int)floor(s->ly / a);
+  if (nx < 1) nx = 1;
+  if (ny < 1) ny = 1;
+  double ax = s->lx / nx, ay = s->ly / ny;
+  double jitter = 0.5 * (fmin(ax, ay) - d * (1.0 + d_spread)); /* keeps every pair apart */
+  int placed = 0;
+  for (int k = 0; placed < n && s->n < s->cap; k++)
+    for (int j = 0; j < ny && placed < n; j++)
+      for (int i = 0; i < nx && placed < n; i++) {
+        double di = d * (1.0 + d_spread * (2.0 * gsl_rng_uniform(rng) - 1.0));
+        double p[3] = {(i + 0.5) * ax + jitter * (2 * gsl_rng_uniform(rng) - 1),
+                       (j + 0.5) * ay + jitter * (2 * gsl_rng_uniform(rng) - 1), (k + 0.5) * a};
+        double v0[3] = {0, 0, 0};
+        if (s->top_wall && p[2] + 0.5 * a > s->lz) { k = INT_MAX - 1; j = ny; break; }
+        vfb_dem_add(s, p, v0, di);
+        placed++;
+      }
   gsl_rng_free(rng);
   return placed;
 }
@@ -520,14 +602,17 @@ int vfb_dem_check_state(const vfb_dem *s, double tol, char *why, size_t nwhy) {
   tmp.nbr = malloc((size_t)s->cap * 32 * sizeof(int) + 1);
   tmp.nbr_n = malloc((size_t)s->cap * sizeof(int) + 1);
   tmp.x_list = malloc(3 * (size_t)s->cap * sizeof(double) + 1);
-  tmp.cell_start = NULL; tmp.cell_part = NULL; tmp.ncell_cap = 0; tmp.nbr_cap = 32;
+  tmp.cell_start = NULL;
+  tmp.cell_part = NULL;
+  tmp.ncell_cap = 0;
+  tmp.nbr_cap = 32;
   int bad = -1;
   if (tmp.nbr && tmp.nbr_n && tmp.x_list && build_lists(&tmp) == VFB_SUCCESS) {
     for (int i = 0; i < s->n && bad < 0; i++)
       for (int q = 0; q < tmp.nbr_n[i]; q++) {
         int j = tmp.nbr[(size_t)i * tmp.nbr_cap + q];
-        double ddx = wrap_dx(s->x[3 * i] - s->x[3 * j], s->lx), ddy = s->x[3 * i + 1] - s->x[3 * j + 1],
-               ddz = s->x[3 * i + 2] - s->x[3 * j + 2];
+        double ddx = wrap_dx(s->x[3 * i] - s->x[3 * j], s->lx),
+               ddy = s->x[3 * i + 1] - s->x[3 * j + 1], ddz = s->x[3 * i + 2] - s->x[3 * j + 2];
         double dist = sqrt(ddx * ddx + ddy * ddy + ddz * ddz);
         double delta = s->r[i] + s->r[j] - dist;
         double dmin = 2 * fmin(s->r[i], s->r[j]);
@@ -541,6 +626,10 @@ int vfb_dem_check_state(const vfb_dem *s, double tol, char *why, size_t nwhy) {
         }
       }
   }
-  free(tmp.nbr); free(tmp.nbr_n); free(tmp.x_list); free(tmp.cell_start); free(tmp.cell_part);
+  free(tmp.nbr);
+  free(tmp.nbr_n);
+  free(tmp.x_list);
+  free(tmp.cell_start);
+  free(tmp.cell_part);
   return bad;
 }

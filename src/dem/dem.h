@@ -35,7 +35,12 @@
 
 #define VFB_DEM_MAXC 24 /* contact slots per particle (12 for equal spheres + walls) */
 
-enum { VFB_DEM_WALL_BOTTOM = -1, VFB_DEM_WALL_Y0 = -2, VFB_DEM_WALL_Y1 = -3, VFB_DEM_WALL_TOP = -4 };
+enum {
+  VFB_DEM_WALL_BOTTOM = -1,
+  VFB_DEM_WALL_Y0 = -2,
+  VFB_DEM_WALL_Y1 = -3,
+  VFB_DEM_WALL_TOP = -4
+};
 
 /* Material and contact law (same material for particles and walls). */
 typedef struct {
@@ -45,10 +50,13 @@ typedef struct {
   double friction;    /* Coulomb friction mu, particle-particle and particle-wall [-] */
   double rho_p;       /* particle density [kg/m^3] */
   /* derived by vfb_dem_law_init */
-  double y_star;      /* Y* = E / (2 (1 - nu^2)) [Pa] */
-  double g_star;      /* G* = E / (4 (2 - nu)(1 + nu)) [Pa] */
-  double beta;        /* ln e / sqrt(ln^2 e + pi^2) [-] */
-  double y_star_wall, g_star_wall; /* wall: E_wall -> infinity is not LIGGGHTS; same material */
+  double y_star; /* Y* = E / (2 (1 - nu^2)) [Pa] */
+  double g_star; /* G* = E / (4 (2 - nu)(1 + nu)) [Pa] */
+  double beta;   /* ln e / sqrt(ln^2 e + pi^2) [-] */
+  double y_star_wall,
+      g_star_wall; /* walls: the same material (as a LIGGGHTS wall of the same type) */
+  double damp_n,
+      damp_t; /* -2 sqrt(5/6) beta sqrt(2 Y*), ... sqrt(8 G*): gamma = damp sqrt(sqrt(R* delta) m*) */
 } vfb_dem_law;
 
 void vfb_dem_law_init(vfb_dem_law *law);
@@ -74,51 +82,51 @@ double vfb_dem_hertz_time(double m_eff, double r_eff, double y_star, double v);
 
 /* Gas seen by the particles (NULL: no gas, nothing is computed). */
 typedef struct {
-  double rho_g, mu_g;       /* [kg/m^3], [Pa s] */
-  int drag_model;           /* vfb_drag_model */
-  double u_g[3];            /* uniform interstitial gas velocity [m/s] */
-  double dp_dz;             /* gas pressure gradient dp/dz (hydrostatic: -rho_g g) [Pa/m] */
+  double rho_g, mu_g; /* [kg/m^3], [Pa s] */
+  int drag_model;     /* vfb_drag_model */
+  double u_g[3];      /* uniform interstitial gas velocity [m/s] */
+  double dp_dz;       /* gas pressure gradient dp/dz (hydrostatic: -rho_g g) [Pa/m] */
   /* eps_s on an nx-by-nz grid over the slab (cell-volume method) */
   int nx, nz;
   double dx, dz;
-  double *eps_s;            /* nx*nz, x fastest */
+  double *eps_s; /* nx*nz, x fastest */
 } vfb_dem_gas;
 
 typedef struct {
   /* particles */
   int n, cap;
-  double *x, *v, *w;        /* position, velocity, angular velocity (3n each) */
-  double *f, *t;            /* force, torque on each particle (3n) */
-  double *r, *m, *inertia;  /* radius, mass, moment of inertia (n) */
-  double *fc;               /* total contact force (3n) */
-  double *fc_n;             /* normal part of the contact force (3n) */
-  double *fc_sum;           /* sum of contact-force magnitudes (n) [N] */
-  double *x_list;           /* positions at the last list build (3n) */
-  int *hist_id[2];          /* contact slots (MAXC n), -9 = empty */
-  double *hist_xi[2];       /* shear displacements (3 MAXC n) */
+  double *x, *v, *w;       /* position, velocity, angular velocity (3n each) */
+  double *f, *t;           /* force, torque on each particle (3n) */
+  double *r, *m, *inertia; /* radius, mass, moment of inertia (n) */
+  double *fc;              /* total contact force (3n) */
+  double *fc_n;            /* normal part of the contact force (3n) */
+  double *fc_sum;          /* sum of contact-force magnitudes (n) [N] */
+  double *x_list;          /* positions at the last list build (3n) */
+  int *hist_id[2];         /* contact slots (MAXC n), -9 = empty */
+  double *hist_xi[2];      /* shear displacements (3 MAXC n) */
   int hist_cur;
   /* domain */
-  double lx, ly, lz;        /* [m]; lz is the lid height when top_wall */
+  double lx, ly, lz; /* [m]; lz is the lid height when top_wall */
   bool top_wall;
   /* driving */
-  double g;                 /* gravity magnitude now [m/s^2] */
-  double tilt;              /* tilt of gravity in the x-z plane [rad] */
+  double g;    /* gravity magnitude now [m/s^2] */
+  double tilt; /* tilt of gravity in the x-z plane [rad] */
   double dt, time;
   long steps;
   vfb_dem_law law;
   vfb_dem_gas *gas;
   /* neighbours */
-  double skin;              /* [m] */
+  double skin; /* [m] */
   int *nbr, nbr_cap, *nbr_n;
   int *cell_start, *cell_part, ncx, ncy, ncz, ncell_cap;
   double cell_size;
   long list_builds;
-  bool need_build;          /* set when particles were added */
+  bool need_build; /* set when particles were added */
   /* diagnostics of the last force evaluation */
-  double wall_force[4][3];  /* force the particles exert on each wall [N] */
-  double e_elastic;         /* elastic energy in contacts [J] */
+  double wall_force[4][3]; /* force the particles exert on each wall [N] */
+  double e_elastic;        /* elastic energy in contacts [J] */
   int max_contacts;
-  int overflow;             /* set when a slot or list overflowed */
+  int overflow; /* set when a slot or list overflowed */
 } vfb_dem;
 
 int vfb_dem_init(vfb_dem *s, int cap, double lx, double ly, double lz, bool top_wall,
@@ -140,6 +148,10 @@ double vfb_dem_max_speed(const vfb_dem *s);
  * Returns the number inserted (may be fewer than n when the region is full). */
 int vfb_dem_insert_random(vfb_dem *s, int n, double d, double d_spread, double z0, double z1,
                           unsigned long seed, double gap);
+/* A jittered simple-cubic lattice from the floor up (spacing d_max (1 + gap);
+ * solids fraction about 0.5): a dense start that settles in a few ms. */
+int vfb_dem_insert_lattice(vfb_dem *s, int n, double d, double d_spread, unsigned long seed,
+                           double gap);
 /* Check a set of particles: overlaps beyond tol x the smaller diameter and
  * particles outside the box. Returns -1 if fine, else the index of the first
  * offending particle, with `why` filled. */

@@ -25,26 +25,35 @@
 int vfb_dem_read_csv(const char *path, double **rows, int *n) {
   FILE *f = fopen(path, "r");
   if (!f)
-    VFB_ERROR(VFB_EINVAL, "%s: cannot open particle file: %s; allowed: a readable CSV file",
-              path, strerror(errno));
+    VFB_ERROR(VFB_EINVAL, "%s: cannot open particle file: %s; allowed: a readable CSV file", path,
+              strerror(errno));
   char line[1024];
   int cap = 1024, cnt = 0, lineno = 0, header = 0;
   double *buf = malloc((size_t)cap * 7 * sizeof(double));
-  if (!buf) { fclose(f); VFB_ERROR(VFB_ENOMEM, "dem: out of memory reading %s", path); }
+  if (!buf) {
+    fclose(f);
+    VFB_ERROR(VFB_ENOMEM, "dem: out of memory reading %s", path);
+  }
   while (fgets(line, sizeof line, f)) {
     lineno++;
     char *p = line;
-    while (*p == ' ' || *p == '\t') p++;
+    while (*p == ' ' || *p == '\t')
+      p++;
     if (*p == '#' || *p == '\n' || *p == '\r' || *p == 0) continue;
-    for (char *q = p; *q; q++) if (*q == ',') *q = ' ';
+    for (char *q = p; *q; q++)
+      if (*q == ',') *q = ' ';
     if (!header) {
       char c[7][16];
       if (sscanf(p, "%15s %15s %15s %15s %15s %15s %15s", c[0], c[1], c[2], c[3], c[4], c[5],
-                 c[6]) != 7 || strcmp(c[0], "x") || strcmp(c[1], "y") || strcmp(c[2], "z") ||
-          strcmp(c[3], "vx") || strcmp(c[4], "vy") || strcmp(c[5], "vz") || strcmp(c[6], "d")) {
-        free(buf); fclose(f);
-        VFB_ERROR(VFB_EINVAL, "%s:%d: the header is not 'x y z vx vy vz d'; allowed: that header "
-                  "line (commas or blanks)", path, lineno);
+                 c[6]) != 7 ||
+          strcmp(c[0], "x") || strcmp(c[1], "y") || strcmp(c[2], "z") || strcmp(c[3], "vx") ||
+          strcmp(c[4], "vy") || strcmp(c[5], "vz") || strcmp(c[6], "d")) {
+        free(buf);
+        fclose(f);
+        VFB_ERROR(VFB_EINVAL,
+                  "%s:%d: the header is not 'x y z vx vy vz d'; allowed: that header "
+                  "line (commas or blanks)",
+                  path, lineno);
       }
       header = 1;
       continue;
@@ -52,7 +61,11 @@ int vfb_dem_read_csv(const char *path, double **rows, int *n) {
     if (cnt == cap) {
       cap *= 2;
       double *nb = realloc(buf, (size_t)cap * 7 * sizeof(double));
-      if (!nb) { free(buf); fclose(f); VFB_ERROR(VFB_ENOMEM, "dem: out of memory reading %s", path); }
+      if (!nb) {
+        free(buf);
+        fclose(f);
+        VFB_ERROR(VFB_ENOMEM, "dem: out of memory reading %s", path);
+      }
       buf = nb;
     }
     double *r = buf + 7 * (size_t)cnt;
@@ -60,14 +73,20 @@ int vfb_dem_read_csv(const char *path, double **rows, int *n) {
     int got = sscanf(p, "%lf %lf %lf %lf %lf %lf %lf %7s", r, r + 1, r + 2, r + 3, r + 4, r + 5,
                      r + 6, tail);
     if (got != 7 || !(r[6] > 0) || !isfinite(r[0] + r[1] + r[2] + r[3] + r[4] + r[5] + r[6])) {
-      free(buf); fclose(f);
-      VFB_ERROR(VFB_EINVAL, "%s:%d: expected 7 finite numbers x y z vx vy vz d with d > 0; "
-                "allowed: one particle per line", path, lineno);
+      free(buf);
+      fclose(f);
+      VFB_ERROR(VFB_EINVAL,
+                "%s:%d: expected 7 finite numbers x y z vx vy vz d with d > 0; "
+                "allowed: one particle per line",
+                path, lineno);
     }
     cnt++;
   }
   fclose(f);
-  if (!header) { free(buf); VFB_ERROR(VFB_EINVAL, "%s: no header line; allowed: 'x y z vx vy vz d'", path); }
+  if (!header) {
+    free(buf);
+    VFB_ERROR(VFB_EINVAL, "%s: no header line; allowed: 'x y z vx vy vz d'", path);
+  }
   *rows = buf;
   *n = cnt;
   return VFB_SUCCESS;
@@ -95,15 +114,18 @@ int vfb_dem_write_vtk(const vfb_dem *s, const char *path) {
   for (int i = 0; i < s->n; i++)
     fprintf(f, "%.7g %.7g %.7g\n", s->x[3 * i], s->x[3 * i + 1], s->x[3 * i + 2]);
   fprintf(f, "VERTICES %d %d\n", s->n, 2 * s->n);
-  for (int i = 0; i < s->n; i++) fprintf(f, "1 %d\n", i);
+  for (int i = 0; i < s->n; i++)
+    fprintf(f, "1 %d\n", i);
   fprintf(f, "POINT_DATA %d\nVECTORS velocity double\n", s->n);
   for (int i = 0; i < s->n; i++)
     fprintf(f, "%.6g %.6g %.6g\n", s->v[3 * i], s->v[3 * i + 1], s->v[3 * i + 2]);
   fprintf(f, "SCALARS radius double 1\nLOOKUP_TABLE default\n");
-  for (int i = 0; i < s->n; i++) fprintf(f, "%.6g\n", s->r[i]);
+  for (int i = 0; i < s->n; i++)
+    fprintf(f, "%.6g\n", s->r[i]);
   fprintf(f, "SCALARS force_over_weight double 1\nLOOKUP_TABLE default\n");
   double g = s->g > 0 ? s->g : 9.81;
-  for (int i = 0; i < s->n; i++) fprintf(f, "%.5g\n", s->fc_sum[i] / (s->m[i] * g));
+  for (int i = 0; i < s->n; i++)
+    fprintf(f, "%.5g\n", s->fc_sum[i] / (s->m[i] * g));
   if (fclose(f)) VFB_ERROR(VFB_EIO, "%s: write failed", path);
   return VFB_SUCCESS;
 }

@@ -18,13 +18,13 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define POS VFB_P_MIN_OPEN | VFB_P_NOMAX
+#define POS    VFB_P_MIN_OPEN | VFB_P_NOMAX
 #define NONNEG VFB_P_NOMAX
 
 static const vfb_param_def dem_defs[] = {
-    {"dem", "setup", VFB_P_CHOICE, "pour", 0, 0, 0, "pour|file|pair", "-",
-     "initial state: random insertion then settling (pour), a CSV particle file, or a "
-     "two-particle collision (pair)"},
+    {"dem", "setup", VFB_P_CHOICE, "pour", 0, 0, 0, "pour|lattice|file|pair", "-",
+     "initial state: random insertion then settling (pour), a jittered cubic lattice on the "
+     "floor (lattice, settles fast), a CSV particle file, or a two-particle collision (pair)"},
     {"dem", "particles", VFB_P_INT, "0", 0, 5e7, 0, NULL, "-",
      "number of particles to pour; 0 = fill bed.height at bed.eps_s_init"},
     {"dem", "particle_file", VFB_P_STR, "", 0, 0, 0, NULL, "-",
@@ -124,19 +124,28 @@ static int dem_validate(const vfb_scene *sc) {
       VFB_ERROR(VFB_EINVAL, "%s: no particles; allowed: at least one particle line", path);
     }
     double d_min = INFINITY;
-    for (int i = 0; i < n; i++) d_min = fmin(d_min, rows[7 * i + 6]);
+    for (int i = 0; i < n; i++)
+      d_min = fmin(d_min, rows[7 * i + 6]);
     int st = check_dt(sc, d_min, "from the particle file,");
-    if (st) { free(rows); return st; }
+    if (st) {
+      free(rows);
+      return st;
+    }
     vfb_dem_law law;
     vfb_dem_law_from_scene(sc, &law);
     vfb_dem s;
     st = vfb_dem_init(&s, n, lx, ly, vfb_scene_num(sc, "domain.height"),
                       vfb_scene_bool(sc, "dem.top_wall"), &law, 1e-6, 0);
-    if (st) { free(rows); return st; }
-    for (int i = 0; i < n; i++) vfb_dem_add(&s, rows + 7 * i, rows + 7 * i + 3, rows[7 * i + 6]);
+    if (st) {
+      free(rows);
+      return st;
+    }
+    for (int i = 0; i < n; i++)
+      vfb_dem_add(&s, rows + 7 * i, rows + 7 * i + 3, rows[7 * i + 6]);
     free(rows);
     char why[512];
-    int bad = vfb_dem_check_state(&s, vfb_scene_num(sc, "dem.max_initial_overlap"), why, sizeof why);
+    int bad =
+        vfb_dem_check_state(&s, vfb_scene_num(sc, "dem.max_initial_overlap"), why, sizeof why);
     vfb_dem_free(&s);
     /* the data line of particle `bad` (header and comments counted) */
     if (bad >= 0) {
@@ -146,7 +155,8 @@ static int dem_validate(const vfb_scene *sc) {
       while (f && fgets(buf, sizeof buf, f)) {
         line++;
         char *p = buf;
-        while (*p == ' ' || *p == '\t') p++;
+        while (*p == ' ' || *p == '\t')
+          p++;
         if (*p == '#' || *p == '\n' || *p == '\r' || !*p) continue;
         if (++seen == bad) break;
       }
@@ -160,11 +170,22 @@ static int dem_validate(const vfb_scene *sc) {
   if (ly < 1.5 * d_max)
     return vfb_scene_fail(sc, "domain.depth",
                           "the depth %g m is less than 1.5 largest diameters (%g m); allowed: "
-                          "depth >= 1.5 d_max", ly, 1.5 * d_max);
+                          "depth >= 1.5 d_max",
+                          ly, 1.5 * d_max);
   if (lx < 3 * d_max)
     return vfb_scene_fail(sc, "domain.width",
                           "the width %g m is less than 3 largest diameters (%g m); allowed: "
-                          "width >= 3 d_max (periodic x)", lx, 3 * d_max);
+                          "width >= 3 d_max (periodic x)",
+                          lx, 3 * d_max);
+  if (vfb_scene_is(sc, "dem.setup", "lattice") && vfb_scene_bool(sc, "dem.top_wall")) {
+    double n = (double)vfb_dem_particle_count(sc), a = d_max * 1.02;
+    double layers = ceil(n / (floor(lx / a) * fmax(1, floor(ly / a))));
+    if (layers * a > vfb_scene_num(sc, "domain.height"))
+      return vfb_scene_fail(sc, "dem.particles",
+                            "%.0f particles need a lattice %g m high, above the lid at "
+                            "domain.height = %g m; allowed: fewer particles or a higher lid",
+                            n, layers * a, vfb_scene_num(sc, "domain.height"));
+  }
   if (vfb_scene_is(sc, "dem.setup", "pour") && vfb_scene_bool(sc, "dem.top_wall")) {
     double n = (double)vfb_dem_particle_count(sc);
     double h = n * M_PI / 6 * d * d * d / (lx * ly * vfb_scene_num(sc, "dem.insert_eps_s"));
@@ -172,7 +193,8 @@ static int dem_validate(const vfb_scene *sc) {
       return vfb_scene_fail(sc, "dem.particles",
                             "%.0f particles need an insertion region %g m high, above the lid at "
                             "domain.height = %g m; allowed: fewer particles, a higher lid or a "
-                            "larger dem.insert_eps_s", n, h, vfb_scene_num(sc, "domain.height"));
+                            "larger dem.insert_eps_s",
+                            n, h, vfb_scene_num(sc, "domain.height"));
   }
   if (vfb_scene_is(sc, "dem.setup", "pair") && lx < 6 * d_max)
     return vfb_scene_fail(sc, "domain.width",

@@ -31,10 +31,10 @@
 #include <string.h>
 
 typedef struct {
-  double t0, t1;             /* averaging window */
-  double wall[4][3];         /* time integral of the wall forces */
-  double eps_s, h_bed;       /* time integral of bulk eps_s and bed height */
-  double time;               /* integrated time */
+  double t0, t1;       /* averaging window */
+  double wall[4][3];   /* time integral of the wall forces */
+  double eps_s, h_bed; /* time integral of bulk eps_s and bed height */
+  double time;         /* integrated time */
 } averages;
 
 static int cmp_double(const void *a, const void *b) {
@@ -46,10 +46,17 @@ static int cmp_double(const void *a, const void *b) {
  * solids fraction between 1.5 d above the floor and 1.5 d below that height. */
 static void bed_stats(const vfb_dem *s, double *h_bed, double *eps_bulk) {
   int n = s->n;
-  if (n == 0) { *h_bed = 0; *eps_bulk = 0; return; }
+  if (n == 0) {
+    *h_bed = 0;
+    *eps_bulk = 0;
+    return;
+  }
   double *z = malloc((size_t)n * sizeof(double));
   double dmean = 0;
-  for (int i = 0; i < n; i++) { z[i] = s->x[3 * i + 2]; dmean += 2 * s->r[i] / n; }
+  for (int i = 0; i < n; i++) {
+    z[i] = s->x[3 * i + 2];
+    dmean += 2 * s->r[i] / n;
+  }
   qsort(z, (size_t)n, sizeof(double), cmp_double);
   double h = z[(int)floor(0.99 * (n - 1))] + 0.5 * dmean;
   free(z);
@@ -68,7 +75,11 @@ static int write_fields(const vfb_dem *s, vfb_series *series, double dx) {
   if (nz < 1) nz = 1;
   vfb_field2d f;
   memset(&f, 0, sizeof f);
-  f.nx = nx; f.nz = nz; f.dx = s->lx / nx; f.dz = dx; f.time = s->time;
+  f.nx = nx;
+  f.nz = nz;
+  f.dx = s->lx / nx;
+  f.dz = dx;
+  f.time = s->time;
   f.nfields = 1;
   snprintf(f.names[0], sizeof f.names[0], "eps_s");
   f.data[0] = malloc((size_t)nx * nz * sizeof(double));
@@ -108,20 +119,32 @@ static int setup_particles(const vfb_scene *sc, vfb_dem *s, vfb_run *run) {
     double *rows;
     int n;
     VFB_TRY(vfb_dem_read_csv(path, &rows, &n));
-    for (int i = 0; i < n; i++) vfb_dem_add(s, rows + 7 * i, rows + 7 * i + 3, rows[7 * i + 6]);
+    for (int i = 0; i < n; i++)
+      vfb_dem_add(s, rows + 7 * i, rows + 7 * i + 3, rows[7 * i + 6]);
     free(rows);
     vfb_run_log(run, "read %d particles from %s", n, path);
     return VFB_SUCCESS;
   }
   long n = vfb_dem_particle_count(sc);
+  if (vfb_scene_is(sc, "dem.setup", "lattice")) {
+    int got = vfb_dem_insert_lattice(s, (int)n, d, vfb_scene_num(sc, "dem.d_spread"),
+                                     (unsigned long)vfb_scene_int(sc, "run.seed"), 0.02);
+    vfb_run_log(run, "placed %d particles on a jittered cubic lattice", got);
+    if (got < n)
+      VFB_ERROR(VFB_EINVAL, "%s: only %d of %ld particles fit below the lid; allowed: fewer",
+                vfb_scene_path(sc), got, n);
+    return VFB_SUCCESS;
+  }
   double h = n * M_PI / 6 * d * d * d / (s->lx * s->ly * vfb_scene_num(sc, "dem.insert_eps_s"));
   int got = vfb_dem_insert_random(s, (int)n, d, vfb_scene_num(sc, "dem.d_spread"), 0, h,
                                   (unsigned long)vfb_scene_int(sc, "run.seed"), 0.02 * d);
   vfb_run_log(run, "poured %d particles into 0 < z < %.4g m (insertion eps_s %.2f)", got, h,
               vfb_scene_num(sc, "dem.insert_eps_s"));
   if (got < n)
-    VFB_ERROR(VFB_EINVAL, "%s: only %d of %ld particles fit into the insertion region; allowed: "
-              "a smaller dem.insert_eps_s", vfb_scene_path(sc), got, n);
+    VFB_ERROR(VFB_EINVAL,
+              "%s: only %d of %ld particles fit into the insertion region; allowed: "
+              "a smaller dem.insert_eps_s",
+              vfb_scene_path(sc), got, n);
   return VFB_SUCCESS;
 }
 
@@ -150,7 +173,10 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
                         vfb_scene_num(sc, "domain.depth"), vfb_scene_num(sc, "domain.height"),
                         vfb_scene_bool(sc, "dem.top_wall"), &law, vfb_scene_num(sc, "dem.dt"),
                         vfb_scene_num(sc, "dem.skin") * d);
-  if (st) { vfb_run_fail(run, vfb_last_error()); return st; }
+  if (st) {
+    vfb_run_fail(run, vfb_last_error());
+    return st;
+  }
   s.tilt = vfb_scene_num(sc, "dem.tilt_deg") * M_PI / 180;
   s.g = gravity ? vfb_gravity(&vib, 0) : 0.0;
   if ((st = setup_particles(sc, &s, run))) {
@@ -177,13 +203,16 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
     gas.dx = s.lx / gas.nx;
     gas.dz = gx;
     gas.eps_s = calloc((size_t)gas.nx * gas.nz, sizeof(double));
-    if (!gas.eps_s) { vfb_dem_free(&s); VFB_ERROR(VFB_ENOMEM, "dem: out of memory for the gas grid"); }
+    if (!gas.eps_s) {
+      vfb_dem_free(&s);
+      VFB_ERROR(VFB_ENOMEM, "dem: out of memory for the gas grid");
+    }
     vfb_dem_eps_s_cells(&s, gas.nx, gas.nz, gas.dx, gas.dz, gas.eps_s);
     s.gas = &gas;
   }
 
-  double t_r = vfb_dem_rayleigh_time(0.5 * d * (1 - vfb_scene_num(sc, "dem.d_spread")),
-                                     law.rho_p, law.young, law.poisson);
+  double t_r = vfb_dem_rayleigh_time(0.5 * d * (1 - vfb_scene_num(sc, "dem.d_spread")), law.rho_p,
+                                     law.young, law.poisson);
   vfb_run_log(run, "dem: %d particles, box %g x %g x %g m, dt = %g s = %.3g t_R, %d threads", s.n,
               s.lx, s.ly, s.lz, s.dt, s.dt / t_r, omp_get_max_threads());
 
@@ -231,7 +260,8 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
   vfb_progress_start(&prog, 0, t_end, !opt->quiet && vfb_scene_bool(sc, "run.progress"));
   double wall0 = vfb_wall_time();
   double weight = 0;
-  for (int i = 0; i < s.n; i++) weight += s.m[i];
+  for (int i = 0; i < s.n; i++)
+    weight += s.m[i];
   for (long k = 0; k <= n_steps; k++) {
     if (k > 0) {
       s.g = gravity ? vfb_gravity(&vib, s.time + s.dt) : 0.0;
@@ -245,17 +275,21 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
       bool touching = dist < s.r[0] + s.r[1];
       if (touching && t_on < 0) {
         t_on = s.time;
-        n0[0] = -dx / dist; n0[1] = -dy / dist; n0[2] = -dz / dist;
+        n0[0] = -dx / dist;
+        n0[1] = -dy / dist;
+        n0[2] = -dz / dist;
         vn_before = vfb_scene_num(sc, "dem.impact_speed") * n0[0]; /* approach: < 0 */
       }
       if (!touching && t_on >= 0 && t_off < 0) {
         t_off = s.time;
-        vn_after = (s.v[0] - s.v[3]) * n0[0] + (s.v[1] - s.v[4]) * n0[1] + (s.v[2] - s.v[5]) * n0[2];
+        vn_after =
+            (s.v[0] - s.v[3]) * n0[0] + (s.v[1] - s.v[4]) * n0[1] + (s.v[2] - s.v[5]) * n0[2];
       }
     }
     if (k >= avg_from && k > 0) {
       for (int w = 0; w < 4; w++)
-        for (int c = 0; c < 3; c++) avg.wall[w][c] += s.wall_force[w][c] * s.dt;
+        for (int c = 0; c < 3; c++)
+          avg.wall[w][c] += s.wall_force[w][c] * s.dt;
       avg.time += s.dt;
     }
     if (k % stats_every == 0 && series_dat) {
@@ -294,15 +328,16 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
       vfb_run_summary_num(run, "restitution_measured", e);
       vfb_run_summary_num(run, "contact_time_s", t_off - t_on);
       vfb_run_summary_num(run, "contact_time_hertz_s", t_h);
-      vfb_run_log(run, "collision at %g m/s: e = %.5f (scene %g), contact %.4g s (Hertz %.4g s)",
-                  v, e, law.restitution, t_off - t_on, t_h);
+      vfb_run_log(run, "collision at %g m/s: e = %.5f (scene %g), contact %.4g s (Hertz %.4g s)", v,
+                  e, law.restitution, t_off - t_on, t_h);
     } else {
       vfb_run_log(run, "the particles did not separate before t_end");
       vfb_run_summary_str(run, "restitution_measured", "nan");
     }
   } else if (avg.time > 0 && gravity) {
     double w = weight * vfb_gravity(&vib, s.time);
-    double bottom = -avg.wall[0][2] / avg.time, walls = -(avg.wall[1][2] + avg.wall[2][2]) / avg.time;
+    double bottom = -avg.wall[0][2] / avg.time,
+           walls = -(avg.wall[1][2] + avg.wall[2][2]) / avg.time;
     double h, eb;
     bed_stats(&s, &h, &eb);
     vfb_run_summary_num(run, "weight_N", w);
@@ -312,8 +347,10 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
     vfb_run_summary_num(run, "wall_share", walls / w);
     vfb_run_summary_num(run, "bed_height_m", h);
     vfb_run_summary_num(run, "eps_s_bulk", eb);
-    vfb_run_log(run, "support: bottom %.4g N + walls %.4g N = %.5f x weight; wall share %.3f; "
-                "bed %.4g m, eps_s %.3f", bottom, walls, (bottom + walls) / w, walls / w, h, eb);
+    vfb_run_log(run,
+                "support: bottom %.4g N + walls %.4g N = %.5f x weight; wall share %.3f; "
+                "bed %.4g m, eps_s %.3f",
+                bottom, walls, (bottom + walls) / w, walls / w, h, eb);
   }
   vfb_run_path(run, "particles.csv", path, sizeof path);
   st = vfb_dem_write_csv(&s, path);
