@@ -221,6 +221,13 @@ static int column1d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options
   vfb_run_summary_num(run, "eps_s_cap", col.eps_s_cap);
   vfb_run_summary_num(run, "weight_per_area", col.weight);
   vfb_run_summary_num(run, "u_mf", flow.u_mf);
+  vfb_run_summary_str(run, "friction", vfb_friction_name(col.fric_model));
+  double period = col.vib.amplitude > 0 ? 1.0 / col.vib.frequency
+                  : flow.mode == VFB_FLOW_PULSED && flow.f_flow > 0 ? 1.0 / flow.f_flow
+                                                                    : 0.0;
+  vfb_run_summary_num(run, "period_s", period);
+  vfb_run_summary_num(run, "t_end", t_end);
+  vfb_run_summary_num(run, "column_height", col.length);
   if (r.n_avg > 0) {
     vfb_run_summary_num(run, "dp_over_weight", r.sum_dp / r.n_avg / col.weight);
     vfb_run_summary_num(run, "sigma_plate_over_weight", r.sum_sigma / r.n_avg / col.weight);
@@ -238,6 +245,9 @@ static int column1d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options
   }
   free(y_end);
   if (st == VFB_SUCCESS && r.ramp) st = umf_report(sc, run, &col, &r);
+  if (vfb_scene_bool(sc, "column1d.figures") && vfb_gnuplot_available() &&
+      vfb_column1d_figures(&col, vfb_run_dir(run), t_end, period))
+    vfb_run_log(run, "column1d.gp: gnuplot failed (the data are in column.dat, series.dat)");
   free(r.ru);
   free(r.rdp);
   free(r.reps);
