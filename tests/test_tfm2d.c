@@ -139,7 +139,7 @@ static void test_fluidized_dp_equals_weight(void **state) {
 static void test_mirror_symmetry(void **state) {
   (void)state;
   vfb_tfm2d_params P;
-  vfb_tfm2d *S = make("domain.width=0.064;flow.u_over_umf=2", &P);
+  vfb_tfm2d *S = make("domain.width=0.064;flow.u_over_umf=2;tfm2d.init_noise=0", &P);
   int nx = P.nx;
   /* a void off the axis, mirrored: two bubbles at x = W/2 -+ 12 mm */
   for (int j = 0; j < P.nz; j++)
@@ -224,7 +224,7 @@ static void test_extreme_packed_each_model(void **state) {
   const char *models[] = {"schaeffer", "srivastava", "proposed"};
   for (int k = 0; k < 3; k++) {
     char extra[256];
-    snprintf(extra, sizeof extra, "bed.eps_s_init=0.625;bed.height=0.09;friction.model=%s;flow.u_over_umf=1",
+    snprintf(extra, sizeof extra, "bed.eps_s_init=0.625;bed.height=0.09;friction.model=%s;flow.u_over_umf=1;tfm2d.init_noise=0",
              models[k]);
     run_extreme(extra, 0.1);
   }

@@ -41,6 +41,9 @@ static const vfb_param_def tfm2d_defs[] = {
     NUM("tfm2d", "theta_max", "0.1", 0, 0, VFB_P_MIN_OPEN | VFB_P_NOMAX, "m^2/s^2",
         "cap of the algebraic granular temperature (sqrt = 0.3 m/s, above any fluctuation of this "
         "bed; keeps a dilute bed surface from running away)"),
+    NUM("tfm2d", "init_noise", "0.001", 0, 0.1, 0, "-",
+        "relative random perturbation of the initial eps_s (seed run.seed): breaks the "
+        "x-uniformity; 0 for an exactly uniform bed"),
     NUM("tfm2d", "eps_cap_factor", "10", 1, 0, VFB_P_NOMAX, "-",
         "eps_s_cap: packing where p_f of a bed at rest is this many bed weights per area"),
     CHOICE("tfm2d", "limiter", "superbee", "superbee|van_leer|upwind",

@@ -260,4 +260,4 @@ static void tfm2d_check(const vfb_scene *sc, FILE *out) {
 }
 
 const vfb_stage vfb_stage_tfm2d = {"tfm2d", tfm2d_run, tfm2d_check};
-const vfb_command vfb_tfm2d_commands[] = {{NULL, NULL, NULL}};
+

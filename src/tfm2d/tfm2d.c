@@ -6,6 +6,7 @@
 #include "core/constants.h"
 #include "core/status.h"
 
+#include <gsl/gsl_rng.h>
 #include <math.h>
 
 /* loops smaller than this run on one thread (the fork costs more) */
@@ -18,7 +19,7 @@
 #define EPS_FLOOR 1e-6     /* solids fraction floor in the face inertia and drag [-] */
 #define C_FLOOR 1e-6       /* floor of dp_s/deps_s [Pa] */
 #define EPS_NEG_TOL 1e-9   /* most negative eps_s accepted [-] */
-#define GAS_CFL 1.0        /* max |u_g| dt / h (explicit gas advection) */
+#define GAS_CFL 0.3        /* target max |u_g| dt / h (explicit gas advection; rejected above 1.5x) */
 #define EPS_DILUTE 1e-5    /* faces with less solids on both sides carry no solids momentum */
 
 /* ------------------------------------------------------------ helpers */
@@ -116,6 +117,18 @@ static void initial_state(vfb_tfm2d *S) {
     double z0 = j * h, z1 = z0 + h;
     double frac = P->bed_height >= z1 ? 1.0 : P->bed_height <= z0 ? 0.0 : (P->bed_height - z0) / h;
     for (int i = 0; i < nx; i++) AT(S->eps, i, j) = P->eps_s_init * frac;
+  }
+  /* a small random perturbation breaks the x-uniformity of the initial bed
+     (else bubbles stay horizontal layers); GSL mt19937 with run.seed */
+  if (P->init_noise > 0) {
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+    if (r) {
+      gsl_rng_set(r, P->seed);
+      for (int j = 0; j < nz; j++)
+        for (int i = 0; i < nx; i++)
+          if (AT(S->eps, i, j) > 0) AT(S->eps, i, j) *= 1.0 + P->init_noise * (2.0 * gsl_rng_uniform(r) - 1.0);
+      gsl_rng_free(r);
+    }
   }
   /* gas pressure: the gas column, plus the share of the bed weight the gas carries */
   double carry = P->flow.u_mf > 0 ? fmin(1.0, U / P->flow.u_mf) : 0.0;
@@ -234,6 +247,8 @@ static void cell_pressure(const vfb_tfm2d *S, int i, int j, double eps, double *
   if (mu_f) *mu_f = fo.mu_f;
 }
 
+static double face_beta(const vfb_tfm2d *S, double eps_f, double slip);
+
 static void closures(vfb_tfm2d *S) {
   const vfb_tfm2d_params *P = &S->P;
   int nx = P->nx, nz = P->nz;
@@ -253,7 +268,13 @@ static void closures(vfb_tfm2d *S) {
       cell_pressure(S, i, j, eps, &ps, &c, &mu_f);
       double mu_k = 0, lam = 0;
       if (eps > VFB_EPS_S_TINY && th > 0) {
-        mu_k = vfb_lun_shear_viscosity(&P->kin, eps, th, 0.0);
+        /* the drag damps the dilute (kinetic) viscosity: Lun et al. with the
+           gas-phase correction (MFiX SWITCH = 1); slip from the cell-centred
+           velocities */
+        double su = 0.5 * (AT(S->ug, i, j) + AT(S->ug, i + 1, j) - AT(S->us, i, j) - AT(S->us, i + 1, j));
+        double sw = 0.5 * (AT(S->wg, i, j) + AT(S->wg, i, j + 1) - AT(S->ws, i, j) - AT(S->ws, i, j + 1));
+        double beta_c = face_beta(S, eps, hypot(su, sw));
+        mu_k = vfb_lun_shear_viscosity(&P->kin, eps, th, beta_c);
         lam = vfb_lun_bulk_viscosity(&P->kin, eps, th);
       }
       AT(S->ps, i, j) = ps;
@@ -476,6 +497,8 @@ static void face_systems(vfb_tfm2d *S, const step_ctx *C) {
       double beta = face_beta(S, ea, hypot(ug - us, dw));
       double bs = a_s * us - fmax(ea, EPS_FLOOR) * P->rho_s * adv_x(S, S->us, S->ws, i, j) +
                   visc_x(S, S->us_star, S->ws_star, i, j, 0) - (AT(S->ps, i, j) - AT(S->ps, i - 1, j)) / h;
+      if (P->implicit_viscous) /* the cross derivatives as the predictor had them */
+        bs += visc_x(S, S->us, S->ws, i, j, 1) - visc_x(S, S->us_star, S->ws_star, i, j, 1);
       double lap = (AT(S->ug, i + 1, j) + AT(S->ug, i - 1, j) + AT(S->ug, i, j + 1) + AT(S->ug, i, j - 1) -
                     4.0 * ug) / (h * h);
       double bg = a_g * ug - eg * P->rho_g * adv_x(S, S->ug, S->wg, i, j) + eg * P->mu_g * lap;
@@ -535,6 +558,8 @@ static void face_systems(vfb_tfm2d *S, const step_ctx *C) {
       double bs = a_s * ws - fmax(ea, EPS_FLOOR) * P->rho_s * adv_z(S, S->ws, S->us, i, j) +
                   visc_z(S, S->us_star, S->ws_star, i, j, 0) - (AT(S->ps, i, j) - AT(S->ps, i, j - 1)) / h -
                   ea * P->rho_s * C->g;
+      if (P->implicit_viscous)
+        bs += visc_z(S, S->us, S->ws, i, j, 1) - visc_z(S, S->us_star, S->ws_star, i, j, 1);
       double lap = (AT(S->wg, i + 1, j) + AT(S->wg, i - 1, j) + AT(S->wg, i, j + 1) + AT(S->wg, i, j - 1) -
                     4.0 * wg) / (h * h);
       double bg = a_g * wg - eg * P->rho_g * adv_z(S, S->wg, S->ug, i, j) + eg * P->mu_g * lap -
@@ -583,15 +608,43 @@ static inline void schur(double e, double sh, double Gs, double Hs, double Jhat,
   *E = fmax(0.0, e * (Hs - Gs * L / K));
 }
 
+/* The conservative update eps^{n+1} = eps^n - dt div F, with a positivity
+ * limiter: where the outflow of a cell in one step would exceed what it
+ * holds, all its outgoing face fluxes are scaled down to empty it exactly
+ * (a conservative flux correction: each face flux stays one number seen by
+ * both cells; the gas flux takes up the difference, so div J = 0 holds). */
 static void update_eps(vfb_tfm2d *S, double dt) {
   int nx = S->P.nx, nz = S->P.nz;
   double h = S->P.h;
+  double *r = S->phi; /* scratch: phi is not needed after the velocities */
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+  for (int j = 0; j < nz; j++)
+    for (int i = 0; i < nx; i++) {
+      double out = fmax(AT(S->xF, i + 1, j), 0.0) + fmax(-AT(S->xF, i, j), 0.0) +
+                   fmax(AT(S->zF, i, j + 1), 0.0) + fmax(-AT(S->zF, i, j), 0.0);
+      double have = fmax(AT(S->eps_n, i, j), 0.0) * h / dt;
+      AT(r, i, j) = out > have ? have / out : 1.0;
+    }
+  vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, r, VFB_HALO_EVEN, VFB_HALO_EVEN);
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+  for (int j = 0; j < nz; j++)
+    for (int i = 0; i < nx; i++) {
+      double f = AT(S->xF, i, j);
+      AT(S->xF, i, j) = f * (f > 0 ? AT(r, i - 1, j) : AT(r, i, j));
+      if (j > 0) {
+        double g = AT(S->zF, i, j);
+        AT(S->zF, i, j) = g * (g > 0 ? AT(r, i, j - 1) : AT(r, i, j));
+      }
+    }
+  vfb_grid2d_fill_halo(&S->g, VFB_FIELD_XFACE, S->xF, VFB_HALO_EVEN, VFB_HALO_EVEN);
 #pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
   for (int j = 0; j < nz; j++)
     for (int i = 0; i < nx; i++) {
       double out = AT(S->xF, i + 1, j) - AT(S->xF, i, j) + AT(S->zF, i, j + 1) - AT(S->zF, i, j);
-      AT(S->eps, i, j) = AT(S->eps_n, i, j) - dt * out / h;
+      double e = AT(S->eps_n, i, j) - dt * out / h;
+      AT(S->eps, i, j) = e;
     }
+  for (size_t k = 0; k < vfb_grid2d_size(&S->g, VFB_FIELD_CELL); k++) S->phi[k] = 0;
 }
 
 /* Solids continuity with implicit p_s (Newton on phi). */

@@ -73,6 +73,8 @@ typedef struct {
   int mg_max_iter;
   double mu_s_max;                /* cap of the solids shear viscosity [Pa s] */
   double theta_max;               /* cap of the algebraic Theta [m^2/s^2] */
+  double init_noise;              /* relative random perturbation of the initial eps_s */
+  unsigned long seed;             /* its seed (run.seed) */
   double eps_s_cap;               /* overpacking bound (computed) */
   vfb_limiter limiter;
   bool implicit_solids_pressure;  /* false: p_s explicit (for the lesson) */

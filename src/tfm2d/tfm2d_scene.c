@@ -38,6 +38,8 @@ int vfb_tfm2d_params_from_scene(const vfb_scene *sc, vfb_tfm2d_params *P) {
   P->mg_max_iter = (int)vfb_scene_int(sc, "tfm2d.mg_max_iter");
   P->mu_s_max = vfb_scene_num(sc, "tfm2d.mu_s_max");
   P->theta_max = vfb_scene_num(sc, "tfm2d.theta_max");
+  P->init_noise = vfb_scene_num(sc, "tfm2d.init_noise");
+  P->seed = (unsigned long)vfb_scene_int(sc, "run.seed");
   const char *lim = vfb_scene_str(sc, "tfm2d.limiter");
   P->limiter = lim[0] == 's' ? VFB_LIMITER_SUPERBEE : lim[0] == 'v' ? VFB_LIMITER_VAN_LEER : VFB_LIMITER_UPWIND;
   P->implicit_solids_pressure = vfb_scene_bool(sc, "tfm2d.implicit_solids_pressure");
