@@ -16,12 +16,13 @@
 
 typedef struct {
   int nx, nz, n;
+  int rx, rz; /* coarsening factors (1 or 2) from this level to the next */
   double *tx, *tz, *diag, *dsum; /* dsum: diag + all conductances (GS denominator) */
   double *x, *b, *r;             /* work vectors of this level */
 } mg_level;
 
 #define MG_MAX_LEVELS 16
-#define MG_COARSEST_CELLS 256
+#define MG_COARSEST_CELLS 64
 
 struct vfb_mg {
   int nlev;
@@ -70,9 +71,13 @@ vfb_mg *vfb_mg_create(int nx, int nz) {
       return NULL;
     }
     mg->nlev++;
-    if (mg->nlev == MG_MAX_LEVELS || cx % 2 || cz % 2 || cx * cz <= MG_COARSEST_CELLS) break;
-    cx /= 2;
-    cz /= 2;
+    /* halve each even dimension (semi-coarsening when the other is odd) */
+    int rx = (cx % 2 == 0 && cx >= 4) ? 2 : 1, rz = (cz % 2 == 0 && cz >= 4) ? 2 : 1;
+    if (mg->nlev == MG_MAX_LEVELS || (rx == 1 && rz == 1) || cx * cz <= MG_COARSEST_CELLS) break;
+    mg->lev[mg->nlev - 1].rx = rx;
+    mg->lev[mg->nlev - 1].rz = rz;
+    cx /= rx;
+    cz /= rz;
   }
   mg_level *C = &mg->lev[mg->nlev - 1];
   mg->bw = C->nx;
@@ -164,20 +169,30 @@ static void gs_colour(const mg_level *L, double *x, const double *b, int colour)
   }
 }
 
+/* Coarse operator by aggregation of rx x rz fine cells: diag summed; a
+ * coarse face conductance is the mean of the fine faces on it, times the
+ * ratio of the coarse face length to the coarse distance (rx, rz = 1 or 2). */
 static void coarsen(const mg_level *F, mg_level *C) {
-  int nx = C->nx, nz = C->nz, fx = F->nx;
+  int nx = C->nx, nz = C->nz, fx = F->nx, rx = F->rx, rz = F->rz;
+  double sx = (double)rz / rx, sz = (double)rx / rz; /* face length / distance */
 #pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
   for (int J = 0; J < nz; J++)
     for (int I = 0; I < nx; I++) {
-      int p = J * nx + I, f0 = (2 * J) * fx + 2 * I, f1 = f0 + fx;
-      C->diag[p] = F->diag[f0] + F->diag[f0 + 1] + F->diag[f1] + F->diag[f1 + 1];
-      C->tx[p] = 0.5 * (F->tx[f0] + F->tx[f1]);
+      int p = J * nx + I;
+      double d = 0, t = 0;
+      for (int b = 0; b < rz; b++) {
+        for (int a = 0; a < rx; a++) d += F->diag[(rz * J + b) * fx + rx * I + a];
+        t += F->tx[(rz * J + b) * fx + rx * I];
+      }
+      C->diag[p] = d;
+      C->tx[p] = sx * t / rz;
     }
-#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+#pragma omp parallel for schedule(static) if ((nz + 1) * (nx) > VFB_OMP_MIN_WORK)
   for (int J = 0; J <= nz; J++)
     for (int I = 0; I < nx; I++) {
-      int f0 = (2 * J) * fx + 2 * I;
-      C->tz[J * nx + I] = 0.5 * (F->tz[f0] + F->tz[f0 + 1]);
+      double t = 0;
+      for (int a = 0; a < rx; a++) t += F->tz[(rz * J) * fx + rx * I + a];
+      C->tz[J * nx + I] = sz * t / rx;
     }
 }
 
@@ -270,17 +285,19 @@ static void vcycle(vfb_mg *mg, int l, const double *b, double *x) {
   }
   level_residual(L, x, b, L->r);
   mg_level *C = &mg->lev[l + 1];
-  int fx = L->nx;
+  int fx = L->nx, rx = L->rx, rz = L->rz;
 #pragma omp parallel for schedule(static) if ((C->nz) * (C->nx) > VFB_OMP_MIN_WORK)
   for (int J = 0; J < C->nz; J++)
     for (int I = 0; I < C->nx; I++) {
-      int f0 = 2 * J * fx + 2 * I, f1 = f0 + fx;
-      C->b[J * C->nx + I] = L->r[f0] + L->r[f0 + 1] + L->r[f1] + L->r[f1 + 1];
+      double s = 0;
+      for (int b = 0; b < rz; b++)
+        for (int a = 0; a < rx; a++) s += L->r[(rz * J + b) * fx + rx * I + a];
+      C->b[J * C->nx + I] = s;
     }
   vcycle(mg, l + 1, C->b, C->x);
 #pragma omp parallel for schedule(static) if ((L->nz) * (L->nx) > VFB_OMP_MIN_WORK)
   for (int j = 0; j < L->nz; j++)
-    for (int i = 0; i < L->nx; i++) x[j * fx + i] += C->x[(j / 2) * C->nx + i / 2];
+    for (int i = 0; i < L->nx; i++) x[j * fx + i] += C->x[(j / rz) * C->nx + i / rx];
   for (int s = 0; s < 2; s++) {
     gs_colour(L, x, b, 1);
     gs_colour(L, x, b, 0);

@@ -17,12 +17,13 @@
  * Method: conjugate gradients preconditioned by one symmetric V(2,2) cycle:
  * red-black Gauss-Seidel smoothing (red-black forward before the coarse
  * correction, black-red after, so the preconditioner is symmetric), cell
- * aggregation 2 x 2 (coarse conductance = mean of the two fine faces on the
- * coarse face, coarse diag = sum of the four), piecewise-constant transfer,
- * and a banded Cholesky factorization on the coarsest grid (half-bandwidth nx,
- * the periodic wrap included). Coarsening goes on while nx and nz are even and
- * the grid has more than 256 cells, so grids of 2^k times a small number are
- * fastest. Work per cycle is O(N); with the CG acceleration the iterations are
+ * aggregation of 2 x 2 cells (2 x 1 or 1 x 2 when one dimension is odd:
+ * semi-coarsening; coarse conductance = mean of the fine faces on the coarse
+ * face times its length over the coarse distance, coarse diag = sum),
+ * piecewise-constant transfer, and a banded Cholesky factorization on the
+ * coarsest grid (half-bandwidth nx, the periodic wrap included). Coarsening
+ * goes on while a dimension is even and the grid has more than 64 cells, so
+ * grids of 2^k times a small number are fastest. Work per cycle is O(N); with the CG acceleration the iterations are
  * nearly independent of N (measured in tests/test_tfm2d_mg.c). OpenMP over rows;
  * every sum is taken in a fixed order, so results do not depend on timing
  * (bit-for-bit restarts).

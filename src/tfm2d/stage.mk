@@ -1,0 +1,34 @@
+# Rules of the tfm2d stage (included at the end of the Makefile).
+#   make figures : Figs. S5 and S6 at classroom resolution (4 mm, 2 s per run,
+#                  six runs, two at a time: a few minutes on 2 cores)
+#   make bench   : cell-updates/s on the 1 mm Table S4 grid and the 4 mm
+#                  classroom scene for 10 s (medians of 3 runs)
+#   make paper   : the Table S4 runs at 1 mm for 10 s and their figures (hours)
+TFM2D_SCENES := figS5-proposed figS5-schaeffer figS5-srivastava figS6-proposed figS6-schaeffer figS6-srivastava
+TFM2D_FIG    := $(BUILD)/tfm2d-figures
+
+FIGURE_TARGETS += figures-tfm2d
+BENCH_TARGETS  += bench-tfm2d
+PAPER_TARGETS  += paper-tfm2d
+.PHONY: figures-tfm2d bench-tfm2d paper-tfm2d
+
+figures-tfm2d: $(VFB)
+	@mkdir -p figures $(TFM2D_FIG)
+	@printf '%s\n' $(TFM2D_SCENES) | xargs -P 2 -I{} $(VFB) run models/tfm2d/{}.scene \
+	  --set grid.dx=0.004 --set run.t_end=2 --set output.interval=0.025 --out $(TFM2D_FIG)/{} --quiet
+	$(VFB) tfm2d-figure --out figures --name figS5 --t0 1.6 --period 0.2 \
+	  $(TFM2D_FIG)/figS5-schaeffer $(TFM2D_FIG)/figS5-srivastava $(TFM2D_FIG)/figS5-proposed
+	$(VFB) tfm2d-figure --out figures --name figS6 --t0 1.6 --period 0.2 \
+	  $(TFM2D_FIG)/figS6-schaeffer $(TFM2D_FIG)/figS6-srivastava $(TFM2D_FIG)/figS6-proposed
+
+bench-tfm2d: $(VFB)
+	@bash src/tfm2d/bench.sh $(VFB) $(BUILD)/bench
+
+paper-tfm2d: $(VFB)
+	@mkdir -p figures $(BUILD)/tfm2d-paper
+	@printf '%s\n' $(TFM2D_SCENES) | xargs -P 1 -I{} $(VFB) run models/tfm2d/{}.scene \
+	  --set output.interval=0.025 --out $(BUILD)/tfm2d-paper/{}
+	$(VFB) tfm2d-figure --out figures --name figS5-1mm --t0 9.2 --period 0.2 \
+	  $(BUILD)/tfm2d-paper/figS5-schaeffer $(BUILD)/tfm2d-paper/figS5-srivastava $(BUILD)/tfm2d-paper/figS5-proposed
+	$(VFB) tfm2d-figure --out figures --name figS6-1mm --t0 9.2 --period 0.2 \
+	  $(BUILD)/tfm2d-paper/figS6-schaeffer $(BUILD)/tfm2d-paper/figS6-srivastava $(BUILD)/tfm2d-paper/figS6-proposed
