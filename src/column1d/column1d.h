@@ -181,6 +181,17 @@ typedef struct {
 int vfb_column_integrate(const vfb_column *c, const vfb_column_integration *in,
                          double *y_end, vfb_column_stats *stats);
 
+/* ---- speed against accuracy ---- */
+/* Run `c` to t_end and keep eps_s(z) at the samples t0, t0 + dt, ..., t_end:
+ * *profiles (malloc'ed, nsamples x N, sample-major). */
+int vfb_column_window(const vfb_column *c, double t_end, double t0, double dt, double **profiles,
+                      int *nsamples, vfb_column_stats *stats);
+/* The space-time L1 error of eps_s of an n-cell run against a reference of
+ * n_ref cells (n_ref a multiple of n; the reference is averaged onto the
+ * coarse cells): mean over samples and height of |eps_s - eps_ref| [-]. */
+double vfb_column_window_error(const double *a, int n, const double *ref, int n_ref,
+                               int nsamples);
+
 /* ---- the U_mf procedure ---- */
 typedef struct {
   double u_mf;       /* measured: where the fixed-bed and fluidized branches meet [m/s] */

@@ -99,6 +99,7 @@ static void put_stats(vfb_run *run, const vfb_column_stats *s) {
   vfb_run_summary_num(run, "cvode_nonlin_iters", (double)s->nonlin_iters);
   vfb_run_summary_num(run, "cvode_nonlin_fails", (double)s->nonlin_fails);
   vfb_run_summary_num(run, "cvode_err_test_fails", (double)s->err_fails);
+  vfb_run_summary_num(run, "integration_wall_s", s->wall_s);
   vfb_run_log(run,
               "CVODE: %ld steps, %ld RHS evaluations (+%ld for %ld band Jacobians), %ld Newton "
               "iterations, %ld convergence failures, %ld error-test failures, %.3g s wall",

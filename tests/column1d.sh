@@ -1,0 +1,37 @@
+# Command-line tests of the column1d stage: a run's summary keys, a CVODE
+# failure that keeps what was written, bad input, the U_mf run.
+source tests/lib.sh
+S=models/column1d/static.scene
+FAST="--set column1d.cells=40 --set column1d.figures=false --quiet"
+
+expect_exit 0 "static run" "$VFB" run $S $FAST --set run.t_end=0.5 --out "$TMP/static"
+for k in solids_mass_rel_drift max_eps_s eps_s_cap dp_over_weight cvode_steps; do
+  v=$(summary_value "$TMP/static/summary.txt" $k)
+  if [ -n "$v" ]; then ok "summary has $k ($v)"; else bad "summary has $k" "missing"; fi
+done
+drift=$(summary_value "$TMP/static/summary.txt" solids_mass_rel_drift)
+awk -v d="$drift" 'BEGIN { exit !(d < 1e-10) }' && ok "mass drift $drift < 1e-10" || bad "mass drift" "$drift"
+grep -q "CVODE: .* steps" "$TMP/static/log.txt" && ok "CVODE statistics in the log" || bad "log" "no CVODE line"
+
+expect_exit 1 "impossible tolerance fails" "$VFB" run $S $FAST --set column1d.rtol=1e-14 \
+  --set column1d.atol=1e-30 --set column1d.max_steps=1000 --out "$TMP/fail"
+grep -Eq "^reason = column1d: CVODE failed at t = [0-9.e-]+ s with flag -1 \(CV_TOO_MUCH_WORK\)" \
+  "$TMP/fail/summary.txt" && ok "reason names t and the flag" || bad "reason" "$(grep reason "$TMP/fail/summary.txt")"
+[ "$(summary_value "$TMP/fail/summary.txt" status)" = failed ] && ok "summary says failed" || bad "status" "not failed"
+n=$(grep -vc '^#' "$TMP/fail/series.dat")
+[ "$n" -ge 2 ] && ok "series.dat kept ($n rows)" || bad "series kept" "empty"
+
+expect_exit 2 "bed taller than the column" "$VFB" run $S --set bed.height=0.2 --out "$TMP/bad"
+expect_stderr "^--set:1: .*bed.height|bed.height" "bad input names the key"
+expect_err_lines 1 "one line"
+[ ! -e "$TMP/bad" ] && ok "nothing written" || bad "nothing written" "$TMP/bad exists"
+
+expect_exit 0 "check prints eps_s_cap" "$VFB" check models/column1d/vibrated-proposed.scene
+expect_stdout "eps_s_cap \(proposed, p_f = 10 W\) = 0.630" "eps_s_cap of the proposed model"
+
+expect_exit 0 "umf run" "$VFB" run models/column1d/umf.scene $FAST --out "$TMP/umf"
+for k in u_mf_measured eps_s_mf u_mf_wen_yu u_mf_ergun; do
+  v=$(summary_value "$TMP/umf/summary.txt" $k)
+  if [ -n "$v" ]; then ok "umf summary has $k ($v)"; else bad "umf summary has $k" "missing"; fi
+done
+finish
