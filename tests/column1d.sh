@@ -34,4 +34,8 @@ for k in u_mf_measured eps_s_mf u_mf_wen_yu u_mf_ergun; do
   v=$(summary_value "$TMP/umf/summary.txt" $k)
   if [ -n "$v" ]; then ok "umf summary has $k ($v)"; else bad "umf summary has $k" "missing"; fi
 done
+expect_exit 0 "tradeoff" "$VFB" tradeoff $S --grid 10,20 --rtol 1e-3,1e-4 --set run.t_end=0.2 --out "$TMP/trade"
+rows=$(grep -Ec '^[0-9]' "$TMP/trade/column1d-tradeoff.dat")
+[ "$rows" -eq 4 ] && ok "tradeoff table has 4 rows" || bad "tradeoff rows" "$rows"
+expect_exit 2 "tradeoff: grid must divide the finest" "$VFB" tradeoff $S --grid 10,15
 finish
