@@ -1,0 +1,159 @@
+/** # Lesson 4: a two-fluid model of the vibrated bed
+
+The paper's continuum simulations treat the gas and the 238 µm glass beads as
+two interpenetrating incompressible fluids. In this lesson we look at the
+equations, at the algorithm of `vfb`'s solver (src/tfm2d/) step by step, at
+why each implicit piece is needed — by switching it off and watching the run
+fail — and at Figs. S5–S6 at classroom resolution (4 mm cells).
+
+## The equations
+With volume fractions $\varepsilon_s + \varepsilon_g = 1$ and velocities
+$\mathbf u_s$, $\mathbf u_g$:
+$$\partial_t\varepsilon_s + \nabla\cdot(\varepsilon_s\mathbf u_s) = 0,\qquad
+  \nabla\cdot(\varepsilon_s\mathbf u_s + \varepsilon_g\mathbf u_g) = 0,$$
+$$\rho_s\varepsilon_s\frac{D\mathbf u_s}{Dt} = -\varepsilon_s\nabla p - \nabla p_s
+  + \nabla\cdot\boldsymbol\tau_s + \beta(\mathbf u_g - \mathbf u_s) - \varepsilon_s\rho_s g(t)\hat z,$$
+$$\rho_g\varepsilon_g\frac{D\mathbf u_g}{Dt} = -\varepsilon_g\nabla p
+  + \nabla\cdot\boldsymbol\tau_g - \beta(\mathbf u_g - \mathbf u_s) - \varepsilon_g\rho_g g(t)\hat z,$$
+with Gidaspow's drag $\beta$, the solids pressure $p_s = p_{kin} + p_f$ and
+viscosity $\mu_s = \mu_{kin} + \mu_f$ (Lun et al. plus the frictional model of
+Lesson 1), and the vibration as the oscillating gravity
+$g(t) = 9.81 + (2\pi f)^2A\sin 2\pi f t$ of the plate frame.
+
+## The algorithm, one time step
+1. closures from $\varepsilon_s^n$ and the strain of $\mathbf u_s^n$;
+2. a solids momentum predictor, **implicit in the viscous stress**
+   (multigrid);
+3. per face, the 2×2 momentum system of both phases with the **drag
+   implicit** (partial elimination): $\mathbf u_k = \hat{\mathbf u}_k - G_k\nabla p - H_k\nabla\phi$;
+4. the solids continuity with the **solids pressure implicit** through
+   $\phi = p_s^{n+1} - p_s^n \approx (\mathrm dp_s/\mathrm d\varepsilon_s)\,\delta\varepsilon_s$
+   (Newton), where the gas pressure is eliminated face by face, which gives
+   the drag-limited mobility $\approx\varepsilon_s\varepsilon_g^2/\beta$;
+5. the **pressure equation** $\nabla\cdot(\varepsilon_s\mathbf u_s + \varepsilon_g\mathbf u_g) = 0$ (multigrid);
+6. the conservative, TVD-bounded update of $\varepsilon_s$.
+
+Why implicit? The drag relaxation time $\rho_s\varepsilon_s/\beta \approx 2500\cdot0.6/4\cdot10^4 \approx 4\cdot10^{-2}$ s
+at 0.55 is short, and near packing it is far below $\Delta t$ in the
+frictional stiffness: Schaeffer's $10^{24}(\varepsilon_s-0.63)^{10}$ changes by
+a bed weight when $\varepsilon_s$ changes by $10^{-4}$.
+*/
+#include "core/output.h"
+#include "core/scene.h"
+#include "core/status.h"
+#include "tfm2d/tfm2d.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static vfb_tfm2d *make(const char *sets) {
+  vfb_scene *sc = NULL;
+  if (vfb_scene_load(VFB_ROOT "/models/tfm2d/settled.scene", NULL, 0, &sc)) {
+    fprintf(stderr, "%s\n", vfb_last_error());
+    exit(2);
+  }
+  char buf[1024];
+  snprintf(buf, sizeof buf, "%s", sets);
+  int k = 1;
+  for (char *tok = strtok(buf, ";"); tok; tok = strtok(NULL, ";"))
+    if (vfb_scene_set(sc, tok, k++)) {
+      fprintf(stderr, "%s\n", vfb_last_error());
+      exit(2);
+    }
+  vfb_tfm2d_params P;
+  if (vfb_tfm2d_params_from_scene(sc, &P)) {
+    fprintf(stderr, "%s\n", vfb_last_error());
+    exit(2);
+  }
+  vfb_scene_free(sc);
+  return vfb_tfm2d_create(&P);
+}
+
+/** ## Experiment 1: a bed settling onto the plate, with and without implicit p_s
+A narrow bed (32 mm, 4 mm cells) starts at $\varepsilon_s = 0.55$ with no gas
+flow and settles until the proposed model's packing pressure carries it.
+*/
+static void settle(const char *label, const char *sets, double t_end) {
+  vfb_tfm2d *S = make(sets);
+  int st = vfb_tfm2d_advance(S, t_end);
+  if (st)
+    printf("%-28s STOPPED at t = %.4f s:\n    %.220s\n", label, S->t, vfb_last_error());
+  else
+    printf("%-28s t = %.2f s: max |u_s| = %.2e m/s, plate stress / weight = %.4f, max eps_s = %.4f\n",
+           label, S->t, vfb_tfm2d_max_us(S), vfb_tfm2d_plate_stress(S) / vfb_tfm2d_weight(S),
+           vfb_tfm2d_max_eps(S, NULL, NULL));
+  vfb_tfm2d_free(S);
+}
+
+/** ## Fig. S5 at classroom resolution
+The three models on the 50 × 40 grid; eight snapshots over two vibration
+cycles after the flow has developed, one colour scale.
+*/
+static void figure_s5(double t0, double t_end) {
+  const char *models[3] = {"schaeffer", "srivastava", "proposed"};
+  FILE *g = fopen("figS5.gp", "w");
+  if (!g) return;
+  fprintf(g, "set terminal pngcairo size 1600,620 font ',10'\nset output 'figS5.png'\n"
+             "set multiplot layout 3,8 title 'Fig. S5 at 4 mm (vfb tfm2d)'\nset cbrange [0:0.65]\n"
+             "set palette defined (0 'white', 0.3 '#9ecae1', 0.5 '#3182bd', 0.65 '#08306b')\n"
+             "unset xtics\nunset ytics\nunset colorbox\nset size ratio 0.8\n");
+  for (int m = 0; m < 3; m++) {
+    char sets[256];
+    snprintf(sets, sizeof sets, "friction.model=%s;grid.dx=0.004;domain.width=0.2;flow.u_over_umf=1.37;"
+                                "vibration.amplitude=4.5e-3", models[m]);
+    vfb_tfm2d *S = make(sets);
+    for (int c = 0; c < 8; c++) {
+      double t = t0 + c * 0.05;
+      if (t > t_end || vfb_tfm2d_advance(S, t)) break;
+      char name[64];
+      snprintf(name, sizeof name, "s5-%d-%d.dat", m, c);
+      FILE *o = fopen(name, "w");
+      for (int j = 0; o && j < S->P.nz; j++) {
+        for (int i = 0; i < S->P.nx; i++)
+          fprintf(o, "%d %d %.4f\n", i, j, S->eps[vfb_grid2d_at(&S->g, i, j)]);
+        fputc('\n', o);
+      }
+      if (o) fclose(o);
+      fprintf(g, "set title '%s %d/4 T'\nplot '%s' using 1:2:3 with image notitle\n", models[m], c, name);
+    }
+    vfb_tfm2d_free(S);
+  }
+  fprintf(g, "unset multiplot\n");
+  fclose(g);
+  if (vfb_gnuplot_available()) vfb_gnuplot(".", "figS5.gp");
+}
+
+int main(void) {
+  int quick = getenv("VFB_NOTEBOOK_TEST") != NULL;
+  const char *narrow = "grid.dx=0.004;domain.width=0.032";
+  char sets[512];
+  /** With every implicit piece on, the bed comes to rest on the plate: */
+  snprintf(sets, sizeof sets, "%s", narrow);
+  settle("implicit p_s, implicit visc", sets, quick ? 0.3 : 0.6);
+  /** With the solids pressure explicit, the stiff packing pressure is
+  integrated explicitly: the bed does not come to rest (it rattles on its own
+  packing pressure, the plate stress swings far from the weight), or, on
+  finer grids, the run cuts dt to its minimum and stops with the cell and a
+  hint: */
+  snprintf(sets, sizeof sets, "%s;tfm2d.implicit_solids_pressure=false;tfm2d.dt_min=1e-6", narrow);
+  settle("explicit p_s", sets, quick ? 0.3 : 0.6);
+  /** With the solids viscous stress explicit (frictional viscosities reach
+  the 100 Pa s cap; the explicit limit at 4 mm is dt < dx^2 rho eps/(8 mu),
+  about 3e-5 s, ten times below the step used) the bed does not settle
+  either: */
+  snprintf(sets, sizeof sets, "%s;tfm2d.implicit_viscous=false;tfm2d.dt_min=1e-6", narrow);
+  settle("explicit viscous", sets, quick ? 0.3 : 0.6);
+  if (!quick) figure_s5(1.6, 2.0);
+  /** ## Exercises
+  1. Change the vibration amplitude (`vibration.amplitude`, Γ = (2πf)²A/g) and
+     the frequency: when do the layers of voids appear, and how fast do they
+     rise?
+  2. Change δ (`friction.delta`) of the proposed model: the packing where
+     friction holds a bed at rest is ε_max − δ. What happens to eps_s_cap?
+  3. Run `vfb run models/tfm2d/figS6-proposed.scene --set grid.dx=0.004` and
+     compare the pulsed-gas bubbles with the vibrated ones.
+  */
+  return 0;
+}
