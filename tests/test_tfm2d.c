@@ -9,6 +9,7 @@
  */
 #include "vfb_test.h"
 
+#include "core/constants.h"
 #include "core/scene.h"
 #include "core/status.h"
 #include "tfm2d/multigrid.h"
@@ -236,6 +237,71 @@ static void test_extreme_gamma3_dt_max(void **state) {
   run_extreme("vibration.amplitude=0.0298;vibration.frequency=5;flow.u_over_umf=1.37;tfm2d.dt_init=4e-4", 0.2);
 }
 
+/* ---------------------------------------------------------------- one bubble */
+/* height of the void's centroid: weight (eps_ref - eps) over cells below the
+ * bed surface where eps < eps_ref / 2 */
+static double bubble_z(const vfb_tfm2d *S, double eps_ref, double z_max) {
+  double sw = 0, sz = 0;
+  for (int j = 0; j < S->P.nz; j++)
+    for (int i = 0; i < S->P.nx; i++) {
+      double z = (j + 0.5) * S->P.h, e = S->eps[vfb_grid2d_at(&S->g, i, j)];
+      if (z < z_max && e < 0.5 * eps_ref) {
+        sw += eps_ref - e;
+        sz += (eps_ref - e) * z;
+      }
+    }
+  return sw > 0 ? sz / sw : NAN;
+}
+
+/* A single bubble injected into a bed at minimum fluidization rises at the
+ * Davidson-Harrison speed. 2D (cylindrical) bubble: u_b = 0.5 sqrt(g D_b)
+ * (Davidson & Harrison 1963, Fluidised Particles, ch. 4; Collins 1965 for
+ * the 2D cap; 3D spheres have 0.711). Tolerance 30 % (the issue). */
+static void test_single_bubble_davidson_harrison(void **state) {
+  (void)state;
+  vfb_tfm2d_params P;
+  vfb_tfm2d *S = make("domain.width=0.064;domain.height=0.12;bed.height=0.1;grid.dx=0.002;"
+                      "bed.eps_s_init=0.6;flow.u_over_umf=1;tfm2d.init_noise=0", &P);
+  double D = 0.02, xc = 0.5 * P.width, zc = 0.025;
+  /* settle the bed at U_mf first (it packs to the proposed model's packing) */
+  if (vfb_tfm2d_advance(S, 0.1)) fail_msg("settle: %s", vfb_last_error());
+  double eps_ref = 0;
+  for (int i = 0; i < P.nx; i++) eps_ref += S->eps[vfb_grid2d_at(&S->g, i, (int)(0.05 / P.h))];
+  eps_ref /= P.nx;
+  /* empty a circle of diameter D: the solids go to the top of the bed (mass
+     is kept by adding them evenly to the cells just below the surface) */
+  double removed = 0;
+  for (int j = 0; j < P.nz; j++)
+    for (int i = 0; i < P.nx; i++) {
+      double x = (i + 0.5) * P.h, z = (j + 0.5) * P.h;
+      if (hypot(x - xc, z - zc) < 0.5 * D) {
+        removed += S->eps[vfb_grid2d_at(&S->g, i, j)];
+        S->eps[vfb_grid2d_at(&S->g, i, j)] = 0.0;
+      }
+    }
+  /* the removed solids as a layer on top of the bed, row by row at eps_ref */
+  double H = vfb_tfm2d_bed_height(S);
+  for (int j = (int)(H / P.h); j < P.nz && removed > 0; j++)
+    for (int i = 0; i < P.nx && removed > 0; i++) {
+      double *e = &S->eps[vfb_grid2d_at(&S->g, i, j)];
+      double add = fmin(fmax(eps_ref - *e, 0.0), removed);
+      *e += add;
+      removed -= add;
+    }
+  H = vfb_tfm2d_bed_height(S);
+  double t0 = S->t + 0.03, t1 = S->t + 0.12;
+  if (vfb_tfm2d_advance(S, t0)) fail_msg("rise: %s", vfb_last_error());
+  double z0 = bubble_z(S, eps_ref, H - 0.01);
+  if (vfb_tfm2d_advance(S, t1)) fail_msg("rise: %s", vfb_last_error());
+  double z1 = bubble_z(S, eps_ref, H - 0.01);
+  double u_b = (z1 - z0) / (t1 - t0), u_dh = 0.5 * sqrt(VFB_G0_EARTH * D);
+  print_message("single bubble: z %.4f -> %.4f m, u_b = %.4f m/s, Davidson-Harrison 2D %.4f m/s (ratio %.3f)\n",
+                z0, z1, u_b, u_dh, u_b / u_dh);
+  assert_true(isfinite(u_b));
+  assert_rel(u_b, u_dh, 0.30);
+  vfb_tfm2d_free(S);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_multigrid_residual),
@@ -246,6 +312,7 @@ int main(void) {
       cmocka_unit_test(test_overpacking_stops),
       cmocka_unit_test(test_extreme_packed_each_model),
       cmocka_unit_test(test_extreme_gamma3_dt_max),
+      cmocka_unit_test(test_single_bubble_davidson_harrison),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
