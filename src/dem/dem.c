@@ -382,13 +382,13 @@ static int forces(vfb_dem *s, bool rebuild) {
       int cx = (int)floor(xi_[0] / g->dx), cz = (int)floor(xi_[2] / g->dz);
       cx = cx < 0 ? 0 : (cx >= g->nx ? g->nx - 1 : cx);
       cz = cz < 0 ? 0 : (cz >= g->nz ? g->nz - 1 : cz);
-      double fd[3];
-      vfb_dem_drag_force(g->drag_model, g->rho_g, g->mu_g, 2.0 * ri, g->eps_s[cz * g->nx + cx],
-                         g->u_g, vi, fd);
+      int c = cz * g->nx + cx;
+      double fd[3], ugc[3] = {g->u_g[0], g->u_g[1], g->u_gz ? g->u_gz[c] : g->u_g[2]};
+      vfb_dem_drag_force(g->drag_model, g->rho_g, g->mu_g, 2.0 * ri, g->eps_s[c], ugc, vi, fd);
       double vol = 4.0 / 3.0 * M_PI * ri * ri * ri;
       fi[0] += fd[0];
       fi[1] += fd[1];
-      fi[2] += fd[2] - vol * g->dp_dz;
+      fi[2] += fd[2] - vol * (g->dpdz ? g->dpdz[c] : g->dp_dz);
     }
     for (int k = 0; k < 3; k++) {
       s->f[3 * i + k] = fi[k];

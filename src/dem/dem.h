@@ -90,6 +90,9 @@ typedef struct {
   int nx, nz;
   double dx, dz;
   double *eps_s; /* nx*nz, x fastest */
+  /* column gas (NULL for a uniform gas): per-cell vertical interstitial
+   * velocity and pressure gradient, from vfb_dem_gas_column_update */
+  double *u_gz, *dpdz; /* nx*nz each */
 } vfb_dem_gas;
 
 typedef struct {
@@ -166,6 +169,14 @@ void vfb_dem_eps_s_cells(const vfb_dem *s, int nx, int nz, double dx, double dz,
  * For eps_s -> 0 beta/eps_s has a finite limit (Wen-Yu); eps_s is floored at VFB_EPS_S_TINY. */
 void vfb_dem_drag_force(int drag_model, double rho_g, double mu_g, double d_p, double eps_s,
                         const double u_g[3], const double v_p[3], double f[3]);
+
+/* Column gas: each column of cells carries the superficial flux U straight
+ * up, u_g,z = U / eps_g per cell; the gas momentum balance without inertia,
+ * 0 = -eps_g dp/dz - f_d - eps_g rho_g g, with f_d the drag per unit volume on
+ * the particles of the cell, gives the pressure gradient each particle feels
+ * (-V_p dp/dz). No lateral gas flow: a stand-in until the tfm2d gas solver is
+ * coupled. Updates gas->eps_s, u_gz, dpdz (call every dt_cfd). */
+void vfb_dem_gas_column_update(const vfb_dem *s, vfb_dem_gas *gas, double u_superficial, double g);
 
 /* Particle CSV: header "x y z vx vy vz d" (commas or spaces), one particle a line. */
 int vfb_dem_read_csv(const char *path, double **rows, int *n);

@@ -56,3 +56,28 @@ void vfb_dem_drag_force(int drag_model, double rho_g, double mu_g, double d_p, d
   for (int k = 0; k < 3; k++)
     f[k] = beta * vol / eps_s * slip[k];
 }
+
+void vfb_dem_gas_column_update(const vfb_dem *s, vfb_dem_gas *gas, double u_superficial, double g) {
+  int nc = gas->nx * gas->nz;
+  vfb_dem_eps_s_cells(s, gas->nx, gas->nz, gas->dx, gas->dz, gas->eps_s);
+  for (int c = 0; c < nc; c++) {
+    double eps_g = fmax(1.0 - gas->eps_s[c], VFB_EPS_G_FLOOR);
+    gas->u_gz[c] = u_superficial / eps_g;
+    gas->dpdz[c] = 0.0; /* drag sum first */
+  }
+  for (int i = 0; i < s->n; i++) {
+    int cx = (int)floor(s->x[3 * i] / gas->dx), cz = (int)floor(s->x[3 * i + 2] / gas->dz);
+    cx = cx < 0 ? 0 : (cx >= gas->nx ? gas->nx - 1 : cx);
+    cz = cz < 0 ? 0 : (cz >= gas->nz ? gas->nz - 1 : cz);
+    int c = cz * gas->nx + cx;
+    double ug[3] = {0, 0, gas->u_gz[c]}, f[3];
+    vfb_dem_drag_force(gas->drag_model, gas->rho_g, gas->mu_g, 2 * s->r[i], gas->eps_s[c], ug,
+                       s->v + 3 * i, f);
+    gas->dpdz[c] += f[2];
+  }
+  double cell_volume = gas->dx * gas->dz * s->ly;
+  for (int c = 0; c < nc; c++) {
+    double eps_g = fmax(1.0 - gas->eps_s[c], VFB_EPS_G_FLOOR);
+    gas->dpdz[c] = -gas->dpdz[c] / (cell_volume * eps_g) - gas->rho_g * g;
+  }
+}

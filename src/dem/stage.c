@@ -69,6 +69,13 @@ static void bed_stats(const vfb_dem *s, double *h_bed, double *eps_bulk) {
   *eps_bulk = hi > lo ? vol / (s->lx * s->ly * (hi - lo)) : NAN;
 }
 
+/* Gas pressure drop from the floor to the top of the grid, averaged over x [Pa]. */
+static double gas_dp(const vfb_dem_gas *gas) {
+  double dp = 0;
+  for (int c = 0; c < gas->nx * gas->nz; c++) dp -= gas->dpdz[c] * gas->dz;
+  return dp / gas->nx;
+}
+
 static int write_fields(const vfb_dem *s, vfb_series *series, double dx) {
   int nx = (int)floor(s->lx / dx + 0.5), nz = (int)ceil(s->lz / dx);
   if (nx < 1) nx = 1;
@@ -189,7 +196,15 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
   vfb_dem_gas gas;
   memset(&gas, 0, sizeof gas);
   double dt_cfd = vfb_scene_num(sc, "dem.dt_cfd");
-  if (vfb_scene_is(sc, "dem.gas", "uniform")) {
+  bool column_gas = vfb_scene_is(sc, "dem.gas", "column");
+  vfb_flow flow;
+  memset(&flow, 0, sizeof flow);
+  if (column_gas && (st = vfb_flow_from_scene(sc, &flow))) {
+    vfb_run_fail(run, vfb_last_error());
+    vfb_dem_free(&s);
+    return st;
+  }
+  if (!vfb_scene_is(sc, "dem.gas", "none")) {
     vfb_drag_model dm;
     vfb_drag_params dp;
     vfb_drag_from_scene(sc, &dm, &dp);
@@ -202,12 +217,25 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
     gas.nz = (int)fmax(1, ceil(s.lz / gx));
     gas.dx = s.lx / gas.nx;
     gas.dz = gx;
+    gas.dp_dz = -gas.rho_g * s.g;
     gas.eps_s = calloc((size_t)gas.nx * gas.nz, sizeof(double));
-    if (!gas.eps_s) {
+    if (column_gas) {
+      gas.u_gz = calloc((size_t)gas.nx * gas.nz, sizeof(double));
+      gas.dpdz = calloc((size_t)gas.nx * gas.nz, sizeof(double));
+    }
+    if (!gas.eps_s || (column_gas && (!gas.u_gz || !gas.dpdz))) {
+      free(gas.eps_s);
+      free(gas.u_gz);
+      free(gas.dpdz);
       vfb_dem_free(&s);
       VFB_ERROR(VFB_ENOMEM, "dem: out of memory for the gas grid");
     }
     vfb_dem_eps_s_cells(&s, gas.nx, gas.nz, gas.dx, gas.dz, gas.eps_s);
+    if (column_gas) {
+      vfb_dem_gas_column_update(&s, &gas, vfb_flow_u(&flow, 0), s.g);
+      vfb_run_log(run, "column gas: U = %.4g m/s (U_mf = %.4g m/s, %s)", vfb_flow_u(&flow, 0),
+                  flow.u_mf, flow.u_mf_how);
+    }
     s.gas = &gas;
   }
 
@@ -226,7 +254,7 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
   FILE *series_dat = vfb_table_open(vfb_run_path(run, "series.dat", path, sizeof path),
                                     "vfb dem time series (SI units); F_* = force of the particles "
                                     "on the wall, z component; W = weight",
-                                    "t g E_kin h_bed F_bottom_z F_walls_y_z W");
+                                    "t g E_kin h_bed F_bottom_z F_walls_y_z W dp_gas W_per_area");
   if ((st = vfb_dem_forces(&s))) goto fail;
   bool want_fields = vfb_scene_bool(sc, "output.fields");
   bool want_particles = vfb_scene_bool(sc, "dem.particle_snapshots");
@@ -265,8 +293,14 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
   for (long k = 0; k <= n_steps; k++) {
     if (k > 0) {
       s.g = gravity ? vfb_gravity(&vib, s.time + s.dt) : 0.0;
-      if (s.gas && k % cfd_every == 0)
-        vfb_dem_eps_s_cells(&s, gas.nx, gas.nz, gas.dx, gas.dz, gas.eps_s);
+      if (s.gas && k % cfd_every == 0) {
+        if (column_gas)
+          vfb_dem_gas_column_update(&s, &gas, vfb_flow_u(&flow, s.time), s.g);
+        else {
+          vfb_dem_eps_s_cells(&s, gas.nx, gas.nz, gas.dx, gas.dz, gas.eps_s);
+          gas.dp_dz = -gas.rho_g * s.g;
+        }
+      }
       if ((st = vfb_dem_step(&s))) goto fail;
     }
     if (pair) {
@@ -295,9 +329,10 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
     if (k % stats_every == 0 && series_dat) {
       double h, eb;
       bed_stats(&s, &h, &eb);
-      fprintf(series_dat, "%.9g %.6g %.6g %.6g %.6g %.6g %.6g\n", s.time, s.g,
+      fprintf(series_dat, "%.9g %.6g %.6g %.6g %.6g %.6g %.6g %.6g %.6g\n", s.time, s.g,
               vfb_dem_kinetic_energy(&s), h, s.wall_force[0][2],
-              s.wall_force[1][2] + s.wall_force[2][2], weight * s.g);
+              s.wall_force[1][2] + s.wall_force[2][2], weight * s.g,
+              column_gas ? gas_dp(&gas) : 0.0, weight * s.g / (s.lx * s.ly));
     }
     if (k % out_every == 0 || k == n_steps) {
       if (want_fields && (st = write_fields(&s, &fields, vfb_scene_num(sc, "grid.dx")))) goto fail;
@@ -358,6 +393,8 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
   if (want_fields) vfb_series_close(&fields);
   if (pindex) fclose(pindex);
   free(gas.eps_s);
+  free(gas.u_gz);
+  free(gas.dpdz);
   vfb_dem_free(&s);
   if (st) vfb_run_fail(run, vfb_last_error());
   return st;
@@ -371,6 +408,8 @@ fail:
   vfb_run_path(run, "particles.csv", path, sizeof path);
   vfb_dem_write_csv(&s, path); /* keep the last state */
   free(gas.eps_s);
+  free(gas.u_gz);
+  free(gas.dpdz);
   vfb_dem_free(&s);
   return st;
 }
