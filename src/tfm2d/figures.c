@@ -146,12 +146,22 @@ static int figure_main(int argc, char **argv) {
                "set terminal pngcairo size 1000,700 font ',10'\nset output '%s-series.png'\n"
                "set multiplot layout 2,1\nset xlabel 't [s]'\nset ylabel 'plate dp / W'\nset key outside\n",
             name, name);
+    /* copies of the runs' tables beside the script (it runs in `out`) */
+    for (int r = 0; r < nrun; r++) {
+      char src[4200], dst[4300], line[2048];
+      snprintf(src, sizeof src, "%s/timeseries.dat", runs[r]);
+      snprintf(dst, sizeof dst, "%s/%s-series-r%d.dat", out, name, r);
+      FILE *in = fopen(src, "r"), *o = fopen(dst, "w");
+      while (in && o && fgets(line, sizeof line, in)) fputs(line, o);
+      if (in) fclose(in);
+      if (o) fclose(o);
+    }
     fprintf(g, "plot ");
     for (int r = 0; r < nrun; r++)
-      fprintf(g, "%s'%s/timeseries.dat' using 1:3 with lines title '%s'", r ? ", " : "", runs[r], label[r]);
+      fprintf(g, "%s'%s-series-r%d.dat' using 1:3 with lines title '%s'", r ? ", " : "", name, r, label[r]);
     fprintf(g, "\nset ylabel 'bed height [mm]'\nplot ");
     for (int r = 0; r < nrun; r++)
-      fprintf(g, "%s'%s/timeseries.dat' using 1:($5*1e3) with lines title '%s'", r ? ", " : "", runs[r], label[r]);
+      fprintf(g, "%s'%s-series-r%d.dat' using 1:($5*1e3) with lines title '%s'", r ? ", " : "", name, r, label[r]);
     fprintf(g, "\nunset multiplot\n");
     fclose(g);
   }
