@@ -192,6 +192,13 @@ int vfb_column_window(const vfb_column *c, double t_end, double t0, double dt, d
 double vfb_column_window_error(const double *a, int n, const double *ref, int n_ref,
                                int nsamples);
 
+/* ---- figures (figures.c) ---- */
+/* column1d.gp/png in a run folder: map of the last two cycles (period > 0)
+ * or of the whole run, Delta p/W and the surface under it. */
+int vfb_column1d_figures(const vfb_column *c, const char *dir, double t_end, double period);
+/* Runs (folders of `vfb run`) side by side: OUT/NAME.gp, NAME.png, data. */
+int vfb_column1d_compare(int nrun, char *const *runs, const char *out, const char *name);
+
 /* ---- the U_mf procedure ---- */
 typedef struct {
   double u_mf;       /* measured: where the fixed-bed and fluidized branches meet [m/s] */

@@ -169,8 +169,6 @@ static int umf_report(const vfb_scene *sc, vfb_run *run, const vfb_column *c, ru
   return VFB_SUCCESS;
 }
 
-int vfb_column1d_figures(const vfb_column *c, const char *dir, double t_end, double period);
-
 static int column1d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt) {
   vfb_flow flow;
   VFB_TRY(vfb_flow_from_scene(sc, &flow));

@@ -19,8 +19,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-int vfb_column1d_compare(int nrun, char *const *runs, const char *out, const char *name);
-
 static const char usage_compare[] =
     "usage: vfb column1d-compare RUN_DIR... [--out FOLDER] [--name NAME]\n"
     "  Space-time maps of eps_s of column1d runs side by side on one colour scale (the\n"
