@@ -688,13 +688,9 @@ static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
       for (int i = 0; i < nx; i++) {
         int q = j * nx + i;
         double ek = AT(S->eps, i, j), en = AT(S->eps_n, i, j);
-        double psk, ck;
-        if (it == 0) {
-          psk = AT(S->ps_n, i, j);
-          ck = AT(S->cps, i, j);
-        } else {
-          cell_pressure(S, i, j, ek, &psk, &ck, NULL);
-        }
+        /* p_s and its slope at the iterate: eps^n's at first, then those the
+           mismatch check below computed (kept in ps and cps) */
+        double psk = AT(S->ps, i, j), ck = AT(S->cps, i, j);
         double delta = (psk - AT(S->ps_n, i, j)) / ck - (ek - en);
         double div0 = AT(F0x, i + 1, j) - AT(F0x, i, j) + AT(F0z, i, j + 1) - AT(F0z, i, j);
         dg[q] = h2 / (ck * dt);
@@ -718,6 +714,8 @@ static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
         AT(S->eps, i, j) = enew;
         double psn, cn;
         cell_pressure(S, i, j, enew, &psn, &cn, NULL);
+        AT(S->ps, i, j) = psn;
+        AT(S->cps, i, j) = cn;
         double mis = fabs(psn - AT(S->ps_n, i, j) - AT(S->phi, i, j));
         if (!(mis <= worst)) worst = mis, wi = i, wj = j;
         if (de > worst_de) worst_de = de;
@@ -834,8 +832,9 @@ static int step_try(vfb_tfm2d *S, double dt, step_ctx *C) {
   if (st) return st;
   face_systems(S, C);
   for (size_t k = 0; k < vfb_grid2d_size(&S->g, VFB_FIELD_CELL); k++) S->phi[k] = 0;
+  /* eps holds eps^n here; later outer iterations go on from the Newton
+     iterate (ps and cps hold p_s and dp_s/deps_s there) */
   for (int outer = 0; outer < P->outer_iterations; outer++) {
-    memcpy(S->eps, S->eps_n, sizeof(double) * vfb_grid2d_size(&S->g, VFB_FIELD_CELL));
     if ((st = solids_pressure_solve(S, C))) return st;
     if ((st = pressure_solve(S, C))) return st;
     velocities(S, C);
