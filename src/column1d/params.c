@@ -34,6 +34,9 @@ static const vfb_param_def column1d_defs[] = {
      "cells of the column that measures U_mf (flow.u_mf_model = auto)"},
     {"column1d", "umf_ramp_time", VFB_P_NUM, "10", 0, 0, VFB_P_MIN_OPEN | VFB_P_NOMAX, NULL, "s",
      "duration of the U ramp from u_start_over_umf U_mf(Wen-Yu) to 0 (auto)"},
+    {"column1d", "umf_zeta_min", VFB_P_NUM, "1", 0, 0, VFB_P_MIN_OPEN | VFB_P_NOMAX, NULL, "1/s",
+     "floor of zeta in the U_mf column (at least friction.zeta_min; 1e-3 costs 25x, moves U_mf "
+     "0.2 %)"},
     {"column1d", "figures", VFB_P_BOOL, "true", 0, 0, 0, NULL, "-",
      "write the run's figures (space-time map, plate pressure, surface) with gnuplot"},
     {NULL, NULL, 0, NULL, 0, 0, 0, NULL, NULL, NULL},

@@ -23,7 +23,10 @@
  * `vfb_umf_auto` (flow.u_mf_model = auto) runs this procedure for a scene's
  * material and frictional model in a coarse column (column1d.umf_cells,
  * column1d.umf_ramp_time), from u_start_over_umf times the Wen-Yu U_mf down
- * to 0. Nothing is cached: each call measures again (about a second).
+ * to 0, with the strain-rate floor zeta_min raised to column1d.umf_zeta_min
+ * (1 1/s: with the default 1e-3 the proposed model's column takes 25 times
+ * longer, for a U_mf 0.2 % lower). Nothing is cached: each call measures
+ * again (about a second).
  */
 #include "column1d/column1d.h"
 
@@ -185,6 +188,7 @@ int vfb_umf_auto(const vfb_scene *sc, double *u_mf, double *eps_s_mf) {
   vfb_column c;
   VFB_TRY(vfb_column_from_scene(sc, &flow, &c));
   c.n_cells = (int)vfb_scene_int(sc, "column1d.umf_cells");
+  c.fric.zeta_min = fmax(c.fric.zeta_min, vfb_scene_num(sc, "column1d.umf_zeta_min"));
   c.dz = c.length / c.n_cells;
   vfb_vibration none = {0.0, 0.0};
   c.vib = none;
