@@ -214,6 +214,13 @@ int main(void) {
   for (int m = 0; m < 3; m++) summary_line(dirs[m]);
   if (vfb_gnuplot_available() && vfb_column1d_compare(3, dirs, ".", "vibrated-column"))
     fprintf(stderr, "figure: %s\n", vfb_last_error());
+
+  /* speed against accuracy: `vfb tradeoff` on the S&S column (see below) */
+  char *targs[] = {"tradeoff", VFB_ROOT "/models/column1d/vibrated-srivastava.scene", "--grid",
+                   quick ? "20,40,80" : "25,50,100,200,400", "--rtol",
+                   quick ? "1e-3,1e-5" : "1e-3,1e-4,1e-5,1e-6,1e-8", "--set",
+                   quick ? "run.t_end=0.3" : "run.t_end=0.4", "--out", ".", NULL};
+  if (vfb_column1d_commands[0].main(10, targs) != 0) return 1;
   return 0;
 }
 
@@ -245,10 +252,14 @@ during the upward acceleration.
 
 ## Speed against accuracy
 
+![L1 error of eps_s(z, t) over the last cycle against wall time, one line
+per N](02-vibrated-column/column1d-tradeoff.png)
+
 `vfb tradeoff models/column1d/vibrated-srivastava.scene --set run.t_end=0.4`
-runs $N = 25 \dots 400$ and rtol $= 10^{-3}\dots10^{-8}$ and plots the error
-of $\varepsilon_s(z,t)$ over the last cycle against the wall time
-(figures/column1d-tradeoff.png, `make figures`). The error is set by $N$
+(called above) runs $N = 25 \dots 400$ and rtol $= 10^{-3}\dots10^{-8}$ and
+plots the error of $\varepsilon_s(z,t)$ over the last cycle against the wall
+time, taking the finest run as the reference (also in
+figures/column1d-tradeoff.png, `make figures`). The error is set by $N$
 (first-order upwinding) long before rtol matters: at $N = 200$ the runs with
 rtol $10^{-3}$ and $10^{-8}$ differ by less than the grid error, and cost 0.4
 and 1.7 s. Choose the grid for accuracy, and the loosest rtol that keeps
