@@ -180,7 +180,182 @@ static int figure_main(int argc, char **argv) {
   return 0;
 }
 
+/* ---------------------------------------------------------------- trade-off */
+typedef struct {
+  double dx_mm, wall, h_mean, dp5, frac, count;
+} tradeoff_row;
+
+/* bubbles of one snapshot: cells of eps_s < thr below z_top, and the number
+ * of 4-connected groups of at least 2 cells (periodic in x) */
+static void bubbles(const vfb_field2d *f, int k, double z_top, double thr, double *frac, int *count) {
+  int nx = f->nx, nz = f->nz, n = nx * nz, inside = 0, cells = 0, groups = 0;
+  int *lab = calloc((size_t)n, sizeof(int)), *stack = malloc(sizeof(int) * (size_t)n);
+  if (!lab || !stack) {
+    free(lab);
+    free(stack);
+    *frac = NAN;
+    *count = 0;
+    return;
+  }
+  int jt = (int)(z_top / f->dz);
+  if (jt > nz) jt = nz;
+  for (int p = 0; p < jt * nx; p++) {
+    inside++;
+    if (f->data[k][p] < thr) cells++;
+  }
+  for (int p = 0; p < jt * nx; p++) {
+    if (lab[p] || f->data[k][p] >= thr) continue;
+    int top = 0, size = 0;
+    stack[top++] = p;
+    lab[p] = 1;
+    while (top) {
+      int q = stack[--top], i = q % nx, j = q / nx;
+      size++;
+      int nb[4] = {j * nx + (i + 1) % nx, j * nx + (i + nx - 1) % nx, j > 0 ? q - nx : -1, j + 1 < jt ? q + nx : -1};
+      for (int a = 0; a < 4; a++)
+        if (nb[a] >= 0 && !lab[nb[a]] && f->data[k][nb[a]] < thr) {
+          lab[nb[a]] = 1;
+          stack[top++] = nb[a];
+        }
+    }
+    if (size >= 2) groups++;
+  }
+  *frac = inside ? (double)cells / inside : 0;
+  *count = groups;
+  free(lab);
+  free(stack);
+}
+
+static int tradeoff_run(const char *run, double t_from, tradeoff_row *r) {
+  char path[4200], v[128];
+  snprintf(path, sizeof path, "%s/summary.txt", run);
+  if (vfb_summary_read(path, "wall_s", v, sizeof v)) VFB_ERROR(VFB_EINVAL, "%s: no summary.txt", run);
+  r->wall = atof(v);
+  snprintf(path, sizeof path, "%s/timeseries.dat", run);
+  FILE *f = fopen(path, "r");
+  if (!f) VFB_ERROR(VFB_EINVAL, "%s: no timeseries.dat", run);
+  char line[2048];
+  double sh = 0, re = 0, im = 0;
+  int n = 0;
+  while (fgets(line, sizeof line, f)) {
+    if (line[0] == '#') continue;
+    double t, dp, dpw, st, h;
+    if (sscanf(line, "%lf %lf %lf %lf %lf", &t, &dp, &dpw, &st, &h) != 5 || t < t_from) continue;
+    sh += h;
+    re += dp * cos(2 * M_PI * 5.0 * t);
+    im += dp * sin(2 * M_PI * 5.0 * t);
+    n++;
+  }
+  fclose(f);
+  if (n < 4) VFB_ERROR(VFB_EINVAL, "%s: fewer than 4 rows after t = %g s", run, t_from);
+  r->h_mean = sh / n;
+  r->dp5 = 2.0 * hypot(re, im) / n;
+  /* bubbles in the snapshots of the window */
+  snprintf(path, sizeof path, "%s/fields/index.txt", run);
+  f = fopen(path, "r");
+  double sf = 0, sc = 0;
+  int m = 0;
+  while (f && fgets(line, sizeof line, f)) {
+    char name[256];
+    double t;
+    if (line[0] == '#' || sscanf(line, "%255s %lf", name, &t) != 2 || t < t_from) continue;
+    char fp[4400];
+    snprintf(fp, sizeof fp, "%s/fields/%s", run, name);
+    vfb_field2d fld;
+    if (vfb_vtk_read(fp, &fld)) continue;
+    int k = vfb_field_index(&fld, "eps_s");
+    if (k >= 0) {
+      double fr;
+      int c;
+      bubbles(&fld, k, r->h_mean, 0.4, &fr, &c);
+      r->dx_mm = fld.dx * 1e3;
+      sf += fr;
+      sc += c;
+      m++;
+    }
+    vfb_vtk_free(&fld);
+  }
+  if (f) fclose(f);
+  r->frac = m ? sf / m : NAN;
+  r->count = m ? sc / m : NAN;
+  return VFB_SUCCESS;
+}
+
+static int tradeoff_main(int argc, char **argv) {
+  const char *out = "figures";
+  double t_from = 1.0;
+  const char *runs[MAX_RUNS];
+  int nrun = 0;
+  for (int i = 1; i < argc; i++) {
+    if (!strcmp(argv[i], "--out") && i + 1 < argc) out = argv[++i];
+    else if (!strcmp(argv[i], "--from") && i + 1 < argc) t_from = atof(argv[++i]);
+    else if (argv[i][0] != '-' && nrun < MAX_RUNS) runs[nrun++] = argv[i];
+    else {
+      fprintf(stderr, "usage: vfb tfm2d-tradeoff [--out DIR] [--from T] RUN_COARSE ... RUN_FINEST\n");
+      return 2;
+    }
+  }
+  if (nrun < 2) {
+    fprintf(stderr, "usage: vfb tfm2d-tradeoff [--out DIR] [--from T] RUN_COARSE ... RUN_FINEST\n");
+    return 2;
+  }
+  tradeoff_row row[MAX_RUNS];
+  for (int r = 0; r < nrun; r++)
+    if (tradeoff_run(runs[r], t_from, &row[r])) {
+      vfb_error_print();
+      return 2;
+    }
+  if (vfb_mkdir_p(out)) {
+    vfb_error_print();
+    return 6;
+  }
+  char path[4300];
+  snprintf(path, sizeof path, "%s/tfm2d-tradeoff.dat", out);
+  FILE *f = vfb_table_open(path,
+                           "tfm2d grid trade-off: time averages from t_from; errors relative to the "
+                           "finest run (last row); dp5 = plate dp amplitude at 5 Hz; bubbles: eps_s < 0.4 "
+                           "below the mean bed height (fraction of cells, groups of >= 2 cells)",
+                           "dx_mm wall_s bed_height_m dp5_Pa bubble_frac bubble_count err_height err_dp5 "
+                           "err_frac err_count");
+  if (!f) {
+    fprintf(stderr, "vfb tfm2d-tradeoff: cannot write %s\n", path);
+    return 6;
+  }
+  const tradeoff_row *ref = &row[nrun - 1];
+  for (int r = 0; r < nrun; r++)
+    fprintf(f, "%g %.4g %.6g %.6g %.6g %.4g %.4g %.4g %.4g %.4g\n", row[r].dx_mm, row[r].wall, row[r].h_mean,
+            row[r].dp5, row[r].frac, row[r].count, fabs(row[r].h_mean - ref->h_mean) / ref->h_mean,
+            fabs(row[r].dp5 - ref->dp5) / ref->dp5, ref->frac > 0 ? fabs(row[r].frac - ref->frac) / ref->frac : NAN,
+            ref->count > 0 ? fabs(row[r].count - ref->count) / ref->count : NAN);
+  fclose(f);
+  printf("%s:\n", path);
+  FILE *in = fopen(path, "r");
+  char line[1024];
+  while (in && fgets(line, sizeof line, in)) fputs(line, stdout);
+  if (in) fclose(in);
+  snprintf(path, sizeof path, "%s/tfm2d-tradeoff.gp", out);
+  FILE *g = fopen(path, "w");
+  if (!g) return 6;
+  fprintf(g, "# error against the finest run versus wall time (vfb tfm2d-tradeoff); edit and rerun\n"
+             "set terminal pngcairo size 800,560 font ',10'\nset output 'tfm2d-tradeoff.png'\n"
+             "set logscale xy\nset xlabel 'wall time [s]'\nset ylabel 'relative error vs finest grid'\n"
+             "set key top right\nset grid\n"
+             "plot 'tfm2d-tradeoff.dat' every ::0::%d using 2:($7+1e-6):(sprintf('%%g mm',$1)) with labels offset 0,1 notitle, \\\n"
+             "     '' every ::0::%d using 2:($7+1e-6) with linespoints title 'bed height', \\\n"
+             "     '' every ::0::%d using 2:($8+1e-6) with linespoints title 'dp at 5 Hz', \\\n"
+             "     '' every ::0::%d using 2:($9+1e-6) with linespoints title 'bubble fraction', \\\n"
+             "     '' every ::0::%d using 2:($10+1e-6) with linespoints title 'bubble count'\n",
+          nrun - 2, nrun - 2, nrun - 2, nrun - 2, nrun - 2);
+  fclose(g);
+  if (vfb_gnuplot(out, "tfm2d-tradeoff.gp")) {
+    vfb_error_print();
+    return 6;
+  }
+  return 0;
+}
+
 const vfb_command vfb_tfm2d_commands[] = {
     {"tfm2d-figure", "Figs. S5/S6: eps_s maps of tfm2d runs, models x phases (gnuplot)", figure_main},
+    {"tfm2d-tradeoff", "grid trade-off of tfm2d runs (4/2/1 mm): errors vs wall time (gnuplot)", tradeoff_main},
     {NULL, NULL, NULL},
 };

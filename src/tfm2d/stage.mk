@@ -32,3 +32,15 @@ paper-tfm2d: $(VFB)
 	  $(BUILD)/tfm2d-paper/figS5-schaeffer $(BUILD)/tfm2d-paper/figS5-srivastava $(BUILD)/tfm2d-paper/figS5-proposed
 	$(VFB) tfm2d-figure --out figures --name figS6-1mm --t0 9.2 --period 0.2 \
 	  $(BUILD)/tfm2d-paper/figS6-schaeffer $(BUILD)/tfm2d-paper/figS6-srivastava $(BUILD)/tfm2d-paper/figS6-proposed
+
+# The 4/2/1 mm trade-off (figS5-proposed, 10 s each; the 1 mm run takes hours):
+# figures/tfm2d-tradeoff.{dat,gp,png}. TFM2D_TRADE_T shortens it.
+TFM2D_TRADE_T ?= 10
+PAPER_TARGETS += tradeoff-tfm2d
+.PHONY: tradeoff-tfm2d
+tradeoff-tfm2d: $(VFB)
+	@mkdir -p figures $(BUILD)/tfm2d-tradeoff
+	@for dx in 0.004 0.002 0.001; do $(VFB) run models/tfm2d/figS5-proposed.scene --set grid.dx=$$dx \
+	  --set run.t_end=$(TFM2D_TRADE_T) --set output.interval=0.05 --out $(BUILD)/tfm2d-tradeoff/dx$$dx --quiet; done
+	$(VFB) tfm2d-tradeoff --out figures --from $$(awk 'BEGIN{print $(TFM2D_TRADE_T)/3}') \
+	  $(BUILD)/tfm2d-tradeoff/dx0.004 $(BUILD)/tfm2d-tradeoff/dx0.002 $(BUILD)/tfm2d-tradeoff/dx0.001
