@@ -96,7 +96,7 @@ static void eigen_report(const char *model, double *cap_out) {
   column(sc, &c);
   int n = vfb_column_size(&c);
   double *y = malloc(sizeof(double) * (size_t)n);
-  vfb_column_integration in = {1.0, 0.05, NULL, NULL, NULL};
+  vfb_column_integration in = {1.0, 0.05, NULL, NULL, NULL, 0.0};
   vfb_column_stats st;
   if (vfb_column_integrate(&c, &in, y, &st)) {
     fprintf(stderr, "%s\n", vfb_last_error());

@@ -34,6 +34,22 @@ for k in u_mf_measured eps_s_mf u_mf_wen_yu u_mf_ergun; do
   v=$(summary_value "$TMP/umf/summary.txt" $k)
   if [ -n "$v" ]; then ok "umf summary has $k ($v)"; else bad "umf summary has $k" "missing"; fi
 done
+# checkpoint and restart: the continuation agrees with an uninterrupted run
+V=models/column1d/vibrated-srivastava.scene
+CK="--set column1d.cells=40 --set column1d.figures=false --set run.checkpoint_interval=0.25 --quiet"
+expect_exit 0 "run with checkpoints" "$VFB" run $V $CK --set run.t_end=0.6 --out "$TMP/rs"
+grep -q "^t = 0.5$" "$TMP/rs/checkpoint.txt" && ok "checkpoint at t = 0.5" || bad "checkpoint" "$(head -3 "$TMP/rs/checkpoint.txt")"
+expect_exit 0 "restart to t = 1" "$VFB" run $V $CK --set run.t_end=1.0 --restart "$TMP/rs"
+expect_exit 0 "uninterrupted run to t = 1" "$VFB" run $V $CK --set run.t_end=1.0 --out "$TMP/full"
+d=$(paste <(grep -v '^#' "$TMP/rs/final.dat" | awk '{print $2}') <(grep -v '^#' "$TMP/full/final.dat" | awk '{print $2}') |
+    awk '{d = $1 - $2; if (d < 0) d = -d; if (d > m) m = d} END {print m + 0}')
+awk -v d="$d" 'BEGIN { exit !(d < 1e-3) }' && ok "restarted eps_s agrees to $d" || bad "restart agreement" "$d"
+n1=$(grep -vc '^#' "$TMP/rs/series.dat"); n2=$(grep -vc '^#' "$TMP/full/series.dat")
+[ "$n1" -eq "$n2" ] && ok "series.dat has the same $n1 rows" || bad "series rows" "$n1 vs $n2"
+expect_exit 2 "restart with other cells" "$VFB" run $V $CK --set column1d.cells=80 --set run.t_end=1.0 --restart "$TMP/rs" --out "$TMP/rs2"
+grep -Eq "^reason = .*unknowns .* allowed: a checkpoint of the same column" "$TMP/rs2/summary.txt" &&
+  ok "restart mismatch message" || bad "restart mismatch message" "$(grep reason "$TMP/rs2/summary.txt")"
+
 expect_exit 0 "tradeoff" "$VFB" tradeoff $S --grid 10,20 --rtol 1e-3,1e-4 --set run.t_end=0.2 --out "$TMP/trade"
 rows=$(grep -Ec '^[0-9]' "$TMP/trade/column1d-tradeoff.dat")
 [ "$rows" -eq 4 ] && ok "tradeoff table has 4 rows" || bad "tradeoff rows" "$rows"

@@ -63,7 +63,7 @@ static int probe_cb(void *user, double t, const double *y, const vfb_column_diag
 static int integrate(const vfb_column *c, double t_end, probe *p, vfb_column_stats *s) {
   memset(p, 0, sizeof *p);
   p->t_avg0 = 0.5 * t_end;
-  vfb_column_integration in = {t_end, 0.01, probe_cb, p, NULL};
+  vfb_column_integration in = {t_end, 0.01, probe_cb, p, NULL, 0.0};
   return vfb_column_integrate(c, &in, NULL, s);
 }
 
@@ -225,7 +225,7 @@ static void test_overpacked_stops(void **state) {
   double *y = malloc(sizeof(double) * (size_t)vfb_column_size(&c));
   vfb_column_initial(&c, y);
   y[2 * 7] = NAN;
-  vfb_column_integration in = {0.1, 0.01, NULL, NULL, y};
+  vfb_column_integration in = {0.1, 0.01, NULL, NULL, y, 0.0};
   assert_int_equal(vfb_column_integrate(&c, &in, NULL, &s), VFB_ESOLVER);
   assert_non_null(strstr(vfb_last_error(), "eps_s = nan in cell 7"));
   free(y);

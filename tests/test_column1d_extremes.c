@@ -59,7 +59,7 @@ static void extreme(const char *what, const char *extra, double t_end) {
     vfb_column c;
     column(sc, &c);
     watch w = {0, 0};
-    vfb_column_integration in = {t_end, 2e-3, watch_cb, &w, NULL};
+    vfb_column_integration in = {t_end, 2e-3, watch_cb, &w, NULL, 0.0};
     vfb_column_stats s;
     vfb_fpe_enable(); /* a NaN made anywhere is a crash, not a number */
     int st = vfb_column_integrate(&c, &in, NULL, &s);

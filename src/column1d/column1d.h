@@ -173,6 +173,7 @@ typedef struct {
   vfb_column_sample_fn sample; /* may be NULL */
   void *user;
   const double *y0;       /* initial state (NULL: vfb_column_initial) */
+  double t0;              /* start time [s] (0, or a checkpoint's time) */
 } vfb_column_integration;
 
 /* Integrate; on failure the message (vfb_last_error) names t, the cell or the

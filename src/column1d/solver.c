@@ -104,16 +104,16 @@ int vfb_column_integrate(const vfb_column *c, const vfb_column_integration *in, 
     memcpy(yv, in->y0, sizeof(double) * (size_t)n);
   else
     vfb_column_initial(c, yv);
-  if ((status = check_state(c, 0.0, yv))) goto cleanup;
+  if ((status = check_state(c, in->t0, yv))) goto cleanup;
   vfb_column_diag d;
-  vfb_column_diagnose(c, 0.0, yv, &d);
+  vfb_column_diagnose(c, in->t0, yv, &d);
   d.steps = 0;
-  if (in->sample && in->sample(in->user, 0.0, yv, &d)) goto cleanup;
+  if (in->sample && in->sample(in->user, in->t0, yv, &d)) goto cleanup;
 
   mem = CVodeCreate(CV_BDF, ctx);
   CHECK_NULL(mem, "CVodeCreate");
   CHECK_FLAG(CVodeSetErrHandlerFn(mem, err_cb, cv_msg));
-  CHECK_FLAG(CVodeInit(mem, rhs_cb, 0.0, y));
+  CHECK_FLAG(CVodeInit(mem, rhs_cb, in->t0, y));
   CHECK_FLAG(CVodeSetUserData(mem, (void *)c));
   CHECK_FLAG(CVodeSStolerances(mem, c->rtol, c->atol));
   a = SUNBandMatrix(n, 2, 2, ctx);
@@ -124,10 +124,12 @@ int vfb_column_integrate(const vfb_column *c, const vfb_column_integration *in, 
   CHECK_FLAG(CVodeSetMaxNumSteps(mem, c->max_steps));
   CHECK_FLAG(CVodeSetStopTime(mem, in->t_end));
 
-  double t = 0.0;
+  double t = in->t0;
   long nsample = (long)ceil(in->t_end / in->sample_interval - 1e-9);
-  for (long k = 1; k <= nsample; k++) {
+  long k0 = (long)floor(in->t0 / in->sample_interval + 1e-9);
+  for (long k = k0 + 1; k <= nsample; k++) {
     double tout = k == nsample ? in->t_end : k * in->sample_interval;
+    if (tout <= t) continue;
     int flag = CVode(mem, tout, y, &t, CV_NORMAL);
     if (flag < 0) {
       char *name = CVodeGetReturnFlagName(flag);

@@ -8,7 +8,7 @@
  *     column.dat   eps_s(z, t) and sigma(z, t): blocks of rows "t z eps_s sigma w_s"
  *                  separated by blank lines (gnuplot pm3d / splot)
  *     final.dat    the last profile (z eps_s sigma)
- *     cvode.txt    CVODE's statistics
+ *     checkpoint.txt  the state every run.checkpoint_interval (--restart DIR)
  *     umf.dat      ramps of U down (flow.mode = ramp, u < u_start): U dp dp/W eps_mean
  *     column1d.gp/png   space-time map of eps_s over the last two cycles, plate pressure
  *                  drop and bed surface against t (column1d.figures)
@@ -39,23 +39,159 @@ typedef struct {
   double sum_dp, sum_sigma, sum_surface;
   long n_avg;
   vfb_progress prog;
+  int have_mass0;
+  double t_skip;               /* restart: samples up to here are already written */
+  double ck_interval, next_ck; /* checkpoints */
+  char ck_path[4096];
   /* ramp samples */
   int ramp;
   long nr, cap;
   double *ru, *rdp, *reps, *rspeed;
 } run_ctx;
 
+/* Append one sample of a ramp (for the U_mf analysis). */
+static int ramp_push(run_ctx *r, double u, double dp, double eps_mean, double speed) {
+  if (r->nr == r->cap) {
+    r->cap = r->cap ? 2 * r->cap : 1024;
+    double *a = realloc(r->ru, sizeof(double) * (size_t)r->cap);
+    if (a) r->ru = a;
+    double *b = realloc(r->rdp, sizeof(double) * (size_t)r->cap);
+    if (b) r->rdp = b;
+    double *e = realloc(r->reps, sizeof(double) * (size_t)r->cap);
+    if (e) r->reps = e;
+    double *v = realloc(r->rspeed, sizeof(double) * (size_t)r->cap);
+    if (v) r->rspeed = v;
+    if (!a || !b || !e || !v) return 1;
+  }
+  r->ru[r->nr] = u;
+  r->rdp[r->nr] = dp;
+  r->reps[r->nr] = eps_mean;
+  r->rspeed[r->nr] = speed;
+  r->nr++;
+  return 0;
+}
+
+/**
+ * ## Checkpoints
+ * Every run.checkpoint_interval of simulated time (at a sample) the state and
+ * the running sums go to checkpoint.txt (written to a temporary file and
+ * renamed, so a crash leaves the previous one): `key = value` lines, then
+ * `y` and the 2N - 1 unknowns, one a line, to 17 digits. `vfb run SCENE
+ * --restart DIR` starts CVODE afresh from it (order 1 again, so the
+ * continuation agrees with an uninterrupted run to the tolerances, not bit
+ * for bit) and keeps the rows of series.dat and column.dat up to its time.
+ */
+static int checkpoint_write(const run_ctx *r, double t, const double *y) {
+  char tmp[4200];
+  snprintf(tmp, sizeof tmp, "%s.tmp", r->ck_path);
+  FILE *f = fopen(tmp, "w");
+  if (!f) return VFB_EIO;
+  int n = vfb_column_size(r->col);
+  fprintf(f, "# vfb column1d checkpoint\nt = %.17g\nn = %d\nmass0 = %.17g\nmax_drift = %.17g\n"
+             "max_eps = %.17g\nsum_dp = %.17g\nsum_sigma = %.17g\nsum_surface = %.17g\n"
+             "n_avg = %ld\ny\n",
+          t, n, r->mass0, r->max_drift, r->max_eps, r->sum_dp, r->sum_sigma, r->sum_surface,
+          r->n_avg);
+  for (int k = 0; k < n; k++) fprintf(f, "%.17g\n", y[k]);
+  int bad = ferror(f);
+  if (fclose(f) || bad || rename(tmp, r->ck_path)) return VFB_EIO;
+  return VFB_SUCCESS;
+}
+
+static int checkpoint_read(const char *dir, run_ctx *r, double *t0, double *y) {
+  char path[4200], line[256];
+  snprintf(path, sizeof path, "%s/checkpoint.txt", dir);
+  FILE *f = fopen(path, "r");
+  if (!f) VFB_ERROR(VFB_EINVAL, "--restart %s: no checkpoint.txt there; allowed: a column1d run "
+                                "folder with a checkpoint",
+                    dir);
+  int n = -1, want = vfb_column_size(r->col), got = 0, in_y = 0, lineno = 0;
+  *t0 = NAN;
+  while (fgets(line, sizeof line, f)) {
+    lineno++;
+    if (line[0] == '#') continue;
+    if (in_y) {
+      if (got < want && sscanf(line, "%lf", &y[got]) == 1) got++;
+      continue;
+    }
+    double v;
+    char key[64];
+    if (!strncmp(line, "y", 1) && (line[1] == '\n' || line[1] == 0)) {
+      in_y = 1;
+    } else if (sscanf(line, "%63s = %lf", key, &v) == 2) {
+      if (!strcmp(key, "t")) *t0 = v;
+      else if (!strcmp(key, "n")) n = (int)v;
+      else if (!strcmp(key, "mass0")) r->mass0 = v, r->have_mass0 = 1;
+      else if (!strcmp(key, "max_drift")) r->max_drift = v;
+      else if (!strcmp(key, "max_eps")) r->max_eps = v;
+      /* the time means are summed again from the rows kept (keep_rows) */
+    } else {
+      fclose(f);
+      VFB_ERROR(VFB_EINVAL, "%s:%d: cannot read '%.40s'; allowed: key = value, then y", path,
+                lineno, line);
+    }
+  }
+  fclose(f);
+  if (n != want || got != want || !isfinite(*t0))
+    VFB_ERROR(VFB_EINVAL,
+              "%s: %d unknowns (%d read) at t = %g, the scene has %d; allowed: a checkpoint of "
+              "the same column (column1d.cells)",
+              path, n, got, *t0, want);
+  return VFB_SUCCESS;
+}
+
+/* Keep the rows of DIR/name with t <= t0: copy them after the header of the
+ * freshly opened `out` (the old file is renamed first when it is the same). */
+static int keep_rows(const char *src_dir, vfb_run *run, const char *name, FILE *out, double t0,
+                     run_ctx *r) {
+  char src[4200], dst[4200], old[4300], line[1024];
+  snprintf(src, sizeof src, "%s/%s", src_dir, name);
+  vfb_run_path(run, name, dst, sizeof dst);
+  snprintf(old, sizeof old, "%s.pre-restart", dst);
+  FILE *in = fopen(!strcmp(src, dst) ? old : src, "r");
+  if (!in) return VFB_SUCCESS; /* nothing to keep */
+  while (fgets(line, sizeof line, in)) {
+    double t, v[12];
+    if (line[0] == '#') continue;
+    if (line[0] == '\n') {
+      fputs(line, out);
+      continue;
+    }
+    if (sscanf(line, "%lf", &t) != 1 || t > t0 + 1e-12) continue;
+    fputs(line, out);
+    /* series.dat: t U g dp_gas dp/W sigma_plate surface bottom eps_mean ... bed_speed */
+    if (r && sscanf(line, "%lf %lf %lf %lf %lf %lf %lf %lf %lf %lf %lf %lf %lf", &t, &v[0], &v[1],
+                    &v[2], &v[3], &v[4], &v[5], &v[6], &v[7], &v[8], &v[9], &v[10],
+                    &v[11]) == 13) {
+      if (t >= r->t_avg0 && t > 0) {
+        r->sum_dp += v[2];
+        r->sum_sigma += v[4];
+        r->sum_surface += v[5];
+        r->n_avg++;
+      }
+      if (r->ramp && ramp_push(r, v[0], v[2], v[7], v[11])) break;
+    }
+  }
+  fclose(in);
+  if (!strcmp(src, dst)) remove(old);
+  return VFB_SUCCESS;
+}
+
 static int sample_cb(void *user, double t, const double *y, const vfb_column_diag *d) {
   run_ctx *r = user;
   const vfb_column *c = r->col;
-  if (t == 0) r->mass0 = d->mass;
+  if (!r->have_mass0) {
+    r->mass0 = d->mass;
+    r->have_mass0 = 1;
+  }
+  if (t <= r->t_skip + 1e-12 && r->t_skip > 0) return 0; /* the checkpoint's own sample */
   double drift = fabs(d->mass - r->mass0) / r->mass0;
   if (drift > r->max_drift) r->max_drift = drift;
   if (d->max_eps > r->max_eps) r->max_eps = d->max_eps;
   if (r->series)
-    fprintf(r->series, "%.6f %.6g %.6g %.6g %.6g %.6g %.6g %.6g %.6g %.6g %.3e %ld\n", t, d->u, d->g,
+    fprintf(r->series, "%.6f %.6g %.6g %.6g %.6g %.6g %.6g %.6g %.6g %.6g %.3e %ld %.3g\n", t, d->u, d->g,
             d->dp_gas, d->dp_gas / c->weight, d->sigma_plate, d->surface, d->bottom, d->eps_mean,
-            d->max_eps, drift, d->steps);
+            d->max_eps, drift, d->steps, d->bed_speed);
   if (r->column) {
     for (int i = 0; i < c->n_cells; i++) {
       double wc = 0.5 * ((i > 0 ? y[2 * i - 1] : 0.0) + (i + 1 < c->n_cells ? y[2 * i + 1] : 0.0));
@@ -70,20 +206,11 @@ static int sample_cb(void *user, double t, const double *y, const vfb_column_dia
     r->sum_surface += d->surface;
     r->n_avg++;
   }
-  if (r->ramp) {
-    if (r->nr == r->cap) {
-      r->cap = r->cap ? 2 * r->cap : 1024;
-      r->ru = realloc(r->ru, sizeof(double) * (size_t)r->cap);
-      r->rdp = realloc(r->rdp, sizeof(double) * (size_t)r->cap);
-      r->reps = realloc(r->reps, sizeof(double) * (size_t)r->cap);
-      r->rspeed = realloc(r->rspeed, sizeof(double) * (size_t)r->cap);
-      if (!r->ru || !r->rdp || !r->reps || !r->rspeed) return 1;
-    }
-    r->ru[r->nr] = d->u;
-    r->rdp[r->nr] = d->dp_gas;
-    r->reps[r->nr] = d->eps_mean;
-    r->rspeed[r->nr] = d->bed_speed;
-    r->nr++;
+  if (r->ramp && ramp_push(r, d->u, d->dp_gas, d->eps_mean, d->bed_speed)) return 1;
+  if (r->ck_interval > 0 && t >= r->next_ck - 1e-12) {
+    if (checkpoint_write(r, t, y))
+      vfb_run_log(r->run, "column1d: cannot write the checkpoint %s", r->ck_path);
+    while (r->next_ck <= t + 1e-12) r->next_ck += r->ck_interval;
   }
   char extra[96];
   snprintf(extra, sizeof extra, "dp/W %.3f  max eps_s %.4f", d->dp_gas / c->weight, d->max_eps);
@@ -191,24 +318,59 @@ static int column1d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options
   double t_end = vfb_scene_num(sc, "run.t_end");
   r.t_avg0 = vfb_scene_num(sc, "column1d.average_from") * t_end;
   r.ramp = flow.mode == VFB_FLOW_RAMP && flow.u < flow.u_start;
+  int n_y = vfb_column_size(&col);
+  double *y0 = NULL, t0 = 0.0;
+  r.ck_interval = vfb_scene_num(sc, "run.checkpoint_interval");
+  vfb_run_path(run, "checkpoint.txt", r.ck_path, sizeof r.ck_path);
+  if (opt->restart) {
+    y0 = malloc(sizeof(double) * (size_t)n_y);
+    if (!y0) VFB_ERROR(VFB_ENOMEM, "column1d: out of memory");
+    int cst = checkpoint_read(opt->restart, &r, &t0, y0);
+    if (!cst && !(t0 < t_end))
+      cst = vfb_scene_fail(sc, "run.t_end",
+                           "the checkpoint is at t = %g s, the run ends at %g s; allowed: t_end > "
+                           "the checkpoint's time",
+                           t0, t_end);
+    if (cst) {
+      free(y0);
+      return cst;
+    }
+    /* the old tables of the same folder are read back after the new ones open */
+    const char *names[2] = {"series.dat", "column.dat"};
+    for (int k = 0; k < 2; k++) {
+      char src[4200], old[4300];
+      snprintf(src, sizeof src, "%s/%s", opt->restart, names[k]);
+      vfb_run_path(run, names[k], path, sizeof path);
+      snprintf(old, sizeof old, "%s.pre-restart", path);
+      if (!strcmp(src, path)) rename(src, old);
+    }
+    r.t_skip = t0;
+    vfb_run_log(run, "column1d: restart from %s/checkpoint.txt at t = %.6g s", opt->restart, t0);
+  }
+  r.next_ck = t0 + r.ck_interval;
   r.series = vfb_table_open(vfb_run_path(run, "series.dat", path, sizeof path),
                             "column1d time series; dp_gas: plate gas pressure drop without gas "
                             "hydrostatics [Pa]; W = bed weight per area",
                             "t U g dp_gas dp_over_weight sigma_plate surface bottom eps_mean "
-                            "max_eps mass_rel_drift cvode_steps");
+                            "max_eps mass_rel_drift cvode_steps bed_speed");
   r.column = vfb_table_open(vfb_run_path(run, "column.dat", path, sizeof path),
                             "eps_s(z,t): one block per sample time [s, m, -, Pa, m/s]",
                             "t z eps_s sigma w_s");
   if (!r.series || !r.column) {
     if (r.series) fclose(r.series);
     if (r.column) fclose(r.column);
+    free(y0);
     VFB_ERROR(VFB_EIO, "column1d: cannot write into %s", vfb_run_dir(run));
   }
-  vfb_progress_start(&r.prog, 0.0, t_end,
+  if (opt->restart) {
+    keep_rows(opt->restart, run, "series.dat", r.series, t0, &r);
+    keep_rows(opt->restart, run, "column.dat", r.column, t0, NULL);
+  }
+  vfb_progress_start(&r.prog, t0, t_end,
                      !opt->quiet && vfb_scene_bool(sc, "run.progress"));
-  double *y_end = malloc(sizeof(double) * (size_t)vfb_column_size(&col));
+  double *y_end = malloc(sizeof(double) * (size_t)n_y);
   vfb_column_integration in = {t_end, vfb_scene_num(sc, "column1d.sample_interval"), sample_cb,
-                               &r, NULL};
+                               &r, y0, t0};
   vfb_column_stats stats;
   int st = y_end ? vfb_column_integrate(&col, &in, y_end, &stats) : VFB_ENOMEM;
   vfb_progress_end(&r.prog);
@@ -243,6 +405,7 @@ static int column1d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options
     }
   }
   free(y_end);
+  free(y0);
   if (st == VFB_SUCCESS && r.ramp) st = umf_report(sc, run, &col, &r);
   if (vfb_scene_bool(sc, "column1d.figures") && vfb_gnuplot_available() &&
       vfb_column1d_figures(&col, vfb_run_dir(run), t_end, period))

@@ -172,7 +172,7 @@ int vfb_column_umf(const vfb_column *c0, double u_start, double ramp_time, vfb_u
   c.flow.u = 0.0;
   c.flow.t_end = ramp_time;
   umf_ctx ctx = {r, 0};
-  vfb_column_integration in = {ramp_time, ramp_time / 500.0, umf_sample, &ctx, NULL};
+  vfb_column_integration in = {ramp_time, ramp_time / 500.0, umf_sample, &ctx, NULL, 0.0};
   VFB_TRY(vfb_column_integrate(&c, &in, NULL, &r->stats));
   return vfb_umf_analyze(r, c.weight);
 }

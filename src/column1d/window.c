@@ -38,7 +38,7 @@ int vfb_column_window(const vfb_column *c, double t_end, double t0, double dt, d
   window_ctx w = {c, t0, NULL, (int)ceil((t_end - t0) / dt + 1e-9) + 2, 0};
   w.prof = malloc(sizeof(double) * (size_t)w.cap * (size_t)c->n_cells);
   if (!w.prof) VFB_ERROR(VFB_ENOMEM, "column1d: out of memory for %d profiles", w.cap);
-  vfb_column_integration in = {t_end, dt, window_cb, &w, NULL};
+  vfb_column_integration in = {t_end, dt, window_cb, &w, NULL, 0.0};
   int st = vfb_column_integrate(c, &in, NULL, stats);
   if (st) {
     free(w.prof);
