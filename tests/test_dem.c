@@ -298,10 +298,12 @@ static void test_settling_in_gas(void **state) {
                      .eps_s = &eps};
   vfb_dem_eps_s_cells(&s, 1, 1, lx, 1e-3, &eps);
   assert_rel(eps, M_PI / 6 * D * D * D / (lx * 1e-3 * ly), 1e-12);
-  s.gas = &gas;
+  assert_int_equal(vfb_dem_gas_forces(&s, &gas), 0);
   vfb_dem_forces(&s);
-  while (s.time < 2.0)
+  while (s.time < 2.0) {
     vfb_dem_step(&s);
+    assert_int_equal(vfb_dem_gas_forces(&s, &gas), 0); /* dt_cfd = dt */
+  }
   settle_par par = {eps, D};
   gsl_function fn = {settle_residual, &par};
   gsl_root_fsolver *solver = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);

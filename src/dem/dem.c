@@ -92,6 +92,7 @@ void vfb_dem_free(vfb_dem *s) {
     free(s->hist_xi[b]);
   }
   free(s->nbr);
+  free(s->f_gas);
   free(s->cell_start);
   free(s->cell_part);
   memset(s, 0, sizeof *s);
@@ -376,19 +377,12 @@ static int forces(vfb_dem *s, bool rebuild) {
     if (slot > maxc) maxc = slot;
     for (int k = 0; k < 3; k++)
       s->fc[3 * i + k] = fi[k] - fg[k];
-    /* gas: drag and the pressure-gradient force (only when a scene has gas) */
-    if (s->gas) {
-      const vfb_dem_gas *g = s->gas;
-      int cx = (int)floor(xi_[0] / g->dx), cz = (int)floor(xi_[2] / g->dz);
-      cx = cx < 0 ? 0 : (cx >= g->nx ? g->nx - 1 : cx);
-      cz = cz < 0 ? 0 : (cz >= g->nz ? g->nz - 1 : cz);
-      int c = cz * g->nx + cx;
-      double fd[3], ugc[3] = {g->u_g[0], g->u_g[1], g->u_gz ? g->u_gz[c] : g->u_g[2]};
-      vfb_dem_drag_force(g->drag_model, g->rho_g, g->mu_g, 2.0 * ri, g->eps_s[c], ugc, vi, fd);
-      double vol = 4.0 / 3.0 * M_PI * ri * ri * ri;
-      fi[0] += fd[0];
-      fi[1] += fd[1];
-      fi[2] += fd[2] - vol * (g->dpdz ? g->dpdz[c] : g->dp_dz);
+    /* gas: drag + pressure-gradient force, computed once per gas step
+     * (vfb_dem_gas_forces) and held over the DEM sub-steps */
+    if (s->f_gas) {
+      fi[0] += s->f_gas[3 * i];
+      fi[1] += s->f_gas[3 * i + 1];
+      fi[2] += s->f_gas[3 * i + 2];
     }
     for (int k = 0; k < 3; k++) {
       s->f[3 * i + k] = fi[k];

@@ -117,7 +117,7 @@ typedef struct {
   double dt, time;
   long steps;
   vfb_dem_law law;
-  vfb_dem_gas *gas;
+  double *f_gas; /* gas force on each particle (3n), NULL without gas */
   /* neighbours */
   double skin; /* [m] */
   int *nbr, nbr_cap, *nbr_n;
@@ -170,6 +170,12 @@ void vfb_dem_eps_s_cells(const vfb_dem *s, int nx, int nz, double dx, double dz,
 void vfb_dem_drag_force(int drag_model, double rho_g, double mu_g, double d_p, double eps_s,
                         const double u_g[3], const double v_p[3], double f[3]);
 
+/* The gas force on every particle, F = drag + (-V_p dp/dz) with the gas of
+ * `gas` (uniform, or per cell for a column gas), into s->f_gas (allocated on
+ * the first call). Called once per gas step: the DEM sub-steps hold it, as
+ * CFD-DEM codes do. VFB_ENOMEM when the array cannot be allocated. */
+int vfb_dem_gas_forces(vfb_dem *s, const vfb_dem_gas *gas);
+
 /* Column gas: each column of cells carries the superficial flux U straight
  * up, u_g,z = U / eps_g per cell; the gas momentum balance without inertia,
  * 0 = -eps_g dp/dz - f_d - eps_g rho_g g, with f_d the drag per unit volume on
@@ -183,5 +189,7 @@ int vfb_dem_read_csv(const char *path, double **rows, int *n);
 int vfb_dem_write_csv(const vfb_dem *s, const char *path);
 /* Legacy VTK polydata: points with velocity, radius, contact force over weight. */
 int vfb_dem_write_vtk(const vfb_dem *s, const char *path);
+/* Read one back: 4 values a particle (x, z, radius, force_over_weight). */
+int vfb_dem_read_vtk(const char *path, double **xzrf, int *n, double *time);
 
 #endif

@@ -9,6 +9,9 @@
 
 #include "closures/closures.h"
 #include "core/constants.h"
+#include "core/status.h"
+
+#include <stdlib.h>
 
 #include <math.h>
 #include <string.h>
@@ -80,4 +83,31 @@ void vfb_dem_gas_column_update(const vfb_dem *s, vfb_dem_gas *gas, double u_supe
     double eps_g = fmax(1.0 - gas->eps_s[c], VFB_EPS_G_FLOOR);
     gas->dpdz[c] = -gas->dpdz[c] / (cell_volume * eps_g) - gas->rho_g * g;
   }
+}
+
+static inline int cell_of(const vfb_dem_gas *gas, const double *x) {
+  int cx = (int)floor(x[0] / gas->dx), cz = (int)floor(x[2] / gas->dz);
+  cx = cx < 0 ? 0 : (cx >= gas->nx ? gas->nx - 1 : cx);
+  cz = cz < 0 ? 0 : (cz >= gas->nz ? gas->nz - 1 : cz);
+  return cz * gas->nx + cx;
+}
+
+int vfb_dem_gas_forces(vfb_dem *s, const vfb_dem_gas *gas) {
+  if (!s->f_gas) {
+    s->f_gas = calloc(3 * (size_t)(s->cap > 0 ? s->cap : 1), sizeof(double));
+    if (!s->f_gas) VFB_ERROR(VFB_ENOMEM, "dem: out of memory for the gas forces");
+  }
+#pragma omp parallel for schedule(static) if (s->n > 512)
+  for (int i = 0; i < s->n; i++) {
+    int c = cell_of(gas, s->x + 3 * i);
+    double ug[3] = {gas->u_g[0], gas->u_g[1], gas->u_gz ? gas->u_gz[c] : gas->u_g[2]}, fd[3];
+    double r = s->r[i];
+    vfb_dem_drag_force(gas->drag_model, gas->rho_g, gas->mu_g, 2 * r, gas->eps_s[c], ug,
+                       s->v + 3 * i, fd);
+    double vol = 4.0 / 3.0 * M_PI * r * r * r;
+    s->f_gas[3 * i] = fd[0];
+    s->f_gas[3 * i + 1] = fd[1];
+    s->f_gas[3 * i + 2] = fd[2] - vol * (gas->dpdz ? gas->dpdz[c] : gas->dp_dz);
+  }
+  return VFB_SUCCESS;
 }

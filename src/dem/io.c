@@ -129,3 +129,41 @@ int vfb_dem_write_vtk(const vfb_dem *s, const char *path) {
   if (fclose(f)) VFB_ERROR(VFB_EIO, "%s: write failed", path);
   return VFB_SUCCESS;
 }
+
+int vfb_dem_read_vtk(const char *path, double **xzrf, int *n, double *time) {
+  FILE *f = fopen(path, "r");
+  if (!f) VFB_ERROR(VFB_EIO, "%s: cannot open: %s", path, strerror(errno));
+  char line[512];
+  int np = -1;
+  double t = NAN;
+  double *buf = NULL;
+  while (fgets(line, sizeof line, f)) {
+    if (!strncmp(line, "TIME", 4)) {
+      if (fgets(line, sizeof line, f)) t = atof(line);
+    } else if (sscanf(line, "POINTS %d", &np) == 1) {
+      buf = malloc((size_t)(np > 0 ? np : 1) * 4 * sizeof(double));
+      if (!buf) break;
+      for (int i = 0; i < np; i++) {
+        double y;
+        if (fscanf(f, "%lf %lf %lf", buf + 4 * i, &y, buf + 4 * i + 1) != 3) { np = -2; break; }
+      }
+    } else if (buf && !strncmp(line, "SCALARS radius", 14)) {
+      if (!fgets(line, sizeof line, f)) break;
+      for (int i = 0; i < np; i++)
+        if (fscanf(f, "%lf", buf + 4 * i + 2) != 1) np = -2;
+    } else if (buf && !strncmp(line, "SCALARS force_over_weight", 25)) {
+      if (!fgets(line, sizeof line, f)) break;
+      for (int i = 0; i < np; i++)
+        if (fscanf(f, "%lf", buf + 4 * i + 3) != 1) np = -2;
+    }
+  }
+  fclose(f);
+  if (!buf || np < 0) {
+    free(buf);
+    VFB_ERROR(VFB_EINVAL, "%s: not a vfb dem particle snapshot; allowed: particles/NNNNN.vtk", path);
+  }
+  *xzrf = buf;
+  *n = np;
+  *time = t;
+  return VFB_SUCCESS;
+}

@@ -33,7 +33,9 @@
 typedef struct {
   double t0, t1;       /* averaging window */
   double wall[4][3];   /* time integral of the wall forces */
-  double eps_s, h_bed; /* time integral of bulk eps_s and bed height */
+  double eps_s, h_bed; /* sums of bulk eps_s and bed height over the samples */
+  double fow_mean, fow_max; /* sums of the mean and the largest contact force / weight */
+  int samples;
   double time;         /* integrated time */
 } averages;
 
@@ -197,6 +199,7 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
   memset(&gas, 0, sizeof gas);
   double dt_cfd = vfb_scene_num(sc, "dem.dt_cfd");
   bool column_gas = vfb_scene_is(sc, "dem.gas", "column");
+  bool any_gas = !vfb_scene_is(sc, "dem.gas", "none");
   vfb_flow flow;
   memset(&flow, 0, sizeof flow);
   if (column_gas && (st = vfb_flow_from_scene(sc, &flow))) {
@@ -236,7 +239,14 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
       vfb_run_log(run, "column gas: U = %.4g m/s (U_mf = %.4g m/s, %s)", vfb_flow_u(&flow, 0),
                   flow.u_mf, flow.u_mf_how);
     }
-    s.gas = &gas;
+    if ((st = vfb_dem_gas_forces(&s, &gas))) {
+      vfb_run_fail(run, vfb_last_error());
+      free(gas.eps_s);
+      free(gas.u_gz);
+      free(gas.dpdz);
+      vfb_dem_free(&s);
+      return st;
+    }
   }
 
   double t_r = vfb_dem_rayleigh_time(0.5 * d * (1 - vfb_scene_num(sc, "dem.d_spread")), law.rho_p,
@@ -293,13 +303,14 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
   for (long k = 0; k <= n_steps; k++) {
     if (k > 0) {
       s.g = gravity ? vfb_gravity(&vib, s.time + s.dt) : 0.0;
-      if (s.gas && k % cfd_every == 0) {
+      if (any_gas && k % cfd_every == 0) {
         if (column_gas)
           vfb_dem_gas_column_update(&s, &gas, vfb_flow_u(&flow, s.time), s.g);
         else {
           vfb_dem_eps_s_cells(&s, gas.nx, gas.nz, gas.dx, gas.dz, gas.eps_s);
           gas.dp_dz = -gas.rho_g * s.g;
         }
+        if ((st = vfb_dem_gas_forces(&s, &gas))) goto fail;
       }
       if ((st = vfb_dem_step(&s))) goto fail;
     }
@@ -329,6 +340,19 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
     if (k % stats_every == 0 && series_dat) {
       double h, eb;
       bed_stats(&s, &h, &eb);
+      if (k >= avg_from) {
+        double fm = 0, fx = 0;
+        for (int i = 0; i < s.n; i++) {
+          double fow = s.fc_sum[i] / (s.m[i] * VFB_G0_EARTH);
+          fm += fow / s.n;
+          fx = fmax(fx, fow);
+        }
+        avg.h_bed += h;
+        avg.eps_s += eb;
+        avg.fow_mean += fm;
+        avg.fow_max += fx;
+        avg.samples++;
+      }
       fprintf(series_dat, "%.9g %.6g %.6g %.6g %.6g %.6g %.6g %.6g %.6g\n", s.time, s.g,
               vfb_dem_kinetic_energy(&s), h, s.wall_force[0][2],
               s.wall_force[1][2] + s.wall_force[2][2], weight * s.g,
@@ -369,7 +393,14 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
       vfb_run_log(run, "the particles did not separate before t_end");
       vfb_run_summary_str(run, "restitution_measured", "nan");
     }
-  } else if (avg.time > 0 && gravity) {
+  } else if (avg.samples > 0) {
+    /* window means: bed height (expansion), contact force over weight */
+    vfb_run_summary_num(run, "bed_height_mean_m", avg.h_bed / avg.samples);
+    vfb_run_summary_num(run, "eps_s_bulk_mean", avg.eps_s / avg.samples);
+    vfb_run_summary_num(run, "force_over_weight_mean", avg.fow_mean / avg.samples);
+    vfb_run_summary_num(run, "force_over_weight_max_mean", avg.fow_max / avg.samples);
+  }
+  if (!pair && avg.time > 0 && gravity && vib.amplitude == 0) {
     double w = weight * vfb_gravity(&vib, s.time);
     double bottom = -avg.wall[0][2] / avg.time,
            walls = -(avg.wall[1][2] + avg.wall[2][2]) / avg.time;
@@ -426,4 +457,4 @@ static void dem_check(const vfb_scene *sc, FILE *out) {
 }
 
 const vfb_stage vfb_stage_dem = {"dem", dem_run, dem_check};
-const vfb_command vfb_dem_commands[] = {{NULL, NULL, NULL}};
+
