@@ -1,5 +1,5 @@
 # Rules of the tfm2d stage (included at the end of the Makefile).
-#   make figures : Figs. S5 and S6 at classroom resolution (4 mm, 2 s per run,
+#   make figures : Figs. S5 and S6 at classroom resolution (4 mm, 5 s per run,
 #                  six runs, two at a time: a few minutes on 2 cores)
 #   make bench   : cell-updates/s on the 1 mm Table S4 grid and the 4 mm
 #                  classroom scene for 10 s (medians of 3 runs)
@@ -15,10 +15,10 @@ PAPER_TARGETS  += paper-tfm2d
 figures-tfm2d: $(VFB)
 	@mkdir -p figures $(TFM2D_FIG)
 	@printf '%s\n' $(TFM2D_SCENES) | xargs -P 2 -I{} $(VFB) run models/tfm2d/{}.scene \
-	  --set grid.dx=0.004 --set run.t_end=2 --set output.interval=0.025 --out $(TFM2D_FIG)/{} --quiet
-	$(VFB) tfm2d-figure --out figures --name figS5 --t0 1.6 --period 0.2 \
+	  --set grid.dx=0.004 --set run.t_end=5 --set output.interval=0.025 --out $(TFM2D_FIG)/{} --quiet
+	$(VFB) tfm2d-figure --out figures --name figS5 --t0 4.6 --period 0.2 \
 	  $(TFM2D_FIG)/figS5-schaeffer $(TFM2D_FIG)/figS5-srivastava $(TFM2D_FIG)/figS5-proposed
-	$(VFB) tfm2d-figure --out figures --name figS6 --t0 1.6 --period 0.2 \
+	$(VFB) tfm2d-figure --out figures --name figS6 --t0 4.6 --period 0.2 \
 	  $(TFM2D_FIG)/figS6-schaeffer $(TFM2D_FIG)/figS6-srivastava $(TFM2D_FIG)/figS6-proposed
 
 bench-tfm2d: $(VFB)
