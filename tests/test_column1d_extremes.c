@@ -98,6 +98,54 @@ static void test_dense_start(void **state) {
   extreme("eps_s,init = 0.62", "[bed]\neps_s_init = 0.62\n[flow]\nu = 0\n", 0.3);
 }
 
+/**
+ * ## Lift-off: a gas gap opens under the bed and closes again
+ * Gamma = 2 (A = 20 mm at 5 Hz): for part of each cycle the plate-frame
+ * gravity points up (g(t) < 0 for sin(2 pi f t) < -1/2) and, with the gas at
+ * U = U_mf feeding the gap from below, the bed leaves the plate: the bottom
+ * cell empties and the bed's lower edge rises by millimetres, then the bed
+ * lands. The run reaches its end with the mass conserved.
+ */
+typedef struct {
+  double max_bottom, min_eps0, mass0, max_drift;
+  int started;
+} gap_watch;
+
+static int gap_cb(void *user, double t, const double *y, const vfb_column_diag *d) {
+  (void)t;
+  gap_watch *w = user;
+  if (!w->started) {
+    w->mass0 = d->mass;
+    w->min_eps0 = 1;
+    w->started = 1;
+  }
+  w->max_bottom = fmax(w->max_bottom, d->bottom);
+  w->min_eps0 = fmin(w->min_eps0, y[0]);
+  w->max_drift = fmax(w->max_drift, fabs(d->mass / w->mass0 - 1));
+  return 0;
+}
+
+static void test_lift_off(void **state) {
+  (void)state;
+  vfb_scene *sc = scene("proposed", "[vibration]\nfrequency = 5\n"
+                                    "amplitude = 0.02\n[flow]\nu_over_umf = 1\nu_mf_model = value\n"
+                                    "u_mf_value = 0.0425\n");
+  vfb_column c;
+  column(sc, &c);
+  c.n_cells = 80; /* 2 mm cells: the gap spans cells */
+  c.dz = c.length / c.n_cells;
+  gap_watch w = {0, 1, 0, 0, 0};
+  vfb_column_integration in = {0.6, 2e-3, gap_cb, &w, NULL, 0.0};
+  vfb_column_stats s;
+  if (vfb_column_integrate(&c, &in, NULL, &s)) fail_msg("%s", vfb_last_error());
+  print_message("Gamma = %.2f: gap up to %.2f mm, bottom cell down to eps_s = %.4f, %ld steps\n",
+                vfb_vibration_gamma(&c.vib), 1e3 * w.max_bottom, w.min_eps0, s.steps);
+  assert_true(w.max_bottom > 2e-3);
+  assert_true(w.min_eps0 < 0.05);
+  assert_true(w.max_drift < 1e-10);
+  vfb_scene_free(sc);
+}
+
 /* The window error of runs against the finest, over the last 0.2 s (one cycle). */
 static void convergence(const char *model, int n_ref, const int *grids, const double *rtols,
                         int m, double rtol_ref, double min_order) {
@@ -165,7 +213,8 @@ static void test_convergence_rtol(void **state) {
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_gamma_10),         cmocka_unit_test(test_u_up_to_5_umf),
-      cmocka_unit_test(test_dense_start),      cmocka_unit_test(test_convergence_grid),
+      cmocka_unit_test(test_dense_start),      cmocka_unit_test(test_lift_off),
+      cmocka_unit_test(test_convergence_grid),
       cmocka_unit_test(test_convergence_rtol),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
