@@ -1,0 +1,235 @@
+/** # Lesson 6: the particles themselves (soft-sphere DEM)
+
+The two-fluid model of lessons 4 and 5 treats the bed as a continuum. Guo et
+al. (PNAS 2021) also ran *discrete* simulations (CFD-DEM, SI Table S2):
+every bead is a sphere that moves by Newton's laws and touches its
+neighbours through a contact law. vfb's dem stage is a compact version of
+that: spheres with Hertz-Mindlin contacts in the form LIGGGHTS uses, a
+velocity-Verlet integrator, linked cells with Verlet lists, a slab that is
+periodic in x with walls at the bottom and in the depth, and the oscillating
+gravity of the vibrated plate.
+
+In this lesson we (1) collide two beads and see the contact law at work,
+(2) see why the time step must be a small fraction of the Rayleigh time,
+(3) let one bead settle in still gas to its terminal velocity, and (4) pour
+a small slab and weigh it on its walls. Fig. S3 itself takes minutes and is
+made by `make figures-dem-figS3`.
+*/
+#include "closures/closures.h"
+#include "core/constants.h"
+#include "core/output.h"
+#include "core/status.h"
+#include "dem/dem.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+static int failures = 0;
+static void check(int ok, const char *what) {
+  printf("%s %s\n", ok ? "ok  " : "FAIL", what);
+  if (!ok) failures++;
+}
+
+/** ## 1. Contact mechanics
+
+Two spheres of radius $R$ that overlap by $\delta$ push each other apart
+with the Hertz force; LIGGGHTS (`model hertz tangential history`) adds a
+dashpot whose strength follows from the restitution coefficient $e$:
+$$F_n = \tfrac43 Y^*\sqrt{R^*\delta}\,\delta - \gamma_n v_n,\qquad
+\gamma_n = -2\sqrt{5/6}\,\beta\sqrt{2Y^*\sqrt{R^*\delta}\,m^*},\qquad
+\beta = \frac{\ln e}{\sqrt{\ln^2 e + \pi^2}},$$
+with $Y^* = E/(2(1-\nu^2))$, $R^* = R/2$, $m^* = m/2$ for equal beads. The
+tangential force is a spring on the accumulated tangential displacement,
+capped by Coulomb's $\mu |F_n|$. Table S2 beads are very soft
+($E = 10^6$ Pa, about 1/70000 of real glass) so that the time step can be
+large. We collide two of them head-on at the plate speed $2\pi f A = 0.25$
+m/s and record the force against the overlap. */
+static vfb_dem_law table_s2(double e) {
+  vfb_dem_law law = {.young = 1e6, .poisson = 0.22, .restitution = e, .friction = 0.35,
+                     .rho_p = 2500};
+  vfb_dem_law_init(&law);
+  return law;
+}
+
+static const double D = 238e-6; /* bead diameter [m] */
+
+/* Head-on collision at relative speed v with time step dt; returns e measured,
+ * the contact duration, and (when f != NULL) writes delta and F_n. */
+static void collide(double e, double v, double dt, double *e_out, double *t_out, FILE *f) {
+  vfb_dem_law law = table_s2(e);
+  vfb_dem s;
+  if (vfb_dem_init(&s, 2, 0.01, 0.004, 0.004, false, &law, dt, 0.2 * D)) exit(1);
+  s.g = 0;
+  double xa[3] = {0.005 - 0.51 * D, 0.002, 0.002}, xb[3] = {0.005 + 0.51 * D, 0.002, 0.002};
+  double va[3] = {0.5 * v, 0, 0}, vb[3] = {-0.5 * v, 0, 0};
+  vfb_dem_add(&s, xa, va, D);
+  vfb_dem_add(&s, xb, vb, D);
+  vfb_dem_forces(&s);
+  double t_on = -1;
+  for (long k = 0; k < 100000000; k++) {
+    vfb_dem_step(&s);
+    double delta = D - (s.x[3] - s.x[0]);
+    if (delta > 0 && t_on < 0) t_on = s.time;
+    if (delta > 0 && f) fprintf(f, "%.6g %.6g\n", delta / D * 100, -s.fc[3] * 1e3);
+    if (delta <= 0 && t_on > 0) {
+      *t_out = s.time - t_on;
+      break;
+    }
+  }
+  *e_out = (s.v[3] - s.v[0]) / v;
+  vfb_dem_free(&s);
+}
+
+int main(void) {
+  const int quick = getenv("VFB_NOTEBOOK_TEST") != NULL;
+  vfb_dem_law law = table_s2(0.97);
+  double m = 2500 * M_PI / 6 * D * D * D;
+  FILE *f = vfb_table_open("collision.dat", "head-on collision at 0.25 m/s, e = 0.5 and 0.97",
+                           "delta_pct F_n_mN");
+  double e97, t97, e50, t50;
+  collide(0.97, 0.25, 1e-7, &e97, &t97, f);
+  fprintf(f, "\n\n");
+  collide(0.5, 0.25, 1e-7, &e50, &t50, f);
+  fclose(f);
+  double t_h = vfb_dem_hertz_time(0.5 * m, 0.25 * D, law.y_star, 0.25);
+  printf("e = 0.97: measured %.4f, contact %.3g s (Hertz theory %.3g s)\n", e97, t97, t_h);
+  printf("e = 0.50: measured %.4f, contact %.3g s\n", e50, t50);
+  check(fabs(e97 - 0.97) < 0.005 && fabs(e50 - 0.5) < 0.005, "restitution within 0.005 of e");
+  check(fabs(t97 / t_h - 1) < 0.05, "contact time within 5 % of Hertz");
+
+  /** The loop in the force-overlap plane is the energy the dashpot takes: a
+  thin loop at e = 0.97, a fat one at e = 0.5. The overlap reaches ~3 % of
+  the diameter at this modest speed, because the beads are soft. The force is
+  slightly negative just before the beads part: the dashpot pulls (LIGGGHTS
+  without `limitForce`). */
+  FILE *gp = fopen("collision.gp", "w");
+  fprintf(gp, "set terminal pngcairo size 800,500\nset output 'collision.png'\n"
+              "set xlabel 'overlap / d (%%)'\nset ylabel 'normal force (mN)'\nset grid\n"
+              "plot 'collision.dat' index 0 with lines lw 2 title 'e = 0.97', "
+              "'' index 1 with lines lw 2 title 'e = 0.5'\n");
+  fclose(gp);
+  if (vfb_gnuplot_available()) check(vfb_gnuplot(".", "collision.gp") == 0, "collision.png");
+
+  /** ![Force against overlap during a head-on collision](collision.png)
+
+  ## 2. The time step
+
+  A contact lasts $t_H \approx 2.87\,(m^{*2}/(R^* Y^{*2} v))^{1/5}$, 82 µs
+  at 0.25 m/s, and the integrator must resolve it. The usual yardstick is the
+  Rayleigh time of a surface wave across a particle,
+  $t_R = \pi R\sqrt{\rho/G}/(0.1631\nu + 0.8766)$, 32 µs for these beads;
+  Table S2's $\Delta t = 2\times10^{-6}$ s is 6 % of it. vfb refuses a scene
+  whose dt exceeds `dem.dt_max_rayleigh` (0.2) of $t_R$. Let us measure what
+  a coarser step does to the restitution of one collision. */
+  double t_r = vfb_dem_rayleigh_time(0.5 * D, 2500, 1e6, 0.22);
+  printf("\nRayleigh time %.3g s; Table S2 dt = 2e-6 s is %.3f t_R\n", t_r, 2e-6 / t_r);
+  printf("%10s %10s %12s\n", "dt/t_R", "e", "t_c/t_H");
+  const double fracs[] = {0.01, 0.05, 0.1, 0.2, 0.4};
+  double e_first = 0, e_last = 0;
+  for (int k = 0; k < 5; k++) {
+    double e, t;
+    collide(0.97, 0.25, fracs[k] * t_r, &e, &t, NULL);
+    printf("%10.2f %10.5f %12.4f\n", fracs[k], e, t / t_h);
+    if (k == 0) e_first = e;
+    e_last = e;
+  }
+  check(fabs(e_first - 0.97) < 0.002, "fine step: e = 0.97");
+  printf("at 0.4 t_R the restitution is off by %.3f\n", e_last - 0.97);
+
+  /** A binary collision is forgiving: even at 0.4 t_R (about 6 steps a
+  contact) the restitution is off by only ~0.001, and the duration by a few
+  per cent (it is measured in whole steps). The time step is limited by the
+  dense bed instead, where every bead has ~6 enduring contacts and a coarse
+  step lets the stiff springs ring and pump energy; at 6 % of t_R the
+  weight balance of section 4 closes to 0.1 %. The trade made by Table S2 is
+  the stiffness: $t_R \propto E^{-1/2}$, so a softer bead allows a larger
+  step, at the price of larger overlaps ($\delta \propto E^{-2/5}$ at a
+  given impact speed) and slower elastic waves. `make figures-dem-tradeoff`
+  measures it on a vibrated slab (figures/dem-tradeoff.png).
+
+  ## 3. Coupling with the gas
+
+  In CFD-DEM the gas is solved on cells of a few particle diameters (1 mm
+  here); each cell's solids fraction comes from the particles (vfb: each
+  particle's volume goes to the cell of its centre), and each particle feels
+  the drag of the two-fluid coefficient $\beta$ shared among the particles
+  of its cell, plus the pressure gradient:
+  $$\mathbf F_d = \frac{\beta V_p}{\varepsilon_s}(\mathbf u_g - \mathbf v_p),\qquad
+    \mathbf F_p = -V_p\nabla p.$$
+  A lone bead falling in still air must reach the terminal velocity of the
+  drag law. (The full coupling to the tfm2d gas solver is not done; vfb's
+  `dem.gas = column` carries the flux straight up each column.) */
+  {
+    vfb_dem s;
+    double lx = 1e-3, ly = 2e-3, eps = 0;
+    if (vfb_dem_init(&s, 1, lx, ly, 1.0, false, &law, 1e-5, 1e3)) return 1;
+    double x[3] = {0.5e-3, 1e-3, 50.0}, v[3] = {0, 0, 0};
+    vfb_dem_add(&s, x, v, D);
+    vfb_dem_gas gas = {.rho_g = 1.2, .mu_g = 1.8e-5, .drag_model = VFB_DRAG_GIDASPOW,
+                       .dp_dz = -1.2 * VFB_G0_EARTH, .nx = 1, .nz = 1, .dx = lx, .dz = 1e-3,
+                       .eps_s = &eps};
+    vfb_dem_eps_s_cells(&s, 1, 1, lx, 1e-3, &eps);
+    vfb_dem_gas_forces(&s, &gas);
+    vfb_dem_forces(&s);
+    FILE *fs = vfb_table_open("settling.dat", "one bead settling in still air", "t_s v_m_per_s");
+    while (s.time < 1.5) {
+      vfb_dem_step(&s);
+      vfb_dem_gas_forces(&s, &gas);
+      if (s.steps % 500 == 0) fprintf(fs, "%.4g %.6g\n", s.time, -s.v[2]);
+    }
+    fclose(fs);
+    vfb_umf_params up = {.d_p = D, .rho_p = 2500, .rho_g = 1.2, .mu_g = 1.8e-5, .g = VFB_G0_EARTH};
+    double vt = vfb_terminal_velocity(&up);
+    printf("\nsettling bead: %.4f m/s after 1.5 s; Wen-Yu terminal velocity %.4f m/s\n", -s.v[2], vt);
+    check(fabs(-s.v[2] / vt - 1) < 0.02, "terminal velocity within 2 %");
+    vfb_dem_free(&s);
+  }
+
+  /** ## 4. A settled slab on its walls
+
+  We pour beads at random into a 2 mm deep slab and let them settle. At rest
+  the floor and the two side walls must carry the weight together; the side
+  walls take a share through friction (the Janssen effect), which grows with
+  the depth of the bed relative to the 2 mm gap. */
+  {
+    int n = quick ? 150 : 600;
+    vfb_dem s;
+    vfb_dem_law lw = table_s2(0.97);
+    if (vfb_dem_init(&s, n, 2.5e-3, 2e-3, 0.03, false, &lw, 2e-6, 0.15 * D)) return 1;
+    double h_ins = n * M_PI / 6 * D * D * D / (2.5e-3 * 2e-3 * 0.25);
+    vfb_dem_insert_random(&s, n, D, 0, 0, h_ins, 1, 0.02 * D);
+    vfb_dem_forces(&s);
+    double t_end = quick ? 0.04 : 0.08, window = 0.01, bottom = 0, walls = 0, tw = 0;
+    while (s.time < t_end) {
+      vfb_dem_step(&s);
+      if (s.time > t_end - window) {
+        bottom -= s.wall_force[0][2] * s.dt;
+        walls -= (s.wall_force[1][2] + s.wall_force[2][2]) * s.dt;
+        tw += s.dt;
+      }
+    }
+    double w = 0;
+    for (int i = 0; i < s.n; i++) w += s.m[i] * VFB_G0_EARTH;
+    printf("\nslab of %d beads: floor %.4f W, side walls %.4f W, together %.4f W\n", s.n,
+           bottom / tw / w, walls / tw / w, (bottom + walls) / tw / w);
+    check(fabs((bottom + walls) / tw / w - 1) < 0.02, "floor + walls carry the weight");
+    vfb_dem_free(&s);
+  }
+
+  /** ## 5. Fig. S3 and the DEM beside the two-fluid model
+
+  `models/dem/figS3.scene` vibrates a 10,000-bead slab at f = 5 Hz, A = 8 mm
+  with U = 1.39 U_mf, and `vfb dem-figure` draws the beads coloured by the
+  sum of their contact forces over their weight at eight phases of two
+  cycles: the force chains that carry the bed light up while the plate
+  pushes it and fade when the bed is thrown up. Its run folder has eps_s
+  fields on the 1 mm grid in the same format as tfm2d's, so
+  `vfb analyze runs/figS3` computes the same bubble statistics for both.
+  What this compact DEM cannot show yet is the bubbling itself: with the
+  column stand-in the gas cannot go around a dense region, so it lifts the
+  bed as a whole, where the coupled CFD-DEM of the paper forms bubbles.
+  */
+  printf("\n%d check(s) failed\n", failures);
+  return failures ? 1 : 0;
+}
