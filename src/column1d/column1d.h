@@ -50,9 +50,13 @@
  *   - \varepsilon_s(\rho_s - \rho_g)\,g(t) - \frac{\partial\sigma}{\partial z}$$
  * g(t) = 9.81 + (2 pi f)^2 A sin(2 pi f t) (the SI's oscillating gravity in the
  * plate frame). We drop the convective acceleration w dw/dz (the bed moves
- * nearly as a block: small next to the plate accelerations; say so in
- * results). On face j, eps_s = (eps_{j-1} + eps_j)/2; the solids inertia uses
+ * nearly as a block: small next to the plate accelerations). On face j,
+ * eps_s = (eps_{j-1} + eps_j)/2; the solids inertia uses
  * max(eps_s, column1d.eps_s_inertia_floor) so that empty faces stay regular.
+ * The drag of a face is eps_s D(eps_pack) (U - w) with the coefficient per
+ * unit solids volume D = beta/(eps_s eps_g^2) at the packing of the denser
+ * neighbour (a smooth maximum, width VFB_COLUMN_PACK_WIDTH): the solids of a
+ * partly filled surface cell sit packed as in the bed (model.c).
  *
  * sigma is the solids normal stress (compression positive) in each cell:
  * $$\sigma = p_{kin}(\varepsilon_s,\Theta) + p_f - \nu_n\,\frac{\partial w}{\partial z},\quad
