@@ -114,6 +114,41 @@ static void test_static_srivastava(void **state) {
 }
 
 /**
+ * ## A bed riding on the vibrated plate
+ * Gamma = 0.45 (Table S4), U = 0: the packed bed moves with the plate. In the
+ * plate frame its weight is W g(t)/g0, carried by the plate's solids stress
+ * and the gas: sigma_plate + dp_gas = W g(t)/9.81 at every instant, up to the
+ * bed's own (elastic) accelerations; checked to 2 % over the second half
+ * second (measured: 0.9 % at most).
+ */
+typedef struct {
+  double w, t0, max_dev;
+} ride;
+
+static int ride_cb(void *user, double t, const double *y, const vfb_column_diag *d) {
+  (void)y;
+  ride *r = user;
+  if (t < r->t0) return 0;
+  double dev = fabs((d->sigma_plate + d->dp_gas) / (r->w * d->g / VFB_G0_EARTH) - 1.0);
+  if (dev > r->max_dev) r->max_dev = dev;
+  return 0;
+}
+
+static void test_riding_bed(void **state) {
+  (void)state;
+  vfb_scene *sc = scene_n(80, "[flow]\nu = 0\n[vibration]\namplitude = 4.5e-3\n");
+  vfb_column c;
+  column(sc, &c);
+  ride r = {c.weight, 0.6, 0};
+  vfb_column_integration in = {1.0, 2e-3, ride_cb, &r, NULL, 0.0};
+  vfb_column_stats s;
+  if (vfb_column_integrate(&c, &in, NULL, &s)) fail_msg("%s", vfb_last_error());
+  print_message("riding bed: max |(sigma_plate + dp)/(W g(t)/g0) - 1| = %.4f\n", r.max_dev);
+  assert_true(r.max_dev < 0.02);
+  vfb_scene_free(sc);
+}
+
+/**
  * ## A fluidized bed
  * U = 1.5 U_mf (U_mf measured for each model, auto), no vibration: the gas
  * carries the bed, so the time-mean plate pressure drop equals W within 1 %.
@@ -282,7 +317,8 @@ static void test_band(void **state) {
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_static_proposed),   cmocka_unit_test(test_static_schaeffer),
-      cmocka_unit_test(test_static_srivastava), cmocka_unit_test(test_fluidized_proposed),
+      cmocka_unit_test(test_static_srivastava), cmocka_unit_test(test_riding_bed),
+      cmocka_unit_test(test_fluidized_proposed),
       cmocka_unit_test(test_fluidized_srivastava), cmocka_unit_test(test_umf),
       cmocka_unit_test(test_eps_s_cap),         cmocka_unit_test(test_overpacked_stops),
       cmocka_unit_test(test_cvode_failure),     cmocka_unit_test(test_band),
