@@ -41,6 +41,8 @@ five diagonals.
 #include "core/status.h"
 
 #include <gsl/gsl_eigen.h>
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_odeiv2.h>
 #include <gsl/gsl_matrix.h>
 #include <math.h>
 #include <stdio.h>
@@ -64,6 +66,97 @@ static void column(const vfb_scene *sc, vfb_column *c) {
     fprintf(stderr, "%s\n", vfb_last_error());
     exit(1);
   }
+}
+
+/** ## A first step: the bed as a porous piston
+
+Before the column, the simplest picture of a vibrated bed (Kroll 1954): the
+bed is one rigid plug of height $H$ and packing $\varepsilon_s$, lying on the
+plate or flying over a gas gap of height $h$. The gas enters the gap at $U$;
+the gap grows at $dh/dt = v$, so the gas crosses the plug at the superficial
+velocity $U - v$ relative to it and drags it with Ergun's coefficient
+$\beta$ (Gidaspow's dense branch). In the plate frame,
+$$\rho_s\varepsilon_s\frac{dv}{dt} = \frac{\beta}{\varepsilon_g^2}(U - v)
+  - \varepsilon_s(\rho_s - \rho_g)\,g(t),\qquad \frac{dh}{dt} = v,\quad h \ge 0,$$
+and the plug lands inelastically when $h$ returns to 0. This is the column's
+momentum balance with one cell. At $U = U_{mf}$ the drag balances the weight
+at rest, and the plug relaxes to its drift velocity in
+$\tau = \rho_s U_{mf}/((\rho_s-\rho_g) g) \approx 4$ ms: the gas, not
+inertia, sets how fast the gap opens. We integrate it with GSL's embedded
+Runge–Kutta (rkf45) and compare the largest gap with the column's.
+*/
+typedef struct {
+  vfb_drag_params drag;
+  vfb_vibration vib;
+  double eps_s, rho_s, rho_g, u;
+} piston;
+
+static int piston_rhs(double t, const double y[], double dydt[], void *user) {
+  const piston *p = user;
+  double eps_g = 1.0 - p->eps_s, slip = (p->u - y[1]) / eps_g;
+  double beta = vfb_drag_ergun(&p->drag, eps_g, slip);
+  double g = vfb_gravity(&p->vib, t);
+  dydt[0] = y[1];
+  dydt[1] = (beta * (p->u - y[1]) / (eps_g * eps_g) - p->eps_s * (p->rho_s - p->rho_g) * g) /
+            (p->rho_s * p->eps_s);
+  if (y[0] <= 0 && dydt[1] < 0 && y[1] <= 0) dydt[1] = 0.0; /* resting on the plate */
+  return GSL_SUCCESS;
+}
+
+/* Largest gap [m] over [t0, t_end] of a plug with the column's parameters. */
+static double piston_gap(const vfb_column *c, double eps_s, double t0, double t_end) {
+  piston p = {c->drag, c->vib, eps_s, c->rho_s, c->rho_g, vfb_flow_u(&c->flow, 0.0)};
+  gsl_odeiv2_system sys = {piston_rhs, NULL, 2, &p};
+  gsl_odeiv2_driver *d = gsl_odeiv2_driver_alloc_y_new(&sys, gsl_odeiv2_step_rkf45, 1e-6, 1e-9, 1e-9);
+  double y[2] = {0.0, 0.0}, t = 0.0, gap = 0.0;
+  for (int k = 1; k <= (int)(t_end / 1e-4 + 0.5); k++) {
+    int st = gsl_odeiv2_driver_apply(d, &t, k * 1e-4, y);
+    if (st != GSL_SUCCESS) {
+      fprintf(stderr, "piston: gsl_odeiv2_driver_apply: %s\n", gsl_strerror(st));
+      break;
+    }
+    if (y[0] < 0) { /* landed: inelastic contact */
+      y[0] = 0.0;
+      y[1] = 0.0;
+      gsl_odeiv2_driver_reset(d);
+    }
+    if (t >= t0 && y[0] > gap) gap = y[0];
+  }
+  gsl_odeiv2_driver_free(d);
+  return gap;
+}
+
+typedef struct {
+  double t0, max_bottom;
+} gap_probe;
+
+static int gap_cb(void *user, double t, const double *y, const vfb_column_diag *d) {
+  (void)y;
+  gap_probe *g = user;
+  if (t >= g->t0 && d->bottom > g->max_bottom) g->max_bottom = d->bottom;
+  return 0;
+}
+
+static void piston_versus_column(void) {
+  const char *sets[6] = {"column1d.cells=80",     "vibration.amplitude=0.02",
+                         "vibration.frequency=5", "flow.u_over_umf=1",
+                         "flow.u_mf_model=value", "flow.u_mf_value=0.0425"};
+  vfb_scene *sc = load(VFB_ROOT "/models/column1d/static.scene", sets, 6);
+  vfb_column c;
+  column(sc, &c);
+  gap_probe g = {0.4, 0.0};
+  vfb_column_integration in = {0.6, 1e-3, gap_cb, &g, NULL, 0.0};
+  vfb_column_stats st;
+  if (vfb_column_integrate(&c, &in, NULL, &st)) {
+    fprintf(stderr, "%s\n", vfb_last_error());
+    exit(1);
+  }
+  printf("porous piston against the column: Gamma = %.2f, U = U_mf = %.4f m/s\n",
+         vfb_vibration_gamma(&c.vib), vfb_flow_u(&c.flow, 0));
+  for (double e = 0.60; e < 0.6351; e += 0.01)
+    printf("  piston at eps_s = %.2f: largest gap %.2f mm\n", e, 1e3 * piston_gap(&c, e, 0.4, 0.6));
+  printf("  column (80 cells, proposed): largest gap %.2f mm\n\n", 1e3 * g.max_bottom);
+  vfb_scene_free(sc);
 }
 
 /** ## Why the system is stiff
@@ -187,6 +280,7 @@ static void summary_line(const char *dir) {
 
 int main(void) {
   quick = getenv("VFB_NOTEBOOK_TEST") != NULL;
+  piston_versus_column();
   const char *models[3] = {"schaeffer", "srivastava", "proposed"};
   double caps[3];
   printf("Jacobian eigenvalues of a settled bed (40 cells, 4 mm):\n");
@@ -225,6 +319,13 @@ int main(void) {
 }
 
 /** ## Results
+
+The porous piston and the column agree on lift-off: at $\Gamma = 2$ and
+$U = U_{mf}$ the plug flies up to 5.5 mm above the plate (at the column's
+packing, 0.62 to 0.63), the column's bed 5.1 mm; the column's bed is not
+rigid (its lower layers loosen as the gap opens), which the piston cannot
+say. With $U = 0$ the gap can only fill with gas drawn down through the bed,
+and both models lift the bed far less: the gas, not gravity alone, decides.
 
 The eigenvalues bear the estimate out. Schaeffer's and the proposed model's
 packed beds carry elastic waves: imaginary parts up to $9\times10^3$ and
@@ -267,14 +368,17 @@ CVODE's error below it.
 
 ## Exercises
 
-1. Halve `friction.zeta_min` (1 → 0.1 → 0.01 1/s) in the vibrated proposed
+1. In the porous piston, set $U = 0$ and then $U = 2U_{mf}$: how does the
+   largest gap change, and why does $\varepsilon_s = 0.63$ lift higher than
+   0.62 at $U = U_{mf}$ (compare $U$ with Ergun's $U_{mf}$ at 0.63)?
+2. Halve `friction.zeta_min` (1 → 0.1 → 0.01 1/s) in the vibrated proposed
    scene and watch `cvode_nonlin_fails` and the wall time. Why does a small
    floor hurt Newton's method? (Hint: in 1D, $X = 0$ for any dilation.)
-2. Raise `column1d.nu_n_max` from 100 to $10^4$ Pa s. Which eigenvalues move,
+3. Raise `column1d.nu_n_max` from 100 to $10^4$ Pa s. Which eigenvalues move,
    and does BDF care?
-3. Run the pulsed scenes (`pulsed-*.scene`): where does the bed lift off the
+4. Run the pulsed scenes (`pulsed-*.scene`): where does the bed lift off the
    plate, and what does the plate pressure do while a gas gap is open?
-4. Switch off the vibration and set $U = 1.1\,U_{mf}$: does the bed stay
+5. Switch off the vibration and set $U = 1.1\,U_{mf}$: does the bed stay
    homogeneous? Compare S&S with the proposed model.
 
 ## See also
