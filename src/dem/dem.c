@@ -25,7 +25,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define EMPTY_SLOT (-9)
 
 static void *xcalloc(size_t n, size_t size) { return calloc(n ? n : 1, size); }
 
@@ -55,21 +54,12 @@ int vfb_dem_init(vfb_dem *s, int cap, double lx, double ly, double lz, bool top_
   s->m = xcalloc(cap, sizeof(double));
   s->inertia = xcalloc(cap, sizeof(double));
   s->fc_sum = xcalloc(cap, sizeof(double));
-  s->nbr_n = xcalloc(cap, sizeof(int));
-  for (int b = 0; b < 2; b++) {
-    s->hist_id[b] = xcalloc((size_t)cap * VFB_DEM_MAXC, sizeof(int));
-    s->hist_xi[b] = xcalloc(3 * (size_t)cap * VFB_DEM_MAXC, sizeof(double));
-  }
-  s->nbr_cap = 32;
-  s->nbr = xcalloc((size_t)cap * s->nbr_cap, sizeof(int));
+  s->wall_xi = xcalloc(12 * (size_t)cap, sizeof(double));
   if (!s->x || !s->v || !s->w || !s->f || !s->t || !s->fc || !s->fc_n || !s->x_list || !s->r ||
-      !s->m || !s->inertia || !s->fc_sum || !s->nbr_n || !s->hist_id[0] || !s->hist_id[1] ||
-      !s->hist_xi[0] || !s->hist_xi[1] || !s->nbr) {
+      !s->m || !s->inertia || !s->fc_sum || !s->wall_xi) {
     vfb_dem_free(s);
     VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate %d particles", cap);
   }
-  for (size_t k = 0; k < (size_t)cap * VFB_DEM_MAXC; k++)
-    s->hist_id[0][k] = s->hist_id[1][k] = EMPTY_SLOT;
   return VFB_SUCCESS;
 }
 
@@ -86,12 +76,15 @@ void vfb_dem_free(vfb_dem *s) {
   free(s->m);
   free(s->inertia);
   free(s->fc_sum);
-  free(s->nbr_n);
-  for (int b = 0; b < 2; b++) {
-    free(s->hist_id[b]);
-    free(s->hist_xi[b]);
-  }
+  free(s->wall_xi);
   free(s->nbr);
+  free(s->in_entry);
+  free(s->in_start);
+  free(s->nbr_start);
+  free(s->nbr_old);
+  free(s->pair_xi);
+  free(s->pair_f);
+  free(s->pair_active);
   free(s->f_gas);
   free(s->cell_start);
   free(s->cell_part);
@@ -184,15 +177,21 @@ static int build_lists(vfb_dem *s) {
   s->ncz = ncz;
   s->cell_size = cs;
 
-  int overflow;
-  do {
-    overflow = 0;
-    int cap = s->nbr_cap;
-#pragma omp parallel for schedule(static) if (s->n > 512) reduction(max : overflow)
-    for (int i = 0; i < s->n; i++) {
+  /* Half Verlet list in CSR form: for each i the particles j > i within
+   * r_i + r_j + skin (pass 1 counts, pass 2 fills), and the "incoming" list
+   * of each j: the entries (i, j), i < j, that name it. The shear history of
+   * a pair lives in its entry and is carried over from the old list. */
+  int n = s->n;
+  int *start = malloc(((size_t)n + 1) * sizeof(int));
+  if (!start) { free(cell_of); VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the neighbour list"); }
+  start[0] = 0;
+  for (int pass = 0; pass < 2; pass++) {
+    int *nbr = pass ? s->nbr : NULL;
+#pragma omp parallel for schedule(static) if (n > 512)
+    for (int i = 0; i < n; i++) {
       int c = cell_of[i];
       int cx = c % ncx, cy = (c / ncx) % ncy, cz = c / (ncx * ncy);
-      int cnt = 0;
+      int cnt = 0, at = pass ? start[i] : 0;
       const double *xi = s->x + 3 * i;
       for (int dz = -1; dz <= 1; dz++) {
         int z = cz + dz;
@@ -206,32 +205,94 @@ static int build_lists(vfb_dem *s) {
             int cc = (z * ncy + y) * ncx + x;
             for (int p = s->cell_start[cc]; p < s->cell_start[cc + 1]; p++) {
               int j = s->cell_part[p];
-              if (j == i) continue;
+              if (j <= i) continue;
               const double *xj = s->x + 3 * j;
               double ddx = wrap_dx(xi[0] - xj[0], s->lx), ddy = xi[1] - xj[1], ddz = xi[2] - xj[2];
               double rc = s->r[i] + s->r[j] + s->skin;
               if (ddx * ddx + ddy * ddy + ddz * ddz < rc * rc) {
-                if (cnt < cap) s->nbr[(size_t)i * cap + cnt] = j;
+                if (pass) nbr[at + cnt] = j;
                 cnt++;
               }
             }
           }
         }
       }
-      s->nbr_n[i] = cnt;
-      if (cnt > cap && cnt > overflow) overflow = cnt;
+      if (!pass) start[i + 1] = cnt;
     }
-    if (overflow) {
-      int newcap = 2 * overflow;
-      int *nb = realloc(s->nbr, (size_t)s->cap * newcap * sizeof(int));
-      if (!nb) {
-        free(cell_of);
-        VFB_ERROR(VFB_ENOMEM, "dem: cannot grow the neighbour list");
+    if (!pass) {
+      for (int i = 0; i < n; i++) start[i + 1] += start[i];
+      size_t ne = (size_t)start[n];
+      if (ne + 1 > (size_t)s->nbr_cap) {
+        size_t cap = ne + ne / 4 + 16;
+        int *nb = realloc(s->nbr, cap * sizeof(int));
+        int *in = realloc(s->in_entry, cap * sizeof(int));
+        if (nb) s->nbr = nb;
+        if (in) s->in_entry = in;
+        if (!nb || !in) { free(start); free(cell_of); VFB_ERROR(VFB_ENOMEM, "dem: cannot grow the neighbour list"); }
+        s->nbr_cap = (int)cap;
       }
-      s->nbr = nb;
-      s->nbr_cap = newcap;
     }
-  } while (overflow);
+  }
+  /* sort each list by j (deterministic order whatever the cell layout) */
+  for (int i = 0; i < n; i++)
+    for (int a = start[i] + 1; a < start[i + 1]; a++) {
+      int v = s->nbr[a], b = a - 1;
+      while (b >= start[i] && s->nbr[b] > v) { s->nbr[b + 1] = s->nbr[b]; b--; }
+      s->nbr[b + 1] = v;
+    }
+  /* pair data of the new list; the history moves over from the old one */
+  size_t ne = (size_t)start[n];
+  double *xi_new = calloc(3 * ne + 3, sizeof(double));
+  double *pf_new = malloc((10 * ne + 10) * sizeof(double));
+  unsigned char *act_new = calloc(ne + 1, 1);
+  int *in_start = calloc((size_t)n + 2, sizeof(int));
+  if (!xi_new || !pf_new || !act_new || !in_start) {
+    free(xi_new); free(pf_new); free(act_new); free(in_start); free(start); free(cell_of);
+    VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the pair data");
+  }
+  if (s->pair_xi && s->nbr_start) {
+    int n_old = s->n_list;
+#pragma omp parallel for schedule(static) if (n > 512)
+    for (int i = 0; i < n; i++) {
+      if (i >= n_old) continue;
+      int a = s->nbr_start[i], a_end = s->nbr_start[i + 1];
+      for (int e = start[i]; e < start[i + 1]; e++) {
+        int j = s->nbr[e];
+        while (a < a_end && s->nbr_old[a] < j) a++;
+        if (a < a_end && s->nbr_old[a] == j && s->pair_active[a]) {
+          xi_new[3 * e] = s->pair_xi[3 * a];
+          xi_new[3 * e + 1] = s->pair_xi[3 * a + 1];
+          xi_new[3 * e + 2] = s->pair_xi[3 * a + 2];
+          act_new[e] = 1;
+        }
+      }
+    }
+  }
+  for (size_t e = 0; e < ne; e++) in_start[s->nbr[e] + 1]++;
+  for (int i = 0; i < n; i++) in_start[i + 1] += in_start[i];
+  {
+    int *fill = malloc(((size_t)n + 1) * sizeof(int));
+    if (!fill) {
+      free(xi_new); free(pf_new); free(act_new); free(in_start); free(start); free(cell_of);
+      VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the pair data");
+    }
+    memcpy(fill, in_start, (size_t)n * sizeof(int));
+    for (int i = 0; i < n; i++)
+      for (int e = start[i]; e < start[i + 1]; e++) s->in_entry[fill[s->nbr[e]]++] = e;
+    free(fill);
+  }
+  /* keep the new list as "old" for the next rebuild */
+  free(s->pair_xi); free(s->pair_f); free(s->pair_active); free(s->in_start);
+  free(s->nbr_start); free(s->nbr_old);
+  s->pair_xi = xi_new;
+  s->pair_f = pf_new;
+  s->pair_active = act_new;
+  s->in_start = in_start;
+  s->nbr_start = start;
+  s->nbr_old = malloc((ne + 1) * sizeof(int));
+  if (!s->nbr_old) { free(cell_of); VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the neighbour list"); }
+  memcpy(s->nbr_old, s->nbr, ne * sizeof(int));
+  s->n_list = n;
   free(cell_of);
   memcpy(s->x_list, s->x, 3 * (size_t)s->n * sizeof(double));
   s->list_builds++;
@@ -245,37 +306,23 @@ static inline void cross(const double a[3], const double b[3], double c[3]) {
   c[2] = a[0] * b[1] - a[1] * b[0];
 }
 
-/* Look up the shear history of partner `id` in the old slots of particle i. */
-static inline void old_history(const vfb_dem *s, int i, int id, double xi[3]) {
-  const int *ids = s->hist_id[s->hist_cur] + (size_t)i * VFB_DEM_MAXC;
-  const double *xs = s->hist_xi[s->hist_cur] + 3 * (size_t)i * VFB_DEM_MAXC;
-  for (int k = 0; k < VFB_DEM_MAXC; k++) {
-    if (ids[k] == EMPTY_SLOT) break;
-    if (ids[k] == id) {
-      xi[0] = xs[3 * k];
-      xi[1] = xs[3 * k + 1];
-      xi[2] = xs[3 * k + 2];
-      return;
-    }
-  }
-  xi[0] = xi[1] = xi[2] = 0.0;
-}
-
-/* Contact of particle i with a plane wall at distance `gap` from its centre, inward normal n. */
-static inline double wall_contact(vfb_dem *s, int i, int id, double gap, const double n[3],
-                                  double *fi, double *ti, double *fcn, double *fcs, int *slot,
-                                  int *nid, double *nxi, double wf[3]) {
+/* Contact of particle i with a plane wall at distance `gap` from its
+ * centre, inward normal n; the wall's shear history is slot `w` of i. */
+static inline double wall_contact(vfb_dem *s, int i, int w, double gap, const double n[3],
+                                  double *fi, double *ti, double *fcn, double *fcs, int *nc,
+                                  double wf[3]) {
+  double *xi = s->wall_xi + 12 * (size_t)i + 3 * w;
   double delta = s->r[i] - gap;
-  if (delta <= 0) return 0.0;
+  if (delta <= 0) {
+    xi[0] = xi[1] = xi[2] = 0.0; /* contact over: history cleared */
+    return 0.0;
+  }
   double ri = s->r[i];
   double wr[3], rw[3];
   const double *vi = s->v + 3 * i, *wi = s->w + 3 * i;
   double rwn[3] = {ri * wi[0], ri * wi[1], ri * wi[2]};
   cross(rwn, n, wr);
-  for (int k = 0; k < 3; k++)
-    rw[k] = vi[k] - wr[k];
-  double xi[3];
-  old_history(s, i, id, xi);
+  for (int k = 0; k < 3; k++) rw[k] = vi[k] - wr[k];
   double f_n[3], f_t[3];
   double e = vfb_dem_contact_inline(&s->law, s->law.y_star_wall, s->law.g_star_wall, delta, ri,
                                     s->m[i], n, rw, xi, s->dt, f_n, f_t);
@@ -289,44 +336,43 @@ static inline double wall_contact(vfb_dem *s, int i, int id, double gap, const d
   }
   *fcs += sqrt((f_n[0] + f_t[0]) * (f_n[0] + f_t[0]) + (f_n[1] + f_t[1]) * (f_n[1] + f_t[1]) +
                (f_n[2] + f_t[2]) * (f_n[2] + f_t[2]));
-  if (*slot < VFB_DEM_MAXC) {
-    nid[*slot] = id;
-    nxi[3 * *slot] = xi[0];
-    nxi[3 * *slot + 1] = xi[1];
-    nxi[3 * *slot + 2] = xi[2];
-  }
-  (*slot)++;
+  (*nc)++;
   return e;
 }
 
-/* Forces for the current positions and (half-step) velocities. The closing
- * half kick cannot go into this loop: particle i reads the velocities of its
- * neighbours, which another thread would be kicking. */
+/* Forces for the current positions and (half-step) velocities, in two
+ * parallel passes: (1) every pair of the half list once, its force on the
+ * lower index i stored in the pair's entry (normal part, tangential part,
+ * n x F_t, |F|); (2) per particle, the sum of its own entries (+) and of its
+ * incoming entries (-: Newton's third law, exact), walls, gravity, gas. The
+ * sums run in a fixed order, so any number of threads gives the same bits.
+ * The closing half kick cannot go into pass 2: the pairs of pass 1 of the
+ * next step read the velocities of both particles. */
 static int forces(vfb_dem *s, bool rebuild) {
   if (rebuild) VFB_TRY(build_lists(s));
-  int nxt = 1 - s->hist_cur;
   double gx = s->g * sin(s->tilt), gz = -s->g * cos(s->tilt);
   double wf[12] = {0};
   double e_el = 0;
   int maxc = 0;
-  int cap = s->nbr_cap;
-#pragma omp parallel for schedule(static) if (s->n > 512) reduction(+ : wf[:12], e_el) reduction(max : maxc)
+  const int *start = s->nbr_start;
+#pragma omp parallel for schedule(static) if (s->n > 512) reduction(+ : e_el)
   for (int i = 0; i < s->n; i++) {
     const double *xi_ = s->x + 3 * i, *vi = s->v + 3 * i, *wi = s->w + 3 * i;
-    double fi[3] = {s->m[i] * gx, 0.0, s->m[i] * gz}, ti[3] = {0, 0, 0};
-    double fcn[3] = {0, 0, 0}, fcs = 0;
-    double fg[3] = {fi[0], fi[1], fi[2]};
-    int *nid = s->hist_id[nxt] + (size_t)i * VFB_DEM_MAXC;
-    double *nxi = s->hist_xi[nxt] + 3 * (size_t)i * VFB_DEM_MAXC;
-    int slot = 0;
     double ri = s->r[i];
-    for (int q = 0; q < s->nbr_n[i]; q++) {
-      int j = s->nbr[(size_t)i * cap + q];
+    for (int e = start[i]; e < start[i + 1]; e++) {
+      int j = s->nbr[e];
       const double *xj = s->x + 3 * j;
       double d[3] = {wrap_dx(xi_[0] - xj[0], s->lx), xi_[1] - xj[1], xi_[2] - xj[2]};
       double dist2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
       double rsum = ri + s->r[j];
-      if (dist2 >= rsum * rsum) continue;
+      double *xi = s->pair_xi + 3 * (size_t)e;
+      if (dist2 >= rsum * rsum) {
+        if (s->pair_active[e]) {
+          s->pair_active[e] = 0; /* contact over: history cleared */
+          xi[0] = xi[1] = xi[2] = 0.0;
+        }
+        continue;
+      }
       double dist = sqrt(dist2);
       double n[3] = {d[0] / dist, d[1] / dist, d[2] / dist};
       double delta = rsum - dist;
@@ -337,46 +383,65 @@ static int forces(vfb_dem *s, bool rebuild) {
       double rwxn[3];
       cross(rw, n, rwxn);
       double vrel[3] = {vi[0] - vj[0] - rwxn[0], vi[1] - vj[1] - rwxn[1], vi[2] - vj[2] - rwxn[2]};
-      double xi[3];
-      old_history(s, i, j, xi);
       double r_eff = ri * s->r[j] / rsum;
       double m_eff = s->m[i] * s->m[j] / (s->m[i] + s->m[j]);
-      double f_n[3], f_t[3];
-      e_el += 0.5 * vfb_dem_contact_inline(&s->law, s->law.y_star, s->law.g_star, delta, r_eff,
-                                           m_eff, n, vrel, xi, s->dt, f_n, f_t);
-      double rn[3] = {-ri * n[0], -ri * n[1], -ri * n[2]}, tq[3];
-      cross(rn, f_t, tq);
+      double f_n[3], f_t[3], ct[3];
+      e_el += vfb_dem_contact_inline(&s->law, s->law.y_star, s->law.g_star, delta, r_eff, m_eff, n,
+                                     vrel, xi, s->dt, f_n, f_t);
+      cross(n, f_t, ct);
+      double *pf = s->pair_f + 10 * (size_t)e;
       for (int k = 0; k < 3; k++) {
-        fi[k] += f_n[k] + f_t[k];
-        fcn[k] += f_n[k];
-        ti[k] += tq[k];
+        pf[k] = f_n[k];
+        pf[3 + k] = f_t[k];
+        pf[6 + k] = ct[k];
       }
-      fcs += sqrt((f_n[0] + f_t[0]) * (f_n[0] + f_t[0]) + (f_n[1] + f_t[1]) * (f_n[1] + f_t[1]) +
-                  (f_n[2] + f_t[2]) * (f_n[2] + f_t[2]));
-      if (slot < VFB_DEM_MAXC) {
-        nid[slot] = j;
-        nxi[3 * slot] = xi[0];
-        nxi[3 * slot + 1] = xi[1];
-        nxi[3 * slot + 2] = xi[2];
+      pf[9] = sqrt((f_n[0] + f_t[0]) * (f_n[0] + f_t[0]) + (f_n[1] + f_t[1]) * (f_n[1] + f_t[1]) +
+                   (f_n[2] + f_t[2]) * (f_n[2] + f_t[2]));
+      s->pair_active[e] = 1;
+    }
+  }
+#pragma omp parallel for schedule(static) if (s->n > 512) reduction(+ : wf[:12], e_el) reduction(max : maxc)
+  for (int i = 0; i < s->n; i++) {
+    const double *xi_ = s->x + 3 * i;
+    double ri = s->r[i];
+    double fi[3] = {s->m[i] * gx, 0.0, s->m[i] * gz}, ti[3] = {0, 0, 0};
+    double fcn[3] = {0, 0, 0}, fcs = 0;
+    double fg[3] = {fi[0], fi[1], fi[2]};
+    int nc = 0;
+    /* own pairs: the stored force acts on i; the torque is -R_i n x F_t */
+    for (int e = start[i]; e < start[i + 1]; e++) {
+      if (!s->pair_active[e]) continue;
+      const double *pf = s->pair_f + 10 * (size_t)e;
+      for (int k = 0; k < 3; k++) {
+        fi[k] += pf[k] + pf[3 + k];
+        fcn[k] += pf[k];
+        ti[k] -= ri * pf[6 + k];
       }
-      slot++;
+      fcs += pf[9];
+      nc++;
+    }
+    /* incoming pairs (lower index first): minus the force, torque -R_i n x F_t */
+    for (int q = s->in_start[i]; q < s->in_start[i + 1]; q++) {
+      int e = s->in_entry[q];
+      if (!s->pair_active[e]) continue;
+      const double *pf = s->pair_f + 10 * (size_t)e;
+      for (int k = 0; k < 3; k++) {
+        fi[k] -= pf[k] + pf[3 + k];
+        fcn[k] -= pf[k];
+        ti[k] -= ri * pf[6 + k];
+      }
+      fcs += pf[9];
+      nc++;
     }
     /* walls: bottom z = 0, y = 0, y = Ly, lid z = Lz */
     static const double n_bottom[3] = {0, 0, 1}, n_y0[3] = {0, 1, 0}, n_y1[3] = {0, -1, 0},
                         n_top[3] = {0, 0, -1};
-    e_el += wall_contact(s, i, VFB_DEM_WALL_BOTTOM, xi_[2], n_bottom, fi, ti, fcn, &fcs, &slot, nid,
-                         nxi, wf + 0);
-    e_el += wall_contact(s, i, VFB_DEM_WALL_Y0, xi_[1], n_y0, fi, ti, fcn, &fcs, &slot, nid, nxi,
-                         wf + 3);
-    e_el += wall_contact(s, i, VFB_DEM_WALL_Y1, s->ly - xi_[1], n_y1, fi, ti, fcn, &fcs, &slot, nid,
-                         nxi, wf + 6);
-    if (s->top_wall)
-      e_el += wall_contact(s, i, VFB_DEM_WALL_TOP, s->lz - xi_[2], n_top, fi, ti, fcn, &fcs, &slot,
-                           nid, nxi, wf + 9);
-    if (slot < VFB_DEM_MAXC) nid[slot] = EMPTY_SLOT;
-    if (slot > maxc) maxc = slot;
-    for (int k = 0; k < 3; k++)
-      s->fc[3 * i + k] = fi[k] - fg[k];
+    e_el += wall_contact(s, i, 0, xi_[2], n_bottom, fi, ti, fcn, &fcs, &nc, wf + 0);
+    e_el += wall_contact(s, i, 1, xi_[1], n_y0, fi, ti, fcn, &fcs, &nc, wf + 3);
+    e_el += wall_contact(s, i, 2, s->ly - xi_[1], n_y1, fi, ti, fcn, &fcs, &nc, wf + 6);
+    if (s->top_wall) e_el += wall_contact(s, i, 3, s->lz - xi_[2], n_top, fi, ti, fcn, &fcs, &nc, wf + 9);
+    if (nc > maxc) maxc = nc;
+    for (int k = 0; k < 3; k++) s->fc[3 * i + k] = fi[k] - fg[k];
     /* gas: drag + pressure-gradient force, computed once per gas step
      * (vfb_dem_gas_forces) and held over the DEM sub-steps */
     if (s->f_gas) {
@@ -391,15 +456,9 @@ static int forces(vfb_dem *s, bool rebuild) {
     }
     s->fc_sum[i] = fcs;
   }
-  s->hist_cur = nxt;
   memcpy(s->wall_force, wf, sizeof wf);
   s->e_elastic = e_el;
   s->max_contacts = maxc;
-  if (maxc > VFB_DEM_MAXC)
-    VFB_ERROR(VFB_ESOLVER,
-              "dem: a particle has %d contacts at t = %g s, more than the %d slots; hint: "
-              "overlaps are too large (dt or stiffness) or the size spread is too wide",
-              maxc, s->time, VFB_DEM_MAXC);
   return VFB_SUCCESS;
 }
 
@@ -590,21 +649,25 @@ int vfb_dem_check_state(const vfb_dem *s, double tol, char *why, size_t nwhy) {
       return i;
     }
   }
-  /* pair overlaps via a simple cell sort on a copy of the lists */
+  /* pair overlaps: a half list with no skin on a copy without lists */
   vfb_dem tmp = *s;
   tmp.skin = 0;
-  tmp.nbr = malloc((size_t)s->cap * 32 * sizeof(int) + 1);
-  tmp.nbr_n = malloc((size_t)s->cap * sizeof(int) + 1);
   tmp.x_list = malloc(3 * (size_t)s->cap * sizeof(double) + 1);
   tmp.cell_start = NULL;
   tmp.cell_part = NULL;
   tmp.ncell_cap = 0;
-  tmp.nbr_cap = 32;
+  tmp.nbr = NULL;
+  tmp.in_entry = NULL;
+  tmp.nbr_cap = 0;
+  tmp.nbr_start = tmp.nbr_old = NULL;
+  tmp.in_start = NULL;
+  tmp.pair_xi = tmp.pair_f = NULL;
+  tmp.pair_active = NULL;
   int bad = -1;
-  if (tmp.nbr && tmp.nbr_n && tmp.x_list && build_lists(&tmp) == VFB_SUCCESS) {
+  if (tmp.x_list && build_lists(&tmp) == VFB_SUCCESS) {
     for (int i = 0; i < s->n && bad < 0; i++)
-      for (int q = 0; q < tmp.nbr_n[i]; q++) {
-        int j = tmp.nbr[(size_t)i * tmp.nbr_cap + q];
+      for (int e = tmp.nbr_start[i]; e < tmp.nbr_start[i + 1]; e++) {
+        int j = tmp.nbr[e];
         double ddx = wrap_dx(s->x[3 * i] - s->x[3 * j], s->lx),
                ddy = s->x[3 * i + 1] - s->x[3 * j + 1], ddz = s->x[3 * i + 2] - s->x[3 * j + 2];
         double dist = sqrt(ddx * ddx + ddy * ddy + ddz * ddz);
@@ -614,16 +677,22 @@ int vfb_dem_check_state(const vfb_dem *s, double tol, char *why, size_t nwhy) {
           snprintf(why, nwhy,
                    "particles %d and %d overlap by %.3g %% of the smaller diameter; allowed: at "
                    "most %g %%",
-                   i < j ? i : j, i < j ? j : i, 100 * delta / dmin, 100 * tol);
-          bad = i > j ? i : j;
+                   i, j, 100 * delta / dmin, 100 * tol);
+          bad = j;
           break;
         }
       }
   }
-  free(tmp.nbr);
-  free(tmp.nbr_n);
   free(tmp.x_list);
   free(tmp.cell_start);
   free(tmp.cell_part);
+  free(tmp.nbr);
+  free(tmp.in_entry);
+  free(tmp.in_start);
+  free(tmp.nbr_start);
+  free(tmp.nbr_old);
+  free(tmp.pair_xi);
+  free(tmp.pair_f);
+  free(tmp.pair_active);
   return bad;
 }

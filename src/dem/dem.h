@@ -15,12 +15,13 @@
  *
  * ## Data layout
  * Structure of arrays, index i = 0..n-1: x[3i+k] is component k of the
- * position of particle i. Each particle keeps the tangential history of its
- * own contacts in MAXC slots: partner id (j >= 0 a particle, < 0 a wall) and
- * the shear displacement xi. Every pair contact is evaluated from both sides
- * (a full neighbour list): the two evaluations are exact negatives of each
- * other in IEEE arithmetic, so Newton's third law holds to the last bit, and
- * the loop over particles runs in parallel without atomics.
+ * position of particle i. Pairs live in a half Verlet list (each pair once,
+ * owned by its lower index), which holds the pair's tangential history; the
+ * walls' histories are four slots per particle. A force pass computes every
+ * pair once and stores its force in the pair's entry; a second pass sums, for
+ * each particle, its own entries (+) and the entries naming it (-), so that
+ * Newton's third law holds to the last bit and the loops run in parallel
+ * without atomics, with the same result on any number of threads.
  *
  * ## Neighbours
  * Verlet lists with a skin, built from linked cells (counting sort); the list
@@ -33,7 +34,6 @@
 #include <stdbool.h>
 #include <stddef.h>
 
-#define VFB_DEM_MAXC 24 /* contact slots per particle (12 for equal spheres + walls) */
 
 enum {
   VFB_DEM_WALL_BOTTOM = -1,
@@ -105,9 +105,7 @@ typedef struct {
   double *fc_n;            /* normal part of the contact force (3n) */
   double *fc_sum;          /* sum of contact-force magnitudes (n) [N] */
   double *x_list;          /* positions at the last list build (3n) */
-  int *hist_id[2];         /* contact slots (MAXC n), -9 = empty */
-  double *hist_xi[2];      /* shear displacements (3 MAXC n) */
-  int hist_cur;
+  double *wall_xi;         /* shear displacement of each particle at each of the 4 walls (12n) */
   /* domain */
   double lx, ly, lz; /* [m]; lz is the lid height when top_wall */
   bool top_wall;
@@ -120,7 +118,14 @@ typedef struct {
   double *f_gas; /* gas force on each particle (3n), NULL without gas */
   /* neighbours */
   double skin; /* [m] */
-  int *nbr, nbr_cap, *nbr_n;
+  /* half Verlet list (CSR): particle i's partners j > i are nbr[nbr_start[i] ..
+   * nbr_start[i+1]-1], sorted; each entry e holds that pair's shear history
+   * pair_xi[3e], contact flag pair_active[e] and, after a force pass, the
+   * force on i: pair_f[10e..] = F_n (3), F_t (3), n x F_t (3), |F|. The
+   * entries naming j (i < j) are in_entry[in_start[j] .. in_start[j+1]-1]. */
+  int *nbr, nbr_cap, *nbr_start, *nbr_old, *in_start, *in_entry, n_list;
+  double *pair_xi, *pair_f;
+  unsigned char *pair_active;
   int *cell_start, *cell_part, ncx, ncy, ncz, ncell_cap;
   double cell_size;
   long list_builds;
