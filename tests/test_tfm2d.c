@@ -12,6 +12,7 @@
 #include "core/constants.h"
 #include "core/scene.h"
 #include "core/status.h"
+#include "tfm2d/gas2d.h"
 #include "tfm2d/multigrid.h"
 #include "tfm2d/tfm2d.h"
 
@@ -302,9 +303,33 @@ static void test_single_bubble_davidson_harrison(void **state) {
   vfb_tfm2d_free(S);
 }
 
+/* gas2d: gas through a fixed uniform packing (solids at rest) reaches the
+ * Darcy-Forchheimer balance dp/dz = -beta U / eps_g^2 - rho_g g exactly. */
+static void test_gas2d_darcy(void **state) {
+  (void)state;
+  vfb_grid2d g = {8, 16, 0.004, 8 + 2 * VFB_HALO};
+  vfb_gas2d *G = vfb_gas2d_create(&g, 1.2);
+  assert_non_null(G);
+  double *eg = vfb_grid2d_alloc(&g, VFB_FIELD_CELL), *bx = vfb_grid2d_alloc(&g, VFB_FIELD_XFACE);
+  double *bz = vfb_grid2d_alloc(&g, VFB_FIELD_ZFACE), *us = vfb_grid2d_alloc(&g, VFB_FIELD_XFACE);
+  double *ws = vfb_grid2d_alloc(&g, VFB_FIELD_ZFACE);
+  double e = 0.45, beta = 3.2e4, U = 0.05;
+  for (size_t k = 0; k < vfb_grid2d_size(&g, VFB_FIELD_CELL); k++) eg[k] = e;
+  for (size_t k = 0; k < vfb_grid2d_size(&g, VFB_FIELD_XFACE); k++) bx[k] = beta;
+  for (size_t k = 0; k < vfb_grid2d_size(&g, VFB_FIELD_ZFACE); k++) bz[k] = beta;
+  for (int it = 0; it < 200; it++)
+    assert_int_equal(vfb_gas2d_step(G, eg, eg, bx, bz, us, ws, U, 9.81, 1e-3, 1e-12), VFB_SUCCESS);
+  double grad = (G->p[vfb_grid2d_at(&g, 3, 10)] - G->p[vfb_grid2d_at(&g, 3, 2)]) / (8 * g.h);
+  assert_rel(grad, -beta * U / (e * e) - 1.2 * 9.81, 1e-8);
+  assert_rel(G->wg[vfb_grid2d_at(&g, 5, 7)], U / e, 1e-8);
+  free(eg), free(bx), free(bz), free(us), free(ws);
+  vfb_gas2d_free(G);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_multigrid_residual),
+      cmocka_unit_test(test_gas2d_darcy),
       cmocka_unit_test(test_settled_bed_at_rest),
       cmocka_unit_test(test_fluidized_dp_equals_weight),
       cmocka_unit_test(test_mirror_symmetry),
