@@ -226,7 +226,7 @@ static void bubbles(const vfb_field2d *f, int k, double z_top, double thr, doubl
   free(stack);
 }
 
-static int tradeoff_run(const char *run, double t_from, tradeoff_row *r) {
+static int tradeoff_run(const char *run, double t_from, double t_to, tradeoff_row *r) {
   char path[4200], v[128];
   snprintf(path, sizeof path, "%s/summary.txt", run);
   if (vfb_summary_read(path, "wall_s", v, sizeof v)) VFB_ERROR(VFB_EINVAL, "%s: no summary.txt", run);
@@ -240,7 +240,7 @@ static int tradeoff_run(const char *run, double t_from, tradeoff_row *r) {
   while (fgets(line, sizeof line, f)) {
     if (line[0] == '#') continue;
     double t, dp, dpw, st, h;
-    if (sscanf(line, "%lf %lf %lf %lf %lf", &t, &dp, &dpw, &st, &h) != 5 || t < t_from) continue;
+    if (sscanf(line, "%lf %lf %lf %lf %lf", &t, &dp, &dpw, &st, &h) != 5 || t < t_from || t > t_to) continue;
     sh += h;
     re += dp * cos(2 * M_PI * 5.0 * t);
     im += dp * sin(2 * M_PI * 5.0 * t);
@@ -258,7 +258,7 @@ static int tradeoff_run(const char *run, double t_from, tradeoff_row *r) {
   while (f && fgets(line, sizeof line, f)) {
     char name[256];
     double t;
-    if (line[0] == '#' || sscanf(line, "%255s %lf", name, &t) != 2 || t < t_from) continue;
+    if (line[0] == '#' || sscanf(line, "%255s %lf", name, &t) != 2 || t < t_from || t > t_to) continue;
     char fp[4400];
     snprintf(fp, sizeof fp, "%s/fields/%s", run, name);
     vfb_field2d fld;
@@ -283,15 +283,16 @@ static int tradeoff_run(const char *run, double t_from, tradeoff_row *r) {
 
 static int tradeoff_main(int argc, char **argv) {
   const char *out = "figures";
-  double t_from = 1.0;
+  double t_from = 1.0, t_to = INFINITY;
   const char *runs[MAX_RUNS];
   int nrun = 0;
   for (int i = 1; i < argc; i++) {
     if (!strcmp(argv[i], "--out") && i + 1 < argc) out = argv[++i];
     else if (!strcmp(argv[i], "--from") && i + 1 < argc) t_from = atof(argv[++i]);
+    else if (!strcmp(argv[i], "--to") && i + 1 < argc) t_to = atof(argv[++i]);
     else if (argv[i][0] != '-' && nrun < MAX_RUNS) runs[nrun++] = argv[i];
     else {
-      fprintf(stderr, "usage: vfb tfm2d-tradeoff [--out DIR] [--from T] RUN_COARSE ... RUN_FINEST\n");
+      fprintf(stderr, "usage: vfb tfm2d-tradeoff [--out DIR] [--from T] [--to T] RUN_COARSE ... RUN_FINEST\n");
       return 2;
     }
   }
@@ -301,7 +302,7 @@ static int tradeoff_main(int argc, char **argv) {
   }
   tradeoff_row row[MAX_RUNS];
   for (int r = 0; r < nrun; r++)
-    if (tradeoff_run(runs[r], t_from, &row[r])) {
+    if (tradeoff_run(runs[r], t_from, t_to, &row[r])) {
       vfb_error_print();
       return 2;
     }
