@@ -44,5 +44,5 @@ tradeoff-tfm2d: $(VFB)
 	@mkdir -p figures $(BUILD)/tfm2d-tradeoff
 	@for dx in 0.004 0.002 0.001; do $(TFM2D_ENV) $(VFB) run models/tfm2d/figS5-proposed.scene --set grid.dx=$$dx \
 	  --set run.t_end=$(TFM2D_TRADE_T) --set output.interval=0.05 --out $(BUILD)/tfm2d-tradeoff/dx$$dx --quiet; done
-	$(VFB) tfm2d-tradeoff --out figures --from $$(awk 'BEGIN{print $(TFM2D_TRADE_T)/3}') \
+	$(VFB) tfm2d-tradeoff --out figures --from $$(awk "BEGIN{print $(TFM2D_TRADE_T)/3}") --to $(TFM2D_TRADE_T) \
 	  $(BUILD)/tfm2d-tradeoff/dx0.004 $(BUILD)/tfm2d-tradeoff/dx0.002 $(BUILD)/tfm2d-tradeoff/dx0.001
