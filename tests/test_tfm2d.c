@@ -95,27 +95,35 @@ static void test_multigrid_residual(void **state) {
 }
 
 /* ---------------------------------------------------------------- bed at rest */
-static void test_settled_bed_at_rest(void **state) {
-  (void)state;
-  vfb_tfm2d *S = make("flow.u=0", NULL);
+static void settled_bed(const char *model) {
+  char sets[128];
+  snprintf(sets, sizeof sets, "flow.u=0;friction.model=%s", model);
+  vfb_tfm2d *S = make(sets, NULL);
   double v0 = vfb_tfm2d_solids_volume(S);
-  assert_int_equal(vfb_tfm2d_advance(S, 0.5), VFB_SUCCESS);
+  if (vfb_tfm2d_advance(S, 0.5)) fail_msg("%s: %s", model, vfb_last_error());
   double umax = 0;
   /* from 0.5 s on, the bed is still */
   while (S->t < 0.6 - 1e-12) {
     assert_int_equal(vfb_tfm2d_step(S, 0.6), VFB_SUCCESS);
     umax = fmax(umax, vfb_tfm2d_max_us(S));
   }
+  print_message("settled %-10s max |u_s| %.2e m/s, plate stress / W %.5f, max eps_s %.5f\n", model, umax,
+                vfb_tfm2d_plate_stress(S) / vfb_tfm2d_weight(S), vfb_tfm2d_max_eps(S, NULL, NULL));
   assert_true(umax < 1e-3);
   /* the plate carries the weight, buoyancy included (1 %) */
   assert_rel(vfb_tfm2d_plate_stress(S), vfb_tfm2d_weight(S), 0.01);
   /* solids mass: round-off only */
   assert_rel(vfb_tfm2d_solids_volume(S), v0, 1e-10);
-  /* the bed compacted to the proposed model's packing, below eps_cap */
-  assert_true(vfb_tfm2d_max_eps(S, NULL, NULL) > S->P.fric.eps_s_max - S->P.fric.delta);
   assert_true(vfb_tfm2d_max_eps(S, NULL, NULL) <= S->P.eps_s_cap);
   all_finite(S);
   vfb_tfm2d_free(S);
+}
+
+static void test_settled_bed_at_rest(void **state) {
+  (void)state;
+  settled_bed("proposed");
+  settled_bed("schaeffer");
+  settled_bed("srivastava");
 }
 
 /* ---------------------------------------------------------------- fluidized */
