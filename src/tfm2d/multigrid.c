@@ -23,6 +23,9 @@ typedef struct {
 
 #define MG_MAX_LEVELS 16
 #define MG_COARSEST_CELLS 64
+#ifndef MG_SWEEPS
+#define MG_SWEEPS 2 /* smoothing sweeps (red+black) before and after the coarse correction */
+#endif
 
 struct vfb_mg {
   int nlev;
@@ -279,7 +282,7 @@ static void vcycle(vfb_mg *mg, int l, const double *b, double *x) {
     return;
   }
   memset(x, 0, sizeof(double) * (size_t)L->n);
-  for (int s = 0; s < 2; s++) {
+  for (int s = 0; s < MG_SWEEPS; s++) {
     gs_colour(L, x, b, 0);
     gs_colour(L, x, b, 1);
   }
@@ -298,7 +301,7 @@ static void vcycle(vfb_mg *mg, int l, const double *b, double *x) {
 #pragma omp parallel for schedule(static) if ((L->nz) * (L->nx) > VFB_OMP_MIN_WORK)
   for (int j = 0; j < L->nz; j++)
     for (int i = 0; i < L->nx; i++) x[j * fx + i] += C->x[(j / rz) * C->nx + i / rx];
-  for (int s = 0; s < 2; s++) {
+  for (int s = 0; s < MG_SWEEPS; s++) {
     gs_colour(L, x, b, 1);
     gs_colour(L, x, b, 0);
   }
