@@ -954,7 +954,7 @@ int vfb_tfm2d_step(vfb_tfm2d *S, double t_stop) {
     /* rejected: back off */
     restore_state(S);
     S->rejected++;
-    snprintf(S->last_note, sizeof S->last_note, "t = %.6f s: dt %.3g s rejected (%s) at cell (%d, %d); retry with dt/2",
+    snprintf(S->last_note, sizeof S->last_note, "t = %.6f s: dt %.3g s rejected (%.120s) at cell (%d, %d); retry with dt/2",
              S->t, dt, why, ci, cj);
     if (S->log) fprintf(S->log, "tfm2d: %s\n", S->last_note);
     if (dt * 0.5 < P->dt_min) {
