@@ -59,7 +59,7 @@ done
 if command -v liggghts > /dev/null 2>&1 || command -v lmp_auto > /dev/null 2>&1; then
   L=$(command -v liggghts || command -v lmp_auto)
   echo "LIGGGHTS: $L on models/dem/liggghts-slab.in (1 core)"
-  awk -F, 'NR>2{printf "%d 1 %.9g %.9g %.9g 238e-6 2500\n", NR-2, $1, $2, $3}' "$OUT/slab20k.csv" > "$OUT/slab20k.data.body"
+  awk -F, 'NR>2{printf "%d 1 %.9g 2500 %.9g %.9g %.9g\n", NR-2, $7, $1, $2, $3}' "$OUT/slab20k.csv" > "$OUT/slab20k.data.body"
   n=$(wc -l < "$OUT/slab20k.data.body")
   { echo "LIGGGHTS data: vfb slab"; echo; echo "$n atoms"; echo "1 atom types"; echo;
     echo "0 0.02 xlo xhi"; echo "0 0.002 ylo yhi"; echo "0 0.03 zlo zhi"; echo; echo "Atoms"; echo;

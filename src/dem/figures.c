@@ -153,18 +153,19 @@ static int dem_figure_main(int argc, char **argv) {
           f_vib, amp * 1e3);
   for (int k = 0; k < 8; k++) {
     int row = k / 4, col = k % 4;
-    fprintf(g, "set origin %g,%g\nset size 0.25,0.36\n", 0.25 * col, 0.62 - 0.33 * row);
+    fprintf(g, "set origin %g,%g\nset size 0.25,0.31\n", 0.25 * col, 0.655 - 0.31 * row);
     fprintf(g, "set title 't = %.3f s (phase %d deg)'\nset xrange [0:%g]\nset yrange [0:%g]\n",
             times[k], 90 * (k % 4), lx * 1e3, ztop);
-    fprintf(g, "set xlabel 'x (mm)'\nset ylabel 'z (mm)'\n%s\n", k == 7 ? "" : "unset colorbox");
+    fprintf(g, "set xlabel '%s'\nset ylabel 'z (mm)'\n%s\n", row ? "x (mm)" : "",
+            k == 7 ? "set colorbox" : "unset colorbox");
     fprintf(g, "plot '%s' using 1:2:3:4 with circles fill solid noborder lc palette\n", names[k]);
     if (k == 7) fprintf(g, "unset colorbox\n");
   }
-  fprintf(g, "set size noratio\nset origin 0.03,0.0\nset size 0.94,0.3\nunset logscale cb\n"
+  fprintf(g, "set size noratio\nset origin 0.03,0.0\nset size 0.94,0.33\nunset logscale cb\n"
              "set title 'gas pressure drop / bed weight and bed height'\nset xrange [*:*]\n"
-             "set yrange [*:*]\nset xlabel 't (s)'\nset ylabel 'dp / W'\nset y2label 'h_{bed} (mm)'\n"
+             "set yrange [*:*]\nset xlabel 't (s)'\nset ylabel 'dp / W_0 (static bed weight)'\nset y2label 'h_{bed} (mm)'\n"
              "set ytics nomirror\nset y2tics\nset key top right\n"
-             "plot '%s' using 1:($8/$9) with lines lw 2 title 'dp_{gas} / W', \\\n"
+             "plot '%s' using 1:($8/$9) with lines lw 2 title 'dp_{gas} / W_0', \\\n"
              "     '' using 1:($4*1e3) axes x1y2 with lines lw 2 title 'h_{bed}'\n"
              "unset multiplot\n",
           series);

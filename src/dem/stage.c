@@ -263,8 +263,8 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
   FILE *pindex = NULL;
   FILE *series_dat = vfb_table_open(vfb_run_path(run, "series.dat", path, sizeof path),
                                     "vfb dem time series (SI units); F_* = force of the particles "
-                                    "on the wall, z component; W = weight",
-                                    "t g E_kin h_bed F_bottom_z F_walls_y_z W dp_gas W_per_area");
+                                    "on the wall, z component; W = weight m g(t); W0 = m 9.81",
+                                    "t g E_kin h_bed F_bottom_z F_walls_y_z W dp_gas W0_per_area");
   if ((st = vfb_dem_forces(&s))) goto fail;
   bool want_fields = vfb_scene_bool(sc, "output.fields");
   bool want_particles = vfb_scene_bool(sc, "dem.particle_snapshots");
@@ -356,7 +356,7 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
       fprintf(series_dat, "%.9g %.6g %.6g %.6g %.6g %.6g %.6g %.6g %.6g\n", s.time, s.g,
               vfb_dem_kinetic_energy(&s), h, s.wall_force[0][2],
               s.wall_force[1][2] + s.wall_force[2][2], weight * s.g,
-              column_gas ? gas_dp(&gas) : 0.0, weight * s.g / (s.lx * s.ly));
+              column_gas ? gas_dp(&gas) : 0.0, weight * VFB_G0_EARTH / (s.lx * s.ly));
     }
     if (k % out_every == 0 || k == n_steps) {
       if (want_fields && (st = write_fields(&s, &fields, vfb_scene_num(sc, "grid.dx")))) goto fail;
