@@ -142,7 +142,8 @@ int main(void) {
   /** With the solids viscous stress explicit (frictional viscosities reach
   the 100 Pa s cap; the explicit limit at 4 mm is dt < dx^2 rho eps/(8 mu),
   about 3e-5 s, ten times below the step used) the bed does not settle
-  either: */
+  either; run for 0.6 s it cuts dt to its minimum and stops at 0.39 s with
+  the cell, the variable and a hint (measured): */
   snprintf(sets, sizeof sets, "%s;tfm2d.implicit_viscous=false;tfm2d.dt_min=1e-6", narrow);
   settle("explicit viscous", sets, quick ? 0.3 : 0.6);
   if (!quick) figure_s5(1.6, 2.0);
