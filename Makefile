@@ -124,7 +124,7 @@ lint: ## cppcheck and clang-tidy
 	  grep -E '^(/|src).*(warning|error):' ; test $${PIPESTATUS[0]} -eq 0
 
 clean: ## remove build folders
-	rm -rf build build-san build-debug
+	rm -rf build build-san build-debug build-*/
 
 -include $(sort $(wildcard src/*/stage.mk))
 -include $(LIB_OBJ:.o=.d) $(BUILD)/obj/core/main.d $(TEST_BIN:=.d)
