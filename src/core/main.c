@@ -323,6 +323,7 @@ static const char usage_sweep[] =
     "  Run every combination of the varied values (N at a time, default: the number of\n"
     "  cores) as `vfb run`, each into DIR/run-NNN/, and tabulate each run's summary keys\n"
     "  against the varied values in DIR/sweep.dat, with DIR/sweep.gp and sweep.png.\n"
+    "  With N > 1 each run gets OMP_NUM_THREADS=1 unless the environment sets it.\n"
     "  DIR defaults to runs/<scene name>-sweep/.\n";
 
 typedef struct {
@@ -464,6 +465,10 @@ static int cmd_sweep(int argc, char **argv) {
         args[na++] = (char *)"--quiet";
         args[na] = NULL;
         snprintf(logp, sizeof logp, "%s/run-%03ld.stderr", dir, next);
+        /* N single-threaded runs on N cores; passive OpenMP waiting (spinning
+           threads cost up to 7x on a loaded 2-core machine) unless the user says */
+        if (jobs > 1) setenv("OMP_NUM_THREADS", "1", 0);
+        setenv("OMP_WAIT_POLICY", "PASSIVE", 0);
         if (!freopen(logp, "w", stderr)) _exit(1);
         if (!freopen("/dev/null", "w", stdout)) _exit(1);
         execv(vfb_program_path, args);
