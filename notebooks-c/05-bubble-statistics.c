@@ -14,19 +14,30 @@ explicit and an option of `vfb analyze`.
 
 In this lesson we build a synthetic bed whose answers we know, measure it
 step by step with the functions of `src/analysis/bubbles.h`, and then run
-the whole analysis as `vfb analyze` does. A two-fluid (tfm2d) run does not
-exist yet in vfb; at the end we show the two commands that will analyse one,
-and those for a folder of camera frames.
+the whole analysis as `vfb analyze` does. Then we measure a two-fluid
+(tfm2d) run of the paper's vibrated bed the same way, and show the commands
+for a folder of camera frames.
 */
 #include "analysis/bubbles.h"
 #include "core/output.h"
 #include "core/run.h"
+#include "core/stage.h"
 #include "core/status.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+/* Copy a file (the run's figure next to the lesson's own). */
+static void copy_file(const char *from, const char *to) {
+  FILE *a = fopen(from, "rb"), *b = a ? fopen(to, "wb") : NULL;
+  char buf[65536];
+  size_t n;
+  while (b && (n = fread(buf, 1, sizeof buf, a)) > 0) fwrite(buf, 1, n, b);
+  if (a) fclose(a);
+  if (b) fclose(b);
+}
 
 static void check(int st) {
   if (st != VFB_SUCCESS) {
@@ -255,20 +266,78 @@ int main(void) {
          "near 1)\n",
          1e3 * sum.d_b.mean, sum.u_b.mean, sum.r.mean);
 
-  /** ## On a simulation, on camera frames
+  /** ## On a two-fluid run
 
-  When this lesson was written, the two-fluid stage (tfm2d) had just landed
-  with a single scene, a bed at rest (`models/tfm2d/settled.scene`); there is
-  no tfm2d run of structured bubbling yet to measure. Once there is, a run
-  writes its $\varepsilon_s$ snapshots every `output.interval` = 0.02 s (50
-  per second, the camera's rate), and
+  Now a simulation. We run the paper's Fig. S5 scene with the proposed
+  frictional model at classroom resolution (4 mm cells, 50 x 40) for 5 s, as
+  `vfb run models/tfm2d/figS5-proposed.scene --set grid.dx=0.004 --set
+  run.t_end=5` would (about a minute on two cores), and measure it as
+  `vfb analyze RUN --from 2` does: the first 2 s are the start-up
+  transient, the frequency and the periodic boundary come from the run's
+  `scene.resolved`, and the snapshots come every `output.interval` = 0.02 s
+  (50 per second, the camera's rate). 3 s are 150 frames: one segment. (Under
+  `make test` this part is skipped to keep the test short.) */
+  if (quick) {
+    printf("\n(test mode: the tfm2d run and its analysis are skipped)\n");
+  } else {
+    const char *sets[] = {"grid.dx=0.004", "run.t_end=5", "output.interval=0.02"};
+    vfb_scene *sc = NULL;
+    check(vfb_scene_load(VFB_ROOT "/models/tfm2d/figS5-proposed.scene", sets, 3, &sc));
+    vfb_run *run = NULL;
+    check(vfb_run_open("tfm2d-figS5-proposed", sc, &run));
+    vfb_run_set_quiet(run, 1);
+    vfb_run_options ro = {NULL, 1};
+    int st = vfb_stage_tfm2d.run(sc, run, &ro);
+    if (st) vfb_run_fail(run, vfb_last_error());
+    check(vfb_run_close(run));
+    vfb_scene_free(sc);
+    check(st);
+    /* The definitions matter at 4 mm, where a bubble is two or three cells
+       across: we measure with three settings and print each. */
+    const char *variants[3][4] = {{"--min-area", "7.07", "--threshold", "0.8"},
+                                  {"--min-area", "2", "--threshold", "0.7"},
+                                  {"--min-area", "1", "--threshold", "0.6"}};
+    const char *outs[3] = {"tfm2d-a", "tfm2d-figS5-proposed", "tfm2d-c"};
+    for (int k = 0; k < 3; k++) {
+      char *args[] = {"analyze", "tfm2d-figS5-proposed", "--from", "2", "--out", (char *)outs[k],
+                      (char *)variants[k][0], (char *)variants[k][1], (char *)variants[k][2],
+                      (char *)variants[k][3], k == 1 ? "--figure-frame" : "--no-figure",
+                      k == 1 ? "100" : NULL, NULL};
+      if (vfb_analysis_commands[0].main(k == 1 ? 12 : 11, args) != 0) return 1;
+    }
+    printf("\ntfm2d figS5-proposed at 4 mm, t = 2..5 s (151 frames, one segment):\n");
+    printf("%9s %9s %8s %8s %9s %9s %9s %7s %7s\n", "min-area", "eps_g >", "count", "D_b mm",
+           "u_b m/s", "l_H mm", "l_V mm", "r(2T)", "r(T)");
+    for (int k = 0; k < 3; k++) {
+      const char *keys[7] = {"bubbles_per_frame", "d_b_mm", "u_b_m_s", "lambda_h_mm",
+                             "lambda_v_mm", "correlation", "correlation_1t"};
+      char path[128], v[7][32];
+      snprintf(path, sizeof path, "%s/summary.txt", outs[k]);
+      for (int j = 0; j < 7; j++)
+        if (vfb_summary_read(path, keys[j], v[j], sizeof v[j])) snprintf(v[j], sizeof v[j], "-");
+      printf("%9s %9s %8.5s %8.5s %9.5s %9.5s %9.5s %7.5s %7.5s\n", variants[k][1],
+             variants[k][3], v[0], v[1], v[2], v[3], v[4], v[5], v[6]);
+    }
+    copy_file("tfm2d-figS5-proposed/bubbles_frame.png", "tfm2d-figS5-proposed-frame.png");
+  }
 
-      vfb run models/tfm2d/SCENE.scene          # writes runs/NAME/fields/
-      vfb analyze runs/NAME                     # adds the bubble keys to runs/NAME/summary.txt
+  /** ![One snapshot of the two-fluid bed (proposed model, 4 mm) with its
+  bubbles outlined](05-bubble-statistics/tfm2d-figS5-proposed-frame.png)
 
-  measures it: the frequency and the periodic boundary come from the run's
-  `scene.resolved`. A folder of camera frames (grayscale PNG, 8 or 16 bit)
-  needs the frame rate, the pixel size and the frequency:
+  With the default definitions (a bubble at least a circle of three cells
+  across, $\varepsilon_g > 0.8$) the 4 mm bed has almost no bubbles: they are
+  only two or three cells across, and their cores rarely pass 0.8. With a
+  smaller minimum area and a lower threshold they appear, and then compare
+  $\lambda_V$ with $u_b/f$: one row of bubbles leaves the plate per cycle
+  when the two agree. The spread between the rows of the table is the
+  uncertainty of the definitions at this resolution: report it beside the
+  numbers, and use a finer grid (`grid.dx = 0.002` or 0.001) when the
+  numbers matter.
+
+  ## On camera frames
+
+  A folder of camera frames (grayscale PNG, 8 or 16 bit) needs the frame
+  rate, the pixel size and the frequency:
 
       vfb analyze --frames DIR --fps 50 --px 1e-4 --frequency 5 \
                   --bubbles light --region 0,0.2,0.01,0.12 --out DIR-analysis

@@ -79,4 +79,11 @@ expect_exit 2 "--region outside the frame" "$VFB" analyze "$run" --region 1,2,0,
 [ ! -e "$TMP/o4" ] && ok "region outside: nothing written" || bad "region outside: nothing written" "output exists"
 expect_exit 2 "unknown option" "$VFB" analyze "$run" --bogus 1
 expect_exit 0 "--help" "$VFB" analyze --help
+# --from skips the start-up transient: 100 frames at 50 fps, from 1 s on: 50 frames
+"$VFB" analyze --make-synthetic "$TMP/from" --count 100 > /dev/null
+expect_exit 0 "--from 1.0" "$VFB" analyze "$TMP/from" --from 1.0 --no-figure
+[ "$(summary_value "$TMP/from/summary.txt" frames)" = 50 ] && ok "--from keeps the frames after T" \
+  || bad "--from keeps the frames after T" "frames = $(summary_value "$TMP/from/summary.txt" frames)"
+expect_exit 2 "--from past the last frame" "$VFB" analyze "$TMP/from" --from 100 --no-figure --out "$TMP/from2"
+[ ! -e "$TMP/from2" ] && ok "--from past the end: nothing written" || bad "--from past the end" "output exists"
 finish

@@ -151,6 +151,8 @@ const char *vfb_source_name(const vfb_frame_source *s, int k);
 /* Time of frame k from the index (or k / fps), NAN when only the file says. */
 double vfb_source_time(const vfb_frame_source *s, int k);
 void vfb_source_close(vfb_frame_source *s);
+/* Drop the frames before time t0 [s] (the start-up transient); returns how many. */
+int vfb_source_skip_before(vfb_frame_source *s, double t0);
 void vfb_frame_free(vfb_frame *f);
 
 /* Per-frame statistics (NAN where missing). */

@@ -53,6 +53,7 @@ static const char usage_analyze[] =
     "  --segment M            frames per segment (1000)\n"
     "  --max-jump M           largest centroid move between frames [m] (the bubble's D)\n"
     "  --figure-frame K       frame drawn in bubbles_frame.png (the middle one)\n"
+    "  --from T               skip the frames before T seconds (the start-up transient)\n"
     "  --no-figure            no figure\n";
 
 static int usage_error(const char *fmt, const char *a, const char *b) {
@@ -166,6 +167,7 @@ static int cmd_analyze(int argc, char **argv) {
   bool bubble_light = true, periodic = true, periodic_given = false, threshold_given = false;
   bool random_pattern = false, figure = true;
   int synth_count = 100, figure_frame = -1;
+  double t_from = 0;
   vfb_bubble_opts o;
   vfb_bubble_opts_default(&o);
   for (int i = 1; i < argc; i++) {
@@ -259,6 +261,8 @@ static int cmd_analyze(int argc, char **argv) {
     else if (!strcmp(name, "--max-jump"))
       st =
           parse_num(name, v, 0, 1e3, false, "a distance >= 0 [m] (0: the bubble's D)", &o.max_jump);
+    else if (!strcmp(name, "--from"))
+      st = parse_num(name, v, 0, 1e9, false, "a time >= 0 [s]", &t_from);
     else if (!strcmp(name, "--figure-frame"))
       st = parse_int(name, v, 0, 100000000, "a frame index >= 0", &figure_frame);
     else
@@ -323,6 +327,11 @@ static int cmd_analyze(int argc, char **argv) {
   if (st) {
     vfb_error_print();
     return st == VFB_EINVAL ? EXIT_USAGE : 1;
+  }
+  if (t_from > 0 && vfb_source_skip_before(src, t_from) > 0 && vfb_source_count(src) == 0) {
+    vfb_source_close(src);
+    return usage_error("--from leaves no frame; allowed: a time before the last snapshot%s%s", "",
+                       "");
   }
   /* Lags from the frame rate and the frequency. */
   int n = vfb_source_count(src);

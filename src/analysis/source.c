@@ -50,6 +50,16 @@ double vfb_source_time(const vfb_frame_source *s, int k) {
   return k >= 0 && k < s->n ? s->times[k] : NAN;
 }
 
+int vfb_source_skip_before(vfb_frame_source *s, double t0) {
+  int k0 = 0;
+  while (k0 < s->n && isfinite(s->times[k0]) && s->times[k0] < t0) k0++;
+  for (int k = 0; k < k0; k++) free(s->paths[k]);
+  memmove(s->paths, s->paths + k0, (size_t)(s->n - k0) * sizeof *s->paths);
+  memmove(s->times, s->times + k0, (size_t)(s->n - k0) * sizeof *s->times);
+  s->n -= k0;
+  return k0;
+}
+
 void vfb_source_close(vfb_frame_source *s) {
   if (!s) return;
   for (int k = 0; k < s->n; k++)
