@@ -47,6 +47,19 @@ sed -i "s|include = .*|include = $(pwd)/models/base/glass-238um.scene|" "$TMP/ba
 expect_exit 2 "dx not dividing the domain: exit 2" "$VFB" run "$TMP/bad.scene" --out "$TMP/bad" --quiet
 expect_stderr "bad.scene:5: .*grid.dx|bad.scene:5:" "message names FILE:LINE"
 [ ! -e "$TMP/bad" ] && ok "nothing written" || bad "nothing written" "$TMP/bad exists"
-expect_exit 2 "theta pde refused" "$VFB" run "$SC" --set kinetic.theta=pde --out "$TMP/bad2" --quiet
-expect_stderr "allowed: algebraic" "pde message says what is allowed"
+expect_exit 2 "negative kinetic.theta_init: exit 2" "$VFB" run "$SC" --set kinetic.theta=pde \
+  --set kinetic.theta_init=-1 --out "$TMP/bad2" --quiet
+[ ! -e "$TMP/bad2" ] && ok "nothing written (theta_init)" || bad "nothing written" "$TMP/bad2 exists"
+
+# the granular-temperature equation: runs, Theta in the snapshots, restart bit for bit
+PDE=(--set kinetic.theta=pde --set vibration.frequency=5 --set vibration.amplitude=4.5e-3)
+expect_exit 0 "pde straight run to 0.1 s" "$VFB" run "$SC" "${SMALL[@]}" "${PDE[@]}" --set run.t_end=0.1 \
+  --set run.checkpoint_interval=0.05 --set output.fields=false --out "$TMP/p1" --quiet
+[ "$(summary_value "$TMP/p1/summary.txt" status)" = ok ] && ok "pde status ok" || bad "pde status" "$(cat "$TMP/p1/summary.txt")"
+expect_exit 0 "pde run to 0.05 s" "$VFB" run "$SC" "${SMALL[@]}" "${PDE[@]}" --set run.t_end=0.05 \
+  --set run.checkpoint_interval=0.05 --set output.fields=false --out "$TMP/p2" --quiet
+expect_exit 0 "pde restart to 0.1 s" "$VFB" run "$SC" "${SMALL[@]}" "${PDE[@]}" --set run.t_end=0.1 \
+  --set run.checkpoint_interval=0.05 --set output.fields=false --restart "$TMP/p2" --quiet
+if cmp -s "$TMP/p1/checkpoint.bin" "$TMP/p2/checkpoint.bin"; then ok "pde restart is bit for bit"
+else bad "pde restart is bit for bit" "checkpoints differ"; fi
 finish

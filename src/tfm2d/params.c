@@ -74,10 +74,6 @@ static int tfm2d_validate(const vfb_scene *sc) {
                           "domain.height / grid.dx = %g is not a whole number of at least 4 cells; "
                           "allowed: dx dividing the height",
                           nz);
-  if (vfb_scene_is(sc, "kinetic.theta", "pde"))
-    return vfb_scene_fail(sc, "kinetic.theta",
-                          "the granular-temperature transport equation is not implemented in "
-                          "tfm2d yet; allowed: algebraic");
   if (!vfb_scene_is_auto(sc, "tfm2d.dt_max") &&
       vfb_scene_num(sc, "tfm2d.dt_max") < vfb_scene_num(sc, "tfm2d.dt_min"))
     return vfb_scene_fail(sc, "tfm2d.dt_max", "dt_max is below dt_min; allowed: dt_min <= dt_max");

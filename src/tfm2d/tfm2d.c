@@ -67,6 +67,7 @@ static const struct {
     F(ps, VFB_FIELD_CELL),      F(ps_n, VFB_FIELD_CELL),   F(cps, VFB_FIELD_CELL),
     F(mu, VFB_FIELD_CELL),      F(lam, VFB_FIELD_CELL),    F(theta, VFB_FIELD_CELL),
     F(sds, VFB_FIELD_CELL),     F(divu, VFB_FIELD_CELL),   F(phi, VFB_FIELD_CELL),
+    F(beta_c, VFB_FIELD_CELL),  F(k_theta, VFB_FIELD_CELL),
     F(us, VFB_FIELD_XFACE),     F(ug, VFB_FIELD_XFACE),    F(us_star, VFB_FIELD_XFACE),
     F(jx, VFB_FIELD_XFACE),     F(ex, VFB_FIELD_XFACE),    F(xs_hat, VFB_FIELD_XFACE),
     F(xg_hat, VFB_FIELD_XFACE), F(xGs, VFB_FIELD_XFACE),   F(xGg, VFB_FIELD_XFACE),
@@ -91,10 +92,12 @@ static double **state_field(vfb_tfm2d *S, int k, vfb_field_kind *kind) {
   case 4: *kind = VFB_FIELD_XFACE; return &S->jx;
   case 5: *kind = VFB_FIELD_ZFACE; return &S->ws;
   case 6: *kind = VFB_FIELD_ZFACE; return &S->wg;
-  default: *kind = VFB_FIELD_ZFACE; return &S->jz;
+  case 7: *kind = VFB_FIELD_ZFACE; return &S->jz;
+  default: *kind = VFB_FIELD_CELL; return &S->theta; /* state only with the Theta PDE */
   }
 }
-#define NSTATE_ALL 8
+/* the number of state fields: theta is state only when it has its own equation */
+#define NSTATE_ALL (S->P.theta_pde ? 9 : 8)
 
 void vfb_tfm2d_free(vfb_tfm2d *S) {
   if (!S) return;
@@ -138,6 +141,8 @@ static void initial_state(vfb_tfm2d *S) {
     for (int i = 0; i < nx; i++)
       AT(S->p, i, j) = P->rho_g * VFB_G0_EARTH * (P->height - zc) + carry * P->weight_per_area * above;
   }
+  if (P->theta_pde)
+    for (size_t k = 0; k < vfb_grid2d_size(&S->g, VFB_FIELD_CELL); k++) S->theta[k] = P->theta_init;
   for (int j = 0; j <= nz; j++)
     for (int i = 0; i < nx; i++) {
       double e = j == 0 ? AT(S->eps, i, 0) : j == nz ? AT(S->eps, i, nz - 1)
@@ -258,15 +263,24 @@ static void closures(vfb_tfm2d *S) {
       double eps = AT(S->eps, i, j), tr, tr2, sds;
       cell_strain(S, S->us, S->ws, i, j, &tr, &tr2, &sds);
       double th = 0;
-      if (eps > VFB_EPS_S_TINY) th = vfb_theta_algebraic(&P->kin, eps, tr, tr2);
-      if (!(th >= 0)) th = 0;
-      if (th > P->theta_max) th = P->theta_max;
-      AT(S->theta, i, j) = th;
+      if (P->theta_pde) {
+        th = AT(S->theta, i, j); /* Theta^n of its own equation (>= 0, capped there) */
+      } else {
+        if (eps > VFB_EPS_S_TINY) th = vfb_theta_algebraic(&P->kin, eps, tr, tr2);
+        if (!(th >= 0)) th = 0;
+        if (th > P->theta_max) th = P->theta_max;
+        AT(S->theta, i, j) = th;
+      }
       AT(S->sds, i, j) = sds;
       AT(S->divu, i, j) = tr;
       double ps, c, mu_f;
       cell_pressure(S, i, j, eps, &ps, &c, &mu_f);
       double mu_k = 0, lam = 0;
+      if (P->theta_pde) { /* the cell drag coefficient for the damping of Theta */
+        double su = 0.5 * (AT(S->ug, i, j) + AT(S->ug, i + 1, j) - AT(S->us, i, j) - AT(S->us, i + 1, j));
+        double sw = 0.5 * (AT(S->wg, i, j) + AT(S->wg, i, j + 1) - AT(S->ws, i, j) - AT(S->ws, i, j + 1));
+        AT(S->beta_c, i, j) = eps > VFB_EPS_S_TINY ? face_beta(S, eps, hypot(su, sw)) : 0.0;
+      }
       if (eps > VFB_EPS_S_TINY && th > 0) {
         /* the drag damps the dilute (kinetic) viscosity: Lun et al. with the
            gas-phase correction (MFiX SWITCH = 1); slip from the cell-centred
@@ -814,6 +828,83 @@ static void velocities(vfb_tfm2d *S, const step_ctx *C) {
     }
 }
 
+/* ------------------------------------------------------------ Theta PDE */
+#define THETA_EVAL_FLOOR 1e-10 /* Theta at which the production is evaluated when Theta^n is below
+                                  it [m^2/s^2]: Theta = 0 is an unstable fixed point (mu ~ sqrt
+                                  Theta), a bed sheared from rest must be able to leave it */
+
+int vfb_tfm2d_theta_solve(vfb_tfm2d *S, double dt) {
+  const vfb_tfm2d_params *P = &S->P;
+  int nx = P->nx, nz = P->nz;
+  double h = P->h, h2 = h * h, cap = 1.5 * P->rho_s;
+  double *tx = vfb_mg_tx(S->mg_phi), *tz = vfb_mg_tz(S->mg_phi), *dg = vfb_mg_diag(S->mg_phi);
+  fill_velocity_halos(S);
+  vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->theta, VFB_HALO_EVEN, VFB_HALO_EVEN);
+  vfb_grid2d_fill_halo(&S->g, VFB_FIELD_XFACE, S->xF, VFB_HALO_EVEN, VFB_HALO_EVEN);
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+  for (int j = 0; j < nz; j++)
+    for (int i = 0; i < nx; i++) {
+      int q = j * nx + i;
+      double e1 = fmax(AT(S->eps, i, j), 0.0), e0 = fmax(AT(S->eps_n, i, j), 0.0);
+      double th0 = AT(S->theta, i, j), tr, tr2, sds;
+      cell_strain(S, S->us, S->ws, i, j, &tr, &tr2, &sds);
+      /* advection: outflow implicit (diag), inflow of the upwind Theta^n explicit */
+      double fe = AT(S->xF, i + 1, j), fw = AT(S->xF, i, j), fn = AT(S->zF, i, j + 1), fs = AT(S->zF, i, j);
+      double in = fmax(-fe, 0.0) + fmax(fw, 0.0) + fmax(-fn, 0.0) + fmax(fs, 0.0);
+      double in_th = fmax(-fe, 0.0) * AT(S->theta, i + 1, j) + fmax(fw, 0.0) * AT(S->theta, i - 1, j) +
+                     fmax(-fn, 0.0) * AT(S->theta, i, j + 1) + fmax(fs, 0.0) * AT(S->theta, i, j - 1);
+      /* e0 + dt (inflow) / h = e1 + dt (outflow) / h: the mass the cell holds at the new time
+         plus what left it */
+      double m = fmax(e0 + dt * in / h, EPS_FLOOR);
+      double diag = cap * m * h2 / dt, rhs = cap * (e0 * th0 * h2 / dt + in_th * h);
+      double k = 0;
+      if (e1 > VFB_EPS_S_TINY) {
+        double the = fmax(th0, THETA_EVAL_FLOOR), beta = AT(S->beta_c, i, j);
+        double pk = vfb_lun_pressure(&P->kin, e1, the) / the;     /* p_kin / Theta */
+        double mu_k = vfb_lun_shear_viscosity(&P->kin, e1, the, beta);
+        double lam_b = vfb_lun_bulk_viscosity(&P->kin, e1, the);
+        double gam = vfb_lun_dissipation(&P->kin, e1, the) / the; /* gamma / Theta */
+        /* tau_kin:grad u = 2 mu (D:D - (tr D)^2/3) + lambda_b (tr D)^2 >= 0 */
+        double prod = 2.0 * mu_k * sds + lam_b * tr * tr;
+        rhs += h2 * (prod + pk * th0 * fmax(-tr, 0.0) + 0.5 * gam * th0);
+        diag += h2 * (pk * fmax(tr, 0.0) + 1.5 * gam + 3.0 * beta);
+        if (e1 > EPS_DILUTE) k = vfb_lun_conductivity(&P->kin, e1, the, beta);
+      }
+      AT(S->k_theta, i, j) = k;
+      dg[q] = diag;
+      S->buf_f[q] = rhs;
+      S->buf_x[q] = th0;
+    }
+  vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->k_theta, VFB_HALO_EVEN, VFB_HALO_EVEN);
+  /* conduction: harmonic mean of the cell conductivities on each face
+     (none into a cell without solids); adiabatic plate and top */
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+  for (int j = 0; j <= nz; j++)
+    for (int i = 0; i < nx; i++) {
+      if (j < nz) {
+        double a = AT(S->k_theta, i - 1, j), b = AT(S->k_theta, i, j);
+        tx[j * nx + i] = a > 0 && b > 0 ? 2.0 * a * b / (a + b) : 0.0;
+      }
+      double t = 0;
+      if (j > 0 && j < nz) {
+        double a = AT(S->k_theta, i, j - 1), b = AT(S->k_theta, i, j);
+        t = a > 0 && b > 0 ? 2.0 * a * b / (a + b) : 0.0;
+      }
+      tz[j * nx + i] = t;
+    }
+  VFB_TRY(mg_solve(S, S->mg_phi, "granular temperature", S->buf_x, nx * nz));
+  for (int j = 0; j < nz; j++)
+    for (int i = 0; i < nx; i++) {
+      double th = S->buf_x[j * nx + i];
+      if (!isfinite(th))
+        VFB_ERROR(VFB_ESOLVER, "theta is not finite at cell (%d, %d) (eps_s %.6f)", i, j, AT(S->eps, i, j));
+      /* >= 0 by construction (M-matrix, non-negative sources) up to the solver tolerance */
+      AT(S->theta, i, j) = fmin(fmax(th, 0.0), P->theta_max);
+    }
+  vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->theta, VFB_HALO_EVEN, VFB_HALO_EVEN);
+  return VFB_SUCCESS;
+}
+
 /* One try of a step of size dt; on failure the reason in S->last_note. */
 static int step_try(vfb_tfm2d *S, double dt, step_ctx *C) {
   const vfb_tfm2d_params *P = &S->P;
@@ -842,6 +933,7 @@ static int step_try(vfb_tfm2d *S, double dt, step_ctx *C) {
     vfb_grid2d_fill_halo(&S->g, VFB_FIELD_XFACE, S->xF, VFB_HALO_EVEN, VFB_HALO_EVEN);
   }
   update_eps(S, dt);
+  if (P->theta_pde) return vfb_tfm2d_theta_solve(S, dt);
   return VFB_SUCCESS;
 }
 

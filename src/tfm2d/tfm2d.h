@@ -34,6 +34,19 @@
  *    value of eps_s^n upwind of u_s*, and the conservative update
  *    eps^{n+1} = eps^n - dt div F (solids mass exact to round-off).
  * Steps 4-6 repeat `tfm2d.outer_iterations` times with J updated.
+ * 7. Only with kinetic.theta = pde: the granular-temperature equation
+ *      (3/2)[d(eps_s rho_s Theta)/dt + div(eps_s rho_s u_s Theta)]
+ *        = (-p_kin I + tau_kin):grad u_s + div(k_s grad Theta) - gamma - 3 beta Theta
+ *    (Lun et al. as MFiX LUN_1984, closures.md section 5; friction produces
+ *    nothing; no slip production) with eps_s^{n+1}, u_s^{n+1} and the step's
+ *    fluxes: upwind advection with the outflow implicit and the inflow of
+ *    Theta^n explicit (conservative and positive), conduction implicit
+ *    (multigrid), the dissipation linearized by Newton about Theta^n
+ *    (gamma ~ 1.5 gamma^n Theta / Theta^n - 0.5 gamma^n), the drag damping
+ *    and the expansion work implicit, the shear production and the
+ *    compression work explicit. All explicit parts are >= 0 and the matrix
+ *    is an M-matrix, so Theta stays >= 0; it is capped at tfm2d.theta_max.
+ *    Steps 1-6 then use this Theta (no algebraic Theta).
  * The step is rejected and retried with dt/2 (logged) when a solve fails, a
  * value is not finite, eps_s leaves [-1e-9, eps_cap], or the CFL number
  * exceeds its bound; below dt_min the run stops with time, cell, variable,
@@ -80,6 +93,8 @@ typedef struct {
   bool implicit_solids_pressure;  /* false: p_s explicit (for the lesson) */
   bool implicit_viscous;          /* false: solids viscous stress explicit (lesson) */
   double weight_per_area;         /* (rho_s - rho_g) g0 eps_s H [Pa] */
+  bool theta_pde;                 /* kinetic.theta = pde: the transport equation of Theta */
+  double theta_init;              /* its initial value [m^2/s^2] (kinetic.theta_init) */
 } vfb_tfm2d_params;
 
 typedef struct {
@@ -87,6 +102,7 @@ typedef struct {
   vfb_grid2d g;
   /* cell fields */
   double *eps, *eps_n, *p, *ps, *ps_n, *cps, *mu, *lam, *theta, *sds, *divu, *phi;
+  double *beta_c, *k_theta; /* cell drag coefficient and granular conductivity (Theta PDE only) */
   /* x-face fields */
   double *us, *ug, *us_star, *jx, *ex;
   double *xs_hat, *xg_hat, *xGs, *xGg, *xHs, *xHg, *xJhat, *xK, *xL, *xF;
@@ -117,6 +133,12 @@ void vfb_tfm2d_free(vfb_tfm2d *S);
  * On failure: VFB_ESOLVER with time, cell, variable and a hint
  * (vfb_last_error()), the state is that of the last accepted step. */
 int vfb_tfm2d_step(vfb_tfm2d *S, double t_stop);
+/* The granular-temperature equation over one step dt (kinetic.theta = pde),
+ * called by the step after the eps_s update: from theta^n, eps_n -> eps, the
+ * solids face fluxes xF/zF, the velocities us/ws and the cell drag
+ * coefficient beta_c of the step, the new theta (implicit; >= 0). Public for
+ * the tests. VFB_ESOLVER when a solve fails or a value is not finite. */
+int vfb_tfm2d_theta_solve(vfb_tfm2d *S, double dt);
 /* Advance to t_end (calls vfb_tfm2d_step). */
 int vfb_tfm2d_advance(vfb_tfm2d *S, double t_end);
 

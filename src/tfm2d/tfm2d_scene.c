@@ -47,6 +47,8 @@ int vfb_tfm2d_params_from_scene(const vfb_scene *sc, vfb_tfm2d_params *P) {
   P->weight_per_area = vfb_bed_weight_per_area(sc);
   double cap = vfb_friction_eps_s_cap(P->friction, &P->fric, P->weight_per_area,
                                       vfb_scene_num(sc, "tfm2d.eps_cap_factor"));
+  P->theta_pde = vfb_scene_is(sc, "kinetic.theta", "pde");
+  P->theta_init = vfb_scene_num(sc, "kinetic.theta_init");
   P->eps_s_cap = isfinite(cap) ? cap : P->fric.eps_s_max;
   return VFB_SUCCESS;
 }
