@@ -49,11 +49,11 @@ static const vfb_param_def dem_defs[] = {
      "setup = pair: offset of the centres across the approach, b / d_p (0 = head-on)"},
     {"dem", "threads", VFB_P_INT, "0", 0, 1024, 0, NULL, "-",
      "OpenMP threads; 0 = the OpenMP default (OMP_NUM_THREADS)"},
-    {"dem", "gas", VFB_P_CHOICE, "none", 0, 0, 0, "none|uniform|column", "-",
+    {"dem", "gas", VFB_P_CHOICE, "none", 0, 0, 0, "none|uniform|column|coupled", "-",
      "gas: none (pure DEM, nothing computed); uniform: prescribed gas velocity dem.gas_u_z, "
      "hydrostatic pressure; column: flux U(t) of [flow] straight up each column of grid.dx "
-     "cells with its 1D momentum balance (no lateral gas flow; the tfm2d gas solver is not "
-     "coupled yet)"},
+     "cells with its 1D momentum balance (no lateral gas flow); coupled: CFD-DEM with the "
+     "tfm2d gas solver (gas2d) on grid.dx cells every dem.dt_cfd, inflow U(t) of [flow]"},
     {"dem", "gas_u_z", VFB_P_NUM, "0", 0, 0, VFB_P_NOMIN | VFB_P_NOMAX, NULL, "m/s",
      "gas = uniform: interstitial gas velocity (upwards)"},
     {"dem", "stats_interval", VFB_P_NUM, "1e-3", 0, 0, POS, NULL, "s",

@@ -22,6 +22,7 @@
 #include "core/constants.h"
 #include "core/output.h"
 #include "core/status.h"
+#include "dem/cfd.h"
 #include "dem/dem.h"
 #include "dem/dem_scene.h"
 
@@ -199,10 +200,14 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
   memset(&gas, 0, sizeof gas);
   double dt_cfd = vfb_scene_num(sc, "dem.dt_cfd");
   bool column_gas = vfb_scene_is(sc, "dem.gas", "column");
+  bool coupled_gas = vfb_scene_is(sc, "dem.gas", "coupled");
+  vfb_dem_cfd cfd;
+  memset(&cfd, 0, sizeof cfd);
+  double exch_max = 0; /* largest momentum-exchange residual over the run / bed weight */
   bool any_gas = !vfb_scene_is(sc, "dem.gas", "none");
   vfb_flow flow;
   memset(&flow, 0, sizeof flow);
-  if (column_gas && (st = vfb_flow_from_scene(sc, &flow))) {
+  if ((column_gas || coupled_gas) && (st = vfb_flow_from_scene(sc, &flow))) {
     vfb_run_fail(run, vfb_last_error());
     vfb_dem_free(&s);
     return st;
@@ -234,12 +239,24 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
       VFB_ERROR(VFB_ENOMEM, "dem: out of memory for the gas grid");
     }
     vfb_dem_eps_s_cells(&s, gas.nx, gas.nz, gas.dx, gas.dz, gas.eps_s);
+    if (coupled_gas) {
+      if ((st = vfb_dem_cfd_init(&cfd, &s, gx, gas.rho_g, gas.mu_g, gas.drag_model)) ||
+          (st = vfb_dem_cfd_step(&cfd, &s, vfb_flow_u(&flow, 0), s.g, dt_cfd))) {
+        vfb_run_fail(run, vfb_last_error());
+        vfb_dem_cfd_free(&cfd);
+        free(gas.eps_s);
+        vfb_dem_free(&s);
+        return st;
+      }
+      vfb_run_log(run, "coupled gas (gas2d): %d x %d cells of %g m, U = %.4g m/s (U_mf = %.4g m/s, %s)",
+                  cfd.g.nx, cfd.g.nz, cfd.g.h, vfb_flow_u(&flow, 0), flow.u_mf, flow.u_mf_how);
+    }
     if (column_gas) {
       vfb_dem_gas_column_update(&s, &gas, vfb_flow_u(&flow, 0), s.g);
       vfb_run_log(run, "column gas: U = %.4g m/s (U_mf = %.4g m/s, %s)", vfb_flow_u(&flow, 0),
                   flow.u_mf, flow.u_mf_how);
     }
-    if ((st = vfb_dem_gas_forces(&s, &gas))) {
+    if (!coupled_gas && (st = vfb_dem_gas_forces(&s, &gas))) {
       vfb_run_fail(run, vfb_last_error());
       free(gas.eps_s);
       free(gas.u_gz);
@@ -304,13 +321,23 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
     if (k > 0) {
       s.g = gravity ? vfb_gravity(&vib, s.time + s.dt) : 0.0;
       if (any_gas && k % cfd_every == 0) {
-        if (column_gas)
-          vfb_dem_gas_column_update(&s, &gas, vfb_flow_u(&flow, s.time), s.g);
-        else {
-          vfb_dem_eps_s_cells(&s, gas.nx, gas.nz, gas.dx, gas.dz, gas.eps_s);
-          gas.dp_dz = -gas.rho_g * s.g;
+        if (coupled_gas) {
+          if ((st = vfb_dem_cfd_step(&cfd, &s, vfb_flow_u(&flow, s.time), s.g, dt_cfd))) goto fail;
+          for (int d = 0; d < 3; d += 2) {
+            double e = fabs(cfd.drag_on_particles[d] + cfd.pressure_on_particles[d] -
+                            cfd.drag_on_gas[d] - cfd.pressure_on_gas[d]) /
+                       (weight * VFB_G0_EARTH);
+            exch_max = fmax(exch_max, e);
+          }
+        } else {
+          if (column_gas)
+            vfb_dem_gas_column_update(&s, &gas, vfb_flow_u(&flow, s.time), s.g);
+          else {
+            vfb_dem_eps_s_cells(&s, gas.nx, gas.nz, gas.dx, gas.dz, gas.eps_s);
+            gas.dp_dz = -gas.rho_g * s.g;
+          }
+          if ((st = vfb_dem_gas_forces(&s, &gas))) goto fail;
         }
-        if ((st = vfb_dem_gas_forces(&s, &gas))) goto fail;
       }
       if ((st = vfb_dem_step(&s))) goto fail;
     }
@@ -356,7 +383,7 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
       fprintf(series_dat, "%.9g %.6g %.6g %.6g %.6g %.6g %.6g %.6g %.6g\n", s.time, s.g,
               vfb_dem_kinetic_energy(&s), h, s.wall_force[0][2],
               s.wall_force[1][2] + s.wall_force[2][2], weight * s.g,
-              column_gas ? gas_dp(&gas) : 0.0, weight * VFB_G0_EARTH / (s.lx * s.ly));
+              column_gas ? gas_dp(&gas) : (coupled_gas ? cfd.dp_plate : 0.0), weight * VFB_G0_EARTH / (s.lx * s.ly));
     }
     if (k % out_every == 0 || k == n_steps) {
       if (want_fields && (st = write_fields(&s, &fields, vfb_scene_num(sc, "grid.dx")))) goto fail;
@@ -418,6 +445,11 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
                 "bed %.4g m, eps_s %.3f",
                 bottom, walls, (bottom + walls) / w, walls / w, h, eb);
   }
+  if (coupled_gas) {
+    vfb_run_summary_num(run, "gas_steps", cfd.steps);
+    vfb_run_summary_num(run, "exchange_imbalance_max", exch_max);
+    vfb_run_summary_num(run, "dp_plate_last_Pa", cfd.dp_plate);
+  }
   vfb_run_path(run, "particles.csv", path, sizeof path);
   st = vfb_dem_write_csv(&s, path);
   if (series_dat) fclose(series_dat);
@@ -426,6 +458,7 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
   free(gas.eps_s);
   free(gas.u_gz);
   free(gas.dpdz);
+  vfb_dem_cfd_free(&cfd);
   vfb_dem_free(&s);
   if (st) vfb_run_fail(run, vfb_last_error());
   return st;
@@ -441,6 +474,7 @@ fail:
   free(gas.eps_s);
   free(gas.u_gz);
   free(gas.dpdz);
+  vfb_dem_cfd_free(&cfd);
   vfb_dem_free(&s);
   return st;
 }
