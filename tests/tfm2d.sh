@@ -50,6 +50,15 @@ expect_stderr "bad.scene:5: .*grid.dx|bad.scene:5:" "message names FILE:LINE"
 expect_exit 2 "negative kinetic.theta_init: exit 2" "$VFB" run "$SC" --set kinetic.theta=pde \
   --set kinetic.theta_init=-1 --out "$TMP/bad2" --quiet
 [ ! -e "$TMP/bad2" ] && ok "nothing written (theta_init)" || bad "nothing written" "$TMP/bad2 exists"
+expect_exit 2 "unknown wall_friction: exit 2" "$VFB" run "$SC" --set tfm2d.wall_friction=janssen --out "$TMP/bad3" --quiet
+expect_stderr "allowed: none\|coulomb|allowed: .*coulomb" "wall_friction message says what is allowed"
+expect_exit 2 "gas wall term without walls: exit 2" "$VFB" run "$SC" --set tfm2d.wall_gas_friction=true --out "$TMP/bad4" --quiet
+[ ! -e "$TMP/bad4" ] && ok "nothing written (wall_gas_friction)" || bad "nothing written" "$TMP/bad4 exists"
+
+# the depth-averaged wall friction: a short run with the walls and the gas term
+expect_exit 0 "wall friction run (0.1 s)" "$VFB" run "$SC" "${SMALL[@]}" --set run.t_end=0.1 \
+  --set tfm2d.wall_friction=coulomb --set tfm2d.wall_gas_friction=true --set output.fields=false --out "$TMP/w" --quiet
+[ "$(summary_value "$TMP/w/summary.txt" status)" = ok ] && ok "wall friction status ok" || bad "wall status" "$(cat "$TMP/w/summary.txt")"
 
 # the granular-temperature equation: runs, Theta in the snapshots, restart bit for bit
 PDE=(--set kinetic.theta=pde --set vibration.frequency=5 --set vibration.amplitude=4.5e-3)

@@ -67,7 +67,8 @@ static const struct {
     F(ps, VFB_FIELD_CELL),      F(ps_n, VFB_FIELD_CELL),   F(cps, VFB_FIELD_CELL),
     F(mu, VFB_FIELD_CELL),      F(lam, VFB_FIELD_CELL),    F(theta, VFB_FIELD_CELL),
     F(sds, VFB_FIELD_CELL),     F(divu, VFB_FIELD_CELL),   F(phi, VFB_FIELD_CELL),
-    F(beta_c, VFB_FIELD_CELL),  F(k_theta, VFB_FIELD_CELL),
+    F(beta_c, VFB_FIELD_CELL),  F(k_theta, VFB_FIELD_CELL),  F(xW, VFB_FIELD_XFACE),
+    F(zW, VFB_FIELD_ZFACE),
     F(us, VFB_FIELD_XFACE),     F(ug, VFB_FIELD_XFACE),    F(us_star, VFB_FIELD_XFACE),
     F(jx, VFB_FIELD_XFACE),     F(ex, VFB_FIELD_XFACE),    F(xs_hat, VFB_FIELD_XFACE),
     F(xg_hat, VFB_FIELD_XFACE), F(xGs, VFB_FIELD_XFACE),   F(xGg, VFB_FIELD_XFACE),
@@ -369,6 +370,17 @@ static inline double u_at_z(const vfb_tfm2d *S, const double *u, int i, int j) {
   return 0.25 * (AT(u, i, j - 1) + AT(u, i + 1, j - 1) + AT(u, i, j) + AT(u, i + 1, j));
 }
 
+/* Depth-averaged Coulomb friction of the front/back walls (tfm2d.h): the
+ * implicit coefficient k_w = 2 tan(phi_w) p_s / (D max(|u_s|, u_reg)) of a
+ * face with normal solids stress ps_face and solids speed `speed`. */
+static inline double wall_coef(const vfb_tfm2d_params *P, double ps_face, double speed) {
+  return 2.0 * P->tan_phi_w * fmax(ps_face, 0.0) / (P->depth * fmax(speed, P->wall_slip));
+}
+/* the gas's: plane Poiseuille flow in a gap D, eps_g 12 mu_g / D^2 */
+static inline double wall_coef_gas(const vfb_tfm2d_params *P, double eps_g) {
+  return P->wall_gas_friction ? eps_g * 12.0 * P->mu_g / (P->depth * P->depth) : 0.0;
+}
+
 /* upwind advection (u.grad) q of x-face field q at (i, j) */
 static double adv_x(const vfb_tfm2d *S, const double *q, const double *w, int i, int j) {
   double h = S->P.h, u = AT(q, i, j), wv = w_at_x(S, w, i, j);
@@ -441,6 +453,11 @@ static int predictor(vfb_tfm2d *S, const step_ctx *C) {
           tz[q] = 0;
         }
         dg[q] = (a_s + beta) * h2;
+        if (P->wall_friction) {
+          double kw = wall_coef(P, 0.5 * (AT(S->ps, i - 1, j) + AT(S->ps, i, j)), hypot(us, w_at_x(S, S->ws, i, j)));
+          AT(S->xW, i, j) = kw;
+          dg[q] += kw * h2;
+        }
         S->buf_f[q] = rhs * h2;
         S->buf_x[q] = us;
         if (AT(S->eps, i - 1, j) < EPS_DILUTE && AT(S->eps, i, j) < EPS_DILUTE) {
@@ -477,6 +494,11 @@ static int predictor(vfb_tfm2d *S, const step_ctx *C) {
           tz[q] = 0;
         }
         dg[q] = (a_s + beta) * h2;
+        if (P->wall_friction) {
+          double kw = wall_coef(P, 0.5 * (AT(S->ps, i, j - 1) + AT(S->ps, i, j)), hypot(ws, u_at_z(S, S->us, i, j)));
+          AT(S->zW, i, j) = kw;
+          dg[q] += kw * h2;
+        }
         S->buf_f[q] = rhs * h2;
         S->buf_x[q] = ws;
         if (AT(S->eps, i, j - 1) < EPS_DILUTE && AT(S->eps, i, j) < EPS_DILUTE) {
@@ -516,7 +538,12 @@ static void face_systems(vfb_tfm2d *S, const step_ctx *C) {
       double lap = (AT(S->ug, i + 1, j) + AT(S->ug, i - 1, j) + AT(S->ug, i, j + 1) + AT(S->ug, i, j - 1) -
                     4.0 * ug) / (h * h);
       double bg = a_g * ug - eg * P->rho_g * adv_x(S, S->ug, S->wg, i, j) + eg * P->mu_g * lap;
-      double A11 = a_s + beta, A22 = a_g + beta, det = A11 * A22 - beta * beta;
+      double A11 = a_s + beta, A22 = a_g + beta;
+      if (P->wall_friction) {
+        A11 += AT(S->xW, i, j);
+        A22 += wall_coef_gas(P, eg);
+      }
+      double det = A11 * A22 - beta * beta;
       double Mss = A22 / det, Msg = beta / det, Mgg = A11 / det;
       double sh = Mss * bs + Msg * bg, gh = Msg * bs + Mgg * bg;
       double Gs = Mss * ea + Msg * eg, Gg = Msg * ea + Mgg * eg;
@@ -526,8 +553,8 @@ static void face_systems(vfb_tfm2d *S, const step_ctx *C) {
         Gs = 0;
         Mss = 0;
         Msg = 0;
-        gh = bg / (a_g + beta);
-        Gg = eg / (a_g + beta);
+        gh = bg / A22;
+        Gg = eg / A22;
       }
       double usr = AT(S->us_star, i, j);
       double e = face_fraction(usr, tvd_face(lim, AT(S->eps, i - 2, j), AT(S->eps, i - 1, j), AT(S->eps, i, j)),
@@ -550,6 +577,7 @@ static void face_systems(vfb_tfm2d *S, const step_ctx *C) {
         double es = AT(S->eps, i, nz - 1), eg = 1.0 - es;
         double a_g = eg * P->rho_g / dt;
         double beta = face_beta(S, es, fabs(AT(S->wg, i, j)));
+        if (P->wall_friction) beta += wall_coef_gas(P, eg);
         double bg = a_g * AT(S->wg, i, j) - eg * P->rho_g * C->g;
         double Gg = eg / (a_g + beta);
         AT(S->ez, i, j) = es;
@@ -578,7 +606,12 @@ static void face_systems(vfb_tfm2d *S, const step_ctx *C) {
                     4.0 * wg) / (h * h);
       double bg = a_g * wg - eg * P->rho_g * adv_z(S, S->wg, S->ug, i, j) + eg * P->mu_g * lap -
                   eg * P->rho_g * C->g;
-      double A11 = a_s + beta, A22 = a_g + beta, det = A11 * A22 - beta * beta;
+      double A11 = a_s + beta, A22 = a_g + beta;
+      if (P->wall_friction) {
+        A11 += AT(S->zW, i, j);
+        A22 += wall_coef_gas(P, eg);
+      }
+      double det = A11 * A22 - beta * beta;
       double Mss = A22 / det, Msg = beta / det, Mgg = A11 / det;
       double sh = Mss * bs + Msg * bg, gh = Msg * bs + Mgg * bg;
       double Gs = Mss * ea + Msg * eg, Gg = Msg * ea + Mgg * eg;
@@ -587,8 +620,8 @@ static void face_systems(vfb_tfm2d *S, const step_ctx *C) {
         Gs = 0;
         Mss = 0;
         Msg = 0;
-        gh = bg / (a_g + beta);
-        Gg = eg / (a_g + beta);
+        gh = bg / A22;
+        Gg = eg / A22;
       }
       double wsr = AT(S->ws_star, i, j);
       double e = face_fraction(wsr, tvd_face(lim, AT(S->eps, i, j - 2), AT(S->eps, i, j - 1), AT(S->eps, i, j)),
@@ -1116,6 +1149,14 @@ double vfb_tfm2d_plate_stress(const vfb_tfm2d *S) {
   double s = 0;
   for (int i = 0; i < S->P.nx; i++) s += 1.5 * AT(S->ps, i, 0) - 0.5 * AT(S->ps, i, 1);
   return vfb_tfm2d_plate_dp(S) + s / S->P.nx;
+}
+
+double vfb_tfm2d_wall_force(const vfb_tfm2d *S) {
+  if (!S->P.wall_friction) return 0.0;
+  double s = 0;
+  for (int j = 1; j < S->P.nz; j++)
+    for (int i = 0; i < S->P.nx; i++) s -= AT(S->zW, i, j) * AT(S->ws, i, j);
+  return s * S->P.h * S->P.h / S->P.width;
 }
 
 double vfb_tfm2d_weight(const vfb_tfm2d *S) {

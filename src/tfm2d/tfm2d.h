@@ -34,6 +34,16 @@
  *    value of eps_s^n upwind of u_s*, and the conservative update
  *    eps^{n+1} = eps^n - dt div F (solids mass exact to round-off).
  * Steps 4-6 repeat `tfm2d.outer_iterations` times with J updated.
+ * Only with tfm2d.wall_friction = coulomb (the SI's runs were D = 2 mm deep
+ * between a front and a back wall): in steps 2 and 3 the depth average of
+ * the two walls' Coulomb stress tan(phi_w) sigma_n on the solids, sigma_n =
+ * p_s (the local normal solids stress, wall normal stress taken equal to
+ * it: Janssen coefficient 1), i.e. the force per volume -(2 tan(phi_w) p_s /
+ * D) u_s / |u_s|, is implicit: k_w u_s^{n+1} with k_w = 2 tan(phi_w) p_s^n /
+ * (D max(|u_s^n|, tfm2d.wall_slip_velocity)) on the diagonal, so it brakes
+ * but can never reverse a velocity (below the regularization speed the
+ * stress is proportional to the slip). Optionally the gas: the plane
+ * Poiseuille wall stress of a gap D, -eps_g 12 mu_g u_g / D^2, also implicit.
  * 7. Only with kinetic.theta = pde: the granular-temperature equation
  *      (3/2)[d(eps_s rho_s Theta)/dt + div(eps_s rho_s u_s Theta)]
  *        = (-p_kin I + tau_kin):grad u_s + div(k_s grad Theta) - gamma - 3 beta Theta
@@ -95,6 +105,11 @@ typedef struct {
   double weight_per_area;         /* (rho_s - rho_g) g0 eps_s H [Pa] */
   bool theta_pde;                 /* kinetic.theta = pde: the transport equation of Theta */
   double theta_init;              /* its initial value [m^2/s^2] (kinetic.theta_init) */
+  bool wall_friction;             /* tfm2d.wall_friction = coulomb: depth-averaged front/back walls */
+  bool wall_gas_friction;         /* and the gas no-slip term 12 mu_g / D^2 */
+  double tan_phi_w;               /* tan(material.phi_w_deg) */
+  double depth;                   /* domain.depth D [m] */
+  double wall_slip;               /* tfm2d.wall_slip_velocity: Coulomb regularization [m/s] */
 } vfb_tfm2d_params;
 
 typedef struct {
@@ -103,6 +118,7 @@ typedef struct {
   /* cell fields */
   double *eps, *eps_n, *p, *ps, *ps_n, *cps, *mu, *lam, *theta, *sds, *divu, *phi;
   double *beta_c, *k_theta; /* cell drag coefficient and granular conductivity (Theta PDE only) */
+  double *xW, *zW;          /* implicit wall-friction coefficient of the solids on the faces [kg/(m^3 s)] */
   /* x-face fields */
   double *us, *ug, *us_star, *jx, *ex;
   double *xs_hat, *xg_hat, *xGs, *xGg, *xHs, *xHg, *xJhat, *xK, *xL, *xF;
@@ -152,6 +168,9 @@ double vfb_tfm2d_max_us(const vfb_tfm2d *S);     /* max |u_s| over solid-laden f
 double vfb_tfm2d_plate_dp(const vfb_tfm2d *S);
 /* Plate stress: plate_dp + the solids normal stress on the plate [Pa]. */
 double vfb_tfm2d_plate_stress(const vfb_tfm2d *S);
+/* Vertical force of the front/back walls on the solids in the last step, per
+ * plate area [Pa] (upward positive; 0 without wall friction). */
+double vfb_tfm2d_wall_force(const vfb_tfm2d *S);
 /* Bed weight per area from the solids inventory: (rho_s - rho_g) g0 V / L_x [Pa]. */
 double vfb_tfm2d_weight(const vfb_tfm2d *S);
 /* Bed height: where the width-averaged eps_s falls below 0.5 eps_s_init [m]. */

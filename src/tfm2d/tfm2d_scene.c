@@ -49,6 +49,11 @@ int vfb_tfm2d_params_from_scene(const vfb_scene *sc, vfb_tfm2d_params *P) {
                                       vfb_scene_num(sc, "tfm2d.eps_cap_factor"));
   P->theta_pde = vfb_scene_is(sc, "kinetic.theta", "pde");
   P->theta_init = vfb_scene_num(sc, "kinetic.theta_init");
+  P->wall_friction = vfb_scene_is(sc, "tfm2d.wall_friction", "coulomb");
+  P->wall_gas_friction = P->wall_friction && vfb_scene_bool(sc, "tfm2d.wall_gas_friction");
+  P->tan_phi_w = tan(vfb_scene_num(sc, "material.phi_w_deg") * M_PI / 180.0);
+  P->depth = vfb_scene_num(sc, "domain.depth");
+  P->wall_slip = vfb_scene_num(sc, "tfm2d.wall_slip_velocity");
   P->eps_s_cap = isfinite(cap) ? cap : P->fric.eps_s_max;
   return VFB_SUCCESS;
 }
