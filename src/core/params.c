@@ -11,6 +11,7 @@
  * A stage's own keys sit in its own table (src/<stage>/params.c), listed in
  * `vfb_param_tables` at the end of this file.
  */
+#include "core/params_def.h"
 #include "core/scene.h"
 
 #include "core/status.h"
@@ -18,16 +19,6 @@
 #include <math.h>
 #include <string.h>
 
-#define NUM(sec, key, def, lo, hi, fl, unit, doc)                                                \
-  { sec, key, VFB_P_NUM, def, lo, hi, fl, NULL, unit, doc }
-#define INT(sec, key, def, lo, hi, fl, unit, doc)                                                \
-  { sec, key, VFB_P_INT, def, lo, hi, fl, NULL, unit, doc }
-#define CHOICE(sec, key, def, choices, doc)                                                      \
-  { sec, key, VFB_P_CHOICE, def, 0, 0, 0, choices, "-", doc }
-#define BOOL(sec, key, def, doc)                                                                 \
-  { sec, key, VFB_P_BOOL, def, 0, 0, 0, NULL, "-", doc }
-#define STR(sec, key, def, doc)                                                                  \
-  { sec, key, VFB_P_STR, def, 0, 0, 0, NULL, "-", doc }
 
 #define POS (VFB_P_MIN_OPEN | VFB_P_NOMAX)      /* > 0 */
 #define NONNEG (VFB_P_NOMAX)                    /* >= 0 */

@@ -4,6 +4,7 @@
  * Keys of this stage only ([tfm2d]); shared keys (material, gas, closures,
  * bed, domain, grid, vibration, flow, output, run) are in src/core/params.c.
  */
+#include "core/params_def.h"
 #include "core/scene.h"
 
 #include "core/status.h"
@@ -11,14 +12,6 @@
 #include <math.h>
 #include <stddef.h>
 
-#define NUM(sec, key, def, lo, hi, fl, unit, doc)                                                \
-  { sec, key, VFB_P_NUM, def, lo, hi, fl, NULL, unit, doc }
-#define INT(sec, key, def, lo, hi, fl, unit, doc)                                                \
-  { sec, key, VFB_P_INT, def, lo, hi, fl, NULL, unit, doc }
-#define CHOICE(sec, key, def, choices, doc)                                                      \
-  { sec, key, VFB_P_CHOICE, def, 0, 0, 0, choices, "-", doc }
-#define BOOL(sec, key, def, doc)                                                                 \
-  { sec, key, VFB_P_BOOL, def, 0, 0, 0, NULL, "-", doc }
 
 static const vfb_param_def tfm2d_defs[] = {
     NUM("tfm2d", "dt_max", "auto", 0, 0, VFB_P_MIN_OPEN | VFB_P_NOMAX | VFB_P_AUTO, "s",
