@@ -107,6 +107,7 @@ figures: deps ## write every figure into figures/ (grows with each stage)
 	@echo "figures written to figures/"
 
 bench: deps ## benchmarks (medians of repeated runs) into build/bench/
+	@bash scripts/install-deps --bench || echo "bench: LIGGGHTS could not be installed; its comparison is skipped"
 	@$(MAKE) --no-print-directory $(VFB)
 	@$(MAKE) --no-print-directory $(BENCH_TARGETS)
 
