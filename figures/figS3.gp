@@ -11,7 +11,7 @@ set origin 0,0.655
 set size 0.25,0.31
 set title 't = 0.050 s (phase 0 deg)'
 set xrange [0:8]
-set yrange [0:18.8339]
+set yrange [0:14.528]
 set xlabel ''
 set ylabel 'z (mm)'
 unset colorbox
@@ -20,7 +20,7 @@ set origin 0.25,0.655
 set size 0.25,0.31
 set title 't = 0.100 s (phase 90 deg)'
 set xrange [0:8]
-set yrange [0:18.8339]
+set yrange [0:14.528]
 set xlabel ''
 set ylabel 'z (mm)'
 unset colorbox
@@ -29,7 +29,7 @@ set origin 0.5,0.655
 set size 0.25,0.31
 set title 't = 0.150 s (phase 180 deg)'
 set xrange [0:8]
-set yrange [0:18.8339]
+set yrange [0:14.528]
 set xlabel ''
 set ylabel 'z (mm)'
 unset colorbox
@@ -38,7 +38,7 @@ set origin 0.75,0.655
 set size 0.25,0.31
 set title 't = 0.200 s (phase 270 deg)'
 set xrange [0:8]
-set yrange [0:18.8339]
+set yrange [0:14.528]
 set xlabel ''
 set ylabel 'z (mm)'
 unset colorbox
@@ -47,7 +47,7 @@ set origin 0,0.345
 set size 0.25,0.31
 set title 't = 0.250 s (phase 0 deg)'
 set xrange [0:8]
-set yrange [0:18.8339]
+set yrange [0:14.528]
 set xlabel 'x (mm)'
 set ylabel 'z (mm)'
 unset colorbox
@@ -56,7 +56,7 @@ set origin 0.25,0.345
 set size 0.25,0.31
 set title 't = 0.300 s (phase 90 deg)'
 set xrange [0:8]
-set yrange [0:18.8339]
+set yrange [0:14.528]
 set xlabel 'x (mm)'
 set ylabel 'z (mm)'
 unset colorbox
@@ -65,7 +65,7 @@ set origin 0.5,0.345
 set size 0.25,0.31
 set title 't = 0.350 s (phase 180 deg)'
 set xrange [0:8]
-set yrange [0:18.8339]
+set yrange [0:14.528]
 set xlabel 'x (mm)'
 set ylabel 'z (mm)'
 unset colorbox
@@ -74,7 +74,7 @@ set origin 0.75,0.345
 set size 0.25,0.31
 set title 't = 0.400 s (phase 270 deg)'
 set xrange [0:8]
-set yrange [0:18.8339]
+set yrange [0:14.528]
 set xlabel 'x (mm)'
 set ylabel 'z (mm)'
 set colorbox
