@@ -7,6 +7,7 @@
  * run with the time, the cell, the variable and a hint; the extremes run or
  * stop cleanly. And the multigrid solver against its own residual.
  */
+#include "tfm2d_fixture.h"
 #include "vfb_test.h"
 
 #include "core/constants.h"
@@ -19,32 +20,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* A narrow Table S4 bed (32 mm wide, 4 mm cells: 8 x 40). */
-/* `sets`: overrides "section.key=value" separated by ';'. */
-static vfb_tfm2d *make(const char *sets, vfb_tfm2d_params *Pout) {
-  char text[4096];
-  snprintf(text, sizeof text,
-           "include = models/base/glass-238um.scene\n"
-           "[run]\nstage = tfm2d\n"
-           "[domain]\nwidth = 0.032\n"
-           "[grid]\ndx = 0.004\n"
-           "[flow]\nu_mf_model = value\nu_mf_value = 0.0423\n"
-           "[friction]\nmodel = proposed\nzeta_min = 10\n");
-  vfb_scene *sc = NULL;
-  if (vfb_scene_load_string("test", text, &sc)) fail_msg("scene: %s", vfb_last_error());
-  char buf[1024];
-  snprintf(buf, sizeof buf, "%s", sets ? sets : "");
-  int k = 1;
-  for (char *tok = strtok(buf, ";"); tok; tok = strtok(NULL, ";"))
-    if (vfb_scene_set(sc, tok, k++)) fail_msg("set %s: %s", tok, vfb_last_error());
-  vfb_tfm2d_params P;
-  if (vfb_tfm2d_params_from_scene(sc, &P)) fail_msg("params: %s", vfb_last_error());
-  vfb_scene_free(sc);
-  if (Pout) *Pout = P;
-  vfb_tfm2d *S = vfb_tfm2d_create(&P);
-  assert_non_null(S);
-  return S;
-}
 
 static void all_finite(const vfb_tfm2d *S) {
   size_t n = vfb_grid2d_size(&S->g, VFB_FIELD_CELL);

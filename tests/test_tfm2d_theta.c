@@ -9,6 +9,7 @@
  * rest, and restarts bit for bit; a scene with the algebraic Theta does not
  * depend on kinetic.theta_init (the PDE code is not on its path).
  */
+#include "tfm2d_fixture.h"
 #include "vfb_test.h"
 
 #include "core/scene.h"
@@ -18,31 +19,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* A narrow Table S4 bed (32 mm wide, 4 mm cells: 8 x 40), as test_tfm2d.c. */
-static vfb_tfm2d *make(const char *sets, vfb_tfm2d_params *Pout) {
-  char text[4096];
-  snprintf(text, sizeof text,
-           "include = models/base/glass-238um.scene\n"
-           "[run]\nstage = tfm2d\n"
-           "[domain]\nwidth = 0.032\n"
-           "[grid]\ndx = 0.004\n"
-           "[flow]\nu_mf_model = value\nu_mf_value = 0.0423\n"
-           "[friction]\nmodel = proposed\nzeta_min = 10\n");
-  vfb_scene *sc = NULL;
-  if (vfb_scene_load_string("test", text, &sc)) fail_msg("scene: %s", vfb_last_error());
-  char buf[1024];
-  snprintf(buf, sizeof buf, "%s", sets ? sets : "");
-  int k = 1;
-  for (char *tok = strtok(buf, ";"); tok; tok = strtok(NULL, ";"))
-    if (vfb_scene_set(sc, tok, k++)) fail_msg("set %s: %s", tok, vfb_last_error());
-  vfb_tfm2d_params P;
-  if (vfb_tfm2d_params_from_scene(sc, &P)) fail_msg("params: %s", vfb_last_error());
-  vfb_scene_free(sc);
-  if (Pout) *Pout = P;
-  vfb_tfm2d *S = vfb_tfm2d_create(&P);
-  assert_non_null(S);
-  return S;
-}
 
 /* A homogeneous state for the Theta equation alone: eps_s uniform in every
  * cell, no fluxes, no drag (no gas), solids velocity u(z) = rate (z - L/2). */
