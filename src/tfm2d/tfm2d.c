@@ -1200,6 +1200,32 @@ int vfb_tfm2d_cell_field(const vfb_tfm2d *S, const char *name, double *out) {
 /* ------------------------------------------------------------ checkpoints */
 #define CKPT_MAGIC 0x7466326d /* "tf2m" */
 
+/* Move n items of `size` bytes to (write) or from (read) the file. */
+static bool ckpt_xfer(void *p, size_t size, size_t n, FILE *f, bool write) {
+  return (write ? fwrite(p, size, n, f) : fread(p, size, n, f)) == n;
+}
+
+/* Everything after the header (magic, dims), in one order for both ways:
+ * the clock and counters, the state fields, the face fractions (they decide
+ * the CFL of the next step) and the caller's extra bytes. */
+static bool ckpt_body(vfb_tfm2d *S, FILE *f, bool write, void *extra, size_t extra_n) {
+  bool ok = ckpt_xfer(&S->t, sizeof S->t, 1, f, write);
+  ok = ok && ckpt_xfer(&S->dt, sizeof S->dt, 1, f, write);
+  ok = ok && ckpt_xfer(&S->steps, sizeof S->steps, 1, f, write);
+  ok = ok && ckpt_xfer(&S->rejected, sizeof S->rejected, 1, f, write);
+  ok = ok && ckpt_xfer(&S->mg_iterations_all, sizeof S->mg_iterations_all, 1, f, write);
+  ok = ok && ckpt_xfer(&S->solids_volume0, sizeof S->solids_volume0, 1, f, write);
+  for (int k = 0; ok && k < NSTATE_ALL; k++) {
+    vfb_field_kind kind;
+    double **fp = state_field(S, k, &kind);
+    ok = ckpt_xfer(*fp, sizeof(double), vfb_grid2d_size(&S->g, kind), f, write);
+  }
+  ok = ok && ckpt_xfer(S->ex, sizeof(double), vfb_grid2d_size(&S->g, VFB_FIELD_XFACE), f, write);
+  ok = ok && ckpt_xfer(S->ez, sizeof(double), vfb_grid2d_size(&S->g, VFB_FIELD_ZFACE), f, write);
+  if (ok && extra_n) ok = ckpt_xfer(extra, 1, extra_n, f, write);
+  return ok;
+}
+
 int vfb_tfm2d_checkpoint_write(const vfb_tfm2d *S, const char *path, const void *extra,
                                size_t extra_n) {
   char tmp[4200];
@@ -1208,35 +1234,10 @@ int vfb_tfm2d_checkpoint_write(const vfb_tfm2d *S, const char *path, const void 
   if (!f) VFB_ERROR(VFB_EIO, "cannot write checkpoint '%s'", tmp);
   unsigned magic = CKPT_MAGIC;
   int dims[2] = {S->P.nx, S->P.nz};
-  size_t ok = 0;
-  ok += fwrite(&magic, sizeof magic, 1, f);
-  ok += fwrite(dims, sizeof dims, 1, f);
-  ok += fwrite(&S->t, sizeof S->t, 1, f);
-  ok += fwrite(&S->dt, sizeof S->dt, 1, f);
-  ok += fwrite(&S->steps, sizeof S->steps, 1, f);
-  ok += fwrite(&S->rejected, sizeof S->rejected, 1, f);
-  ok += fwrite(&S->mg_iterations_all, sizeof S->mg_iterations_all, 1, f);
-  ok += fwrite(&S->solids_volume0, sizeof S->solids_volume0, 1, f);
-  size_t want = 8;
-  vfb_tfm2d *W = (vfb_tfm2d *)S;
-  for (int k = 0; k < NSTATE_ALL; k++) {
-    vfb_field_kind kind;
-    double **fp = state_field(W, k, &kind);
-    size_t n = vfb_grid2d_size(&S->g, kind);
-    ok += fwrite(*fp, sizeof(double), n, f) == n;
-    want++;
-  }
-  /* face fractions decide the CFL of the next step */
-  ok += fwrite(S->ex, sizeof(double), vfb_grid2d_size(&S->g, VFB_FIELD_XFACE), f) ==
-        vfb_grid2d_size(&S->g, VFB_FIELD_XFACE);
-  ok += fwrite(S->ez, sizeof(double), vfb_grid2d_size(&S->g, VFB_FIELD_ZFACE), f) ==
-        vfb_grid2d_size(&S->g, VFB_FIELD_ZFACE);
-  want += 2;
-  if (extra_n) {
-    ok += fwrite(extra, 1, extra_n, f) == extra_n;
-    want++;
-  }
-  if (fclose(f) != 0 || ok != want) VFB_ERROR(VFB_EIO, "writing checkpoint '%s' failed", tmp);
+  bool ok = fwrite(&magic, sizeof magic, 1, f) == 1 && fwrite(dims, sizeof dims, 1, f) == 1;
+  /* the body only reads S when writing: the casts drop const for the shared code */
+  ok = ok && ckpt_body((vfb_tfm2d *)S, f, true, (void *)extra, extra_n);
+  if (fclose(f) != 0 || !ok) VFB_ERROR(VFB_EIO, "writing checkpoint '%s' failed", tmp);
   if (rename(tmp, path)) VFB_ERROR(VFB_EIO, "cannot rename checkpoint to '%s'", path);
   return VFB_SUCCESS;
 }
@@ -1254,31 +1255,8 @@ int vfb_tfm2d_checkpoint_read(vfb_tfm2d *S, const char *path, void *extra, size_
     VFB_ERROR(VFB_EINVAL, "%s: not a tfm2d checkpoint of this grid (%d x %d); allowed: a checkpoint "
                           "of the same scene", path, S->P.nx, S->P.nz);
   }
-  ok = 0;
-  ok += fread(&S->t, sizeof S->t, 1, f);
-  ok += fread(&S->dt, sizeof S->dt, 1, f);
-  ok += fread(&S->steps, sizeof S->steps, 1, f);
-  ok += fread(&S->rejected, sizeof S->rejected, 1, f);
-  ok += fread(&S->mg_iterations_all, sizeof S->mg_iterations_all, 1, f);
-  ok += fread(&S->solids_volume0, sizeof S->solids_volume0, 1, f);
-  size_t want = 6;
-  for (int k = 0; k < NSTATE_ALL; k++) {
-    vfb_field_kind kind;
-    double **fp = state_field(S, k, &kind);
-    size_t n = vfb_grid2d_size(&S->g, kind);
-    ok += fread(*fp, sizeof(double), n, f) == n;
-    want++;
-  }
-  ok += fread(S->ex, sizeof(double), vfb_grid2d_size(&S->g, VFB_FIELD_XFACE), f) ==
-        vfb_grid2d_size(&S->g, VFB_FIELD_XFACE);
-  ok += fread(S->ez, sizeof(double), vfb_grid2d_size(&S->g, VFB_FIELD_ZFACE), f) ==
-        vfb_grid2d_size(&S->g, VFB_FIELD_ZFACE);
-  want += 2;
-  if (extra_n) {
-    ok += fread(extra, 1, extra_n, f) == extra_n;
-    want++;
-  }
+  bool body = ckpt_body(S, f, false, extra, extra_n);
   fclose(f);
-  if (ok != want) VFB_ERROR(VFB_EINVAL, "%s: truncated checkpoint", path);
+  if (!body) VFB_ERROR(VFB_EINVAL, "%s: truncated checkpoint", path);
   return VFB_SUCCESS;
 }
