@@ -66,6 +66,7 @@ static impact collide(double e, double mu, double v, double b_over_d, double dt)
   impact out = {0, 0, 0, 0, 0};
   if (vfb_dem_init(&s, 2, 0.01, 0.004, 0.004, false, &law, dt, 0.2 * D)) return out;
   s.g = 0;
+  s.track_fc_n = true; /* the normal part of the contact force (fc_n) is read below */
   double gap = 0.02 * D;
   double xa[3] = {0.005 - 0.5 * D - gap, 0.002, 0.002};
   double xb[3] = {0.005 + 0.5 * D + gap, 0.002, 0.002 + b_over_d * D};

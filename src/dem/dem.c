@@ -40,13 +40,13 @@ int vfb_dem_init(vfb_dem *s, int cap, double lx, double ly, double lz, bool top_
   vfb_dem_law_init(&s->law);
   s->dt = dt;
   s->skin = skin;
+  s->sort = true;
   s->g = VFB_G0_EARTH;
   size_t c3 = 3 * (size_t)cap;
   s->x = xcalloc(c3, sizeof(double));
   s->v = xcalloc(c3, sizeof(double));
   s->w = xcalloc(c3, sizeof(double));
-  s->f = xcalloc(c3, sizeof(double));
-  s->t = xcalloc(c3, sizeof(double));
+  s->acc = xcalloc(8 * (size_t)cap, sizeof(double));
   s->fc = xcalloc(c3, sizeof(double));
   s->fc_n = xcalloc(c3, sizeof(double));
   s->x_list = xcalloc(c3, sizeof(double));
@@ -55,20 +55,42 @@ int vfb_dem_init(vfb_dem *s, int cap, double lx, double ly, double lz, bool top_
   s->inertia = xcalloc(cap, sizeof(double));
   s->fc_sum = xcalloc(cap, sizeof(double));
   s->wall_xi = xcalloc(12 * (size_t)cap, sizeof(double));
-  if (!s->x || !s->v || !s->w || !s->f || !s->t || !s->fc || !s->fc_n || !s->x_list || !s->r ||
-      !s->m || !s->inertia || !s->fc_sum || !s->wall_xi) {
+  s->wall_on = xcalloc(cap, 1);
+  s->id = xcalloc(cap, sizeof(int));
+  if (!s->x || !s->v || !s->w || !s->acc || !s->fc || !s->fc_n || !s->x_list || !s->r || !s->m ||
+      !s->inertia || !s->fc_sum || !s->wall_xi || !s->wall_on || !s->id) {
     vfb_dem_free(s);
     VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate %d particles", cap);
   }
   return VFB_SUCCESS;
 }
 
+static void free_lists(vfb_dem *s) {
+  free(s->nbr);
+  free(s->nbr_start);
+  free(s->pair_xi);
+  free(s->pair_active);
+  free(s->chunk_lo);
+  free(s->cross_slot);
+  free(s->cross_tgt);
+  free(s->cross_gstart);
+  free(s->cross_f);
+  free(s->cross_e);
+  free(s->cell_start);
+  free(s->cell_part);
+  s->nbr = s->nbr_start = s->chunk_lo = s->cross_slot = s->cross_tgt = s->cross_gstart = NULL;
+  s->cross_e = NULL;
+  s->cell_start = s->cell_part = NULL;
+  s->pair_xi = s->cross_f = NULL;
+  s->pair_active = NULL;
+  s->nbr_cap = s->ncell_cap = 0;
+}
+
 void vfb_dem_free(vfb_dem *s) {
   free(s->x);
   free(s->v);
   free(s->w);
-  free(s->f);
-  free(s->t);
+  free(s->acc);
   free(s->fc);
   free(s->fc_n);
   free(s->x_list);
@@ -77,17 +99,10 @@ void vfb_dem_free(vfb_dem *s) {
   free(s->inertia);
   free(s->fc_sum);
   free(s->wall_xi);
-  free(s->nbr);
-  free(s->in_entry);
-  free(s->in_start);
-  free(s->nbr_start);
-  free(s->nbr_old);
-  free(s->pair_xi);
-  free(s->pair_f);
-  free(s->pair_active);
+  free(s->wall_on);
+  free(s->id);
   free(s->f_gas);
-  free(s->cell_start);
-  free(s->cell_part);
+  free_lists(s);
   memset(s, 0, sizeof *s);
 }
 
@@ -99,6 +114,9 @@ int vfb_dem_add(vfb_dem *s, const double x[3], const double v[3], double d) {
     s->v[3 * i + k] = v[k];
     s->w[3 * i + k] = 0.0;
   }
+  for (int k = 0; k < 12; k++) s->wall_xi[12 * (size_t)i + k] = 0.0;
+  s->wall_on[i] = 0;
+  s->id[i] = i;
   s->r[i] = 0.5 * d;
   s->m[i] = s->law.rho_p * M_PI / 6.0 * d * d * d;
   s->inertia[i] = 0.4 * s->m[i] * s->r[i] * s->r[i];
@@ -107,27 +125,100 @@ int vfb_dem_add(vfb_dem *s, const double x[3], const double v[3], double d) {
 }
 
 /* ---------------------------------------------------------------- lists */
-static double max_radius(const vfb_dem *s) {
-  double r = 0;
-  for (int i = 0; i < s->n; i++)
-    r = s->r[i] > r ? s->r[i] : r;
-  return r;
-}
-
 static inline double wrap_dx(double dx, double lx) {
   if (dx > 0.5 * lx) return dx - lx;
   if (dx < -0.5 * lx) return dx + lx;
   return dx;
 }
 
-/* Linked cells by counting sort, then each particle's list of the particles
- * within r_i + r_j + skin (full list: j appears in i's list and i in j's). */
+/* Reorder a per-particle array of k values: a[new] = a[old_of_new[new]]. */
+static void permute_d(double *a, int k, const int *old_of_new, int n, double *scratch) {
+  for (int i = 0; i < n; i++)
+    for (int c = 0; c < k; c++) scratch[(size_t)k * i + c] = a[(size_t)k * old_of_new[i] + c];
+  memcpy(a, scratch, (size_t)n * k * sizeof(double));
+}
+
+/* Chunks (a fixed number for a given n, whatever the threads) and the
+ * cross-chunk slots of the current list. */
+static int index_chunks(vfb_dem *s) {
+  int n = s->n;
+  int nchunk = n / VFB_DEM_CHUNK_SIZE;
+  nchunk = nchunk < 1 ? 1 : (nchunk > VFB_DEM_MAX_CHUNKS ? VFB_DEM_MAX_CHUNKS : nchunk);
+  free(s->chunk_lo);
+  free(s->cross_slot);
+  free(s->cross_tgt);
+  free(s->cross_gstart);
+  free(s->cross_f);
+  free(s->cross_e);
+  size_t ne = (size_t)s->nbr_start[n];
+  s->chunk_lo = malloc(((size_t)nchunk + 1) * sizeof(int));
+  s->cross_slot = malloc((ne + 1) * sizeof(int));
+  int *count = calloc((size_t)n + 1, sizeof(int));
+  s->cross_tgt = NULL;
+  s->cross_gstart = NULL;
+  s->cross_f = NULL;
+  s->cross_e = NULL;
+  if (!s->chunk_lo || !s->cross_slot || !count) {
+    free(count);
+    VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the chunk index");
+  }
+  s->nchunk = nchunk;
+  for (int c = 0; c <= nchunk; c++) s->chunk_lo[c] = (int)((long)n * c / nchunk);
+  int ncross = 0;
+  for (int c = 0; c < nchunk; c++)
+    for (int i = s->chunk_lo[c]; i < s->chunk_lo[c + 1]; i++)
+      for (int e = s->nbr_start[i]; e < s->nbr_start[i + 1]; e++) {
+        s->cross_slot[e] = -1;
+        if (s->nbr[e] >= s->chunk_lo[c + 1]) {
+          count[s->nbr[e]]++;
+          ncross++;
+        }
+      }
+  int ngroups = 0;
+  for (int j = 0; j < n; j++) ngroups += count[j] > 0;
+  s->cross_tgt = malloc(((size_t)ngroups + 1) * sizeof(int));
+  s->cross_gstart = malloc(((size_t)ngroups + 2) * sizeof(int));
+  s->cross_f = malloc((10 * (size_t)ncross + 10) * sizeof(double));
+  s->cross_e = malloc(((size_t)ncross + 1) * sizeof(int));
+  if (!s->cross_tgt || !s->cross_gstart || !s->cross_f || !s->cross_e) {
+    free(count);
+    VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the chunk index");
+  }
+  /* groups in target order; count[j] becomes the next free slot of j */
+  int g = 0, at = 0;
+  for (int j = 0; j < n; j++)
+    if (count[j] > 0) {
+      s->cross_tgt[g] = j;
+      s->cross_gstart[g] = at;
+      at += count[j];
+      count[j] = s->cross_gstart[g];
+      g++;
+    }
+  s->cross_gstart[g] = at;
+  for (int c = 0; c < nchunk; c++)
+    for (int i = s->chunk_lo[c]; i < s->chunk_lo[c + 1]; i++)
+      for (int e = s->nbr_start[i]; e < s->nbr_start[i + 1]; e++)
+        if (s->nbr[e] >= s->chunk_lo[c + 1]) {
+          s->cross_slot[e] = count[s->nbr[e]]++;
+          s->cross_e[s->cross_slot[e]] = e;
+        }
+  s->n_cross = ncross;
+  s->n_cross_groups = ngroups;
+  free(count);
+  return VFB_SUCCESS;
+}
+
+/* Linked cells by counting sort (x slowest), the particles reordered by cell
+ * when sorting is on, then each particle's half list: the partners j > i
+ * within r_i + r_j + skin. The tangential history moves from the old list. */
 static int build_lists(vfb_dem *s) {
-  double rmax = max_radius(s);
-  double cs = 2.0 * rmax + s->skin;
-  double zmax = 0;
-  for (int i = 0; i < s->n; i++)
+  int n = s->n;
+  double rmax = 0, zmax = 0;
+  for (int i = 0; i < n; i++) {
+    rmax = s->r[i] > rmax ? s->r[i] : rmax;
     zmax = fmax(zmax, s->x[3 * i + 2]);
+  }
+  double cs = 2.0 * rmax + s->skin;
   int ncx = (int)floor(s->lx / cs);
   if (ncx < 1) ncx = 1; /* below 3 columns every column is visited once */
   double csx = s->lx / ncx;
@@ -147,62 +238,90 @@ static int build_lists(vfb_dem *s) {
     s->cell_part = malloc((size_t)s->cap * sizeof(int) + 1);
     if (!s->cell_part) VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the cell list");
   }
-  int *cell_of = malloc((size_t)s->n * sizeof(int) + 1);
-  if (!cell_of) VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the cell list");
+  int *cell_of = malloc((size_t)n * sizeof(int) + 1);
+  int *fill = malloc((size_t)ncell * sizeof(int) + 1);
+  if (!cell_of || !fill) {
+    free(cell_of);
+    free(fill);
+    VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the cell list");
+  }
   memset(s->cell_start, 0, (size_t)(ncell + 1) * sizeof(int));
-  for (int i = 0; i < s->n; i++) {
+  for (int i = 0; i < n; i++) {
     int cx = (int)(s->x[3 * i] / csx), cy = (int)(s->x[3 * i + 1] / csy),
         cz = (int)(s->x[3 * i + 2] / cs);
     cx = cx < 0 ? 0 : (cx >= ncx ? ncx - 1 : cx);
     cy = cy < 0 ? 0 : (cy >= ncy ? ncy - 1 : cy);
     cz = cz < 0 ? 0 : (cz >= ncz ? ncz - 1 : cz);
-    cell_of[i] = (cz * ncy + cy) * ncx + cx;
+    cell_of[i] = (cx * ncz + cz) * ncy + cy;
     s->cell_start[cell_of[i] + 1]++;
   }
-  for (int c = 0; c < ncell; c++)
-    s->cell_start[c + 1] += s->cell_start[c];
-  {
-    int *fill = malloc((size_t)ncell * sizeof(int) + 1);
-    if (!fill) {
-      free(cell_of);
-      VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the cell list");
-    }
-    memcpy(fill, s->cell_start, (size_t)ncell * sizeof(int));
-    for (int i = 0; i < s->n; i++)
-      s->cell_part[fill[cell_of[i]]++] = i;
-    free(fill);
-  }
+  for (int c = 0; c < ncell; c++) s->cell_start[c + 1] += s->cell_start[c];
+  memcpy(fill, s->cell_start, (size_t)ncell * sizeof(int));
+  for (int i = 0; i < n; i++) s->cell_part[fill[cell_of[i]]++] = i;
+  free(fill);
   s->ncx = ncx;
   s->ncy = ncy;
   s->ncz = ncz;
   s->cell_size = cs;
 
-  /* Half Verlet list in CSR form: for each i the particles j > i within
-   * r_i + r_j + skin (pass 1 counts, pass 2 fills), and the "incoming" list
-   * of each j: the entries (i, j), i < j, that name it. The shear history of
-   * a pair lives in its entry and is carried over from the old list. */
-  int n = s->n;
+  /* spatial sort: particle k of the new order is cell_part[k] of the old */
+  int *old_of_new = NULL;
+  if (s->sort && n >= VFB_DEM_SORT_MIN) {
+    old_of_new = malloc((size_t)n * sizeof(int));
+    double *scratch = malloc(12 * (size_t)n * sizeof(double));
+    if (!old_of_new || !scratch) {
+      free(old_of_new);
+      free(scratch);
+      free(cell_of);
+      VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the sort buffers");
+    }
+    memcpy(old_of_new, s->cell_part, (size_t)n * sizeof(int));
+    permute_d(s->x, 3, old_of_new, n, scratch);
+    permute_d(s->v, 3, old_of_new, n, scratch);
+    permute_d(s->w, 3, old_of_new, n, scratch);
+    permute_d(s->r, 1, old_of_new, n, scratch);
+    permute_d(s->m, 1, old_of_new, n, scratch);
+    permute_d(s->inertia, 1, old_of_new, n, scratch);
+    permute_d(s->wall_xi, 12, old_of_new, n, scratch);
+    if (s->f_gas) permute_d(s->f_gas, 3, old_of_new, n, scratch);
+    int *iscr = (int *)scratch;
+    for (int k = 0; k < n; k++) iscr[k] = s->id[old_of_new[k]];
+    memcpy(s->id, iscr, (size_t)n * sizeof(int));
+    for (int k = 0; k < n; k++) iscr[k] = cell_of[old_of_new[k]];
+    memcpy(cell_of, iscr, (size_t)n * sizeof(int));
+    unsigned char *cscr = (unsigned char *)scratch;
+    for (int k = 0; k < n; k++) cscr[k] = s->wall_on[old_of_new[k]];
+    memcpy(s->wall_on, cscr, (size_t)n);
+    for (int k = 0; k < n; k++) s->cell_part[k] = k;
+    free(scratch);
+  }
+
+  /* half list in CSR form (pass 1 counts, pass 2 fills) */
   int *start = malloc(((size_t)n + 1) * sizeof(int));
-  if (!start) { free(cell_of); VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the neighbour list"); }
+  int *nbr = NULL;
+  if (!start) {
+    free(old_of_new);
+    free(cell_of);
+    VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the neighbour list");
+  }
   start[0] = 0;
   for (int pass = 0; pass < 2; pass++) {
-    int *nbr = pass ? s->nbr : NULL;
 #pragma omp parallel for schedule(static) if (n > 512)
     for (int i = 0; i < n; i++) {
       int c = cell_of[i];
-      int cx = c % ncx, cy = (c / ncx) % ncy, cz = c / (ncx * ncy);
+      int cy = c % ncy, cz = (c / ncy) % ncz, cx = c / (ncy * ncz);
       int cnt = 0, at = pass ? start[i] : 0;
       const double *xi = s->x + 3 * i;
-      for (int dz = -1; dz <= 1; dz++) {
-        int z = cz + dz;
-        if (z < 0 || z >= ncz) continue;
-        for (int dy = -1; dy <= 1; dy++) {
-          int y = cy + dy;
-          if (y < 0 || y >= ncy) continue;
-          int dx_lo = ncx >= 3 ? -1 : -cx, dx_hi = ncx >= 3 ? 1 : ncx - 1 - cx;
-          for (int dx = dx_lo; dx <= dx_hi; dx++) {
-            int x = (cx + dx + ncx) % ncx;
-            int cc = (z * ncy + y) * ncx + x;
+      int dx_lo = ncx >= 3 ? -1 : -cx, dx_hi = ncx >= 3 ? 1 : ncx - 1 - cx;
+      for (int dx = dx_lo; dx <= dx_hi; dx++) {
+        int x = (cx + dx + ncx) % ncx;
+        for (int dz = -1; dz <= 1; dz++) {
+          int z = cz + dz;
+          if (z < 0 || z >= ncz) continue;
+          for (int dy = -1; dy <= 1; dy++) {
+            int y = cy + dy;
+            if (y < 0 || y >= ncy) continue;
+            int cc = (x * ncz + z) * ncy + y;
             for (int p = s->cell_start[cc]; p < s->cell_start[cc + 1]; p++) {
               int j = s->cell_part[p];
               if (j <= i) continue;
@@ -221,80 +340,86 @@ static int build_lists(vfb_dem *s) {
     }
     if (!pass) {
       for (int i = 0; i < n; i++) start[i + 1] += start[i];
-      size_t ne = (size_t)start[n];
-      if (ne + 1 > (size_t)s->nbr_cap) {
-        size_t cap = ne + ne / 4 + 16;
-        int *nb = realloc(s->nbr, cap * sizeof(int));
-        int *in = realloc(s->in_entry, cap * sizeof(int));
-        if (nb) s->nbr = nb;
-        if (in) s->in_entry = in;
-        if (!nb || !in) { free(start); free(cell_of); VFB_ERROR(VFB_ENOMEM, "dem: cannot grow the neighbour list"); }
-        s->nbr_cap = (int)cap;
+      nbr = malloc(((size_t)start[n] + 1) * sizeof(int));
+      if (!nbr) {
+        free(start);
+        free(old_of_new);
+        free(cell_of);
+        VFB_ERROR(VFB_ENOMEM, "dem: cannot grow the neighbour list");
       }
     }
   }
-  /* sort each list by j (deterministic order whatever the cell layout) */
+  free(cell_of);
+  /* sort each list by j (a deterministic order whatever the cell layout) */
   for (int i = 0; i < n; i++)
     for (int a = start[i] + 1; a < start[i + 1]; a++) {
-      int v = s->nbr[a], b = a - 1;
-      while (b >= start[i] && s->nbr[b] > v) { s->nbr[b + 1] = s->nbr[b]; b--; }
-      s->nbr[b + 1] = v;
+      int v = nbr[a], b = a - 1;
+      while (b >= start[i] && nbr[b] > v) {
+        nbr[b + 1] = nbr[b];
+        b--;
+      }
+      nbr[b + 1] = v;
     }
-  /* pair data of the new list; the history moves over from the old one */
+  /* pair data of the new list; the history moves over from the old one
+   * (the old list names particles by their order before this build) */
   size_t ne = (size_t)start[n];
   double *xi_new = calloc(3 * ne + 3, sizeof(double));
-  double *pf_new = malloc((10 * ne + 10) * sizeof(double));
   unsigned char *act_new = calloc(ne + 1, 1);
-  int *in_start = calloc((size_t)n + 2, sizeof(int));
-  if (!xi_new || !pf_new || !act_new || !in_start) {
-    free(xi_new); free(pf_new); free(act_new); free(in_start); free(start); free(cell_of);
+  if (!xi_new || !act_new) {
+    free(xi_new);
+    free(act_new);
+    free(nbr);
+    free(start);
+    free(old_of_new);
     VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the pair data");
   }
   if (s->pair_xi && s->nbr_start) {
     int n_old = s->n_list;
+    const int *os = s->nbr_start, *on = s->nbr;
 #pragma omp parallel for schedule(static) if (n > 512)
     for (int i = 0; i < n; i++) {
-      if (i >= n_old) continue;
-      int a = s->nbr_start[i], a_end = s->nbr_start[i + 1];
+      int oi = old_of_new ? old_of_new[i] : i;
       for (int e = start[i]; e < start[i + 1]; e++) {
-        int j = s->nbr[e];
-        while (a < a_end && s->nbr_old[a] < j) a++;
-        if (a < a_end && s->nbr_old[a] == j && s->pair_active[a]) {
-          xi_new[3 * e] = s->pair_xi[3 * a];
-          xi_new[3 * e + 1] = s->pair_xi[3 * a + 1];
-          xi_new[3 * e + 2] = s->pair_xi[3 * a + 2];
+        int oj = old_of_new ? old_of_new[nbr[e]] : nbr[e];
+        int a = oi < oj ? oi : oj, b = oi < oj ? oj : oi;
+        if (a >= n_old || b >= n_old) continue;
+        int lo = os[a], hi = os[a + 1]; /* binary search for b in a's sorted old list */
+        while (lo < hi) {
+          int mid = (lo + hi) / 2;
+          if (on[mid] < b)
+            lo = mid + 1;
+          else
+            hi = mid;
+        }
+        if (lo < os[a + 1] && on[lo] == b && s->pair_active[lo]) {
+          /* the history is the shear of the lower index's side; the pair's
+           * sides swap when the sort swaps their order */
+          double sg = oi < oj ? 1.0 : -1.0;
+          xi_new[3 * e] = sg * s->pair_xi[3 * (size_t)lo];
+          xi_new[3 * e + 1] = sg * s->pair_xi[3 * (size_t)lo + 1];
+          xi_new[3 * e + 2] = sg * s->pair_xi[3 * (size_t)lo + 2];
           act_new[e] = 1;
         }
       }
     }
   }
-  for (size_t e = 0; e < ne; e++) in_start[s->nbr[e] + 1]++;
-  for (int i = 0; i < n; i++) in_start[i + 1] += in_start[i];
-  {
-    int *fill = malloc(((size_t)n + 1) * sizeof(int));
-    if (!fill) {
-      free(xi_new); free(pf_new); free(act_new); free(in_start); free(start); free(cell_of);
-      VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the pair data");
-    }
-    memcpy(fill, in_start, (size_t)n * sizeof(int));
-    for (int i = 0; i < n; i++)
-      for (int e = start[i]; e < start[i + 1]; e++) s->in_entry[fill[s->nbr[e]]++] = e;
-    free(fill);
-  }
-  /* keep the new list as "old" for the next rebuild */
-  free(s->pair_xi); free(s->pair_f); free(s->pair_active); free(s->in_start);
-  free(s->nbr_start); free(s->nbr_old);
-  s->pair_xi = xi_new;
-  s->pair_f = pf_new;
-  s->pair_active = act_new;
-  s->in_start = in_start;
+  free(old_of_new);
+  free(s->nbr);
+  free(s->nbr_start);
+  free(s->pair_xi);
+  free(s->pair_active);
+  s->nbr = nbr;
   s->nbr_start = start;
-  s->nbr_old = malloc((ne + 1) * sizeof(int));
-  if (!s->nbr_old) { free(cell_of); VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the neighbour list"); }
-  memcpy(s->nbr_old, s->nbr, ne * sizeof(int));
+  s->nbr_cap = (int)ne;
+  s->pair_xi = xi_new;
+  s->pair_active = act_new;
   s->n_list = n;
-  free(cell_of);
-  memcpy(s->x_list, s->x, 3 * (size_t)s->n * sizeof(double));
+  VFB_TRY(index_chunks(s));
+  /* one size and mass: constant R* and m* */
+  s->mono = true;
+  for (int i = 1; i < n && s->mono; i++)
+    s->mono = s->r[i] == s->r[0] && s->m[i] == s->m[0];
+  memcpy(s->x_list, s->x, 3 * (size_t)n * sizeof(double));
   s->list_builds++;
   return VFB_SUCCESS;
 }
@@ -307,16 +432,20 @@ static inline void cross(const double a[3], const double b[3], double c[3]) {
 }
 
 /* Contact of particle i with a plane wall at distance `gap` from its
- * centre, inward normal n; the wall's shear history is slot `w` of i. */
+ * centre, inward normal n; the wall's shear history is slot `w` of i.
+ * a: i's accumulator (force, |F| sum, torque). */
 static inline double wall_contact(vfb_dem *s, int i, int w, double gap, const double n[3],
-                                  double *fi, double *ti, double *fcn, double *fcs, int *nc,
-                                  double wf[3]) {
+                                  double *a, double *fcn, double wf[3]) {
   double *xi = s->wall_xi + 12 * (size_t)i + 3 * w;
   double delta = s->r[i] - gap;
   if (delta <= 0) {
-    xi[0] = xi[1] = xi[2] = 0.0; /* contact over: history cleared */
+    if (s->wall_on[i] & (1u << w)) {
+      xi[0] = xi[1] = xi[2] = 0.0; /* contact over: history cleared */
+      s->wall_on[i] &= (unsigned char)~(1u << w);
+    }
     return 0.0;
   }
+  s->wall_on[i] |= (unsigned char)(1u << w);
   double ri = s->r[i];
   double wr[3], rw[3];
   const double *vi = s->v + 3 * i, *wi = s->w + 3 * i;
@@ -329,136 +458,226 @@ static inline double wall_contact(vfb_dem *s, int i, int w, double gap, const do
   double tq[3], rn[3] = {-ri * n[0], -ri * n[1], -ri * n[2]};
   cross(rn, f_t, tq);
   for (int k = 0; k < 3; k++) {
-    fi[k] += f_n[k] + f_t[k];
+    a[k] += f_n[k] + f_t[k];
     fcn[k] += f_n[k];
-    ti[k] += tq[k];
+    a[4 + k] += tq[k];
     wf[k] -= f_n[k] + f_t[k];
   }
-  *fcs += sqrt((f_n[0] + f_t[0]) * (f_n[0] + f_t[0]) + (f_n[1] + f_t[1]) * (f_n[1] + f_t[1]) +
+  a[3] += sqrt((f_n[0] + f_t[0]) * (f_n[0] + f_t[0]) + (f_n[1] + f_t[1]) * (f_n[1] + f_t[1]) +
                (f_n[2] + f_t[2]) * (f_n[2] + f_t[2]));
-  (*nc)++;
   return e;
 }
 
-/* Forces for the current positions and (half-step) velocities, in two
- * parallel passes: (1) every pair of the half list once, its force on the
- * lower index i stored in the pair's entry (normal part, tangential part,
- * n x F_t, |F|); (2) per particle, the sum of its own entries (+) and of its
- * incoming entries (-: Newton's third law, exact), walls, gravity, gas. The
- * sums run in a fixed order, so any number of threads gives the same bits.
- * The closing half kick cannot go into pass 2: the pairs of pass 1 of the
- * next step read the velocities of both particles. */
+/* Forces for the current positions and (half-step) velocities. Each chunk
+ * (in parallel) zeroes its particles' accumulators, then visits its pairs
+ * in order: +F on i, -F on j when j is in the chunk, else into j's slot;
+ * then i's walls, gravity, gas. A serial-order pass adds the slots. The
+ * order of every sum is fixed by n, so any number of threads gives the same
+ * bits. The closing half kick cannot go into this pass: the pairs read the
+ * velocities of both particles. */
 static int forces(vfb_dem *s, bool rebuild) {
   if (rebuild) VFB_TRY(build_lists(s));
-  double gx = s->g * sin(s->tilt), gz = -s->g * cos(s->tilt);
-  double wf[12] = {0};
-  double e_el = 0;
-  int maxc = 0;
-  const int *start = s->nbr_start;
-#pragma omp parallel for schedule(static) if (s->n > 512) reduction(+ : e_el)
-  for (int i = 0; i < s->n; i++) {
-    const double *xi_ = s->x + 3 * i, *vi = s->v + 3 * i, *wi = s->w + 3 * i;
-    double ri = s->r[i];
-    for (int e = start[i]; e < start[i + 1]; e++) {
-      int j = s->nbr[e];
-      const double *xj = s->x + 3 * j;
-      double d[3] = {wrap_dx(xi_[0] - xj[0], s->lx), xi_[1] - xj[1], xi_[2] - xj[2]};
-      double dist2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-      double rsum = ri + s->r[j];
-      double *xi = s->pair_xi + 3 * (size_t)e;
-      if (dist2 >= rsum * rsum) {
-        if (s->pair_active[e]) {
-          s->pair_active[e] = 0; /* contact over: history cleared */
-          xi[0] = xi[1] = xi[2] = 0.0;
+  const double gx = s->g * sin(s->tilt), gz = -s->g * cos(s->tilt);
+  const int nchunk = s->nchunk;
+  double e_part[VFB_DEM_MAX_CHUNKS], wf_part[VFB_DEM_MAX_CHUNKS][12];
+  const int *start = s->nbr_start, *nbr = s->nbr;
+  const double *X = s->x, *V = s->v, *W = s->w, *R = s->r, *M = s->m;
+  double *acc = s->acc, *pxi = s->pair_xi, *cf = s->cross_f;
+  unsigned char *act = s->pair_active;
+  const bool track = s->track_fc_n, mono = s->mono && s->n > 0;
+  const double lx = s->lx, dt = s->dt, mu = s->law.friction;
+  const double y_star = s->law.y_star, g_star = s->law.g_star;
+  const double damp_n = s->law.damp_n, damp_t = s->law.damp_t;
+  const double r_eff_mono = mono ? 0.5 * R[0] : 0, m_eff_mono = mono ? 0.5 * M[0] : 0;
+#pragma omp parallel for schedule(static) if (nchunk > 1)
+  for (int c = 0; c < nchunk; c++) {
+    const int lo = s->chunk_lo[c], hi = s->chunk_lo[c + 1];
+    memset(acc + 8 * (size_t)lo, 0, 8 * (size_t)(hi - lo) * sizeof(double));
+    if (track) memset(s->fc_n + 3 * (size_t)lo, 0, 3 * (size_t)(hi - lo) * sizeof(double));
+    double e_el = 0, wf[12] = {0};
+    for (int i = lo; i < hi; i++) {
+      const double *xi_ = X + 3 * i, *vi = V + 3 * i, *wi = W + 3 * i;
+      const double ri = R[i], mi = M[i];
+      double *ai = acc + 8 * (size_t)i;
+      double a[7] = {ai[0], ai[1], ai[2], ai[3], ai[4], ai[5], ai[6]};
+      double fcn[3] = {0, 0, 0};
+      if (track) {
+        fcn[0] = s->fc_n[3 * i];
+        fcn[1] = s->fc_n[3 * i + 1];
+        fcn[2] = s->fc_n[3 * i + 2];
+      }
+      for (int e = start[i]; e < start[i + 1]; e++) {
+        const int j = nbr[e];
+        const double *xj = X + 3 * j;
+        double d0 = wrap_dx(xi_[0] - xj[0], lx), d1 = xi_[1] - xj[1], d2 = xi_[2] - xj[2];
+        double dist2 = d0 * d0 + d1 * d1 + d2 * d2;
+        const double rj = R[j], rsum = ri + rj;
+        double *xi = pxi + 3 * (size_t)e;
+        if (dist2 >= rsum * rsum) {
+          if (act[e]) {
+            act[e] = 0; /* contact over: history cleared */
+            xi[0] = xi[1] = xi[2] = 0.0;
+          }
+          continue;
         }
-        continue;
+        /* Hertz-Mindlin (contact_law.h, the same law as
+         * vfb_dem_contact_inline, written out for the pair loop) */
+        double dist = sqrt(dist2), inv = 1.0 / dist;
+        double n0 = d0 * inv, n1 = d1 * inv, n2 = d2 * inv;
+        double delta = rsum - dist;
+        const double *vj = V + 3 * j, *wj = W + 3 * j;
+        double r_eff, m_eff;
+        if (mono) {
+          r_eff = r_eff_mono;
+          m_eff = m_eff_mono;
+        } else {
+          r_eff = ri * rj / rsum;
+          m_eff = mi * M[j] / (mi + M[j]);
+        }
+        /* contact-point velocity of i relative to j: v_i - v_j - (R_i w_i + R_j w_j) x n */
+        double q0 = ri * wi[0] + rj * wj[0], q1 = ri * wi[1] + rj * wj[1],
+               q2 = ri * wi[2] + rj * wj[2];
+        double vr0 = vi[0] - vj[0] - (q1 * n2 - q2 * n1);
+        double vr1 = vi[1] - vj[1] - (q2 * n0 - q0 * n2);
+        double vr2 = vi[2] - vj[2] - (q0 * n1 - q1 * n0);
+        double sq = sqrt(r_eff * delta);
+        double k_n = (4.0 / 3.0) * y_star * sq, k_t = 8.0 * g_star * sq;
+        double root = sqrt(sq * m_eff);
+        double gamma_n = root * damp_n, gamma_t = root * damp_t;
+        double v_n = vr0 * n0 + vr1 * n1 + vr2 * n2;
+        double fn = k_n * delta - gamma_n * v_n;
+        double vt0 = vr0 - v_n * n0, vt1 = vr1 - v_n * n1, vt2 = vr2 - v_n * n2;
+        double x0 = xi[0] + vt0 * dt, x1 = xi[1] + vt1 * dt, x2 = xi[2] + vt2 * dt;
+        double xn = x0 * n0 + x1 * n1 + x2 * n2;
+        x0 -= xn * n0;
+        x1 -= xn * n1;
+        x2 -= xn * n2;
+        double ft0 = -k_t * x0 - gamma_t * vt0, ft1 = -k_t * x1 - gamma_t * vt1,
+               ft2 = -k_t * x2 - gamma_t * vt2;
+        double ft_sq = ft0 * ft0 + ft1 * ft1 + ft2 * ft2, ft_limit = mu * fabs(fn);
+        if (ft_sq > ft_limit * ft_limit) {
+          double scale = ft_limit / sqrt(ft_sq);
+          ft0 *= scale;
+          ft1 *= scale;
+          ft2 *= scale;
+          x0 = k_t > 0 ? -(ft0 + gamma_t * vt0) / k_t : 0.0;
+          x1 = k_t > 0 ? -(ft1 + gamma_t * vt1) / k_t : 0.0;
+          x2 = k_t > 0 ? -(ft2 + gamma_t * vt2) / k_t : 0.0;
+        }
+        xi[0] = x0;
+        xi[1] = x1;
+        xi[2] = x2;
+        act[e] = 1;
+        e_el += 0.4 * k_n * delta * delta + 0.5 * k_t * (x0 * x0 + x1 * x1 + x2 * x2);
+        double F0 = fn * n0 + ft0, F1 = fn * n1 + ft1, F2 = fn * n2 + ft2;
+        double mag = sqrt(F0 * F0 + F1 * F1 + F2 * F2);
+        /* n x F_t: the torque on i is -R_i n x F_t, on j -R_j n x F_t */
+        double c0 = n1 * ft2 - n2 * ft1, c1 = n2 * ft0 - n0 * ft2, c2 = n0 * ft1 - n1 * ft0;
+        a[0] += F0;
+        a[1] += F1;
+        a[2] += F2;
+        a[3] += mag;
+        a[4] -= ri * c0;
+        a[5] -= ri * c1;
+        a[6] -= ri * c2;
+        if (track) {
+          fcn[0] += fn * n0;
+          fcn[1] += fn * n1;
+          fcn[2] += fn * n2;
+        }
+        if (j < hi) {
+          double *aj = acc + 8 * (size_t)j;
+          aj[0] -= F0;
+          aj[1] -= F1;
+          aj[2] -= F2;
+          aj[3] += mag;
+          aj[4] -= rj * c0;
+          aj[5] -= rj * c1;
+          aj[6] -= rj * c2;
+          if (track) {
+            s->fc_n[3 * j] -= fn * n0;
+            s->fc_n[3 * j + 1] -= fn * n1;
+            s->fc_n[3 * j + 2] -= fn * n2;
+          }
+        } else {
+          double *p = cf + 10 * (size_t)s->cross_slot[e];
+          p[0] = F0;
+          p[1] = F1;
+          p[2] = F2;
+          p[3] = c0;
+          p[4] = c1;
+          p[5] = c2;
+          p[6] = mag;
+          p[7] = fn * n0;
+          p[8] = fn * n1;
+          p[9] = fn * n2;
+        }
       }
-      double dist = sqrt(dist2);
-      double n[3] = {d[0] / dist, d[1] / dist, d[2] / dist};
-      double delta = rsum - dist;
-      const double *vj = s->v + 3 * j, *wj = s->w + 3 * j;
-      /* contact-point velocity of i relative to j: v_i - v_j - (R_i w_i + R_j w_j) x n */
-      double rw[3] = {ri * wi[0] + s->r[j] * wj[0], ri * wi[1] + s->r[j] * wj[1],
-                      ri * wi[2] + s->r[j] * wj[2]};
-      double rwxn[3];
-      cross(rw, n, rwxn);
-      double vrel[3] = {vi[0] - vj[0] - rwxn[0], vi[1] - vj[1] - rwxn[1], vi[2] - vj[2] - rwxn[2]};
-      double r_eff = ri * s->r[j] / rsum;
-      double m_eff = s->m[i] * s->m[j] / (s->m[i] + s->m[j]);
-      double f_n[3], f_t[3], ct[3];
-      e_el += vfb_dem_contact_inline(&s->law, s->law.y_star, s->law.g_star, delta, r_eff, m_eff, n,
-                                     vrel, xi, s->dt, f_n, f_t);
-      cross(n, f_t, ct);
-      double *pf = s->pair_f + 10 * (size_t)e;
+      /* walls: bottom z = 0, y = 0, y = Ly, lid z = Lz (only when touching) */
+      static const double n_bottom[3] = {0, 0, 1}, n_y0[3] = {0, 1, 0}, n_y1[3] = {0, -1, 0},
+                          n_top[3] = {0, 0, -1};
+      if (xi_[2] < ri || s->wall_on[i]) {
+        e_el += wall_contact(s, i, 0, xi_[2], n_bottom, a, fcn, wf + 0);
+        e_el += wall_contact(s, i, 1, xi_[1], n_y0, a, fcn, wf + 3);
+        e_el += wall_contact(s, i, 2, s->ly - xi_[1], n_y1, a, fcn, wf + 6);
+        if (s->top_wall) e_el += wall_contact(s, i, 3, s->lz - xi_[2], n_top, a, fcn, wf + 9);
+      } else {
+        if (xi_[1] < ri) e_el += wall_contact(s, i, 1, xi_[1], n_y0, a, fcn, wf + 3);
+        if (s->ly - xi_[1] < ri) e_el += wall_contact(s, i, 2, s->ly - xi_[1], n_y1, a, fcn, wf + 6);
+        if (s->top_wall && s->lz - xi_[2] < ri)
+          e_el += wall_contact(s, i, 3, s->lz - xi_[2], n_top, a, fcn, wf + 9);
+      }
+      /* contact force, then gravity and the gas force (drag + pressure
+       * gradient, once per gas step by vfb_dem_gas_forces, held over the
+       * DEM sub-steps) */
+      s->fc[3 * i] = a[0];
+      s->fc[3 * i + 1] = a[1];
+      s->fc[3 * i + 2] = a[2];
+      s->fc_sum[i] = a[3];
+      if (track) {
+        s->fc_n[3 * i] = fcn[0];
+        s->fc_n[3 * i + 1] = fcn[1];
+        s->fc_n[3 * i + 2] = fcn[2];
+      }
+      a[0] += mi * gx;
+      a[2] += mi * gz;
+      if (s->f_gas) {
+        a[0] += s->f_gas[3 * i];
+        a[1] += s->f_gas[3 * i + 1];
+        a[2] += s->f_gas[3 * i + 2];
+      }
+      for (int k = 0; k < 7; k++) ai[k] = a[k];
+    }
+    e_part[c] = e_el;
+    memcpy(wf_part[c], wf, sizeof wf);
+  }
+  /* the cross-chunk slots, per target in source order */
+  const int ng = s->n_cross_groups;
+#pragma omp parallel for schedule(static) if (ng > 256 && nchunk > 1)
+  for (int g = 0; g < ng; g++) {
+    int j = s->cross_tgt[g];
+    double *aj = acc + 8 * (size_t)j;
+    double rj = R[j];
+    for (int q = s->cross_gstart[g]; q < s->cross_gstart[g + 1]; q++) {
+      if (!act[s->cross_e[q]]) continue; /* not in contact: the slot is stale */
+      const double *p = cf + 10 * (size_t)q;
       for (int k = 0; k < 3; k++) {
-        pf[k] = f_n[k];
-        pf[3 + k] = f_t[k];
-        pf[6 + k] = ct[k];
+        aj[k] -= p[k];
+        s->fc[3 * j + k] -= p[k];
+        aj[4 + k] -= rj * p[3 + k];
+        if (track) s->fc_n[3 * j + k] -= p[7 + k];
       }
-      pf[9] = sqrt((f_n[0] + f_t[0]) * (f_n[0] + f_t[0]) + (f_n[1] + f_t[1]) * (f_n[1] + f_t[1]) +
-                   (f_n[2] + f_t[2]) * (f_n[2] + f_t[2]));
-      s->pair_active[e] = 1;
+      aj[3] += p[6];
+      s->fc_sum[j] += p[6];
     }
   }
-#pragma omp parallel for schedule(static) if (s->n > 512) reduction(+ : wf[:12], e_el) reduction(max : maxc)
-  for (int i = 0; i < s->n; i++) {
-    const double *xi_ = s->x + 3 * i;
-    double ri = s->r[i];
-    double fi[3] = {s->m[i] * gx, 0.0, s->m[i] * gz}, ti[3] = {0, 0, 0};
-    double fcn[3] = {0, 0, 0}, fcs = 0;
-    double fg[3] = {fi[0], fi[1], fi[2]};
-    int nc = 0;
-    /* own pairs: the stored force acts on i; the torque is -R_i n x F_t */
-    for (int e = start[i]; e < start[i + 1]; e++) {
-      if (!s->pair_active[e]) continue;
-      const double *pf = s->pair_f + 10 * (size_t)e;
-      for (int k = 0; k < 3; k++) {
-        fi[k] += pf[k] + pf[3 + k];
-        fcn[k] += pf[k];
-        ti[k] -= ri * pf[6 + k];
-      }
-      fcs += pf[9];
-      nc++;
-    }
-    /* incoming pairs (lower index first): minus the force, torque -R_i n x F_t */
-    for (int q = s->in_start[i]; q < s->in_start[i + 1]; q++) {
-      int e = s->in_entry[q];
-      if (!s->pair_active[e]) continue;
-      const double *pf = s->pair_f + 10 * (size_t)e;
-      for (int k = 0; k < 3; k++) {
-        fi[k] -= pf[k] + pf[3 + k];
-        fcn[k] -= pf[k];
-        ti[k] -= ri * pf[6 + k];
-      }
-      fcs += pf[9];
-      nc++;
-    }
-    /* walls: bottom z = 0, y = 0, y = Ly, lid z = Lz */
-    static const double n_bottom[3] = {0, 0, 1}, n_y0[3] = {0, 1, 0}, n_y1[3] = {0, -1, 0},
-                        n_top[3] = {0, 0, -1};
-    e_el += wall_contact(s, i, 0, xi_[2], n_bottom, fi, ti, fcn, &fcs, &nc, wf + 0);
-    e_el += wall_contact(s, i, 1, xi_[1], n_y0, fi, ti, fcn, &fcs, &nc, wf + 3);
-    e_el += wall_contact(s, i, 2, s->ly - xi_[1], n_y1, fi, ti, fcn, &fcs, &nc, wf + 6);
-    if (s->top_wall) e_el += wall_contact(s, i, 3, s->lz - xi_[2], n_top, fi, ti, fcn, &fcs, &nc, wf + 9);
-    if (nc > maxc) maxc = nc;
-    for (int k = 0; k < 3; k++) s->fc[3 * i + k] = fi[k] - fg[k];
-    /* gas: drag + pressure-gradient force, computed once per gas step
-     * (vfb_dem_gas_forces) and held over the DEM sub-steps */
-    if (s->f_gas) {
-      fi[0] += s->f_gas[3 * i];
-      fi[1] += s->f_gas[3 * i + 1];
-      fi[2] += s->f_gas[3 * i + 2];
-    }
-    for (int k = 0; k < 3; k++) {
-      s->f[3 * i + k] = fi[k];
-      s->t[3 * i + k] = ti[k];
-      s->fc_n[3 * i + k] = fcn[k];
-    }
-    s->fc_sum[i] = fcs;
+  double e_el = 0, wfs[12] = {0};
+  for (int c = 0; c < nchunk; c++) {
+    e_el += e_part[c];
+    for (int k = 0; k < 12; k++) wfs[k] += wf_part[c][k];
   }
-  memcpy(s->wall_force, wf, sizeof wf);
+  memcpy(s->wall_force, wfs, sizeof wfs);
   s->e_elastic = e_el;
-  s->max_contacts = maxc;
   return VFB_SUCCESS;
 }
 
@@ -477,12 +696,13 @@ int vfb_dem_step(vfb_dem *s) {
   double h = 0.5 * s->dt, dt = s->dt;
   int bad = -1, stale = s->need_build || s->list_builds == 0;
   double lim2 = 0.25 * s->skin * s->skin;
-#pragma omp parallel for schedule(static) if (s->n > 512) reduction(max : bad) reduction(| : stale)
+#pragma omp parallel for schedule(static) if (s->n > 4096) reduction(max : bad) reduction(| : stale)
   for (int i = 0; i < s->n; i++) {
     double im = 1.0 / s->m[i], ii = 1.0 / s->inertia[i];
+    const double *a = s->acc + 8 * (size_t)i;
     for (int k = 0; k < 3; k++) {
-      s->v[3 * i + k] += h * s->f[3 * i + k] * im;
-      s->w[3 * i + k] += h * s->t[3 * i + k] * ii;
+      s->v[3 * i + k] += h * a[k] * im;
+      s->w[3 * i + k] += h * a[4 + k] * ii;
       s->x[3 * i + k] += dt * s->v[3 * i + k];
     }
     double *x = s->x + 3 * i;
@@ -499,17 +719,18 @@ int vfb_dem_step(vfb_dem *s) {
     VFB_ERROR(VFB_ESOLVER,
               "dem: particle %d has a non-finite position at t = %g s; hint: dt too large for "
               "the contact stiffness (Rayleigh check) or a corrupted input",
-              bad, s->time);
+              s->id[bad], s->time);
   s->time += dt;
   s->steps++;
   s->need_build = false;
   VFB_TRY(forces(s, stale));
-#pragma omp parallel for schedule(static) if (s->n > 512)
+#pragma omp parallel for schedule(static) if (s->n > 4096)
   for (int i = 0; i < s->n; i++) {
     double im = h / s->m[i], ii = h / s->inertia[i];
+    const double *a = s->acc + 8 * (size_t)i;
     for (int k = 0; k < 3; k++) {
-      s->v[3 * i + k] += s->f[3 * i + k] * im;
-      s->w[3 * i + k] += s->t[3 * i + k] * ii;
+      s->v[3 * i + k] += a[k] * im;
+      s->w[3 * i + k] += a[4 + k] * ii;
     }
   }
   return VFB_SUCCESS;
@@ -649,20 +870,20 @@ int vfb_dem_check_state(const vfb_dem *s, double tol, char *why, size_t nwhy) {
       return i;
     }
   }
-  /* pair overlaps: a half list with no skin on a copy without lists */
+  /* pair overlaps: a half list with no skin on a copy without lists (and
+   * without sorting: the copy shares the particle arrays) */
   vfb_dem tmp = *s;
   tmp.skin = 0;
+  tmp.sort = false;
   tmp.x_list = malloc(3 * (size_t)s->cap * sizeof(double) + 1);
-  tmp.cell_start = NULL;
-  tmp.cell_part = NULL;
+  tmp.cell_start = tmp.cell_part = NULL;
   tmp.ncell_cap = 0;
-  tmp.nbr = NULL;
-  tmp.in_entry = NULL;
+  tmp.nbr = tmp.nbr_start = NULL;
   tmp.nbr_cap = 0;
-  tmp.nbr_start = tmp.nbr_old = NULL;
-  tmp.in_start = NULL;
-  tmp.pair_xi = tmp.pair_f = NULL;
+  tmp.pair_xi = NULL;
   tmp.pair_active = NULL;
+  tmp.chunk_lo = tmp.cross_slot = tmp.cross_tgt = tmp.cross_gstart = tmp.cross_e = NULL;
+  tmp.cross_f = NULL;
   int bad = -1;
   if (tmp.x_list && build_lists(&tmp) == VFB_SUCCESS) {
     for (int i = 0; i < s->n && bad < 0; i++)
@@ -684,15 +905,6 @@ int vfb_dem_check_state(const vfb_dem *s, double tol, char *why, size_t nwhy) {
       }
   }
   free(tmp.x_list);
-  free(tmp.cell_start);
-  free(tmp.cell_part);
-  free(tmp.nbr);
-  free(tmp.in_entry);
-  free(tmp.in_start);
-  free(tmp.nbr_start);
-  free(tmp.nbr_old);
-  free(tmp.pair_xi);
-  free(tmp.pair_f);
-  free(tmp.pair_active);
+  free_lists(&tmp);
   return bad;
 }

@@ -16,12 +16,24 @@
  * ## Data layout
  * Structure of arrays, index i = 0..n-1: x[3i+k] is component k of the
  * position of particle i. Pairs live in a half Verlet list (each pair once,
- * owned by its lower index), which holds the pair's tangential history; the
- * walls' histories are four slots per particle. A force pass computes every
- * pair once and stores its force in the pair's entry; a second pass sums, for
- * each particle, its own entries (+) and the entries naming it (-), so that
- * Newton's third law holds to the last bit and the loops run in parallel
- * without atomics, with the same result on any number of threads.
+ * owned by its lower index), which holds the pair's tangential history
+ * (carried over from list to list); the walls' histories are four slots per
+ * particle. The force pass visits every pair once and applies Newton's third
+ * law directly (+F on i, -F on j).
+ *
+ * ## Determinism with threads: chunks
+ * The particles are split into a fixed number of contiguous chunks (set by
+ * n alone, never by the number of threads). A chunk accumulates straight into
+ * its own particles; a pair whose partner lies in a later chunk stores its
+ * force in a slot, and the slots are added afterwards in a fixed order. So
+ * the sums run in the same order on any number of threads, and 1 and 2
+ * threads give the same bits.
+ *
+ * ## Locality: spatial sorting
+ * With n >= VFB_DEM_SORT_MIN the particles are reordered by linked cell (x
+ * slowest, so that chunks are vertical slices of the slab and few pairs cross
+ * chunks) at every list build; `id` keeps each particle's original index and
+ * the particle files are written in that order.
  *
  * ## Neighbours
  * Verlet lists with a skin, built from linked cells (counting sort); the list
@@ -95,17 +107,31 @@ typedef struct {
   double *u_gz, *dpdz; /* nx*nz each */
 } vfb_dem_gas;
 
+/* Sort particles by cell (for locality) from this many particles on. */
+#ifndef VFB_DEM_SORT_MIN
+#define VFB_DEM_SORT_MIN 1024
+#endif
+/* Particles per force chunk (the number of chunks is n / this, 1 .. VFB_DEM_MAX_CHUNKS). */
+#ifndef VFB_DEM_CHUNK_SIZE
+#define VFB_DEM_CHUNK_SIZE 1024
+#endif
+/* Largest number of force chunks (see the header comment). */
+#define VFB_DEM_MAX_CHUNKS 64
+
 typedef struct {
   /* particles */
   int n, cap;
   double *x, *v, *w;       /* position, velocity, angular velocity (3n each) */
-  double *f, *t;           /* force, torque on each particle (3n) */
+  double *acc;             /* per particle 8 slots: force (3), sum |F_contact| (1), torque (3), - */
   double *r, *m, *inertia; /* radius, mass, moment of inertia (n) */
   double *fc;              /* total contact force (3n) */
-  double *fc_n;            /* normal part of the contact force (3n) */
+  double *fc_n;            /* normal part of the contact force (3n), only when track_fc_n */
+  bool track_fc_n;         /* compute fc_n (off by default: it costs a little) */
   double *fc_sum;          /* sum of contact-force magnitudes (n) [N] */
   double *x_list;          /* positions at the last list build (3n) */
   double *wall_xi;         /* shear displacement of each particle at each of the 4 walls (12n) */
+  unsigned char *wall_on;  /* bit w set: particle touches wall w (its history is live) */
+  int *id;                 /* original index of each particle (sorting reorders them) */
   /* domain */
   double lx, ly, lz; /* [m]; lz is the lid height when top_wall */
   bool top_wall;
@@ -118,23 +144,30 @@ typedef struct {
   double *f_gas; /* gas force on each particle (3n), NULL without gas */
   /* neighbours */
   double skin; /* [m] */
+  bool sort;   /* reorder by cell at list builds (default: n >= VFB_DEM_SORT_MIN) */
   /* half Verlet list (CSR): particle i's partners j > i are nbr[nbr_start[i] ..
    * nbr_start[i+1]-1], sorted; each entry e holds that pair's shear history
-   * pair_xi[3e], contact flag pair_active[e] and, after a force pass, the
-   * force on i: pair_f[10e..] = F_n (3), F_t (3), n x F_t (3), |F|. The
-   * entries naming j (i < j) are in_entry[in_start[j] .. in_start[j+1]-1]. */
-  int *nbr, nbr_cap, *nbr_start, *nbr_old, *in_start, *in_entry, n_list;
-  double *pair_xi, *pair_f;
+   * pair_xi[3e] and contact flag pair_active[e]. n_list: particles when built. */
+  int *nbr, nbr_cap, *nbr_start, n_list;
+  double *pair_xi;
   unsigned char *pair_active;
+  /* chunks and cross-chunk slots (see the header comment): chunk c holds
+   * particles chunk_lo[c] .. chunk_lo[c+1]-1; an entry whose partner is in a
+   * later chunk writes slot cross_slot[e] (else -1); the slots of target
+   * cross_tgt[g] are cross_gstart[g] .. cross_gstart[g+1]-1, in source order;
+   * cross_f holds 10 doubles a slot: F (3), n x F_t (3), |F|, F_n (3);
+   * cross_e[q]: the entry of slot q (its contact flag says if q is live). */
+  int nchunk, *chunk_lo;
+  int *cross_slot, *cross_tgt, *cross_gstart, *cross_e, n_cross, n_cross_groups;
+  double *cross_f;
   int *cell_start, *cell_part, ncx, ncy, ncz, ncell_cap;
   double cell_size;
   long list_builds;
   bool need_build; /* set when particles were added */
+  bool mono;       /* all radii and masses equal (constant R*, m*) */
   /* diagnostics of the last force evaluation */
   double wall_force[4][3]; /* force the particles exert on each wall [N] */
   double e_elastic;        /* elastic energy in contacts [J] */
-  int max_contacts;
-  int overflow; /* set when a slot or list overflowed */
 } vfb_dem;
 
 int vfb_dem_init(vfb_dem *s, int cap, double lx, double ly, double lz, bool top_wall,

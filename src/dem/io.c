@@ -95,12 +95,28 @@ int vfb_dem_read_csv(const char *path, double **rows, int *n) {
 int vfb_dem_write_csv(const vfb_dem *s, const char *path) {
   FILE *f = fopen(path, "w");
   if (!f) VFB_ERROR(VFB_EIO, "%s: cannot write: %s", path, strerror(errno));
-  fprintf(f, "# vfb dem particles at t = %.9g s (SI units)\nx,y,z,vx,vy,vz,d\n", s->time);
+  /* in the original order (the engine may have sorted the particles by cell) */
+  int *at = malloc((size_t)s->n * sizeof(int) + 1);
+  if (!at) {
+    fclose(f);
+    VFB_ERROR(VFB_ENOMEM, "%s: out of memory", path);
+  }
+  bool perm = true;
+  for (int i = 0; i < s->n; i++) at[i] = -1;
   for (int i = 0; i < s->n; i++) {
+    if (s->id[i] < 0 || s->id[i] >= s->n || at[s->id[i]] >= 0) perm = false;
+    if (perm) at[s->id[i]] = i;
+  }
+  if (!perm)
+    for (int i = 0; i < s->n; i++) at[i] = i;
+  fprintf(f, "# vfb dem particles at t = %.9g s (SI units)\nx,y,z,vx,vy,vz,d\n", s->time);
+  for (int k = 0; k < s->n; k++) {
+    int i = at[k];
     const double *x = s->x + 3 * i, *v = s->v + 3 * i;
     fprintf(f, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", x[0], x[1], x[2], v[0], v[1], v[2],
             2 * s->r[i]);
   }
+  free(at);
   if (fclose(f)) VFB_ERROR(VFB_EIO, "%s: write failed", path);
   return VFB_SUCCESS;
 }
