@@ -25,7 +25,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-
 static void *xcalloc(size_t n, size_t size) { return calloc(n ? n : 1, size); }
 
 int vfb_dem_init(vfb_dem *s, int cap, double lx, double ly, double lz, bool top_wall,
@@ -114,7 +113,8 @@ int vfb_dem_add(vfb_dem *s, const double x[3], const double v[3], double d) {
     s->v[3 * i + k] = v[k];
     s->w[3 * i + k] = 0.0;
   }
-  for (int k = 0; k < 12; k++) s->wall_xi[12 * (size_t)i + k] = 0.0;
+  for (int k = 0; k < 12; k++)
+    s->wall_xi[12 * (size_t)i + k] = 0.0;
   s->wall_on[i] = 0;
   s->id[i] = i;
   s->r[i] = 0.5 * d;
@@ -134,7 +134,8 @@ static inline double wrap_dx(double dx, double lx) {
 /* Reorder a per-particle array of k values: a[new] = a[old_of_new[new]]. */
 static void permute_d(double *a, int k, const int *old_of_new, int n, double *scratch) {
   for (int i = 0; i < n; i++)
-    for (int c = 0; c < k; c++) scratch[(size_t)k * i + c] = a[(size_t)k * old_of_new[i] + c];
+    for (int c = 0; c < k; c++)
+      scratch[(size_t)k * i + c] = a[(size_t)k * old_of_new[i] + c];
   memcpy(a, scratch, (size_t)n * k * sizeof(double));
 }
 
@@ -163,7 +164,8 @@ static int index_chunks(vfb_dem *s) {
     VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the chunk index");
   }
   s->nchunk = nchunk;
-  for (int c = 0; c <= nchunk; c++) s->chunk_lo[c] = (int)((long)n * c / nchunk);
+  for (int c = 0; c <= nchunk; c++)
+    s->chunk_lo[c] = (int)((long)n * c / nchunk);
   int ncross = 0;
   for (int c = 0; c < nchunk; c++)
     for (int i = s->chunk_lo[c]; i < s->chunk_lo[c + 1]; i++)
@@ -175,7 +177,8 @@ static int index_chunks(vfb_dem *s) {
         }
       }
   int ngroups = 0;
-  for (int j = 0; j < n; j++) ngroups += count[j] > 0;
+  for (int j = 0; j < n; j++)
+    ngroups += count[j] > 0;
   s->cross_tgt = malloc(((size_t)ngroups + 1) * sizeof(int));
   s->cross_gstart = malloc(((size_t)ngroups + 2) * sizeof(int));
   s->cross_f = malloc((10 * (size_t)ncross + 10) * sizeof(double));
@@ -255,9 +258,11 @@ static int build_lists(vfb_dem *s) {
     cell_of[i] = (cx * ncz + cz) * ncy + cy;
     s->cell_start[cell_of[i] + 1]++;
   }
-  for (int c = 0; c < ncell; c++) s->cell_start[c + 1] += s->cell_start[c];
+  for (int c = 0; c < ncell; c++)
+    s->cell_start[c + 1] += s->cell_start[c];
   memcpy(fill, s->cell_start, (size_t)ncell * sizeof(int));
-  for (int i = 0; i < n; i++) s->cell_part[fill[cell_of[i]]++] = i;
+  for (int i = 0; i < n; i++)
+    s->cell_part[fill[cell_of[i]]++] = i;
   free(fill);
   s->ncx = ncx;
   s->ncy = ncy;
@@ -285,14 +290,18 @@ static int build_lists(vfb_dem *s) {
     permute_d(s->wall_xi, 12, old_of_new, n, scratch);
     if (s->f_gas) permute_d(s->f_gas, 3, old_of_new, n, scratch);
     int *iscr = (int *)scratch;
-    for (int k = 0; k < n; k++) iscr[k] = s->id[old_of_new[k]];
+    for (int k = 0; k < n; k++)
+      iscr[k] = s->id[old_of_new[k]];
     memcpy(s->id, iscr, (size_t)n * sizeof(int));
-    for (int k = 0; k < n; k++) iscr[k] = cell_of[old_of_new[k]];
+    for (int k = 0; k < n; k++)
+      iscr[k] = cell_of[old_of_new[k]];
     memcpy(cell_of, iscr, (size_t)n * sizeof(int));
     unsigned char *cscr = (unsigned char *)scratch;
-    for (int k = 0; k < n; k++) cscr[k] = s->wall_on[old_of_new[k]];
+    for (int k = 0; k < n; k++)
+      cscr[k] = s->wall_on[old_of_new[k]];
     memcpy(s->wall_on, cscr, (size_t)n);
-    for (int k = 0; k < n; k++) s->cell_part[k] = k;
+    for (int k = 0; k < n; k++)
+      s->cell_part[k] = k;
     free(scratch);
   }
 
@@ -339,7 +348,8 @@ static int build_lists(vfb_dem *s) {
       if (!pass) start[i + 1] = cnt;
     }
     if (!pass) {
-      for (int i = 0; i < n; i++) start[i + 1] += start[i];
+      for (int i = 0; i < n; i++)
+        start[i + 1] += start[i];
       nbr = malloc(((size_t)start[n] + 1) * sizeof(int));
       if (!nbr) {
         free(start);
@@ -451,7 +461,8 @@ static inline double wall_contact(vfb_dem *s, int i, int w, double gap, const do
   const double *vi = s->v + 3 * i, *wi = s->w + 3 * i;
   double rwn[3] = {ri * wi[0], ri * wi[1], ri * wi[2]};
   cross(rwn, n, wr);
-  for (int k = 0; k < 3; k++) rw[k] = vi[k] - wr[k];
+  for (int k = 0; k < 3; k++)
+    rw[k] = vi[k] - wr[k];
   double f_n[3], f_t[3];
   double e = vfb_dem_contact_inline(&s->law, s->law.y_star_wall, s->law.g_star_wall, delta, ri,
                                     s->m[i], n, rw, xi, s->dt, f_n, f_t);
@@ -506,111 +517,128 @@ static int forces(vfb_dem *s, bool rebuild) {
         fcn[1] = s->fc_n[3 * i + 1];
         fcn[2] = s->fc_n[3 * i + 2];
       }
-      for (int e = start[i]; e < start[i + 1]; e++) {
-        const int j = nbr[e];
-        const double *xj = X + 3 * j;
-        double d0 = wrap_dx(xi_[0] - xj[0], lx), d1 = xi_[1] - xj[1], d2 = xi_[2] - xj[2];
-        double dist2 = d0 * d0 + d1 * d1 + d2 * d2;
-        const double rj = R[j], rsum = ri + rj;
-        double *xi = pxi + 3 * (size_t)e;
-        if (dist2 >= rsum * rsum) {
-          if (act[e]) {
-            act[e] = 0; /* contact over: history cleared */
+      /* in blocks: first the distance test of every entry, collecting the
+       * touching ones without a branch (the test is unpredictable), then
+       * the contact law for those */
+      for (int e0 = start[i]; e0 < start[i + 1]; e0 += VFB_DEM_BLOCK) {
+        const int e1 = e0 + VFB_DEM_BLOCK < start[i + 1] ? e0 + VFB_DEM_BLOCK : start[i + 1];
+        int touch_e[VFB_DEM_BLOCK], nt = 0;
+        double touch_d[4 * VFB_DEM_BLOCK];
+        for (int e = e0; e < e1; e++) {
+          const double *xj = X + 3 * nbr[e];
+          double d0 = wrap_dx(xi_[0] - xj[0], lx), d1 = xi_[1] - xj[1], d2 = xi_[2] - xj[2];
+          double dist2 = d0 * d0 + d1 * d1 + d2 * d2, rsum = ri + R[nbr[e]];
+          int touch = dist2 < rsum * rsum;
+          touch_e[nt] = e;
+          touch_d[4 * nt] = d0;
+          touch_d[4 * nt + 1] = d1;
+          touch_d[4 * nt + 2] = d2;
+          touch_d[4 * nt + 3] = dist2;
+          nt += touch;
+          if (act[e] > touch) { /* contact over: history cleared */
+            act[e] = 0;
+            double *xi = pxi + 3 * (size_t)e;
             xi[0] = xi[1] = xi[2] = 0.0;
           }
-          continue;
         }
-        /* Hertz-Mindlin (contact_law.h, the same law as
+        for (int q = 0; q < nt; q++) {
+          const int e = touch_e[q], j = nbr[e];
+          const double d0 = touch_d[4 * q], d1 = touch_d[4 * q + 1], d2 = touch_d[4 * q + 2],
+                       dist2 = touch_d[4 * q + 3];
+          const double rj = R[j], rsum = ri + rj;
+          double *xi = pxi + 3 * (size_t)e;
+          /* Hertz-Mindlin (contact_law.h, the same law as
          * vfb_dem_contact_inline, written out for the pair loop) */
-        double dist = sqrt(dist2), inv = 1.0 / dist;
-        double n0 = d0 * inv, n1 = d1 * inv, n2 = d2 * inv;
-        double delta = rsum - dist;
-        const double *vj = V + 3 * j, *wj = W + 3 * j;
-        double r_eff, m_eff;
-        if (mono) {
-          r_eff = r_eff_mono;
-          m_eff = m_eff_mono;
-        } else {
-          r_eff = ri * rj / rsum;
-          m_eff = mi * M[j] / (mi + M[j]);
-        }
-        /* contact-point velocity of i relative to j: v_i - v_j - (R_i w_i + R_j w_j) x n */
-        double q0 = ri * wi[0] + rj * wj[0], q1 = ri * wi[1] + rj * wj[1],
-               q2 = ri * wi[2] + rj * wj[2];
-        double vr0 = vi[0] - vj[0] - (q1 * n2 - q2 * n1);
-        double vr1 = vi[1] - vj[1] - (q2 * n0 - q0 * n2);
-        double vr2 = vi[2] - vj[2] - (q0 * n1 - q1 * n0);
-        double sq = sqrt(r_eff * delta);
-        double k_n = (4.0 / 3.0) * y_star * sq, k_t = 8.0 * g_star * sq;
-        double root = sqrt(sq * m_eff);
-        double gamma_n = root * damp_n, gamma_t = root * damp_t;
-        double v_n = vr0 * n0 + vr1 * n1 + vr2 * n2;
-        double fn = k_n * delta - gamma_n * v_n;
-        double vt0 = vr0 - v_n * n0, vt1 = vr1 - v_n * n1, vt2 = vr2 - v_n * n2;
-        double x0 = xi[0] + vt0 * dt, x1 = xi[1] + vt1 * dt, x2 = xi[2] + vt2 * dt;
-        double xn = x0 * n0 + x1 * n1 + x2 * n2;
-        x0 -= xn * n0;
-        x1 -= xn * n1;
-        x2 -= xn * n2;
-        double ft0 = -k_t * x0 - gamma_t * vt0, ft1 = -k_t * x1 - gamma_t * vt1,
-               ft2 = -k_t * x2 - gamma_t * vt2;
-        double ft_sq = ft0 * ft0 + ft1 * ft1 + ft2 * ft2, ft_limit = mu * fabs(fn);
-        if (ft_sq > ft_limit * ft_limit) {
-          double scale = ft_limit / sqrt(ft_sq);
-          ft0 *= scale;
-          ft1 *= scale;
-          ft2 *= scale;
-          x0 = k_t > 0 ? -(ft0 + gamma_t * vt0) / k_t : 0.0;
-          x1 = k_t > 0 ? -(ft1 + gamma_t * vt1) / k_t : 0.0;
-          x2 = k_t > 0 ? -(ft2 + gamma_t * vt2) / k_t : 0.0;
-        }
-        xi[0] = x0;
-        xi[1] = x1;
-        xi[2] = x2;
-        act[e] = 1;
-        e_el += 0.4 * k_n * delta * delta + 0.5 * k_t * (x0 * x0 + x1 * x1 + x2 * x2);
-        double F0 = fn * n0 + ft0, F1 = fn * n1 + ft1, F2 = fn * n2 + ft2;
-        double mag = sqrt(F0 * F0 + F1 * F1 + F2 * F2);
-        /* n x F_t: the torque on i is -R_i n x F_t, on j -R_j n x F_t */
-        double c0 = n1 * ft2 - n2 * ft1, c1 = n2 * ft0 - n0 * ft2, c2 = n0 * ft1 - n1 * ft0;
-        a[0] += F0;
-        a[1] += F1;
-        a[2] += F2;
-        a[3] += mag;
-        a[4] -= ri * c0;
-        a[5] -= ri * c1;
-        a[6] -= ri * c2;
-        if (track) {
-          fcn[0] += fn * n0;
-          fcn[1] += fn * n1;
-          fcn[2] += fn * n2;
-        }
-        if (j < hi) {
-          double *aj = acc + 8 * (size_t)j;
-          aj[0] -= F0;
-          aj[1] -= F1;
-          aj[2] -= F2;
-          aj[3] += mag;
-          aj[4] -= rj * c0;
-          aj[5] -= rj * c1;
-          aj[6] -= rj * c2;
-          if (track) {
-            s->fc_n[3 * j] -= fn * n0;
-            s->fc_n[3 * j + 1] -= fn * n1;
-            s->fc_n[3 * j + 2] -= fn * n2;
+          double dist = sqrt(dist2), inv = 1.0 / dist;
+          double n0 = d0 * inv, n1 = d1 * inv, n2 = d2 * inv;
+          double delta = rsum - dist;
+          const double *vj = V + 3 * j, *wj = W + 3 * j;
+          double r_eff, m_eff;
+          if (mono) {
+            r_eff = r_eff_mono;
+            m_eff = m_eff_mono;
+          } else {
+            r_eff = ri * rj / rsum;
+            m_eff = mi * M[j] / (mi + M[j]);
           }
-        } else {
-          double *p = cf + 10 * (size_t)s->cross_slot[e];
-          p[0] = F0;
-          p[1] = F1;
-          p[2] = F2;
-          p[3] = c0;
-          p[4] = c1;
-          p[5] = c2;
-          p[6] = mag;
-          p[7] = fn * n0;
-          p[8] = fn * n1;
-          p[9] = fn * n2;
+          /* contact-point velocity of i relative to j: v_i - v_j - (R_i w_i + R_j w_j) x n */
+          double q0 = ri * wi[0] + rj * wj[0], q1 = ri * wi[1] + rj * wj[1],
+                 q2 = ri * wi[2] + rj * wj[2];
+          double vr0 = vi[0] - vj[0] - (q1 * n2 - q2 * n1);
+          double vr1 = vi[1] - vj[1] - (q2 * n0 - q0 * n2);
+          double vr2 = vi[2] - vj[2] - (q0 * n1 - q1 * n0);
+          double sq = sqrt(r_eff * delta);
+          double k_n = (4.0 / 3.0) * y_star * sq, k_t = 8.0 * g_star * sq;
+          double root = sqrt(sq * m_eff);
+          double gamma_n = root * damp_n, gamma_t = root * damp_t;
+          double v_n = vr0 * n0 + vr1 * n1 + vr2 * n2;
+          double fn = k_n * delta - gamma_n * v_n;
+          double vt0 = vr0 - v_n * n0, vt1 = vr1 - v_n * n1, vt2 = vr2 - v_n * n2;
+          double x0 = xi[0] + vt0 * dt, x1 = xi[1] + vt1 * dt, x2 = xi[2] + vt2 * dt;
+          double xn = x0 * n0 + x1 * n1 + x2 * n2;
+          x0 -= xn * n0;
+          x1 -= xn * n1;
+          x2 -= xn * n2;
+          double ft0 = -k_t * x0 - gamma_t * vt0, ft1 = -k_t * x1 - gamma_t * vt1,
+                 ft2 = -k_t * x2 - gamma_t * vt2;
+          double ft_sq = ft0 * ft0 + ft1 * ft1 + ft2 * ft2, ft_limit = mu * fabs(fn);
+          if (ft_sq > ft_limit * ft_limit) {
+            double scale = ft_limit / sqrt(ft_sq);
+            ft0 *= scale;
+            ft1 *= scale;
+            ft2 *= scale;
+            x0 = k_t > 0 ? -(ft0 + gamma_t * vt0) / k_t : 0.0;
+            x1 = k_t > 0 ? -(ft1 + gamma_t * vt1) / k_t : 0.0;
+            x2 = k_t > 0 ? -(ft2 + gamma_t * vt2) / k_t : 0.0;
+          }
+          xi[0] = x0;
+          xi[1] = x1;
+          xi[2] = x2;
+          act[e] = 1;
+          e_el += 0.4 * k_n * delta * delta + 0.5 * k_t * (x0 * x0 + x1 * x1 + x2 * x2);
+          double F0 = fn * n0 + ft0, F1 = fn * n1 + ft1, F2 = fn * n2 + ft2;
+          double mag = sqrt(F0 * F0 + F1 * F1 + F2 * F2);
+          /* n x F_t: the torque on i is -R_i n x F_t, on j -R_j n x F_t */
+          double c0 = n1 * ft2 - n2 * ft1, c1 = n2 * ft0 - n0 * ft2, c2 = n0 * ft1 - n1 * ft0;
+          a[0] += F0;
+          a[1] += F1;
+          a[2] += F2;
+          a[3] += mag;
+          a[4] -= ri * c0;
+          a[5] -= ri * c1;
+          a[6] -= ri * c2;
+          if (track) {
+            fcn[0] += fn * n0;
+            fcn[1] += fn * n1;
+            fcn[2] += fn * n2;
+          }
+          if (j < hi) {
+            double *aj = acc + 8 * (size_t)j;
+            aj[0] -= F0;
+            aj[1] -= F1;
+            aj[2] -= F2;
+            aj[3] += mag;
+            aj[4] -= rj * c0;
+            aj[5] -= rj * c1;
+            aj[6] -= rj * c2;
+            if (track) {
+              s->fc_n[3 * j] -= fn * n0;
+              s->fc_n[3 * j + 1] -= fn * n1;
+              s->fc_n[3 * j + 2] -= fn * n2;
+            }
+          } else {
+            double *p = cf + 10 * (size_t)s->cross_slot[e];
+            p[0] = F0;
+            p[1] = F1;
+            p[2] = F2;
+            p[3] = c0;
+            p[4] = c1;
+            p[5] = c2;
+            p[6] = mag;
+            p[7] = fn * n0;
+            p[8] = fn * n1;
+            p[9] = fn * n2;
+          }
         }
       }
       /* walls: bottom z = 0, y = 0, y = Ly, lid z = Lz (only when touching) */
@@ -623,7 +651,8 @@ static int forces(vfb_dem *s, bool rebuild) {
         if (s->top_wall) e_el += wall_contact(s, i, 3, s->lz - xi_[2], n_top, a, fcn, wf + 9);
       } else {
         if (xi_[1] < ri) e_el += wall_contact(s, i, 1, xi_[1], n_y0, a, fcn, wf + 3);
-        if (s->ly - xi_[1] < ri) e_el += wall_contact(s, i, 2, s->ly - xi_[1], n_y1, a, fcn, wf + 6);
+        if (s->ly - xi_[1] < ri)
+          e_el += wall_contact(s, i, 2, s->ly - xi_[1], n_y1, a, fcn, wf + 6);
         if (s->top_wall && s->lz - xi_[2] < ri)
           e_el += wall_contact(s, i, 3, s->lz - xi_[2], n_top, a, fcn, wf + 9);
       }
@@ -646,7 +675,8 @@ static int forces(vfb_dem *s, bool rebuild) {
         a[1] += s->f_gas[3 * i + 1];
         a[2] += s->f_gas[3 * i + 2];
       }
-      for (int k = 0; k < 7; k++) ai[k] = a[k];
+      for (int k = 0; k < 7; k++)
+        ai[k] = a[k];
     }
     e_part[c] = e_el;
     memcpy(wf_part[c], wf, sizeof wf);
@@ -674,7 +704,8 @@ static int forces(vfb_dem *s, bool rebuild) {
   double e_el = 0, wfs[12] = {0};
   for (int c = 0; c < nchunk; c++) {
     e_el += e_part[c];
-    for (int k = 0; k < 12; k++) wfs[k] += wf_part[c][k];
+    for (int k = 0; k < 12; k++)
+      wfs[k] += wf_part[c][k];
   }
   memcpy(s->wall_force, wfs, sizeof wfs);
   s->e_elastic = e_el;
@@ -848,7 +879,11 @@ int vfb_dem_insert_lattice(vfb_dem *s, int n, double d, double d_spread, unsigne
         double p[3] = {(i + 0.5) * ax + jitter * (2 * gsl_rng_uniform(rng) - 1),
                        (j + 0.5) * ay + jitter * (2 * gsl_rng_uniform(rng) - 1), (k + 0.5) * a};
         double v0[3] = {0, 0, 0};
-        if (s->top_wall && p[2] + 0.5 * a > s->lz) { k = INT_MAX - 1; j = ny; break; }
+        if (s->top_wall && p[2] + 0.5 * a > s->lz) {
+          k = INT_MAX - 1;
+          j = ny;
+          break;
+        }
         vfb_dem_add(s, p, v0, di);
         placed++;
       }

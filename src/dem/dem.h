@@ -46,7 +46,6 @@
 #include <stdbool.h>
 #include <stddef.h>
 
-
 enum {
   VFB_DEM_WALL_BOTTOM = -1,
   VFB_DEM_WALL_Y0 = -2,
@@ -115,6 +114,8 @@ typedef struct {
 #ifndef VFB_DEM_CHUNK_SIZE
 #define VFB_DEM_CHUNK_SIZE 1024
 #endif
+/* Neighbour entries tested at a time in the force loop. */
+#define VFB_DEM_BLOCK 32
 /* Largest number of force chunks (see the header comment). */
 #define VFB_DEM_MAX_CHUNKS 64
 

@@ -102,13 +102,15 @@ int vfb_dem_write_csv(const vfb_dem *s, const char *path) {
     VFB_ERROR(VFB_ENOMEM, "%s: out of memory", path);
   }
   bool perm = true;
-  for (int i = 0; i < s->n; i++) at[i] = -1;
+  for (int i = 0; i < s->n; i++)
+    at[i] = -1;
   for (int i = 0; i < s->n; i++) {
     if (s->id[i] < 0 || s->id[i] >= s->n || at[s->id[i]] >= 0) perm = false;
     if (perm) at[s->id[i]] = i;
   }
   if (!perm)
-    for (int i = 0; i < s->n; i++) at[i] = i;
+    for (int i = 0; i < s->n; i++)
+      at[i] = i;
   fprintf(f, "# vfb dem particles at t = %.9g s (SI units)\nx,y,z,vx,vy,vz,d\n", s->time);
   for (int k = 0; k < s->n; k++) {
     int i = at[k];
@@ -161,7 +163,10 @@ int vfb_dem_read_vtk(const char *path, double **xzrf, int *n, double *time) {
       if (!buf) break;
       for (int i = 0; i < np; i++) {
         double y;
-        if (fscanf(f, "%lf %lf %lf", buf + 4 * i, &y, buf + 4 * i + 1) != 3) { np = -2; break; }
+        if (fscanf(f, "%lf %lf %lf", buf + 4 * i, &y, buf + 4 * i + 1) != 3) {
+          np = -2;
+          break;
+        }
       }
     } else if (buf && !strncmp(line, "SCALARS radius", 14)) {
       if (!fgets(line, sizeof line, f)) break;
@@ -176,7 +181,8 @@ int vfb_dem_read_vtk(const char *path, double **xzrf, int *n, double *time) {
   fclose(f);
   if (!buf || np < 0) {
     free(buf);
-    VFB_ERROR(VFB_EINVAL, "%s: not a vfb dem particle snapshot; allowed: particles/NNNNN.vtk", path);
+    VFB_ERROR(VFB_EINVAL, "%s: not a vfb dem particle snapshot; allowed: particles/NNNNN.vtk",
+              path);
   }
   *xzrf = buf;
   *n = np;
