@@ -40,6 +40,8 @@ int vfb_dem_init(vfb_dem *s, int cap, double lx, double ly, double lz, bool top_
   s->dt = dt;
   s->skin = skin;
   s->sort = true;
+  s->track_energy = true;
+  s->track_fc_sum = true;
   s->g = VFB_G0_EARTH;
   size_t c3 = 3 * (size_t)cap;
   s->x = xcalloc(c3, sizeof(double));
@@ -121,6 +123,7 @@ int vfb_dem_add(vfb_dem *s, const double x[3], const double v[3], double d) {
   s->m[i] = s->law.rho_p * M_PI / 6.0 * d * d * d;
   s->inertia[i] = 0.4 * s->m[i] * s->r[i] * s->r[i];
   s->need_build = true;
+  s->mono = false; /* until the next list build looks */
   return i;
 }
 
@@ -143,8 +146,11 @@ static void permute_d(double *a, int k, const int *old_of_new, int n, double *sc
  * cross-chunk slots of the current list. */
 static int index_chunks(vfb_dem *s) {
   int n = s->n;
+  /* an even number (two threads share them evenly) of chunks of about
+   * VFB_DEM_CHUNK_SIZE particles */
   int nchunk = n / VFB_DEM_CHUNK_SIZE;
-  nchunk = nchunk < 1 ? 1 : (nchunk > VFB_DEM_MAX_CHUNKS ? VFB_DEM_MAX_CHUNKS : nchunk);
+  nchunk = nchunk > 1 ? nchunk - nchunk % 2 : 1;
+  nchunk = nchunk > VFB_DEM_MAX_CHUNKS ? VFB_DEM_MAX_CHUNKS : nchunk;
   free(s->chunk_lo);
   free(s->cross_slot);
   free(s->cross_tgt);
@@ -496,6 +502,7 @@ static int forces(vfb_dem *s, bool rebuild) {
   double *acc = s->acc, *pxi = s->pair_xi, *cf = s->cross_f;
   unsigned char *act = s->pair_active;
   const bool track = s->track_fc_n, mono = s->mono && s->n > 0;
+  const bool want_e = s->track_energy, want_mag = s->track_fc_sum;
   const double lx = s->lx, dt = s->dt, mu = s->law.friction;
   const double y_star = s->law.y_star, g_star = s->law.g_star;
   const double damp_n = s->law.damp_n, damp_t = s->law.damp_t;
@@ -595,9 +602,9 @@ static int forces(vfb_dem *s, bool rebuild) {
           xi[1] = x1;
           xi[2] = x2;
           act[e] = 1;
-          e_el += 0.4 * k_n * delta * delta + 0.5 * k_t * (x0 * x0 + x1 * x1 + x2 * x2);
+          if (want_e) e_el += 0.4 * k_n * delta * delta + 0.5 * k_t * (x0 * x0 + x1 * x1 + x2 * x2);
           double F0 = fn * n0 + ft0, F1 = fn * n1 + ft1, F2 = fn * n2 + ft2;
-          double mag = sqrt(F0 * F0 + F1 * F1 + F2 * F2);
+          double mag = want_mag ? sqrt(F0 * F0 + F1 * F1 + F2 * F2) : 0.0;
           /* n x F_t: the torque on i is -R_i n x F_t, on j -R_j n x F_t */
           double c0 = n1 * ft2 - n2 * ft1, c1 = n2 * ft0 - n0 * ft2, c2 = n0 * ft1 - n1 * ft0;
           a[0] += F0;
@@ -727,9 +734,11 @@ int vfb_dem_step(vfb_dem *s) {
   double h = 0.5 * s->dt, dt = s->dt;
   int bad = -1, stale = s->need_build || s->list_builds == 0;
   double lim2 = 0.25 * s->skin * s->skin;
+  const bool mono = s->mono && s->n > 0;
+  const double im0 = mono ? 1.0 / s->m[0] : 0, ii0 = mono ? 1.0 / s->inertia[0] : 0;
 #pragma omp parallel for schedule(static) if (s->n > 4096) reduction(max : bad) reduction(| : stale)
   for (int i = 0; i < s->n; i++) {
-    double im = 1.0 / s->m[i], ii = 1.0 / s->inertia[i];
+    double im = mono ? im0 : 1.0 / s->m[i], ii = mono ? ii0 : 1.0 / s->inertia[i];
     const double *a = s->acc + 8 * (size_t)i;
     for (int k = 0; k < 3; k++) {
       s->v[3 * i + k] += h * a[k] * im;
@@ -757,7 +766,7 @@ int vfb_dem_step(vfb_dem *s) {
   VFB_TRY(forces(s, stale));
 #pragma omp parallel for schedule(static) if (s->n > 4096)
   for (int i = 0; i < s->n; i++) {
-    double im = h / s->m[i], ii = h / s->inertia[i];
+    double im = mono ? h * im0 : h / s->m[i], ii = mono ? h * ii0 : h / s->inertia[i];
     const double *a = s->acc + 8 * (size_t)i;
     for (int k = 0; k < 3; k++) {
       s->v[3 * i + k] += a[k] * im;

@@ -112,7 +112,7 @@ typedef struct {
 #endif
 /* Particles per force chunk (the number of chunks is n / this, 1 .. VFB_DEM_MAX_CHUNKS). */
 #ifndef VFB_DEM_CHUNK_SIZE
-#define VFB_DEM_CHUNK_SIZE 1024
+#define VFB_DEM_CHUNK_SIZE 2048
 #endif
 /* Neighbour entries tested at a time in the force loop. */
 #define VFB_DEM_BLOCK 32
@@ -128,11 +128,13 @@ typedef struct {
   double *fc;              /* total contact force (3n) */
   double *fc_n;            /* normal part of the contact force (3n), only when track_fc_n */
   bool track_fc_n;         /* compute fc_n (off by default: it costs a little) */
-  double *fc_sum;          /* sum of contact-force magnitudes (n) [N] */
-  double *x_list;          /* positions at the last list build (3n) */
-  double *wall_xi;         /* shear displacement of each particle at each of the 4 walls (12n) */
-  unsigned char *wall_on;  /* bit w set: particle touches wall w (its history is live) */
-  int *id;                 /* original index of each particle (sorting reorders them) */
+  bool track_fc_sum;       /* compute fc_sum (on by default; a run turns it on only where read) */
+  bool track_energy;       /* compute e_elastic (on by default; likewise) */
+  double *fc_sum;  /* sum of contact-force magnitudes (n) [N]; walls only without track_fc_sum */
+  double *x_list;  /* positions at the last list build (3n) */
+  double *wall_xi; /* shear displacement of each particle at each of the 4 walls (12n) */
+  unsigned char *wall_on; /* bit w set: particle touches wall w (its history is live) */
+  int *id;                /* original index of each particle (sorting reorders them) */
   /* domain */
   double lx, ly, lz; /* [m]; lz is the lid height when top_wall */
   bool top_wall;

@@ -339,6 +339,10 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
           if ((st = vfb_dem_gas_forces(&s, &gas))) goto fail;
         }
       }
+      /* the sums of contact-force magnitudes only where they are read
+       * (statistics rows, snapshots), the elastic energy never: both cost */
+      s.track_fc_sum = k % stats_every == 0 || k % out_every == 0 || k == n_steps;
+      s.track_energy = false;
       if ((st = vfb_dem_step(&s))) goto fail;
     }
     if (pair) {
