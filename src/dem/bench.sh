@@ -63,17 +63,33 @@ if command -v liggghts > /dev/null 2>&1 || command -v lmp_auto > /dev/null 2>&1;
   n=$(wc -l < "$OUT/slab20k.data.body")
   { echo "LIGGGHTS data: vfb slab"; echo; echo "$n atoms"; echo "1 atom types"; echo;
     echo "0 0.02 xlo xhi"; echo "0 0.002 ylo yhi"; echo "0 0.03 zlo zhi"; echo; echo "Atoms"; echo;
-    cat "$OUT/slab20k.data.body"; } > "$OUT/slab20k.data"
-  t0=$(date +%s.%N)
-  (cd "$OUT" && "$L" -in "$OLDPWD/models/dem/liggghts-slab.in" -var steps "$STEPS" > liggghts.log 2>&1)
-  rc=$?; t1=$(date +%s.%N)
-  if [ $rc -eq 0 ]; then
-    lr=$(awk -v n="$n" -v s="$STEPS" -v a="$t0" -v b="$t1" 'BEGIN{printf "%.4g", n*s/(b-a)}')
-    echo "liggghts 1 $lr" >> "$dat"
+    cat "$OUT/slab20k.data.body";
+    # the same velocities as vfb starts from (so both rebuild their lists alike)
+    echo; echo "Velocities"; echo
+    awk -F, 'NR>2{printf "%d %.9g %.9g %.9g 0 0 0\n", NR-2, $4, $5, $6}' "$OUT/slab20k.csv"; } > "$OUT/slab20k.data"
+  # REPS runs: particle-steps/s by the process wall time and by LIGGGHTS'
+  # own loop time ("Loop time of T on 1 procs for S steps")
+  lw=(); ll=()
+  for r in $(seq "$REPS"); do
+    t0=$(date +%s.%N)
+    (cd "$OUT" && "$L" -in "$OLDPWD/models/dem/liggghts-slab.in" -var steps "$STEPS" > liggghts.log 2>&1)
+    rc=$?; t1=$(date +%s.%N)
+    if [ $rc -ne 0 ]; then
+      echo "  LIGGGHTS failed (see $OUT/liggghts.log); E = 1e6 Pa needs a build with soft_particles"
+      break
+    fi
+    lw+=("$(awk -v n="$n" -v s="$STEPS" -v a="$t0" -v b="$t1" 'BEGIN{printf "%.4g", n*s/(b-a)}')")
+    ll+=("$(awk -v n="$n" '/^Loop time of/ {printf "%.4g", n*$9/$4}' "$OUT/liggghts.log")")
+  done
+  if [ ${#lw[@]} -gt 0 ]; then
+    mw=$(printf '%s\n' "${lw[@]}" | median); ml=$(printf '%s\n' "${ll[@]}" | median)
+    echo "liggghts 1 $mw ${lw[*]}" >> "$dat"
+    echo "liggghts-loop 1 $ml ${ll[*]}" >> "$dat"
     ours=$(awk '$1=="slab20k-vibrated" && $2==1 {print $3}' "$dat")
-    echo "  LIGGGHTS 1 core: $lr particle-steps/s; vfb/LIGGGHTS = $(awk -v a="$ours" -v b="$lr" 'BEGIN{printf "%.3g", a/b}')"
-  else
-    echo "  LIGGGHTS failed (see $OUT/liggghts.log); E = 1e6 Pa needs a build with soft_particles"
+    ours2=$(awk '$1=="slab20k-vibrated" && $2==2 {print $3}' "$dat")
+    echo "  LIGGGHTS 1 core: median $mw particle-steps/s by process wall (runs: ${lw[*]}), $ml by its loop time (runs: ${ll[*]})"
+    echo "  vfb/LIGGGHTS, 1 thread: $(awk -v a="$ours" -v b="$mw" -v c="$ml" 'BEGIN{printf "%.3g (wall), %.3g (loop)", a/b, a/c}');" \
+      "2 threads against 1 LIGGGHTS core: $(awk -v a="$ours2" -v b="$mw" -v c="$ml" 'BEGIN{printf "%.3g (wall), %.3g (loop)", a/b, a/c}')"
   fi
 else
   echo "  LIGGGHTS not installed: comparison skipped (the issue quotes ~6e6 particle-steps/s on one core)"
