@@ -6,6 +6,7 @@
 #include "core/status.h"
 
 #include <math.h>
+#include <omp.h>
 
 /* loops smaller than this run on one thread (the fork costs more) */
 #ifndef VFB_OMP_MIN_WORK
@@ -18,7 +19,9 @@ typedef struct {
   int nx, nz, n;
   int rx, rz; /* coarsening factors (1 or 2) from this level to the next */
   double *tx, *tz, *diag, *dsum; /* dsum: diag + all conductances (GS denominator) */
+  double *inv_dsum;              /* 1 / dsum (0 where dsum is 0: a row without coupling) */
   double *x, *b, *r;             /* work vectors of this level */
+  double *zero_row;              /* nx zeros: the value beyond a Dirichlet boundary */
 } mg_level;
 
 #define MG_MAX_LEVELS 16
@@ -45,10 +48,12 @@ static int level_alloc(mg_level *L, int nx, int nz) {
   L->tz = calloc(nf, sizeof(double));
   L->diag = calloc(n, sizeof(double));
   L->dsum = calloc(n, sizeof(double));
+  L->inv_dsum = calloc(n, sizeof(double));
   L->x = calloc(n, sizeof(double));
   L->b = calloc(n, sizeof(double));
   L->r = calloc(n, sizeof(double));
-  return (L->tx && L->tz && L->diag && L->dsum && L->x && L->b && L->r) ? 0 : -1;
+  L->zero_row = calloc((size_t)nx, sizeof(double));
+  return (L->tx && L->tz && L->diag && L->dsum && L->inv_dsum && L->x && L->b && L->r && L->zero_row) ? 0 : -1;
 }
 
 static void level_free(mg_level *L) {
@@ -56,9 +61,11 @@ static void level_free(mg_level *L) {
   free(L->tz);
   free(L->diag);
   free(L->dsum);
+  free(L->inv_dsum);
   free(L->x);
   free(L->b);
   free(L->r);
+  free(L->zero_row);
 }
 
 vfb_mg *vfb_mg_create(int nx, int nz) {
@@ -127,10 +134,11 @@ static void level_dsum(mg_level *L) {
       double s = L->diag[p] + L->tz[p] + L->tz[p + nx];
       if (nx > 1) s += L->tx[p] + L->tx[j * nx + wrap_e(i, nx)];
       L->dsum[p] = s;
+      L->inv_dsum[p] = s > 0 ? 1.0 / s : 0.0;
     }
 }
 
-/* A x at cell p (level L). */
+/* A x at cell p (level L): the generic form (any nx, the periodic wrap). */
 static inline double apply_at(const mg_level *L, const double *x, int i, int j) {
   int nx = L->nx, p = j * nx + i;
   double xp = x[p];
@@ -145,30 +153,96 @@ static inline double apply_at(const mg_level *L, const double *x, int i, int j) 
   return a;
 }
 
-static void level_residual(const mg_level *L, const double *x, const double *b, double *r) {
-#pragma omp parallel for schedule(static) if ((L->nz) * (L->nx) > VFB_OMP_MIN_WORK)
-  for (int j = 0; j < L->nz; j++)
-    for (int i = 0; i < L->nx; i++) r[j * L->nx + i] = b[j * L->nx + i] - apply_at(L, x, i, j);
+/* out = A x on row j (nx >= 3: the interior cells without the wrap test;
+ * the same arithmetic as apply_at). A missing neighbour row is Dirichlet 0. */
+static inline void apply_row(const mg_level *L, const double *x, int j, double *out) {
+  int nx = L->nx, nz = L->nz, r0 = j * nx;
+  if (nx < 3) {
+    for (int i = 0; i < nx; i++) out[i] = apply_at(L, x, i, j);
+    return;
+  }
+  const double *tx = L->tx + r0, *ts = L->tz + r0, *tn = L->tz + r0 + nx, *dg = L->diag + r0;
+  const double *xr = x + r0;
+  const double *xs = j > 0 ? x + r0 - nx : NULL, *xn = j < nz - 1 ? x + r0 + nx : NULL;
+  for (int i = 0; i < nx; i++) {
+    int w = i == 0 ? nx - 1 : i - 1, e = i == nx - 1 ? 0 : i + 1;
+    double xp = xr[i];
+    double a = dg[i] * xp + tx[i] * (xp - xr[w]) + tx[e] * (xp - xr[e]);
+    a += ts[i] * (xs ? xp - xs[i] : xp);
+    a += tn[i] * (xn ? xp - xn[i] : xp);
+    out[i] = a;
+  }
 }
 
-/* One colour of Gauss-Seidel: cells with (i + j) % 2 == colour. Rows in
- * parallel (vertical neighbours have the other colour); each row in order. */
-static void gs_colour(const mg_level *L, double *x, const double *b, int colour) {
+static void level_residual(const mg_level *L, const double *x, const double *b, double *r) {
+#pragma omp parallel for schedule(static) if ((L->nz) * (L->nx) > VFB_OMP_MIN_WORK)
+  for (int j = 0; j < L->nz; j++) {
+    int r0 = j * L->nx;
+    apply_row(L, x, j, r + r0);
+    for (int i = 0; i < L->nx; i++) r[r0 + i] = b[r0 + i] - r[r0 + i];
+  }
+}
+
+/* Gauss-Seidel update of cell i of a row (row pointers as in gs_colour). A
+ * cell without coupling (inv_dsum = 0) keeps its value. */
+static inline void gs_cell(double *restrict xr, const double *restrict xs, const double *restrict xn,
+                           const double *restrict br, const double *restrict tx,
+                           const double *restrict ts, const double *restrict tn,
+                           const double *restrict inv, int i, int w, int e) {
+  /* summed as a tree: a shorter chain of dependent additions */
+  double s = (br[i] + tx[i] * xr[w]) + (tx[e] * xr[e] + (ts[i] * xs[i] + tn[i] * xn[i]));
+  xr[i] = inv[i] > 0 ? s * inv[i] : xr[i];
+}
+
+/* One colour of Gauss-Seidel on row j: cells with (i + j) % 2 == colour.
+ * Beyond the bottom and top rows the zero row (Dirichlet 0, or a zero
+ * conductance); the periodic ends of a row are done apart from its interior. */
+static inline void gs_row(const mg_level *L, double *x, const double *b, int j, int colour) {
   int nx = L->nx, nz = L->nz;
-#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
-  for (int j = 0; j < nz; j++) {
-    for (int i = (j + colour) % 2; i < nx; i += 2) {
-      int p = j * nx + i;
-      if (!(L->dsum[p] > 0)) continue;
-      double s = b[p];
-      if (nx > 1) {
-        int w = wrap_w(i, nx), e = wrap_e(i, nx);
-        s += L->tx[p] * x[j * nx + w] + L->tx[j * nx + e] * x[j * nx + e];
-      }
-      if (j > 0) s += L->tz[p] * x[p - nx];
-      if (j < nz - 1) s += L->tz[p + nx] * x[p + nx];
-      x[p] = s / L->dsum[p];
+  int r0 = j * nx, i0 = (j + colour) % 2;
+  const double *tx = L->tx + r0, *ts = L->tz + r0, *tn = L->tz + r0 + nx;
+  const double *inv = L->inv_dsum + r0, *br = b + r0;
+  double *xr = x + r0;
+  const double *xs = j > 0 ? x + r0 - nx : L->zero_row, *xn = j < nz - 1 ? x + r0 + nx : L->zero_row;
+  if (nx < 3) { /* one or two cells: the generic neighbours (one cell: no x coupling) */
+    for (int i = i0; i < nx; i += 2) {
+      double s = br[i] + ts[i] * xs[i] + tn[i] * xn[i];
+      if (nx == 2) s += tx[i] * xr[1 - i] + tx[1 - i] * xr[1 - i];
+      xr[i] = inv[i] > 0 ? s * inv[i] : xr[i];
     }
+    return;
+  }
+  int i = i0;
+  if (i == 0) {
+    gs_cell(xr, xs, xn, br, tx, ts, tn, inv, 0, nx - 1, 1);
+    i = 2;
+  }
+  for (; i < nx - 1; i += 2) gs_cell(xr, xs, xn, br, tx, ts, tn, inv, i, i - 1, i + 1);
+  if (i == nx - 1) gs_cell(xr, xs, xn, br, tx, ts, tn, inv, nx - 1, nx - 2, 0);
+}
+
+/* One colour of Gauss-Seidel over the level: rows in parallel (vertical
+ * neighbours have the other colour). */
+static void gs_colour(const mg_level *L, double *x, const double *b, int colour) {
+#pragma omp parallel for schedule(static) if ((L->nz) * (L->nx) > VFB_OMP_MIN_WORK)
+  for (int j = 0; j < L->nz; j++) gs_row(L, x, b, j, colour);
+}
+
+/* A colour `first` sweep followed by a sweep of the other colour: on one
+ * thread as one pass over the rows (the second colour one row behind the
+ * first, which gives exactly the values of two separate sweeps, since a row's
+ * second-colour cells need the first colour of the rows j-1, j, j+1 only),
+ * i.e. half the memory traffic; with threads, two parallel sweeps. */
+static void gs_pair(const mg_level *L, double *x, const double *b, int first) {
+  int nz = L->nz;
+  if (nz * L->nx > VFB_OMP_MIN_WORK && omp_get_max_threads() > 1 && !omp_in_parallel()) {
+    gs_colour(L, x, b, first);
+    gs_colour(L, x, b, 1 - first);
+    return;
+  }
+  for (int j = 0; j <= nz; j++) {
+    if (j < nz) gs_row(L, x, b, j, first);
+    if (j > 0) gs_row(L, x, b, j - 1, 1 - first);
   }
 }
 
@@ -282,10 +356,7 @@ static void vcycle(vfb_mg *mg, int l, const double *b, double *x) {
     return;
   }
   memset(x, 0, sizeof(double) * (size_t)L->n);
-  for (int s = 0; s < MG_SWEEPS; s++) {
-    gs_colour(L, x, b, 0);
-    gs_colour(L, x, b, 1);
-  }
+  for (int s = 0; s < MG_SWEEPS; s++) gs_pair(L, x, b, 0);
   level_residual(L, x, b, L->r);
   mg_level *C = &mg->lev[l + 1];
   int fx = L->nx, rx = L->rx, rz = L->rz;
@@ -301,10 +372,7 @@ static void vcycle(vfb_mg *mg, int l, const double *b, double *x) {
 #pragma omp parallel for schedule(static) if ((L->nz) * (L->nx) > VFB_OMP_MIN_WORK)
   for (int j = 0; j < L->nz; j++)
     for (int i = 0; i < L->nx; i++) x[j * fx + i] += C->x[(j / rz) * C->nx + i / rx];
-  for (int s = 0; s < MG_SWEEPS; s++) {
-    gs_colour(L, x, b, 1);
-    gs_colour(L, x, b, 0);
-  }
+  for (int s = 0; s < MG_SWEEPS; s++) gs_pair(L, x, b, 1);
 }
 
 static double dot(vfb_mg *mg, const double *a, const double *b) {
@@ -344,8 +412,7 @@ int vfb_mg_solve(vfb_mg *mg, const double *f, double *phi, double rtol, double a
   double rz = dot(mg, r, z);
   for (int it = 1; it <= max_iter; it++) {
 #pragma omp parallel for schedule(static) if ((L->nz) * (L->nx) > VFB_OMP_MIN_WORK)
-    for (int j = 0; j < L->nz; j++)
-      for (int i = 0; i < L->nx; i++) q[j * L->nx + i] = apply_at(L, p, i, j);
+    for (int j = 0; j < L->nz; j++) apply_row(L, p, j, q + j * L->nx);
     double pq = dot(mg, p, q);
     if (!(pq > 0)) VFB_ERROR(VFB_ESOLVER, "multigrid: CG breakdown (p.Ap = %g)", pq);
     double alpha = rz / pq;

@@ -215,6 +215,15 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
   vfb_run_summary_num(run, "solver_wall_s", wall);
   vfb_run_summary_num(run, "cell_updates_per_s", wall > 0 ? cells * steps / wall : 0);
   vfb_run_summary_num(run, "cg_iterations_per_step", S->steps ? (double)S->mg_iterations_all / S->steps : 0);
+  vfb_run_summary_num(run, "newton_iterations_per_step", S->steps ? (double)S->newton_iterations_all / S->steps : 0);
+  /* where the time went (this process only: a restarted run counts from the restart) */
+  for (int k = 0; k < VFB_TFM2D_NPHASES; k++) {
+    char key[64];
+    snprintf(key, sizeof key, "time_%s_s", vfb_tfm2d_phase_names[k]);
+    vfb_run_summary_num(run, key, S->phase_s[k]);
+    snprintf(key, sizeof key, "cg_%s", vfb_tfm2d_phase_names[k]);
+    vfb_run_summary_num(run, key, (double)S->cg_by_phase[k]);
+  }
   vfb_run_summary_num(run, "t_reached_s", S->t);
   vfb_run_summary_num(run, "solids_mass_rel_drift", X.max_drift);
   vfb_run_summary_num(run, "max_eps_s", X.max_eps);

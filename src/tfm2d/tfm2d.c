@@ -4,6 +4,7 @@
 #include "tfm2d/tfm2d.h"
 
 #include "core/constants.h"
+#include "core/run.h"
 #include "core/status.h"
 
 #include <gsl/gsl_rng.h>
@@ -68,7 +69,8 @@ static const struct {
     F(mu, VFB_FIELD_CELL),      F(lam, VFB_FIELD_CELL),    F(theta, VFB_FIELD_CELL),
     F(sds, VFB_FIELD_CELL),     F(divu, VFB_FIELD_CELL),   F(phi, VFB_FIELD_CELL),
     F(beta_c, VFB_FIELD_CELL),  F(k_theta, VFB_FIELD_CELL),  F(xW, VFB_FIELD_XFACE),
-    F(zW, VFB_FIELD_ZFACE),
+    F(zW, VFB_FIELD_ZFACE),     F(xB, VFB_FIELD_XFACE),    F(zB, VFB_FIELD_ZFACE),
+    F(xVc, VFB_FIELD_XFACE),    F(zVc, VFB_FIELD_ZFACE),
     F(us, VFB_FIELD_XFACE),     F(ug, VFB_FIELD_XFACE),    F(us_star, VFB_FIELD_XFACE),
     F(jx, VFB_FIELD_XFACE),     F(ex, VFB_FIELD_XFACE),    F(xs_hat, VFB_FIELD_XFACE),
     F(xg_hat, VFB_FIELD_XFACE), F(xGs, VFB_FIELD_XFACE),   F(xGg, VFB_FIELD_XFACE),
@@ -176,7 +178,9 @@ vfb_tfm2d *vfb_tfm2d_create(const vfb_tfm2d_params *P) {
   S->mg_p = vfb_mg_create(P->nx, P->nz);
   S->mg_phi = vfb_mg_create(P->nx, P->nz);
   S->mg_u = vfb_mg_create(P->nx, P->nz);
-  S->mg_w = vfb_mg_create(P->nx, P->nz - 1);
+  /* the nz - 1 interior z-faces and one decoupled dummy row (x = 0): nz rows
+     coarsen as far as the cell grid does (nz - 1 is often odd) */
+  S->mg_w = vfb_mg_create(P->nx, P->nz);
   size_t n = (size_t)P->nx * (size_t)(P->nz + 1);
   S->buf_f = calloc(n, sizeof(double));
   S->buf_x = calloc(n, sizeof(double));
@@ -212,6 +216,10 @@ static void restore_state(vfb_tfm2d *S) {
     o += n;
   }
 }
+
+/* |(a, b)| without hypot's overflow care (velocities are far from overflow;
+   hypot costs several times more) */
+static inline double fast_hypot(double a, double b) { return sqrt(a * a + b * b); }
 
 /* ------------------------------------------------------------ closures */
 /* Strain of a solids velocity field at cell (i, j): tr D, tr(D.D), S:S. */
@@ -280,7 +288,7 @@ static void closures(vfb_tfm2d *S) {
       if (P->theta_pde) { /* the cell drag coefficient for the damping of Theta */
         double su = 0.5 * (AT(S->ug, i, j) + AT(S->ug, i + 1, j) - AT(S->us, i, j) - AT(S->us, i + 1, j));
         double sw = 0.5 * (AT(S->wg, i, j) + AT(S->wg, i, j + 1) - AT(S->ws, i, j) - AT(S->ws, i, j + 1));
-        AT(S->beta_c, i, j) = eps > VFB_EPS_S_TINY ? face_beta(S, eps, hypot(su, sw)) : 0.0;
+        AT(S->beta_c, i, j) = eps > VFB_EPS_S_TINY ? face_beta(S, eps, fast_hypot(su, sw)) : 0.0;
       }
       if (eps > VFB_EPS_S_TINY && th > 0) {
         /* the drag damps the dilute (kinetic) viscosity: Lun et al. with the
@@ -288,7 +296,7 @@ static void closures(vfb_tfm2d *S) {
            velocities */
         double su = 0.5 * (AT(S->ug, i, j) + AT(S->ug, i + 1, j) - AT(S->us, i, j) - AT(S->us, i + 1, j));
         double sw = 0.5 * (AT(S->wg, i, j) + AT(S->wg, i, j + 1) - AT(S->ws, i, j) - AT(S->ws, i, j + 1));
-        double beta_c = face_beta(S, eps, hypot(su, sw));
+        double beta_c = face_beta(S, eps, fast_hypot(su, sw));
         mu_k = vfb_lun_shear_viscosity(&P->kin, eps, th, beta_c);
         lam = vfb_lun_bulk_viscosity(&P->kin, eps, th);
       }
@@ -318,15 +326,17 @@ static inline double lam_prime(const vfb_tfm2d *S, int i, int j) {
 }
 
 /* Solids viscous force per volume on x-face (i, j) and z-face (i, j) of (u, w):
- * div of tau = 2 mu D + (lambda_b - 2/3 mu) tr D I. `part`: 0 all, 1 only
- * the cross derivatives (the part the predictor keeps explicit). */
+ * div of tau = 2 mu D + (lambda_b - 2/3 mu) tr D I. `part`: 0 all; 1 only
+ * the cross derivatives (the part the predictor keeps explicit); 2 only the
+ * normal and shear derivatives of the face's own component (the implicit
+ * part), so that part 1 + part 2 = part 0. */
 static double visc_x(const vfb_tfm2d *S, const double *u, const double *w, int i, int j, int part) {
-  double h = S->P.h;
+  double h = S->P.h, own = part != 1, cross = part != 2;
   double txx[2], txz[2];
   for (int a = 0; a < 2; a++) {
     int c = i - 1 + a;
     double dudx = (AT(u, c + 1, j) - AT(u, c, j)) / h, dwdz = (AT(w, c, j + 1) - AT(w, c, j)) / h;
-    txx[a] = (part ? 0.0 : k_normal(S, c, j) * dudx) + lam_prime(S, c, j) * dwdz;
+    txx[a] = (own ? k_normal(S, c, j) * dudx : 0.0) + (cross ? lam_prime(S, c, j) * dwdz : 0.0);
   }
   for (int b = 0; b < 2; b++) {
     int cj = j + b;
@@ -335,23 +345,23 @@ static double visc_x(const vfb_tfm2d *S, const double *u, const double *w, int i
       continue;
     }
     double dudz = (AT(u, i, cj) - AT(u, i, cj - 1)) / h, dwdx = (AT(w, i, cj) - AT(w, i - 1, cj)) / h;
-    txz[b] = mu_corner(S, i, cj) * ((part ? 0.0 : dudz) + dwdx);
+    txz[b] = mu_corner(S, i, cj) * ((own ? dudz : 0.0) + (cross ? dwdx : 0.0));
   }
   return (txx[1] - txx[0]) / h + (txz[1] - txz[0]) / h;
 }
 
 static double visc_z(const vfb_tfm2d *S, const double *u, const double *w, int i, int j, int part) {
-  double h = S->P.h;
+  double h = S->P.h, own = part != 1, cross = part != 2;
   double tzz[2], txz[2];
   for (int b = 0; b < 2; b++) {
     int c = j - 1 + b;
     double dudx = (AT(u, i + 1, c) - AT(u, i, c)) / h, dwdz = (AT(w, i, c + 1) - AT(w, i, c)) / h;
-    tzz[b] = (part ? 0.0 : k_normal(S, i, c) * dwdz) + lam_prime(S, i, c) * dudx;
+    tzz[b] = (own ? k_normal(S, i, c) * dwdz : 0.0) + (cross ? lam_prime(S, i, c) * dudx : 0.0);
   }
   for (int a = 0; a < 2; a++) {
     int ci = i + a;
     double dudz = (AT(u, ci, j) - AT(u, ci, j - 1)) / h, dwdx = (AT(w, ci, j) - AT(w, ci - 1, j)) / h;
-    txz[a] = mu_corner(S, ci, j) * (dudz + (part ? 0.0 : dwdx));
+    txz[a] = mu_corner(S, ci, j) * ((cross ? dudz : 0.0) + (own ? dwdx : 0.0));
   }
   return (tzz[1] - tzz[0]) / h + (txz[1] - txz[0]) / h;
 }
@@ -439,12 +449,15 @@ static int predictor(vfb_tfm2d *S, const step_ctx *C) {
         double a_s = fmax(ea, EPS_FLOOR) * P->rho_s / dt;
         double us = AT(S->us, i, j), ug = AT(S->ug, i, j);
         double dw = w_at_x(S, S->wg, i, j) - w_at_x(S, S->ws, i, j);
-        double beta = face_beta(S, ea, hypot(ug - us, dw));
+        double beta = face_beta(S, ea, sqrt((ug - us) * (ug - us) + dw * dw));
+        AT(S->xB, i, j) = beta;
         double rhs = a_s * us + beta * ug - fmax(ea, EPS_FLOOR) * P->rho_s * adv_x(S, S->us, S->ws, i, j) -
                      ea * (AT(S->p, i, j) - AT(S->p, i - 1, j)) / h -
                      (AT(S->ps, i, j) - AT(S->ps, i - 1, j)) / h;
         if (P->implicit_viscous) {
-          rhs += visc_x(S, S->us, S->ws, i, j, 1);
+          double vc = visc_x(S, S->us, S->ws, i, j, 1);
+          AT(S->xVc, i, j) = vc;
+          rhs += vc;
           tx[q] = k_normal(S, i - 1, j);
           tz[q] = (j == 0) ? 0.0 : mu_corner(S, i, j);
         } else {
@@ -454,7 +467,7 @@ static int predictor(vfb_tfm2d *S, const step_ctx *C) {
         }
         dg[q] = (a_s + beta) * h2;
         if (P->wall_friction) {
-          double kw = wall_coef(P, 0.5 * (AT(S->ps, i - 1, j) + AT(S->ps, i, j)), hypot(us, w_at_x(S, S->ws, i, j)));
+          double kw = wall_coef(P, 0.5 * (AT(S->ps, i - 1, j) + AT(S->ps, i, j)), fast_hypot(us, w_at_x(S, S->ws, i, j)));
           AT(S->xW, i, j) = kw;
           dg[q] += kw * h2;
         }
@@ -480,12 +493,15 @@ static int predictor(vfb_tfm2d *S, const step_ctx *C) {
         double a_s = fmax(ea, EPS_FLOOR) * P->rho_s / dt;
         double ws = AT(S->ws, i, j), wg = AT(S->wg, i, j);
         double du = u_at_z(S, S->ug, i, j) - u_at_z(S, S->us, i, j);
-        double beta = face_beta(S, ea, hypot(wg - ws, du));
+        double beta = face_beta(S, ea, sqrt((wg - ws) * (wg - ws) + du * du));
+        AT(S->zB, i, j) = beta;
         double rhs = a_s * ws + beta * wg - fmax(ea, EPS_FLOOR) * P->rho_s * adv_z(S, S->ws, S->us, i, j) -
                      ea * (AT(S->p, i, j) - AT(S->p, i, j - 1)) / h -
                      (AT(S->ps, i, j) - AT(S->ps, i, j - 1)) / h - ea * P->rho_s * C->g;
         if (P->implicit_viscous) {
-          rhs += visc_z(S, S->us, S->ws, i, j, 1);
+          double vc = visc_z(S, S->us, S->ws, i, j, 1);
+          AT(S->zVc, i, j) = vc;
+          rhs += vc;
           tx[q] = mu_corner(S, i, j);
           tz[q] = k_normal(S, i, j - 1);
         } else {
@@ -495,7 +511,7 @@ static int predictor(vfb_tfm2d *S, const step_ctx *C) {
         }
         dg[q] = (a_s + beta) * h2;
         if (P->wall_friction) {
-          double kw = wall_coef(P, 0.5 * (AT(S->ps, i, j - 1) + AT(S->ps, i, j)), hypot(ws, u_at_z(S, S->us, i, j)));
+          double kw = wall_coef(P, 0.5 * (AT(S->ps, i, j - 1) + AT(S->ps, i, j)), fast_hypot(ws, u_at_z(S, S->us, i, j)));
           AT(S->zW, i, j) = kw;
           dg[q] += kw * h2;
         }
@@ -506,8 +522,18 @@ static int predictor(vfb_tfm2d *S, const step_ctx *C) {
           S->buf_x[q] = 0;
         }
       }
-    for (int i = 0; i < nx; i++) tz[(nz - 1) * nx + i] = P->implicit_viscous ? k_normal(S, i, nz - 1) : 0.0;
-    VFB_TRY(mg_solve(S, S->mg_w, "solids z-momentum", S->buf_x, nx * (nz - 1)));
+    /* the top wall (w = 0 at face nz) is a Dirichlet neighbour of the last
+       interior row: its conductance goes on that row's diagonal; the dummy
+       row nz - 1 is decoupled (x = 0 exactly) */
+    for (int i = 0; i < nx; i++) {
+      dg[(nz - 2) * nx + i] += P->implicit_viscous ? k_normal(S, i, nz - 1) : 0.0;
+      tz[(nz - 1) * nx + i] = 0.0;
+      tz[nz * nx + i] = 0.0;
+      dg[(nz - 1) * nx + i] = 1.0;
+      S->buf_f[(nz - 1) * nx + i] = 0.0;
+      S->buf_x[(nz - 1) * nx + i] = 0.0;
+    }
+    VFB_TRY(mg_solve(S, S->mg_w, "solids z-momentum", S->buf_x, nx * nz));
     for (int j = 1; j < nz; j++)
       for (int i = 0; i < nx; i++) AT(S->ws_star, i, j) = S->buf_x[(j - 1) * nx + i];
     for (int i = 0; i < nx; i++) AT(S->ws_star, i, 0) = AT(S->ws_star, i, nz) = 0.0;
@@ -529,12 +555,13 @@ static void face_systems(vfb_tfm2d *S, const step_ctx *C) {
       double ea = 0.5 * (AT(S->eps, i - 1, j) + AT(S->eps, i, j)), eg = 1.0 - ea;
       double a_s = fmax(ea, EPS_FLOOR) * P->rho_s / dt, a_g = eg * P->rho_g / dt;
       double us = AT(S->us, i, j), ug = AT(S->ug, i, j);
-      double dw = w_at_x(S, S->wg, i, j) - w_at_x(S, S->ws, i, j);
-      double beta = face_beta(S, ea, hypot(ug - us, dw));
-      double bs = a_s * us - fmax(ea, EPS_FLOOR) * P->rho_s * adv_x(S, S->us, S->ws, i, j) +
-                  visc_x(S, S->us_star, S->ws_star, i, j, 0) - (AT(S->ps, i, j) - AT(S->ps, i - 1, j)) / h;
-      if (P->implicit_viscous) /* the cross derivatives as the predictor had them */
-        bs += visc_x(S, S->us, S->ws, i, j, 1) - visc_x(S, S->us_star, S->ws_star, i, j, 1);
+      double beta = AT(S->xB, i, j); /* the predictor's, from the same u^n */
+      double bs = a_s * us - fmax(ea, EPS_FLOOR) * P->rho_s * adv_x(S, S->us, S->ws, i, j) -
+                  (AT(S->ps, i, j) - AT(S->ps, i - 1, j)) / h;
+      if (P->implicit_viscous) /* normal derivatives of u_s*, the cross ones as the predictor had them */
+        bs += visc_x(S, S->us_star, S->ws_star, i, j, 2) + AT(S->xVc, i, j);
+      else
+        bs += visc_x(S, S->us_star, S->ws_star, i, j, 0);
       double lap = (AT(S->ug, i + 1, j) + AT(S->ug, i - 1, j) + AT(S->ug, i, j + 1) + AT(S->ug, i, j - 1) -
                     4.0 * ug) / (h * h);
       double bg = a_g * ug - eg * P->rho_g * adv_x(S, S->ug, S->wg, i, j) + eg * P->mu_g * lap;
@@ -595,13 +622,13 @@ static void face_systems(vfb_tfm2d *S, const step_ctx *C) {
       double ea = 0.5 * (AT(S->eps, i, j - 1) + AT(S->eps, i, j)), eg = 1.0 - ea;
       double a_s = fmax(ea, EPS_FLOOR) * P->rho_s / dt, a_g = eg * P->rho_g / dt;
       double ws = AT(S->ws, i, j), wg = AT(S->wg, i, j);
-      double du = u_at_z(S, S->ug, i, j) - u_at_z(S, S->us, i, j);
-      double beta = face_beta(S, ea, hypot(wg - ws, du));
-      double bs = a_s * ws - fmax(ea, EPS_FLOOR) * P->rho_s * adv_z(S, S->ws, S->us, i, j) +
-                  visc_z(S, S->us_star, S->ws_star, i, j, 0) - (AT(S->ps, i, j) - AT(S->ps, i, j - 1)) / h -
-                  ea * P->rho_s * C->g;
+      double beta = AT(S->zB, i, j);
+      double bs = a_s * ws - fmax(ea, EPS_FLOOR) * P->rho_s * adv_z(S, S->ws, S->us, i, j) -
+                  (AT(S->ps, i, j) - AT(S->ps, i, j - 1)) / h - ea * P->rho_s * C->g;
       if (P->implicit_viscous)
-        bs += visc_z(S, S->us, S->ws, i, j, 1) - visc_z(S, S->us_star, S->ws_star, i, j, 1);
+        bs += visc_z(S, S->us_star, S->ws_star, i, j, 2) + AT(S->zVc, i, j);
+      else
+        bs += visc_z(S, S->us_star, S->ws_star, i, j, 0);
       double lap = (AT(S->wg, i + 1, j) + AT(S->wg, i - 1, j) + AT(S->wg, i, j + 1) + AT(S->wg, i, j - 1) -
                     4.0 * wg) / (h * h);
       double bg = a_g * wg - eg * P->rho_g * adv_z(S, S->wg, S->ug, i, j) + eg * P->mu_g * lap -
@@ -767,6 +794,7 @@ static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
         if (!(mis <= worst)) worst = mis, wi = i, wj = j;
         if (de > worst_de) worst_de = de;
       }
+    S->newton_iterations_all++;
     if (worst <= tol_p || worst_de < 1e-10) break;
     if (it + 1 >= P->newton_iterations)
       VFB_ERROR(VFB_EMAXITER,
@@ -939,8 +967,23 @@ int vfb_tfm2d_theta_solve(vfb_tfm2d *S, double dt) {
 }
 
 /* One try of a step of size dt; on failure the reason in S->last_note. */
+const char *const vfb_tfm2d_phase_names[VFB_TFM2D_NPHASES] = {
+    "closures", "predictor", "face_systems", "solids_pressure",
+    "gas_pressure", "update", "theta", "checks"};
+
+/* charge the time since *t0 (and the CG iterations since *it0) to phase k */
+static void phase_end(vfb_tfm2d *S, int k, double *t0, long *it0) {
+  double t1 = vfb_wall_time();
+  S->phase_s[k] += t1 - *t0;
+  S->cg_by_phase[k] += S->mg_iterations - *it0;
+  *t0 = t1;
+  *it0 = S->mg_iterations;
+}
+
 static int step_try(vfb_tfm2d *S, double dt, step_ctx *C) {
   const vfb_tfm2d_params *P = &S->P;
+  double t0 = vfb_wall_time();
+  long it0 = 0;
   C->dt = dt;
   C->g = vfb_gravity(&P->vib, S->t + dt);
   C->U = vfb_flow_u(&P->flow, S->t + dt);
@@ -952,22 +995,34 @@ static int step_try(vfb_tfm2d *S, double dt, step_ctx *C) {
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->p, VFB_HALO_EVEN, VFB_HALO_ODD);
   fill_velocity_halos(S);
   closures(S);
+  phase_end(S, 0, &t0, &it0);
   int st = predictor(S, C);
+  phase_end(S, 1, &t0, &it0);
   if (st) return st;
   face_systems(S, C);
+  phase_end(S, 2, &t0, &it0);
   for (size_t k = 0; k < vfb_grid2d_size(&S->g, VFB_FIELD_CELL); k++) S->phi[k] = 0;
   /* eps holds eps^n here; later outer iterations go on from the Newton
      iterate (ps and cps hold p_s and dp_s/deps_s there) */
   for (int outer = 0; outer < P->outer_iterations; outer++) {
-    if ((st = solids_pressure_solve(S, C))) return st;
-    if ((st = pressure_solve(S, C))) return st;
+    st = solids_pressure_solve(S, C);
+    phase_end(S, 3, &t0, &it0);
+    if (st) return st;
+    st = pressure_solve(S, C);
+    phase_end(S, 4, &t0, &it0);
+    if (st) return st;
     velocities(S, C);
     vfb_grid2d_fill_halo(&S->g, VFB_FIELD_XFACE, S->jx, VFB_HALO_EVEN, VFB_HALO_EVEN);
     vfb_grid2d_fill_halo(&S->g, VFB_FIELD_XFACE, S->xF, VFB_HALO_EVEN, VFB_HALO_EVEN);
+    phase_end(S, 5, &t0, &it0);
   }
   update_eps(S, dt);
-  if (P->theta_pde) return vfb_tfm2d_theta_solve(S, dt);
-  return VFB_SUCCESS;
+  phase_end(S, 5, &t0, &it0);
+  if (P->theta_pde) {
+    st = vfb_tfm2d_theta_solve(S, dt);
+    phase_end(S, 6, &t0, &it0);
+  }
+  return st;
 }
 
 /* Checks after a try: finite, bounded, CFL. Returns 0 when accepted. */
@@ -1065,10 +1120,12 @@ int vfb_tfm2d_step(vfb_tfm2d *S, double t_stop) {
     int ci = -1, cj = -1;
     const char *var = NULL;
     int st = step_try(S, dt, &C);
+    double t_check = vfb_wall_time();
     if (st) {
       snprintf(why, sizeof why, "%s", vfb_last_error());
       var = "solver";
     } else if (check_state(S, &C, why, sizeof why, &ci, &cj, &var) == 0) {
+      S->phase_s[7] += vfb_wall_time() - t_check;
       S->t = last ? t_stop : S->t + dt;
       S->steps++;
       S->mg_iterations_all += S->mg_iterations;
@@ -1077,6 +1134,7 @@ int vfb_tfm2d_step(vfb_tfm2d *S, double t_stop) {
       return VFB_SUCCESS;
     }
     /* rejected: back off */
+    S->phase_s[7] += vfb_wall_time() - t_check;
     restore_state(S);
     S->rejected++;
     snprintf(S->last_note, sizeof S->last_note, "t = %.6f s: dt %.3g s rejected (%.120s) at cell (%d, %d); retry with dt/2",

@@ -74,6 +74,10 @@
 #include <stdbool.h>
 #include <stdio.h>
 
+enum { VFB_TFM2D_NPHASES = 8 };
+/* the phase names, in the order of vfb_tfm2d.phase_s */
+extern const char *const vfb_tfm2d_phase_names[VFB_TFM2D_NPHASES];
+
 typedef enum { VFB_LIMITER_UPWIND, VFB_LIMITER_VAN_LEER, VFB_LIMITER_SUPERBEE } vfb_limiter;
 
 typedef struct {
@@ -119,6 +123,8 @@ typedef struct {
   double *eps, *eps_n, *p, *ps, *ps_n, *cps, *mu, *lam, *theta, *sds, *divu, *phi;
   double *beta_c, *k_theta; /* cell drag coefficient and granular conductivity (Theta PDE only) */
   double *xW, *zW;          /* implicit wall-friction coefficient of the solids on the faces [kg/(m^3 s)] */
+  double *xB, *zB;          /* face drag coefficient of the step (predictor; reused by the face systems) */
+  double *xVc, *zVc;        /* explicit cross-derivative viscous force of u_s^n on the faces */
   /* x-face fields */
   double *us, *ug, *us_star, *jx, *ex;
   double *xs_hat, *xg_hat, *xGs, *xGg, *xHs, *xHg, *xJhat, *xK, *xL, *xF;
@@ -136,6 +142,12 @@ typedef struct {
   long mg_iterations_all; /* since start */
   double solids_volume0;  /* initial sum eps h^2 [m^2] */
   char last_note[256];    /* why the last step was retried (empty if not) */
+  /* where the wall time goes (omp_get_wtime, accepted and rejected tries), in
+     the order of the step: closures, predictor, face systems, solids pressure
+     (Newton), gas pressure, velocities + update, Theta, checks */
+  double phase_s[VFB_TFM2D_NPHASES];
+  long newton_iterations_all; /* Newton iterations of the solids pressure since start */
+  long cg_by_phase[VFB_TFM2D_NPHASES]; /* CG iterations by phase since start */
   FILE *log;              /* where back-offs are reported (may be NULL) */
 } vfb_tfm2d;
 
