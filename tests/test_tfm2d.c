@@ -124,7 +124,12 @@ static void test_fluidized_dp_equals_weight(void **state) {
 static void test_mirror_symmetry(void **state) {
   (void)state;
   vfb_tfm2d_params P;
-  vfb_tfm2d *S = make("domain.width=0.064;flow.u_over_umf=2;tfm2d.init_noise=0", &P);
+  /* the red-black multigrid is not mirror-symmetric itself (a mirrored cell
+     changes colour), so every solve leaves an asymmetry of the order of its
+     tolerance (1.2e-7 after 0.05 s with the default inner 1e-6): this test of
+     the indexing runs the solves tight */
+  vfb_tfm2d *S = make("domain.width=0.064;flow.u_over_umf=2;tfm2d.init_noise=0;"
+                      "tfm2d.mg_rtol_inner=1e-9", &P);
   int nx = P.nx;
   /* a void off the axis, mirrored: two bubbles at x = W/2 -+ 12 mm */
   for (int j = 0; j < P.nz; j++)

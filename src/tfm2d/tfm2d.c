@@ -112,6 +112,9 @@ void vfb_tfm2d_free(vfb_tfm2d *S) {
   vfb_mg_free(S->mg_w);
   free(S->buf_f);
   free(S->buf_x);
+  free(S->buf_f2);
+  free(S->row_scratch);
+  free(S->buf_x2);
   free(S);
 }
 
@@ -184,7 +187,11 @@ vfb_tfm2d *vfb_tfm2d_create(const vfb_tfm2d_params *P) {
   size_t n = (size_t)P->nx * (size_t)(P->nz + 1);
   S->buf_f = calloc(n, sizeof(double));
   S->buf_x = calloc(n, sizeof(double));
-  if (!S->save || !S->mg_p || !S->mg_phi || !S->mg_u || !S->mg_w || !S->buf_f || !S->buf_x)
+  S->buf_f2 = calloc(n, sizeof(double));
+  S->row_scratch = calloc(3 * (size_t)P->nz, sizeof(double));
+  S->buf_x2 = calloc(n, sizeof(double));
+  if (!S->save || !S->mg_p || !S->mg_phi || !S->mg_u || !S->mg_w || !S->buf_f || !S->buf_x ||
+      !S->buf_f2 || !S->buf_x2 || !S->row_scratch)
     goto oom;
   initial_state(S);
   S->dt = P->dt_init;
@@ -419,18 +426,24 @@ typedef struct {
   const char *fail_var;
 } step_ctx;
 
-static int mg_solve(vfb_tfm2d *S, vfb_mg *mg, const char *what, double *x, int n) {
-  vfb_mg_report rep;
+/* One multigrid-CG solve of mg with right-hand side f; the CG iterations are
+ * added to *iterations (not to S: the predictor runs two solves at once). */
+static int mg_solve_f(const vfb_tfm2d *S, vfb_mg *mg, const char *what, const double *f, double *x,
+                      double rtol, long *iterations) {
+  vfb_mg_report rep = {0, 0, 0, 0};
   VFB_TRY(vfb_mg_setup(mg));
-  int st = vfb_mg_solve(mg, S->buf_f, x, S->P.mg_rtol, 0.0, S->P.mg_max_iter, &rep);
-  S->mg_iterations += rep.iterations;
-  (void)n;
+  int st = vfb_mg_solve(mg, f, x, rtol, 0.0, S->P.mg_max_iter, &rep);
+  *iterations += rep.iterations;
   if (st) {
     char msg[300];
     snprintf(msg, sizeof msg, "%s solve: %s", what, vfb_last_error());
     vfb_error_set("%s", msg);
   }
   return st;
+}
+
+static int mg_solve(vfb_tfm2d *S, vfb_mg *mg, const char *what, double *x, double rtol) {
+  return mg_solve_f(S, mg, what, S->buf_f, x, rtol, &S->mg_iterations);
 }
 
 /* Predictor u_s*, w_s* (implicit viscous, implicit drag to u_g^n). */
@@ -479,8 +492,6 @@ static int predictor(vfb_tfm2d *S, const step_ctx *C) {
         }
       }
     for (int i = 0; i < nx; i++) tz[nz * nx + i] = 0.0;
-    VFB_TRY(mg_solve(S, S->mg_u, "solids x-momentum", S->buf_x, nx * nz));
-    vfb_grid2d_unpack(&S->g, VFB_FIELD_XFACE, S->buf_x, S->us_star);
   }
   /* interior z-faces j = 1 .. nz-1 -> rows 0 .. nz-2 */
   {
@@ -515,11 +526,11 @@ static int predictor(vfb_tfm2d *S, const step_ctx *C) {
           AT(S->zW, i, j) = kw;
           dg[q] += kw * h2;
         }
-        S->buf_f[q] = rhs * h2;
-        S->buf_x[q] = ws;
+        S->buf_f2[q] = rhs * h2;
+        S->buf_x2[q] = ws;
         if (AT(S->eps, i, j - 1) < EPS_DILUTE && AT(S->eps, i, j) < EPS_DILUTE) {
-          S->buf_f[q] = 0;
-          S->buf_x[q] = 0;
+          S->buf_f2[q] = 0;
+          S->buf_x2[q] = 0;
         }
       }
     /* the top wall (w = 0 at face nz) is a Dirichlet neighbour of the last
@@ -530,14 +541,35 @@ static int predictor(vfb_tfm2d *S, const step_ctx *C) {
       tz[(nz - 1) * nx + i] = 0.0;
       tz[nz * nx + i] = 0.0;
       dg[(nz - 1) * nx + i] = 1.0;
-      S->buf_f[(nz - 1) * nx + i] = 0.0;
-      S->buf_x[(nz - 1) * nx + i] = 0.0;
+      S->buf_f2[(nz - 1) * nx + i] = 0.0;
+      S->buf_x2[(nz - 1) * nx + i] = 0.0;
     }
-    VFB_TRY(mg_solve(S, S->mg_w, "solids z-momentum", S->buf_x, nx * nz));
-    for (int j = 1; j < nz; j++)
-      for (int i = 0; i < nx; i++) AT(S->ws_star, i, j) = S->buf_x[(j - 1) * nx + i];
-    for (int i = 0; i < nx; i++) AT(S->ws_star, i, 0) = AT(S->ws_star, i, nz) = 0.0;
   }
+  /* the two solves are independent: on two threads each takes one (each
+     solve then runs on one thread, with its Gauss-Seidel colours in one pass) */
+  int st_x = 0, st_z = 0;
+  long it_x = 0, it_z = 0;
+  char msg_x[320] = "", msg_z[320] = "";
+#pragma omp parallel sections if (nx * nz > VFB_OMP_MIN_WORK)
+  {
+#pragma omp section
+    {
+      st_x = mg_solve_f(S, S->mg_u, "solids x-momentum", S->buf_f, S->buf_x, P->mg_rtol_inner, &it_x);
+      if (st_x) snprintf(msg_x, sizeof msg_x, "%s", vfb_last_error());
+    }
+#pragma omp section
+    {
+      st_z = mg_solve_f(S, S->mg_w, "solids z-momentum", S->buf_f2, S->buf_x2, P->mg_rtol_inner, &it_z);
+      if (st_z) snprintf(msg_z, sizeof msg_z, "%s", vfb_last_error());
+    }
+  }
+  S->mg_iterations += it_x + it_z;
+  if (st_x) VFB_ERROR(st_x, "%s", msg_x);
+  if (st_z) VFB_ERROR(st_z, "%s", msg_z);
+  vfb_grid2d_unpack(&S->g, VFB_FIELD_XFACE, S->buf_x, S->us_star);
+  for (int j = 1; j < nz; j++)
+    for (int i = 0; i < nx; i++) AT(S->ws_star, i, j) = S->buf_x2[(j - 1) * nx + i];
+  for (int i = 0; i < nx; i++) AT(S->ws_star, i, 0) = AT(S->ws_star, i, nz) = 0.0;
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_XFACE, S->us_star, VFB_HALO_EVEN, VFB_HALO_EVEN);
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_ZFACE, S->ws_star, VFB_HALO_WALL, VFB_HALO_WALL);
   return VFB_SUCCESS;
@@ -771,13 +803,18 @@ static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
         S->buf_f[q] = -h * div0 + h2 * delta / dt;
         S->buf_x[q] = AT(S->phi, i, j);
       }
-    VFB_TRY(mg_solve(S, S->mg_phi, "solids pressure (eps_s)", S->buf_x, nx * nz));
+    VFB_TRY(mg_solve(S, S->mg_phi, "solids pressure (eps_s)", S->buf_x, P->mg_rtol_inner));
     vfb_grid2d_unpack(&S->g, VFB_FIELD_CELL, S->buf_x, S->phi);
     vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->phi, VFB_HALO_EVEN, VFB_HALO_EVEN);
     /* the iterate: conservative eps from these fluxes; the mismatch of p_s */
     double worst = 0, worst_de = 0;
     int wi = 0, wj = 0;
-    for (int j = 0; j < nz; j++)
+    /* rows in parallel, each row's worst kept, reduced in row order below
+       (the same answer on any number of threads) */
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+    for (int j = 0; j < nz; j++) {
+      double row_worst = 0, row_de = 0;
+      int row_wi = 0;
       for (int i = 0; i < nx; i++) {
         double fe = AT(F0x, i + 1, j) - tx[j * nx + (i + 1) % nx] * (AT(S->phi, i + 1, j) - AT(S->phi, i, j)) / h;
         double fw = AT(F0x, i, j) - tx[j * nx + i] * (AT(S->phi, i, j) - AT(S->phi, i - 1, j)) / h;
@@ -791,9 +828,18 @@ static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
         AT(S->ps, i, j) = psn;
         AT(S->cps, i, j) = cn;
         double mis = fabs(psn - AT(S->ps_n, i, j) - AT(S->phi, i, j));
-        if (!(mis <= worst)) worst = mis, wi = i, wj = j;
-        if (de > worst_de) worst_de = de;
+        if (!(mis <= row_worst)) row_worst = mis, row_wi = i;
+        if (de > row_de) row_de = de;
       }
+      S->row_scratch[3 * j] = row_worst;
+      S->row_scratch[3 * j + 1] = row_de;
+      S->row_scratch[3 * j + 2] = row_wi;
+    }
+    for (int j = 0; j < nz; j++) {
+      double mis = S->row_scratch[3 * j];
+      if (!(mis <= worst)) worst = mis, wi = (int)S->row_scratch[3 * j + 2], wj = j;
+      if (S->row_scratch[3 * j + 1] > worst_de) worst_de = S->row_scratch[3 * j + 1];
+    }
     S->newton_iterations_all++;
     if (worst <= tol_p || worst_de < 1e-10) break;
     if (it + 1 >= P->newton_iterations)
@@ -842,7 +888,7 @@ static int pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
       S->buf_f[q] = -h * out;
       S->buf_x[q] = AT(S->p, i, j);
     }
-  VFB_TRY(mg_solve(S, S->mg_p, "gas pressure", S->buf_x, nx * nz));
+  VFB_TRY(mg_solve(S, S->mg_p, "gas pressure", S->buf_x, P->mg_rtol));
   vfb_grid2d_unpack(&S->g, VFB_FIELD_CELL, S->buf_x, S->p);
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->p, VFB_HALO_EVEN, VFB_HALO_ODD);
   return VFB_SUCCESS;
@@ -953,7 +999,7 @@ int vfb_tfm2d_theta_solve(vfb_tfm2d *S, double dt) {
       }
       tz[j * nx + i] = t;
     }
-  VFB_TRY(mg_solve(S, S->mg_phi, "granular temperature", S->buf_x, nx * nz));
+  VFB_TRY(mg_solve(S, S->mg_phi, "granular temperature", S->buf_x, P->mg_rtol));
   for (int j = 0; j < nz; j++)
     for (int i = 0; i < nx; i++) {
       double th = S->buf_x[j * nx + i];

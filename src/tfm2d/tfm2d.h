@@ -96,7 +96,8 @@ typedef struct {
   double dt_max, dt_min, dt_init; /* [s] */
   double cfl;                     /* max |u_s| dt / h */
   int outer_iterations, newton_iterations;
-  double mg_rtol;
+  double mg_rtol;                 /* gas pressure and Theta solves */
+  double mg_rtol_inner;           /* predictor and solids-pressure (Newton) solves */
   int mg_max_iter;
   double mu_s_max;                /* cap of the solids shear viscosity [Pa s] */
   double theta_max;               /* cap of the algebraic Theta [m^2/s^2] */
@@ -135,7 +136,9 @@ typedef struct {
   double *save;
   size_t save_n;
   vfb_mg *mg_p, *mg_phi, *mg_u, *mg_w;
-  double *buf_f, *buf_x; /* packed rhs / solution */
+  double *buf_f, *buf_x;   /* packed rhs / solution */
+  double *buf_f2, *buf_x2; /* the second pair (the z-momentum predictor, solved beside x) */
+  double *row_scratch;     /* 3 per row: per-row reductions in a fixed order */
   double t, dt;
   long steps, rejected;
   long mg_iterations;     /* CG iterations of the last step (all solves) */

@@ -35,6 +35,7 @@ int vfb_tfm2d_params_from_scene(const vfb_scene *sc, vfb_tfm2d_params *P) {
   P->outer_iterations = (int)vfb_scene_int(sc, "tfm2d.outer_iterations");
   P->newton_iterations = (int)vfb_scene_int(sc, "tfm2d.newton_iterations");
   P->mg_rtol = vfb_scene_num(sc, "tfm2d.mg_rtol");
+  P->mg_rtol_inner = vfb_scene_num(sc, "tfm2d.mg_rtol_inner");
   P->mg_max_iter = (int)vfb_scene_int(sc, "tfm2d.mg_max_iter");
   P->mu_s_max = vfb_scene_num(sc, "tfm2d.mu_s_max");
   P->theta_max = vfb_scene_num(sc, "tfm2d.theta_max");
