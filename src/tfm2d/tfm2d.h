@@ -74,6 +74,10 @@
 #include <stdbool.h>
 #include <stdio.h>
 
+enum { VFB_TFM2D_NPHASES = 8 };
+/* the phase names, in the order of vfb_tfm2d.phase_s */
+extern const char *const vfb_tfm2d_phase_names[VFB_TFM2D_NPHASES];
+
 typedef enum { VFB_LIMITER_UPWIND, VFB_LIMITER_VAN_LEER, VFB_LIMITER_SUPERBEE } vfb_limiter;
 
 typedef struct {
@@ -92,7 +96,8 @@ typedef struct {
   double dt_max, dt_min, dt_init; /* [s] */
   double cfl;                     /* max |u_s| dt / h */
   int outer_iterations, newton_iterations;
-  double mg_rtol;
+  double mg_rtol;                 /* gas pressure and Theta solves */
+  double mg_rtol_inner;           /* predictor and solids-pressure (Newton) solves */
   int mg_max_iter;
   double mu_s_max;                /* cap of the solids shear viscosity [Pa s] */
   double theta_max;               /* cap of the algebraic Theta [m^2/s^2] */
@@ -119,6 +124,8 @@ typedef struct {
   double *eps, *eps_n, *p, *ps, *ps_n, *cps, *mu, *lam, *theta, *sds, *divu, *phi;
   double *beta_c, *k_theta; /* cell drag coefficient and granular conductivity (Theta PDE only) */
   double *xW, *zW;          /* implicit wall-friction coefficient of the solids on the faces [kg/(m^3 s)] */
+  double *xB, *zB;          /* face drag coefficient of the step (predictor; reused by the face systems) */
+  double *xVc, *zVc;        /* explicit cross-derivative viscous force of u_s^n on the faces */
   /* x-face fields */
   double *us, *ug, *us_star, *jx, *ex;
   double *xs_hat, *xg_hat, *xGs, *xGg, *xHs, *xHg, *xJhat, *xK, *xL, *xF;
@@ -129,13 +136,21 @@ typedef struct {
   double *save;
   size_t save_n;
   vfb_mg *mg_p, *mg_phi, *mg_u, *mg_w;
-  double *buf_f, *buf_x; /* packed rhs / solution */
+  double *buf_f, *buf_x;   /* packed rhs / solution */
+  double *buf_f2, *buf_x2; /* the second pair (the z-momentum predictor, solved beside x) */
+  double *row_scratch;     /* 3 per row: per-row reductions in a fixed order */
   double t, dt;
   long steps, rejected;
   long mg_iterations;     /* CG iterations of the last step (all solves) */
   long mg_iterations_all; /* since start */
   double solids_volume0;  /* initial sum eps h^2 [m^2] */
   char last_note[256];    /* why the last step was retried (empty if not) */
+  /* where the wall time goes (omp_get_wtime, accepted and rejected tries), in
+     the order of the step: closures, predictor, face systems, solids pressure
+     (Newton), gas pressure, velocities + update, Theta, checks */
+  double phase_s[VFB_TFM2D_NPHASES];
+  long newton_iterations_all; /* Newton iterations of the solids pressure since start */
+  long cg_by_phase[VFB_TFM2D_NPHASES]; /* CG iterations by phase since start */
   FILE *log;              /* where back-offs are reported (may be NULL) */
 } vfb_tfm2d;
 
