@@ -51,6 +51,37 @@ for t in 1 2; do
     --set dem.setup=file --set dem.particle_file="$TMP/settle/particles.csv" --set domain.width=0.0025 --set run.t_end=1e-3
 done
 cmp -s "$TMP/thr1/particles.csv" "$TMP/thr2/particles.csv" && ok "1 and 2 threads: identical particles" || bad "threads" "1 and 2 threads differ"
+# the same with enough beads for several force chunks (4,200: 2 chunks, the
+# loops in parallel, cross-chunk slots in use), 1 ms from a lattice
+for t in 1 2; do
+  expect_exit 0 "4,200 beads on $t threads" $VFB run $S/settle.scene --out "$TMP/chunk$t" --set dem.threads=$t \
+    --set dem.setup=lattice --set dem.particles=4200 --set domain.width=0.01 --set run.t_end=1e-3 \
+    --set dem.particle_snapshots=false --set output.fields=false --quiet
+done
+grep -q "2 force chunks" "$TMP/chunk1/log.txt" && ok "4,200 beads: 2 force chunks" || bad "chunks" "$(grep 'force chunks' "$TMP/chunk1/log.txt")"
+cmp -s "$TMP/chunk1/particles.csv" "$TMP/chunk2/particles.csv" && ok "4,200 beads, 1 and 2 threads: identical particles" \
+  || bad "threads (chunks)" "1 and 2 threads differ"
+
+# -- checkpoint and restart: a run split in two (the break between gas and
+# list steps, at t = 10.23 ms) equals the unsplit run bit for bit
+rs="--quiet --set dem.particles=600 --set domain.width=0.0025 --set dem.threads=1 --set output.interval=0.004"
+# shellcheck disable=SC2086
+expect_exit 0 "unsplit run to 20 ms" $VFB run $S/settle.scene --out "$TMP/rsA" $rs --set run.t_end=0.02
+# shellcheck disable=SC2086
+expect_exit 0 "first half to 10.23 ms" $VFB run $S/settle.scene --out "$TMP/rsB" $rs --set run.t_end=0.01023
+[ -s "$TMP/rsB/checkpoint.bin" ] && ok "checkpoint.bin written at the end" || bad "checkpoint" "no checkpoint.bin"
+# shellcheck disable=SC2086
+expect_exit 0 "restart to 20 ms" $VFB run $S/settle.scene --restart "$TMP/rsB" $rs --set run.t_end=0.02
+grep -q "restarted from .* at t = 0.01023 s (step 5115)" "$TMP/rsB/log.txt" && ok "log names the restart" || bad "restart log" "no restart line"
+cmp -s "$TMP/rsA/particles.csv" "$TMP/rsB/particles.csv" && ok "split run == unsplit run: particles bit for bit" \
+  || bad "restart" "particles differ"
+cmp -s "$TMP/rsA/series.dat" "$TMP/rsB/series.dat" && ok "split run == unsplit run: series.dat" || bad "restart" "series.dat differs"
+cmp -s "$TMP/rsA/particles/index.txt" "$TMP/rsB/particles/index.txt" && ok "snapshot index continues" || bad "restart" "snapshot index differs"
+for k in support_over_weight eps_s_bulk_mean force_over_weight_max_mean; do
+  a=$(summary_value "$TMP/rsA/summary.txt" $k); b=$(summary_value "$TMP/rsB/summary.txt" $k)
+  [ -n "$a" ] && [ "$a" = "$b" ] && ok "restart: $k identical ($a)" || bad "restart $k" "$a vs $b"
+done
+expect_exit 2 "restart from a folder without a checkpoint" $VFB run $S/settle.scene --restart "$TMP/nock" --quiet
 
 # -- bad scenes: exit 2, one line naming FILE:LINE, nothing written
 expect_exit 2 "dt too large vs Rayleigh" $VFB run $S/settle.scene --out "$TMP/bad1" --set dem.dt=1e-5

@@ -25,4 +25,19 @@ for t in 1 2; do
   expect_exit 0 "coupled gas, $t threads" $VFB run $S/settle.scene --out "$TMP/thr$t" $common --set dem.threads=$t --set run.t_end=2e-3
 done
 cmp -s "$TMP/thr1/particles.csv" "$TMP/thr2/particles.csv" && ok "1 and 2 threads: identical particles" || bad "threads" "1 and 2 threads differ"
+# -- checkpoint and restart with the coupled gas under vibration: the split
+# run (break off the gas-step grid, restarted on 2 threads) equals the unsplit
+vc="$common --set vibration.frequency=5 --set vibration.amplitude=8e-3 --set dem.threads=1 --quiet"
+# shellcheck disable=SC2086
+expect_exit 0 "coupled, vibrated: unsplit" $VFB run $S/settle.scene --out "$TMP/cA" $vc --set run.t_end=0.016
+# shellcheck disable=SC2086
+expect_exit 0 "coupled, vibrated: first part" $VFB run $S/settle.scene --out "$TMP/cB" $vc --set run.t_end=0.00823 \
+  --set run.checkpoint_interval=0.004
+# shellcheck disable=SC2086
+expect_exit 0 "coupled, vibrated: restart on 2 threads" $VFB run $S/settle.scene --restart "$TMP/cB" $vc --set run.t_end=0.016 \
+  --set dem.threads=2
+cmp -s "$TMP/cA/particles.csv" "$TMP/cB/particles.csv" && ok "coupled restart: particles bit for bit" || bad "coupled restart" "particles differ"
+cmp -s "$TMP/cA/series.dat" "$TMP/cB/series.dat" && ok "coupled restart: series.dat (plate pressure) identical" || bad "coupled restart" "series differs"
+a=$(summary_value "$TMP/cA/summary.txt" dp_plate_last_Pa); b=$(summary_value "$TMP/cB/summary.txt" dp_plate_last_Pa)
+[ "$a" = "$b" ] && ok "coupled restart: last plate pressure $a Pa" || bad "coupled restart dp" "$a vs $b"
 finish

@@ -63,8 +63,8 @@ int vfb_dem_cfd_init(vfb_dem_cfd *c, const vfb_dem *s, double h, double rho_g, d
   c->vsx = vfb_grid2d_alloc(&c->g, VFB_FIELD_XFACE);
   c->vsz = vfb_grid2d_alloc(&c->g, VFB_FIELD_ZFACE);
   if (!c->gas || !c->eps_s || !c->eps_g_new || !c->eps_g_old || !c->beta_x || !c->beta_z ||
-      !c->us || !c->ws || !c->bx || !c->bz || !c->face_x || !c->face_z || !c->cell ||
-      !c->k_drag || !c->vsx || !c->vsz) {
+      !c->us || !c->ws || !c->bx || !c->bz || !c->face_x || !c->face_z || !c->cell || !c->k_drag ||
+      !c->vsx || !c->vsz) {
     vfb_dem_cfd_free(c);
     VFB_ERROR(VFB_ENOMEM, "dem: out of memory for the coupled gas");
   }
@@ -105,7 +105,8 @@ static inline double eg_zface(const vfb_dem_cfd *c, int i, int j) {
 int vfb_dem_cfd_step(vfb_dem_cfd *c, vfb_dem *s, double U, double g, double dt_cfd) {
   int nx = c->g.nx, nz = c->g.nz, n = s->n;
   double h = c->g.h, ly = s->ly, vx = h * h * ly;
-  size_t nxf = vfb_grid2d_size(&c->g, VFB_FIELD_XFACE), nzf = vfb_grid2d_size(&c->g, VFB_FIELD_ZFACE);
+  size_t nxf = vfb_grid2d_size(&c->g, VFB_FIELD_XFACE),
+         nzf = vfb_grid2d_size(&c->g, VFB_FIELD_ZFACE);
   if (n > c->cap)
     VFB_ERROR(VFB_EINVAL, "dem: more particles (%d) than the coupled gas holds (%d)", n, c->cap);
   if (!s->f_gas) {
@@ -130,7 +131,7 @@ int vfb_dem_cfd_step(vfb_dem_cfd *c, vfb_dem *s, double U, double g, double dt_c
   memset(c->vsx, 0, sizeof(double) * nxf);
   memset(c->vsz, 0, sizeof(double) * nzf);
   vfb_drag_params dp = {.rho_g = c->rho_g, .mu_g = c->mu_g};
-#pragma omp parallel for schedule(static) if (n > 512)
+#pragma omp parallel for schedule(static) if (n >= VFB_DEM_PARALLEL_MIN)
   for (int p = 0; p < n; p++) {
     int ci, cj, fi, fj;
     locate(c, s->x + 3 * p, &ci, &cj, &fi, &fj);
@@ -176,8 +177,8 @@ int vfb_dem_cfd_step(vfb_dem_cfd *c, vfb_dem *s, double U, double g, double dt_c
       AT(c->ws, i, j) = b > 0 ? AT(c->ws, i, j) / b : 0.0;
       AT(c->beta_z, i, j) = b / zface_volume(c, j, ly);
     }
-  int st = vfb_gas2d_step(c->gas, c->eps_g_new, c->eps_g_old, c->beta_x, c->beta_z, c->us, c->ws,
-                          U, g, dt_cfd, c->rtol);
+  int st = vfb_gas2d_step(c->gas, c->eps_g_new, c->eps_g_old, c->beta_x, c->beta_z, c->us, c->ws, U,
+                          g, dt_cfd, c->rtol);
   if (st) {
     char why[512];
     snprintf(why, sizeof why, "%s", vfb_last_error());
@@ -234,12 +235,13 @@ int vfb_dem_cfd_step(vfb_dem_cfd *c, vfb_dem *s, double U, double g, double dt_c
     for (int i = 0; i < nx; i++) {
       double vz = zface_volume(c, j, ly);
       gz += vz * AT(c->beta_z, i, j) * (AT(wg, i, j) - AT(c->ws, i, j));
-      double dpdz = j == nz ? (0.0 - AT(pr, i, nz - 1)) / (0.5 * h)
-                            : (AT(pr, i, j) - AT(pr, i, j - 1)) / h;
+      double dpdz =
+          j == nz ? (0.0 - AT(pr, i, nz - 1)) / (0.5 * h) : (AT(pr, i, j) - AT(pr, i, j - 1)) / h;
       if (AT(c->vsz, i, j) > 0) pz -= (1.0 - eg_zface(c, i, j)) * vz * dpdz;
     }
   double dpl = 0;
-  for (int i = 0; i < nx; i++) dpl += AT(pr, i, 0);
+  for (int i = 0; i < nx; i++)
+    dpl += AT(pr, i, 0);
   for (int d = 0; d < 3; d++) {
     c->drag_on_particles[d] = sd[d];
     c->pressure_on_particles[d] = spf[d];
@@ -253,3 +255,43 @@ int vfb_dem_cfd_step(vfb_dem_cfd *c, vfb_dem *s, double U, double g, double dt_c
   c->dp_plate = dpl / nx;
   return VFB_SUCCESS;
 }
+
+/* The gas state a restart needs: gas2d's face velocities and pressure (the
+ * multigrid starts from the last pressure), the old gas fraction, the step
+ * count and the last diagnostics. Same order for writing and reading. */
+static int cfd_state_io(vfb_dem_cfd *c, FILE *f, bool write) {
+  size_t nc = vfb_grid2d_size(&c->g, VFB_FIELD_CELL), nxf = vfb_grid2d_size(&c->g, VFB_FIELD_XFACE),
+         nzf = vfb_grid2d_size(&c->g, VFB_FIELD_ZFACE);
+  struct {
+    void *p;
+    size_t size, n;
+  } b[] = {{c->gas->ug, sizeof(double), nxf},
+           {c->gas->wg, sizeof(double), nzf},
+           {c->gas->p, sizeof(double), nc},
+           {c->eps_g_old, sizeof(double), nc},
+           {&c->steps, sizeof c->steps, 1},
+           {&c->dp_plate, sizeof c->dp_plate, 1},
+           {c->drag_on_particles, sizeof(double), 3},
+           {c->drag_on_gas, sizeof(double), 3},
+           {c->pressure_on_particles, sizeof(double), 3},
+           {c->pressure_on_gas, sizeof(double), 3}};
+  int dims[2] = {c->g.nx, c->g.nz}, got[2] = {c->g.nx, c->g.nz};
+  if ((write ? fwrite(dims, sizeof(int), 2, f) : fread(got, sizeof(int), 2, f)) != 2)
+    VFB_ERROR(VFB_EIO, "dem: gas checkpoint unreadable or unwritable");
+  if (got[0] != dims[0] || got[1] != dims[1])
+    VFB_ERROR(VFB_EINVAL,
+              "dem: the checkpoint's gas grid is %d x %d, the scene's %d x %d; "
+              "allowed: the same grid.dx and box",
+              got[0], got[1], dims[0], dims[1]);
+  for (size_t k = 0; k < sizeof b / sizeof b[0]; k++)
+    if ((write ? fwrite(b[k].p, b[k].size, b[k].n, f) : fread(b[k].p, b[k].size, b[k].n, f)) !=
+        b[k].n)
+      VFB_ERROR(VFB_EIO, "dem: gas checkpoint truncated or unwritable");
+  return VFB_SUCCESS;
+}
+
+int vfb_dem_cfd_state_write(const vfb_dem_cfd *c, FILE *f) {
+  return cfd_state_io((vfb_dem_cfd *)c, f, true);
+}
+
+int vfb_dem_cfd_state_read(vfb_dem_cfd *c, FILE *f) { return cfd_state_io(c, f, false); }

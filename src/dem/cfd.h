@@ -45,27 +45,30 @@
 #include "dem/dem.h"
 #include "tfm2d/gas2d.h"
 
+#include <stdio.h>
+
 typedef struct {
   vfb_grid2d g;
   vfb_gas2d *gas;
   double rho_g, mu_g;
   int drag_model;
-  double rtol;                /* multigrid relative tolerance */
-  double *eps_s;              /* nx*nz cells (cell-volume method) */
-  double *eps_g_new, *eps_g_old;  /* grid2d cell fields */
+  double rtol;                       /* multigrid relative tolerance */
+  double *eps_s;                     /* nx*nz cells (cell-volume method) */
+  double *eps_g_new, *eps_g_old;     /* grid2d cell fields */
   double *beta_x, *beta_z, *us, *ws; /* grid2d x-face / z-face fields */
-  double *bx, *bz;            /* sum K_i per face (grid2d face fields) */
-  double *vsx, *vsz;          /* particle volume per face (grid2d face fields) */
-  int *face_x, *face_z, *cell;  /* per particle: grid2d index of its faces, its cell (nx*nz index) */
-  double *k_drag;             /* per particle K_x, K_z [kg/s] (2n) */
+  double *bx, *bz;                   /* sum K_i per face (grid2d face fields) */
+  double *vsx, *vsz;                 /* particle volume per face (grid2d face fields) */
+  int *face_x, *face_z, *cell; /* per particle: grid2d index of its faces, its cell (nx*nz index) */
+  double *k_drag;              /* per particle K_x, K_z [kg/s] (2n) */
   int cap;
   int steps;
   /* diagnostics of the last step (x, y, z) */
   double drag_on_particles[3]; /* sum of the drag forces on the particles [N] */
-  double drag_on_gas[3];       /* sum over faces of V_f beta_f (u_g - u_s), i.e. minus the gas' source [N] */
+  double
+      drag_on_gas[3]; /* sum over faces of V_f beta_f (u_g - u_s), i.e. minus the gas' source [N] */
   double pressure_on_particles[3]; /* sum of the pressure-gradient forces on the particles [N] */
-  double pressure_on_gas[3];   /* sum over faces of -(1 - eps_g,f) V_f grad p [N] */
-  double dp_plate;             /* mean over x of the gas pressure in the bottom row [Pa] */
+  double pressure_on_gas[3];       /* sum over faces of -(1 - eps_g,f) V_f grad p [N] */
+  double dp_plate;                 /* mean over x of the gas pressure in the bottom row [Pa] */
 } vfb_dem_cfd;
 
 /* A coupled gas on square cells of size about h over the box (nx = lx/h
@@ -78,5 +81,10 @@ void vfb_dem_cfd_free(vfb_dem_cfd *c);
  * particle into s->f_gas (held over the DEM sub-steps). VFB_ESOLVER when the
  * multigrid fails or a NaN appears (message with the time and the cell). */
 int vfb_dem_cfd_step(vfb_dem_cfd *c, vfb_dem *s, double U, double g, double dt_cfd);
+
+/* Checkpoint of the gas (gas2d's velocities and pressure, the old gas
+ * fraction, the step count): a restarted run continues bit for bit. */
+int vfb_dem_cfd_state_write(const vfb_dem_cfd *c, FILE *f);
+int vfb_dem_cfd_state_read(vfb_dem_cfd *c, FILE *f);
 
 #endif

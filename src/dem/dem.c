@@ -321,7 +321,7 @@ static int build_lists(vfb_dem *s) {
   }
   start[0] = 0;
   for (int pass = 0; pass < 2; pass++) {
-#pragma omp parallel for schedule(static) if (n > 512)
+#pragma omp parallel for schedule(static) if (n >= VFB_DEM_PARALLEL_MIN)
     for (int i = 0; i < n; i++) {
       int c = cell_of[i];
       int cy = c % ncy, cz = (c / ncy) % ncz, cx = c / (ncy * ncz);
@@ -392,7 +392,7 @@ static int build_lists(vfb_dem *s) {
   if (s->pair_xi && s->nbr_start) {
     int n_old = s->n_list;
     const int *os = s->nbr_start, *on = s->nbr;
-#pragma omp parallel for schedule(static) if (n > 512)
+#pragma omp parallel for schedule(static) if (n >= VFB_DEM_PARALLEL_MIN)
     for (int i = 0; i < n; i++) {
       int oi = old_of_new ? old_of_new[i] : i;
       for (int e = start[i]; e < start[i + 1]; e++) {
@@ -736,7 +736,10 @@ int vfb_dem_step(vfb_dem *s) {
   double lim2 = 0.25 * s->skin * s->skin;
   const bool mono = s->mono && s->n > 0;
   const double im0 = mono ? 1.0 / s->m[0] : 0, ii0 = mono ? 1.0 / s->inertia[0] : 0;
-#pragma omp parallel for schedule(static) if (s->n > 4096) reduction(max : bad) reduction(| : stale)
+#pragma omp parallel for schedule(static) if (s->n >= VFB_DEM_PARALLEL_MIN) reduction(max          \
+                                                                                      : bad)       \
+    reduction(|                                                                                    \
+              : stale)
   for (int i = 0; i < s->n; i++) {
     double im = mono ? im0 : 1.0 / s->m[i], ii = mono ? ii0 : 1.0 / s->inertia[i];
     const double *a = s->acc + 8 * (size_t)i;
@@ -764,7 +767,7 @@ int vfb_dem_step(vfb_dem *s) {
   s->steps++;
   s->need_build = false;
   VFB_TRY(forces(s, stale));
-#pragma omp parallel for schedule(static) if (s->n > 4096)
+#pragma omp parallel for schedule(static) if (s->n >= VFB_DEM_PARALLEL_MIN)
   for (int i = 0; i < s->n; i++) {
     double im = mono ? h * im0 : h / s->m[i], ii = mono ? h * ii0 : h / s->inertia[i];
     const double *a = s->acc + 8 * (size_t)i;
@@ -951,4 +954,101 @@ int vfb_dem_check_state(const vfb_dem *s, double tol, char *why, size_t nwhy) {
   free(tmp.x_list);
   free_lists(&tmp);
   return bad;
+}
+
+/* ----------------------------------------------------------- checkpoint */
+typedef struct {
+  FILE *f;
+  bool write;
+  int err;
+} ckio;
+
+static void blk(ckio *c, void *p, size_t size, size_t n) {
+  if (c->err || n == 0) return;
+  size_t got = c->write ? fwrite(p, size, n, c->f) : fread(p, size, n, c->f);
+  if (got != n) c->err = 1;
+}
+
+/* One body for writing and reading (the same order either way). */
+static int state_io(vfb_dem *s, ckio *c) {
+  int n = s->n, ne = s->nbr_start && s->n_list == s->n ? s->nbr_start[s->n] : 0;
+  int has_list = ne > 0 || (s->nbr_start != NULL && s->n_list == s->n);
+  int has_gas = s->f_gas != NULL;
+  blk(c, &n, sizeof n, 1);
+  blk(c, &ne, sizeof ne, 1);
+  blk(c, &has_list, sizeof has_list, 1);
+  blk(c, &has_gas, sizeof has_gas, 1);
+  blk(c, &s->time, sizeof s->time, 1);
+  blk(c, &s->steps, sizeof s->steps, 1);
+  blk(c, &s->g, sizeof s->g, 1);
+  blk(c, &s->list_builds, sizeof s->list_builds, 1);
+  if (c->err) VFB_ERROR(VFB_EIO, "dem: checkpoint header unreadable");
+  if (!c->write) {
+    if (n < 0 || n > s->cap || ne < 0)
+      VFB_ERROR(VFB_EINVAL,
+                "dem: checkpoint holds %d particles, the engine %d; allowed: the "
+                "same scene",
+                n, s->cap);
+    free_lists(s);
+    s->n = n;
+    if (has_list) {
+      s->nbr_start = malloc(((size_t)n + 1) * sizeof(int));
+      s->nbr = malloc(((size_t)ne + 1) * sizeof(int));
+      s->pair_xi = malloc((3 * (size_t)ne + 3) * sizeof(double));
+      s->pair_active = malloc((size_t)ne + 1);
+      if (!s->nbr_start || !s->nbr || !s->pair_xi || !s->pair_active)
+        VFB_ERROR(VFB_ENOMEM, "dem: out of memory reading a checkpoint");
+      s->nbr_cap = ne;
+      s->n_list = n;
+    }
+    if (has_gas && !s->f_gas) {
+      s->f_gas = calloc(3 * (size_t)(s->cap > 0 ? s->cap : 1), sizeof(double));
+      if (!s->f_gas) VFB_ERROR(VFB_ENOMEM, "dem: out of memory reading a checkpoint");
+    }
+  }
+  size_t n3 = 3 * (size_t)n;
+  blk(c, s->x, sizeof(double), n3);
+  blk(c, s->v, sizeof(double), n3);
+  blk(c, s->w, sizeof(double), n3);
+  blk(c, s->acc, sizeof(double), 8 * (size_t)n);
+  blk(c, s->r, sizeof(double), (size_t)n);
+  blk(c, s->m, sizeof(double), (size_t)n);
+  blk(c, s->inertia, sizeof(double), (size_t)n);
+  blk(c, s->fc, sizeof(double), n3);
+  blk(c, s->fc_n, sizeof(double), n3);
+  blk(c, s->fc_sum, sizeof(double), (size_t)n);
+  blk(c, s->x_list, sizeof(double), n3);
+  blk(c, s->wall_xi, sizeof(double), 12 * (size_t)n);
+  blk(c, s->wall_on, 1, (size_t)n);
+  blk(c, s->id, sizeof(int), (size_t)n);
+  if (has_list) {
+    blk(c, s->nbr_start, sizeof(int), (size_t)n + 1);
+    blk(c, s->nbr, sizeof(int), (size_t)ne);
+    blk(c, s->pair_xi, sizeof(double), 3 * (size_t)ne);
+    blk(c, s->pair_active, 1, (size_t)ne);
+  }
+  if (has_gas) blk(c, s->f_gas, sizeof(double), n3);
+  blk(c, s->wall_force, sizeof(double), 12);
+  blk(c, &s->e_elastic, sizeof(double), 1);
+  if (c->err) VFB_ERROR(VFB_EIO, "dem: checkpoint truncated or unwritable");
+  if (!c->write && has_list) {
+    /* what the list build derives: the chunks and slots, one size or not */
+    VFB_TRY(index_chunks(s));
+    s->mono = true;
+    for (int i = 1; i < n && s->mono; i++)
+      s->mono = s->r[i] == s->r[0] && s->m[i] == s->m[0];
+    s->need_build = false;
+  }
+  if (!c->write && !has_list) s->need_build = true;
+  return VFB_SUCCESS;
+}
+
+int vfb_dem_state_write(const vfb_dem *s, FILE *f) {
+  ckio c = {f, true, 0};
+  return state_io((vfb_dem *)s, &c);
+}
+
+int vfb_dem_state_read(vfb_dem *s, FILE *f) {
+  ckio c = {f, false, 0};
+  return state_io(s, &c);
 }

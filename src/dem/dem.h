@@ -45,6 +45,7 @@
 
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdio.h>
 
 enum {
   VFB_DEM_WALL_BOTTOM = -1,
@@ -114,6 +115,10 @@ typedef struct {
 #ifndef VFB_DEM_CHUNK_SIZE
 #define VFB_DEM_CHUNK_SIZE 2048
 #endif
+/* Below this many particles every loop runs on one thread: an OpenMP region
+ * costs more than it saves, and the idle thread's spinning slows a loaded
+ * machine several-fold (measured: 600 beads, 2 threads, load 4: 5x slower). */
+#define VFB_DEM_PARALLEL_MIN 4096
 /* Neighbour entries tested at a time in the force loop. */
 #define VFB_DEM_BLOCK 32
 /* Largest number of force chunks (see the header comment). */
@@ -224,6 +229,14 @@ int vfb_dem_gas_forces(vfb_dem *s, const vfb_dem_gas *gas);
  * (-V_p dp/dz). No lateral gas flow: a stand-in until the tfm2d gas solver is
  * coupled. Updates gas->eps_s, u_gz, dpdz (call every dt_cfd). */
 void vfb_dem_gas_column_update(const vfb_dem *s, vfb_dem_gas *gas, double u_superficial, double g);
+
+/* Checkpoint: the whole engine state (particles, the Verlet list with its
+ * tangential history, the forces of the last evaluation, the gas force held),
+ * so that a run read back continues bit for bit. Binary, this machine's
+ * byte order. Read into an engine made by vfb_dem_init with the same scene
+ * (cap >= the particles saved). VFB_EIO / VFB_EINVAL with a message. */
+int vfb_dem_state_write(const vfb_dem *s, FILE *f);
+int vfb_dem_state_read(vfb_dem *s, FILE *f);
 
 /* Particle CSV: header "x y z vx vy vz d" (commas or spaces), one particle a line. */
 int vfb_dem_read_csv(const char *path, double **rows, int *n);

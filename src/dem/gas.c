@@ -97,7 +97,7 @@ int vfb_dem_gas_forces(vfb_dem *s, const vfb_dem_gas *gas) {
     s->f_gas = calloc(3 * (size_t)(s->cap > 0 ? s->cap : 1), sizeof(double));
     if (!s->f_gas) VFB_ERROR(VFB_ENOMEM, "dem: out of memory for the gas forces");
   }
-#pragma omp parallel for schedule(static) if (s->n > 512)
+#pragma omp parallel for schedule(static) if (s->n >= VFB_DEM_PARALLEL_MIN)
   for (int i = 0; i < s->n; i++) {
     int c = cell_of(gas, s->x + 3 * i);
     double ug[3] = {gas->u_g[0], gas->u_g[1], gas->u_gz ? gas->u_gz[c] : gas->u_g[2]}, fd[3];

@@ -63,6 +63,17 @@ static const vfb_param_def dem_defs[] = {
      "part of the run"},
     {"dem", "particle_snapshots", VFB_P_BOOL, "true", 0, 0, 0, NULL, "-",
      "write particles/NNNNN.vtk (polydata) every output.interval"},
+    {"dem", "protocol", VFB_P_CHOICE, "run", 0, 0, 0, "run|umf", "-",
+     "run: drive the bed as the scene says; umf: measure U_mf as the paper did, lowering U in "
+     "dem.umf_levels steps over run.t_end from fluidized and watching the plate pressure drop "
+     "(umf.dat, umf.png, summary u_mf); needs gas = coupled or column"},
+    {"dem", "umf_levels", VFB_P_INT, "10", 2, 1000, 0, NULL, "-",
+     "protocol = umf: number of U steps (each run.t_end / umf_levels long, averaged over its "
+     "second half)"},
+    {"dem", "umf_u_start_over_umf", VFB_P_NUM, "2", 0, 0, POS, NULL, "-",
+     "protocol = umf: first U, in units of the scene's U_mf (flow.u_mf_model)"},
+    {"dem", "umf_u_end_over_umf", VFB_P_NUM, "0.2", 0, 0, POS, NULL, "-",
+     "protocol = umf: last U, in units of the scene's U_mf"},
     {NULL, NULL, 0, NULL, 0, 0, 0, NULL, NULL, NULL},
 };
 
@@ -110,6 +121,20 @@ static int check_dt(const vfb_scene *sc, double d_min, const char *what) {
 
 static int dem_validate(const vfb_scene *sc) {
   if (!vfb_scene_is(sc, "run.stage", "dem")) return VFB_SUCCESS;
+  if (vfb_scene_is(sc, "dem.protocol", "umf")) {
+    if (!vfb_scene_is(sc, "dem.gas", "coupled") && !vfb_scene_is(sc, "dem.gas", "column"))
+      return vfb_scene_fail(sc, "dem.protocol",
+                            "protocol = umf watches the gas pressure drop, but dem.gas = %s; "
+                            "allowed: dem.gas = coupled or column",
+                            vfb_scene_str(sc, "dem.gas"));
+    if (!(vfb_scene_num(sc, "dem.umf_u_end_over_umf") <
+          vfb_scene_num(sc, "dem.umf_u_start_over_umf")))
+      return vfb_scene_fail(sc, "dem.umf_u_end_over_umf",
+                            "the last U (%g U_mf) is not below the first (%g U_mf); allowed: "
+                            "umf_u_end_over_umf < umf_u_start_over_umf",
+                            vfb_scene_num(sc, "dem.umf_u_end_over_umf"),
+                            vfb_scene_num(sc, "dem.umf_u_start_over_umf"));
+  }
   double d = vfb_scene_num(sc, "material.d_p"), spread = vfb_scene_num(sc, "dem.d_spread");
   double ly = vfb_scene_num(sc, "domain.depth"), lx = vfb_scene_num(sc, "domain.width");
   if (vfb_scene_is(sc, "dem.setup", "file")) {

@@ -25,6 +25,7 @@
 #include "dem/cfd.h"
 #include "dem/dem.h"
 #include "dem/dem_scene.h"
+#include "dem/umf.h"
 
 #include <math.h>
 #include <omp.h>
@@ -32,13 +33,107 @@
 #include <string.h>
 
 typedef struct {
-  double t0, t1;       /* averaging window */
-  double wall[4][3];   /* time integral of the wall forces */
-  double eps_s, h_bed; /* sums of bulk eps_s and bed height over the samples */
+  double t0, t1;            /* averaging window */
+  double wall[4][3];        /* time integral of the wall forces */
+  double eps_s, h_bed;      /* sums of bulk eps_s and bed height over the samples */
   double fow_mean, fow_max; /* sums of the mean and the largest contact force / weight */
   int samples;
-  double time;         /* integrated time */
+  double time; /* integrated time */
 } averages;
+
+/* Checkpoint file: CK_MAGIC, the particle count, the engine state
+ * (vfb_dem_state_write), the gas state, then this stage's running sums. */
+static const char CK_MAGIC[8] = {'V', 'F', 'B', 'D', 'E', 'M', '0', '1'};
+
+/* What the stage keeps across a restart besides the engine and the gas. */
+typedef struct {
+  averages avg;
+  long avg_from; /* first step of the averaging window the sums belong to */
+  double exch_max;
+  int pcount;
+  double t_on, t_off, n0[3], vn_before, vn_after; /* setup = pair */
+} stage_state;
+
+/* Keep the rows of a table whose time (first column; second for "file
+ * time" indexes) is <= t, then reopen it for appending. */
+static FILE *truncate_table(const char *path, double t, int time_col, int *kept) {
+  FILE *f = fopen(path, "r");
+  if (!f) return fopen(path, "a");
+  char tmp[4300], line[8192];
+  snprintf(tmp, sizeof tmp, "%s.tmp", path);
+  FILE *o = fopen(tmp, "w");
+  if (!o) {
+    fclose(f);
+    return NULL;
+  }
+  int n = 0;
+  while (fgets(line, sizeof line, f)) {
+    if (line[0] == '#') {
+      fputs(line, o);
+      continue;
+    }
+    const char *q = line;
+    if (time_col == 1) {
+      q = strchr(line, ' ');
+      if (!q) continue;
+    }
+    if (atof(q) <= t * (1 + 1e-12) + 1e-15) {
+      fputs(line, o);
+      n++;
+    }
+  }
+  fclose(f);
+  fclose(o);
+  rename(tmp, path);
+  if (kept) *kept = n;
+  return fopen(path, "a");
+}
+
+static int write_checkpoint(vfb_run *run, const vfb_dem *s, const vfb_dem_cfd *cfd,
+                            const vfb_dem_gas *gas, bool coupled, bool column, bool any_gas,
+                            const stage_state *X, const vfb_dem_umf *umf) {
+  char path[4200], tmp[4300];
+  vfb_run_path(run, "checkpoint.bin", path, sizeof path);
+  snprintf(tmp, sizeof tmp, "%s.tmp", path);
+  FILE *f = fopen(tmp, "wb");
+  if (!f) VFB_ERROR(VFB_EIO, "%s: cannot write the checkpoint", tmp);
+  int n = s->n, st = VFB_SUCCESS;
+  bool ok = fwrite(CK_MAGIC, 1, 8, f) == 8 && fwrite(&n, sizeof n, 1, f) == 1;
+  if (ok) st = vfb_dem_state_write(s, f);
+  if (ok && !st && coupled) st = vfb_dem_cfd_state_write(cfd, f);
+  if (ok && !st && any_gas && !coupled) {
+    size_t nc = (size_t)gas->nx * gas->nz;
+    ok = fwrite(gas->eps_s, sizeof(double), nc, f) == nc &&
+         fwrite(&gas->dp_dz, sizeof(double), 1, f) == 1;
+    if (column)
+      ok = ok && fwrite(gas->u_gz, sizeof(double), nc, f) == nc &&
+           fwrite(gas->dpdz, sizeof(double), nc, f) == nc;
+  }
+  if (ok && !st) ok = fwrite(X, sizeof *X, 1, f) == 1;
+  if (ok && !st && umf) {
+    size_t L = (size_t)umf->levels;
+    ok = fwrite(umf->dp, sizeof(double), L, f) == L &&
+         fwrite(umf->eps, sizeof(double), L, f) == L && fwrite(umf->h, sizeof(double), L, f) == L &&
+         fwrite(umf->n_dp, sizeof(int), L, f) == L && fwrite(umf->n_bed, sizeof(int), L, f) == L;
+  }
+  if (fclose(f)) ok = false;
+  if (st) return st;
+  if (!ok) VFB_ERROR(VFB_EIO, "%s: checkpoint write failed", tmp);
+  if (rename(tmp, path)) VFB_ERROR(VFB_EIO, "%s: cannot rename the checkpoint", path);
+  return VFB_SUCCESS;
+}
+
+static int read_stage_state(FILE *ck, stage_state *X, vfb_dem_umf *umf) {
+  bool ok = fread(X, sizeof *X, 1, ck) == 1;
+  if (ok && umf) {
+    size_t L = (size_t)umf->levels;
+    ok = fread(umf->dp, sizeof(double), L, ck) == L &&
+         fread(umf->eps, sizeof(double), L, ck) == L && fread(umf->h, sizeof(double), L, ck) == L &&
+         fread(umf->n_dp, sizeof(int), L, ck) == L && fread(umf->n_bed, sizeof(int), L, ck) == L;
+  }
+  if (!ok) VFB_ERROR(VFB_EIO, "dem: the checkpoint's run sums are truncated");
+  return VFB_SUCCESS;
+}
 
 static int cmp_double(const void *a, const void *b) {
   double x = *(const double *)a, y = *(const double *)b;
@@ -75,8 +170,14 @@ static void bed_stats(const vfb_dem *s, double *h_bed, double *eps_bulk) {
 /* Gas pressure drop from the floor to the top of the grid, averaged over x [Pa]. */
 static double gas_dp(const vfb_dem_gas *gas) {
   double dp = 0;
-  for (int c = 0; c < gas->nx * gas->nz; c++) dp -= gas->dpdz[c] * gas->dz;
+  for (int c = 0; c < gas->nx * gas->nz; c++)
+    dp -= gas->dpdz[c] * gas->dz;
   return dp / gas->nx;
+}
+
+/* The inflow now: the scene's U(t), or the steps of dem.protocol = umf. */
+static double inflow(const vfb_flow *flow, const vfb_dem_umf *umf, double t) {
+  return umf ? vfb_dem_umf_u(umf, t) : vfb_flow_u(flow, t);
 }
 
 static int write_fields(const vfb_dem *s, vfb_series *series, double dx) {
@@ -178,18 +279,41 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
     free(rows);
     cap = n;
   }
+  /* --restart DIR: the state of DIR/checkpoint.bin replaces the setup */
+  FILE *ck = NULL;
+  if (opt && opt->restart) {
+    char ckp[4200];
+    snprintf(ckp, sizeof ckp, "%s/checkpoint.bin", opt->restart);
+    ck = fopen(ckp, "rb");
+    char magic[8];
+    int n_ck = 0;
+    if (!ck || fread(magic, 1, 8, ck) != 8 || memcmp(magic, CK_MAGIC, 8) ||
+        fread(&n_ck, sizeof n_ck, 1, ck) != 1) {
+      if (ck) fclose(ck);
+      char why[4400];
+      snprintf(why, sizeof why,
+               "%s: no dem checkpoint to restart from; allowed: the folder of "
+               "a dem run (it writes checkpoint.bin at run.checkpoint_interval and at the end)",
+               ckp);
+      vfb_run_fail(run, why);
+      VFB_ERROR(VFB_EINVAL, "%s", why);
+    }
+    cap = n_ck;
+  }
   vfb_dem s;
   int st = vfb_dem_init(&s, (int)cap, vfb_scene_num(sc, "domain.width"),
                         vfb_scene_num(sc, "domain.depth"), vfb_scene_num(sc, "domain.height"),
                         vfb_scene_bool(sc, "dem.top_wall"), &law, vfb_scene_num(sc, "dem.dt"),
                         vfb_scene_num(sc, "dem.skin") * d);
   if (st) {
+    if (ck) fclose(ck);
     vfb_run_fail(run, vfb_last_error());
     return st;
   }
   s.tilt = vfb_scene_num(sc, "dem.tilt_deg") * M_PI / 180;
   s.g = gravity ? vfb_gravity(&vib, 0) : 0.0;
-  if ((st = setup_particles(sc, &s, run))) {
+  if ((st = ck ? vfb_dem_state_read(&s, ck) : setup_particles(sc, &s, run))) {
+    if (ck) fclose(ck);
     vfb_run_fail(run, vfb_last_error());
     vfb_dem_free(&s);
     return st;
@@ -203,7 +327,6 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
   bool coupled_gas = vfb_scene_is(sc, "dem.gas", "coupled");
   vfb_dem_cfd cfd;
   memset(&cfd, 0, sizeof cfd);
-  double exch_max = 0; /* largest momentum-exchange residual over the run / bed weight */
   bool any_gas = !vfb_scene_is(sc, "dem.gas", "none");
   vfb_flow flow;
   memset(&flow, 0, sizeof flow);
@@ -211,6 +334,24 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
     vfb_run_fail(run, vfb_last_error());
     vfb_dem_free(&s);
     return st;
+  }
+  /* dem.protocol = umf: U in steps from fluidized down (umf.c) */
+  vfb_dem_umf umf_steps, *umf = NULL;
+  memset(&umf_steps, 0, sizeof umf_steps);
+  if (vfb_scene_is(sc, "dem.protocol", "umf")) {
+    if ((st = vfb_dem_umf_init(&umf_steps, (int)vfb_scene_int(sc, "dem.umf_levels"),
+                               vfb_scene_num(sc, "dem.umf_u_start_over_umf") * flow.u_mf,
+                               vfb_scene_num(sc, "dem.umf_u_end_over_umf") * flow.u_mf,
+                               vfb_scene_num(sc, "run.t_end")))) {
+      vfb_run_fail(run, vfb_last_error());
+      vfb_dem_free(&s);
+      return st;
+    }
+    umf = &umf_steps;
+    vfb_run_log(run,
+                "U_mf protocol: %d steps of %.4g s from U = %.4g to %.4g m/s (U_mf,ref = %.4g "
+                "m/s, %s)",
+                umf->levels, umf->t_level, umf->u_start, umf->u_end, flow.u_mf, flow.u_mf_how);
   }
   if (!vfb_scene_is(sc, "dem.gas", "none")) {
     vfb_drag_model dm;
@@ -241,22 +382,42 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
     vfb_dem_eps_s_cells(&s, gas.nx, gas.nz, gas.dx, gas.dz, gas.eps_s);
     if (coupled_gas) {
       if ((st = vfb_dem_cfd_init(&cfd, &s, gx, gas.rho_g, gas.mu_g, gas.drag_model)) ||
-          (st = vfb_dem_cfd_step(&cfd, &s, vfb_flow_u(&flow, 0), s.g, dt_cfd))) {
+          (st = ck ? vfb_dem_cfd_state_read(&cfd, ck)
+                   : vfb_dem_cfd_step(&cfd, &s, inflow(&flow, umf, 0), s.g, dt_cfd))) {
+        if (ck) fclose(ck);
         vfb_run_fail(run, vfb_last_error());
         vfb_dem_cfd_free(&cfd);
         free(gas.eps_s);
         vfb_dem_free(&s);
         return st;
       }
-      vfb_run_log(run, "coupled gas (gas2d): %d x %d cells of %g m, U = %.4g m/s (U_mf = %.4g m/s, %s)",
-                  cfd.g.nx, cfd.g.nz, cfd.g.h, vfb_flow_u(&flow, 0), flow.u_mf, flow.u_mf_how);
+      vfb_run_log(run,
+                  "coupled gas (gas2d): %d x %d cells of %g m, U = %.4g m/s (U_mf = %.4g m/s, %s)",
+                  cfd.g.nx, cfd.g.nz, cfd.g.h, inflow(&flow, umf, 0), flow.u_mf, flow.u_mf_how);
     }
-    if (column_gas) {
-      vfb_dem_gas_column_update(&s, &gas, vfb_flow_u(&flow, 0), s.g);
-      vfb_run_log(run, "column gas: U = %.4g m/s (U_mf = %.4g m/s, %s)", vfb_flow_u(&flow, 0),
+    if (column_gas && !ck) {
+      vfb_dem_gas_column_update(&s, &gas, inflow(&flow, umf, 0), s.g);
+      vfb_run_log(run, "column gas: U = %.4g m/s (U_mf = %.4g m/s, %s)", inflow(&flow, umf, 0),
                   flow.u_mf, flow.u_mf_how);
     }
-    if (!coupled_gas && (st = vfb_dem_gas_forces(&s, &gas))) {
+    if (ck && !coupled_gas) {
+      size_t nc = (size_t)gas.nx * gas.nz;
+      bool ok = fread(gas.eps_s, sizeof(double), nc, ck) == nc &&
+                fread(&gas.dp_dz, sizeof(double), 1, ck) == 1;
+      if (column_gas)
+        ok = ok && fread(gas.u_gz, sizeof(double), nc, ck) == nc &&
+             fread(gas.dpdz, sizeof(double), nc, ck) == nc;
+      if (!ok) {
+        fclose(ck);
+        free(gas.eps_s);
+        free(gas.u_gz);
+        free(gas.dpdz);
+        vfb_dem_free(&s);
+        vfb_run_fail(run, "dem: the checkpoint's gas part is truncated");
+        VFB_ERROR(VFB_EIO, "dem: the checkpoint's gas part is truncated");
+      }
+    }
+    if (!coupled_gas && !ck && (st = vfb_dem_gas_forces(&s, &gas))) {
       vfb_run_fail(run, vfb_last_error());
       free(gas.eps_s);
       free(gas.u_gz);
@@ -268,8 +429,12 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
 
   double t_r = vfb_dem_rayleigh_time(0.5 * d * (1 - vfb_scene_num(sc, "dem.d_spread")), law.rho_p,
                                      law.young, law.poisson);
-  vfb_run_log(run, "dem: %d particles, box %g x %g x %g m, dt = %g s = %.3g t_R, %d threads", s.n,
-              s.lx, s.ly, s.lz, s.dt, s.dt / t_r, omp_get_max_threads());
+  vfb_run_log(
+      run,
+      "dem: %d particles, box %g x %g x %g m, dt = %g s = %.3g t_R, %d threads, %d force "
+      "chunks",
+      s.n, s.lx, s.ly, s.lz, s.dt, s.dt / t_r, omp_get_max_threads(),
+      s.n / VFB_DEM_CHUNK_SIZE > 1 ? s.n / VFB_DEM_CHUNK_SIZE - (s.n / VFB_DEM_CHUNK_SIZE) % 2 : 1);
 
   /* outputs */
   char path[4200];
@@ -278,24 +443,55 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
   vfb_series fields;
   memset(&fields, 0, sizeof fields);
   FILE *pindex = NULL;
-  FILE *series_dat = vfb_table_open(vfb_run_path(run, "series.dat", path, sizeof path),
-                                    "vfb dem time series (SI units); F_* = force of the particles "
-                                    "on the wall, z component; W = weight m g(t); W0 = m 9.81",
-                                    "t g E_kin h_bed F_bottom_z F_walls_y_z W dp_gas W0_per_area");
-  if ((st = vfb_dem_forces(&s))) goto fail;
+  FILE *series_dat = NULL;
+  stage_state X;
+  memset(&X, 0, sizeof X);
+  X.t_on = X.t_off = -1;
+  X.n0[0] = 1;
+  X.vn_after = NAN;
+  X.avg_from = -1;
+  if (ck) {
+    st = read_stage_state(ck, &X, umf);
+    fclose(ck);
+    ck = NULL;
+    if (st) goto fail;
+    vfb_run_log(run, "dem: restarted from %s/checkpoint.bin at t = %.9g s (step %ld)", opt->restart,
+                s.time, s.steps);
+  }
+  series_dat =
+      opt && opt->restart
+          ? truncate_table(vfb_run_path(run, "series.dat", path, sizeof path), s.time, 0, NULL)
+          : vfb_table_open(vfb_run_path(run, "series.dat", path, sizeof path),
+                           "vfb dem time series (SI units); F_* = force of the particles "
+                           "on the wall, z component; W = weight m g(t); W0 = m 9.81",
+                           "t g E_kin h_bed F_bottom_z F_walls_y_z W dp_gas W0_per_area");
+  if (!(opt && opt->restart) && (st = vfb_dem_forces(&s))) goto fail;
   bool want_fields = vfb_scene_bool(sc, "output.fields");
   bool want_particles = vfb_scene_bool(sc, "dem.particle_snapshots");
-  int pcount = 0;
+  /* snapshots kept on a restart: those before the checkpoint, and the one at
+   * it if it lies on the output.interval grid (not the end-of-run extra) */
+  long out_every0 = (long)fmax(1, floor(vfb_scene_num(sc, "output.interval") / s.dt + 0.5));
+  double t_keep = s.steps % out_every0 == 0 ? s.time : s.time - 0.5 * s.dt;
   if (want_fields) {
     vfb_run_path(run, "fields", path, sizeof path);
-    if ((st = vfb_series_open(&fields, path, false))) goto fail;
+    if (opt && opt->restart) {
+      char idx[4300];
+      snprintf(idx, sizeof idx, "%s/index.txt", path);
+      FILE *fi = truncate_table(idx, t_keep, 1, NULL);
+      if (fi) fclose(fi);
+    }
+    if ((st = vfb_series_open(&fields, path, opt && opt->restart))) goto fail;
   }
   if (want_particles) {
     vfb_run_path(run, "particles", path, sizeof path);
     vfb_mkdir_p(path);
     vfb_run_path(run, "particles/index.txt", path, sizeof path);
-    pindex = fopen(path, "w");
-    if (pindex) fprintf(pindex, "# file time\n");
+    if (opt && opt->restart) {
+      pindex = truncate_table(path, t_keep, 1, &X.pcount);
+    } else {
+      pindex = fopen(path, "w");
+      if (pindex) fprintf(pindex, "# file time\n");
+    }
   }
 
   double t_end = vfb_scene_num(sc, "run.t_end");
@@ -306,33 +502,42 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
   long out_every = (long)fmax(1, floor(out_dt / s.dt + 0.5));
   long stats_every = (long)fmax(1, floor(stats_dt / s.dt + 0.5));
   long cfd_every = (long)fmax(1, floor(dt_cfd / s.dt + 0.5));
-  long avg_from = n_steps - (long)floor(avg_window / s.dt + 0.5);
-  averages avg;
-  memset(&avg, 0, sizeof avg);
+  long avg_from = (long)fmax(0, n_steps - floor(avg_window / s.dt + 0.5));
+  long ck_every = (long)fmax(1, floor(vfb_scene_num(sc, "run.checkpoint_interval") / s.dt + 0.5));
+  /* the window's sums carry over a restart only if it is the same window */
+  if (X.avg_from != avg_from) {
+    if (X.avg_from >= 0 && s.steps >= avg_from)
+      vfb_run_log(run, "dem: the averaging window differs from the checkpoint's; its means start "
+                       "again at the restart");
+    memset(&X.avg, 0, sizeof X.avg);
+    X.avg_from = avg_from;
+  }
   bool pair = vfb_scene_is(sc, "dem.setup", "pair");
-  double t_on = -1, t_off = -1, n0[3] = {1, 0, 0}, vn_before = 0, vn_after = NAN;
 
-  vfb_progress_start(&prog, 0, t_end, !opt->quiet && vfb_scene_bool(sc, "run.progress"));
+  vfb_progress_start(&prog, s.time, t_end, !opt->quiet && vfb_scene_bool(sc, "run.progress"));
   double wall0 = vfb_wall_time();
+  long steps0 = s.steps; /* a restarted run times its own steps */
   double weight = 0;
   for (int i = 0; i < s.n; i++)
     weight += s.m[i];
-  for (long k = 0; k <= n_steps; k++) {
+  for (long k = opt && opt->restart ? s.steps + 1 : 0; k <= n_steps; k++) {
     if (k > 0) {
       s.g = gravity ? vfb_gravity(&vib, s.time + s.dt) : 0.0;
       if (any_gas && k % cfd_every == 0) {
         if (coupled_gas) {
-          if ((st = vfb_dem_cfd_step(&cfd, &s, vfb_flow_u(&flow, s.time), s.g, dt_cfd))) goto fail;
+          if ((st = vfb_dem_cfd_step(&cfd, &s, inflow(&flow, umf, s.time), s.g, dt_cfd))) goto fail;
+          if (umf) vfb_dem_umf_add_dp(umf, s.time, cfd.dp_plate);
           for (int d = 0; d < 3; d += 2) {
             double e = fabs(cfd.drag_on_particles[d] + cfd.pressure_on_particles[d] -
                             cfd.drag_on_gas[d] - cfd.pressure_on_gas[d]) /
                        (weight * VFB_G0_EARTH);
-            exch_max = fmax(exch_max, e);
+            X.exch_max = fmax(X.exch_max, e);
           }
         } else {
-          if (column_gas)
-            vfb_dem_gas_column_update(&s, &gas, vfb_flow_u(&flow, s.time), s.g);
-          else {
+          if (column_gas) {
+            vfb_dem_gas_column_update(&s, &gas, inflow(&flow, umf, s.time), s.g);
+            if (umf) vfb_dem_umf_add_dp(umf, s.time, gas_dp(&gas));
+          } else {
             vfb_dem_eps_s_cells(&s, gas.nx, gas.nz, gas.dx, gas.dz, gas.eps_s);
             gas.dp_dz = -gas.rho_g * s.g;
           }
@@ -349,28 +554,29 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
       double dx = s.x[3] - s.x[0], dy = s.x[4] - s.x[1], dz = s.x[5] - s.x[2];
       double dist = sqrt(dx * dx + dy * dy + dz * dz);
       bool touching = dist < s.r[0] + s.r[1];
-      if (touching && t_on < 0) {
-        t_on = s.time;
-        n0[0] = -dx / dist;
-        n0[1] = -dy / dist;
-        n0[2] = -dz / dist;
-        vn_before = vfb_scene_num(sc, "dem.impact_speed") * n0[0]; /* approach: < 0 */
+      if (touching && X.t_on < 0) {
+        X.t_on = s.time;
+        X.n0[0] = -dx / dist;
+        X.n0[1] = -dy / dist;
+        X.n0[2] = -dz / dist;
+        X.vn_before = vfb_scene_num(sc, "dem.impact_speed") * X.n0[0]; /* approach: < 0 */
       }
-      if (!touching && t_on >= 0 && t_off < 0) {
-        t_off = s.time;
-        vn_after =
-            (s.v[0] - s.v[3]) * n0[0] + (s.v[1] - s.v[4]) * n0[1] + (s.v[2] - s.v[5]) * n0[2];
+      if (!touching && X.t_on >= 0 && X.t_off < 0) {
+        X.t_off = s.time;
+        X.vn_after =
+            (s.v[0] - s.v[3]) * X.n0[0] + (s.v[1] - s.v[4]) * X.n0[1] + (s.v[2] - s.v[5]) * X.n0[2];
       }
     }
     if (k >= avg_from && k > 0) {
       for (int w = 0; w < 4; w++)
         for (int c = 0; c < 3; c++)
-          avg.wall[w][c] += s.wall_force[w][c] * s.dt;
-      avg.time += s.dt;
+          X.avg.wall[w][c] += s.wall_force[w][c] * s.dt;
+      X.avg.time += s.dt;
     }
     if (k % stats_every == 0 && series_dat) {
       double h, eb;
       bed_stats(&s, &h, &eb);
+      if (umf) vfb_dem_umf_add_bed(umf, s.time, h, eb);
       if (k >= avg_from) {
         double fm = 0, fx = 0;
         for (int i = 0; i < s.n; i++) {
@@ -378,24 +584,28 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
           fm += fow / s.n;
           fx = fmax(fx, fow);
         }
-        avg.h_bed += h;
-        avg.eps_s += eb;
-        avg.fow_mean += fm;
-        avg.fow_max += fx;
-        avg.samples++;
+        X.avg.h_bed += h;
+        X.avg.eps_s += eb;
+        X.avg.fow_mean += fm;
+        X.avg.fow_max += fx;
+        X.avg.samples++;
       }
       fprintf(series_dat, "%.9g %.6g %.6g %.6g %.6g %.6g %.6g %.6g %.6g\n", s.time, s.g,
               vfb_dem_kinetic_energy(&s), h, s.wall_force[0][2],
               s.wall_force[1][2] + s.wall_force[2][2], weight * s.g,
-              column_gas ? gas_dp(&gas) : (coupled_gas ? cfd.dp_plate : 0.0), weight * VFB_G0_EARTH / (s.lx * s.ly));
+              column_gas ? gas_dp(&gas) : (coupled_gas ? cfd.dp_plate : 0.0),
+              weight * VFB_G0_EARTH / (s.lx * s.ly));
     }
     if (k % out_every == 0 || k == n_steps) {
       if (want_fields && (st = write_fields(&s, &fields, vfb_scene_num(sc, "grid.dx")))) goto fail;
-      if (pindex && (st = write_particles(&s, run, &pcount, pindex))) goto fail;
+      if (pindex && (st = write_particles(&s, run, &X.pcount, pindex))) goto fail;
       char extra[96];
       snprintf(extra, sizeof extra, "%d particles, KE %.3g J", s.n, vfb_dem_kinetic_energy(&s));
       vfb_progress_update(&prog, s.time, extra);
     }
+    if (k > 0 && k < n_steps && k % ck_every == 0 &&
+        (st = write_checkpoint(run, &s, &cfd, &gas, coupled_gas, column_gas, any_gas, &X, umf)))
+      goto fail;
   }
   vfb_progress_end(&prog);
   double wall = vfb_wall_time() - wall0;
@@ -403,7 +613,7 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
   vfb_run_summary_num(run, "particles", s.n);
   vfb_run_summary_num(run, "steps", (double)s.steps);
   vfb_run_summary_num(run, "step_wall_s", wall);
-  vfb_run_summary_num(run, "particle_steps_per_s", s.n * (double)s.steps / wall);
+  vfb_run_summary_num(run, "particle_steps_per_s", s.n * (double)(s.steps - steps0) / wall);
   vfb_run_summary_num(run, "threads", omp_get_max_threads());
   vfb_run_summary_num(run, "list_builds", (double)s.list_builds);
   vfb_run_summary_num(run, "dt_over_rayleigh", s.dt / t_r);
@@ -411,30 +621,30 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
   if (pair) {
     double v = vfb_scene_num(sc, "dem.impact_speed");
     vfb_run_summary_num(run, "impact_speed", v);
-    if (t_off > 0) {
-      double e = -vn_after / vn_before;
+    if (X.t_off > 0) {
+      double e = -X.vn_after / X.vn_before;
       double m = s.m[0];
-      double t_h = vfb_dem_hertz_time(0.5 * m, 0.5 * s.r[0], law.y_star, -vn_before);
+      double t_h = vfb_dem_hertz_time(0.5 * m, 0.5 * s.r[0], law.y_star, -X.vn_before);
       vfb_run_summary_num(run, "restitution_measured", e);
-      vfb_run_summary_num(run, "contact_time_s", t_off - t_on);
+      vfb_run_summary_num(run, "contact_time_s", X.t_off - X.t_on);
       vfb_run_summary_num(run, "contact_time_hertz_s", t_h);
       vfb_run_log(run, "collision at %g m/s: e = %.5f (scene %g), contact %.4g s (Hertz %.4g s)", v,
-                  e, law.restitution, t_off - t_on, t_h);
+                  e, law.restitution, X.t_off - X.t_on, t_h);
     } else {
       vfb_run_log(run, "the particles did not separate before t_end");
       vfb_run_summary_str(run, "restitution_measured", "nan");
     }
-  } else if (avg.samples > 0) {
+  } else if (X.avg.samples > 0) {
     /* window means: bed height (expansion), contact force over weight */
-    vfb_run_summary_num(run, "bed_height_mean_m", avg.h_bed / avg.samples);
-    vfb_run_summary_num(run, "eps_s_bulk_mean", avg.eps_s / avg.samples);
-    vfb_run_summary_num(run, "force_over_weight_mean", avg.fow_mean / avg.samples);
-    vfb_run_summary_num(run, "force_over_weight_max_mean", avg.fow_max / avg.samples);
+    vfb_run_summary_num(run, "bed_height_mean_m", X.avg.h_bed / X.avg.samples);
+    vfb_run_summary_num(run, "eps_s_bulk_mean", X.avg.eps_s / X.avg.samples);
+    vfb_run_summary_num(run, "force_over_weight_mean", X.avg.fow_mean / X.avg.samples);
+    vfb_run_summary_num(run, "force_over_weight_max_mean", X.avg.fow_max / X.avg.samples);
   }
-  if (!pair && avg.time > 0 && gravity && vib.amplitude == 0) {
+  if (!pair && X.avg.time > 0 && gravity && vib.amplitude == 0) {
     double w = weight * vfb_gravity(&vib, s.time);
-    double bottom = -avg.wall[0][2] / avg.time,
-           walls = -(avg.wall[1][2] + avg.wall[2][2]) / avg.time;
+    double bottom = -X.avg.wall[0][2] / X.avg.time,
+           walls = -(X.avg.wall[1][2] + X.avg.wall[2][2]) / X.avg.time;
     double h, eb;
     bed_stats(&s, &h, &eb);
     vfb_run_summary_num(run, "weight_N", w);
@@ -451,8 +661,38 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
   }
   if (coupled_gas) {
     vfb_run_summary_num(run, "gas_steps", cfd.steps);
-    vfb_run_summary_num(run, "exchange_imbalance_max", exch_max);
+    vfb_run_summary_num(run, "exchange_imbalance_max", X.exch_max);
     vfb_run_summary_num(run, "dp_plate_last_Pa", cfd.dp_plate);
+  }
+  /* the last state, so that a run can be extended with --restart */
+  if ((st = write_checkpoint(run, &s, &cfd, &gas, coupled_gas, column_gas, any_gas, &X, umf)))
+    goto fail;
+  if (umf) {
+    vfb_umf_params up;
+    vfb_umf_from_scene(sc, &up);
+    double w_area = weight * VFB_G0_EARTH / (s.lx * s.ly);
+    double h_grid = coupled_gas ? cfd.g.nz * cfd.g.h : gas.nz * gas.dz;
+    st = vfb_dem_umf_finish(umf, &up, w_area, gas.rho_g * VFB_G0_EARTH * h_grid, flow.u_mf,
+                            vfb_run_dir(run));
+    if (st) goto fail;
+    vfb_run_summary_num(run, "u_mf", umf->u_mf);
+    vfb_run_summary_num(run, "u_mf_wen_yu", umf->u_mf_wen_yu);
+    vfb_run_summary_num(run, "u_mf_ergun_at_packing", umf->u_mf_ergun);
+    vfb_run_summary_num(run, "eps_s_packed", umf->eps_packed);
+    vfb_run_summary_num(run, "dp_plateau_over_weight", umf->plateau);
+    vfb_run_summary_num(run, "umf_fixed_bed_steps", umf->fixed_steps);
+    vfb_run_log(run,
+                "U_mf = %.4g m/s from the knee (plateau dp/W = %.4f, %d fixed-bed steps); "
+                "Wen-Yu %.4g m/s, Ergun at the measured eps_s = %.3f: %.4g m/s",
+                umf->u_mf, umf->plateau, umf->fixed_steps, umf->u_mf_wen_yu, umf->eps_packed,
+                umf->u_mf_ergun);
+    if (!isfinite(umf->u_mf))
+      vfb_run_log(run, "no knee found: no step fell below the plateau; hint: a lower "
+                       "dem.umf_u_end_over_umf or longer steps (run.t_end)");
+    if (vfb_gnuplot_available() && vfb_gnuplot(vfb_run_dir(run), "umf.gp"))
+      vfb_run_log(run, "gnuplot failed on umf.gp (umf.dat is written)");
+    vfb_dem_umf_free(umf);
+    umf = NULL;
   }
   vfb_run_path(run, "particles.csv", path, sizeof path);
   st = vfb_dem_write_csv(&s, path);
@@ -469,6 +709,7 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
 
 fail:
   vfb_progress_end(&prog);
+  if (umf) vfb_dem_umf_free(umf);
   if (series_dat) fclose(series_dat);
   if (fields.index) vfb_series_close(&fields);
   if (pindex) fclose(pindex);
@@ -495,4 +736,3 @@ static void dem_check(const vfb_scene *sc, FILE *out) {
 }
 
 const vfb_stage vfb_stage_dem = {"dem", dem_run, dem_check};
-
