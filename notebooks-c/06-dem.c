@@ -15,15 +15,20 @@ In this lesson we (1) collide two beads and see the contact law at work,
 a small slab and weigh it on its walls. Fig. S3 itself takes minutes and is
 made by `make figures-dem-figS3`.
 */
+#include "analysis/bubbles.h"
 #include "closures/closures.h"
 #include "core/constants.h"
 #include "core/output.h"
+#include "core/run.h"
+#include "core/scene.h"
+#include "core/stage.h"
 #include "core/status.h"
 #include "dem/dem.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 static int failures = 0;
 static void check(int ok, const char *what) {
@@ -79,6 +84,61 @@ static void collide(double e, double v, double dt, double *e_out, double *t_out,
   }
   *e_out = (s.v[3] - s.v[0]) / v;
   vfb_dem_free(&s);
+}
+
+/* Run a scene of the repository (with --set style overrides) into out_dir,
+ * as `vfb run` does; returns the stage's status. */
+static int run_scene(const char *scene, const char *const *sets, int nset, const char *out_dir) {
+  vfb_scene *sc = NULL;
+  if (vfb_scene_load(scene, sets, nset, &sc)) return 1;
+  vfb_run *run = NULL;
+  if (vfb_run_open(out_dir, sc, &run)) {
+    vfb_scene_free(sc);
+    return 1;
+  }
+  vfb_run_set_quiet(run, 1);
+  vfb_run_options ro = {NULL, 1};
+  const vfb_stage *stage = vfb_stage_find(vfb_scene_str(sc, "run.stage"));
+  int st = stage ? stage->run(sc, run, &ro) : 1;
+  if (st) vfb_run_fail(run, vfb_last_error());
+  vfb_run_close(run);
+  vfb_scene_free(sc);
+  return st;
+}
+
+/* The eps_s field of a run's last snapshot as "x z eps_s" rows (gnuplot
+ * `with image`), in mm; returns its time (NAN when unreadable). */
+static double last_eps_map(const char *run_dir, const char *out) {
+  char path[512], line[256], file[128] = "", name[128];
+  double t = NAN, tt;
+  snprintf(path, sizeof path, "%s/fields/index.txt", run_dir);
+  FILE *f = fopen(path, "r");
+  if (!f) return NAN;
+  while (fgets(line, sizeof line, f))
+    if (line[0] != '#' && sscanf(line, "%127s %lf", name, &tt) == 2) {
+      snprintf(file, sizeof file, "%s", name);
+      t = tt;
+    }
+  fclose(f);
+  snprintf(path, sizeof path, "%s/fields/%s", run_dir, file);
+  vfb_field2d fld;
+  if (!file[0] || vfb_vtk_read(path, &fld)) return NAN;
+  int k = vfb_field_index(&fld, "eps_s");
+  FILE *o = fopen(out, "w");
+  if (k < 0 || !o) {
+    if (o) fclose(o);
+    vfb_vtk_free(&fld);
+    return NAN;
+  }
+  for (int j = 0; j < fld.nz; j++) {
+    for (int i = 0; i < fld.nx; i++)
+      fprintf(o, "%.4g %.4g %.4g\n", (i + 0.5) * fld.dx * 1e3, (j + 0.5) * fld.dz * 1e3,
+              fld.data[k][(size_t)j * fld.nx + i]);
+    fprintf(o, "\n");
+  }
+  fclose(o);
+  vfb_vtk_free(&fld);
+  return t;
 }
 
 int main(void) {
@@ -158,8 +218,8 @@ int main(void) {
   $$\mathbf F_d = \frac{\beta V_p}{\varepsilon_s}(\mathbf u_g - \mathbf v_p),\qquad
     \mathbf F_p = -V_p\nabla p.$$
   A lone bead falling in still air must reach the terminal velocity of the
-  drag law. (The full coupling to the tfm2d gas solver is not done; vfb's
-  `dem.gas = column` carries the flux straight up each column.) */
+  drag law. (In a bed, `dem.gas = coupled` solves the gas on the tfm2d grid
+  with the particles' drag returned to it: CFD-DEM; see src/dem/README.md.) */
   {
     vfb_dem s;
     double lx = 1e-3, ly = 2e-3, eps = 0;
@@ -217,18 +277,99 @@ int main(void) {
     vfb_dem_free(&s);
   }
 
-  /** ## 5. Fig. S3 and the DEM beside the two-fluid model
+  /** ## 5. Fig. S3
 
   `models/dem/figS3.scene` vibrates a 10,000-bead slab at f = 5 Hz, A = 8 mm
-  with U = 1.39 U_mf, and `vfb dem-figure` draws the beads coloured by the
-  sum of their contact forces over their weight at eight phases of two
-  cycles: the force chains that carry the bed light up while the plate
-  pushes it and fade when the bed is thrown up. Its run folder has eps_s
-  fields on the 1 mm grid in the same format as tfm2d's, so
-  `vfb analyze runs/figS3` computes the same bubble statistics for both.
-  What this compact DEM cannot show yet is the bubbling itself: with the
-  column stand-in the gas cannot go around a dense region, so it lifts the
-  bed as a whole, where the coupled CFD-DEM of the paper forms bubbles.
+  with U = 1.39 U_mf, the gas coupled (CFD-DEM on the tfm2d gas solver, 1 mm
+  cells), and `vfb dem-figure` draws the beads coloured by the sum of their
+  contact forces over their weight at eight phases of two cycles
+  (`make figures-dem-figS3`, figures/figS3.png): the force chains that carry
+  the bed light up while the plate pushes it and fade when the bed is thrown
+  up.
+
+  ## 6. The DEM beside the two-fluid model, on the same bed
+
+  Both stages write $\varepsilon_s$ snapshots in the same format
+  (`fields/NNNNN.vtk`; the DEM by the cell-volume method on `grid.dx`
+  cells), so `vfb analyze` measures both the same way. We run the same bed
+  twice: the figS3 slab (8 mm wide, 7 mm of beads, 1 mm cells, f = 5 Hz,
+  A = 8 mm, U = 1.39 U_mf of Wen-Yu) as 10,000 beads and as the two-fluid
+  model with the proposed frictional closure, for 50 ms of settling and one
+  vibration cycle (about 1.5 min for the DEM on two cores). Under `make
+  test` both shrink to a 2 mm wide slab and 12 ms (a few seconds). */
+  {
+    const char *w = quick ? "domain.width=0.002" : "domain.width=0.008";
+    const char *n = quick ? "dem.particles=2500" : "dem.particles=10000";
+    const char *t = quick ? "run.t_end=0.012" : "run.t_end=0.25";
+    const char *oi = quick ? "output.interval=0.004" : "output.interval=0.01";
+    const char *dem_sets[] = {w, n, t, oi, "dem.particle_snapshots=false"};
+    const char *tfm_sets[] = {w, t, oi, "domain.height=0.03", "bed.height=0.007",
+                              "grid.dx=1e-3", "vibration.amplitude=8e-3", "flow.u_over_umf=1.39",
+                              "flow.u_mf_model=wen_yu"};
+    check(run_scene(VFB_ROOT "/models/dem/figS3.scene", dem_sets, 5, "dem-bed") == 0,
+          "DEM run of the bed");
+    check(run_scene(VFB_ROOT "/models/tfm2d/figS5-proposed.scene", tfm_sets, 9, "tfm2d-bed") == 0,
+          "two-fluid run of the same bed");
+    double t_dem = last_eps_map("dem-bed", "eps-dem.dat");
+    double t_tfm = last_eps_map("tfm2d-bed", "eps-tfm2d.dat");
+    check(isfinite(t_dem) && isfinite(t_tfm), "eps_s maps of both runs");
+    FILE *g = fopen("eps-maps.gp", "w");
+    fprintf(g, "set terminal pngcairo size 900,560 font 'sans,11'\nset output 'eps-maps.png'\n"
+               "set multiplot layout 1,2\nset cbrange [0:0.65]\nset palette defined "
+               "(0 'white', 0.3 '#9ecae1', 0.65 '#08306b')\nset size ratio -1\n"
+               "set xlabel 'x (mm)'\nset ylabel 'z (mm)'\nset yrange [0:15]\n"
+               "set title 'DEM (cell-volume eps_s), t = %.3g s'\n"
+               "plot 'eps-dem.dat' with image notitle\n"
+               "set title 'two-fluid (proposed), t = %.3g s'\n"
+               "plot 'eps-tfm2d.dat' with image notitle\nunset multiplot\n",
+            t_dem, t_tfm);
+    fclose(g);
+    if (vfb_gnuplot_available()) check(vfb_gnuplot(".", "eps-maps.gp") == 0, "eps-maps.png");
+    /* bubble statistics of both, as `vfb analyze RUN --from 0.05 --out DIR` */
+    const char *from = quick ? "0" : "0.05";
+    const char *runs[2] = {"dem-bed", "tfm2d-bed"}, *outs[2] = {"dem-bubbles", "tfm2d-bubbles"};
+    printf("\nbubble statistics (vfb analyze, default definitions, from t = %s s):\n", from);
+    printf("%10s %10s %8s %8s %9s %9s\n", "model", "frames", "count", "D_b mm", "u_b m/s",
+           "eps_s max");
+    for (int k = 0; k < 2; k++) {
+      char *args[] = {"analyze", (char *)runs[k], "--from", (char *)from, "--out", (char *)outs[k],
+                      "--no-figure", NULL};
+      check(vfb_analysis_commands[0].main(7, args) == 0, "vfb analyze");
+      char path[128], v[4][32];
+      const char *keys[4] = {"frames", "bubbles_per_frame", "d_b_mm", "u_b_m_s"};
+      snprintf(path, sizeof path, "%s/summary.txt", outs[k]);
+      for (int j = 0; j < 4; j++)
+        if (vfb_summary_read(path, keys[j], v[j], sizeof v[j])) snprintf(v[j], sizeof v[j], "-");
+      char ms[32] = "-";
+      snprintf(path, sizeof path, "%s/summary.txt", runs[k]);
+      vfb_summary_read(path, k ? "max_eps_s" : "eps_s_bulk_mean", ms, sizeof ms);
+      printf("%10s %10.6s %8.5s %8.5s %9.5s %9.6s\n", k ? "two-fluid" : "DEM", v[0], v[1], v[2],
+             v[3], ms);
+    }
+  }
+
+  /** ![eps_s of the same bed, DEM (left) and two-fluid (right), at the end
+  of the run](06-dem/eps-maps.png)
+
+  What to look for. The DEM bed is grainy: a 1 mm cell of a 2 mm deep slab
+  holds only ~60 beads, so the cell-volume $\varepsilon_s$ jumps by a bead's
+  share (~1.7 %) and the surface is ragged; the two-fluid bed is smooth. The
+  DEM bed is also looser (it packs at ~0.56-0.58 between walls 8 beads apart,
+  against the continuum's cap of 0.63), which is why its U_mf is higher than
+  Wen-Yu's: `vfb run models/dem/umf.scene` measures it by decreasing U as the
+  paper did (about 6 cm/s against Wen-Yu's 4.6; Ergun at the DEM's packing
+  gives 7.4). At U = 1.39 U_mf of Wen-Yu the DEM bed is therefore barely
+  fluidized while the two-fluid bed is, and neither shows bubbles in a slab
+  this narrow (33 beads, 8 cells): the bubble table above is the method,
+  not a result. To compare bubbles, widen both (`domain.width = 0.04`, a
+  50,000-bead DEM: about 10 min a cycle on two cores) and run several cycles.
+
+  ## Exercises
+  1. Run `models/dem/umf.scene` with `--set dem.umf_levels=20` and compare
+     the knee with Ergun at the packing the run reports.
+  2. Set U to 1.39 of the *measured* DEM U_mf (`flow.u_mf_model = value`,
+     `flow.u_mf_value = 0.06`) and run section 6 again: does the DEM bed
+     bubble now?
   */
   printf("\n%d check(s) failed\n", failures);
   return failures ? 1 : 0;
