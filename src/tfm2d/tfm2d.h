@@ -139,6 +139,8 @@ typedef struct {
   double *buf_f, *buf_x;   /* packed rhs / solution */
   double *buf_f2, *buf_x2; /* the second pair (the z-momentum predictor, solved beside x) */
   double *row_scratch;     /* 3 per row: per-row reductions in a fixed order */
+  double *p_prev, *p_start; /* p of the step before the last (state: checkpointed) and at this try's start */
+  double dt_prev;           /* dt of the last accepted step (0 before the first) */
   double t, dt;
   long steps, rejected;
   long mg_iterations;     /* CG iterations of the last step (all solves) */
