@@ -29,7 +29,15 @@ vfb_friction_out vfb_friction_critical_state(const vfb_friction_params *p, doubl
   vfb_friction_out o = {0};
   o.p_c = p_c;
   if (!(p_c > 0)) return o;
-  double sin_phi = sin(p->phi);
+  /* sin(phi) and the two caps (n / (n - 1))^(n - 1) depend on the constants
+     only: remembered per thread for the last constants seen (the same
+     numbers as computing them each call, at a fraction of the cost) */
+  static _Thread_local double memo_phi = NAN, memo_sin_phi, memo_n = NAN, memo_cap;
+  if (p->phi != memo_phi) {
+    memo_phi = p->phi;
+    memo_sin_phi = sin(p->phi);
+  }
+  double sin_phi = memo_sin_phi;
   double zeta = sqrt(fmax(st->sds, 0.0) + fmax(st->theta, 0.0) / (p->d_p * p->d_p));
   if (zeta < p->zeta_min) zeta = p->zeta_min;
   double div = st->div_u_s;
@@ -42,7 +50,11 @@ vfb_friction_out vfb_friction_critical_state(const vfb_friction_params *p, doubl
   } else {
     x = 1.0 - div / (n * M_SQRT2 * sin_phi * zeta);
     if (x < 0) return o; /* strong dilation: no frictional stress */
-    double cap = pow(n / (n - 1.0), n - 1.0);
+    if (n != memo_n) {
+      memo_n = n;
+      memo_cap = pow(n / (n - 1.0), n - 1.0);
+    }
+    double cap = memo_cap;
     ratio = pow(x, n - 1.0);
     if (ratio > cap) {
       ratio = cap;
