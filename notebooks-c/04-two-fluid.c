@@ -33,10 +33,15 @@ $g(t) = 9.81 + (2\pi f)^2A\sin 2\pi f t$ of the plate frame.
 5. the **pressure equation** $\nabla\cdot(\varepsilon_s\mathbf u_s + \varepsilon_g\mathbf u_g) = 0$ (multigrid);
 6. the conservative, TVD-bounded update of $\varepsilon_s$.
 
-Why implicit? The drag relaxation time $\rho_s\varepsilon_s/\beta \approx 2500\cdot0.6/4\cdot10^4 \approx 4\cdot10^{-2}$ s
-at 0.55 is short, and near packing it is far below $\Delta t$ in the
-frictional stiffness: Schaeffer's $10^{24}(\varepsilon_s-0.63)^{10}$ changes by
-a bed weight when $\varepsilon_s$ changes by $10^{-4}$.
+Why implicit? Three time scales are far below the step $\Delta t = 10^{-4}$ s
+(1 mm cells):
+- the **gas** drag relaxation time $\rho_g\varepsilon_g/\beta$, about
+  $10^{-5}$ s in the bed (the solids' own, $\rho_s\varepsilon_s/\beta$, is
+  some 0.01 s; it is the light gas that is stiff), computed below;
+- the frictional stiffness: Schaeffer's $10^{24}(\varepsilon_s-0.63)^{10}$
+  changes by a bed weight when $\varepsilon_s$ changes by $10^{-4}$;
+- the viscous time $\Delta x^2\rho_s\varepsilon_s/\mu_s$ with frictional
+  viscosities of 100 Pa s: some $10^{-5}$ s at 1 mm.
 */
 #include "core/output.h"
 #include "core/scene.h"
@@ -87,42 +92,89 @@ static void settle(const char *label, const char *sets, double t_end) {
   vfb_tfm2d_free(S);
 }
 
-/** ## Fig. S5 at classroom resolution
-The three models on the 50 × 40 grid; eight snapshots over two vibration
-cycles after the flow has developed, one colour scale.
+/** ## Experiment 2: why the drag must be implicit
+One face of the bed at $\varepsilon_s = 0.55$, both phases at rest, and the
+gas pushed by the pressure gradient that carries the bed: with the drag
+explicit (each phase sees the other's old velocity), the gas velocity is
+multiplied by $1 - \Delta t/\tau_g$ each step, and $\Delta t/\tau_g \gg 2$.
+With the 2 × 2 system of both phases solved per face (partial elimination, as
+the solver does), any $\Delta t$ gives the steady slip of the drag law.
 */
-static void figure_s5(double t0, double t_end) {
+static void drag_stiffness(void) {
+  vfb_scene *sc = NULL;
+  if (vfb_scene_load(VFB_ROOT "/models/tfm2d/settled.scene", NULL, 0, &sc)) exit(2);
+  vfb_tfm2d_params P;
+  if (vfb_tfm2d_params_from_scene(sc, &P)) exit(2);
+  vfb_scene_free(sc);
+  double es = 0.55, eg = 1 - es, U = 0.05;
+  double beta = vfb_drag_beta(P.drag, &P.dragp, eg, U / eg);
+  double tau_g = P.rho_g * eg / beta, tau_s = P.rho_s * es / beta;
+  printf("drag at eps_s = %.2f, slip %.3f m/s: beta = %.3g kg/(m^3 s), tau_g = %.2e s, tau_s = %.2e s\n",
+         es, U / eg, beta, tau_g, tau_s);
+  /* the bed carried by the gas (u_s = 0 steady, drag held at this beta):
+     -dp/dz = (eps_s rho_s + eps_g rho_g) g, and the gas slip that carries the
+     solids' buoyant weight, eps_g eps_s (rho_s - rho_g) g / beta */
+  double g0 = 9.81, dpdz = -(es * P.rho_s + eg * P.rho_g) * g0;
+  double slip = eg * es * (P.rho_s - P.rho_g) * g0 / beta, dt = 1e-4;
+  double ug_e = slip, us_e = 0, ug_i = slip, us_i = 0; /* start exactly at the steady state */
+  ug_e *= 1.001;                                      /* and a 0.1 % perturbation of the gas */
+  ug_i *= 1.001;
+  for (int n = 1; n <= 20; n++) {
+    /* explicit drag: each phase sees the other's old velocity */
+    double ag = (-eg * dpdz - eg * P.rho_g * g0 - beta * (ug_e - us_e)) / (P.rho_g * eg);
+    double as = (-es * dpdz - es * P.rho_s * g0 + beta * (ug_e - us_e)) / (P.rho_s * es);
+    ug_e += dt * ag;
+    us_e += dt * as;
+    /* implicit drag: the 2 x 2 system of the face */
+    double a_g = P.rho_g * eg / dt, a_s = P.rho_s * es / dt;
+    double bg = a_g * ug_i - eg * dpdz - eg * P.rho_g * g0, bs = a_s * us_i - es * dpdz - es * P.rho_s * g0;
+    double A11 = a_s + beta, A22 = a_g + beta, det = A11 * A22 - beta * beta;
+    double us_new = (A22 * bs + beta * bg) / det, ug_new = (beta * bs + A11 * bg) / det;
+    us_i = us_new;
+    ug_i = ug_new;
+    if (n == 1 || n == 5 || n == 20)
+      printf("  step %2d (dt = 1e-4 s): explicit u_g = %10.3g m/s, u_s = %10.3g m/s | implicit u_g = %.5f m/s, "
+             "u_s = %.2e m/s (steady: %.5f, 0)\n", n, ug_e, us_e, ug_i, us_i, slip);
+  }
+}
+
+/** ## Figs. S5 and S6 at classroom resolution
+The three models on the 50 × 40 grid; eight snapshots over two cycles of the
+vibration (S5) or of the gas pulsation (S6), one colour scale.
+*/
+static void figure(const char *name, const char *forcing, double t0, double t_end) {
   const char *models[3] = {"schaeffer", "srivastava", "proposed"};
-  FILE *g = fopen("figS5.gp", "w");
+  char gp[64];
+  snprintf(gp, sizeof gp, "%s.gp", name);
+  FILE *g = fopen(gp, "w");
   if (!g) return;
-  fprintf(g, "set terminal pngcairo size 1600,620 font ',10'\nset output 'figS5.png'\n"
-             "set multiplot layout 3,8 title 'Fig. S5 at 4 mm (vfb tfm2d)'\nset cbrange [0:0.65]\n"
-             "set palette defined (0 'white', 0.3 '#9ecae1', 0.5 '#3182bd', 0.65 '#08306b')\n"
+  fprintf(g, "set terminal pngcairo size 1600,620 font ',10'\nset output '%s.png'\n"
+             "set multiplot layout 3,8 title '%s at 4 mm (vfb tfm2d)'\nset cbrange [0:0.65]\n", name, name);
+  fprintf(g, "set palette defined (0 'white', 0.3 '#9ecae1', 0.5 '#3182bd', 0.65 '#08306b')\n"
              "unset xtics\nunset ytics\nunset colorbox\nset size ratio 0.8\n");
   for (int m = 0; m < 3; m++) {
-    char sets[256];
-    snprintf(sets, sizeof sets, "friction.model=%s;grid.dx=0.004;domain.width=0.2;flow.u_over_umf=1.37;"
-                                "vibration.amplitude=4.5e-3", models[m]);
+    char sets[512];
+    snprintf(sets, sizeof sets, "friction.model=%s;grid.dx=0.004;domain.width=0.2;%s", models[m], forcing);
     vfb_tfm2d *S = make(sets);
     for (int c = 0; c < 8; c++) {
       double t = t0 + c * 0.05;
       if (t > t_end || vfb_tfm2d_advance(S, t)) break;
-      char name[64];
-      snprintf(name, sizeof name, "s5-%d-%d.dat", m, c);
-      FILE *o = fopen(name, "w");
+      char dat[64];
+      snprintf(dat, sizeof dat, "%s-%d-%d.dat", name, m, c);
+      FILE *o = fopen(dat, "w");
       for (int j = 0; o && j < S->P.nz; j++) {
         for (int i = 0; i < S->P.nx; i++)
           fprintf(o, "%d %d %.4f\n", i, j, S->eps[vfb_grid2d_at(&S->g, i, j)]);
         fputc('\n', o);
       }
       if (o) fclose(o);
-      fprintf(g, "set title '%s %d/4 T'\nplot '%s' using 1:2:3 with image notitle\n", models[m], c, name);
+      fprintf(g, "set title '%s %d/4 T'\nplot '%s' using 1:2:3 with image notitle\n", models[m], c, dat);
     }
     vfb_tfm2d_free(S);
   }
   fprintf(g, "unset multiplot\n");
   fclose(g);
-  if (vfb_gnuplot_available()) vfb_gnuplot(".", "figS5.gp");
+  if (vfb_gnuplot_available()) vfb_gnuplot(".", gp);
 }
 
 int main(void) {
@@ -142,11 +194,22 @@ int main(void) {
   /** With the solids viscous stress explicit (frictional viscosities reach
   the 100 Pa s cap; the explicit limit at 4 mm is dt < dx^2 rho eps/(8 mu),
   about 3e-5 s, ten times below the step used) the bed does not settle
-  either; run for 0.6 s it cuts dt to its minimum and stops at 0.39 s with
-  the cell, the variable and a hint (measured): */
+  either: it cuts dt to its minimum and stops with the time, the cell, the
+  variable and a hint: */
   snprintf(sets, sizeof sets, "%s;tfm2d.implicit_viscous=false;tfm2d.dt_min=1e-6", narrow);
   settle("explicit viscous", sets, quick ? 0.3 : 0.6);
-  if (!quick) figure_s5(1.6, 2.0);
+  drag_stiffness();
+  /** In the figures the flow has developed for 1.6 s (`make figures` draws
+  them after 4.6 s from runs of the scene files); the scene's measured U_mf
+  (`flow.u_mf_model = auto`) sets U. Fig. S5: vibration at 5 Hz, 4.5 mm,
+  U = 1.37 U_mf; Fig. S6: no vibration, the gas pulsed at 5 Hz,
+  U = (1.54 - 1.25 sin 2 pi f t) U_mf. */
+  if (!quick) {
+    figure("figS5", "flow.u_mf_model=auto;flow.u_over_umf=1.37;vibration.frequency=5;vibration.amplitude=4.5e-3",
+           1.6, 2.0);
+    figure("figS6", "flow.u_mf_model=auto;flow.mode=pulsed;flow.u_over_umf=1.54;flow.u_amp_over_umf=1.25;"
+                    "flow.frequency=5", 1.6, 2.0);
+  }
   /** ## Exercises
   1. Change the vibration amplitude (`vibration.amplitude`, Γ = (2πf)²A/g) and
      the frequency: when do the layers of voids appear, and how fast do they
