@@ -10,9 +10,12 @@
 #include <gsl/gsl_rng.h>
 #include <math.h>
 
-/* loops smaller than this run on one thread (the fork costs more) */
+/* loops over fewer cells than this run on one thread (the fork costs more);
+   the physics loops do some 100 flops per cell, so they pay from about a
+   thousand cells on (the multigrid's sweeps, a few flops per cell, only from
+   20,000: multigrid.c) */
 #ifndef VFB_OMP_MIN_WORK
-#define VFB_OMP_MIN_WORK 20000
+#define VFB_OMP_MIN_WORK 1024
 #endif
 #include <stdlib.h>
 #include <string.h>
