@@ -68,6 +68,19 @@ static void level_free(mg_level *L) {
   free(L->zero_row);
 }
 
+/* The aggregation factor of a dimension of n cells: 2 while n is even (and
+ * at least 4), else 3 or 5 where they divide it (so that 200 x 160 and
+ * 50 x 40 grids do not stop at an odd 25 x 5 level with a banded Cholesky of
+ * bandwidth 25: measured 7 % of a 4 mm run), else 1. */
+static int coarsening_factor(int n) {
+  if (n % 2 == 0 && n >= 4) return 2;
+#ifndef MG_ODD_FACTORS_OFF
+  if (n % 3 == 0 && n >= 6) return 3;
+  if (n % 5 == 0 && n >= 10) return 5;
+#endif
+  return 1;
+}
+
 vfb_mg *vfb_mg_create(int nx, int nz) {
   if (nx < 1 || nz < 1) return NULL;
   vfb_mg *mg = calloc(1, sizeof *mg);
@@ -82,7 +95,7 @@ vfb_mg *vfb_mg_create(int nx, int nz) {
     }
     mg->nlev++;
     /* halve each even dimension (semi-coarsening when the other is odd) */
-    int rx = (cx % 2 == 0 && cx >= 4) ? 2 : 1, rz = (cz % 2 == 0 && cz >= 4) ? 2 : 1;
+    int rx = coarsening_factor(cx), rz = coarsening_factor(cz);
     if (mg->nlev == MG_MAX_LEVELS || (rx == 1 && rz == 1) || cx * cz <= MG_COARSEST_CELLS) break;
     mg->lev[mg->nlev - 1].rx = rx;
     mg->lev[mg->nlev - 1].rz = rz;
