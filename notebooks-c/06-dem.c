@@ -295,7 +295,8 @@ int main(void) {
   twice: the figS3 slab (8 mm wide, 7 mm of beads, 1 mm cells, f = 5 Hz,
   A = 8 mm, U = 1.39 U_mf of Wen-Yu) as 10,000 beads and as the two-fluid
   model with the proposed frictional closure, for 50 ms of settling and one
-  vibration cycle (about 1.5 min for the DEM on two cores). Under `make
+  vibration cycle (1.25e9 particle-steps: 2 min of CPU on one core, about
+  1.5 min on two idle cores; the two-fluid run takes seconds). Under `make
   test` both shrink to a 2 mm wide slab and 12 ms (a few seconds). */
   {
     const char *w = quick ? "domain.width=0.002" : "domain.width=0.008";
@@ -351,7 +352,9 @@ int main(void) {
   /** ![eps_s of the same bed, DEM (left) and two-fluid (right), at the end
   of the run](06-dem/eps-maps.png)
 
-  What to look for. The DEM bed is grainy: a 1 mm cell of a 2 mm deep slab
+  What to look for (full mode, t = 0.25 s): the two-fluid bed has expanded
+  to ~9 mm with a loose, cellular interior, while the DEM bed sits at ~7 mm,
+  packed. The DEM bed is grainy: a 1 mm cell of a 2 mm deep slab
   holds only ~60 beads, so the cell-volume $\varepsilon_s$ jumps by a bead's
   share (~1.7 %) and the surface is ragged; the two-fluid bed is smooth. The
   DEM bed is also looser (it packs at ~0.56-0.58 between walls 8 beads apart,
