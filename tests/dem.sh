@@ -83,6 +83,19 @@ for k in support_over_weight eps_s_bulk_mean force_over_weight_max_mean; do
 done
 expect_exit 2 "restart from a folder without a checkpoint" $VFB run $S/settle.scene --restart "$TMP/nock" --quiet
 
+# -- classroom 2D mode (dem.plane): 300 beads poured in one layer stay in
+# the plane to the bit (nothing pushes them out), the side walls carry
+# nothing, and the floor carries the weight (2 %: 100 ms, still settling)
+expect_exit 0 "plane (2D) pour" $VFB run $S/settle.scene --out "$TMP/plane" --quiet --set dem.plane=true \
+  --set dem.particles=300 --set domain.width=0.005 --set run.t_end=0.1 --set dem.threads=1 --set dem.average_window=0.01
+awk -F, 'BEGIN{m=0} NR>2{dy=$2-0.001; if (dy<0) dy=-dy; v=$5; if (v<0) v=-v; if (dy+v>m) m=dy+v} END{exit !(m == 0)}' \
+  "$TMP/plane/particles.csv" && ok "plane: y = depth/2 and v_y = 0 exactly" || bad "plane" "beads left the plane"
+ws=$(summary_value "$TMP/plane/summary.txt" wall_share); so=$(summary_value "$TMP/plane/summary.txt" support_over_weight)
+[ "$ws" = 0 ] && ok "plane: side walls carry nothing" || bad "plane walls" "$ws"
+awk -v a="$so" 'BEGIN{exit !(a > 0.98 && a < 1.02)}' && ok "plane: floor carries the weight ($so)" || bad "plane support" "$so"
+expect_exit 2 "plane with gas" $VFB run $S/settle.scene --out "$TMP/bad0" --set dem.plane=true --set dem.gas=column
+expect_stderr "dem.plane|2D \\(plane\\) mode .* allowed: dem.gas = none" "plane-gas message"
+
 # -- bad scenes: exit 2, one line naming FILE:LINE, nothing written
 expect_exit 2 "dt too large vs Rayleigh" $VFB run $S/settle.scene --out "$TMP/bad1" --set dem.dt=1e-5
 expect_stderr "--set:1: dt = 1e-05 s is .* Rayleigh time .* allowed: dt <=" "dt message"

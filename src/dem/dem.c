@@ -837,6 +837,7 @@ int vfb_dem_insert_random(vfb_dem *s, int n, double d, double d_spread, double z
     double ri = 0.5 * di;
     double p[3] = {s->lx * gsl_rng_uniform(rng), ri + (s->ly - di) * gsl_rng_uniform(rng),
                    z0 + ri + (z1 - z0 - di) * gsl_rng_uniform(rng)};
+    if (s->plane) p[1] = 0.5 * s->ly; /* one layer */
     if (s->top_wall && p[2] + ri > s->lz) continue;
     int ix = (int)(p[0] / cx), iy = (int)(p[1] / cy), iz = (int)((p[2] - z0) / cz);
     ix = ix >= gx ? gx - 1 : ix;
@@ -878,7 +879,7 @@ int vfb_dem_insert_lattice(vfb_dem *s, int n, double d, double d_spread, unsigne
   if (!rng) return 0;
   gsl_rng_set(rng, seed);
   double a = d * (1.0 + d_spread) * (1.0 + gap);
-  int nx = (int)floor(s->lx / a), ny = (int)floor(s->ly / a);
+  int nx = (int)floor(s->lx / a), ny = s->plane ? 1 : (int)floor(s->ly / a);
   if (nx < 1) nx = 1;
   if (ny < 1) ny = 1;
   double ax = s->lx / nx, ay = s->ly / ny;
@@ -890,6 +891,7 @@ int vfb_dem_insert_lattice(vfb_dem *s, int n, double d, double d_spread, unsigne
         double di = d * (1.0 + d_spread * (2.0 * gsl_rng_uniform(rng) - 1.0));
         double p[3] = {(i + 0.5) * ax + jitter * (2 * gsl_rng_uniform(rng) - 1),
                        (j + 0.5) * ay + jitter * (2 * gsl_rng_uniform(rng) - 1), (k + 0.5) * a};
+        if (s->plane) p[1] = 0.5 * s->ly; /* one layer (the jitter drawn all the same) */
         double v0[3] = {0, 0, 0};
         if (s->top_wall && p[2] + 0.5 * a > s->lz) {
           k = INT_MAX - 1;

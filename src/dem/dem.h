@@ -143,6 +143,8 @@ typedef struct {
   /* domain */
   double lx, ly, lz; /* [m]; lz is the lid height when top_wall */
   bool top_wall;
+  bool plane; /* classroom 2D mode: one layer at y = ly/2 moving in x-z (discs' motion;
+                 the insertions place the beads so; eps_s is then an area fraction) */
   /* driving */
   double g;    /* gravity magnitude now [m/s^2] */
   double tilt; /* tilt of gravity in the x-z plane [rad] */

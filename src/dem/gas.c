@@ -33,7 +33,9 @@ void vfb_dem_eps_s_cells(const vfb_dem *s, int nx, int nz, double dx, double dz,
     cx = cx < 0 ? 0 : (cx >= nx ? nx - 1 : cx);
     cz = cz < 0 ? 0 : (cz >= nz ? nz - 1 : cz);
     double r = s->r[i];
-    eps_s[cz * nx + cx] += 4.0 / 3.0 * M_PI * r * r * r / cell_volume;
+    /* plane mode: the area fraction of the discs in the x-z plane */
+    eps_s[cz * nx + cx] +=
+        s->plane ? M_PI * r * r / (dx * dz) : 4.0 / 3.0 * M_PI * r * r * r / cell_volume;
   }
 }
 

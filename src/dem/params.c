@@ -63,6 +63,10 @@ static const vfb_param_def dem_defs[] = {
      "part of the run"},
     {"dem", "particle_snapshots", VFB_P_BOOL, "true", 0, 0, 0, NULL, "-",
      "write particles/NNNNN.vtk (polydata) every output.interval"},
+    {"dem", "plane", VFB_P_BOOL, "false", 0, 0, 0, NULL, "-",
+     "classroom 2D mode: one layer of beads at y = depth/2 moving in the x-z plane (as discs "
+     "do; exact: nothing pushes them out of the plane), no side-wall contacts; eps_s is the area "
+     "fraction; needs gas = none"},
     {"dem", "protocol", VFB_P_CHOICE, "run", 0, 0, 0, "run|umf", "-",
      "run: drive the bed as the scene says; umf: measure U_mf as the paper did, lowering U in "
      "dem.umf_levels steps over run.t_end from fluidized and watching the plate pressure drop "
@@ -121,6 +125,11 @@ static int check_dt(const vfb_scene *sc, double d_min, const char *what) {
 
 static int dem_validate(const vfb_scene *sc) {
   if (!vfb_scene_is(sc, "run.stage", "dem")) return VFB_SUCCESS;
+  if (vfb_scene_bool(sc, "dem.plane") && !vfb_scene_is(sc, "dem.gas", "none"))
+    return vfb_scene_fail(sc, "dem.plane",
+                          "the 2D (plane) mode has no gas coupling (its eps_s is an area "
+                          "fraction), but dem.gas = %s; allowed: dem.gas = none",
+                          vfb_scene_str(sc, "dem.gas"));
   if (vfb_scene_is(sc, "dem.protocol", "umf")) {
     if (!vfb_scene_is(sc, "dem.gas", "coupled") && !vfb_scene_is(sc, "dem.gas", "column"))
       return vfb_scene_fail(sc, "dem.protocol",

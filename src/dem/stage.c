@@ -161,10 +161,12 @@ static void bed_stats(const vfb_dem *s, double *h_bed, double *eps_bulk) {
   double lo = 1.5 * dmean, hi = h - 1.5 * dmean, vol = 0;
   for (int i = 0; i < n; i++) {
     double zi = s->x[3 * i + 2];
-    if (zi >= lo && zi < hi) vol += 4.0 / 3.0 * M_PI * s->r[i] * s->r[i] * s->r[i];
+    if (zi >= lo && zi < hi)
+      vol += s->plane ? M_PI * s->r[i] * s->r[i] : 4.0 / 3.0 * M_PI * s->r[i] * s->r[i] * s->r[i];
   }
   *h_bed = h;
-  *eps_bulk = hi > lo ? vol / (s->lx * s->ly * (hi - lo)) : NAN;
+  /* plane mode: the area fraction of the layer */
+  *eps_bulk = hi > lo ? vol / (s->lx * (s->plane ? 1.0 : s->ly) * (hi - lo)) : NAN;
 }
 
 /* Gas pressure drop from the floor to the top of the grid, averaged over x [Pa]. */
@@ -246,7 +248,11 @@ static int setup_particles(const vfb_scene *sc, vfb_dem *s, vfb_run *run) {
                 vfb_scene_path(sc), got, n);
     return VFB_SUCCESS;
   }
-  double h = n * M_PI / 6 * d * d * d / (s->lx * s->ly * vfb_scene_num(sc, "dem.insert_eps_s"));
+  /* the insertion region's height from its solids fraction (area fraction
+   * of the layer in plane mode) */
+  double h =
+      s->plane ? n * M_PI / 4 * d * d / (s->lx * vfb_scene_num(sc, "dem.insert_eps_s"))
+               : n * M_PI / 6 * d * d * d / (s->lx * s->ly * vfb_scene_num(sc, "dem.insert_eps_s"));
   int got = vfb_dem_insert_random(s, (int)n, d, vfb_scene_num(sc, "dem.d_spread"), 0, h,
                                   (unsigned long)vfb_scene_int(sc, "run.seed"), 0.02 * d);
   vfb_run_log(run, "poured %d particles into 0 < z < %.4g m (insertion eps_s %.2f)", got, h,
@@ -311,6 +317,7 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
     return st;
   }
   s.tilt = vfb_scene_num(sc, "dem.tilt_deg") * M_PI / 180;
+  s.plane = vfb_scene_bool(sc, "dem.plane");
   s.g = gravity ? vfb_gravity(&vib, 0) : 0.0;
   if ((st = ck ? vfb_dem_state_read(&s, ck) : setup_particles(sc, &s, run))) {
     if (ck) fclose(ck);
@@ -644,7 +651,7 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
   if (!pair && X.avg.time > 0 && gravity && vib.amplitude == 0) {
     double w = weight * vfb_gravity(&vib, s.time);
     double bottom = -X.avg.wall[0][2] / X.avg.time,
-           walls = -(X.avg.wall[1][2] + X.avg.wall[2][2]) / X.avg.time;
+           walls = 0.0 - (X.avg.wall[1][2] + X.avg.wall[2][2]) / X.avg.time;
     double h, eb;
     bed_stats(&s, &h, &eb);
     vfb_run_summary_num(run, "weight_N", w);
