@@ -74,9 +74,10 @@ static const vfb_param_def dem_defs[] = {
     {"dem", "umf_levels", VFB_P_INT, "10", 2, 1000, 0, NULL, "-",
      "protocol = umf: number of U steps (each run.t_end / umf_levels long, averaged over its "
      "second half)"},
-    {"dem", "umf_u_start_over_umf", VFB_P_NUM, "2", 0, 0, POS, NULL, "-",
-     "protocol = umf: first U, in units of the scene's U_mf (flow.u_mf_model)"},
-    {"dem", "umf_u_end_over_umf", VFB_P_NUM, "0.2", 0, 0, POS, NULL, "-",
+    {"dem", "umf_u_start_over_umf", VFB_P_NUM, "4", 0, 0, POS, NULL, "-",
+     "protocol = umf: first U, in units of the scene's U_mf (flow.u_mf_model; a DEM slab 2 mm "
+     "deep packs loosely and fluidizes near 1.3 U_mf of Wen-Yu, so start well above)"},
+    {"dem", "umf_u_end_over_umf", VFB_P_NUM, "0.4", 0, 0, POS, NULL, "-",
      "protocol = umf: last U, in units of the scene's U_mf"},
     {NULL, NULL, 0, NULL, 0, 0, 0, NULL, NULL, NULL},
 };
