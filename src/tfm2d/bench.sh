@@ -1,37 +1,51 @@
 #!/usr/bin/env bash
 # Benchmarks of the tfm2d stage (make bench): medians of 3 runs.
 #  1. cell-updates per second on the 1 mm Table S4 grid (figS5-proposed,
-#     200 x 160 cells, the first 0.05 s);
-#  2. the 4 mm classroom scene (figS5-proposed, 50 x 40 cells) for 10 s.
-# Writes BENCH_DIR/tfm2d.txt.
+#     200 x 160 cells, the first 0.03 s), on 1 and on 2 threads;
+#  2. the 4 mm classroom scene (figS5-proposed, 50 x 40 cells) for 10 s, on 1
+#     and on 2 threads;
+#  3. with TFM2D_BENCH_FULL=1 also the full figS5-proposed scene (1 mm, 10 s)
+#     once on 2 threads (about half an hour).
+# Writes BENCH_DIR/tfm2d.txt. OpenMP waits as its default (spin, then sleep):
+# right on an otherwise idle machine; on a loaded one set
+# OMP_WAIT_POLICY=PASSIVE or use one thread (spinning threads that lose their
+# core cost up to 10x, measured; src/tfm2d/README.md).
 set -u
 VFB=$1; OUT=$2
-# OpenMP threads that wait passively: on a loaded 2-core machine spinning
-# threads cost up to 7x (measured); see src/tfm2d/README.md
-export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-PASSIVE}
 mkdir -p "$OUT"
 res="$OUT/tfm2d.txt"
 median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
 key() { sed -n "s/^$2 = //p" "$1/summary.txt"; }
 {
-  echo "# tfm2d benchmarks ($(date -u +%F), $(nproc) cores, OMP_WAIT_POLICY=$OMP_WAIT_POLICY, load $(cut -d' ' -f1 /proc/loadavg))"
+  echo "# tfm2d benchmarks ($(date -u +%F), $(nproc) cores, OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-default}, load $(cut -d' ' -f1 /proc/loadavg))"
   for th in 1 2; do
     rates=()
     for r in 1 2 3; do
       d="$OUT/tfm2d-1mm-t$th-$r"
-      OMP_NUM_THREADS=$th "$VFB" run models/tfm2d/figS5-proposed.scene --set run.t_end=0.02 \
+      rm -rf "$d"
+      OMP_NUM_THREADS=$th "$VFB" run models/tfm2d/figS5-proposed.scene --set run.t_end=0.03 \
         --set output.fields=false --out "$d" --quiet >/dev/null 2>&1
       rates+=("$(key "$d" cell_updates_per_s)")
     done
     echo "1mm_cell_updates_per_s_median_threads$th = $(printf '%s\n' "${rates[@]}" | median)   # runs: ${rates[*]}"
   done
-  walls=()
-  for r in 1 2 3; do
-    d="$OUT/tfm2d-4mm-$r"
-    "$VFB" run models/tfm2d/figS5-proposed.scene --set grid.dx=0.004 --set output.fields=false \
-      --out "$d" --quiet >/dev/null 2>&1
-    walls+=("$(key "$d" wall_s)")
-    echo "# 4 mm run $r: status $(key "$d" status), wall $(key "$d" wall_s) s, $(key "$d" cell_updates_per_s) cell-updates/s"
+  for th in 1 2; do
+    walls=()
+    for r in 1 2 3; do
+      d="$OUT/tfm2d-4mm-t$th-$r"
+      rm -rf "$d"
+      OMP_NUM_THREADS=$th "$VFB" run models/tfm2d/figS5-proposed.scene --set grid.dx=0.004 \
+        --set output.fields=false --out "$d" --quiet >/dev/null 2>&1
+      walls+=("$(key "$d" wall_s)")
+      echo "# 4 mm run $r, $th thread(s): status $(key "$d" status), wall $(key "$d" wall_s) s, $(key "$d" steps) steps, $(key "$d" cell_updates_per_s) cell-updates/s"
+    done
+    echo "4mm_10s_wall_s_median_threads$th = $(printf '%s\n' "${walls[@]}" | median)   # target <= 30 s; runs: ${walls[*]}"
   done
-  echo "4mm_10s_wall_s_median = $(printf '%s\n' "${walls[@]}" | median)   # target <= 30 s; runs: ${walls[*]}"
+  if [ "${TFM2D_BENCH_FULL:-0}" = 1 ]; then
+    d="$OUT/tfm2d-1mm-full"
+    rm -rf "$d"
+    OMP_NUM_THREADS=2 "$VFB" run models/tfm2d/figS5-proposed.scene --set output.interval=0.02 --out "$d" --quiet \
+      >/dev/null 2>&1
+    echo "1mm_10s_wall_s = $(key "$d" wall_s)   # target <= 900 s; status $(key "$d" status), $(key "$d" steps) steps"
+  fi
 } | tee "$res"

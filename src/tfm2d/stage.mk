@@ -2,12 +2,17 @@
 #   make figures : Figs. S5 and S6 at classroom resolution (4 mm, 5 s per run,
 #                  six runs, two at a time: a few minutes on 2 cores)
 #   make bench   : cell-updates/s on the 1 mm Table S4 grid and the 4 mm
-#                  classroom scene for 10 s (medians of 3 runs)
+#                  classroom scene for 10 s, 1 and 2 threads (medians of 3
+#                  runs; TFM2D_BENCH_FULL=1 adds the full 1 mm scene)
 #   make paper   : the Table S4 runs at 1 mm for 10 s and their figures (hours)
 TFM2D_SCENES := figS5-proposed figS5-schaeffer figS5-srivastava figS6-proposed figS6-schaeffer figS6-srivastava
 TFM2D_FIG    := $(BUILD)/tfm2d-figures
-# passive OpenMP waiting: spinning threads cost up to 7x on a loaded 2-core machine
-TFM2D_ENV    := OMP_WAIT_POLICY=PASSIVE
+# OpenMP environment of the runs: the figures run two scenes at a time on one
+# thread each; the paper runs one at a time on both cores, with OpenMP's
+# default waiting (spin, then sleep: 1.5x the speed of PASSIVE on 2 threads,
+# measured) -- on a machine shared with other work set
+# TFM2D_ENV=OMP_WAIT_POLICY=PASSIVE
+TFM2D_ENV    ?=
 
 FIGURE_TARGETS += figures-tfm2d
 BENCH_TARGETS  += bench-tfm2d
