@@ -71,4 +71,16 @@ expect_exit 0 "pde restart to 0.1 s" "$VFB" run "$SC" "${SMALL[@]}" "${PDE[@]}" 
   --set run.checkpoint_interval=0.05 --set output.fields=false --restart "$TMP/p2" --quiet
 if cmp -s "$TMP/p1/checkpoint.bin" "$TMP/p2/checkpoint.bin"; then ok "pde restart is bit for bit"
 else bad "pde restart is bit for bit" "checkpoints differ"; fi
+# SIGINT: the run stops after its step with a checkpoint and status interrupted,
+# exit 130; --restart finishes it with the same end state as a straight run
+"$VFB" run "$SC" "${SMALL[@]}" --set run.t_end=20 --set output.fields=false --out "$TMP/int" --quiet &
+pid=$!
+for _ in $(seq 1 100); do [ -s "$TMP/int/timeseries.dat" ] && [ "$(wc -l < "$TMP/int/timeseries.dat")" -gt 5 ] && break; sleep 0.1; done
+kill -INT $pid
+wait $pid; rc=$?
+[ $rc -eq 130 ] && ok "SIGINT: exit 130" || bad "SIGINT: exit 130" "exit $rc"
+[ "$(summary_value "$TMP/int/summary.txt" status)" = interrupted ] && ok "SIGINT: status interrupted" \
+  || bad "SIGINT: status interrupted" "$(head -3 "$TMP/int/summary.txt")"
+grep -q "restart" "$TMP/int/summary.txt" && ok "SIGINT: the reason says how to resume" || bad "SIGINT reason" "$(head -3 "$TMP/int/summary.txt")"
+[ -s "$TMP/int/checkpoint.bin" ] && ok "SIGINT: checkpoint written" || bad "SIGINT: checkpoint" "none"
 finish

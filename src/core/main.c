@@ -305,12 +305,13 @@ static int cmd_run(int argc, char **argv) {
   vfb_run_options ro = {o.restart, o.quiet};
   st = stage->run(sc, run, &ro);
   vfb_run_summary_str(run, "stage", stage->name);
-  if (st) vfb_run_fail(run, vfb_last_error()[0] ? vfb_last_error() : "the solver failed");
-  vfb_run_log(run, "%s in %.3g s wall; summary in %s/summary.txt", st ? "failed" : "finished",
-              vfb_run_elapsed(run), dir);
+  if (st && st != VFB_EINTR) vfb_run_fail(run, vfb_last_error()[0] ? vfb_last_error() : "the solver failed");
+  vfb_run_log(run, "%s in %.3g s wall; summary in %s/summary.txt",
+              st == VFB_EINTR ? "interrupted" : st ? "failed" : "finished", vfb_run_elapsed(run), dir);
   int cst = vfb_run_close(run);
   vfb_scene_free(sc);
   if (cst) vfb_error_print();
+  if (st == VFB_EINTR) return 130; /* as a shell reports SIGINT */
   return st ? (st == VFB_EINVAL ? EXIT_USAGE : 1) : (cst ? 1 : 0);
 }
 

@@ -2,6 +2,8 @@
 
 #include "core/status.h"
 
+#include <signal.h>
+
 #include <errno.h>
 #include <limits.h>
 #include <math.h>
@@ -18,7 +20,7 @@ struct vfb_run {
   FILE *log;
   int quiet;
   double t0;
-  int failed;
+  int failed; /* 1 failed, 2 interrupted */
   char reason[1024];
   int n;
   char keys[VFB_SUMMARY_MAX][64];
@@ -122,10 +124,43 @@ void vfb_run_summary_str(vfb_run *run, const char *key, const char *value) {
 }
 
 void vfb_run_fail(vfb_run *run, const char *reason) {
-  if (!run->failed) snprintf(run->reason, sizeof run->reason, "%s", reason);
-  run->failed = 1;
+  if (!run->failed) {
+    snprintf(run->reason, sizeof run->reason, "%s", reason);
+    run->failed = 1;
+  }
   vfb_run_log(run, "run failed: %s", reason);
 }
+
+void vfb_run_interrupted(vfb_run *run, const char *reason) {
+  if (!run->failed) {
+    snprintf(run->reason, sizeof run->reason, "%s", reason);
+    run->failed = 2;
+  }
+  vfb_run_log(run, "run interrupted: %s", reason);
+}
+
+static volatile sig_atomic_t interrupt_flag = 0;
+
+static void on_interrupt(int sig) {
+  if (interrupt_flag) { /* the second signal: the default action */
+    signal(sig, SIG_DFL);
+    raise(sig);
+    return;
+  }
+  interrupt_flag = 1;
+}
+
+void vfb_interrupt_install(void) {
+  struct sigaction sa;
+  memset(&sa, 0, sizeof sa);
+  sa.sa_handler = on_interrupt;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESTART;
+  sigaction(SIGINT, &sa, NULL);
+  sigaction(SIGTERM, &sa, NULL);
+}
+
+int vfb_interrupted(void) { return interrupt_flag != 0; }
 
 int vfb_run_close(vfb_run *run) {
   if (!run) return VFB_SUCCESS;
@@ -134,7 +169,7 @@ int vfb_run_close(vfb_run *run) {
   int st = VFB_SUCCESS;
   FILE *f = fopen(path, "w");
   if (f) {
-    fprintf(f, "status = %s\n", run->failed ? "failed" : "ok");
+    fprintf(f, "status = %s\n", run->failed == 2 ? "interrupted" : run->failed ? "failed" : "ok");
     if (run->failed) {
       for (char *p = run->reason; *p; p++)
         if (*p == '\n') *p = ' ';

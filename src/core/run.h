@@ -7,7 +7,8 @@
  *     scene.resolved   every parameter, defaults included (parses as a scene)
  *     log.txt          what the solver said (the same lines as stderr)
  *     summary.txt      headline numbers, `key = value` one a line, SI units;
- *                      always `status` (ok | failed), `reason` when failed,
+ *                      always `status` (ok | failed | interrupted), `reason`
+ *                      when failed or interrupted,
  *                      and `wall_s`
  *     *.dat            gnuplot-readable tables (`#` header naming columns)
  *     *.gp, *.png      figures and the gnuplot scripts that made them
@@ -39,10 +40,20 @@ void vfb_run_summary_num(vfb_run *run, const char *key, double value);
 void vfb_run_summary_str(vfb_run *run, const char *key, const char *value);
 /* Mark the run as failed with a reason (logged too). */
 void vfb_run_fail(vfb_run *run, const char *reason);
+/* Mark the run as interrupted (a signal; it can be resumed), with a reason. */
+void vfb_run_interrupted(vfb_run *run, const char *reason);
 /* Write summary.txt (status, reason, wall_s and the entries) and free. */
 int vfb_run_close(vfb_run *run);
 /* Seconds since vfb_run_open. */
 double vfb_run_elapsed(const vfb_run *run);
+
+/* SIGINT and SIGTERM set a flag instead of killing the process (a second
+ * one kills it): long runs test vfb_interrupted() after each step, write a
+ * checkpoint and their summary, and stop with status `interrupted` (the
+ * stage returns VFB_EINTR; `vfb run` exits with 130). A stage that checks
+ * the flag installs the handler (tfm2d); the others keep the default. */
+void vfb_interrupt_install(void);
+int vfb_interrupted(void);
 
 /* Wall clock [s] (monotonic). */
 double vfb_wall_time(void);

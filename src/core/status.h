@@ -20,7 +20,8 @@ enum vfb_status {
   VFB_ENOMEM = 3,  /* allocation failed */
   VFB_EMAXITER = 4, /* an iteration did not converge */
   VFB_ESOLVER = 5, /* a numerical solver failed (CVODE flag, NaN, overpacking) */
-  VFB_EIO = 6      /* reading or writing a file failed */
+  VFB_EIO = 6,     /* reading or writing a file failed */
+  VFB_EINTR = 7    /* interrupted by a signal (the run can be resumed) */
 };
 
 /* Record a formatted message (no trailing newline) as the last error. */

@@ -161,6 +161,7 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
   vfb_progress prog;
   bool show = !(opt && opt->quiet) && vfb_scene_bool(sc, "run.progress") && isatty(2);
   vfb_progress_start(&prog, S->t, t_end, show);
+  vfb_interrupt_install(); /* SIGINT/SIGTERM: checkpoint, summary, stop after this step */
   double wall0 = vfb_wall_time();
   long steps0 = S->steps;
   if (S->t == 0) {
@@ -204,6 +205,15 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
     char extra[96];
     snprintf(extra, sizeof extra, "dt %.2g s, max eps_s %.4f", S->dt, me);
     vfb_progress_update(&prog, S->t, extra);
+    if (vfb_interrupted()) { /* SIGINT/SIGTERM: keep the state and say how to go on */
+      if ((st = vfb_tfm2d_checkpoint_write(S, ckpath, &X, sizeof X))) break;
+      char why[600];
+      snprintf(why, sizeof why, "interrupted by a signal at t = %.6f s (checkpoint written); resume with "
+                                "vfb run SCENE --restart %s", S->t, vfb_run_dir(run));
+      vfb_run_interrupted(run, why);
+      st = VFB_EINTR;
+      break;
+    }
   }
   vfb_progress_end(&prog);
   double wall = vfb_wall_time() - wall0;
@@ -216,6 +226,7 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
   vfb_run_summary_num(run, "cell_updates_per_s", wall > 0 ? cells * steps / wall : 0);
   vfb_run_summary_num(run, "cg_iterations_per_step", S->steps ? (double)S->mg_iterations_all / S->steps : 0);
   vfb_run_summary_num(run, "newton_iterations_per_step", S->steps ? (double)S->newton_iterations_all / S->steps : 0);
+  vfb_run_summary_num(run, "extra_outer_iterations", (double)S->outer_extra);
   /* where the time went (this process only: a restarted run counts from the restart) */
   for (int k = 0; k < VFB_TFM2D_NPHASES; k++) {
     char key[64];
@@ -239,7 +250,9 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
   vfb_run_summary_num(run, "plate_stress_over_weight", vfb_tfm2d_plate_stress(S) / W);
   vfb_run_summary_num(run, "max_u_s_m_s", vfb_tfm2d_max_us(S));
   vfb_run_summary_str(run, "friction", vfb_friction_name(P.friction));
-  if (st) {
+  if (st == VFB_EINTR) {
+    /* the reason and the checkpoint are in place */
+  } else if (st) {
     vfb_run_log(run, "tfm2d: %s", vfb_last_error());
     vfb_run_fail(run, vfb_last_error());
     st = VFB_ESOLVER;

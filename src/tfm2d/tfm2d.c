@@ -1019,6 +1019,27 @@ int vfb_tfm2d_theta_solve(vfb_tfm2d *S, double dt) {
   return VFB_SUCCESS;
 }
 
+/* Whether eps_F = eps^n - dt div F of the present solids fluxes overpacks a
+ * cell (above eps_s_cap) or differs from the Newton's eps_N (kept in eps, its
+ * slope in cps) by an estimated p_s mismatch c |eps_F - eps_N| above tol. */
+static bool flux_inconsistent(vfb_tfm2d *S, double dt, double tol) {
+  int nx = S->P.nx, nz = S->P.nz;
+  double h = S->P.h, cap = S->P.eps_s_cap;
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+  for (int j = 0; j < nz; j++) {
+    double bad = 0;
+    for (int i = 0; i < nx; i++) {
+      double out = AT(S->xF, i + 1, j) - AT(S->xF, i, j) + AT(S->zF, i, j + 1) - AT(S->zF, i, j);
+      double ef = AT(S->eps_n, i, j) - dt * out / h;
+      if (ef > cap || !(AT(S->cps, i, j) * fabs(ef - AT(S->eps, i, j)) <= tol)) bad = 1;
+    }
+    S->row_scratch[3 * j] = bad;
+  }
+  for (int j = 0; j < nz; j++)
+    if (S->row_scratch[3 * j] != 0) return true;
+  return false;
+}
+
 /* One try of a step of size dt; on failure the reason in S->last_note. */
 const char *const vfb_tfm2d_phase_names[VFB_TFM2D_NPHASES] = {
     "closures", "predictor", "face_systems", "solids_pressure",
@@ -1069,6 +1090,13 @@ static int step_try(vfb_tfm2d *S, double dt, step_ctx *C) {
     vfb_grid2d_fill_halo(&S->g, VFB_FIELD_XFACE, S->jx, VFB_HALO_EVEN, VFB_HALO_EVEN);
     vfb_grid2d_fill_halo(&S->g, VFB_FIELD_XFACE, S->xF, VFB_HALO_EVEN, VFB_HALO_EVEN);
     phase_end(S, 5, &t0, &it0);
+    /* another pass only where the solids fluxes after the gas pressure (the
+       Newton held the old mixture flux) would overpack a cell or miss the
+       Newton's p_s by more than ten times its tolerance */
+    if (outer + 1 < P->outer_iterations) {
+      if (!flux_inconsistent(S, dt, 1e-2 * P->weight_per_area)) break;
+      S->outer_extra++;
+    }
   }
   update_eps(S, dt);
   phase_end(S, 5, &t0, &it0);
@@ -1313,7 +1341,8 @@ int vfb_tfm2d_cell_field(const vfb_tfm2d *S, const char *name, double *out) {
 }
 
 /* ------------------------------------------------------------ checkpoints */
-#define CKPT_MAGIC 0x7466326e /* "tf2n": since the pressure of the previous step is kept */
+#define CKPT_MAGIC 0x7466326e    /* "tf2n": since the pressure of the previous step is kept */
+#define CKPT_MAGIC_V1 0x7466326d /* "tf2m": the first format, still read */
 
 /* Move n items of `size` bytes to (write) or from (read) the file. */
 static bool ckpt_xfer(void *p, size_t size, size_t n, FILE *f, bool write) {
@@ -1323,7 +1352,7 @@ static bool ckpt_xfer(void *p, size_t size, size_t n, FILE *f, bool write) {
 /* Everything after the header (magic, dims), in one order for both ways:
  * the clock and counters, the state fields, the face fractions (they decide
  * the CFL of the next step) and the caller's extra bytes. */
-static bool ckpt_body(vfb_tfm2d *S, FILE *f, bool write, void *extra, size_t extra_n) {
+static bool ckpt_body(vfb_tfm2d *S, FILE *f, bool write, void *extra, size_t extra_n, bool v1) {
   bool ok = ckpt_xfer(&S->t, sizeof S->t, 1, f, write);
   ok = ok && ckpt_xfer(&S->dt, sizeof S->dt, 1, f, write);
   ok = ok && ckpt_xfer(&S->steps, sizeof S->steps, 1, f, write);
@@ -1337,9 +1366,15 @@ static bool ckpt_body(vfb_tfm2d *S, FILE *f, bool write, void *extra, size_t ext
   }
   ok = ok && ckpt_xfer(S->ex, sizeof(double), vfb_grid2d_size(&S->g, VFB_FIELD_XFACE), f, write);
   ok = ok && ckpt_xfer(S->ez, sizeof(double), vfb_grid2d_size(&S->g, VFB_FIELD_ZFACE), f, write);
-  /* the pressure of the step before and its dt (the extrapolated first guess) */
-  ok = ok && ckpt_xfer(&S->dt_prev, sizeof S->dt_prev, 1, f, write);
-  ok = ok && ckpt_xfer(S->p_prev, sizeof(double), vfb_grid2d_size(&S->g, VFB_FIELD_CELL), f, write);
+  /* the pressure of the step before and its dt (the extrapolated first
+     guess); a checkpoint of the first format (v1) has neither: the next
+     step then starts from p^n */
+  if (v1) {
+    S->dt_prev = 0;
+  } else {
+    ok = ok && ckpt_xfer(&S->dt_prev, sizeof S->dt_prev, 1, f, write);
+    ok = ok && ckpt_xfer(S->p_prev, sizeof(double), vfb_grid2d_size(&S->g, VFB_FIELD_CELL), f, write);
+  }
   if (ok && extra_n) ok = ckpt_xfer(extra, 1, extra_n, f, write);
   return ok;
 }
@@ -1354,7 +1389,7 @@ int vfb_tfm2d_checkpoint_write(const vfb_tfm2d *S, const char *path, const void 
   int dims[2] = {S->P.nx, S->P.nz};
   bool ok = fwrite(&magic, sizeof magic, 1, f) == 1 && fwrite(dims, sizeof dims, 1, f) == 1;
   /* the body only reads S when writing: the casts drop const for the shared code */
-  ok = ok && ckpt_body((vfb_tfm2d *)S, f, true, (void *)extra, extra_n);
+  ok = ok && ckpt_body((vfb_tfm2d *)S, f, true, (void *)extra, extra_n, false);
   if (fclose(f) != 0 || !ok) VFB_ERROR(VFB_EIO, "writing checkpoint '%s' failed", tmp);
   if (rename(tmp, path)) VFB_ERROR(VFB_EIO, "cannot rename checkpoint to '%s'", path);
   return VFB_SUCCESS;
@@ -1368,12 +1403,13 @@ int vfb_tfm2d_checkpoint_read(vfb_tfm2d *S, const char *path, void *extra, size_
   size_t ok = 0;
   ok += fread(&magic, sizeof magic, 1, f);
   ok += fread(dims, sizeof dims, 1, f);
-  if (ok != 2 || magic != CKPT_MAGIC || dims[0] != S->P.nx || dims[1] != S->P.nz) {
+  bool v1 = magic == CKPT_MAGIC_V1;
+  if (ok != 2 || (magic != CKPT_MAGIC && !v1) || dims[0] != S->P.nx || dims[1] != S->P.nz) {
     fclose(f);
     VFB_ERROR(VFB_EINVAL, "%s: not a tfm2d checkpoint of this grid (%d x %d); allowed: a checkpoint "
                           "of the same scene", path, S->P.nx, S->P.nz);
   }
-  bool body = ckpt_body(S, f, false, extra, extra_n);
+  bool body = ckpt_body(S, f, false, extra, extra_n, v1);
   fclose(f);
   if (!body) VFB_ERROR(VFB_EINVAL, "%s: truncated checkpoint", path);
   return VFB_SUCCESS;

@@ -152,6 +152,7 @@ typedef struct {
      (Newton), gas pressure, velocities + update, Theta, checks */
   double phase_s[VFB_TFM2D_NPHASES];
   long newton_iterations_all; /* Newton iterations of the solids pressure since start */
+  long outer_extra;           /* outer iterations beyond the first since start */
   long cg_by_phase[VFB_TFM2D_NPHASES]; /* CG iterations by phase since start */
   FILE *log;              /* where back-offs are reported (may be NULL) */
 } vfb_tfm2d;
