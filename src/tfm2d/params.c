@@ -22,7 +22,9 @@ static const vfb_param_def tfm2d_defs[] = {
     NUM("tfm2d", "cfl", "0.3", 0, 1, VFB_P_MIN_OPEN, "-",
         "target solids Courant number |u_s| dt / dx (TVD transport needs <= 0.5)"),
     INT("tfm2d", "outer_iterations", "1", 1, 20, 0, "-",
-        "solids-pressure / gas-pressure iterations per step (mixture flux updated between)"),
+        "most solids-pressure / gas-pressure passes per step (mixture flux updated between); a "
+        "pass beyond the first only where the solids fluxes after the gas pressure would overpack "
+        "a cell or miss the Newton's p_s by more than 10x its tolerance"),
     INT("tfm2d", "newton_iterations", "8", 1, 50, 0, "-",
         "most Newton iterations of the implicit p_s(eps_s) (converged: p_s mismatch < 1e-3 W); "
         "more: the step is retried with dt/2"),
@@ -45,6 +47,10 @@ static const vfb_param_def tfm2d_defs[] = {
         "eps_s_cap: packing where p_f of a bed at rest is this many bed weights per area"),
     CHOICE("tfm2d", "limiter", "superbee", "superbee|van_leer|upwind",
            "TVD limiter of the eps_s face values (MFiX discretization scheme 2 = Superbee)"),
+    BOOL("tfm2d", "implicit_dilatancy", "false",
+         "the Newton of the solids pressure adds the step's own compaction -(eps - eps^n)/(eps^n dt) to the "
+         "div u_s the frictional model sees (a cell the step compacts is compacting); false: the strain "
+         "of u_s^n alone (lagged). Experimental (src/tfm2d/README.md)"),
     BOOL("tfm2d", "implicit_solids_pressure", "true",
          "solids pressure implicit through dp_s/deps_s (false only to show why it is needed)"),
     BOOL("tfm2d", "implicit_viscous", "true",

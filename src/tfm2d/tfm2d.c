@@ -255,9 +255,10 @@ static void cell_strain(const vfb_tfm2d *S, const double *u, const double *w, in
   *sds = fmax(0.0, *tr2 - (*tr) * (*tr) / 3.0);
 }
 
-/* p_s and dp_s/deps_s at a packing, with the strain of cell (i, j) stored. */
-static void cell_pressure(const vfb_tfm2d *S, int i, int j, double eps, double *ps, double *c,
-                          double *mu_f) {
+/* p_s and dp_s/deps_s at a packing, with the strain of cell (i, j) stored
+ * and div_add added to its div u_s (0: the stored strain). */
+static void cell_pressure_div(const vfb_tfm2d *S, int i, int j, double eps, double div_add, double *ps,
+                              double *c, double *mu_f) {
   const vfb_tfm2d_params *P = &S->P;
   double th = AT(S->theta, i, j);
   double pk = 0, dpk = 0;
@@ -265,11 +266,36 @@ static void cell_pressure(const vfb_tfm2d *S, int i, int j, double eps, double *
     pk = vfb_lun_pressure(&P->kin, eps, th);
     dpk = vfb_lun_dpressure_deps(&P->kin, eps, th);
   }
-  vfb_strain st = {AT(S->sds, i, j), AT(S->divu, i, j), th};
+  vfb_strain st = {AT(S->sds, i, j), AT(S->divu, i, j) + div_add, th};
   vfb_friction_out fo = vfb_friction(P->friction, &P->fric, eps, &st);
   *ps = pk + fo.p_f;
   *c = fmax(dpk + fo.dp_f_deps, C_FLOOR);
   if (mu_f) *mu_f = fo.mu_f;
+}
+
+static void cell_pressure(const vfb_tfm2d *S, int i, int j, double eps, double *ps, double *c, double *mu_f) {
+  cell_pressure_div(S, i, j, eps, 0.0, ps, c, mu_f);
+}
+
+/* The solids pressure the Newton of the step sees at packing eps of cell
+ * (i, j) (eps^n = en): the friction's div u_s is that of u_s^n plus the
+ * compaction of the step, -(eps - en) / (en dt) where eps > en (a cell the
+ * step compacts is compacting: with the lagged strain alone, a cell that
+ * dilated at step n has no frictional pressure at all (critical state,
+ * x < 0) and overpacks within the step; measured at 1 mm: eps_s 0.643
+ * against eps_s_cap 0.630). Continuous in eps; the slope *c is that of the
+ * whole function (the strain part by a difference quotient). */
+static void step_pressure(const vfb_tfm2d *S, int i, int j, double eps, double en, double dt, double *ps,
+                          double *c) {
+  double rate = 1.0 / (fmax(en, EPS_FLOOR) * dt);
+  if (!S->P.implicit_dilatancy || !(eps > en)) {
+    cell_pressure(S, i, j, eps, ps, c, NULL);
+    return;
+  }
+  double c0, p2, c2, de = 1e-9;
+  cell_pressure_div(S, i, j, eps, -(eps - en) * rate, ps, &c0, NULL);
+  cell_pressure_div(S, i, j, eps + de, -(eps + de - en) * rate, &p2, &c2, NULL);
+  *c = fmax(c0, (p2 - *ps) / de);
 }
 
 static double face_beta(const vfb_tfm2d *S, double eps_f, double slip);
@@ -828,7 +854,7 @@ static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
         double de = fabs(enew - AT(S->eps, i, j));
         AT(S->eps, i, j) = enew;
         double psn, cn;
-        cell_pressure(S, i, j, enew, &psn, &cn, NULL);
+        step_pressure(S, i, j, enew, AT(S->eps_n, i, j), dt, &psn, &cn);
         AT(S->ps, i, j) = psn;
         AT(S->cps, i, j) = cn;
         double mis = fabs(psn - AT(S->ps_n, i, j) - AT(S->phi, i, j));

@@ -106,6 +106,7 @@ typedef struct {
   double eps_s_cap;               /* overpacking bound (computed) */
   vfb_limiter limiter;
   bool implicit_solids_pressure;  /* false: p_s explicit (for the lesson) */
+  bool implicit_dilatancy;        /* the Newton's friction sees the step's compaction (experimental) */
   bool implicit_viscous;          /* false: solids viscous stress explicit (lesson) */
   double weight_per_area;         /* (rho_s - rho_g) g0 eps_s H [Pa] */
   bool theta_pde;                 /* kinetic.theta = pde: the transport equation of Theta */
