@@ -255,9 +255,10 @@ static void cell_strain(const vfb_tfm2d *S, const double *u, const double *w, in
   *sds = fmax(0.0, *tr2 - (*tr) * (*tr) / 3.0);
 }
 
-/* p_s and dp_s/deps_s at a packing, with the strain of cell (i, j) stored. */
-static void cell_pressure(const vfb_tfm2d *S, int i, int j, double eps, double *ps, double *c,
-                          double *mu_f) {
+/* p_s and dp_s/deps_s at a packing, with the strain of cell (i, j) stored
+ * and div_add added to its div u_s (0: the stored strain). */
+static void cell_pressure_div(const vfb_tfm2d *S, int i, int j, double eps, double div_add, double *ps,
+                              double *c, double *mu_f) {
   const vfb_tfm2d_params *P = &S->P;
   double th = AT(S->theta, i, j);
   double pk = 0, dpk = 0;
@@ -265,11 +266,36 @@ static void cell_pressure(const vfb_tfm2d *S, int i, int j, double eps, double *
     pk = vfb_lun_pressure(&P->kin, eps, th);
     dpk = vfb_lun_dpressure_deps(&P->kin, eps, th);
   }
-  vfb_strain st = {AT(S->sds, i, j), AT(S->divu, i, j), th};
+  vfb_strain st = {AT(S->sds, i, j), AT(S->divu, i, j) + div_add, th};
   vfb_friction_out fo = vfb_friction(P->friction, &P->fric, eps, &st);
   *ps = pk + fo.p_f;
   *c = fmax(dpk + fo.dp_f_deps, C_FLOOR);
   if (mu_f) *mu_f = fo.mu_f;
+}
+
+static void cell_pressure(const vfb_tfm2d *S, int i, int j, double eps, double *ps, double *c, double *mu_f) {
+  cell_pressure_div(S, i, j, eps, 0.0, ps, c, mu_f);
+}
+
+/* The solids pressure the Newton of the step sees at packing eps of cell
+ * (i, j) (eps^n = en): the friction's div u_s is that of u_s^n plus the
+ * compaction of the step, -(eps - en) / (en dt) where eps > en (a cell the
+ * step compacts is compacting: with the lagged strain alone, a cell that
+ * dilated at step n has no frictional pressure at all (critical state,
+ * x < 0) and overpacks within the step; measured at 1 mm: eps_s 0.643
+ * against eps_s_cap 0.630). Continuous in eps; the slope *c is that of the
+ * whole function (the strain part by a difference quotient). */
+static void step_pressure(const vfb_tfm2d *S, int i, int j, double eps, double en, double dt, double *ps,
+                          double *c) {
+  double rate = 1.0 / (fmax(en, EPS_FLOOR) * dt);
+  if (!S->P.implicit_dilatancy || !(eps > en)) {
+    cell_pressure(S, i, j, eps, ps, c, NULL);
+    return;
+  }
+  double c0, p2, c2, de = 1e-9;
+  cell_pressure_div(S, i, j, eps, -(eps - en) * rate, ps, &c0, NULL);
+  cell_pressure_div(S, i, j, eps + de, -(eps + de - en) * rate, &p2, &c2, NULL);
+  *c = fmax(c0, (p2 - *ps) / de);
 }
 
 static double face_beta(const vfb_tfm2d *S, double eps_f, double slip);
@@ -828,7 +854,7 @@ static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
         double de = fabs(enew - AT(S->eps, i, j));
         AT(S->eps, i, j) = enew;
         double psn, cn;
-        cell_pressure(S, i, j, enew, &psn, &cn, NULL);
+        step_pressure(S, i, j, enew, AT(S->eps_n, i, j), dt, &psn, &cn);
         AT(S->ps, i, j) = psn;
         AT(S->cps, i, j) = cn;
         double mis = fabs(psn - AT(S->ps_n, i, j) - AT(S->phi, i, j));
@@ -1019,6 +1045,27 @@ int vfb_tfm2d_theta_solve(vfb_tfm2d *S, double dt) {
   return VFB_SUCCESS;
 }
 
+/* Whether eps_F = eps^n - dt div F of the present solids fluxes overpacks a
+ * cell (above eps_s_cap) or differs from the Newton's eps_N (kept in eps, its
+ * slope in cps) by an estimated p_s mismatch c |eps_F - eps_N| above tol. */
+static bool flux_inconsistent(vfb_tfm2d *S, double dt, double tol) {
+  int nx = S->P.nx, nz = S->P.nz;
+  double h = S->P.h, cap = S->P.eps_s_cap;
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+  for (int j = 0; j < nz; j++) {
+    double bad = 0;
+    for (int i = 0; i < nx; i++) {
+      double out = AT(S->xF, i + 1, j) - AT(S->xF, i, j) + AT(S->zF, i, j + 1) - AT(S->zF, i, j);
+      double ef = AT(S->eps_n, i, j) - dt * out / h;
+      if (ef > cap || !(AT(S->cps, i, j) * fabs(ef - AT(S->eps, i, j)) <= tol)) bad = 1;
+    }
+    S->row_scratch[3 * j] = bad;
+  }
+  for (int j = 0; j < nz; j++)
+    if (S->row_scratch[3 * j] != 0) return true;
+  return false;
+}
+
 /* One try of a step of size dt; on failure the reason in S->last_note. */
 const char *const vfb_tfm2d_phase_names[VFB_TFM2D_NPHASES] = {
     "closures", "predictor", "face_systems", "solids_pressure",
@@ -1069,6 +1116,13 @@ static int step_try(vfb_tfm2d *S, double dt, step_ctx *C) {
     vfb_grid2d_fill_halo(&S->g, VFB_FIELD_XFACE, S->jx, VFB_HALO_EVEN, VFB_HALO_EVEN);
     vfb_grid2d_fill_halo(&S->g, VFB_FIELD_XFACE, S->xF, VFB_HALO_EVEN, VFB_HALO_EVEN);
     phase_end(S, 5, &t0, &it0);
+    /* another pass only where the solids fluxes after the gas pressure (the
+       Newton held the old mixture flux) would overpack a cell or miss the
+       Newton's p_s by more than ten times its tolerance */
+    if (outer + 1 < P->outer_iterations) {
+      if (!flux_inconsistent(S, dt, 1e-2 * P->weight_per_area)) break;
+      S->outer_extra++;
+    }
   }
   update_eps(S, dt);
   phase_end(S, 5, &t0, &it0);
@@ -1313,7 +1367,8 @@ int vfb_tfm2d_cell_field(const vfb_tfm2d *S, const char *name, double *out) {
 }
 
 /* ------------------------------------------------------------ checkpoints */
-#define CKPT_MAGIC 0x7466326e /* "tf2n": since the pressure of the previous step is kept */
+#define CKPT_MAGIC 0x7466326e    /* "tf2n": since the pressure of the previous step is kept */
+#define CKPT_MAGIC_V1 0x7466326d /* "tf2m": the first format, still read */
 
 /* Move n items of `size` bytes to (write) or from (read) the file. */
 static bool ckpt_xfer(void *p, size_t size, size_t n, FILE *f, bool write) {
@@ -1323,7 +1378,7 @@ static bool ckpt_xfer(void *p, size_t size, size_t n, FILE *f, bool write) {
 /* Everything after the header (magic, dims), in one order for both ways:
  * the clock and counters, the state fields, the face fractions (they decide
  * the CFL of the next step) and the caller's extra bytes. */
-static bool ckpt_body(vfb_tfm2d *S, FILE *f, bool write, void *extra, size_t extra_n) {
+static bool ckpt_body(vfb_tfm2d *S, FILE *f, bool write, void *extra, size_t extra_n, bool v1) {
   bool ok = ckpt_xfer(&S->t, sizeof S->t, 1, f, write);
   ok = ok && ckpt_xfer(&S->dt, sizeof S->dt, 1, f, write);
   ok = ok && ckpt_xfer(&S->steps, sizeof S->steps, 1, f, write);
@@ -1337,9 +1392,15 @@ static bool ckpt_body(vfb_tfm2d *S, FILE *f, bool write, void *extra, size_t ext
   }
   ok = ok && ckpt_xfer(S->ex, sizeof(double), vfb_grid2d_size(&S->g, VFB_FIELD_XFACE), f, write);
   ok = ok && ckpt_xfer(S->ez, sizeof(double), vfb_grid2d_size(&S->g, VFB_FIELD_ZFACE), f, write);
-  /* the pressure of the step before and its dt (the extrapolated first guess) */
-  ok = ok && ckpt_xfer(&S->dt_prev, sizeof S->dt_prev, 1, f, write);
-  ok = ok && ckpt_xfer(S->p_prev, sizeof(double), vfb_grid2d_size(&S->g, VFB_FIELD_CELL), f, write);
+  /* the pressure of the step before and its dt (the extrapolated first
+     guess); a checkpoint of the first format (v1) has neither: the next
+     step then starts from p^n */
+  if (v1) {
+    S->dt_prev = 0;
+  } else {
+    ok = ok && ckpt_xfer(&S->dt_prev, sizeof S->dt_prev, 1, f, write);
+    ok = ok && ckpt_xfer(S->p_prev, sizeof(double), vfb_grid2d_size(&S->g, VFB_FIELD_CELL), f, write);
+  }
   if (ok && extra_n) ok = ckpt_xfer(extra, 1, extra_n, f, write);
   return ok;
 }
@@ -1354,7 +1415,7 @@ int vfb_tfm2d_checkpoint_write(const vfb_tfm2d *S, const char *path, const void 
   int dims[2] = {S->P.nx, S->P.nz};
   bool ok = fwrite(&magic, sizeof magic, 1, f) == 1 && fwrite(dims, sizeof dims, 1, f) == 1;
   /* the body only reads S when writing: the casts drop const for the shared code */
-  ok = ok && ckpt_body((vfb_tfm2d *)S, f, true, (void *)extra, extra_n);
+  ok = ok && ckpt_body((vfb_tfm2d *)S, f, true, (void *)extra, extra_n, false);
   if (fclose(f) != 0 || !ok) VFB_ERROR(VFB_EIO, "writing checkpoint '%s' failed", tmp);
   if (rename(tmp, path)) VFB_ERROR(VFB_EIO, "cannot rename checkpoint to '%s'", path);
   return VFB_SUCCESS;
@@ -1368,12 +1429,13 @@ int vfb_tfm2d_checkpoint_read(vfb_tfm2d *S, const char *path, void *extra, size_
   size_t ok = 0;
   ok += fread(&magic, sizeof magic, 1, f);
   ok += fread(dims, sizeof dims, 1, f);
-  if (ok != 2 || magic != CKPT_MAGIC || dims[0] != S->P.nx || dims[1] != S->P.nz) {
+  bool v1 = magic == CKPT_MAGIC_V1;
+  if (ok != 2 || (magic != CKPT_MAGIC && !v1) || dims[0] != S->P.nx || dims[1] != S->P.nz) {
     fclose(f);
     VFB_ERROR(VFB_EINVAL, "%s: not a tfm2d checkpoint of this grid (%d x %d); allowed: a checkpoint "
                           "of the same scene", path, S->P.nx, S->P.nz);
   }
-  bool body = ckpt_body(S, f, false, extra, extra_n);
+  bool body = ckpt_body(S, f, false, extra, extra_n, v1);
   fclose(f);
   if (!body) VFB_ERROR(VFB_EINVAL, "%s: truncated checkpoint", path);
   return VFB_SUCCESS;

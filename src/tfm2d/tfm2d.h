@@ -106,6 +106,7 @@ typedef struct {
   double eps_s_cap;               /* overpacking bound (computed) */
   vfb_limiter limiter;
   bool implicit_solids_pressure;  /* false: p_s explicit (for the lesson) */
+  bool implicit_dilatancy;        /* the Newton's friction sees the step's compaction (experimental) */
   bool implicit_viscous;          /* false: solids viscous stress explicit (lesson) */
   double weight_per_area;         /* (rho_s - rho_g) g0 eps_s H [Pa] */
   bool theta_pde;                 /* kinetic.theta = pde: the transport equation of Theta */
@@ -152,6 +153,7 @@ typedef struct {
      (Newton), gas pressure, velocities + update, Theta, checks */
   double phase_s[VFB_TFM2D_NPHASES];
   long newton_iterations_all; /* Newton iterations of the solids pressure since start */
+  long outer_extra;           /* outer iterations beyond the first since start */
   long cg_by_phase[VFB_TFM2D_NPHASES]; /* CG iterations by phase since start */
   FILE *log;              /* where back-offs are reported (may be NULL) */
 } vfb_tfm2d;
