@@ -276,6 +276,8 @@ static int cfd_state_io(vfb_dem_cfd *c, FILE *f, bool write) {
            {c->pressure_on_particles, sizeof(double), 3},
            {c->pressure_on_gas, sizeof(double), 3}};
   int dims[2] = {c->g.nx, c->g.nz}, got[2] = {c->g.nx, c->g.nz};
+  /* a stream is only written or only read (cppcheck cannot see that) */
+  // cppcheck-suppress IOWithoutPositioning
   if ((write ? fwrite(dims, sizeof(int), 2, f) : fread(got, sizeof(int), 2, f)) != 2)
     VFB_ERROR(VFB_EIO, "dem: gas checkpoint unreadable or unwritable");
   if (got[0] != dims[0] || got[1] != dims[1])
@@ -284,6 +286,7 @@ static int cfd_state_io(vfb_dem_cfd *c, FILE *f, bool write) {
               "allowed: the same grid.dx and box",
               got[0], got[1], dims[0], dims[1]);
   for (size_t k = 0; k < sizeof b / sizeof b[0]; k++)
+    // cppcheck-suppress IOWithoutPositioning
     if ((write ? fwrite(b[k].p, b[k].size, b[k].n, f) : fread(b[k].p, b[k].size, b[k].n, f)) !=
         b[k].n)
       VFB_ERROR(VFB_EIO, "dem: gas checkpoint truncated or unwritable");

@@ -295,17 +295,25 @@ static int build_lists(vfb_dem *s) {
     permute_d(s->inertia, 1, old_of_new, n, scratch);
     permute_d(s->wall_xi, 12, old_of_new, n, scratch);
     if (s->f_gas) permute_d(s->f_gas, 3, old_of_new, n, scratch);
-    int *iscr = (int *)scratch;
+    /* the int and byte arrays through an int scratch */
+    int *iscr = malloc((size_t)n * sizeof(int) + 1);
+    if (!iscr) {
+      free(old_of_new);
+      free(scratch);
+      free(cell_of);
+      VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the sort buffers");
+    }
     for (int k = 0; k < n; k++)
       iscr[k] = s->id[old_of_new[k]];
     memcpy(s->id, iscr, (size_t)n * sizeof(int));
     for (int k = 0; k < n; k++)
       iscr[k] = cell_of[old_of_new[k]];
     memcpy(cell_of, iscr, (size_t)n * sizeof(int));
-    unsigned char *cscr = (unsigned char *)scratch;
     for (int k = 0; k < n; k++)
-      cscr[k] = s->wall_on[old_of_new[k]];
-    memcpy(s->wall_on, cscr, (size_t)n);
+      iscr[k] = s->wall_on[old_of_new[k]];
+    for (int k = 0; k < n; k++)
+      s->wall_on[k] = (unsigned char)iscr[k];
+    free(iscr);
     for (int k = 0; k < n; k++)
       s->cell_part[k] = k;
     free(scratch);
@@ -967,6 +975,8 @@ typedef struct {
 
 static void blk(ckio *c, void *p, size_t size, size_t n) {
   if (c->err || n == 0) return;
+  /* a stream is only written or only read (cppcheck cannot see that) */
+  // cppcheck-suppress IOWithoutPositioning
   size_t got = c->write ? fwrite(p, size, n, c->f) : fread(p, size, n, c->f);
   if (got != n) c->err = 1;
 }

@@ -383,6 +383,7 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
       free(gas.eps_s);
       free(gas.u_gz);
       free(gas.dpdz);
+      if (umf) vfb_dem_umf_free(umf);
       vfb_dem_free(&s);
       VFB_ERROR(VFB_ENOMEM, "dem: out of memory for the gas grid");
     }
@@ -395,6 +396,7 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
         vfb_run_fail(run, vfb_last_error());
         vfb_dem_cfd_free(&cfd);
         free(gas.eps_s);
+        if (umf) vfb_dem_umf_free(umf);
         vfb_dem_free(&s);
         return st;
       }
@@ -419,6 +421,7 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
         free(gas.eps_s);
         free(gas.u_gz);
         free(gas.dpdz);
+        if (umf) vfb_dem_umf_free(umf);
         vfb_dem_free(&s);
         vfb_run_fail(run, "dem: the checkpoint's gas part is truncated");
         VFB_ERROR(VFB_EIO, "dem: the checkpoint's gas part is truncated");
@@ -429,6 +432,7 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
       free(gas.eps_s);
       free(gas.u_gz);
       free(gas.dpdz);
+      if (umf) vfb_dem_umf_free(umf);
       vfb_dem_free(&s);
       return st;
     }
@@ -521,7 +525,8 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
   }
   bool pair = vfb_scene_is(sc, "dem.setup", "pair");
 
-  vfb_progress_start(&prog, s.time, t_end, !opt->quiet && vfb_scene_bool(sc, "run.progress"));
+  vfb_progress_start(&prog, s.time, t_end,
+                     !(opt && opt->quiet) && vfb_scene_bool(sc, "run.progress"));
   double wall0 = vfb_wall_time();
   long steps0 = s.steps; /* a restarted run times its own steps */
   double weight = 0;
