@@ -159,6 +159,7 @@ int vfb_dem_read_vtk(const char *path, double **xzrf, int *n, double *time) {
     if (!strncmp(line, "TIME", 4)) {
       if (fgets(line, sizeof line, f)) t = atof(line);
     } else if (sscanf(line, "POINTS %d", &np) == 1) {
+      free(buf); /* a second POINTS line replaces the first */
       buf = malloc((size_t)(np > 0 ? np : 1) * 4 * sizeof(double));
       if (!buf) break;
       for (int i = 0; i < np; i++) {
