@@ -295,7 +295,8 @@ static int cmd_run(int argc, char **argv) {
   else
     snprintf(dir, sizeof dir, "runs/%s", vfb_scene_name(sc));
   vfb_run *run;
-  if (vfb_run_open(dir, sc, &run) != VFB_SUCCESS) {
+  bool resume_here = o.restart && !strcmp(dir, o.restart);
+  if ((resume_here ? vfb_run_open_resume(dir, sc, &run) : vfb_run_open(dir, sc, &run)) != VFB_SUCCESS) {
     vfb_error_print();
     vfb_scene_free(sc);
     return 1;

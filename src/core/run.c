@@ -48,7 +48,15 @@ int vfb_mkdir_p(const char *dir) {
   return VFB_SUCCESS;
 }
 
-int vfb_run_open(const char *dir, const vfb_scene *sc, vfb_run **out) {
+static int run_open(const char *dir, const vfb_scene *sc, const char *log_mode, vfb_run **out);
+
+int vfb_run_open(const char *dir, const vfb_scene *sc, vfb_run **out) { return run_open(dir, sc, "w", out); }
+
+int vfb_run_open_resume(const char *dir, const vfb_scene *sc, vfb_run **out) {
+  return run_open(dir, sc, "a", out);
+}
+
+static int run_open(const char *dir, const vfb_scene *sc, const char *log_mode, vfb_run **out) {
   *out = NULL;
   VFB_TRY(vfb_mkdir_p(dir));
   vfb_run *run = calloc(1, sizeof *run);
@@ -67,7 +75,7 @@ int vfb_run_open(const char *dir, const vfb_scene *sc, vfb_run **out) {
     fclose(f);
   }
   vfb_run_path(run, "log.txt", path, sizeof path);
-  run->log = fopen(path, "w");
+  run->log = fopen(path, log_mode);
   if (!run->log) {
     free(run);
     VFB_ERROR(VFB_EIO, "cannot write '%s': %s", path, strerror(errno));

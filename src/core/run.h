@@ -29,6 +29,8 @@ typedef struct vfb_run vfb_run;
 
 /* Create (or reuse) `dir` and write scene.resolved; open log.txt. */
 int vfb_run_open(const char *dir, const vfb_scene *sc, vfb_run **out);
+/* The same for a run that resumes in its own folder: log.txt is appended to. */
+int vfb_run_open_resume(const char *dir, const vfb_scene *sc, vfb_run **out);
 /* Path of a file inside the run folder ("fields/x.vtk"); returns buf. */
 const char *vfb_run_path(const vfb_run *run, const char *name, char *buf, size_t n);
 const char *vfb_run_dir(const vfb_run *run);
