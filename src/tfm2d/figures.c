@@ -230,7 +230,12 @@ static int tradeoff_run(const char *run, double t_from, double t_to, tradeoff_ro
   char path[4200], v[128];
   snprintf(path, sizeof path, "%s/summary.txt", run);
   if (vfb_summary_read(path, "wall_s", v, sizeof v)) VFB_ERROR(VFB_EINVAL, "%s: no summary.txt", run);
-  r->wall = atof(v);
+  double wall = atof(v), t_a = 0, t_b = NAN;
+  if (!vfb_summary_read(path, "t_start_s", v, sizeof v)) t_a = atof(v);
+  if (!vfb_summary_read(path, "t_reached_s", v, sizeof v)) t_b = atof(v);
+  /* wall time per simulated second of this process (a resumed run's wall_s
+     covers only t_start_s .. t_reached_s) */
+  r->wall = t_b > t_a ? wall / (t_b - t_a) : NAN;
   snprintf(path, sizeof path, "%s/timeseries.dat", run);
   FILE *f = fopen(path, "r");
   if (!f) VFB_ERROR(VFB_EINVAL, "%s: no timeseries.dat", run);
@@ -316,7 +321,7 @@ static int tradeoff_main(int argc, char **argv) {
                            "tfm2d grid trade-off: time averages from t_from; errors relative to the "
                            "finest run (last row); dp5 = plate dp amplitude at 5 Hz; bubbles: eps_s < 0.4 "
                            "below the mean bed height (fraction of cells, groups of >= 2 cells)",
-                           "dx_mm wall_s bed_height_m dp5_Pa bubble_frac bubble_count err_height err_dp5 "
+                           "dx_mm wall_s_per_simulated_s bed_height_m dp5_Pa bubble_frac bubble_count err_height err_dp5 "
                            "err_frac err_count");
   if (!f) {
     fprintf(stderr, "vfb tfm2d-tradeoff: cannot write %s\n", path);
@@ -339,7 +344,7 @@ static int tradeoff_main(int argc, char **argv) {
   if (!g) return 6;
   fprintf(g, "# error against the finest run versus wall time (vfb tfm2d-tradeoff); edit and rerun\n"
              "set terminal pngcairo size 800,560 font ',10'\nset output 'tfm2d-tradeoff.png'\n"
-             "set logscale xy\nset xlabel 'wall time [s]'\nset ylabel 'relative error vs finest grid'\n"
+             "set logscale xy\nset xlabel 'wall time per simulated second [s]'\nset ylabel 'relative error vs finest grid'\n"
              "set key top right\nset grid\n"
              "plot 'tfm2d-tradeoff.dat' every ::0::%d using 2:($7+1e-6):(sprintf('%%g mm',$1)) with labels offset 0,1 notitle, \\\n"
              "     '' every ::0::%d using 2:($7+1e-6) with linespoints title 'bed height', \\\n"

@@ -160,6 +160,7 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
   double *buf = malloc(sizeof(double) * 8 * (size_t)P.nx * P.nz);
   vfb_progress prog;
   bool show = !(opt && opt->quiet) && vfb_scene_bool(sc, "run.progress") && isatty(2);
+  double t_start = S->t; /* 0, or where a restart resumed */
   vfb_progress_start(&prog, S->t, t_end, show);
   vfb_interrupt_install(); /* SIGINT/SIGTERM: checkpoint, summary, stop after this step */
   double wall0 = vfb_wall_time();
@@ -236,6 +237,7 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
     vfb_run_summary_num(run, key, (double)S->cg_by_phase[k]);
   }
   vfb_run_summary_num(run, "t_reached_s", S->t);
+  vfb_run_summary_num(run, "t_start_s", t_start); /* wall_s covers t_start_s .. t_reached_s */
   vfb_run_summary_num(run, "solids_mass_rel_drift", X.max_drift);
   vfb_run_summary_num(run, "max_eps_s", X.max_eps);
   vfb_run_summary_num(run, "eps_s_cap", P.eps_s_cap);
