@@ -21,11 +21,11 @@ static const vfb_param_def tfm2d_defs[] = {
     NUM("tfm2d", "dt_init", "1e-5", 0, 0, VFB_P_MIN_OPEN | VFB_P_NOMAX, "s", "first time step"),
     NUM("tfm2d", "cfl", "0.3", 0, 1, VFB_P_MIN_OPEN, "-",
         "target solids Courant number |u_s| dt / dx (TVD transport needs <= 0.5)"),
-    INT("tfm2d", "outer_iterations", "1", 1, 20, 0, "-",
+    INT("tfm2d", "outer_iterations", "3", 1, 20, 0, "-",
         "most solids-pressure / gas-pressure passes per step (mixture flux updated between); a "
         "pass beyond the first only where the solids fluxes after the gas pressure would overpack "
         "a cell or miss the Newton's p_s by more than 10x its tolerance"),
-    INT("tfm2d", "newton_iterations", "8", 1, 50, 0, "-",
+    INT("tfm2d", "newton_iterations", "16", 1, 50, 0, "-",
         "most Newton iterations of the implicit p_s(eps_s) (converged: p_s mismatch < 1e-3 W); "
         "more: the step is retried with dt/2"),
     NUM("tfm2d", "mg_rtol", "1e-9", 0, 1, VFB_P_MIN_OPEN | VFB_P_MAX_OPEN, "-",
