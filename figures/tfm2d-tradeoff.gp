@@ -2,7 +2,7 @@
 set terminal pngcairo size 800,560 font ',10'
 set output 'tfm2d-tradeoff.png'
 set logscale xy
-set xlabel 'wall time [s]'
+set xlabel 'wall time per simulated second [s]'
 set ylabel 'relative error vs finest grid'
 set key top right
 set grid
