@@ -28,6 +28,37 @@ FILE *vfb_table_open(const char *path, const char *comment, const char *columns)
   return f;
 }
 
+FILE *vfb_table_truncate(const char *path, double t, int time_col, int *kept) {
+  if (kept) *kept = 0;
+  FILE *f = fopen(path, "r");
+  if (!f) return fopen(path, "a");
+  char tmp[4300], line[8192];
+  snprintf(tmp, sizeof tmp, "%s.tmp", path);
+  FILE *o = fopen(tmp, "w");
+  if (!o) {
+    fclose(f);
+    return NULL;
+  }
+  int n = 0;
+  while (fgets(line, sizeof line, f)) {
+    if (line[0] == '#') {
+      fputs(line, o);
+      continue;
+    }
+    const char *q = line;
+    if (time_col == 1 && !(q = strchr(line, ' '))) continue;
+    if (atof(q) <= t * (1 + 1e-12) + 1e-12) {
+      fputs(line, o);
+      n++;
+    }
+  }
+  fclose(f);
+  fclose(o);
+  rename(tmp, path);
+  if (kept) *kept = n;
+  return fopen(path, "a");
+}
+
 bool vfb_gnuplot_available(void) {
   return system("gnuplot -e 'set terminal pngcairo' >/dev/null 2>&1") == 0;
 }

@@ -36,6 +36,11 @@
 /* Open a table for writing; `columns` is "a b c", `comment` may be NULL or
  * hold several lines (each written with a leading "# "). */
 FILE *vfb_table_open(const char *path, const char *comment, const char *columns);
+/* A run resumed at time t: keep the comment lines and the rows of the table
+ * whose time (column time_col: 0 the first, 1 the second, as in a "file time"
+ * index) is <= t, count the kept rows into *kept (may be NULL), and reopen the
+ * table for appending (a missing table is created). NULL if it cannot. */
+FILE *vfb_table_truncate(const char *path, double t, int time_col, int *kept);
 
 /* Run `gnuplot script` inside `dir`; VFB_EIO when gnuplot fails or is absent. */
 int vfb_gnuplot(const char *dir, const char *script);

@@ -54,41 +54,6 @@ typedef struct {
   double t_on, t_off, n0[3], vn_before, vn_after; /* setup = pair */
 } stage_state;
 
-/* Keep the rows of a table whose time (first column; second for "file
- * time" indexes) is <= t, then reopen it for appending. */
-static FILE *truncate_table(const char *path, double t, int time_col, int *kept) {
-  FILE *f = fopen(path, "r");
-  if (!f) return fopen(path, "a");
-  char tmp[4300], line[8192];
-  snprintf(tmp, sizeof tmp, "%s.tmp", path);
-  FILE *o = fopen(tmp, "w");
-  if (!o) {
-    fclose(f);
-    return NULL;
-  }
-  int n = 0;
-  while (fgets(line, sizeof line, f)) {
-    if (line[0] == '#') {
-      fputs(line, o);
-      continue;
-    }
-    const char *q = line;
-    if (time_col == 1) {
-      q = strchr(line, ' ');
-      if (!q) continue;
-    }
-    if (atof(q) <= t * (1 + 1e-12) + 1e-15) {
-      fputs(line, o);
-      n++;
-    }
-  }
-  fclose(f);
-  fclose(o);
-  rename(tmp, path);
-  if (kept) *kept = n;
-  return fopen(path, "a");
-}
-
 static int write_checkpoint(vfb_run *run, const vfb_dem *s, const vfb_dem_cfd *cfd,
                             const vfb_dem_gas *gas, bool coupled, bool column, bool any_gas,
                             const stage_state *X, const vfb_dem_umf *umf) {
@@ -471,7 +436,7 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
   }
   series_dat =
       opt && opt->restart
-          ? truncate_table(vfb_run_path(run, "series.dat", path, sizeof path), s.time, 0, NULL)
+          ? vfb_table_truncate(vfb_run_path(run, "series.dat", path, sizeof path), s.time, 0, NULL)
           : vfb_table_open(vfb_run_path(run, "series.dat", path, sizeof path),
                            "vfb dem time series (SI units); F_* = force of the particles "
                            "on the wall, z component; W = weight m g(t); W0 = m 9.81",
@@ -488,7 +453,7 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
     if (opt && opt->restart) {
       char idx[4300];
       snprintf(idx, sizeof idx, "%s/index.txt", path);
-      FILE *fi = truncate_table(idx, t_keep, 1, NULL);
+      FILE *fi = vfb_table_truncate(idx, t_keep, 1, NULL);
       if (fi) fclose(fi);
     }
     if ((st = vfb_series_open(&fields, path, opt && opt->restart))) goto fail;
@@ -498,7 +463,7 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
     vfb_mkdir_p(path);
     vfb_run_path(run, "particles/index.txt", path, sizeof path);
     if (opt && opt->restart) {
-      pindex = truncate_table(path, t_keep, 1, &X.pcount);
+      pindex = vfb_table_truncate(path, t_keep, 1, &X.pcount);
     } else {
       pindex = fopen(path, "w");
       if (pindex) fprintf(pindex, "# file time\n");

@@ -46,39 +46,6 @@ static int write_fields(vfb_tfm2d *S, vfb_series *ser, double *buf) {
   return vfb_series_write(ser, &f, "vfb tfm2d");
 }
 
-/* Keep the rows of a table whose first number is <= t (restart). */
-static void truncate_table(const char *path, double t, int *kept) {
-  FILE *f = fopen(path, "r");
-  if (!f) return;
-  char tmp[4200];
-  snprintf(tmp, sizeof tmp, "%s.tmp", path);
-  FILE *o = fopen(tmp, "w");
-  if (!o) {
-    fclose(f);
-    return;
-  }
-  char line[4096];
-  int n = 0;
-  while (fgets(line, sizeof line, f)) {
-    if (line[0] == '#') {
-      fputs(line, o);
-      continue;
-    }
-    double v;
-    const char *sp = strchr(line, ' ');
-    if (kept && sp) v = atof(sp + 1); /* index.txt: "file time" */
-    else v = atof(line);
-    if (v <= t * (1 + 1e-12) + 1e-12) {
-      fputs(line, o);
-      n++;
-    }
-  }
-  fclose(f);
-  fclose(o);
-  rename(tmp, path);
-  if (kept) *kept = n;
-}
-
 static void series_row(FILE *ts, vfb_tfm2d *S) {
   double W = vfb_tfm2d_weight(S);
   fprintf(ts, "%.9g %.9g %.9g %.9g %.9g %.15g %.9g %.6g %ld %.9g %.9g\n", S->t, vfb_tfm2d_plate_dp(S),
@@ -123,12 +90,13 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
       vfb_tfm2d_free(S);
       return st;
     }
-    truncate_table(path, S->t, NULL);
     char idx[4300];
     snprintf(idx, sizeof idx, "%s/index.txt", fdir);
-    int kept = 0;
-    truncate_table(idx, S->t, &kept);
-    ts = fopen(path, "a");
+    if (access(idx, F_OK) == 0) {
+      FILE *fi = vfb_table_truncate(idx, S->t, 1, NULL);
+      if (fi) fclose(fi);
+    }
+    ts = vfb_table_truncate(path, S->t, 0, NULL);
     vfb_run_log(run, "tfm2d: restarted from %s at t = %.6f s (step %ld)", rp, S->t, S->steps);
   } else {
     ts = vfb_table_open(path,
