@@ -66,23 +66,30 @@ int vfb_dem_init(vfb_dem *s, int cap, double lx, double ly, double lz, bool top_
   return VFB_SUCCESS;
 }
 
-static void free_lists(vfb_dem *s) {
-  free(s->nbr);
-  free(s->nbr_start);
-  free(s->pair_xi);
-  free(s->pair_active);
+/* The chunk index of the list (index_chunks), freed and cleared. */
+static void free_chunk_index(vfb_dem *s) {
   free(s->chunk_lo);
   free(s->cross_slot);
   free(s->cross_tgt);
   free(s->cross_gstart);
   free(s->cross_f);
   free(s->cross_e);
+  s->chunk_lo = s->cross_slot = s->cross_tgt = s->cross_gstart = NULL;
+  s->cross_e = NULL;
+  s->cross_f = NULL;
+}
+
+static void free_lists(vfb_dem *s) {
+  free(s->nbr);
+  free(s->nbr_start);
+  free(s->pair_xi);
+  free(s->pair_active);
+  free_chunk_index(s);
   free(s->cell_start);
   free(s->cell_part);
-  s->nbr = s->nbr_start = s->chunk_lo = s->cross_slot = s->cross_tgt = s->cross_gstart = NULL;
-  s->cross_e = NULL;
+  s->nbr = s->nbr_start = NULL;
   s->cell_start = s->cell_part = NULL;
-  s->pair_xi = s->cross_f = NULL;
+  s->pair_xi = NULL;
   s->pair_active = NULL;
   s->nbr_cap = s->ncell_cap = 0;
 }
@@ -151,20 +158,11 @@ static int index_chunks(vfb_dem *s) {
   int nchunk = n / VFB_DEM_CHUNK_SIZE;
   nchunk = nchunk > 1 ? nchunk - nchunk % 2 : 1;
   nchunk = nchunk > VFB_DEM_MAX_CHUNKS ? VFB_DEM_MAX_CHUNKS : nchunk;
-  free(s->chunk_lo);
-  free(s->cross_slot);
-  free(s->cross_tgt);
-  free(s->cross_gstart);
-  free(s->cross_f);
-  free(s->cross_e);
+  free_chunk_index(s);
   size_t ne = (size_t)s->nbr_start[n];
   s->chunk_lo = malloc(((size_t)nchunk + 1) * sizeof(int));
   s->cross_slot = malloc((ne + 1) * sizeof(int));
   int *count = calloc((size_t)n + 1, sizeof(int));
-  s->cross_tgt = NULL;
-  s->cross_gstart = NULL;
-  s->cross_f = NULL;
-  s->cross_e = NULL;
   if (!s->chunk_lo || !s->cross_slot || !count) {
     free(count);
     VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the chunk index");
