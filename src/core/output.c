@@ -4,6 +4,8 @@
 #include "core/status.h"
 
 #include <errno.h>
+#include <limits.h>
+#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/wait.h>
@@ -57,6 +59,51 @@ FILE *vfb_table_truncate(const char *path, double t, int time_col, int *kept) {
   rename(tmp, path);
   if (kept) *kept = n;
   return fopen(path, "a");
+}
+
+FILE *vfb_gp_open(const char *dir, const char *name, int width_px, int height_px,
+                  const char *term_opts, const char *comment, ...) {
+  char path[PATH_MAX];
+  if (snprintf(path, sizeof path, "%s/%s.gp", dir, name) >= (int)sizeof path) {
+    vfb_error_set("figure script '%s/%s.gp': the path is too long", dir, name);
+    return NULL;
+  }
+  if (width_px < 1 || height_px < 1) {
+    vfb_error_set("figure '%s': size %dx%d pixels; allowed: positive width and height", path,
+                  width_px, height_px);
+    return NULL;
+  }
+  va_list ap, ap2;
+  va_start(ap, comment);
+  va_copy(ap2, ap);
+  int len = vsnprintf(NULL, 0, comment, ap);
+  va_end(ap);
+  char *text = len >= 0 ? malloc((size_t)len + 1) : NULL;
+  if (!text) {
+    va_end(ap2);
+    vfb_error_set("figure script '%s': cannot format its comment", path);
+    return NULL;
+  }
+  vsnprintf(text, (size_t)len + 1, comment, ap2);
+  va_end(ap2);
+  FILE *f = fopen(path, "w");
+  if (!f) {
+    vfb_error_set("cannot write '%s': %s", path, strerror(errno));
+    free(text);
+    return NULL;
+  }
+  for (const char *p = text; *p;) {
+    size_t n = strcspn(p, "\n");
+    fprintf(f, "# %.*s\n", (int)n, p);
+    p += n;
+    if (*p == '\n') p++;
+  }
+  free(text);
+  fprintf(f, "# edit and rerun in this folder: gnuplot %s.gp (draws %s.png)\n", name, name);
+  fprintf(f, "set terminal pngcairo size %d,%d%s%s\n", width_px, height_px,
+          term_opts && *term_opts ? " " : "", term_opts ? term_opts : "");
+  fprintf(f, "set output '%s.png'\n", name);
+  return f;
 }
 
 bool vfb_gnuplot_available(void) {

@@ -7,7 +7,8 @@
  *
  * ## Figures
  * A figure is an editable gnuplot script `NAME.gp` (pngcairo) written beside
- * its data; `vfb_gnuplot(dir, "NAME.gp")` runs it in `dir`, so the script uses
+ * its data; `vfb_gp_open(dir, "NAME", ...)` starts it (comment, terminal,
+ * output), `vfb_gnuplot(dir, "NAME.gp")` runs it in `dir`, so the script uses
  * plain relative names (`plot 'fig6g.dat' ...`). Users edit and re-run it with
  * `gnuplot NAME.gp`.
  *
@@ -42,6 +43,19 @@ FILE *vfb_table_open(const char *path, const char *comment, const char *columns)
  * table for appending (a missing table is created). NULL if it cannot. */
 FILE *vfb_table_truncate(const char *path, double t, int time_col, int *kept);
 
+/* Open the figure script DIR/NAME.gp for NAME.png and write its preamble:
+ * `comment` (a printf format; one or several lines, each written as "# ...";
+ * say what the figure shows and which command wrote it), the line
+ * "# edit and rerun in this folder: gnuplot NAME.gp (draws NAME.png)",
+ * `set terminal pngcairo size WIDTH,HEIGHT TERM_OPTS` and
+ * `set output 'NAME.png'`. `term_opts` is the rest of the terminal line, e.g.
+ * "font ',11'" or "enhanced font 'Sans,12'"; NULL or "" for gnuplot's
+ * defaults. The caller writes the plot commands, closes the file and runs it
+ * with vfb_gnuplot(dir, "NAME.gp"). NULL (the reason recorded, see
+ * vfb_last_error) when the file cannot be written. */
+FILE *vfb_gp_open(const char *dir, const char *name, int width_px, int height_px,
+                  const char *term_opts, const char *comment, ...)
+    __attribute__((format(printf, 6, 7)));
 /* Run `gnuplot script` inside `dir`; VFB_EIO when gnuplot fails or is absent. */
 int vfb_gnuplot(const char *dir, const char *script);
 /* True when a gnuplot with the pngcairo terminal is on PATH. */
