@@ -111,12 +111,10 @@ int main(void) {
   fclose(all);
   printf("\nU/U_mf = 1.37 gives U = %.4f (schaeffer), %.4f (proposed), %.4f (srivastava) m/s\n",
          1.37 * u[0], 1.37 * u[1], 1.37 * u[2]);
-  FILE *gp = fopen("umf-models.gp", "w");
+  FILE *gp = vfb_gp_open(".", "umf-models", 800, 540, "font ',11'",
+                         "dp/W against U for the three frictional models (notebook 03)");
   if (gp) {
     fprintf(gp,
-            "# dp/W against U for the three frictional models (edit and run: gnuplot "
-            "umf-models.gp)\n"
-            "set terminal pngcairo size 800,540 font ',11'\nset output 'umf-models.png'\n"
             "set xlabel 'U [m/s]'\nset ylabel '{/Symbol D}p / W'\nset grid\nset key bottom right\n"
             "set yrange [0:1.2]\nset arrow from %g, graph 0 to %g, graph 1 nohead dt 3\n"
             "plot 'umf-models.dat' index 0 w l lw 2 t 'Schaeffer', '' index 1 w l lw 2 t "

@@ -146,10 +146,11 @@ static void figure(const char *name, const char *forcing, double t0, double t_en
   const char *models[3] = {"schaeffer", "srivastava", "proposed"};
   char gp[64];
   snprintf(gp, sizeof gp, "%s.gp", name);
-  FILE *g = fopen(gp, "w");
+  FILE *g = vfb_gp_open(".", name, 1600, 620, "font ',10'",
+                        "%s at 4 mm: eps_s maps of the three models (notebook 04)", name);
   if (!g) return;
-  fprintf(g, "set terminal pngcairo size 1600,620 font ',10'\nset output '%s.png'\n"
-             "set multiplot layout 3,8 title '%s at 4 mm (vfb tfm2d)'\nset cbrange [0:0.65]\n", name, name);
+  fprintf(g, "set multiplot layout 3,8 title '%s at 4 mm (vfb tfm2d)'\nset cbrange [0:0.65]\n",
+          name);
   fprintf(g, "set palette defined (0 'white', 0.3 '#9ecae1', 0.5 '#3182bd', 0.65 '#08306b')\n"
              "unset xtics\nunset ytics\nunset colorbox\nset size ratio 0.8\n");
   for (int m = 0; m < 3; m++) {

@@ -202,9 +202,10 @@ int main(void) {
   values instead of the binary map (`--map grayscale`).
 
   We write the plot as an editable gnuplot script beside its data. */
-  FILE *gp = fopen("correlogram.gp", "w");
-  fprintf(gp, "set terminal pngcairo size 700,420\nset output 'correlogram.png'\n"
-              "set xlabel 'lag (vibration periods)'\nset ylabel 'correlation coefficient r'\n"
+  FILE *gp = vfb_gp_open(".", "correlogram", 700, 420, NULL,
+                         "pattern correlation against lag (notebook 05)");
+  check(gp ? VFB_SUCCESS : VFB_EIO);
+  fprintf(gp, "set xlabel 'lag (vibration periods)'\nset ylabel 'correlation coefficient r'\n"
               "set yrange [-0.4:1.05]\nset grid\nset key bottom right\n"
               "plot 'correlogram.dat' using 2:3 with linespoints pt 7 title 'triangular "
               "lattice'\n");

@@ -163,12 +163,14 @@ int main(void) {
   the diameter at this modest speed, because the beads are soft. The force is
   slightly negative just before the beads part: the dashpot pulls (LIGGGHTS
   without `limitForce`). */
-  FILE *gp = fopen("collision.gp", "w");
-  fprintf(gp, "set terminal pngcairo size 800,500\nset output 'collision.png'\n"
-              "set xlabel 'overlap / d (%%)'\nset ylabel 'normal force (mN)'\nset grid\n"
-              "plot 'collision.dat' index 0 with lines lw 2 title 'e = 0.97', "
-              "'' index 1 with lines lw 2 title 'e = 0.5'\n");
-  fclose(gp);
+  FILE *gp = vfb_gp_open(".", "collision", 800, 500, NULL,
+                         "normal force against overlap of a head-on collision (notebook 06)");
+  if (gp) {
+    fprintf(gp, "set xlabel 'overlap / d (%%)'\nset ylabel 'normal force (mN)'\nset grid\n"
+                "plot 'collision.dat' index 0 with lines lw 2 title 'e = 0.97', "
+                "'' index 1 with lines lw 2 title 'e = 0.5'\n");
+    fclose(gp);
+  }
   if (vfb_gnuplot_available()) check(vfb_gnuplot(".", "collision.gp") == 0, "collision.png");
 
   /** ![Force against overlap during a head-on collision](collision.png)
@@ -314,17 +316,20 @@ int main(void) {
     double t_dem = last_eps_map("dem-bed", "eps-dem.dat");
     double t_tfm = last_eps_map("tfm2d-bed", "eps-tfm2d.dat");
     check(isfinite(t_dem) && isfinite(t_tfm), "eps_s maps of both runs");
-    FILE *g = fopen("eps-maps.gp", "w");
-    fprintf(g, "set terminal pngcairo size 900,560 font 'sans,11'\nset output 'eps-maps.png'\n"
-               "set multiplot layout 1,2\nset cbrange [0:0.65]\nset palette defined "
-               "(0 'white', 0.3 '#9ecae1', 0.65 '#08306b')\nset size ratio -1\n"
-               "set xlabel 'x (mm)'\nset ylabel 'z (mm)'\nset yrange [0:15]\n"
-               "set title 'DEM (cell-volume eps_s), t = %.3g s'\n"
-               "plot 'eps-dem.dat' with image notitle\n"
-               "set title 'two-fluid (proposed), t = %.3g s'\n"
-               "plot 'eps-tfm2d.dat' with image notitle\nunset multiplot\n",
-            t_dem, t_tfm);
-    fclose(g);
+    FILE *g = vfb_gp_open(".", "eps-maps", 900, 560, "font 'sans,11'",
+                          "eps_s maps of the same bed, DEM and two-fluid (notebook 06)");
+    if (g) {
+      fprintf(g,
+              "set multiplot layout 1,2\nset cbrange [0:0.65]\nset palette defined "
+              "(0 'white', 0.3 '#9ecae1', 0.65 '#08306b')\nset size ratio -1\n"
+              "set xlabel 'x (mm)'\nset ylabel 'z (mm)'\nset yrange [0:15]\n"
+              "set title 'DEM (cell-volume eps_s), t = %.3g s'\n"
+              "plot 'eps-dem.dat' with image notitle\n"
+              "set title 'two-fluid (proposed), t = %.3g s'\n"
+              "plot 'eps-tfm2d.dat' with image notitle\nunset multiplot\n",
+              t_dem, t_tfm);
+      fclose(g);
+    }
     if (vfb_gnuplot_available()) check(vfb_gnuplot(".", "eps-maps.gp") == 0, "eps-maps.png");
     /* bubble statistics of both, as `vfb analyze RUN --from 0.05 --out DIR` */
     const char *from = quick ? "0" : "0.05";

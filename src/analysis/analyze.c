@@ -343,16 +343,14 @@ static int write_figure(const char *dir, const vfb_frame *f, const int *label, c
   for (int k = 0; k < l->n; k++)
     fprintf(d, "%.6g %.6g %d %.4g\n", 1e3 * l->b[k].x, 1e3 * l->b[k].z, k + 1, 1e3 * l->b[k].d_eq);
   fclose(d);
-  snprintf(path, sizeof path, "%s/bubbles_frame.gp", dir);
-  d = fopen(path, "w");
-  if (!d) VFB_ERROR(VFB_EIO, "cannot write '%s': %s", path, strerror(errno));
   double w_mm = 1e3 * nx * f->dx, h_mm = 1e3 * nz * f->dz;
   int px_w = 900, px_h = (int)fmin(2400, fmax(300, 900 * h_mm / w_mm));
+  d = vfb_gp_open(dir, "bubbles_frame", px_w, px_h, "font ',10'",
+                  "Frame %d (t = %.4g s) with the %d counted bubbles outlined and numbered "
+                  "(vfb analyze).",
+                  frame, f->time, l->n);
+  if (!d) return VFB_EIO;
   fprintf(d,
-          "# Frame %d (t = %.4g s) with the %d counted bubbles outlined and numbered.\n"
-          "# Edit and re-run: gnuplot bubbles_frame.gp\n"
-          "set terminal pngcairo size %d,%d font ',10'\n"
-          "set output 'bubbles_frame.png'\n"
           "set title 'frame %d, t = %.4g s: %d bubbles'\n"
           "set xlabel 'x (mm)'\nset ylabel 'z (mm)'\n"
           "set size ratio -1\n"
@@ -363,8 +361,7 @@ static int write_figure(const char *dir, const vfb_frame *f, const int *label, c
           "plot 'bubbles_frame.dat' using 1:2:3 with image notitle, \\\n"
           "     'bubbles_surface.dat' using 1:2 with lines lw 2 lc rgb '#2ca02c' "
           "title 'bed surface'%s\n",
-          frame, f->time, l->n, px_w, px_h, frame, f->time, l->n, 1e3 * f->x0, 1e3 * f->x0 + w_mm,
-          1e3 * f->z0, 1e3 * f->z0 + h_mm,
+          frame, f->time, l->n, 1e3 * f->x0, 1e3 * f->x0 + w_mm, 1e3 * f->z0, 1e3 * f->z0 + h_mm,
           /* gnuplot warns on an empty file: the bubbles only when there are some */
           l->n ? ", \\\n"
                  "     'bubbles_outline.dat' using 1:2 with points pt 5 ps 0.25 lc rgb '#d62728' "

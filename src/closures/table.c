@@ -31,16 +31,13 @@ static const vfb_friction_model models[3] = {VFB_FRICTION_SCHAEFFER, VFB_FRICTIO
                                              VFB_FRICTION_PROPOSED};
 
 static int write_fig6g_gp(const char *dir, const vfb_friction_params *fp, double lo, double hi) {
-  char path[PATH_MAX];
-  snprintf(path, sizeof path, "%s/fig6g.gp", dir);
-  FILE *f = fopen(path, "w");
-  if (!f) VFB_ERROR(VFB_EIO, "cannot write '%s'", path);
+  FILE *f =
+      vfb_gp_open(dir, "fig6g", 900, 650, "enhanced font 'Sans,12'",
+                  "Fig. 6G of Guo et al. (PNAS 2021): frictional solids pressure against eps_s\n"
+                  "for the three models; written by `vfb closures`.");
+  if (!f) return VFB_EIO;
   double em = fp->eps_s_max, emd = fp->eps_s_max - fp->delta, emin = fp->eps_s_minf;
   fprintf(f,
-          "# Fig. 6G of Guo et al. (PNAS 2021): frictional solids pressure against eps_s\n"
-          "# for the three models; written by `vfb closures`. Edit and run: gnuplot fig6g.gp\n"
-          "set terminal pngcairo size 900,650 enhanced font 'Sans,12'\n"
-          "set output 'fig6g.png'\n"
           "set logscale y\n"
           "set format y '10^{%%T}'\n"
           "set xrange [%g:%g]\n"
@@ -66,14 +63,11 @@ static int write_fig6g_gp(const char *dir, const vfb_friction_params *fp, double
 }
 
 static int write_mu_gp(const char *dir, double lo, double hi) {
-  char path[PATH_MAX];
-  snprintf(path, sizeof path, "%s/closures-mu.gp", dir);
-  FILE *f = fopen(path, "w");
-  if (!f) VFB_ERROR(VFB_EIO, "cannot write '%s'", path);
+  FILE *f = vfb_gp_open(dir, "closures-mu", 900, 650, "enhanced font 'Sans,12'",
+                        "Frictional viscosity of the three models (columns of closures.dat),\n"
+                        "written by `vfb closures`.");
+  if (!f) return VFB_EIO;
   fprintf(f,
-          "# Frictional viscosity of the three models (columns of closures.dat).\n"
-          "set terminal pngcairo size 900,650 enhanced font 'Sans,12'\n"
-          "set output 'closures-mu.png'\n"
           "set logscale y\nset format y '10^{%%T}'\n"
           "set xrange [%g:%g]\nset yrange [1e-6:1e8]\n"
           "set xlabel 'solids fraction {/Symbol e}_s'\n"

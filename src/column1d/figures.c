@@ -33,16 +33,12 @@ static void palette(FILE *f) {
 
 int vfb_column1d_figures(const vfb_column *c, const char *dir, double t_end, double period) {
   double t0 = period > 0 && t_end > 2.0 * period ? t_end - 2.0 * period : 0.0;
-  char path[4096];
-  snprintf(path, sizeof path, "%s/column1d.gp", dir);
-  FILE *f = fopen(path, "w");
-  if (!f) VFB_ERROR(VFB_EIO, "cannot write %s", path);
-  fprintf(f,
-          "# eps_s(z,t) of the column (%s), plate pressure drop and bed surface\n"
-          "# (vfb column1d; edit and run: gnuplot column1d.gp)\n"
-          "set terminal pngcairo size 900,800 font ',11'\nset output 'column1d.png'\n"
-          "t0 = %.6g; t1 = %.6g; w = %.6g\n",
-          vfb_friction_name(c->fric_model), t0, t_end, c->weight);
+  FILE *f = vfb_gp_open(dir, "column1d", 900, 800, "font ',11'",
+                        "eps_s(z,t) of the column (%s), plate pressure drop and bed surface\n"
+                        "(vfb column1d)",
+                        vfb_friction_name(c->fric_model));
+  if (!f) return VFB_EIO;
+  fprintf(f, "t0 = %.6g; t1 = %.6g; w = %.6g\n", t0, t_end, c->weight);
   palette(f);
   fprintf(f,
           "set multiplot layout 2,1\nset lmargin at screen 0.1\nset rmargin at screen 0.85\n"
@@ -132,16 +128,11 @@ int vfb_column1d_compare(int nrun, char *const *runs, const char *out, const cha
     snprintf(stems[k], sizeof stems[k], "%.400s-%.60s", name, labels[k]);
     VFB_TRY(copy_window(runs[k], out, stems[k], t0, 2));
   }
-  char path[4096];
-  snprintf(path, sizeof path, "%s/%s.gp", out, name);
-  FILE *f = fopen(path, "w");
-  if (!f) VFB_ERROR(VFB_EIO, "cannot write %s", path);
-  fprintf(f,
-          "# eps_s(z,t) of the vibrated column, frictional models side by side on one colour\n"
-          "# scale; under each, the plate pressure drop over W and the bed surface\n"
-          "# (vfb column1d-compare; edit and run: gnuplot %s.gp)\n"
-          "set terminal pngcairo size %d,760 font ',11'\nset output '%s.png'\n",
-          name, 360 * nrun + 120, name);
+  FILE *f = vfb_gp_open(out, name, 360 * nrun + 120, 760, "font ',11'",
+                        "eps_s(z,t) of the vibrated column, frictional models side by side on one\n"
+                        "colour scale; under each, the plate pressure drop over W and the bed\n"
+                        "surface (vfb column1d-compare)");
+  if (!f) return VFB_EIO;
   palette(f);
   fprintf(f,
           "set multiplot\nset xrange [%.6g:%.6g]\nset cbrange [0:%g]\nunset colorbox\n"
@@ -173,6 +164,7 @@ int vfb_column1d_compare(int nrun, char *const *runs, const char *out, const cha
   }
   fprintf(f, "unset multiplot\n");
   fclose(f);
+  char path[4096];
   snprintf(path, sizeof path, "%s.gp", name);
   return vfb_gnuplot(out, path);
 }

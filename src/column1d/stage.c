@@ -268,12 +268,10 @@ static int umf_report(const vfb_scene *sc, vfb_run *run, const vfb_column *c, ru
               "Wen-Yu = %.5g m/s",
               u.u_mf, u.eps_s_mf, erg, 100.0 * (u.u_mf / erg - 1.0), wy);
   if (vfb_scene_bool(sc, "column1d.figures") && vfb_gnuplot_available()) {
-    f = fopen(vfb_run_path(run, "umf.gp", path, sizeof path), "w");
+    f = vfb_gp_open(vfb_run_dir(run), "umf", 800, 560, "font ',11'",
+                    "Delta p against U while U is lowered (vfb column1d)");
     if (f) {
       fprintf(f,
-              "# Delta p against U while U is lowered (vfb column1d); edit and run: gnuplot "
-              "umf.gp\n"
-              "set terminal pngcairo size 800,560 font ',11'\nset output 'umf.png'\n"
               "set xlabel 'U [m/s]'\nset ylabel '{/Symbol D}p / W'\nset key bottom right\n"
               "set grid\nset yrange [0:1.3]\nset xrange [0:*]\n"
               "umf = %.6g; c0 = %.6g; c1 = %.6g; w = %.6g\n"

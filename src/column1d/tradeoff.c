@@ -225,17 +225,12 @@ static int cmd_tradeoff(int argc, char **argv) {
   }
   fclose(f);
   free(ref);
-  snprintf(path, sizeof path, "%s/column1d-tradeoff.gp", out);
-  f = fopen(path, "w");
+  f = vfb_gp_open(out, "column1d-tradeoff", 800, 560, "font ',11'",
+                  "speed against accuracy of the column (vfb tradeoff %s)", scene_path);
   if (f) {
-    fprintf(f,
-            "# speed against accuracy of the column (vfb tradeoff %s)\n"
-            "# edit and run: gnuplot column1d-tradeoff.gp\n"
-            "set terminal pngcairo size 800,560 font ',11'\nset output 'column1d-tradeoff.png'\n"
-            "set logscale xy\nset xlabel 'wall time [s]'\n"
-            "set ylabel 'L1 error of {/Symbol e}_s(z,t) over the last cycle'\nset grid\n"
-            "set key outside right\nset format y '10^{%%L}'\nplot ",
-            scene_path);
+    fprintf(f, "set logscale xy\nset xlabel 'wall time [s]'\n"
+               "set ylabel 'L1 error of {/Symbol e}_s(z,t) over the last cycle'\nset grid\n"
+               "set key outside right\nset format y '10^{%%L}'\nplot ");
     for (int g = 0; g < ng; g++)
       fprintf(f, "%s'column1d-tradeoff.dat' index %d u 3:($5 > 0 ? $5 : 1/0) w lp pt 7 lw 2 "
                  "t 'N = %g'",

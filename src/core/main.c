@@ -540,18 +540,14 @@ static int cmd_sweep(int argc, char **argv) {
   }
   fclose(f);
   /* Figure: each numeric summary key against the first varied value. */
-  snprintf(path, sizeof path, "%s/sweep.gp", dir);
-  f = fopen(path, "w");
+  int npanel = 0, first = 2 + o.nvary + 1; /* first summary column (1-based) */
+  for (int i = 0; i < nkeys && npanel < 9; i++)
+    if (strcmp(keys[i], "wall_s")) npanel++;
+  int cols = npanel > 4 ? 3 : npanel > 1 ? 2 : 1, rows = (npanel + cols - 1) / cols;
+  f = vfb_gp_open(dir, "sweep", 420 * cols + 40, 320 * rows + 40, "enhanced font 'Sans,10'",
+                  "summary keys of each run against %s (vfb sweep)", ax[0].key);
   if (f) {
-    int npanel = 0, first = 2 + o.nvary + 1; /* first summary column (1-based) */
-    for (int i = 0; i < nkeys && npanel < 9; i++)
-      if (strcmp(keys[i], "wall_s")) npanel++;
-    int cols = npanel > 4 ? 3 : npanel > 1 ? 2 : 1, rows = (npanel + cols - 1) / cols;
-    fprintf(f, "# summary keys of each run against %s (edit and run: gnuplot sweep.gp)\n",
-            ax[0].key);
-    fprintf(f, "set terminal pngcairo size %d,%d enhanced font 'Sans,10'\n", 420 * cols + 40,
-            320 * rows + 40);
-    fprintf(f, "set output 'sweep.png'\nset datafile missing 'nan'\n");
+    fprintf(f, "set datafile missing 'nan'\n");
     fprintf(f, "set multiplot layout %d,%d title 'vfb sweep: %s'\n", rows > 0 ? rows : 1, cols,
             o.scene);
     for (int i = 0, p = 0; i < nkeys && p < npanel; i++) {

@@ -137,19 +137,22 @@ static int dem_figure_main(int argc, char **argv) {
   }
   char gp[4200];
   snprintf(gp, sizeof gp, "%s/figS3.gp", out);
-  FILE *g = fopen(gp, "w");
-  if (!g) { fprintf(stderr, "vfb dem-figure: cannot write %s\n", gp); return 1; }
+  FILE *g = vfb_gp_open(out, "figS3", 1600, 1100, "font ',11'",
+                        "SI Fig. S3 from a vfb dem run (vfb dem-figure)");
+  if (!g) {
+    fprintf(stderr, "vfb dem-figure: %s\n", vfb_last_error());
+    return 1;
+  }
   /* series.dat is in the run folder: name it relative to the figure folder
    * when they are the same, else by its path */
   char series[4300];
   if (!strcmp(out, run_dir)) snprintf(series, sizeof series, "series.dat");
   else snprintf(series, sizeof series, "%s/series.dat", run_dir);
   double ztop = fmin(lz, 1.3 * zmax + 1e-3) * 1e3;
-  fprintf(g, "# SI Fig. S3 from a vfb dem run: edit and rerun with `gnuplot figS3.gp`\n"
-             "set terminal pngcairo size 1600,1100 font ',11'\nset output 'figS3.png'\n"
-             "set multiplot title 'DEM slab, f = %g Hz, A = %g mm: contact force / weight'\n"
-             "set logscale cb\nset cbrange [0.1:30]\nset palette defined (0 'navy', 1 'blue', "
-             "2 'cyan', 3 'yellow', 4 'red')\nset size ratio -1\nunset key\n",
+  fprintf(g,
+          "set multiplot title 'DEM slab, f = %g Hz, A = %g mm: contact force / weight'\n"
+          "set logscale cb\nset cbrange [0.1:30]\nset palette defined (0 'navy', 1 'blue', "
+          "2 'cyan', 3 'yellow', 4 'red')\nset size ratio -1\nunset key\n",
           f_vib, amp * 1e3);
   for (int k = 0; k < 8; k++) {
     int row = k / 4, col = k % 4;

@@ -177,13 +177,10 @@ int vfb_dem_umf_finish(vfb_dem_umf *u, const vfb_umf_params *up, double weight_p
   free(y);
   free(ratio);
 
-  snprintf(path, sizeof path, "%s/umf.gp", dir);
-  FILE *g = fopen(path, "w");
-  if (!g) VFB_ERROR(VFB_EIO, "%s: cannot write", path);
+  FILE *g = vfb_gp_open(dir, "umf", 800, 560, "font 'sans,11'",
+                        "U_mf of a vfb dem bed by decreasing U (vfb run, dem.protocol = umf)");
+  if (!g) return VFB_EIO;
   fprintf(g,
-          "# U_mf of a vfb dem bed by decreasing U (edit and rerun: gnuplot umf.gp)\n"
-          "set terminal pngcairo size 800,560 font 'sans,11'\n"
-          "set output 'umf.png'\n"
           "set xlabel 'U [cm/s]'\nset ylabel '{/Symbol D}p / W'\n"
           "set key bottom right\nset grid\nset yrange [0:*]\n"
           "plateau = %.9g; a = %.9g; b = %.9g; umf = %.9g\n"

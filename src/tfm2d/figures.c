@@ -111,22 +111,23 @@ static int figure_main(int argc, char **argv) {
       vfb_vtk_free(&f);
     }
   }
-  char gp[4300];
-  snprintf(gp, sizeof gp, "%s/%s.gp", out, name);
-  FILE *g = fopen(gp, "w");
+  FILE *g =
+      vfb_gp_open(out, name, 200 * NCOL, 180 * nrun + 80, "font ',10'",
+                  "%s: eps_s maps, rows = frictional models, columns = phases over two cycles\n"
+                  "(t0 = %g s, period %g s, step period/4); made by vfb tfm2d-figure",
+                  name, t0, period);
   if (!g) {
-    fprintf(stderr, "vfb tfm2d-figure: cannot write %s\n", gp);
+    fprintf(stderr, "vfb tfm2d-figure: %s\n", vfb_last_error());
     return 6;
   }
-  fprintf(g, "# %s: eps_s maps, rows = frictional models, columns = phases over two cycles\n"
-             "# (t0 = %g s, period %g s, step period/4); made by vfb tfm2d-figure; edit and rerun\n"
-             "set terminal pngcairo size %d,%d font ',10'\nset output '%s.png'\n"
-             "set multiplot layout %d,%d margins 0.06,0.92,0.04,0.92 spacing 0.005,0.02 title "
-             "'%s: solids fraction (TFM, vfb tfm2d)'\n"
-             "set cbrange [0:0.65]\nset palette defined (0 'white', 0.3 '#9ecae1', 0.5 '#3182bd', 0.65 '#08306b')\n"
-             "unset xtics\nunset ytics\nunset colorbox\nset size ratio %g\n"
-             "set xrange [0:%g]\nset yrange [0:%g]\n",
-          name, t0, period, 200 * NCOL, 180 * nrun + 80, name, nrun, NCOL, name, H / W, W, H);
+  fprintf(g,
+          "set multiplot layout %d,%d margins 0.06,0.92,0.04,0.92 spacing 0.005,0.02 title "
+          "'%s: solids fraction (TFM, vfb tfm2d)'\n"
+          "set cbrange [0:0.65]\n"
+          "set palette defined (0 'white', 0.3 '#9ecae1', 0.5 '#3182bd', 0.65 '#08306b')\n"
+          "unset xtics\nunset ytics\nunset colorbox\nset size ratio %g\n"
+          "set xrange [0:%g]\nset yrange [0:%g]\n",
+          nrun, NCOL, name, H / W, W, H);
   for (int r = 0; r < nrun; r++)
     for (int c = 0; c < NCOL; c++) {
       if (r == 0) fprintf(g, "set title '%d/4 T'\n", c);
@@ -139,13 +140,14 @@ static int figure_main(int argc, char **argv) {
   fprintf(g, "unset multiplot\n");
   fclose(g);
   /* the time series of each run */
-  snprintf(gp, sizeof gp, "%s/%s-series.gp", out, name);
-  g = fopen(gp, "w");
+  char series[4300];
+  snprintf(series, sizeof series, "%s-series", name);
+  g = vfb_gp_open(out, series, 1000, 700, "font ',10'",
+                  "plate pressure drop and bed height of each run (%s); made by vfb tfm2d-figure",
+                  name);
   if (g) {
-    fprintf(g, "# plate pressure drop and bed height of each run (%s); made by vfb tfm2d-figure\n"
-               "set terminal pngcairo size 1000,700 font ',10'\nset output '%s-series.png'\n"
-               "set multiplot layout 2,1\nset xlabel 't [s]'\nset ylabel 'plate dp / W'\nset key outside\n",
-            name, name);
+    fprintf(g, "set multiplot layout 2,1\nset xlabel 't [s]'\nset ylabel 'plate dp / W'\n"
+               "set key outside\n");
     /* copies of the runs' tables beside the script (it runs in `out`) */
     for (int r = 0; r < nrun; r++) {
       char src[4200], dst[4300], line[2048];
@@ -339,18 +341,22 @@ static int tradeoff_main(int argc, char **argv) {
   char line[1024];
   while (in && fgets(line, sizeof line, in)) fputs(line, stdout);
   if (in) fclose(in);
-  snprintf(path, sizeof path, "%s/tfm2d-tradeoff.gp", out);
-  FILE *g = fopen(path, "w");
-  if (!g) return 6;
-  fprintf(g, "# error against the finest run versus wall time (vfb tfm2d-tradeoff); edit and rerun\n"
-             "set terminal pngcairo size 800,560 font ',10'\nset output 'tfm2d-tradeoff.png'\n"
-             "set logscale xy\nset xlabel 'wall time per simulated second [s]'\nset ylabel 'relative error vs finest grid'\n"
-             "set key top right\nset grid\n"
-             "plot 'tfm2d-tradeoff.dat' every ::0::%d using 2:($7+1e-6):(sprintf('%%g mm',$1)) with labels offset 0,1 notitle, \\\n"
-             "     '' every ::0::%d using 2:($7+1e-6) with linespoints title 'bed height', \\\n"
-             "     '' every ::0::%d using 2:($8+1e-6) with linespoints title 'dp at 5 Hz', \\\n"
-             "     '' every ::0::%d using 2:($9+1e-6) with linespoints title 'bubble fraction', \\\n"
-             "     '' every ::0::%d using 2:($10+1e-6) with linespoints title 'bubble count'\n",
+  FILE *g = vfb_gp_open(out, "tfm2d-tradeoff", 800, 560, "font ',10'",
+                        "error against the finest run versus wall time (vfb tfm2d-tradeoff)");
+  if (!g) {
+    vfb_error_print();
+    return 6;
+  }
+  fprintf(g,
+          "set logscale xy\nset xlabel 'wall time per simulated second [s]'\n"
+          "set ylabel 'relative error vs finest grid'\n"
+          "set key top right\nset grid\n"
+          "plot 'tfm2d-tradeoff.dat' every ::0::%d using 2:($7+1e-6):(sprintf('%%g mm',$1)) "
+          "with labels offset 0,1 notitle, \\\n"
+          "     '' every ::0::%d using 2:($7+1e-6) with linespoints title 'bed height', \\\n"
+          "     '' every ::0::%d using 2:($8+1e-6) with linespoints title 'dp at 5 Hz', \\\n"
+          "     '' every ::0::%d using 2:($9+1e-6) with linespoints title 'bubble fraction', \\\n"
+          "     '' every ::0::%d using 2:($10+1e-6) with linespoints title 'bubble count'\n",
           nrun - 2, nrun - 2, nrun - 2, nrun - 2, nrun - 2);
   fclose(g);
   if (vfb_gnuplot(out, "tfm2d-tradeoff.gp")) {
