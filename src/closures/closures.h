@@ -31,7 +31,28 @@
 #ifndef VFB_CLOSURES_H
 #define VFB_CLOSURES_H
 
+#include <math.h>
 #include <stdbool.h>
+
+/* x^y, by repeated squaring when y is a whole number from 0 to 64 (the
+ * packing exponent n_pc = 10 of Table S3), else pow: the frictional
+ * closures run in the solver's Newton loop, where libm's pow was 10 % of a
+ * 4 mm two-fluid run (perf). Agrees with pow to a few ulp. (The S&S p_c keeps
+ * pow: column1d's mass drift with S&S moved from 2.0e-11 to 2.2e-10 over 3 s
+ * with these last-bit differences, against its test's 1e-10.) */
+static inline double vfb_pow_whole(double x, double y) {
+  if (y >= 0 && y <= 64 && y == (double)(int)y) {
+    unsigned k = (unsigned)y;
+    double r = 1.0, b = x;
+    while (k) {
+      if (k & 1u) r *= b;
+      b *= b;
+      k >>= 1;
+    }
+    return r;
+  }
+  return pow(x, y);
+}
 
 /* ---------------------------------------------------------------- drag */
 typedef enum { VFB_DRAG_GIDASPOW, VFB_DRAG_GIDASPOW_BLEND } vfb_drag_model;
@@ -131,6 +152,24 @@ double vfb_p_c_proposed(const vfb_friction_params *p, double eps_s, double gamma
 /* Eqs. S2-S4: p_f, mu_f from p_c and the strain state (S&S and proposed). */
 vfb_friction_out vfb_friction_critical_state(const vfb_friction_params *p, double p_c,
                                              double dp_c, const vfb_strain *st);
+/* The same in two parts, for a solver that evaluates p_f at many packings
+ * of one strain state (a Newton on eps_s): the strain part of Eqs. S2-S4
+ * (zeta, n, X and p_f/p_c = X^(n-1), capped), then p_f, mu_f, dp_f/deps_s
+ * from p_c with it; the two together give exactly vfb_friction_critical_state. */
+typedef struct {
+  double zeta;    /* sqrt(S:S + Theta/d_p^2), floored at zeta_min [1/s] */
+  double n;       /* exponent of Eq. S3 [-] */
+  double x;       /* X of Eq. S2 (< 0: strong dilation, no friction) [-] */
+  double ratio;   /* p_f / p_c [-] */
+  double sin_phi; /* sin of the angle of internal friction [-] */
+  bool capped;    /* ratio at its cap (n/(n-1))^(n-1): mu_f = 0 */
+} vfb_cs_strain;
+vfb_cs_strain vfb_critical_state_strain(const vfb_friction_params *p, const vfb_strain *st);
+vfb_friction_out vfb_friction_critical_state_at(double p_c, double dp_c, const vfb_cs_strain *c);
+/* p_c (S&S: packing only; proposed: packing and gamma_dot = sqrt(2 S:S)) of
+ * a critical-state model, and its slope in *dp; 0 for the other models. */
+double vfb_critical_pressure(vfb_friction_model model, const vfb_friction_params *p, double eps_s,
+                             double gamma_dot, double *dp);
 /* The three models. */
 vfb_friction_out vfb_friction_schaeffer(const vfb_friction_params *p, double eps_s,
                                         const vfb_strain *st);

@@ -24,11 +24,7 @@
 #include <gsl/gsl_roots.h>
 #include <math.h>
 
-vfb_friction_out vfb_friction_critical_state(const vfb_friction_params *p, double p_c,
-                                             double dp_c, const vfb_strain *st) {
-  vfb_friction_out o = {0};
-  o.p_c = p_c;
-  if (!(p_c > 0)) return o;
+vfb_cs_strain vfb_critical_state_strain(const vfb_friction_params *p, const vfb_strain *st) {
   /* sin(phi) and the two caps (n / (n - 1))^(n - 1) depend on the constants
      only: remembered per thread for the last constants seen (the same
      numbers as computing them each call, at a fraction of the cost) */
@@ -37,35 +33,65 @@ vfb_friction_out vfb_friction_critical_state(const vfb_friction_params *p, doubl
     memo_phi = p->phi;
     memo_sin_phi = sin(p->phi);
   }
-  double sin_phi = memo_sin_phi;
-  double zeta = sqrt(fmax(st->sds, 0.0) + fmax(st->theta, 0.0) / (p->d_p * p->d_p));
-  if (zeta < p->zeta_min) zeta = p->zeta_min;
+  vfb_cs_strain c = {0};
+  c.sin_phi = memo_sin_phi;
+  c.zeta = sqrt(fmax(st->sds, 0.0) + fmax(st->theta, 0.0) / (p->d_p * p->d_p));
+  if (c.zeta < p->zeta_min) c.zeta = p->zeta_min;
   double div = st->div_u_s;
-  double n = div >= 0 ? sqrt(3.0) / (2.0 * sin_phi) : p->n_compaction;
-  double ratio, x;
-  int capped = 0;
+  c.n = div >= 0 ? sqrt(3.0) / (2.0 * c.sin_phi) : p->n_compaction;
   if (div == 0) {
-    ratio = 1.0;
-    x = 1.0;
-  } else {
-    x = 1.0 - div / (n * M_SQRT2 * sin_phi * zeta);
-    if (x < 0) return o; /* strong dilation: no frictional stress */
-    if (n != memo_n) {
-      memo_n = n;
-      memo_cap = pow(n / (n - 1.0), n - 1.0);
-    }
-    double cap = memo_cap;
-    ratio = pow(x, n - 1.0);
-    if (ratio > cap) {
-      ratio = cap;
-      capped = 1;
-    }
+    c.ratio = 1.0;
+    c.x = 1.0;
+    return c;
   }
-  o.p_f = p_c * ratio;
-  o.dp_f_deps = dp_c * ratio;
-  o.mu_f = capped ? 0.0 : M_SQRT2 * o.p_f * sin_phi * (n - (n - 1.0) * x) / (2.0 * zeta);
+  c.x = 1.0 - div / (c.n * M_SQRT2 * c.sin_phi * c.zeta);
+  if (c.x < 0) { /* strong dilation: no frictional stress */
+    c.ratio = 0.0;
+    return c;
+  }
+  if (c.n != memo_n) {
+    memo_n = c.n;
+    memo_cap = pow(c.n / (c.n - 1.0), c.n - 1.0);
+  }
+  c.ratio = pow(c.x, c.n - 1.0);
+  if (c.ratio > memo_cap) {
+    c.ratio = memo_cap;
+    c.capped = true;
+  }
+  return c;
+}
+
+vfb_friction_out vfb_friction_critical_state_at(double p_c, double dp_c, const vfb_cs_strain *c) {
+  vfb_friction_out o = {0};
+  o.p_c = p_c;
+  if (!(p_c > 0) || !(c->x >= 0)) return o;
+  o.p_f = p_c * c->ratio;
+  o.dp_f_deps = dp_c * c->ratio;
+  o.mu_f = c->capped ? 0.0 : M_SQRT2 * o.p_f * c->sin_phi * (c->n - (c->n - 1.0) * c->x) / (2.0 * c->zeta);
   if (o.mu_f < 0) o.mu_f = 0.0;
   return o;
+}
+
+vfb_friction_out vfb_friction_critical_state(const vfb_friction_params *p, double p_c,
+                                             double dp_c, const vfb_strain *st) {
+  if (!(p_c > 0)) {
+    vfb_friction_out o = {0};
+    o.p_c = p_c;
+    return o;
+  }
+  vfb_cs_strain c = vfb_critical_state_strain(p, st);
+  return vfb_friction_critical_state_at(p_c, dp_c, &c);
+}
+
+double vfb_critical_pressure(vfb_friction_model model, const vfb_friction_params *p, double eps_s,
+                             double gamma_dot, double *dp) {
+  switch (model) {
+  case VFB_FRICTION_SRIVASTAVA: return vfb_p_c_srivastava(p, eps_s, dp);
+  case VFB_FRICTION_PROPOSED: return vfb_p_c_proposed(p, eps_s, gamma_dot, dp);
+  default:
+    if (dp) *dp = 0.0;
+    return 0.0;
+  }
 }
 
 vfb_friction_out vfb_friction(vfb_friction_model model, const vfb_friction_params *p,

@@ -33,7 +33,7 @@ double vfb_p_c_proposed(const vfb_friction_params *p, double eps_s, double gamma
   double x_pack = p->eps_s_max - p->delta;
   if (eps_s > x_pack) {
     double x = eps_s - x_pack;
-    double xn1 = pow(x, p->n_pc - 1.0);
+    double xn1 = vfb_pow_whole(x, p->n_pc - 1.0);
     if (dp) *dp = p->a_pc * p->n_pc * xn1;
     return k / (p->delta * p->delta) + p->a_pc * xn1 * x;
   }

@@ -24,7 +24,7 @@ double vfb_p_star_schaeffer(const vfb_friction_params *p, double eps_s, double *
     if (dp) *dp = 0.0;
     return 0.0;
   }
-  double xn1 = pow(x, p->n_pc - 1.0);
+  double xn1 = vfb_pow_whole(x, p->n_pc - 1.0);
   if (dp) *dp = p->a_pc * p->n_pc * xn1;
   return p->a_pc * xn1 * x;
 }

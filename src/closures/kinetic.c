@@ -115,7 +115,7 @@ double vfb_lun_conductivity(const vfb_kinetic_params *p, double eps_s, double th
 double vfb_lun_dissipation(const vfb_kinetic_params *p, double eps_s, double theta) {
   if (dead(eps_s, theta)) return 0.0;
   double g0 = vfb_g0(p->rdf, eps_s);
-  return 12.0 * (1.0 - p->e * p->e) * p->rho_s * eps_s * eps_s * g0 * pow(theta, 1.5) /
+  return 12.0 * (1.0 - p->e * p->e) * p->rho_s * eps_s * eps_s * g0 * theta * sqrt(theta) /
          (p->d_p * VFB_SQRT_PI);
 }
 

@@ -47,10 +47,6 @@ static const vfb_param_def tfm2d_defs[] = {
         "eps_s_cap: packing where p_f of a bed at rest is this many bed weights per area"),
     CHOICE("tfm2d", "limiter", "superbee", "superbee|van_leer|upwind",
            "TVD limiter of the eps_s face values (MFiX discretization scheme 2 = Superbee)"),
-    BOOL("tfm2d", "implicit_dilatancy", "false",
-         "the Newton of the solids pressure adds the step's own compaction -(eps - eps^n)/(eps^n dt) to the "
-         "div u_s the frictional model sees (a cell the step compacts is compacting); false: the strain "
-         "of u_s^n alone (lagged). Experimental (src/tfm2d/README.md)"),
     BOOL("tfm2d", "implicit_solids_pressure", "true",
          "solids pressure implicit through dp_s/deps_s (false only to show why it is needed)"),
     BOOL("tfm2d", "implicit_viscous", "true",

@@ -74,7 +74,7 @@ static const struct {
     F(beta_c, VFB_FIELD_CELL),  F(k_theta, VFB_FIELD_CELL),  F(xW, VFB_FIELD_XFACE),
     F(zW, VFB_FIELD_ZFACE),     F(xB, VFB_FIELD_XFACE),    F(zB, VFB_FIELD_ZFACE),
     F(xVc, VFB_FIELD_XFACE),    F(zVc, VFB_FIELD_ZFACE),    F(p_prev, VFB_FIELD_CELL),
-    F(p_start, VFB_FIELD_CELL),
+    F(p_start, VFB_FIELD_CELL), F(fr_ratio, VFB_FIELD_CELL),
     F(us, VFB_FIELD_XFACE),     F(ug, VFB_FIELD_XFACE),    F(us_star, VFB_FIELD_XFACE),
     F(jx, VFB_FIELD_XFACE),     F(ex, VFB_FIELD_XFACE),    F(xs_hat, VFB_FIELD_XFACE),
     F(xg_hat, VFB_FIELD_XFACE), F(xGs, VFB_FIELD_XFACE),   F(xGg, VFB_FIELD_XFACE),
@@ -256,9 +256,8 @@ static void cell_strain(const vfb_tfm2d *S, const double *u, const double *w, in
 }
 
 /* p_s and dp_s/deps_s at a packing, with the strain of cell (i, j) stored
- * and div_add added to its div u_s (0: the stored strain). */
-static void cell_pressure_div(const vfb_tfm2d *S, int i, int j, double eps, double div_add, double *ps,
-                              double *c, double *mu_f) {
+ * by closures() (and mu_f, when asked for). */
+static void cell_pressure(const vfb_tfm2d *S, int i, int j, double eps, double *ps, double *c, double *mu_f) {
   const vfb_tfm2d_params *P = &S->P;
   double th = AT(S->theta, i, j);
   double pk = 0, dpk = 0;
@@ -266,37 +265,24 @@ static void cell_pressure_div(const vfb_tfm2d *S, int i, int j, double eps, doub
     pk = vfb_lun_pressure(&P->kin, eps, th);
     dpk = vfb_lun_dpressure_deps(&P->kin, eps, th);
   }
-  vfb_strain st = {AT(S->sds, i, j), AT(S->divu, i, j) + div_add, th};
+  bool critical_state = P->friction == VFB_FRICTION_SRIVASTAVA || P->friction == VFB_FRICTION_PROPOSED;
+  if (critical_state && !mu_f) {
+    /* the strain of u_s^n: p_f/p_c as closures() left it (the same numbers
+       as the whole model, without its powers in the Newton loop) */
+    double dp_c, gamma_dot = sqrt(2.0 * fmax(AT(S->sds, i, j), 0.0));
+    double p_c = vfb_critical_pressure(P->friction, &P->fric, eps, gamma_dot, &dp_c);
+    double r = AT(S->fr_ratio, i, j);
+    *ps = pk + (p_c > 0 ? p_c * r : 0.0);
+    *c = fmax(dpk + (p_c > 0 ? dp_c * r : 0.0), C_FLOOR);
+    return;
+  }
+  vfb_strain st = {AT(S->sds, i, j), AT(S->divu, i, j), th};
   vfb_friction_out fo = vfb_friction(P->friction, &P->fric, eps, &st);
   *ps = pk + fo.p_f;
   *c = fmax(dpk + fo.dp_f_deps, C_FLOOR);
   if (mu_f) *mu_f = fo.mu_f;
 }
 
-static void cell_pressure(const vfb_tfm2d *S, int i, int j, double eps, double *ps, double *c, double *mu_f) {
-  cell_pressure_div(S, i, j, eps, 0.0, ps, c, mu_f);
-}
-
-/* The solids pressure the Newton of the step sees at packing eps of cell
- * (i, j) (eps^n = en): the friction's div u_s is that of u_s^n plus the
- * compaction of the step, -(eps - en) / (en dt) where eps > en (a cell the
- * step compacts is compacting: with the lagged strain alone, a cell that
- * dilated at step n has no frictional pressure at all (critical state,
- * x < 0) and overpacks within the step; measured at 1 mm: eps_s 0.643
- * against eps_s_cap 0.630). Continuous in eps; the slope *c is that of the
- * whole function (the strain part by a difference quotient). */
-static void step_pressure(const vfb_tfm2d *S, int i, int j, double eps, double en, double dt, double *ps,
-                          double *c) {
-  double rate = 1.0 / (fmax(en, EPS_FLOOR) * dt);
-  if (!S->P.implicit_dilatancy || !(eps > en)) {
-    cell_pressure(S, i, j, eps, ps, c, NULL);
-    return;
-  }
-  double c0, p2, c2, de = 1e-9;
-  cell_pressure_div(S, i, j, eps, -(eps - en) * rate, ps, &c0, NULL);
-  cell_pressure_div(S, i, j, eps + de, -(eps + de - en) * rate, &p2, &c2, NULL);
-  *c = fmax(c0, (p2 - *ps) / de);
-}
 
 static double face_beta(const vfb_tfm2d *S, double eps_f, double slip);
 
@@ -319,6 +305,11 @@ static void closures(vfb_tfm2d *S) {
       }
       AT(S->sds, i, j) = sds;
       AT(S->divu, i, j) = tr;
+      if (P->friction == VFB_FRICTION_SRIVASTAVA || P->friction == VFB_FRICTION_PROPOSED) {
+        vfb_strain st = {sds, tr, th};
+        vfb_cs_strain cs = vfb_critical_state_strain(&P->fric, &st);
+        AT(S->fr_ratio, i, j) = cs.x >= 0 ? cs.ratio : 0.0;
+      }
       double ps, c, mu_f;
       cell_pressure(S, i, j, eps, &ps, &c, &mu_f);
       double mu_k = 0, lam = 0;
@@ -854,7 +845,7 @@ static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
         double de = fabs(enew - AT(S->eps, i, j));
         AT(S->eps, i, j) = enew;
         double psn, cn;
-        step_pressure(S, i, j, enew, AT(S->eps_n, i, j), dt, &psn, &cn);
+        cell_pressure(S, i, j, enew, &psn, &cn, NULL);
         AT(S->ps, i, j) = psn;
         AT(S->cps, i, j) = cn;
         double mis = fabs(psn - AT(S->ps_n, i, j) - AT(S->phi, i, j));
@@ -1378,7 +1369,7 @@ static bool ckpt_xfer(void *p, size_t size, size_t n, FILE *f, bool write) {
 /* Everything after the header (magic, dims), in one order for both ways:
  * the clock and counters, the state fields, the face fractions (they decide
  * the CFL of the next step) and the caller's extra bytes. */
-static bool ckpt_body(vfb_tfm2d *S, FILE *f, bool write, void *extra, size_t extra_n, bool v1) {
+static bool ckpt_body(vfb_tfm2d *S, FILE *f, bool write, void *extra, size_t extra_n, int version) {
   bool ok = ckpt_xfer(&S->t, sizeof S->t, 1, f, write);
   ok = ok && ckpt_xfer(&S->dt, sizeof S->dt, 1, f, write);
   ok = ok && ckpt_xfer(&S->steps, sizeof S->steps, 1, f, write);
@@ -1395,11 +1386,12 @@ static bool ckpt_body(vfb_tfm2d *S, FILE *f, bool write, void *extra, size_t ext
   /* the pressure of the step before and its dt (the extrapolated first
      guess); a checkpoint of the first format (v1) has neither: the next
      step then starts from p^n */
-  if (v1) {
+  size_t nc = vfb_grid2d_size(&S->g, VFB_FIELD_CELL);
+  if (version == 1) {
     S->dt_prev = 0;
   } else {
     ok = ok && ckpt_xfer(&S->dt_prev, sizeof S->dt_prev, 1, f, write);
-    ok = ok && ckpt_xfer(S->p_prev, sizeof(double), vfb_grid2d_size(&S->g, VFB_FIELD_CELL), f, write);
+    ok = ok && ckpt_xfer(S->p_prev, sizeof(double), nc, f, write);
   }
   if (ok && extra_n) ok = ckpt_xfer(extra, 1, extra_n, f, write);
   return ok;
@@ -1415,7 +1407,7 @@ int vfb_tfm2d_checkpoint_write(const vfb_tfm2d *S, const char *path, const void 
   int dims[2] = {S->P.nx, S->P.nz};
   bool ok = fwrite(&magic, sizeof magic, 1, f) == 1 && fwrite(dims, sizeof dims, 1, f) == 1;
   /* the body only reads S when writing: the casts drop const for the shared code */
-  ok = ok && ckpt_body((vfb_tfm2d *)S, f, true, (void *)extra, extra_n, false);
+  ok = ok && ckpt_body((vfb_tfm2d *)S, f, true, (void *)extra, extra_n, 2);
   if (fclose(f) != 0 || !ok) VFB_ERROR(VFB_EIO, "writing checkpoint '%s' failed", tmp);
   if (rename(tmp, path)) VFB_ERROR(VFB_EIO, "cannot rename checkpoint to '%s'", path);
   return VFB_SUCCESS;
@@ -1429,13 +1421,13 @@ int vfb_tfm2d_checkpoint_read(vfb_tfm2d *S, const char *path, void *extra, size_
   size_t ok = 0;
   ok += fread(&magic, sizeof magic, 1, f);
   ok += fread(dims, sizeof dims, 1, f);
-  bool v1 = magic == CKPT_MAGIC_V1;
-  if (ok != 2 || (magic != CKPT_MAGIC && !v1) || dims[0] != S->P.nx || dims[1] != S->P.nz) {
+  int version = magic == CKPT_MAGIC ? 2 : magic == CKPT_MAGIC_V1 ? 1 : 0;
+  if (ok != 2 || version == 0 || dims[0] != S->P.nx || dims[1] != S->P.nz) {
     fclose(f);
     VFB_ERROR(VFB_EINVAL, "%s: not a tfm2d checkpoint of this grid (%d x %d); allowed: a checkpoint "
                           "of the same scene", path, S->P.nx, S->P.nz);
   }
-  bool body = ckpt_body(S, f, false, extra, extra_n, v1);
+  bool body = ckpt_body(S, f, false, extra, extra_n, version);
   fclose(f);
   if (!body) VFB_ERROR(VFB_EINVAL, "%s: truncated checkpoint", path);
   return VFB_SUCCESS;

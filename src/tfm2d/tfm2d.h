@@ -106,7 +106,6 @@ typedef struct {
   double eps_s_cap;               /* overpacking bound (computed) */
   vfb_limiter limiter;
   bool implicit_solids_pressure;  /* false: p_s explicit (for the lesson) */
-  bool implicit_dilatancy;        /* the Newton's friction sees the step's compaction (experimental) */
   bool implicit_viscous;          /* false: solids viscous stress explicit (lesson) */
   double weight_per_area;         /* (rho_s - rho_g) g0 eps_s H [Pa] */
   bool theta_pde;                 /* kinetic.theta = pde: the transport equation of Theta */
@@ -141,6 +140,7 @@ typedef struct {
   double *buf_f2, *buf_x2; /* the second pair (the z-momentum predictor, solved beside x) */
   double *row_scratch;     /* 3 per row: per-row reductions in a fixed order */
   double *p_prev, *p_start; /* p of the step before the last (state: checkpointed) and at this try's start */
+  double *fr_ratio;         /* p_f / p_c of the strain of u_s^n (S&S, proposed): the Newton's friction at fixed strain */
   double dt_prev;           /* dt of the last accepted step (0 before the first) */
   double t, dt;
   long steps, rejected;

@@ -44,7 +44,6 @@ int vfb_tfm2d_params_from_scene(const vfb_scene *sc, vfb_tfm2d_params *P) {
   const char *lim = vfb_scene_str(sc, "tfm2d.limiter");
   P->limiter = lim[0] == 's' ? VFB_LIMITER_SUPERBEE : lim[0] == 'v' ? VFB_LIMITER_VAN_LEER : VFB_LIMITER_UPWIND;
   P->implicit_solids_pressure = vfb_scene_bool(sc, "tfm2d.implicit_solids_pressure");
-  P->implicit_dilatancy = vfb_scene_bool(sc, "tfm2d.implicit_dilatancy");
   P->implicit_viscous = vfb_scene_bool(sc, "tfm2d.implicit_viscous");
   P->weight_per_area = vfb_bed_weight_per_area(sc);
   double cap = vfb_friction_eps_s_cap(P->friction, &P->fric, P->weight_per_area,
