@@ -10,6 +10,8 @@
 #include "vfb_test.h"
 
 #include "closures/closures.h"
+
+#include <float.h>
 #include "closures/flow.h"
 #include "core/constants.h"
 #include "core/fpe.h"
@@ -333,6 +335,51 @@ static void test_extremes(void **state) {
   vfb_fpe_disable();
 }
 
+/**
+ * ## The critical-state friction in two parts
+ * A solver keeps the strain part of Eqs. S2-S4 per cell and evaluates p_f at
+ * many packings of one strain state: strain part, then p_c, must give the
+ * very same numbers as the whole model, over dilation (including X < 0),
+ * div u_s = 0, compaction (up to the cap) and zero shear and Theta. And
+ * vfb_pow_whole (n_pc) must agree with pow to a few ulp.
+ */
+static void test_critical_state_split(void **state) {
+  (void)state;
+  vfb_friction_params p = table_s3();
+  const double sds[] = {0.0, 1.0, 2112.5, 1e5};
+  const double div[] = {-200.0, -10.0, -1e-3, 0.0, 1e-3, 5.0, 30.0, 500.0};
+  const double theta[] = {0.0, 1e-4};
+  const double eps[] = {0.0, 0.45, 0.5, 0.55, 0.615, 0.62, 0.625, 0.63, 0.64};
+  vfb_friction_model models[] = {VFB_FRICTION_SRIVASTAVA, VFB_FRICTION_PROPOSED};
+  int checked = 0, dilated_off = 0;
+  for (size_t m = 0; m < 2; m++)
+    for (size_t a = 0; a < 4; a++)
+      for (size_t b = 0; b < 8; b++)
+        for (size_t c = 0; c < 2; c++) {
+          vfb_strain st = {sds[a], div[b], theta[c]};
+          vfb_cs_strain cs = vfb_critical_state_strain(&p, &st);
+          for (size_t e = 0; e < 9; e++) {
+            vfb_friction_out whole = vfb_friction(models[m], &p, eps[e], &st);
+            double dp_c, p_c = vfb_critical_pressure(models[m], &p, eps[e], sqrt(2.0 * sds[a]), &dp_c);
+            vfb_friction_out split = vfb_friction_critical_state_at(p_c, dp_c, &cs);
+            assert_true(whole.p_f == split.p_f);
+            assert_true(whole.mu_f == split.mu_f);
+            assert_true(whole.dp_f_deps == split.dp_f_deps);
+            assert_true(whole.p_c == split.p_c);
+            if (p_c > 0 && cs.x < 0 && whole.p_f == 0) dilated_off++;
+            checked++;
+          }
+        }
+  assert_int_equal(checked, 2 * 4 * 8 * 2 * 9);
+  assert_true(dilated_off > 0); /* the X < 0 branch was exercised */
+  for (double x = 1e-6; x < 2.0; x *= 1.37)
+    for (int k = 0; k <= 12; k++) {
+      double ref = pow(x, k), got = vfb_pow_whole(x, k);
+      assert_true(fabs(got - ref) <= 8.0 * DBL_EPSILON * fabs(ref) + DBL_MIN);
+    }
+  assert_true(vfb_pow_whole(2.0, 0.5) == pow(2.0, 0.5)); /* not whole: pow itself */
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_drag_values),
@@ -350,6 +397,7 @@ int main(void) {
       cmocka_unit_test(test_umf),
       cmocka_unit_test(test_flow_and_gravity),
       cmocka_unit_test(test_extremes),
+      cmocka_unit_test(test_critical_state_split),
   };
   return cmocka_run_group_tests_name("closures", tests, NULL, NULL);
 }
