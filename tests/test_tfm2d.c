@@ -120,16 +120,42 @@ static void test_fluidized_dp_equals_weight(void **state) {
   vfb_tfm2d_free(S);
 }
 
+/* ---------------------------------------------------------- gas volume balance
+ * div(eps_s u_s + eps_g u_g) = 0 to the gas pressure solve's tolerance: after
+ * each step of a vibrated, bubbling bed the mixture flux of the faces
+ * (rebuilt from the velocities, after the solids flux limiter) has
+ * ||h div J||_2 <= mg_rtol ||h div J0||_2, J0 the flux before the pressure
+ * correction. */
+static void test_gas_volume_balance(void **state) {
+  (void)state;
+  vfb_tfm2d *S = make("flow.u_over_umf=2;vibration.amplitude=0.0045;vibration.frequency=5", NULL);
+  assert_int_equal(vfb_tfm2d_advance(S, 0.2), VFB_SUCCESS);
+  double worst = 0;
+  for (int k = 0; k < 200; k++) {
+    assert_int_equal(vfb_tfm2d_step(S, 1.0), VFB_SUCCESS);
+    double imb = vfb_tfm2d_mixture_imbalance(S);
+    assert_true(S->gas_rhs_norm > 0);
+    double ratio = imb / (S->P.mg_rtol * S->gas_rhs_norm);
+    if (ratio > worst) worst = ratio;
+  }
+  print_message("gas volume balance: max ||h div J|| / (mg_rtol ||h div J0||) = %.3f over 200 steps\n", worst);
+  /* the CG stops on its recursive residual; the flux rebuilt from the
+     velocities may differ from it by round-off (measured worst 0.999) */
+  assert_true(worst <= 1.01);
+  vfb_tfm2d_free(S);
+}
+
 /* ---------------------------------------------------------------- symmetry */
 static void test_mirror_symmetry(void **state) {
   (void)state;
   vfb_tfm2d_params P;
   /* the red-black multigrid is not mirror-symmetric itself (a mirrored cell
      changes colour), so every solve leaves an asymmetry of the order of its
-     tolerance (1.2e-7 after 0.05 s with the default inner 1e-6): this test of
-     the indexing runs the solves tight */
+     tolerance (1.2e-7 after 0.05 s with the default inner 1e-6, 4.7e-10 with
+     the gas pressure at its default 1e-8): this test of the indexing runs
+     every solve at 1e-9 */
   vfb_tfm2d *S = make("domain.width=0.064;flow.u_over_umf=2;tfm2d.init_noise=0;"
-                      "tfm2d.mg_rtol_inner=1e-9", &P);
+                      "tfm2d.mg_rtol_inner=1e-9;tfm2d.mg_rtol=1e-9", &P);
   int nx = P.nx;
   /* a void off the axis, mirrored: two bubbles at x = W/2 -+ 12 mm */
   for (int j = 0; j < P.nz; j++)
@@ -320,6 +346,7 @@ int main(void) {
       cmocka_unit_test(test_gas2d_darcy),
       cmocka_unit_test(test_settled_bed_at_rest),
       cmocka_unit_test(test_fluidized_dp_equals_weight),
+      cmocka_unit_test(test_gas_volume_balance),
       cmocka_unit_test(test_mirror_symmetry),
       cmocka_unit_test(test_nan_stops_with_cell),
       cmocka_unit_test(test_overpacking_stops),

@@ -28,7 +28,7 @@ static const vfb_param_def tfm2d_defs[] = {
     INT("tfm2d", "newton_iterations", "16", 1, 50, 0, "-",
         "most Newton iterations of the implicit p_s(eps_s) (converged: p_s mismatch < 1e-3 W); "
         "more: the step is retried with dt/2"),
-    NUM("tfm2d", "mg_rtol", "1e-9", 0, 1, VFB_P_MIN_OPEN | VFB_P_MAX_OPEN, "-",
+    NUM("tfm2d", "mg_rtol", "1e-8", 0, 1, VFB_P_MIN_OPEN | VFB_P_MAX_OPEN, "-",
         "relative residual of the gas-pressure (div J = 0) and Theta solves"),
     NUM("tfm2d", "mg_rtol_inner", "1e-6", 0, 1, VFB_P_MIN_OPEN | VFB_P_MAX_OPEN, "-",
         "relative residual of the momentum-predictor and solids-pressure (Newton) solves: the "

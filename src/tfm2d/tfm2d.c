@@ -912,6 +912,9 @@ static int pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
          (measured: a quarter fewer CG iterations at 1 mm than p^n) */
       S->buf_x[q] = AT(S->p, i, j) + w * (AT(S->p, i, j) - AT(S->p_prev, i, j));
     }
+  double f2 = 0; /* ||f||: one pass, in cell order (the tolerance's scale, for vfb_tfm2d_mixture_imbalance) */
+  for (int q = 0; q < nx * nz; q++) f2 += S->buf_f[q] * S->buf_f[q];
+  S->gas_rhs_norm = sqrt(f2);
   VFB_TRY(mg_solve(S, S->mg_p, "gas pressure", S->buf_x, P->mg_rtol));
   vfb_grid2d_unpack(&S->g, VFB_FIELD_CELL, S->buf_x, S->p);
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->p, VFB_HALO_EVEN, VFB_HALO_ODD);
@@ -1297,6 +1300,17 @@ double vfb_tfm2d_max_us(const vfb_tfm2d *S) {
       if (j < S->P.nz && AT(S->ex, i, j) > 1e-3) m = fmax(m, fabs(AT(S->us, i, j)));
     }
   return m;
+}
+
+double vfb_tfm2d_mixture_imbalance(const vfb_tfm2d *S) {
+  int nx = S->P.nx, nz = S->P.nz;
+  double h = S->P.h, s2 = 0;
+  for (int j = 0; j < nz; j++)
+    for (int i = 0; i < nx; i++) {
+      double out = AT(S->jx, i + 1, j) - AT(S->jx, i, j) + AT(S->jz, i, j + 1) - AT(S->jz, i, j);
+      s2 += (h * out) * (h * out);
+    }
+  return sqrt(s2);
 }
 
 double vfb_tfm2d_plate_dp(const vfb_tfm2d *S) {

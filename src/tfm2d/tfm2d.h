@@ -145,6 +145,7 @@ typedef struct {
   double t, dt;
   long steps, rejected;
   long mg_iterations;     /* CG iterations of the last step (all solves) */
+  double gas_rhs_norm;    /* ||h div J0||_2 of the last gas pressure solve [m^2/s]: its tolerance is mg_rtol times this */
   long mg_iterations_all; /* since start */
   double solids_volume0;  /* initial sum eps h^2 [m^2] */
   char last_note[256];    /* why the last step was retried (empty if not) */
@@ -184,6 +185,10 @@ double vfb_tfm2d_min_eps(const vfb_tfm2d *S);
 double vfb_tfm2d_max_us(const vfb_tfm2d *S);     /* max |u_s| over solid-laden faces [m/s] */
 /* Gas pressure drop from the plate to the outlet minus the gas column
  * rho_g g(t) L_z [Pa], averaged over the width. */
+/* ||h div J||_2 over the cells [m^2/s], J = eps_s u_s + eps_g u_g the
+ * mixture volume flux of the faces: the gas volume balance, 0 up to the gas
+ * pressure solve's tolerance (tfm2d.mg_rtol times gas_rhs_norm). */
+double vfb_tfm2d_mixture_imbalance(const vfb_tfm2d *S);
 double vfb_tfm2d_plate_dp(const vfb_tfm2d *S);
 /* Plate stress: plate_dp + the solids normal stress on the plate [Pa]. */
 double vfb_tfm2d_plate_stress(const vfb_tfm2d *S);
