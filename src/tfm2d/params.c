@@ -30,10 +30,11 @@ static const vfb_param_def tfm2d_defs[] = {
         "more: the step is retried with dt/2"),
     NUM("tfm2d", "mg_rtol", "1e-8", 0, 1, VFB_P_MIN_OPEN | VFB_P_MAX_OPEN, "-",
         "relative residual of the gas-pressure (div J = 0) and Theta solves"),
+    NUM("tfm2d", "newton_linear_rtol", "1e-3", 0, 1, VFB_P_MIN_OPEN | VFB_P_MAX_OPEN, "-",
+        "relative residual of the linear solve in each Newton iteration of the solids pressure (an "
+        "inexact Newton: convergence is judged on the p_s mismatch, tfm2d.newton_iterations)"),
     NUM("tfm2d", "mg_rtol_inner", "1e-6", 0, 1, VFB_P_MIN_OPEN | VFB_P_MAX_OPEN, "-",
-        "relative residual of the momentum-predictor and solids-pressure (Newton) solves: the "
-        "solids stay conserved to round-off whatever it is (the update is conservative for any "
-        "iterate)"),
+        "relative residual of the two momentum-predictor solves"),
     INT("tfm2d", "mg_max_iter", "200", 1, 100000, 0, "-", "CG iterations before a solve fails"),
     NUM("tfm2d", "mu_s_max", "100", 0, 0, VFB_P_MIN_OPEN | VFB_P_NOMAX, "Pa s",
         "cap of the total solids shear viscosity (MFiX caps Schaeffer's at 1000 poise)"),

@@ -194,7 +194,8 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
   vfb_run_summary_num(run, "solver_wall_s", wall);
   vfb_run_summary_num(run, "cell_updates_per_s", wall > 0 ? cells * steps / wall : 0);
   vfb_run_summary_num(run, "cg_iterations_per_step", S->steps ? (double)S->mg_iterations_all / S->steps : 0);
-  vfb_run_summary_num(run, "newton_iterations_per_step", S->steps ? (double)S->newton_iterations_all / S->steps : 0);
+  /* the Newton count is this process's (not checkpointed): per step of this process */
+  vfb_run_summary_num(run, "newton_iterations_per_step", steps ? (double)S->newton_iterations_all / steps : 0);
   vfb_run_summary_num(run, "extra_outer_iterations", (double)S->outer_extra);
   /* where the time went (this process only: a restarted run counts from the restart) */
   for (int k = 0; k < VFB_TFM2D_NPHASES; k++) {

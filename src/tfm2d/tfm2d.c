@@ -824,7 +824,7 @@ static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
         S->buf_f[q] = -h * div0 + h2 * delta / dt;
         S->buf_x[q] = AT(S->phi, i, j);
       }
-    VFB_TRY(mg_solve(S, S->mg_phi, "solids pressure (eps_s)", S->buf_x, P->mg_rtol_inner));
+    VFB_TRY(mg_solve(S, S->mg_phi, "solids pressure (eps_s)", S->buf_x, P->newton_linear_rtol));
     vfb_grid2d_unpack(&S->g, VFB_FIELD_CELL, S->buf_x, S->phi);
     vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->phi, VFB_HALO_EVEN, VFB_HALO_EVEN);
     /* the iterate: conservative eps from these fluxes; the mismatch of p_s */

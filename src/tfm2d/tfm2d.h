@@ -97,7 +97,8 @@ typedef struct {
   double cfl;                     /* max |u_s| dt / h */
   int outer_iterations, newton_iterations;
   double mg_rtol;                 /* gas pressure and Theta solves */
-  double mg_rtol_inner;           /* predictor and solids-pressure (Newton) solves */
+  double mg_rtol_inner;           /* predictor solves */
+  double newton_linear_rtol;      /* the linear solve of each Newton iteration (inexact Newton) */
   int mg_max_iter;
   double mu_s_max;                /* cap of the solids shear viscosity [Pa s] */
   double theta_max;               /* cap of the algebraic Theta [m^2/s^2] */

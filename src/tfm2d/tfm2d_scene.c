@@ -36,6 +36,7 @@ int vfb_tfm2d_params_from_scene(const vfb_scene *sc, vfb_tfm2d_params *P) {
   P->newton_iterations = (int)vfb_scene_int(sc, "tfm2d.newton_iterations");
   P->mg_rtol = vfb_scene_num(sc, "tfm2d.mg_rtol");
   P->mg_rtol_inner = vfb_scene_num(sc, "tfm2d.mg_rtol_inner");
+  P->newton_linear_rtol = vfb_scene_num(sc, "tfm2d.newton_linear_rtol");
   P->mg_max_iter = (int)vfb_scene_int(sc, "tfm2d.mg_max_iter");
   P->mu_s_max = vfb_scene_num(sc, "tfm2d.mu_s_max");
   P->theta_max = vfb_scene_num(sc, "tfm2d.theta_max");
