@@ -153,7 +153,7 @@ static void test_mirror_symmetry(void **state) {
      changes colour), so every solve leaves an asymmetry of the order of its
      tolerance (1.2e-7 after 0.05 s with the default inner 1e-6, 4.7e-10 with
      the gas pressure at its default 1e-8, 2.2e-7 with the Newton's linear
-     solves at their default 1e-3): this test of the indexing runs every
+     solves at 1e-3): this test of the indexing runs every
      solve at 1e-9 */
   vfb_tfm2d *S = make("domain.width=0.064;flow.u_over_umf=2;tfm2d.init_noise=0;"
                       "tfm2d.mg_rtol_inner=1e-9;tfm2d.mg_rtol=1e-9;tfm2d.newton_linear_rtol=1e-9", &P);

@@ -30,7 +30,7 @@ static const vfb_param_def tfm2d_defs[] = {
         "more: the step is retried with dt/2"),
     NUM("tfm2d", "mg_rtol", "1e-8", 0, 1, VFB_P_MIN_OPEN | VFB_P_MAX_OPEN, "-",
         "relative residual of the gas-pressure (div J = 0) and Theta solves"),
-    NUM("tfm2d", "newton_linear_rtol", "1e-3", 0, 1, VFB_P_MIN_OPEN | VFB_P_MAX_OPEN, "-",
+    NUM("tfm2d", "newton_linear_rtol", "1e-4", 0, 1, VFB_P_MIN_OPEN | VFB_P_MAX_OPEN, "-",
         "relative residual of the linear solve in each Newton iteration of the solids pressure (an "
         "inexact Newton: convergence is judged on the p_s mismatch, tfm2d.newton_iterations)"),
     NUM("tfm2d", "mg_rtol_inner", "1e-6", 0, 1, VFB_P_MIN_OPEN | VFB_P_MAX_OPEN, "-",

@@ -774,6 +774,9 @@ static void update_eps(vfb_tfm2d *S, double dt) {
   for (size_t k = 0; k < vfb_grid2d_size(&S->g, VFB_FIELD_CELL); k++) S->phi[k] = 0;
 }
 
+/* the Newton's linear tolerance after a stall of the inexact one */
+#define NEWTON_TIGHT_RTOL 1e-9
+
 /* Solids continuity with implicit p_s (Newton on phi). */
 static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
   const vfb_tfm2d_params *P = &S->P;
@@ -807,8 +810,8 @@ static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
     }
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_XFACE, F0x, VFB_HALO_EVEN, VFB_HALO_EVEN);
   /* Newton: eps^k starts at eps^n; converged when p_s(eps^{k+1}) matches
-     p_s^n + phi within newton_tol_pa (or eps moves less than 1e-9) */
-  double tol_p = 1e-3 * P->weight_per_area;
+     p_s^n + phi within 1e-3 W (or eps_s stalls, below, with a tight solve) */
+  double tol_p = 1e-3 * P->weight_per_area, lin_rtol = P->newton_linear_rtol;
   for (int it = 0;; it++) {
 #pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
     for (int j = 0; j < nz; j++)
@@ -824,7 +827,7 @@ static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
         S->buf_f[q] = -h * div0 + h2 * delta / dt;
         S->buf_x[q] = AT(S->phi, i, j);
       }
-    VFB_TRY(mg_solve(S, S->mg_phi, "solids pressure (eps_s)", S->buf_x, P->newton_linear_rtol));
+    VFB_TRY(mg_solve(S, S->mg_phi, "solids pressure (eps_s)", S->buf_x, lin_rtol));
     vfb_grid2d_unpack(&S->g, VFB_FIELD_CELL, S->buf_x, S->phi);
     vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->phi, VFB_HALO_EVEN, VFB_HALO_EVEN);
     /* the iterate: conservative eps from these fluxes; the mismatch of p_s */
@@ -862,7 +865,15 @@ static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
       if (S->row_scratch[3 * j + 1] > worst_de) worst_de = S->row_scratch[3 * j + 1];
     }
     S->newton_iterations_all++;
-    if (worst <= tol_p || worst_de < 1e-10) break;
+    if (worst <= tol_p) break;
+    if (worst_de < 1e-10) {
+      /* a stall: eps_s no longer moves. With the inexact linear solve that
+         is its tolerance (relative to the whole right-hand side) hiding one
+         cell's mismatch: go on with a tight solve; a stall at the tight one
+         is final (cells whose p_s cannot change) */
+      if (lin_rtol <= NEWTON_TIGHT_RTOL) break;
+      lin_rtol = NEWTON_TIGHT_RTOL;
+    }
     if (it + 1 >= P->newton_iterations)
       VFB_ERROR(VFB_EMAXITER,
                 "solids pressure: Newton did not converge in %d iterations (p_s mismatch %.3g Pa "
