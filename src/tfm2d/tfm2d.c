@@ -257,16 +257,24 @@ static void cell_strain(const vfb_tfm2d *S, const double *u, const double *w, in
 
 /* p_s and dp_s/deps_s at a packing, with the strain of cell (i, j) stored
  * by closures() (and mu_f, when asked for). */
+static inline void kinetic_pressure(const vfb_tfm2d_params *P, double eps, double th, double *pk, double *dpk) {
+  *pk = *dpk = 0;
+  if (eps > VFB_EPS_S_TINY && th > 0) {
+    *pk = vfb_lun_pressure(&P->kin, eps, th);
+    *dpk = vfb_lun_dpressure_deps(&P->kin, eps, th);
+  }
+}
+
+static inline bool critical_state_model(const vfb_tfm2d_params *P) {
+  return P->friction == VFB_FRICTION_SRIVASTAVA || P->friction == VFB_FRICTION_PROPOSED;
+}
+
 static void cell_pressure(const vfb_tfm2d *S, int i, int j, double eps, double *ps, double *c, double *mu_f) {
   const vfb_tfm2d_params *P = &S->P;
   double th = AT(S->theta, i, j);
-  double pk = 0, dpk = 0;
-  if (eps > VFB_EPS_S_TINY && th > 0) {
-    pk = vfb_lun_pressure(&P->kin, eps, th);
-    dpk = vfb_lun_dpressure_deps(&P->kin, eps, th);
-  }
-  bool critical_state = P->friction == VFB_FRICTION_SRIVASTAVA || P->friction == VFB_FRICTION_PROPOSED;
-  if (critical_state && !mu_f) {
+  double pk, dpk;
+  kinetic_pressure(P, eps, th, &pk, &dpk);
+  if (critical_state_model(P) && !mu_f) {
     /* the strain of u_s^n: p_f/p_c as closures() left it (the same numbers
        as the whole model, without its powers in the Newton loop) */
     double dp_c, gamma_dot = sqrt(2.0 * fmax(AT(S->sds, i, j), 0.0));
@@ -305,13 +313,21 @@ static void closures(vfb_tfm2d *S) {
       }
       AT(S->sds, i, j) = sds;
       AT(S->divu, i, j) = tr;
-      if (P->friction == VFB_FRICTION_SRIVASTAVA || P->friction == VFB_FRICTION_PROPOSED) {
+      double ps, c, mu_f;
+      if (critical_state_model(P)) {
+        /* the strain part once: kept for the Newton, and used here */
         vfb_strain st = {sds, tr, th};
         vfb_cs_strain cs = vfb_critical_state_strain(&P->fric, &st);
         AT(S->fr_ratio, i, j) = cs.x >= 0 ? cs.ratio : 0.0;
+        double pk, dpk, dp_c, p_c = vfb_critical_pressure(P->friction, &P->fric, eps, sqrt(2.0 * fmax(sds, 0.0)), &dp_c);
+        kinetic_pressure(P, eps, th, &pk, &dpk);
+        vfb_friction_out fo = vfb_friction_critical_state_at(p_c, dp_c, &cs);
+        ps = pk + fo.p_f;
+        c = fmax(dpk + fo.dp_f_deps, C_FLOOR);
+        mu_f = fo.mu_f;
+      } else {
+        cell_pressure(S, i, j, eps, &ps, &c, &mu_f);
       }
-      double ps, c, mu_f;
-      cell_pressure(S, i, j, eps, &ps, &c, &mu_f);
       double mu_k = 0, lam = 0;
       if (P->theta_pde) { /* the cell drag coefficient for the damping of Theta */
         double su = 0.5 * (AT(S->ug, i, j) + AT(S->ug, i + 1, j) - AT(S->us, i, j) - AT(S->us, i + 1, j));
