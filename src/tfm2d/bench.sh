@@ -16,30 +16,33 @@ mkdir -p "$OUT"
 res="$OUT/tfm2d.txt"
 median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
 key() { sed -n "s/^$2 = //p" "$1/summary.txt"; }
+# run_case NAME THREADS KEY [--set ...]: 3 runs of figS5-proposed with the
+# given settings; prints one line per run (4 mm) and the median of KEY
+run_case() {
+  local name=$1 th=$2 k=$3
+  shift 3
+  local vals=() d
+  for r in 1 2 3; do
+    d="$OUT/tfm2d-$name-t$th-$r"
+    rm -rf "$d"
+    OMP_NUM_THREADS=$th "$VFB" run models/tfm2d/figS5-proposed.scene "$@" --set output.fields=false \
+      --out "$d" --quiet >/dev/null 2>&1
+    vals+=("$(key "$d" "$k")")
+    [ "$name" = 4mm ] && echo "# 4 mm run $r, $th thread(s): status $(key "$d" status), wall $(key "$d" wall_s) s, $(key "$d" steps) steps, $(key "$d" cell_updates_per_s) cell-updates/s"
+  done
+  printf '%s\n' "${vals[@]}" | median
+  echo "${vals[*]}" >"$OUT/.runs"
+}
 {
   echo "# tfm2d benchmarks ($(date -u +%F), $(nproc) cores, OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-default}, load $(cut -d' ' -f1 /proc/loadavg))"
   for th in 1 2; do
-    rates=()
-    for r in 1 2 3; do
-      d="$OUT/tfm2d-1mm-t$th-$r"
-      rm -rf "$d"
-      OMP_NUM_THREADS=$th "$VFB" run models/tfm2d/figS5-proposed.scene --set run.t_end=0.03 \
-        --set output.fields=false --out "$d" --quiet >/dev/null 2>&1
-      rates+=("$(key "$d" cell_updates_per_s)")
-    done
-    echo "1mm_cell_updates_per_s_median_threads$th = $(printf '%s\n' "${rates[@]}" | median)   # runs: ${rates[*]}"
+    m=$(run_case 1mm $th cell_updates_per_s --set run.t_end=0.03)
+    echo "1mm_cell_updates_per_s_median_threads$th = $m   # runs: $(cat "$OUT/.runs")"
   done
   for th in 1 2; do
-    walls=()
-    for r in 1 2 3; do
-      d="$OUT/tfm2d-4mm-t$th-$r"
-      rm -rf "$d"
-      OMP_NUM_THREADS=$th "$VFB" run models/tfm2d/figS5-proposed.scene --set grid.dx=0.004 \
-        --set output.fields=false --out "$d" --quiet >/dev/null 2>&1
-      walls+=("$(key "$d" wall_s)")
-      echo "# 4 mm run $r, $th thread(s): status $(key "$d" status), wall $(key "$d" wall_s) s, $(key "$d" steps) steps, $(key "$d" cell_updates_per_s) cell-updates/s"
-    done
-    echo "4mm_10s_wall_s_median_threads$th = $(printf '%s\n' "${walls[@]}" | median)   # target <= 30 s; runs: ${walls[*]}"
+    out=$(run_case 4mm $th wall_s --set grid.dx=0.004)
+    echo "$out" | sed '$d'
+    echo "4mm_10s_wall_s_median_threads$th = $(echo "$out" | tail -n 1)   # target <= 30 s; runs: $(cat "$OUT/.runs")"
   done
   if [ "${TFM2D_BENCH_FULL:-0}" = 1 ]; then
     d="$OUT/tfm2d-1mm-full"

@@ -1404,6 +1404,8 @@ int vfb_tfm2d_cell_field(const vfb_tfm2d *S, const char *name, double *out) {
 
 /* Move n items of `size` bytes to (write) or from (read) the file. */
 static bool ckpt_xfer(void *p, size_t size, size_t n, FILE *f, bool write) {
+  /* a checkpoint file is opened either to read or to write, never both */
+  // cppcheck-suppress IOWithoutPositioning
   return (write ? fwrite(p, size, n, f) : fread(p, size, n, f)) == n;
 }
 
