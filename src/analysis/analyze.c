@@ -16,6 +16,7 @@
 #include "core/run.h"
 #include "core/status.h"
 
+#include <assert.h>
 #include <errno.h>
 #include <gsl/gsl_statistics_double.h>
 #include <math.h>
@@ -389,6 +390,9 @@ static int write_figure(const char *dir, const vfb_frame *f, const int *label, c
 int vfb_analyze(vfb_frame_source *src, const vfb_bubble_opts *o, const vfb_analysis_output *out,
                 vfb_bubble_summary *sum) {
   const int n = vfb_source_count(src);
+  /* The ring of bubble maps below holds lag_max + 1 >= 1 maps. */
+  if (o->lag < 0 || o->lag_1t < 0)
+    VFB_ERROR(VFB_EINVAL, "lags of %d and %d frames; allowed: >= 0 (0: none)", o->lag, o->lag_1t);
   int st = VFB_SUCCESS;
   vfb_frame f = {0}, fig = {0};
   vfb_bubble_work w = {0};
@@ -398,6 +402,7 @@ int vfb_analyze(vfb_frame_source *src, const vfb_bubble_opts *o, const vfb_analy
   double **ring = NULL;
   const int lag_max = o->lag > o->lag_1t ? o->lag : o->lag_1t;
   const int nring = lag_max + 1;
+  assert(nring >= 1);
   int nx = 0, nz = 0, next_track = 0;
   size_t nmap = 0;
   vfb_region rg = {0, 0, 0, 0};

@@ -205,7 +205,7 @@ static int cmd_analyze(int argc, char **argv) {
     else if (!strcmp(name, "--make-synthetic"))
       synth = v;
     else if (!strcmp(name, "--pattern")) {
-      bool lat;
+      bool lat = true; /* parse_onoff leaves it unset on a bad value */
       st = parse_onoff(name, v, "lattice", "random", &lat);
       random_pattern = !lat;
     } else if (!strcmp(name, "--count"))
@@ -253,7 +253,7 @@ static int cmd_analyze(int argc, char **argv) {
     else if (!strcmp(name, "--lag-1t"))
       st = parse_int(name, v, 1, 10000000, "an integer number of frames >= 1", &o.lag_1t);
     else if (!strcmp(name, "--map")) {
-      bool bin;
+      bool bin = true; /* parse_onoff leaves it unset on a bad value */
       st = parse_onoff(name, v, "binary", "grayscale", &bin);
       o.grayscale_map = !bin;
     } else if (!strcmp(name, "--segment"))

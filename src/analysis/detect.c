@@ -130,6 +130,8 @@ int vfb_bubble_region(const vfb_frame *f, const vfb_bubble_opts *o, vfb_region *
 int vfb_bubbles_detect(const vfb_frame *f, const vfb_bubble_opts *o, vfb_bubble_work *w,
                        vfb_bubble_list *out) {
   const int nx = f->nx, nz = f->nz;
+  if (nx < 1 || nz < 1)
+    VFB_ERROR(VFB_EINVAL, "a frame of %d x %d cells; allowed: at least 1 x 1", nx, nz);
   VFB_TRY(work_resize(w, nx, nz));
   out->n = 0;
   vfb_region rg;
@@ -198,7 +200,8 @@ int vfb_bubbles_detect(const vfb_frame *f, const vfb_bubble_opts *o, vfb_bubble_
     if (!w->mask[c]) continue;
     int k = w->label[uf_find(w->parent, c)];
     w->label[c] = k;
-    double i = c % nx + 0.5, j = c / nx + 0.5;
+    const int col = c % nx, row = c / nx; /* integer division: the row index */
+    double i = col + 0.5, j = row + 0.5;
     acc[k].ncells++;
     if (w->mask[c] == 2) acc[k].freeboard = 1;
     acc[k].sum_cos += cos(two_pi_over_nx * i);
