@@ -169,7 +169,7 @@ static int cmd_tradeoff(int argc, char **argv) {
   double *ref = NULL;
   int nref;
   vfb_column_stats s;
-  if ((st = vfb_column_window(&c, t_end, t0, dt, &ref, &nref, &s))) {
+  if (vfb_column_window(&c, t_end, t0, dt, &ref, &nref, &s)) {
     fprintf(stderr, "vfb: tradeoff: the reference run failed: %s\n", vfb_last_error());
     vfb_scene_free(sc);
     return 1;
