@@ -10,6 +10,7 @@
 
 #include "core/status.h"
 
+#include <assert.h>
 #include <errno.h>
 #include <ini.h>
 #include <limits.h>
@@ -232,6 +233,7 @@ static vfb_scene *scene_new(void) {
   vfb_scene *sc = calloc(1, sizeof *sc);
   if (!sc) return NULL;
   sc->n = count_defs();
+  assert(sc->n > 0); /* the core table of params.c always declares keys */
   sc->vals = calloc(sc->n, sizeof *sc->vals);
   if (!sc->vals) {
     free(sc);

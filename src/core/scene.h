@@ -47,6 +47,9 @@ enum {
   VFB_P_NOMAX = 1u << 4,    /* no upper bound */
 };
 
+/* The tables of every params.c fill these members by position: their order is
+ * part of the API (8 bytes of padding a key is the price). */
+// NOLINTNEXTLINE(clang-analyzer-optin.performance.Padding): positional initializers
 typedef struct {
   const char *section; /* e.g. "friction" */
   const char *key;     /* e.g. "delta" */
