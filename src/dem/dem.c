@@ -541,7 +541,8 @@ static int forces(vfb_dem *s, bool rebuild) {
           const double *xj = X + 3 * nbr[e];
           double d0 = wrap_dx(xi_[0] - xj[0], lx), d1 = xi_[1] - xj[1], d2 = xi_[2] - xj[2];
           double dist2 = d0 * d0 + d1 * d1 + d2 * d2, rsum = ri + R[nbr[e]];
-          int touch = dist2 < rsum * rsum;
+          /* 0 or 1 (the ?: lets the static analyzer see it; the same code) */
+          const int touch = dist2 < rsum * rsum ? 1 : 0;
           touch_e[nt] = e;
           touch_d[4 * nt] = d0;
           touch_d[4 * nt + 1] = d1;

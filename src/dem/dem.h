@@ -124,17 +124,16 @@ typedef struct {
 /* Largest number of force chunks (see the header comment). */
 #define VFB_DEM_MAX_CHUNKS 64
 
+/* Members by size (pointers and doubles, then the counts, then the flags):
+ * no padding between them. The struct is never written whole to a file (the
+ * checkpoint, vfb_dem_state_write, writes member by member). */
 typedef struct {
-  /* particles */
-  int n, cap;
+  /* particles (their count n and capacity cap are with the counts below) */
   double *x, *v, *w;       /* position, velocity, angular velocity (3n each) */
   double *acc;             /* per particle 8 slots: force (3), sum |F_contact| (1), torque (3), - */
   double *r, *m, *inertia; /* radius, mass, moment of inertia (n) */
   double *fc;              /* total contact force (3n) */
   double *fc_n;            /* normal part of the contact force (3n), only when track_fc_n */
-  bool track_fc_n;         /* compute fc_n (off by default: it costs a little) */
-  bool track_fc_sum;       /* compute fc_sum (on by default; a run turns it on only where read) */
-  bool track_energy;       /* compute e_elastic (on by default; likewise) */
   double *fc_sum;  /* sum of contact-force magnitudes (n) [N]; walls only without track_fc_sum */
   double *x_list;  /* positions at the last list build (3n) */
   double *wall_xi; /* shear displacement of each particle at each of the 4 walls (12n) */
@@ -142,9 +141,6 @@ typedef struct {
   int *id;                /* original index of each particle (sorting reorders them) */
   /* domain */
   double lx, ly, lz; /* [m]; lz is the lid height when top_wall */
-  bool top_wall;
-  bool plane; /* classroom 2D mode: one layer at y = ly/2 moving in x-z (discs' motion;
-                 the insertions place the beads so; eps_s is then an area fraction) */
   /* driving */
   double g;    /* gravity magnitude now [m/s^2] */
   double tilt; /* tilt of gravity in the x-z plane [rad] */
@@ -154,11 +150,11 @@ typedef struct {
   double *f_gas; /* gas force on each particle (3n), NULL without gas */
   /* neighbours */
   double skin; /* [m] */
-  bool sort;   /* reorder by cell at list builds (default: n >= VFB_DEM_SORT_MIN) */
   /* half Verlet list (CSR): particle i's partners j > i are nbr[nbr_start[i] ..
    * nbr_start[i+1]-1], sorted; each entry e holds that pair's shear history
-   * pair_xi[3e] and contact flag pair_active[e]. n_list: particles when built. */
-  int *nbr, nbr_cap, *nbr_start, n_list;
+   * pair_xi[3e] and contact flag pair_active[e]. n_list (below): particles
+   * when built; nbr_cap: entries nbr holds. */
+  int *nbr, *nbr_start;
   double *pair_xi;
   unsigned char *pair_active;
   /* chunks and cross-chunk slots (see the header comment): chunk c holds
@@ -166,18 +162,33 @@ typedef struct {
    * later chunk writes slot cross_slot[e] (else -1); the slots of target
    * cross_tgt[g] are cross_gstart[g] .. cross_gstart[g+1]-1, in source order;
    * cross_f holds 10 doubles a slot: F (3), n x F_t (3), |F|, F_n (3);
-   * cross_e[q]: the entry of slot q (its contact flag says if q is live). */
-  int nchunk, *chunk_lo;
-  int *cross_slot, *cross_tgt, *cross_gstart, *cross_e, n_cross, n_cross_groups;
+   * cross_e[q]: the entry of slot q (its contact flag says if q is live).
+   * Their counts nchunk, n_cross, n_cross_groups are below. */
+  int *chunk_lo;
+  int *cross_slot, *cross_tgt, *cross_gstart, *cross_e;
   double *cross_f;
-  int *cell_start, *cell_part, ncx, ncy, ncz, ncell_cap;
+  int *cell_start, *cell_part; /* linked cells: ncx x ncy x ncz (below) */
   double cell_size;
   long list_builds;
-  bool need_build; /* set when particles were added */
-  bool mono;       /* all radii and masses equal (constant R*, m*) */
   /* diagnostics of the last force evaluation */
   double wall_force[4][3]; /* force the particles exert on each wall [N] */
   double e_elastic;        /* elastic energy in contacts [J] */
+  /* counts */
+  int n, cap; /* particles */
+  int nbr_cap, n_list;
+  int nchunk, n_cross, n_cross_groups;
+  int ncx, ncy, ncz, ncell_cap;
+  /* flags */
+  bool track_fc_n;   /* compute fc_n (off by default: it costs a little) */
+  bool track_fc_sum; /* compute fc_sum (on by default; a run turns it on only where read) */
+  bool track_energy; /* compute e_elastic (on by default; likewise) */
+  bool top_wall;     /* a lid at z = lz */
+  /* plane: classroom 2D mode, one layer at y = ly/2 moving in x-z (discs'
+   * motion; the insertions place the beads so; eps_s is then an area fraction) */
+  bool plane;
+  bool sort;       /* reorder by cell at list builds (default: n >= VFB_DEM_SORT_MIN) */
+  bool need_build; /* set when particles were added */
+  bool mono;       /* all radii and masses equal (constant R*, m*) */
 } vfb_dem;
 
 int vfb_dem_init(vfb_dem *s, int cap, double lx, double ly, double lz, bool top_wall,

@@ -18,7 +18,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define POS    VFB_P_MIN_OPEN | VFB_P_NOMAX
+#define POS    (VFB_P_MIN_OPEN | VFB_P_NOMAX)
 #define NONNEG VFB_P_NOMAX
 
 static const vfb_param_def dem_defs[] = {

@@ -361,6 +361,8 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
         vfb_run_fail(run, vfb_last_error());
         vfb_dem_cfd_free(&cfd);
         free(gas.eps_s);
+        free(gas.u_gz); /* NULL here (dem.gas is coupled, not column); freed as elsewhere */
+        free(gas.dpdz);
         if (umf) vfb_dem_umf_free(umf);
         vfb_dem_free(&s);
         return st;

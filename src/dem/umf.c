@@ -105,6 +105,7 @@ void vfb_dem_umf_add_bed(vfb_dem_umf *u, double t, double h_bed, double eps_s) {
 int vfb_dem_umf_finish(vfb_dem_umf *u, const vfb_umf_params *up, double weight_per_area,
                        double dp_gas_column, double u_mf_ref, const char *dir) {
   int L = u->levels;
+  if (L < 1) VFB_ERROR(VFB_EINVAL, "dem: %d U_mf steps; allowed: >= 1", L);
   double *x = malloc(sizeof(double) * (size_t)L), *y = malloc(sizeof(double) * (size_t)L);
   double *ratio = malloc(sizeof(double) * (size_t)L);
   if (!x || !y || !ratio) {
