@@ -9,8 +9,8 @@
 #include <omp.h>
 
 /* loops smaller than this run on one thread (the fork costs more) */
-#ifndef VFB_OMP_MIN_WORK
-#define VFB_OMP_MIN_WORK 20000
+#ifndef VFB_MG_OMP_MIN_WORK
+#define VFB_MG_OMP_MIN_WORK 20000
 #endif
 #include <stdlib.h>
 #include <string.h>
@@ -140,7 +140,7 @@ static inline int wrap_e(int i, int nx) { return i == nx - 1 ? 0 : i + 1; }
 
 static void level_dsum(mg_level *L) {
   int nx = L->nx, nz = L->nz;
-#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_MG_OMP_MIN_WORK)
   for (int j = 0; j < nz; j++)
     for (int i = 0; i < nx; i++) {
       int p = j * nx + i;
@@ -188,7 +188,7 @@ static inline void apply_row(const mg_level *L, const double *x, int j, double *
 }
 
 static void level_residual(const mg_level *L, const double *x, const double *b, double *r) {
-#pragma omp parallel for schedule(static) if ((L->nz) * (L->nx) > VFB_OMP_MIN_WORK)
+#pragma omp parallel for schedule(static) if ((L->nz) * (L->nx) > VFB_MG_OMP_MIN_WORK)
   for (int j = 0; j < L->nz; j++) {
     int r0 = j * L->nx;
     apply_row(L, x, j, r + r0);
@@ -237,7 +237,7 @@ static inline void gs_row(const mg_level *L, double *x, const double *b, int j, 
 /* One colour of Gauss-Seidel over the level: rows in parallel (vertical
  * neighbours have the other colour). */
 static void gs_colour(const mg_level *L, double *x, const double *b, int colour) {
-#pragma omp parallel for schedule(static) if ((L->nz) * (L->nx) > VFB_OMP_MIN_WORK)
+#pragma omp parallel for schedule(static) if ((L->nz) * (L->nx) > VFB_MG_OMP_MIN_WORK)
   for (int j = 0; j < L->nz; j++) gs_row(L, x, b, j, colour);
 }
 
@@ -248,7 +248,7 @@ static void gs_colour(const mg_level *L, double *x, const double *b, int colour)
  * i.e. half the memory traffic; with threads, two parallel sweeps. */
 static void gs_pair(const mg_level *L, double *x, const double *b, int first) {
   int nz = L->nz;
-  if (nz * L->nx > VFB_OMP_MIN_WORK && omp_get_max_threads() > 1 && !omp_in_parallel()) {
+  if (nz * L->nx > VFB_MG_OMP_MIN_WORK && omp_get_max_threads() > 1 && !omp_in_parallel()) {
     gs_colour(L, x, b, first);
     gs_colour(L, x, b, 1 - first);
     return;
@@ -265,7 +265,7 @@ static void gs_pair(const mg_level *L, double *x, const double *b, int first) {
 static void coarsen(const mg_level *F, mg_level *C) {
   int nx = C->nx, nz = C->nz, fx = F->nx, rx = F->rx, rz = F->rz;
   double sx = (double)rz / rx, sz = (double)rx / rz; /* face length / distance */
-#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_MG_OMP_MIN_WORK)
   for (int J = 0; J < nz; J++)
     for (int I = 0; I < nx; I++) {
       int p = J * nx + I;
@@ -277,7 +277,7 @@ static void coarsen(const mg_level *F, mg_level *C) {
       C->diag[p] = d;
       C->tx[p] = sx * t / rz;
     }
-#pragma omp parallel for schedule(static) if ((nz + 1) * (nx) > VFB_OMP_MIN_WORK)
+#pragma omp parallel for schedule(static) if ((nz + 1) * (nx) > VFB_MG_OMP_MIN_WORK)
   for (int J = 0; J <= nz; J++)
     for (int I = 0; I < nx; I++) {
       double t = 0;
@@ -373,7 +373,7 @@ static void vcycle(vfb_mg *mg, int l, const double *b, double *x) {
   level_residual(L, x, b, L->r);
   mg_level *C = &mg->lev[l + 1];
   int fx = L->nx, rx = L->rx, rz = L->rz;
-#pragma omp parallel for schedule(static) if ((C->nz) * (C->nx) > VFB_OMP_MIN_WORK)
+#pragma omp parallel for schedule(static) if ((C->nz) * (C->nx) > VFB_MG_OMP_MIN_WORK)
   for (int J = 0; J < C->nz; J++)
     for (int I = 0; I < C->nx; I++) {
       double s = 0;
@@ -382,7 +382,7 @@ static void vcycle(vfb_mg *mg, int l, const double *b, double *x) {
       C->b[J * C->nx + I] = s;
     }
   vcycle(mg, l + 1, C->b, C->x);
-#pragma omp parallel for schedule(static) if ((L->nz) * (L->nx) > VFB_OMP_MIN_WORK)
+#pragma omp parallel for schedule(static) if ((L->nz) * (L->nx) > VFB_MG_OMP_MIN_WORK)
   for (int j = 0; j < L->nz; j++)
     for (int i = 0; i < L->nx; i++) x[j * fx + i] += C->x[(j / rz) * C->nx + i / rx];
   for (int s = 0; s < MG_SWEEPS; s++) gs_pair(L, x, b, 1);
@@ -391,7 +391,7 @@ static void vcycle(vfb_mg *mg, int l, const double *b, double *x) {
 static double dot(vfb_mg *mg, const double *a, const double *b) {
   const mg_level *L = &mg->lev[0];
   int nx = L->nx;
-#pragma omp parallel for schedule(static) if ((L->n) > VFB_OMP_MIN_WORK)
+#pragma omp parallel for schedule(static) if ((L->n) > VFB_MG_OMP_MIN_WORK)
   for (int j = 0; j < L->nz; j++) {
     double s = 0;
     for (int i = 0; i < nx; i++) s += a[j * nx + i] * b[j * nx + i];
@@ -424,12 +424,12 @@ int vfb_mg_solve(vfb_mg *mg, const double *f, double *phi, double rtol, double a
   memcpy(p, z, sizeof(double) * (size_t)n);
   double rz = dot(mg, r, z);
   for (int it = 1; it <= max_iter; it++) {
-#pragma omp parallel for schedule(static) if ((L->nz) * (L->nx) > VFB_OMP_MIN_WORK)
+#pragma omp parallel for schedule(static) if ((L->nz) * (L->nx) > VFB_MG_OMP_MIN_WORK)
     for (int j = 0; j < L->nz; j++) apply_row(L, p, j, q + j * L->nx);
     double pq = dot(mg, p, q);
     if (!(pq > 0)) VFB_ERROR(VFB_ESOLVER, "multigrid: CG breakdown (p.Ap = %g)", pq);
     double alpha = rz / pq;
-#pragma omp parallel for schedule(static) if ((n) > VFB_OMP_MIN_WORK)
+#pragma omp parallel for schedule(static) if ((n) > VFB_MG_OMP_MIN_WORK)
     for (int k = 0; k < n; k++) {
       phi[k] += alpha * p[k];
       r[k] -= alpha * q[k];
@@ -443,7 +443,7 @@ int vfb_mg_solve(vfb_mg *mg, const double *f, double *phi, double rtol, double a
     double rz_new = dot(mg, r, z);
     double beta = rz_new / rz;
     rz = rz_new;
-#pragma omp parallel for schedule(static) if ((n) > VFB_OMP_MIN_WORK)
+#pragma omp parallel for schedule(static) if ((n) > VFB_MG_OMP_MIN_WORK)
     for (int k = 0; k < n; k++) p[k] = z[k] + beta * p[k];
   }
   VFB_ERROR(VFB_EMAXITER, "multigrid: no convergence in %d iterations (|r| = %.3g, target %.3g)",
