@@ -25,9 +25,11 @@ static const vfb_param_def tfm2d_defs[] = {
         "most solids-pressure / gas-pressure passes per step (mixture flux updated between); a "
         "pass beyond the first only where the solids fluxes after the gas pressure would overpack "
         "a cell or miss the Newton's p_s by more than 10x its tolerance"),
-    INT("tfm2d", "newton_iterations", "16", 1, 50, 0, "-",
+    INT("tfm2d", "newton_iterations", "8", 1, 50, 0, "-",
         "most Newton iterations of the implicit p_s(eps_s) (converged: p_s mismatch < 1e-3 W); "
-        "more: the step is retried with dt/2"),
+        "more: the step is retried with dt/2. It is also the step's accuracy control: with 16, "
+        "Schaeffer at 1 mm takes steps of 1e-4 s that a 2.5e-5 s reference does not support "
+        "(src/tfm2d/README.md)"),
     NUM("tfm2d", "mg_rtol", "1e-8", 0, 1, VFB_P_MIN_OPEN | VFB_P_MAX_OPEN, "-",
         "relative residual of the gas-pressure (div J = 0) and Theta solves"),
     NUM("tfm2d", "newton_linear_rtol", "1e-4", 0, 1, VFB_P_MIN_OPEN | VFB_P_MAX_OPEN, "-",
