@@ -1,0 +1,12 @@
+# plate pressure drop and bed height of each run (figS5-1mm); made by vfb tfm2d-figure
+# edit and rerun in this folder: gnuplot figS5-1mm-series.gp (draws figS5-1mm-series.png)
+set terminal pngcairo size 1000,700 font ',10'
+set output 'figS5-1mm-series.png'
+set multiplot layout 2,1
+set xlabel 't [s]'
+set ylabel 'plate dp / W'
+set key outside
+plot 'figS5-1mm-series-r0.dat' using 1:3 with lines title 'schaeffer', 'figS5-1mm-series-r1.dat' using 1:3 with lines title 'srivastava', 'figS5-1mm-series-r2.dat' using 1:3 with lines title 'proposed'
+set ylabel 'bed height [mm]'
+plot 'figS5-1mm-series-r0.dat' using 1:($5*1e3) with lines title 'schaeffer', 'figS5-1mm-series-r1.dat' using 1:($5*1e3) with lines title 'srivastava', 'figS5-1mm-series-r2.dat' using 1:($5*1e3) with lines title 'proposed'
+unset multiplot
