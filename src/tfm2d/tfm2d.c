@@ -291,7 +291,6 @@ static void cell_pressure(const vfb_tfm2d *S, int i, int j, double eps, double *
   if (mu_f) *mu_f = fo.mu_f;
 }
 
-
 static double face_beta(const vfb_tfm2d *S, double eps_f, double slip);
 
 static void closures(vfb_tfm2d *S) {
@@ -466,11 +465,12 @@ typedef struct {
 /* One multigrid-CG solve of mg with right-hand side f; the CG iterations are
  * added to *iterations (not to S: the predictor runs two solves at once). */
 static int mg_solve_f(const vfb_tfm2d *S, vfb_mg *mg, const char *what, const double *f, double *x,
-                      double rtol, long *iterations) {
+                      double rtol, long *iterations, double *fnorm) {
   vfb_mg_report rep = {0, 0, 0, 0};
   VFB_TRY(vfb_mg_setup(mg));
   int st = vfb_mg_solve(mg, f, x, rtol, 0.0, S->P.mg_max_iter, &rep);
   *iterations += rep.iterations;
+  if (fnorm) *fnorm = rep.fnorm;
   if (st) {
     char msg[300];
     snprintf(msg, sizeof msg, "%s solve: %s", what, vfb_last_error());
@@ -480,7 +480,7 @@ static int mg_solve_f(const vfb_tfm2d *S, vfb_mg *mg, const char *what, const do
 }
 
 static int mg_solve(vfb_tfm2d *S, vfb_mg *mg, const char *what, double *x, double rtol) {
-  return mg_solve_f(S, mg, what, S->buf_f, x, rtol, &S->mg_iterations);
+  return mg_solve_f(S, mg, what, S->buf_f, x, rtol, &S->mg_iterations, NULL);
 }
 
 /* Predictor u_s*, w_s* (implicit viscous, implicit drag to u_g^n). */
@@ -591,12 +591,12 @@ static int predictor(vfb_tfm2d *S, const step_ctx *C) {
   {
 #pragma omp section
     {
-      st_x = mg_solve_f(S, S->mg_u, "solids x-momentum", S->buf_f, S->buf_x, P->mg_rtol_inner, &it_x);
+      st_x = mg_solve_f(S, S->mg_u, "solids x-momentum", S->buf_f, S->buf_x, P->mg_rtol_inner, &it_x, NULL);
       if (st_x) snprintf(msg_x, sizeof msg_x, "%s", vfb_last_error());
     }
 #pragma omp section
     {
-      st_z = mg_solve_f(S, S->mg_w, "solids z-momentum", S->buf_f2, S->buf_x2, P->mg_rtol_inner, &it_z);
+      st_z = mg_solve_f(S, S->mg_w, "solids z-momentum", S->buf_f2, S->buf_x2, P->mg_rtol_inner, &it_z, NULL);
       if (st_z) snprintf(msg_z, sizeof msg_z, "%s", vfb_last_error());
     }
   }
@@ -939,10 +939,9 @@ static int pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
          (measured: a quarter fewer CG iterations at 1 mm than p^n) */
       S->buf_x[q] = AT(S->p, i, j) + w * (AT(S->p, i, j) - AT(S->p_prev, i, j));
     }
-  double f2 = 0; /* ||f||: one pass, in cell order (the tolerance's scale, for vfb_tfm2d_mixture_imbalance) */
-  for (int q = 0; q < nx * nz; q++) f2 += S->buf_f[q] * S->buf_f[q];
-  S->gas_rhs_norm = sqrt(f2);
-  VFB_TRY(mg_solve(S, S->mg_p, "gas pressure", S->buf_x, P->mg_rtol));
+  /* ||f|| as the solver measured it: the tolerance's scale (vfb_tfm2d_mixture_imbalance) */
+  VFB_TRY(mg_solve_f(S, S->mg_p, "gas pressure", S->buf_f, S->buf_x, P->mg_rtol, &S->mg_iterations,
+                     &S->gas_rhs_norm));
   vfb_grid2d_unpack(&S->g, VFB_FIELD_CELL, S->buf_x, S->p);
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->p, VFB_HALO_EVEN, VFB_HALO_ODD);
   return VFB_SUCCESS;
@@ -1412,7 +1411,7 @@ static bool ckpt_xfer(void *p, size_t size, size_t n, FILE *f, bool write) {
 /* Everything after the header (magic, dims), in one order for both ways:
  * the clock and counters, the state fields, the face fractions (they decide
  * the CFL of the next step) and the caller's extra bytes. */
-static bool ckpt_body(vfb_tfm2d *S, FILE *f, bool write, void *extra, size_t extra_n, int version) {
+static bool ckpt_body(vfb_tfm2d *S, FILE *f, bool write, void *extra, size_t extra_n, bool v1) {
   bool ok = ckpt_xfer(&S->t, sizeof S->t, 1, f, write);
   ok = ok && ckpt_xfer(&S->dt, sizeof S->dt, 1, f, write);
   ok = ok && ckpt_xfer(&S->steps, sizeof S->steps, 1, f, write);
@@ -1429,12 +1428,11 @@ static bool ckpt_body(vfb_tfm2d *S, FILE *f, bool write, void *extra, size_t ext
   /* the pressure of the step before and its dt (the extrapolated first
      guess); a checkpoint of the first format (v1) has neither: the next
      step then starts from p^n */
-  size_t nc = vfb_grid2d_size(&S->g, VFB_FIELD_CELL);
-  if (version == 1) {
+  if (v1) {
     S->dt_prev = 0;
   } else {
     ok = ok && ckpt_xfer(&S->dt_prev, sizeof S->dt_prev, 1, f, write);
-    ok = ok && ckpt_xfer(S->p_prev, sizeof(double), nc, f, write);
+    ok = ok && ckpt_xfer(S->p_prev, sizeof(double), vfb_grid2d_size(&S->g, VFB_FIELD_CELL), f, write);
   }
   if (ok && extra_n) ok = ckpt_xfer(extra, 1, extra_n, f, write);
   return ok;
@@ -1450,7 +1448,7 @@ int vfb_tfm2d_checkpoint_write(const vfb_tfm2d *S, const char *path, const void 
   int dims[2] = {S->P.nx, S->P.nz};
   bool ok = fwrite(&magic, sizeof magic, 1, f) == 1 && fwrite(dims, sizeof dims, 1, f) == 1;
   /* the body only reads S when writing: the casts drop const for the shared code */
-  ok = ok && ckpt_body((vfb_tfm2d *)S, f, true, (void *)extra, extra_n, 2);
+  ok = ok && ckpt_body((vfb_tfm2d *)S, f, true, (void *)extra, extra_n, false);
   if (fclose(f) != 0 || !ok) VFB_ERROR(VFB_EIO, "writing checkpoint '%s' failed", tmp);
   if (rename(tmp, path)) VFB_ERROR(VFB_EIO, "cannot rename checkpoint to '%s'", path);
   return VFB_SUCCESS;
@@ -1464,13 +1462,13 @@ int vfb_tfm2d_checkpoint_read(vfb_tfm2d *S, const char *path, void *extra, size_
   size_t ok = 0;
   ok += fread(&magic, sizeof magic, 1, f);
   ok += fread(dims, sizeof dims, 1, f);
-  int version = magic == CKPT_MAGIC ? 2 : magic == CKPT_MAGIC_V1 ? 1 : 0;
-  if (ok != 2 || version == 0 || dims[0] != S->P.nx || dims[1] != S->P.nz) {
+  bool v1 = magic == CKPT_MAGIC_V1;
+  if (ok != 2 || (magic != CKPT_MAGIC && !v1) || dims[0] != S->P.nx || dims[1] != S->P.nz) {
     fclose(f);
     VFB_ERROR(VFB_EINVAL, "%s: not a tfm2d checkpoint of this grid (%d x %d); allowed: a checkpoint "
                           "of the same scene", path, S->P.nx, S->P.nz);
   }
-  bool body = ckpt_body(S, f, false, extra, extra_n, version);
+  bool body = ckpt_body(S, f, false, extra, extra_n, v1);
   fclose(f);
   if (!body) VFB_ERROR(VFB_EINVAL, "%s: truncated checkpoint", path);
   return VFB_SUCCESS;
