@@ -27,7 +27,7 @@ BUILD      ?= build-debug
 OPTFLAGS   := -O0 -g -DVFB_DEBUG
 else
 BUILD      ?= build
-OPTFLAGS   := -O2 -g
+OPTFLAGS   := -O3 -g
 endif
 
 WARN       := -Wall -Wextra -Wpedantic

@@ -72,6 +72,7 @@ static void collide(double e, double v, double dt, double *e_out, double *t_out,
   vfb_dem_add(&s, xb, vb, D);
   vfb_dem_forces(&s);
   double t_on = -1;
+  *t_out = NAN; /* no contact ended (not reached for these speeds) */
   for (long k = 0; k < 100000000; k++) {
     vfb_dem_step(&s);
     double delta = D - (s.x[3] - s.x[0]);

@@ -396,11 +396,11 @@ static int handler(void *user, const char *section, const char *name, const char
   if (c->failed) return 1;
   if (!section[0] && !strcmp(name, "include")) {
     if (!value[0]) return ctx_fail(c, "include needs a file name; allowed: include = path");
-    char path[PATH_MAX * 2];
-    if (value[0] == '/')
-      snprintf(path, sizeof path, "%s", value);
-    else
-      snprintf(path, sizeof path, "%s/%s", c->dir, value);
+    char path[PATH_MAX];
+    int len = value[0] == '/' ? snprintf(path, sizeof path, "%s", value)
+                              : snprintf(path, sizeof path, "%s/%s", c->dir, value);
+    if (len < 0 || (size_t)len >= sizeof path)
+      return ctx_fail(c, "include path longer than %d characters; allowed: a shorter path", PATH_MAX - 1);
     char from[PATH_MAX + 32];
     snprintf(from, sizeof from, "%s:%d", c->file, c->line);
     int st = parse_file(c->sc, path, from, c->depth + 1, c->stack);
