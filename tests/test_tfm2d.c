@@ -16,6 +16,7 @@
 #include "tfm2d/gas2d.h"
 #include "tfm2d/multigrid.h"
 #include "tfm2d/tfm2d.h"
+#include <omp.h>
 
 #include <stdlib.h>
 #include <string.h>
@@ -30,15 +31,11 @@ static void all_finite(const vfb_tfm2d *S) {
 }
 
 /* ---------------------------------------------------------------- multigrid */
-static void test_multigrid_residual(void **state) {
-  (void)state;
-  int nx = 64, nz = 48;
-  vfb_mg *mg = vfb_mg_create(nx, nz);
-  assert_non_null(mg);
-  assert_true(vfb_mg_levels(mg) >= 3);
+/* Coefficients varying over 4 decades, as K across bed and freeboard, and a
+ * smooth right-hand side. */
+static void contrast_problem(vfb_mg *mg, int nx, int nz, double *f) {
   double *tx = vfb_mg_tx(mg), *tz = vfb_mg_tz(mg), *dg = vfb_mg_diag(mg);
   srand(7);
-  /* coefficients varying over 4 decades, as K across bed and freeboard */
   for (int k = 0; k < nx * nz; k++) {
     int j = k / nx;
     double big = j < nz / 2 ? 1.0 : 1e-4;
@@ -50,22 +47,73 @@ static void test_multigrid_residual(void **state) {
     double big = j <= nz / 2 ? 1.0 : 1e-4;
     tz[k] = j == 0 ? 0.0 : big * (0.5 + rand() / (double)RAND_MAX);
   }
-  double *f = calloc((size_t)nx * nz, sizeof(double)), *x = calloc((size_t)nx * nz, sizeof(double));
-  double *r = calloc((size_t)nx * nz, sizeof(double));
   for (int k = 0; k < nx * nz; k++) f[k] = sin(0.1 * k) + 0.3;
+}
+
+/* |f - A x| / |f| recomputed independently of the CG recursion */
+static double true_residual(vfb_mg *mg, const double *f, const double *x, int n) {
+  double *r = calloc((size_t)n, sizeof(double));
+  vfb_mg_residual(mg, f, x, r);
+  double rn = 0, fn = 0;
+  for (int k = 0; k < n; k++) rn += r[k] * r[k], fn += f[k] * f[k];
+  free(r);
+  return sqrt(rn / fn);
+}
+
+static void test_multigrid_residual(void **state) {
+  (void)state;
+  int nx = 64, nz = 48;
+  vfb_mg *mg = vfb_mg_create(nx, nz);
+  assert_non_null(mg);
+  assert_true(vfb_mg_levels(mg) >= 3);
+  double *f = calloc((size_t)nx * nz, sizeof(double)), *x = calloc((size_t)nx * nz, sizeof(double));
+  contrast_problem(mg, nx, nz, f);
   assert_int_equal(vfb_mg_setup(mg), VFB_SUCCESS);
   vfb_mg_report rep;
   assert_int_equal(vfb_mg_solve(mg, f, x, 1e-10, 0, 100, &rep), VFB_SUCCESS);
-  /* the residual recomputed independently of the CG recursion */
-  vfb_mg_residual(mg, f, x, r);
-  double rn = 0, fn = 0;
-  for (int k = 0; k < nx * nz; k++) rn += r[k] * r[k], fn += f[k] * f[k];
   /* round-off bound: coefficients over 4 decades lose ~1e-9 of |f| */
-  if (!(sqrt(rn) <= 1e-8 * sqrt(fn))) fail_msg("true residual %g of |f| %g", sqrt(rn), sqrt(fn));
+  double rel = true_residual(mg, f, x, nx * nz);
+  if (!(rel <= 1e-8)) fail_msg("true residual %g of |f|", rel);
   assert_true(rep.iterations <= 40); /* O(N): a few tens, not hundreds */
   free(f);
   free(x);
-  free(r);
+  vfb_mg_free(mg);
+}
+
+/* The W-cycle preconditioner: the same tolerance in fewer iterations than the
+ * V-cycle; and a grid large enough for the threaded region (above
+ * VFB_MG_PAR_MIN_CELLS) gives bit for bit the same answer on 1 and 2 threads,
+ * with either cycle. */
+static void test_multigrid_w_cycle_and_threads(void **state) {
+  (void)state;
+  int nx = 96, nz = 80, n = nx * nz;
+  vfb_mg *mg = vfb_mg_create(nx, nz);
+  assert_non_null(mg);
+  double *f = calloc((size_t)n, sizeof(double)), *x[2][2];
+  contrast_problem(mg, nx, nz, f);
+  int its[2][2], threads0 = omp_get_max_threads();
+  for (int cyc = 0; cyc < 2; cyc++) {
+    vfb_mg_set_cycle(mg, cyc + 1);
+    for (int th = 0; th < 2; th++) {
+      omp_set_num_threads(th + 1);
+      x[cyc][th] = calloc((size_t)n, sizeof(double));
+      vfb_mg_report rep;
+      assert_int_equal(vfb_mg_setup(mg), VFB_SUCCESS);
+      assert_int_equal(vfb_mg_solve(mg, f, x[cyc][th], 1e-10, 0, 100, &rep), VFB_SUCCESS);
+      its[cyc][th] = rep.iterations;
+      double rel = true_residual(mg, f, x[cyc][th], n);
+      if (!(rel <= 1e-8)) fail_msg("cycle %d, %d thread(s): true residual %g of |f|", cyc + 1, th + 1, rel);
+    }
+    if (memcmp(x[cyc][0], x[cyc][1], sizeof(double) * (size_t)n))
+      fail_msg("cycle %d: 1 and 2 threads differ", cyc + 1);
+    assert_int_equal(its[cyc][0], its[cyc][1]);
+  }
+  print_message("multigrid 96 x 80: V %d, W %d iterations (1 and 2 threads identical)\n", its[0][0], its[1][0]);
+  omp_set_num_threads(threads0);
+  if (!(its[1][0] < its[0][0])) fail_msg("W-cycle %d iterations, V-cycle %d", its[1][0], its[0][0]);
+  for (int cyc = 0; cyc < 2; cyc++)
+    for (int th = 0; th < 2; th++) free(x[cyc][th]);
+  free(f);
   vfb_mg_free(mg);
 }
 
@@ -344,6 +392,7 @@ static void test_gas2d_darcy(void **state) {
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_multigrid_residual),
+      cmocka_unit_test(test_multigrid_w_cycle_and_threads),
       cmocka_unit_test(test_gas2d_darcy),
       cmocka_unit_test(test_settled_bed_at_rest),
       cmocka_unit_test(test_fluidized_dp_equals_weight),

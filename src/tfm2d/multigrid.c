@@ -8,10 +8,24 @@
 #include <math.h>
 #include <omp.h>
 
-/* loops smaller than this run on one thread (the fork costs more) */
-#ifndef VFB_MG_OMP_MIN_WORK
-#define VFB_MG_OMP_MIN_WORK 20000
+/* Threads. vfb_mg_setup and vfb_mg_solve each open one parallel region for
+ * the whole of their work (a barrier costs 0.35 us here, a fork and join
+ * 0.9 us: a cycle has some twenty synchronisation points). Every loop over
+ * rows below is an orphaned `omp for` (MG_FOR): in that region the team
+ * shares it, outside it (or in an inactive, nested region: the predictor's
+ * two solves in parallel sections) one thread runs it. Levels of fewer than
+ * VFB_MG_PAR_MIN_CELLS cells, and solves of grids that small, run on one
+ * thread: there the barriers cost more than the work. Measured on this
+ * 2-core machine, W-cycle CG to 1e-8, min of 5 interleaved runs per
+ * iteration: 200 x 160 cells, 2 threads 585-603 us with this region (any
+ * threshold 1000-8000), 717 us with a fork and join per loop, 876 us on one
+ * thread; 50 x 40 cells, 2 threads 59-60 us in parallel, 48-53 us on one
+ * thread (hence a threshold above 2000). Every sum is taken in the same
+ * order on any number of threads. */
+#ifndef VFB_MG_PAR_MIN_CELLS
+#define VFB_MG_PAR_MIN_CELLS 3000
 #endif
+#define MG_FOR _Pragma("omp for schedule(static)")
 #include <stdlib.h>
 #include <string.h>
 
@@ -21,6 +35,7 @@ typedef struct {
   double *tx, *tz, *diag, *dsum; /* dsum: diag + all conductances (GS denominator) */
   double *inv_dsum;              /* 1 / dsum (0 where dsum is 0: a row without coupling) */
   double *x, *b, *r;             /* work vectors of this level */
+  double *w, *e;                 /* W-cycle: second residual and correction */
   double *zero_row;              /* nx zeros: the value beyond a Dirichlet boundary */
 } mg_level;
 
@@ -32,6 +47,7 @@ typedef struct {
 
 struct vfb_mg {
   int nlev;
+  int gamma; /* cycles per coarse level: 1 V, 2 W (vfb_mg_set_cycle) */
   mg_level lev[MG_MAX_LEVELS];
   double *chol; /* coarsest: lower band, n x (bw+1), row p holds L(p, p-bw .. p) */
   int bw;
@@ -52,6 +68,8 @@ static int level_alloc(mg_level *L, int nx, int nz) {
   L->x = calloc(n, sizeof(double));
   L->b = calloc(n, sizeof(double));
   L->r = calloc(n, sizeof(double));
+  L->w = calloc(n, sizeof(double));
+  L->e = calloc(n, sizeof(double));
   L->zero_row = calloc((size_t)nx, sizeof(double));
   return (L->tx && L->tz && L->diag && L->dsum && L->inv_dsum && L->x && L->b && L->r && L->zero_row) ? 0 : -1;
 }
@@ -65,6 +83,8 @@ static void level_free(mg_level *L) {
   free(L->x);
   free(L->b);
   free(L->r);
+  free(L->w);
+  free(L->e);
   free(L->zero_row);
 }
 
@@ -87,6 +107,7 @@ vfb_mg *vfb_mg_create(int nx, int nz) {
   if (!mg) return NULL;
   int cx = nx, cz = nz;
   mg->nlev = 0;
+  mg->gamma = 1;
   for (;;) {
     if (level_alloc(&mg->lev[mg->nlev], cx, cz)) {
       mg->nlev++;
@@ -134,13 +155,14 @@ double *vfb_mg_tx(vfb_mg *mg) { return mg->lev[0].tx; }
 double *vfb_mg_tz(vfb_mg *mg) { return mg->lev[0].tz; }
 double *vfb_mg_diag(vfb_mg *mg) { return mg->lev[0].diag; }
 int vfb_mg_levels(const vfb_mg *mg) { return mg->nlev; }
+void vfb_mg_set_cycle(vfb_mg *mg, int gamma) { mg->gamma = gamma < 1 ? 1 : gamma > 2 ? 2 : gamma; }
 
 static inline int wrap_w(int i, int nx) { return i == 0 ? nx - 1 : i - 1; }
 static inline int wrap_e(int i, int nx) { return i == nx - 1 ? 0 : i + 1; }
 
 static void level_dsum(mg_level *L) {
   int nx = L->nx, nz = L->nz;
-#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_MG_OMP_MIN_WORK)
+MG_FOR
   for (int j = 0; j < nz; j++)
     for (int i = 0; i < nx; i++) {
       int p = j * nx + i;
@@ -188,7 +210,7 @@ static inline void apply_row(const mg_level *L, const double *x, int j, double *
 }
 
 static void level_residual(const mg_level *L, const double *x, const double *b, double *r) {
-#pragma omp parallel for schedule(static) if ((L->nz) * (L->nx) > VFB_MG_OMP_MIN_WORK)
+  MG_FOR
   for (int j = 0; j < L->nz; j++) {
     int r0 = j * L->nx;
     apply_row(L, x, j, r + r0);
@@ -237,7 +259,7 @@ static inline void gs_row(const mg_level *L, double *x, const double *b, int j, 
 /* One colour of Gauss-Seidel over the level: rows in parallel (vertical
  * neighbours have the other colour). */
 static void gs_colour(const mg_level *L, double *x, const double *b, int colour) {
-#pragma omp parallel for schedule(static) if ((L->nz) * (L->nx) > VFB_MG_OMP_MIN_WORK)
+  MG_FOR
   for (int j = 0; j < L->nz; j++) gs_row(L, x, b, j, colour);
 }
 
@@ -245,10 +267,10 @@ static void gs_colour(const mg_level *L, double *x, const double *b, int colour)
  * thread as one pass over the rows (the second colour one row behind the
  * first, which gives exactly the values of two separate sweeps, since a row's
  * second-colour cells need the first colour of the rows j-1, j, j+1 only),
- * i.e. half the memory traffic; with threads, two parallel sweeps. */
+ * i.e. half the memory traffic; in a team of threads, two shared sweeps. */
 static void gs_pair(const mg_level *L, double *x, const double *b, int first) {
   int nz = L->nz;
-  if (nz * L->nx > VFB_MG_OMP_MIN_WORK && omp_get_max_threads() > 1 && !omp_in_parallel()) {
+  if (omp_get_num_threads() > 1) {
     gs_colour(L, x, b, first);
     gs_colour(L, x, b, 1 - first);
     return;
@@ -265,7 +287,7 @@ static void gs_pair(const mg_level *L, double *x, const double *b, int first) {
 static void coarsen(const mg_level *F, mg_level *C) {
   int nx = C->nx, nz = C->nz, fx = F->nx, rx = F->rx, rz = F->rz;
   double sx = (double)rz / rx, sz = (double)rx / rz; /* face length / distance */
-#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_MG_OMP_MIN_WORK)
+  MG_FOR
   for (int J = 0; J < nz; J++)
     for (int I = 0; I < nx; I++) {
       int p = J * nx + I;
@@ -277,7 +299,7 @@ static void coarsen(const mg_level *F, mg_level *C) {
       C->diag[p] = d;
       C->tx[p] = sx * t / rz;
     }
-#pragma omp parallel for schedule(static) if ((nz + 1) * (nx) > VFB_MG_OMP_MIN_WORK)
+  MG_FOR
   for (int J = 0; J <= nz; J++)
     for (int I = 0; I < nx; I++) {
       double t = 0;
@@ -356,24 +378,40 @@ static void solve_coarsest(vfb_mg *mg, double *x, const double *b) {
 int vfb_mg_setup(vfb_mg *mg) {
   /* the interior z-faces couple both cells; the boundary rows only one: the
      apply/GS code handles both, the coarsening averages them alike */
-  for (int l = 0; l + 1 < mg->nlev; l++) coarsen(&mg->lev[l], &mg->lev[l + 1]);
-  for (int l = 0; l < mg->nlev; l++) level_dsum(&mg->lev[l]);
+#pragma omp parallel if (mg->lev[0].n >= VFB_MG_PAR_MIN_CELLS)
+  {
+    for (int l = 0; l + 1 < mg->nlev; l++) coarsen(&mg->lev[l], &mg->lev[l + 1]);
+    for (int l = 0; l < mg->nlev; l++) level_dsum(&mg->lev[l]);
+  }
   return factor_coarsest(mg);
 }
 
-/* x = V-cycle(b) from x = 0 on level l. */
+/* x = V- or W-cycle(b) from x = 0 on level l; called by every thread of the
+ * team (or by one). */
 static void vcycle(vfb_mg *mg, int l, const double *b, double *x) {
   mg_level *L = &mg->lev[l];
   if (l == mg->nlev - 1) {
+#pragma omp single
     solve_coarsest(mg, x, b);
     return;
   }
-  memset(x, 0, sizeof(double) * (size_t)L->n);
+  if (omp_get_num_threads() > 1 && L->n < VFB_MG_PAR_MIN_CELLS) {
+    /* this level and those below on one thread: an inactive nested region
+       of one thread, to which the orphaned loops bind */
+#pragma omp single
+    {
+#pragma omp parallel num_threads(1)
+      vcycle(mg, l, b, x);
+    }
+    return;
+  }
+  int fx = L->nx, rx = L->rx, rz = L->rz;
+  MG_FOR
+  for (int j = 0; j < L->nz; j++) memset(x + (size_t)j * fx, 0, sizeof(double) * (size_t)fx);
   for (int s = 0; s < MG_SWEEPS; s++) gs_pair(L, x, b, 0);
   level_residual(L, x, b, L->r);
   mg_level *C = &mg->lev[l + 1];
-  int fx = L->nx, rx = L->rx, rz = L->rz;
-#pragma omp parallel for schedule(static) if ((C->nz) * (C->nx) > VFB_MG_OMP_MIN_WORK)
+  MG_FOR
   for (int J = 0; J < C->nz; J++)
     for (int I = 0; I < C->nx; I++) {
       double s = 0;
@@ -382,16 +420,27 @@ static void vcycle(vfb_mg *mg, int l, const double *b, double *x) {
       C->b[J * C->nx + I] = s;
     }
   vcycle(mg, l + 1, C->b, C->x);
-#pragma omp parallel for schedule(static) if ((L->nz) * (L->nx) > VFB_MG_OMP_MIN_WORK)
+  /* W-cycle (gamma = 2): a second cycle on the coarse level's own residual
+     (not on the coarsest, solved exactly) */
+  for (int c = 1; c < mg->gamma && l + 2 < mg->nlev; c++) {
+    level_residual(C, C->x, C->b, C->w);
+    vcycle(mg, l + 1, C->w, C->e);
+    MG_FOR
+    for (int k = 0; k < C->n; k++) C->x[k] += C->e[k];
+  }
+  MG_FOR
   for (int j = 0; j < L->nz; j++)
     for (int i = 0; i < L->nx; i++) x[j * fx + i] += C->x[(j / rz) * C->nx + i / rx];
   for (int s = 0; s < MG_SWEEPS; s++) gs_pair(L, x, b, 1);
 }
 
+/* a . b, the same on every thread: row sums shared, then each thread adds
+ * them in row order. Between two calls there is always a shared loop (its
+ * barrier keeps a thread from overwriting rowsum while another still reads). */
 static double dot(vfb_mg *mg, const double *a, const double *b) {
   const mg_level *L = &mg->lev[0];
   int nx = L->nx;
-#pragma omp parallel for schedule(static) if ((L->n) > VFB_MG_OMP_MIN_WORK)
+  MG_FOR
   for (int j = 0; j < L->nz; j++) {
     double s = 0;
     for (int i = 0; i < nx; i++) s += a[j * nx + i] * b[j * nx + i];
@@ -406,46 +455,80 @@ void vfb_mg_residual(vfb_mg *mg, const double *f, const double *phi, double *r) 
   level_residual(&mg->lev[0], phi, f, r);
 }
 
-int vfb_mg_solve(vfb_mg *mg, const double *f, double *phi, double rtol, double atol,
-                 int max_iter, vfb_mg_report *rep) {
+/* The outcome of the CG of one team (written by thread 0). */
+typedef struct {
+  int status; /* 0, 1 no convergence, 2 non-finite on entry, 3 non-finite, 4 breakdown */
+  double pq, tol;
+  vfb_mg_report rep;
+} cg_out;
+
+/* Preconditioned CG, run by every thread of the team: each computes the same
+ * scalars and takes the same branches. */
+static void cg(vfb_mg *mg, const double *f, double *phi, double rtol, double atol, int max_iter, cg_out *out) {
   mg_level *L = &mg->lev[0];
-  int n = L->n;
+  int n = L->n, nz = L->nz, nx = L->nx;
   double *r = mg->cg_r, *z = mg->cg_z, *p = mg->cg_p, *q = mg->cg_q;
   double fnorm = sqrt(dot(mg, f, f));
   level_residual(L, phi, f, r);
   double rnorm = sqrt(dot(mg, r, r));
-  double tol = rtol * fnorm + atol;
-  vfb_mg_report local = {0, rnorm, rnorm, fnorm};
-  if (!rep) rep = &local;
-  *rep = local;
-  if (!isfinite(rnorm)) VFB_ERROR(VFB_ESOLVER, "multigrid: non-finite residual on entry");
-  if (rnorm <= tol) return VFB_SUCCESS;
-  vcycle(mg, 0, r, z);
-  memcpy(p, z, sizeof(double) * (size_t)n);
-  double rz = dot(mg, r, z);
-  for (int it = 1; it <= max_iter; it++) {
-#pragma omp parallel for schedule(static) if ((L->nz) * (L->nx) > VFB_MG_OMP_MIN_WORK)
-    for (int j = 0; j < L->nz; j++) apply_row(L, p, j, q + j * L->nx);
-    double pq = dot(mg, p, q);
-    if (!(pq > 0)) VFB_ERROR(VFB_ESOLVER, "multigrid: CG breakdown (p.Ap = %g)", pq);
-    double alpha = rz / pq;
-#pragma omp parallel for schedule(static) if ((n) > VFB_MG_OMP_MIN_WORK)
-    for (int k = 0; k < n; k++) {
-      phi[k] += alpha * p[k];
-      r[k] -= alpha * q[k];
-    }
-    rnorm = sqrt(dot(mg, r, r));
-    rep->iterations = it;
-    rep->res = rnorm;
-    if (!isfinite(rnorm)) VFB_ERROR(VFB_ESOLVER, "multigrid: non-finite residual");
-    if (rnorm <= tol) return VFB_SUCCESS;
+  cg_out o = {0, 0, rtol * fnorm + atol, {0, rnorm, rnorm, fnorm}};
+  if (!isfinite(rnorm)) {
+    o.status = 2;
+  } else if (rnorm > o.tol) {
     vcycle(mg, 0, r, z);
-    double rz_new = dot(mg, r, z);
-    double beta = rz_new / rz;
-    rz = rz_new;
-#pragma omp parallel for schedule(static) if ((n) > VFB_MG_OMP_MIN_WORK)
-    for (int k = 0; k < n; k++) p[k] = z[k] + beta * p[k];
+    MG_FOR
+    for (int k = 0; k < n; k++) p[k] = z[k];
+    double rz = dot(mg, r, z);
+    o.status = 1;
+    for (int it = 1; it <= max_iter; it++) {
+      MG_FOR
+      for (int j = 0; j < nz; j++) apply_row(L, p, j, q + j * nx);
+      double pq = dot(mg, p, q);
+      if (!(pq > 0)) {
+        o.status = 4, o.pq = pq;
+        break;
+      }
+      double alpha = rz / pq;
+      MG_FOR
+      for (int k = 0; k < n; k++) {
+        phi[k] += alpha * p[k];
+        r[k] -= alpha * q[k];
+      }
+      rnorm = sqrt(dot(mg, r, r));
+      o.rep.iterations = it;
+      o.rep.res = rnorm;
+      if (!isfinite(rnorm)) {
+        o.status = 3;
+        break;
+      }
+      if (rnorm <= o.tol) {
+        o.status = 0;
+        break;
+      }
+      vcycle(mg, 0, r, z);
+      double rz_new = dot(mg, r, z);
+      double beta = rz_new / rz;
+      rz = rz_new;
+      MG_FOR
+      for (int k = 0; k < n; k++) p[k] = z[k] + beta * p[k];
+    }
   }
-  VFB_ERROR(VFB_EMAXITER, "multigrid: no convergence in %d iterations (|r| = %.3g, target %.3g)",
-            max_iter, rnorm, tol);
+  if (omp_get_thread_num() == 0) *out = o;
+}
+
+int vfb_mg_solve(vfb_mg *mg, const double *f, double *phi, double rtol, double atol,
+                 int max_iter, vfb_mg_report *rep) {
+  cg_out o;
+#pragma omp parallel if (mg->lev[0].n >= VFB_MG_PAR_MIN_CELLS)
+  cg(mg, f, phi, rtol, atol, max_iter, &o);
+  if (rep) *rep = o.rep;
+  switch (o.status) {
+  case 0: return VFB_SUCCESS;
+  case 2: VFB_ERROR(VFB_ESOLVER, "multigrid: non-finite residual on entry");
+  case 3: VFB_ERROR(VFB_ESOLVER, "multigrid: non-finite residual");
+  case 4: VFB_ERROR(VFB_ESOLVER, "multigrid: CG breakdown (p.Ap = %g)", o.pq);
+  default:
+    VFB_ERROR(VFB_EMAXITER, "multigrid: no convergence in %d iterations (|r| = %.3g, target %.3g)",
+              max_iter, o.rep.res, o.tol);
+  }
 }

@@ -14,7 +14,8 @@
  * and 0 means no flux (Neumann). All T >= 0, diag >= 0, and the operator must
  * be non-singular (some diag > 0 or some boundary conductance > 0).
  *
- * Method: conjugate gradients preconditioned by one symmetric V(2,2) cycle:
+ * Method: conjugate gradients preconditioned by one symmetric V(2,2) cycle
+ * (or W(2,2), vfb_mg_set_cycle):
  * red-black Gauss-Seidel smoothing (red-black forward before the coarse
  * correction, black-red after, so the preconditioner is symmetric), cell
  * aggregation of 2 x 2 cells (2 x 1 or 1 x 2 when one dimension is odd:
@@ -57,6 +58,13 @@ int vfb_mg_solve(vfb_mg *mg, const double *f, double *phi, double rtol, double a
                  int max_iter, vfb_mg_report *rep);
 /* r = f - A phi on the finest level (for tests). */
 void vfb_mg_residual(vfb_mg *mg, const double *f, const double *phi, double *r);
+/* The cycle of the preconditioner: gamma 1 is the V(2,2) cycle, 2 a
+ * W(2,2) cycle (each coarse level but the coarsest visited twice, the second
+ * time on its own residual: still symmetric, so CG stays valid). W costs
+ * about 1.5 times a V cycle on a 2D grid and pays where a V needs many
+ * iterations (the gas pressure: 34-47 % fewer, measured in
+ * src/tfm2d/README.md); default 1. */
+void vfb_mg_set_cycle(vfb_mg *mg, int gamma);
 /* Number of levels (1 = direct solve only). */
 int vfb_mg_levels(const vfb_mg *mg);
 

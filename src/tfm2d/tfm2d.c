@@ -197,6 +197,10 @@ vfb_tfm2d *vfb_tfm2d_create(const vfb_tfm2d_params *P) {
   if (!S->save || !S->mg_p || !S->mg_phi || !S->mg_u || !S->mg_w || !S->buf_f || !S->buf_x ||
       !S->buf_f2 || !S->buf_x2 || !S->row_scratch)
     goto oom;
+  /* the gas pressure needs 8-9 V-cycles per step (rtol 1e-8, 4 mm): a W-cycle
+     saves a third to a half of them; the predictor and the Newton need one or
+     two V-cycles and keep them (src/tfm2d/README.md) */
+  vfb_mg_set_cycle(S->mg_p, P->mg_cycle);
   initial_state(S);
   S->dt = P->dt_init;
   S->solids_volume0 = vfb_tfm2d_solids_volume(S);

@@ -100,6 +100,7 @@ typedef struct {
   double mg_rtol_inner;           /* predictor solves */
   double newton_linear_rtol;      /* the linear solve of each Newton iteration (inexact Newton) */
   int mg_max_iter;
+  int mg_cycle; /* gas-pressure preconditioner: 1 V-cycle, 2 W-cycle (tfm2d.gas_cycle) */
   double mu_s_max;                /* cap of the solids shear viscosity [Pa s] */
   double theta_max;               /* cap of the algebraic Theta [m^2/s^2] */
   double init_noise;              /* relative random perturbation of the initial eps_s */
