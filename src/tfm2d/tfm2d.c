@@ -4,6 +4,7 @@
 #include "tfm2d/tfm2d.h"
 
 #include "core/constants.h"
+#include "core/minmax.h"
 #include "core/run.h"
 #include "core/status.h"
 
@@ -34,8 +35,8 @@ static double limiter(vfb_limiter lim, double r) {
   case VFB_LIMITER_UPWIND: return 0.0;
   case VFB_LIMITER_VAN_LEER: return (r + fabs(r)) / (1.0 + fabs(r));
   case VFB_LIMITER_SUPERBEE: {
-    double a = fmin(2.0 * r, 1.0), b = fmin(r, 2.0);
-    return fmax(0.0, fmax(a, b));
+    double a = vfb_min(2.0 * r, 1.0), b = vfb_min(r, 2.0);
+    return vfb_max(0.0, vfb_max(a, b));
   }
   }
   return 0.0;
@@ -144,10 +145,10 @@ static void initial_state(vfb_tfm2d *S) {
     }
   }
   /* gas pressure: the gas column, plus the share of the bed weight the gas carries */
-  double carry = P->flow.u_mf > 0 ? fmin(1.0, U / P->flow.u_mf) : 0.0;
+  double carry = P->flow.u_mf > 0 ? vfb_min(1.0, U / P->flow.u_mf) : 0.0;
   for (int j = 0; j < nz; j++) {
     double zc = (j + 0.5) * h;
-    double above = fmax(0.0, P->bed_height - zc) / P->bed_height;
+    double above = vfb_max(0.0, P->bed_height - zc) / P->bed_height;
     for (int i = 0; i < nx; i++)
       AT(S->p, i, j) = P->rho_g * VFB_G0_EARTH * (P->height - zc) + carry * P->weight_per_area * above;
   }
@@ -256,7 +257,7 @@ static void cell_strain(const vfb_tfm2d *S, const double *u, const double *w, in
   double dxz = 0.5 * g;
   *tr = dudx + dwdz;
   *tr2 = dudx * dudx + dwdz * dwdz + 2.0 * dxz * dxz;
-  *sds = fmax(0.0, *tr2 - (*tr) * (*tr) / 3.0);
+  *sds = vfb_max(0.0, *tr2 - (*tr) * (*tr) / 3.0);
 }
 
 /* p_s and dp_s/deps_s at a packing, with the strain of cell (i, j) stored
@@ -281,17 +282,17 @@ static void cell_pressure(const vfb_tfm2d *S, int i, int j, double eps, double *
   if (critical_state_model(P) && !mu_f) {
     /* the strain of u_s^n: p_f/p_c as closures() left it (the same numbers
        as the whole model, without its powers in the Newton loop) */
-    double dp_c, gamma_dot = sqrt(2.0 * fmax(AT(S->sds, i, j), 0.0));
+    double dp_c, gamma_dot = sqrt(2.0 * vfb_max(AT(S->sds, i, j), 0.0));
     double p_c = vfb_critical_pressure(P->friction, &P->fric, eps, gamma_dot, &dp_c);
     double r = AT(S->fr_ratio, i, j);
     *ps = pk + (p_c > 0 ? p_c * r : 0.0);
-    *c = fmax(dpk + (p_c > 0 ? dp_c * r : 0.0), C_FLOOR);
+    *c = vfb_max(dpk + (p_c > 0 ? dp_c * r : 0.0), C_FLOOR);
     return;
   }
   vfb_strain st = {AT(S->sds, i, j), AT(S->divu, i, j), th};
   vfb_friction_out fo = vfb_friction(P->friction, &P->fric, eps, &st);
   *ps = pk + fo.p_f;
-  *c = fmax(dpk + fo.dp_f_deps, C_FLOOR);
+  *c = vfb_max(dpk + fo.dp_f_deps, C_FLOOR);
   if (mu_f) *mu_f = fo.mu_f;
 }
 
@@ -322,11 +323,11 @@ static void closures(vfb_tfm2d *S) {
         vfb_strain st = {sds, tr, th};
         vfb_cs_strain cs = vfb_critical_state_strain(&P->fric, &st);
         AT(S->fr_ratio, i, j) = cs.x >= 0 ? cs.ratio : 0.0;
-        double pk, dpk, dp_c, p_c = vfb_critical_pressure(P->friction, &P->fric, eps, sqrt(2.0 * fmax(sds, 0.0)), &dp_c);
+        double pk, dpk, dp_c, p_c = vfb_critical_pressure(P->friction, &P->fric, eps, sqrt(2.0 * vfb_max(sds, 0.0)), &dp_c);
         kinetic_pressure(P, eps, th, &pk, &dpk);
         vfb_friction_out fo = vfb_friction_critical_state_at(p_c, dp_c, &cs);
         ps = pk + fo.p_f;
-        c = fmax(dpk + fo.dp_f_deps, C_FLOOR);
+        c = vfb_max(dpk + fo.dp_f_deps, C_FLOOR);
         mu_f = fo.mu_f;
       } else {
         cell_pressure(S, i, j, eps, &ps, &c, &mu_f);
@@ -350,8 +351,8 @@ static void closures(vfb_tfm2d *S) {
       AT(S->ps, i, j) = ps;
       AT(S->ps_n, i, j) = ps;
       AT(S->cps, i, j) = c;
-      AT(S->mu, i, j) = fmin(mu_k + mu_f, P->mu_s_max);
-      AT(S->lam, i, j) = fmin(lam, P->mu_s_max);
+      AT(S->mu, i, j) = vfb_min(mu_k + mu_f, P->mu_s_max);
+      AT(S->lam, i, j) = vfb_min(lam, P->mu_s_max);
     }
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->ps, VFB_HALO_EVEN, VFB_HALO_EVEN);
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->ps_n, VFB_HALO_EVEN, VFB_HALO_EVEN);
@@ -415,7 +416,7 @@ static double visc_z(const vfb_tfm2d *S, const double *u, const double *w, int i
 
 /* face drag coefficient from the face packing and the slip */
 static double face_beta(const vfb_tfm2d *S, double eps_f, double slip) {
-  double e = fmax(eps_f, EPS_FLOOR);
+  double e = vfb_max(eps_f, EPS_FLOOR);
   return vfb_drag_beta(S->P.drag, &S->P.dragp, 1.0 - e, slip);
 }
 
@@ -431,7 +432,7 @@ static inline double u_at_z(const vfb_tfm2d *S, const double *u, int i, int j) {
  * implicit coefficient k_w = 2 tan(phi_w) p_s / (D max(|u_s|, u_reg)) of a
  * face with normal solids stress ps_face and solids speed `speed`. */
 static inline double wall_coef(const vfb_tfm2d_params *P, double ps_face, double speed) {
-  return 2.0 * P->tan_phi_w * fmax(ps_face, 0.0) / (P->depth * fmax(speed, P->wall_slip));
+  return 2.0 * P->tan_phi_w * vfb_max(ps_face, 0.0) / (P->depth * vfb_max(speed, P->wall_slip));
 }
 /* the gas's: plane Poiseuille flow in a gap D, eps_g 12 mu_g / D^2 */
 static inline double wall_coef_gas(const vfb_tfm2d_params *P, double eps_g) {
@@ -500,12 +501,12 @@ static int predictor(vfb_tfm2d *S, const step_ctx *C) {
       for (int i = 0; i < nx; i++) {
         int q = j * nx + i;
         double ea = 0.5 * (AT(S->eps, i - 1, j) + AT(S->eps, i, j));
-        double a_s = fmax(ea, EPS_FLOOR) * P->rho_s / dt;
+        double a_s = vfb_max(ea, EPS_FLOOR) * P->rho_s / dt;
         double us = AT(S->us, i, j), ug = AT(S->ug, i, j);
         double dw = w_at_x(S, S->wg, i, j) - w_at_x(S, S->ws, i, j);
         double beta = face_beta(S, ea, sqrt((ug - us) * (ug - us) + dw * dw));
         AT(S->xB, i, j) = beta;
-        double rhs = a_s * us + beta * ug - fmax(ea, EPS_FLOOR) * P->rho_s * adv_x(S, S->us, S->ws, i, j) -
+        double rhs = a_s * us + beta * ug - vfb_max(ea, EPS_FLOOR) * P->rho_s * adv_x(S, S->us, S->ws, i, j) -
                      ea * (AT(S->p, i, j) - AT(S->p, i - 1, j)) / h -
                      (AT(S->ps, i, j) - AT(S->ps, i - 1, j)) / h;
         if (P->implicit_viscous) {
@@ -542,12 +543,12 @@ static int predictor(vfb_tfm2d *S, const step_ctx *C) {
       for (int i = 0; i < nx; i++) {
         int q = (j - 1) * nx + i;
         double ea = 0.5 * (AT(S->eps, i, j - 1) + AT(S->eps, i, j));
-        double a_s = fmax(ea, EPS_FLOOR) * P->rho_s / dt;
+        double a_s = vfb_max(ea, EPS_FLOOR) * P->rho_s / dt;
         double ws = AT(S->ws, i, j), wg = AT(S->wg, i, j);
         double du = u_at_z(S, S->ug, i, j) - u_at_z(S, S->us, i, j);
         double beta = face_beta(S, ea, sqrt((wg - ws) * (wg - ws) + du * du));
         AT(S->zB, i, j) = beta;
-        double rhs = a_s * ws + beta * wg - fmax(ea, EPS_FLOOR) * P->rho_s * adv_z(S, S->ws, S->us, i, j) -
+        double rhs = a_s * ws + beta * wg - vfb_max(ea, EPS_FLOOR) * P->rho_s * adv_z(S, S->ws, S->us, i, j) -
                      ea * (AT(S->p, i, j) - AT(S->p, i, j - 1)) / h -
                      (AT(S->ps, i, j) - AT(S->ps, i, j - 1)) / h - ea * P->rho_s * C->g;
         if (P->implicit_viscous) {
@@ -626,10 +627,10 @@ static void face_systems(vfb_tfm2d *S, const step_ctx *C) {
   for (int j = 0; j < nz; j++)
     for (int i = 0; i < nx; i++) {
       double ea = 0.5 * (AT(S->eps, i - 1, j) + AT(S->eps, i, j)), eg = 1.0 - ea;
-      double a_s = fmax(ea, EPS_FLOOR) * P->rho_s / dt, a_g = eg * P->rho_g / dt;
+      double a_s = vfb_max(ea, EPS_FLOOR) * P->rho_s / dt, a_g = eg * P->rho_g / dt;
       double us = AT(S->us, i, j), ug = AT(S->ug, i, j);
       double beta = AT(S->xB, i, j); /* the predictor's, from the same u^n */
-      double bs = a_s * us - fmax(ea, EPS_FLOOR) * P->rho_s * adv_x(S, S->us, S->ws, i, j) -
+      double bs = a_s * us - vfb_max(ea, EPS_FLOOR) * P->rho_s * adv_x(S, S->us, S->ws, i, j) -
                   (AT(S->ps, i, j) - AT(S->ps, i - 1, j)) / h;
       if (P->implicit_viscous) /* normal derivatives of u_s*, the cross ones as the predictor had them */
         bs += visc_x(S, S->us_star, S->ws_star, i, j, 2) + AT(S->xVc, i, j);
@@ -693,10 +694,10 @@ static void face_systems(vfb_tfm2d *S, const step_ctx *C) {
         continue;
       }
       double ea = 0.5 * (AT(S->eps, i, j - 1) + AT(S->eps, i, j)), eg = 1.0 - ea;
-      double a_s = fmax(ea, EPS_FLOOR) * P->rho_s / dt, a_g = eg * P->rho_g / dt;
+      double a_s = vfb_max(ea, EPS_FLOOR) * P->rho_s / dt, a_g = eg * P->rho_g / dt;
       double ws = AT(S->ws, i, j), wg = AT(S->wg, i, j);
       double beta = AT(S->zB, i, j);
-      double bs = a_s * ws - fmax(ea, EPS_FLOOR) * P->rho_s * adv_z(S, S->ws, S->us, i, j) -
+      double bs = a_s * ws - vfb_max(ea, EPS_FLOOR) * P->rho_s * adv_z(S, S->ws, S->us, i, j) -
                   (AT(S->ps, i, j) - AT(S->ps, i, j - 1)) / h - ea * P->rho_s * C->g;
       if (P->implicit_viscous)
         bs += visc_z(S, S->us_star, S->ws_star, i, j, 2) + AT(S->zVc, i, j);
@@ -752,7 +753,7 @@ static inline void schur(double e, double sh, double Gs, double Hs, double Jhat,
     return;
   }
   *F0 = e * sh - e * Gs * (Jhat - Jstar) / K;
-  *E = fmax(0.0, e * (Hs - Gs * L / K));
+  *E = vfb_max(0.0, e * (Hs - Gs * L / K));
 }
 
 /* The conservative update eps^{n+1} = eps^n - dt div F, with a positivity
@@ -767,9 +768,9 @@ static void update_eps(vfb_tfm2d *S, double dt) {
 #pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
   for (int j = 0; j < nz; j++)
     for (int i = 0; i < nx; i++) {
-      double out = fmax(AT(S->xF, i + 1, j), 0.0) + fmax(-AT(S->xF, i, j), 0.0) +
-                   fmax(AT(S->zF, i, j + 1), 0.0) + fmax(-AT(S->zF, i, j), 0.0);
-      double have = fmax(AT(S->eps_n, i, j), 0.0) * h / dt;
+      double out = vfb_max(AT(S->xF, i + 1, j), 0.0) + vfb_max(-AT(S->xF, i, j), 0.0) +
+                   vfb_max(AT(S->zF, i, j + 1), 0.0) + vfb_max(-AT(S->zF, i, j), 0.0);
+      double have = vfb_max(AT(S->eps_n, i, j), 0.0) * h / dt;
       AT(r, i, j) = out > have ? have / out : 1.0;
     }
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, r, VFB_HALO_EVEN, VFB_HALO_EVEN);
@@ -1009,29 +1010,29 @@ int vfb_tfm2d_theta_solve(vfb_tfm2d *S, double dt) {
   for (int j = 0; j < nz; j++)
     for (int i = 0; i < nx; i++) {
       int q = j * nx + i;
-      double e1 = fmax(AT(S->eps, i, j), 0.0), e0 = fmax(AT(S->eps_n, i, j), 0.0);
+      double e1 = vfb_max(AT(S->eps, i, j), 0.0), e0 = vfb_max(AT(S->eps_n, i, j), 0.0);
       double th0 = AT(S->theta, i, j), tr, tr2, sds;
       cell_strain(S, S->us, S->ws, i, j, &tr, &tr2, &sds);
       /* advection: outflow implicit (diag), inflow of the upwind Theta^n explicit */
       double fe = AT(S->xF, i + 1, j), fw = AT(S->xF, i, j), fn = AT(S->zF, i, j + 1), fs = AT(S->zF, i, j);
-      double in = fmax(-fe, 0.0) + fmax(fw, 0.0) + fmax(-fn, 0.0) + fmax(fs, 0.0);
-      double in_th = fmax(-fe, 0.0) * AT(S->theta, i + 1, j) + fmax(fw, 0.0) * AT(S->theta, i - 1, j) +
-                     fmax(-fn, 0.0) * AT(S->theta, i, j + 1) + fmax(fs, 0.0) * AT(S->theta, i, j - 1);
+      double in = vfb_max(-fe, 0.0) + vfb_max(fw, 0.0) + vfb_max(-fn, 0.0) + vfb_max(fs, 0.0);
+      double in_th = vfb_max(-fe, 0.0) * AT(S->theta, i + 1, j) + vfb_max(fw, 0.0) * AT(S->theta, i - 1, j) +
+                     vfb_max(-fn, 0.0) * AT(S->theta, i, j + 1) + vfb_max(fs, 0.0) * AT(S->theta, i, j - 1);
       /* e0 + dt (inflow) / h = e1 + dt (outflow) / h: the mass the cell holds at the new time
          plus what left it */
-      double m = fmax(e0 + dt * in / h, EPS_FLOOR);
+      double m = vfb_max(e0 + dt * in / h, EPS_FLOOR);
       double diag = cap * m * h2 / dt, rhs = cap * (e0 * th0 * h2 / dt + in_th * h);
       double k = 0;
       if (e1 > VFB_EPS_S_TINY) {
-        double the = fmax(th0, THETA_EVAL_FLOOR), beta = AT(S->beta_c, i, j);
+        double the = vfb_max(th0, THETA_EVAL_FLOOR), beta = AT(S->beta_c, i, j);
         double pk = vfb_lun_pressure(&P->kin, e1, the) / the;     /* p_kin / Theta */
         double mu_k = vfb_lun_shear_viscosity(&P->kin, e1, the, beta);
         double lam_b = vfb_lun_bulk_viscosity(&P->kin, e1, the);
         double gam = vfb_lun_dissipation(&P->kin, e1, the) / the; /* gamma / Theta */
         /* tau_kin:grad u = 2 mu (D:D - (tr D)^2/3) + lambda_b (tr D)^2 >= 0 */
         double prod = 2.0 * mu_k * sds + lam_b * tr * tr;
-        rhs += h2 * (prod + pk * th0 * fmax(-tr, 0.0) + 0.5 * gam * th0);
-        diag += h2 * (pk * fmax(tr, 0.0) + 1.5 * gam + 3.0 * beta);
+        rhs += h2 * (prod + pk * th0 * vfb_max(-tr, 0.0) + 0.5 * gam * th0);
+        diag += h2 * (pk * vfb_max(tr, 0.0) + 1.5 * gam + 3.0 * beta);
         if (e1 > EPS_DILUTE) k = vfb_lun_conductivity(&P->kin, e1, the, beta);
       }
       AT(S->k_theta, i, j) = k;
@@ -1063,7 +1064,7 @@ int vfb_tfm2d_theta_solve(vfb_tfm2d *S, double dt) {
       if (!isfinite(th))
         VFB_ERROR(VFB_ESOLVER, "theta is not finite at cell (%d, %d) (eps_s %.6f)", i, j, AT(S->eps, i, j));
       /* >= 0 by construction (M-matrix, non-negative sources) up to the solver tolerance */
-      AT(S->theta, i, j) = fmin(fmax(th, 0.0), P->theta_max);
+      AT(S->theta, i, j) = vfb_min(vfb_max(th, 0.0), P->theta_max);
     }
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->theta, VFB_HALO_EVEN, VFB_HALO_EVEN);
   return VFB_SUCCESS;
@@ -1226,14 +1227,14 @@ static double cfl_dt(const vfb_tfm2d *S) {
   double vs = 1e-12, vg = 1e-12;
   for (int j = 0; j <= P->nz; j++)
     for (int i = 0; i < P->nx; i++) {
-      if (AT(S->ez, i, j) > 1e-6) vs = fmax(vs, fabs(AT(S->ws, i, j)));
-      vg = fmax(vg, fabs(AT(S->wg, i, j)));
+      if (AT(S->ez, i, j) > 1e-6) vs = vfb_max(vs, fabs(AT(S->ws, i, j)));
+      vg = vfb_max(vg, fabs(AT(S->wg, i, j)));
       if (j < P->nz) {
-        if (AT(S->ex, i, j) > 1e-6) vs = fmax(vs, fabs(AT(S->us, i, j)));
-        vg = fmax(vg, fabs(AT(S->ug, i, j)));
+        if (AT(S->ex, i, j) > 1e-6) vs = vfb_max(vs, fabs(AT(S->us, i, j)));
+        vg = vfb_max(vg, fabs(AT(S->ug, i, j)));
       }
     }
-  return fmin(P->cfl * P->h / vs, GAS_CFL * P->h / vg);
+  return vfb_min(P->cfl * P->h / vs, GAS_CFL * P->h / vg);
 }
 
 int vfb_tfm2d_step(vfb_tfm2d *S, double t_stop) {
@@ -1241,9 +1242,9 @@ int vfb_tfm2d_step(vfb_tfm2d *S, double t_stop) {
   save_state(S);
   S->last_note[0] = 0;
   for (;;) {
-    double dt = fmin(S->dt, P->dt_max);
+    double dt = vfb_min(S->dt, P->dt_max);
     bool last = false;
-    if (S->t + dt >= t_stop - 1e-12 * fmax(1.0, t_stop)) {
+    if (S->t + dt >= t_stop - 1e-12 * vfb_max(1.0, t_stop)) {
       dt = t_stop - S->t;
       last = true;
     }
@@ -1264,8 +1265,8 @@ int vfb_tfm2d_step(vfb_tfm2d *S, double t_stop) {
       S->dt_prev = dt;
       S->steps++;
       S->mg_iterations_all += S->mg_iterations;
-      double dnext = fmin(P->dt_max, fmin(1.2 * dt, cfl_dt(S)));
-      if (!last || dnext < S->dt) S->dt = fmax(dnext, P->dt_min);
+      double dnext = vfb_min(P->dt_max, vfb_min(1.2 * dt, cfl_dt(S)));
+      if (!last || dnext < S->dt) S->dt = vfb_max(dnext, P->dt_min);
       return VFB_SUCCESS;
     }
     /* rejected: back off */
@@ -1291,7 +1292,7 @@ int vfb_tfm2d_step(vfb_tfm2d *S, double t_stop) {
 }
 
 int vfb_tfm2d_advance(vfb_tfm2d *S, double t_end) {
-  while (S->t < t_end - 1e-12 * fmax(1.0, t_end)) VFB_TRY(vfb_tfm2d_step(S, t_end));
+  while (S->t < t_end - 1e-12 * vfb_max(1.0, t_end)) VFB_TRY(vfb_tfm2d_step(S, t_end));
   return VFB_SUCCESS;
 }
 
@@ -1318,7 +1319,7 @@ double vfb_tfm2d_max_eps(const vfb_tfm2d *S, int *ci, int *cj) {
 double vfb_tfm2d_min_eps(const vfb_tfm2d *S) {
   double m = 2;
   for (int j = 0; j < S->P.nz; j++)
-    for (int i = 0; i < S->P.nx; i++) m = fmin(m, AT(S->eps, i, j));
+    for (int i = 0; i < S->P.nx; i++) m = vfb_min(m, AT(S->eps, i, j));
   return m;
 }
 
@@ -1326,8 +1327,8 @@ double vfb_tfm2d_max_us(const vfb_tfm2d *S) {
   double m = 0;
   for (int j = 0; j <= S->P.nz; j++)
     for (int i = 0; i < S->P.nx; i++) {
-      if (AT(S->ez, i, j) > 1e-3) m = fmax(m, fabs(AT(S->ws, i, j)));
-      if (j < S->P.nz && AT(S->ex, i, j) > 1e-3) m = fmax(m, fabs(AT(S->us, i, j)));
+      if (AT(S->ez, i, j) > 1e-3) m = vfb_max(m, fabs(AT(S->ws, i, j)));
+      if (j < S->P.nz && AT(S->ex, i, j) > 1e-3) m = vfb_max(m, fabs(AT(S->us, i, j)));
     }
   return m;
 }
@@ -1374,7 +1375,7 @@ double vfb_tfm2d_bed_height(const vfb_tfm2d *S) {
     for (int i = 0; i < S->P.nx; i++) m += AT(S->eps, i, j);
     m /= S->P.nx;
     if (m >= thr) {
-      double f = (m - thr) / fmax(m - prev, 1e-30);
+      double f = (m - thr) / vfb_max(m - prev, 1e-30);
       return (j + 0.5 + f) * S->P.h;
     }
     prev = m;
