@@ -188,9 +188,23 @@ static inline double apply_at(const mg_level *L, const double *x, int i, int j) 
   return a;
 }
 
-/* out = A x on row j (nx >= 3: the interior cells without the wrap test;
- * the same arithmetic as apply_at). A missing neighbour row is Dirichlet 0. */
-static inline void apply_row(const mg_level *L, const double *x, int j, double *out) {
+/* A x at cell i of a row: row pointers (xs, xn: the rows below and above, or
+ * the zero row beyond a Dirichlet boundary, where xp - 0 = xp exactly). */
+static inline double apply_cell(const double *restrict xr, const double *restrict xs,
+                                const double *restrict xn, const double *restrict tx,
+                                const double *restrict ts, const double *restrict tn,
+                                const double *restrict dg, int i, int w, int e) {
+  double xp = xr[i];
+  double a = dg[i] * xp + tx[i] * (xp - xr[w]) + tx[e] * (xp - xr[e]);
+  a += ts[i] * (xp - xs[i]);
+  a += tn[i] * (xp - xn[i]);
+  return a;
+}
+
+/* out = A x on row j (nx >= 3: the periodic ends apart, the interior without
+ * the wrap test, which the compiler vectorizes; the same arithmetic as
+ * apply_at). A missing neighbour row is Dirichlet 0. */
+static inline void apply_row(const mg_level *L, const double *x, int j, double *restrict out) {
   int nx = L->nx, nz = L->nz, r0 = j * nx;
   if (nx < 3) {
     for (int i = 0; i < nx; i++) out[i] = apply_at(L, x, i, j);
@@ -198,15 +212,10 @@ static inline void apply_row(const mg_level *L, const double *x, int j, double *
   }
   const double *tx = L->tx + r0, *ts = L->tz + r0, *tn = L->tz + r0 + nx, *dg = L->diag + r0;
   const double *xr = x + r0;
-  const double *xs = j > 0 ? x + r0 - nx : NULL, *xn = j < nz - 1 ? x + r0 + nx : NULL;
-  for (int i = 0; i < nx; i++) {
-    int w = i == 0 ? nx - 1 : i - 1, e = i == nx - 1 ? 0 : i + 1;
-    double xp = xr[i];
-    double a = dg[i] * xp + tx[i] * (xp - xr[w]) + tx[e] * (xp - xr[e]);
-    a += ts[i] * (xs ? xp - xs[i] : xp);
-    a += tn[i] * (xn ? xp - xn[i] : xp);
-    out[i] = a;
-  }
+  const double *xs = j > 0 ? x + r0 - nx : L->zero_row, *xn = j < nz - 1 ? x + r0 + nx : L->zero_row;
+  out[0] = apply_cell(xr, xs, xn, tx, ts, tn, dg, 0, nx - 1, 1);
+  for (int i = 1; i < nx - 1; i++) out[i] = apply_cell(xr, xs, xn, tx, ts, tn, dg, i, i - 1, i + 1);
+  out[nx - 1] = apply_cell(xr, xs, xn, tx, ts, tn, dg, nx - 1, nx - 2, 0);
 }
 
 static void level_residual(const mg_level *L, const double *x, const double *b, double *r) {
