@@ -115,6 +115,25 @@ static void test_lun(void **state) {
   }
 }
 
+/* p_kin and its slope at once: exactly the two separate functions, for both
+ * radial distributions, at the extremes too (eps_s 0, at and past packing,
+ * Theta 0) */
+static void test_lun_pressure_slope(void **state) {
+  (void)state;
+  const double eps[] = {0.0, 1e-12, 0.1, 0.55, 0.6, 0.64, 0.65, 0.7, 1.0};
+  const double th[] = {0.0, 1e-8, 1e-3, 0.1};
+  for (int r = 0; r < 2; r++) {
+    vfb_kinetic_params k = kin;
+    k.rdf = r ? VFB_RDF_MA_AHMADI : VFB_RDF_CARNAHAN_STARLING;
+    for (size_t a = 0; a < N_OF(eps); a++)
+      for (size_t b = 0; b < N_OF(th); b++) {
+        double dp = -1, p = vfb_lun_pressure_slope(&k, eps[a], th[b], &dp);
+        if (p != vfb_lun_pressure(&k, eps[a], th[b]) || dp != vfb_lun_dpressure_deps(&k, eps[a], th[b]))
+          fail_msg("rdf %d, eps_s %g, Theta %g: (%.17g, %.17g)", r, eps[a], th[b], p, dp);
+      }
+  }
+}
+
 static void test_theta_algebraic(void **state) {
   (void)state;
   for (size_t i = 0; i < N_OF(ref_theta_alg); i++)
@@ -386,6 +405,7 @@ int main(void) {
       cmocka_unit_test(test_drag_blend_continuity),
       cmocka_unit_test(test_radial),
       cmocka_unit_test(test_lun),
+      cmocka_unit_test(test_lun_pressure_slope),
       cmocka_unit_test(test_theta_algebraic),
       cmocka_unit_test(test_schaeffer),
       cmocka_unit_test(test_srivastava),

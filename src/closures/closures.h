@@ -90,6 +90,8 @@ typedef struct {
 
 double vfb_lun_pressure(const vfb_kinetic_params *p, double eps_s, double theta);
 double vfb_lun_dpressure_deps(const vfb_kinetic_params *p, double eps_s, double theta);
+/* both at once (the same numbers): returns p_kin, *dp_deps its slope */
+double vfb_lun_pressure_slope(const vfb_kinetic_params *p, double eps_s, double theta, double *dp_deps);
 /* Shear viscosity mu_kin [Pa s]; beta: drag coefficient (0 for none). */
 double vfb_lun_shear_viscosity(const vfb_kinetic_params *p, double eps_s, double theta,
                                double beta);

@@ -48,6 +48,23 @@ double vfb_lun_dpressure_deps(const vfb_kinetic_params *p, double eps_s, double 
   return p->rho_s * theta * (1.0 + (1.0 + p->e) * (4.0 * eps_s * g0 + 2.0 * eps_s * eps_s * dg0));
 }
 
+/* p_kin and d p_kin / d eps_s together (one g0 for both: the Newton of the
+ * two-fluid solver evaluates them in every cell of every iteration); the
+ * same numbers as vfb_lun_pressure and vfb_lun_dpressure_deps. */
+double vfb_lun_pressure_slope(const vfb_kinetic_params *p, double eps_s, double theta, double *dp_deps) {
+  *dp_deps = 0.0;
+  if (dead(eps_s, theta)) return 0.0;
+  double eta = 0.5 * (1.0 + p->e), g0 = vfb_g0(p->rdf, eps_s), dg0;
+  if (p->rdf == VFB_RDF_CARNAHAN_STARLING) {
+    dg0 = vfb_dg0_carnahan_starling(eps_s);
+  } else {
+    double h = 1e-6;
+    dg0 = (vfb_g0(p->rdf, eps_s + h) - vfb_g0(p->rdf, eps_s - h)) / (2 * h);
+  }
+  *dp_deps = p->rho_s * theta * (1.0 + (1.0 + p->e) * (4.0 * eps_s * g0 + 2.0 * eps_s * eps_s * dg0));
+  return p->rho_s * eps_s * theta * (1.0 + 4.0 * eta * eps_s * g0);
+}
+
 /**
  * ## Bulk viscosity
  * $$\eta\mu_b = \tfrac43 (1+e)\,\rho_s d_p \varepsilon_s^2 g_0 \sqrt{\Theta/\pi}$$

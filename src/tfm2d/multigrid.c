@@ -201,30 +201,36 @@ static inline double apply_cell(const double *restrict xr, const double *restric
   return a;
 }
 
-/* out = A x on row j (nx >= 3: the periodic ends apart, the interior without
- * the wrap test, which the compiler vectorizes; the same arithmetic as
- * apply_at). A missing neighbour row is Dirichlet 0. */
-static inline void apply_row(const mg_level *L, const double *x, int j, double *restrict out) {
+/* out = A x on row j, or out = b - A x where b (that row of b) is given
+ * (nx >= 3: the periodic ends apart, the interior without the wrap test,
+ * which the compiler vectorizes; the same arithmetic as apply_at). A missing
+ * neighbour row is Dirichlet 0. */
+static inline void apply_row(const mg_level *L, const double *x, int j, const double *restrict b,
+                             double *restrict out) {
   int nx = L->nx, nz = L->nz, r0 = j * nx;
   if (nx < 3) {
-    for (int i = 0; i < nx; i++) out[i] = apply_at(L, x, i, j);
+    for (int i = 0; i < nx; i++) out[i] = b ? b[i] - apply_at(L, x, i, j) : apply_at(L, x, i, j);
     return;
   }
   const double *tx = L->tx + r0, *ts = L->tz + r0, *tn = L->tz + r0 + nx, *dg = L->diag + r0;
   const double *xr = x + r0;
   const double *xs = j > 0 ? x + r0 - nx : L->zero_row, *xn = j < nz - 1 ? x + r0 + nx : L->zero_row;
-  out[0] = apply_cell(xr, xs, xn, tx, ts, tn, dg, 0, nx - 1, 1);
-  for (int i = 1; i < nx - 1; i++) out[i] = apply_cell(xr, xs, xn, tx, ts, tn, dg, i, i - 1, i + 1);
-  out[nx - 1] = apply_cell(xr, xs, xn, tx, ts, tn, dg, nx - 1, nx - 2, 0);
+  double a0 = apply_cell(xr, xs, xn, tx, ts, tn, dg, 0, nx - 1, 1);
+  double a1 = apply_cell(xr, xs, xn, tx, ts, tn, dg, nx - 1, nx - 2, 0);
+  if (b) {
+    out[0] = b[0] - a0;
+    for (int i = 1; i < nx - 1; i++) out[i] = b[i] - apply_cell(xr, xs, xn, tx, ts, tn, dg, i, i - 1, i + 1);
+    out[nx - 1] = b[nx - 1] - a1;
+  } else {
+    out[0] = a0;
+    for (int i = 1; i < nx - 1; i++) out[i] = apply_cell(xr, xs, xn, tx, ts, tn, dg, i, i - 1, i + 1);
+    out[nx - 1] = a1;
+  }
 }
 
 static void level_residual(const mg_level *L, const double *x, const double *b, double *r) {
   MG_FOR
-  for (int j = 0; j < L->nz; j++) {
-    int r0 = j * L->nx;
-    apply_row(L, x, j, r + r0);
-    for (int i = 0; i < L->nx; i++) r[r0 + i] = b[r0 + i] - r[r0 + i];
-  }
+  for (int j = 0; j < L->nz; j++) apply_row(L, x, j, b + j * L->nx, r + j * L->nx);
 }
 
 /* Gauss-Seidel update of cell i of a row (row pointers as in gs_colour). A
@@ -491,7 +497,7 @@ static void cg(vfb_mg *mg, const double *f, double *phi, double rtol, double ato
     o.status = 1;
     for (int it = 1; it <= max_iter; it++) {
       MG_FOR
-      for (int j = 0; j < nz; j++) apply_row(L, p, j, q + j * nx);
+      for (int j = 0; j < nz; j++) apply_row(L, p, j, NULL, q + j * nx);
       double pq = dot(mg, p, q);
       if (!(pq > 0)) {
         o.status = 4, o.pq = pq;

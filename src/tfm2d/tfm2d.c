@@ -264,10 +264,7 @@ static void cell_strain(const vfb_tfm2d *S, const double *u, const double *w, in
  * by closures() (and mu_f, when asked for). */
 static inline void kinetic_pressure(const vfb_tfm2d_params *P, double eps, double th, double *pk, double *dpk) {
   *pk = *dpk = 0;
-  if (eps > VFB_EPS_S_TINY && th > 0) {
-    *pk = vfb_lun_pressure(&P->kin, eps, th);
-    *dpk = vfb_lun_dpressure_deps(&P->kin, eps, th);
-  }
+  if (eps > VFB_EPS_S_TINY && th > 0) *pk = vfb_lun_pressure_slope(&P->kin, eps, th, dpk);
 }
 
 static inline bool critical_state_model(const vfb_tfm2d_params *P) {
