@@ -1,4 +1,5 @@
 # plate pressure drop and bed height of each run (figS5); made by vfb tfm2d-figure
+# edit and rerun in this folder: gnuplot figS5-series.gp (draws figS5-series.png)
 set terminal pngcairo size 1000,700 font ',10'
 set output 'figS5-series.png'
 set multiplot layout 2,1

@@ -1,4 +1,5 @@
 # plate pressure drop and bed height of each run (figS6); made by vfb tfm2d-figure
+# edit and rerun in this folder: gnuplot figS6-series.gp (draws figS6-series.png)
 set terminal pngcairo size 1000,700 font ',10'
 set output 'figS6-series.png'
 set multiplot layout 2,1
