@@ -25,9 +25,10 @@
  * coarsest grid (half-bandwidth nx, the periodic wrap included). Coarsening
  * goes on while a dimension is even and the grid has more than 64 cells, so
  * grids of 2^k times a small number are fastest. Work per cycle is O(N); with the CG acceleration the iterations are
- * nearly independent of N (measured in tests/test_tfm2d_mg.c). OpenMP over rows;
- * every sum is taken in a fixed order, so results do not depend on timing
- * (bit-for-bit restarts).
+ * nearly independent of N (tests/test_tfm2d.c bounds them). OpenMP over rows,
+ * one parallel region per setup and per solve (grids of 3000 cells and more);
+ * every sum is taken in a fixed order, so results depend neither on timing
+ * nor on the number of threads (bit-for-bit restarts, tests/test_tfm2d.c).
  */
 #ifndef VFB_TFM2D_MULTIGRID_H
 #define VFB_TFM2D_MULTIGRID_H
