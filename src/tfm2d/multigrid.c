@@ -162,7 +162,7 @@ static inline int wrap_e(int i, int nx) { return i == nx - 1 ? 0 : i + 1; }
 
 static void level_dsum(mg_level *L) {
   int nx = L->nx, nz = L->nz;
-MG_FOR
+  MG_FOR
   for (int j = 0; j < nz; j++)
     for (int i = 0; i < nx; i++) {
       int p = j * nx + i;
