@@ -24,10 +24,14 @@ static int dead(double eps_s, double theta) {
  * $$p_{kin} = \rho_s \varepsilon_s \Theta\,(1 + 4\eta\,\varepsilon_s g_0),
  *   \quad \eta = (1+e)/2$$
  */
+static double p_kin_at(const vfb_kinetic_params *p, double eps_s, double theta, double g0) {
+  double eta = 0.5 * (1.0 + p->e);
+  return p->rho_s * eps_s * theta * (1.0 + 4.0 * eta * eps_s * g0);
+}
+
 double vfb_lun_pressure(const vfb_kinetic_params *p, double eps_s, double theta) {
   if (dead(eps_s, theta)) return 0.0;
-  double eta = 0.5 * (1.0 + p->e), g0 = vfb_g0(p->rdf, eps_s);
-  return p->rho_s * eps_s * theta * (1.0 + 4.0 * eta * eps_s * g0);
+  return p_kin_at(p, eps_s, theta, vfb_g0(p->rdf, eps_s));
 }
 
 /**
@@ -36,9 +40,8 @@ double vfb_lun_pressure(const vfb_kinetic_params *p, double eps_s, double theta)
  * (OpenFOAM's `granularPressureCoeffPrime`); g0' from Carnahan-Starling, or a
  * central difference for Ma-Ahmadi.
  */
-double vfb_lun_dpressure_deps(const vfb_kinetic_params *p, double eps_s, double theta) {
-  if (dead(eps_s, theta)) return 0.0;
-  double g0 = vfb_g0(p->rdf, eps_s), dg0;
+static double dp_kin_at(const vfb_kinetic_params *p, double eps_s, double theta, double g0) {
+  double dg0;
   if (p->rdf == VFB_RDF_CARNAHAN_STARLING) {
     dg0 = vfb_dg0_carnahan_starling(eps_s);
   } else {
@@ -48,21 +51,19 @@ double vfb_lun_dpressure_deps(const vfb_kinetic_params *p, double eps_s, double 
   return p->rho_s * theta * (1.0 + (1.0 + p->e) * (4.0 * eps_s * g0 + 2.0 * eps_s * eps_s * dg0));
 }
 
-/* p_kin and d p_kin / d eps_s together (one g0 for both: the Newton of the
- * two-fluid solver evaluates them in every cell of every iteration); the
- * same numbers as vfb_lun_pressure and vfb_lun_dpressure_deps. */
+double vfb_lun_dpressure_deps(const vfb_kinetic_params *p, double eps_s, double theta) {
+  if (dead(eps_s, theta)) return 0.0;
+  return dp_kin_at(p, eps_s, theta, vfb_g0(p->rdf, eps_s));
+}
+
+/* p_kin and d p_kin / d eps_s together, with one g0 (the Newton of the
+ * two-fluid solver evaluates both in every cell of every iteration). */
 double vfb_lun_pressure_slope(const vfb_kinetic_params *p, double eps_s, double theta, double *dp_deps) {
   *dp_deps = 0.0;
   if (dead(eps_s, theta)) return 0.0;
-  double eta = 0.5 * (1.0 + p->e), g0 = vfb_g0(p->rdf, eps_s), dg0;
-  if (p->rdf == VFB_RDF_CARNAHAN_STARLING) {
-    dg0 = vfb_dg0_carnahan_starling(eps_s);
-  } else {
-    double h = 1e-6;
-    dg0 = (vfb_g0(p->rdf, eps_s + h) - vfb_g0(p->rdf, eps_s - h)) / (2 * h);
-  }
-  *dp_deps = p->rho_s * theta * (1.0 + (1.0 + p->e) * (4.0 * eps_s * g0 + 2.0 * eps_s * eps_s * dg0));
-  return p->rho_s * eps_s * theta * (1.0 + 4.0 * eta * eps_s * g0);
+  double g0 = vfb_g0(p->rdf, eps_s);
+  *dp_deps = dp_kin_at(p, eps_s, theta, g0);
+  return p_kin_at(p, eps_s, theta, g0);
 }
 
 /**

@@ -26,6 +26,7 @@
 #define VFB_MG_PAR_MIN_CELLS 3000
 #endif
 #define MG_FOR _Pragma("omp for schedule(static)")
+#include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -35,7 +36,7 @@ typedef struct {
   double *tx, *tz, *diag, *dsum; /* dsum: diag + all conductances (GS denominator) */
   double *inv_dsum;              /* 1 / dsum (0 where dsum is 0: a row without coupling) */
   double *x, *b, *r;             /* work vectors of this level */
-  double *w, *e;                 /* W-cycle: second residual and correction */
+  double *w, *e;                 /* W-cycle: second residual and correction (coarse levels) */
   double *zero_row;              /* nx zeros: the value beyond a Dirichlet boundary */
 } mg_level;
 
@@ -55,7 +56,8 @@ struct vfb_mg {
   double *cg_r, *cg_z, *cg_p, *cg_q;
 };
 
-static int level_alloc(mg_level *L, int nx, int nz) {
+/* w and e only on the coarse levels (the W-cycle's second visit). */
+static int level_alloc(mg_level *L, int nx, int nz, bool coarse) {
   L->nx = nx;
   L->nz = nz;
   L->n = nx * nz;
@@ -68,10 +70,13 @@ static int level_alloc(mg_level *L, int nx, int nz) {
   L->x = calloc(n, sizeof(double));
   L->b = calloc(n, sizeof(double));
   L->r = calloc(n, sizeof(double));
-  L->w = calloc(n, sizeof(double));
-  L->e = calloc(n, sizeof(double));
+  L->w = coarse ? calloc(n, sizeof(double)) : NULL;
+  L->e = coarse ? calloc(n, sizeof(double)) : NULL;
   L->zero_row = calloc((size_t)nx, sizeof(double));
-  return (L->tx && L->tz && L->diag && L->dsum && L->inv_dsum && L->x && L->b && L->r && L->zero_row) ? 0 : -1;
+  return (L->tx && L->tz && L->diag && L->dsum && L->inv_dsum && L->x && L->b && L->r && L->zero_row &&
+          (!coarse || (L->w && L->e)))
+             ? 0
+             : -1;
 }
 
 static void level_free(mg_level *L) {
@@ -109,7 +114,7 @@ vfb_mg *vfb_mg_create(int nx, int nz) {
   mg->nlev = 0;
   mg->gamma = 1;
   for (;;) {
-    if (level_alloc(&mg->lev[mg->nlev], cx, cz)) {
+    if (level_alloc(&mg->lev[mg->nlev], cx, cz, mg->nlev > 0)) {
       mg->nlev++;
       vfb_mg_free(mg);
       return NULL;
