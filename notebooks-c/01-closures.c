@@ -80,7 +80,8 @@ int main(void) {
   printf("%7s %14s %14s %14s\n", "eps_s", "Schaeffer", "S&S", "proposed");
   for (size_t i = 0; i < sizeof eps / sizeof eps[0]; i++) {
     printf("%7.3f", eps[i]);
-    for (int m = 0; m < 3; m++) printf(" %14.4g", vfb_friction(models[m], &fp, eps[i], &strain).p_f);
+    for (int m = 0; m < 3; m++)
+      printf(" %14.4g", vfb_friction(models[m], &fp, eps[i], &strain).p_f);
     printf("\n");
   }
 
@@ -147,7 +148,8 @@ int main(void) {
   for (double d = 0.005; d < 0.03; d *= 2) {
     vfb_friction_params q = fp;
     q.delta = d;
-    printf("%7.3f %14.5g %14.5g %12.5f\n", d, vfb_friction(VFB_FRICTION_SRIVASTAVA, &q, 0.615, &strain).p_f,
+    printf("%7.3f %14.5g %14.5g %12.5f\n", d,
+           vfb_friction(VFB_FRICTION_SRIVASTAVA, &q, 0.615, &strain).p_f,
            vfb_friction(VFB_FRICTION_PROPOSED, &q, 0.615, &strain).p_f,
            vfb_friction_eps_s_cap(VFB_FRICTION_PROPOSED, &q, w, 10.0));
   }

@@ -107,7 +107,8 @@ static int piston_rhs(double t, const double y[], double dydt[], void *user) {
 static double piston_gap(const vfb_column *c, double eps_s, double t0, double t_end) {
   piston p = {c->drag, c->vib, eps_s, c->rho_s, c->rho_g, vfb_flow_u(&c->flow, 0.0)};
   gsl_odeiv2_system sys = {piston_rhs, NULL, 2, &p};
-  gsl_odeiv2_driver *d = gsl_odeiv2_driver_alloc_y_new(&sys, gsl_odeiv2_step_rkf45, 1e-6, 1e-9, 1e-9);
+  gsl_odeiv2_driver *d =
+      gsl_odeiv2_driver_alloc_y_new(&sys, gsl_odeiv2_step_rkf45, 1e-6, 1e-9, 1e-9);
   double y[2] = {0.0, 0.0}, t = 0.0, gap = 0.0;
   for (int k = 1; k <= (int)(t_end / 1e-4 + 0.5); k++) {
     int st = gsl_odeiv2_driver_apply(d, &t, k * 1e-4, y);
@@ -138,9 +139,8 @@ static int gap_cb(void *user, double t, const double *y, const vfb_column_diag *
 }
 
 static void piston_versus_column(void) {
-  const char *sets[6] = {"column1d.cells=80",     "vibration.amplitude=0.02",
-                         "vibration.frequency=5", "flow.u_over_umf=1",
-                         "flow.u_mf_model=value", "flow.u_mf_value=0.0425"};
+  const char *sets[6] = {"column1d.cells=80", "vibration.amplitude=0.02", "vibration.frequency=5",
+                         "flow.u_over_umf=1", "flow.u_mf_model=value",    "flow.u_mf_value=0.0425"};
   vfb_scene *sc = load(VFB_ROOT "/models/column1d/static.scene", sets, 6);
   vfb_column c;
   column(sc, &c);
@@ -274,8 +274,8 @@ static void summary_line(const char *dir) {
   snprintf(p, sizeof p, "%s/summary.txt", dir);
   for (int k = 0; k < 4; k++)
     if (vfb_summary_read(p, keys[k], v[k], sizeof v[k])) snprintf(v[k], sizeof v[k], "-");
-  printf("  %-22s U_mf %-10.6s  dp/W %-8.6s  surface %-8.6s m  steps %s\n", dir, v[0], v[1],
-         v[2], v[3]);
+  printf("  %-22s U_mf %-10.6s  dp/W %-8.6s  surface %-8.6s m  steps %s\n", dir, v[0], v[1], v[2],
+         v[3]);
 }
 
 int main(void) {
@@ -284,8 +284,8 @@ int main(void) {
   const char *models[3] = {"schaeffer", "srivastava", "proposed"};
   double caps[3];
   printf("Jacobian eigenvalues of a settled bed (40 cells, 4 mm):\n");
-  printf("  %-11s  %10s  %10s  %10s  %10s  %8s  %10s\n", "model", "|lam|max", "min Re",
-         "max |Im|", "2/|lam|", "steps", "mean dt");
+  printf("  %-11s  %10s  %10s  %10s  %10s  %8s  %10s\n", "model", "|lam|max", "min Re", "max |Im|",
+         "2/|lam|", "steps", "mean dt");
   for (int m = 0; m < 3; m++) eigen_report(models[m], &caps[m]);
   printf("eps_s_cap (p_f at rest = 10 W): schaeffer %.5f, srivastava %.5f, proposed %.5f\n",
          caps[0], caps[1], caps[2]);
@@ -310,10 +310,12 @@ int main(void) {
     fprintf(stderr, "figure: %s\n", vfb_last_error());
 
   /* speed against accuracy: `vfb tradeoff` on the S&S column (see below) */
-  char *targs[] = {"tradeoff", VFB_ROOT "/models/column1d/vibrated-srivastava.scene", "--grid",
-                   quick ? "20,40,80" : "25,50,100,200,400", "--rtol",
-                   quick ? "1e-3,1e-5" : "1e-3,1e-4,1e-5,1e-6,1e-8", "--set",
-                   quick ? "run.t_end=0.3" : "run.t_end=0.4", "--out", ".", NULL};
+  char *targs[] = {"tradeoff", VFB_ROOT "/models/column1d/vibrated-srivastava.scene",
+                   "--grid",   quick ? "20,40,80" : "25,50,100,200,400",
+                   "--rtol",   quick ? "1e-3,1e-5" : "1e-3,1e-4,1e-5,1e-6,1e-8",
+                   "--set",    quick ? "run.t_end=0.3" : "run.t_end=0.4",
+                   "--out",    ".",
+                   NULL};
   if (vfb_column1d_commands[0].main(10, targs) != 0) return 1;
   return 0;
 }

@@ -48,7 +48,8 @@ packing moves $U_{mf}$ by ten per cent.
 */
 static void ergun_table(const vfb_umf_params *up) {
   printf("Ergun force balance:\n  eps_s,mf   U_mf [m/s]\n");
-  for (double e = 0.55; e < 0.6451; e += 0.01) printf("  %.2f       %.5f\n", e, vfb_umf_ergun(up, e));
+  for (double e = 0.55; e < 0.6451; e += 0.01)
+    printf("  %.2f       %.5f\n", e, vfb_umf_ergun(up, e));
 }
 
 /** ## The decreasing-velocity procedure in the column
@@ -83,8 +84,8 @@ static double umf_column(const char *model, FILE *all) {
     exit(1);
   }
   double ergun = vfb_umf_ergun(&up, r.eps_s_mf);
-  printf("  %-11s  %.5f    %.4f     %.5f      %+5.2f %%   %ld\n", model, r.u_mf, r.eps_s_mf,
-         ergun, 100 * (r.u_mf / ergun - 1), r.stats.steps);
+  printf("  %-11s  %.5f    %.4f     %.5f      %+5.2f %%   %ld\n", model, r.u_mf, r.eps_s_mf, ergun,
+         100 * (r.u_mf / ergun - 1), r.stats.steps);
   fprintf(all, "# %s: U_mf = %.6g m/s\n", model, r.u_mf);
   for (int k = 0; k < r.npoints; k++) fprintf(all, "%.6g %.6g\n", r.u[k], r.dp[k] / c.weight);
   fprintf(all, "\n\n");
@@ -100,8 +101,9 @@ int main(void) {
   vfb_umf_from_scene(base, &up);
   printf("Ar = %.4g, Wen-Yu U_mf = %.5f m/s\n\n", vfb_archimedes(&up), vfb_umf_wen_yu(&up));
   ergun_table(&up);
-  FILE *all = vfb_table_open("umf-models.dat", "dp/W against U while U is lowered, one block per model",
-                             "U dp_over_weight");
+  FILE *all =
+      vfb_table_open("umf-models.dat", "dp/W against U while U is lowered, one block per model",
+                     "U dp_over_weight");
   if (!all) return 1;
   const char *models[3] = {"schaeffer", "proposed", "srivastava"};
   double u[3];

@@ -86,9 +86,10 @@ static void settle(const char *label, const char *sets, double t_end) {
   if (st)
     printf("%-28s STOPPED at t = %.4f s:\n    %.220s\n", label, S->t, vfb_last_error());
   else
-    printf("%-28s t = %.2f s: max |u_s| = %.2e m/s, plate stress / weight = %.4f, max eps_s = %.4f\n",
-           label, S->t, vfb_tfm2d_max_us(S), vfb_tfm2d_plate_stress(S) / vfb_tfm2d_weight(S),
-           vfb_tfm2d_max_eps(S, NULL, NULL));
+    printf(
+        "%-28s t = %.2f s: max |u_s| = %.2e m/s, plate stress / weight = %.4f, max eps_s = %.4f\n",
+        label, S->t, vfb_tfm2d_max_us(S), vfb_tfm2d_plate_stress(S) / vfb_tfm2d_weight(S),
+        vfb_tfm2d_max_eps(S, NULL, NULL));
   vfb_tfm2d_free(S);
 }
 
@@ -109,7 +110,8 @@ static void drag_stiffness(void) {
   double es = 0.55, eg = 1 - es, U = 0.05;
   double beta = vfb_drag_beta(P.drag, &P.dragp, eg, U / eg);
   double tau_g = P.rho_g * eg / beta, tau_s = P.rho_s * es / beta;
-  printf("drag at eps_s = %.2f, slip %.3f m/s: beta = %.3g kg/(m^3 s), tau_g = %.2e s, tau_s = %.2e s\n",
+  printf("drag at eps_s = %.2f, slip %.3f m/s: beta = %.3g kg/(m^3 s), tau_g = %.2e s, tau_s = "
+         "%.2e s\n",
          es, U / eg, beta, tau_g, tau_s);
   /* the bed carried by the gas (u_s = 0 steady, drag held at this beta):
      -dp/dz = (eps_s rho_s + eps_g rho_g) g, and the gas slip that carries the
@@ -117,7 +119,7 @@ static void drag_stiffness(void) {
   double g0 = 9.81, dpdz = -(es * P.rho_s + eg * P.rho_g) * g0;
   double slip = eg * es * (P.rho_s - P.rho_g) * g0 / beta, dt = 1e-4;
   double ug_e = slip, us_e = 0, ug_i = slip, us_i = 0; /* start exactly at the steady state */
-  ug_e *= 1.001;                                      /* and a 0.1 % perturbation of the gas */
+  ug_e *= 1.001;                                       /* and a 0.1 % perturbation of the gas */
   ug_i *= 1.001;
   for (int n = 1; n <= 20; n++) {
     /* explicit drag: each phase sees the other's old velocity */
@@ -127,14 +129,17 @@ static void drag_stiffness(void) {
     us_e += dt * as;
     /* implicit drag: the 2 x 2 system of the face */
     double a_g = P.rho_g * eg / dt, a_s = P.rho_s * es / dt;
-    double bg = a_g * ug_i - eg * dpdz - eg * P.rho_g * g0, bs = a_s * us_i - es * dpdz - es * P.rho_s * g0;
+    double bg = a_g * ug_i - eg * dpdz - eg * P.rho_g * g0,
+           bs = a_s * us_i - es * dpdz - es * P.rho_s * g0;
     double A11 = a_s + beta, A22 = a_g + beta, det = A11 * A22 - beta * beta;
     double us_new = (A22 * bs + beta * bg) / det, ug_new = (beta * bs + A11 * bg) / det;
     us_i = us_new;
     ug_i = ug_new;
     if (n == 1 || n == 5 || n == 20)
-      printf("  step %2d (dt = 1e-4 s): explicit u_g = %10.3g m/s, u_s = %10.3g m/s | implicit u_g = %.5f m/s, "
-             "u_s = %.2e m/s (steady: %.5f, 0)\n", n, ug_e, us_e, ug_i, us_i, slip);
+      printf("  step %2d (dt = 1e-4 s): explicit u_g = %10.3g m/s, u_s = %10.3g m/s | implicit u_g "
+             "= %.5f m/s, "
+             "u_s = %.2e m/s (steady: %.5f, 0)\n",
+             n, ug_e, us_e, ug_i, us_i, slip);
   }
 }
 
@@ -155,7 +160,8 @@ static void figure(const char *name, const char *forcing, double t0, double t_en
              "unset xtics\nunset ytics\nunset colorbox\nset size ratio 0.8\n");
   for (int m = 0; m < 3; m++) {
     char sets[512];
-    snprintf(sets, sizeof sets, "friction.model=%s;grid.dx=0.004;domain.width=0.2;%s", models[m], forcing);
+    snprintf(sets, sizeof sets, "friction.model=%s;grid.dx=0.004;domain.width=0.2;%s", models[m],
+             forcing);
     vfb_tfm2d *S = make(sets);
     for (int c = 0; c < 8; c++) {
       double t = t0 + c * 0.05;
@@ -169,7 +175,8 @@ static void figure(const char *name, const char *forcing, double t0, double t_en
         fputc('\n', o);
       }
       if (o) fclose(o);
-      fprintf(g, "set title '%s %d/4 T'\nplot '%s' using 1:2:3 with image notitle\n", models[m], c, dat);
+      fprintf(g, "set title '%s %d/4 T'\nplot '%s' using 1:2:3 with image notitle\n", models[m], c,
+              dat);
     }
     vfb_tfm2d_free(S);
   }
@@ -206,10 +213,14 @@ int main(void) {
   U = 1.37 U_mf; Fig. S6: no vibration, the gas pulsed at 5 Hz,
   U = (1.54 - 1.25 sin 2 pi f t) U_mf. */
   if (!quick) {
-    figure("figS5", "flow.u_mf_model=auto;flow.u_over_umf=1.37;vibration.frequency=5;vibration.amplitude=4.5e-3",
+    figure("figS5",
+           "flow.u_mf_model=auto;flow.u_over_umf=1.37;vibration.frequency=5;vibration.amplitude=4."
+           "5e-3",
            1.6, 2.0);
-    figure("figS6", "flow.u_mf_model=auto;flow.mode=pulsed;flow.u_over_umf=1.54;flow.u_amp_over_umf=1.25;"
-                    "flow.frequency=5", 1.6, 2.0);
+    figure("figS6",
+           "flow.u_mf_model=auto;flow.mode=pulsed;flow.u_over_umf=1.54;flow.u_amp_over_umf=1.25;"
+           "flow.frequency=5",
+           1.6, 2.0);
   }
   /** ## Exercises
   1. Change the vibration amplitude (`vibration.amplitude`, Γ = (2πf)²A/g) and

@@ -174,8 +174,7 @@ int main(void) {
     check(vfb_source_read(src, k, &h));
     check(vfb_bubbles_detect(&h, &o, &w, &lh));
     maps[k] = malloc(ncell * sizeof **maps);
-    for (size_t c = 0; c < ncell; c++)
-      maps[k][c] = w.label[c] > 0;
+    for (size_t c = 0; c < ncell; c++) maps[k][c] = w.label[c] > 0;
     vfb_bubble_list_free(&lh);
     vfb_frame_free(&h);
   }
@@ -185,8 +184,7 @@ int main(void) {
   printf("\ncorrelogram of the lattice (50 fps, 5 Hz: 10 frames per period)\n");
   for (int lag = 1; lag <= nlag && nuse > 0; lag++) {
     double s = 0;
-    for (int k = 0; k < nuse; k++)
-      s += vfb_map_correlation(maps[k], maps[k + lag], ncell);
+    for (int k = 0; k < nuse; k++) s += vfb_map_correlation(maps[k], maps[k + lag], ncell);
     fprintf(cg, "%d %.3f %.4f\n", lag, lag / 10.0, s / nuse);
     if (lag % 5 == 0) printf("  lag %2d frames: r = %+.3f\n", lag, s / nuse);
   }
@@ -211,8 +209,7 @@ int main(void) {
               "lattice'\n");
   fclose(gp);
   if (vfb_gnuplot_available()) check(vfb_gnuplot(".", "correlogram.gp"));
-  for (int k = 0; k < frames; k++)
-    free(maps[k]);
+  for (int k = 0; k < frames; k++) free(maps[k]);
   free(maps);
 
   /** ![Correlogram: r against the lag](05-bubble-statistics/correlogram.png)
@@ -300,24 +297,33 @@ int main(void) {
                                   {"--min-area", "1", "--threshold", "0.6"}};
     const char *outs[3] = {"tfm2d-a", "tfm2d-figS5-proposed", "tfm2d-c"};
     for (int k = 0; k < 3; k++) {
-      char *args[] = {"analyze", "tfm2d-figS5-proposed", "--from", "2", "--out", (char *)outs[k],
-                      (char *)variants[k][0], (char *)variants[k][1], (char *)variants[k][2],
-                      (char *)variants[k][3], k == 1 ? "--figure-frame" : "--no-figure",
-                      k == 1 ? "100" : NULL, NULL};
+      char *args[] = {"analyze",
+                      "tfm2d-figS5-proposed",
+                      "--from",
+                      "2",
+                      "--out",
+                      (char *)outs[k],
+                      (char *)variants[k][0],
+                      (char *)variants[k][1],
+                      (char *)variants[k][2],
+                      (char *)variants[k][3],
+                      k == 1 ? "--figure-frame" : "--no-figure",
+                      k == 1 ? "100" : NULL,
+                      NULL};
       if (vfb_analysis_commands[0].main(k == 1 ? 12 : 11, args) != 0) return 1;
     }
     printf("\ntfm2d figS5-proposed at 4 mm, t = 2..5 s (151 frames, one segment):\n");
     printf("%9s %9s %8s %8s %9s %9s %9s %7s %7s\n", "min-area", "eps_g >", "count", "D_b mm",
            "u_b m/s", "l_H mm", "l_V mm", "r(2T)", "r(T)");
     for (int k = 0; k < 3; k++) {
-      const char *keys[7] = {"bubbles_per_frame", "d_b_mm", "u_b_m_s", "lambda_h_mm",
-                             "lambda_v_mm", "correlation", "correlation_1t"};
+      const char *keys[7] = {"bubbles_per_frame", "d_b_mm",      "u_b_m_s",       "lambda_h_mm",
+                             "lambda_v_mm",       "correlation", "correlation_1t"};
       char path[128], v[7][32];
       snprintf(path, sizeof path, "%s/summary.txt", outs[k]);
       for (int j = 0; j < 7; j++)
         if (vfb_summary_read(path, keys[j], v[j], sizeof v[j])) snprintf(v[j], sizeof v[j], "-");
-      printf("%9s %9s %8.5s %8.5s %9.5s %9.5s %9.5s %7.5s %7.5s\n", variants[k][1],
-             variants[k][3], v[0], v[1], v[2], v[3], v[4], v[5], v[6]);
+      printf("%9s %9s %8.5s %8.5s %9.5s %9.5s %9.5s %7.5s %7.5s\n", variants[k][1], variants[k][3],
+             v[0], v[1], v[2], v[3], v[4], v[5], v[6]);
     }
     copy_file("tfm2d-figS5-proposed/bubbles_frame.png", "tfm2d-figS5-proposed-frame.png");
   }

@@ -51,8 +51,8 @@ capped by Coulomb's $\mu |F_n|$. Table S2 beads are very soft
 large. We collide two of them head-on at the plate speed $2\pi f A = 0.25$
 m/s and record the force against the overlap. */
 static vfb_dem_law table_s2(double e) {
-  vfb_dem_law law = {.young = 1e6, .poisson = 0.22, .restitution = e, .friction = 0.35,
-                     .rho_p = 2500};
+  vfb_dem_law law = {
+      .young = 1e6, .poisson = 0.22, .restitution = e, .friction = 0.35, .rho_p = 2500};
   vfb_dem_law_init(&law);
   return law;
 }
@@ -229,8 +229,14 @@ int main(void) {
     if (vfb_dem_init(&s, 1, lx, ly, 1.0, false, &law, 1e-5, 1e3)) return 1;
     double x[3] = {0.5e-3, 1e-3, 50.0}, v[3] = {0, 0, 0};
     vfb_dem_add(&s, x, v, D);
-    vfb_dem_gas gas = {.rho_g = 1.2, .mu_g = 1.8e-5, .drag_model = VFB_DRAG_GIDASPOW,
-                       .dp_dz = -1.2 * VFB_G0_EARTH, .nx = 1, .nz = 1, .dx = lx, .dz = 1e-3,
+    vfb_dem_gas gas = {.rho_g = 1.2,
+                       .mu_g = 1.8e-5,
+                       .drag_model = VFB_DRAG_GIDASPOW,
+                       .dp_dz = -1.2 * VFB_G0_EARTH,
+                       .nx = 1,
+                       .nz = 1,
+                       .dx = lx,
+                       .dz = 1e-3,
                        .eps_s = &eps};
     vfb_dem_eps_s_cells(&s, 1, 1, lx, 1e-3, &eps);
     vfb_dem_gas_forces(&s, &gas);
@@ -244,7 +250,8 @@ int main(void) {
     fclose(fs);
     vfb_umf_params up = {.d_p = D, .rho_p = 2500, .rho_g = 1.2, .mu_g = 1.8e-5, .g = VFB_G0_EARTH};
     double vt = vfb_terminal_velocity(&up);
-    printf("\nsettling bead: %.4f m/s after 1.5 s; Wen-Yu terminal velocity %.4f m/s\n", -s.v[2], vt);
+    printf("\nsettling bead: %.4f m/s after 1.5 s; Wen-Yu terminal velocity %.4f m/s\n", -s.v[2],
+           vt);
     check(fabs(-s.v[2] / vt - 1) < 0.02, "terminal velocity within 2 %");
     vfb_dem_free(&s);
   }
@@ -307,8 +314,14 @@ int main(void) {
     const char *t = quick ? "run.t_end=0.012" : "run.t_end=0.25";
     const char *oi = quick ? "output.interval=0.004" : "output.interval=0.01";
     const char *dem_sets[] = {w, n, t, oi, "dem.particle_snapshots=false"};
-    const char *tfm_sets[] = {w, t, oi, "domain.height=0.03", "bed.height=0.007",
-                              "grid.dx=1e-3", "vibration.amplitude=8e-3", "flow.u_over_umf=1.39",
+    const char *tfm_sets[] = {w,
+                              t,
+                              oi,
+                              "domain.height=0.03",
+                              "bed.height=0.007",
+                              "grid.dx=1e-3",
+                              "vibration.amplitude=8e-3",
+                              "flow.u_over_umf=1.39",
                               "flow.u_mf_model=wen_yu"};
     check(run_scene(VFB_ROOT "/models/dem/figS3.scene", dem_sets, 5, "dem-bed") == 0,
           "DEM run of the bed");
@@ -339,8 +352,8 @@ int main(void) {
     printf("%10s %10s %8s %8s %9s %9s\n", "model", "frames", "count", "D_b mm", "u_b m/s",
            "eps_s max");
     for (int k = 0; k < 2; k++) {
-      char *args[] = {"analyze", (char *)runs[k], "--from", (char *)from, "--out", (char *)outs[k],
-                      "--no-figure", NULL};
+      char *args[] = {"analyze", (char *)runs[k], "--from",      (char *)from,
+                      "--out",   (char *)outs[k], "--no-figure", NULL};
       check(vfb_analysis_commands[0].main(7, args) == 0, "vfb analyze");
       char path[128], v[4][32];
       const char *keys[4] = {"frames", "bubbles_per_frame", "d_b_mm", "u_b_m_s"};

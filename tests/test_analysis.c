@@ -281,8 +281,7 @@ static void test_random_placement(void **state) {
 static vfb_frame make_frame(int nx, int nz, double dx, double value) {
   vfb_frame f = {nx, nz, dx, dx, 0, 0, 0, malloc((size_t)nx * nz * sizeof(double))};
   assert_non_null(f.gas);
-  for (size_t c = 0; c < (size_t)nx * nz; c++)
-    f.gas[c] = value;
+  for (size_t c = 0; c < (size_t)nx * nz; c++) f.gas[c] = value;
   return f;
 }
 
@@ -329,8 +328,7 @@ static void test_periodic_straddle(void **state) {
   assert_int_equal(l.n, 2);
   assert_int_equal(l.b[0].ncells + l.b[1].ncells, cells);
   /* lambda_H across the boundary: two discs 10 mm apart through x = 0. */
-  for (size_t c = 0; c < 100 * 80; c++)
-    f.gas[c] = 0.45;
+  for (size_t c = 0; c < 100 * 80; c++) f.gas[c] = 0.45;
   paint_disc(&f, 0.095, 0.03, 3e-3);
   paint_disc(&f, 0.005, 0.03, 3e-3);
   o.periodic_x = true;
@@ -352,12 +350,10 @@ static void test_connectivity_and_min_area(void **state) {
   vfb_frame f = make_frame(40, 40, 1e-3, 0.4);
   /* Two 4x4 squares touching at a corner only. */
   for (int j = 10; j < 14; j++)
-    for (int i = 10; i < 14; i++)
-      f.gas[i + 40 * j] = f.gas[(i + 4) + 40 * (j + 4)] = 1;
+    for (int i = 10; i < 14; i++) f.gas[i + 40 * j] = f.gas[(i + 4) + 40 * (j + 4)] = 1;
   /* A 2x3 speck (6 cells < 7.07). */
   for (int j = 30; j < 32; j++)
-    for (int i = 30; i < 33; i++)
-      f.gas[i + 40 * j] = 1;
+    for (int i = 30; i < 33; i++) f.gas[i + 40 * j] = 1;
   vfb_bubble_opts o;
   vfb_bubble_opts_default(&o);
   vfb_bubble_work w = {0};
@@ -374,8 +370,7 @@ static void test_connectivity_and_min_area(void **state) {
   /* A band of gas across the whole periodic width is a slug, not a bubble;
    * with the wrap off it still spans every column. */
   for (int i = 0; i < 40; i++)
-    for (int j = 20; j < 23; j++)
-      f.gas[i + 40 * j] = 1;
+    for (int j = 20; j < 23; j++) f.gas[i + 40 * j] = 1;
   o.connectivity = 8;
   o.min_area = M_PI * 1.5 * 1.5;
   assert_int_equal(vfb_bubbles_detect(&f, &o, &w, &l), VFB_SUCCESS);
@@ -399,8 +394,7 @@ static void test_freeboard_and_region(void **state) {
    * inside and one erupting into the freeboard. */
   vfb_frame f = make_frame(60, 80, 1e-3, 0.45);
   for (int i = 0; i < 60; i++)
-    for (int j = 50 + (i % 7); j < 80; j++)
-      f.gas[i + 60 * j] = 1.0;
+    for (int j = 50 + (i % 7); j < 80; j++) f.gas[i + 60 * j] = 1.0;
   paint_disc(&f, 0.030, 0.020, 4e-3);
   paint_disc(&f, 0.010, 0.049, 4e-3); /* touches the freeboard */
   vfb_bubble_opts o;
@@ -516,8 +510,7 @@ static void degenerate_run(const char *name, double value_bed, double surface, i
       for (int i = 0; i < 50; i++)
         if ((j + 0.5) * 1e-3 > surface) f.gas[i + 50 * j] = 1.0;
     if (ndisc) paint_disc(&f, 0.025, 0.02 + 1e-3 * k, 4e-3);
-    for (int c = 0; c < 50 * 60; c++)
-      fld.data[0][c] = 1 - f.gas[c];
+    for (int c = 0; c < 50 * 60; c++) fld.data[0][c] = 1 - f.gas[c];
     fld.time = 0.02 * k;
     assert_int_equal(vfb_series_write(&ser, &fld, "degenerate"), VFB_SUCCESS);
     vfb_frame_free(&f);
@@ -625,8 +618,7 @@ static void test_bad_inputs(void **state) {
   assert_non_null(strstr(vfb_last_error(), "a.png"));
   vfb_source_close(src);
   double img[20 * 10];
-  for (int c = 0; c < 200; c++)
-    img[c] = 0.5;
+  for (int c = 0; c < 200; c++) img[c] = 0.5;
   write_png(p, 20, 10, 8, img);
   assert_int_equal(truncate(p, 40), 0);
   assert_int_equal(vfb_source_open_png(dir, 50, 1e-4, true, &src), VFB_SUCCESS);

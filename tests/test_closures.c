@@ -19,17 +19,28 @@
 #include "closures_ref.h"
 
 #define N_OF(a) (sizeof(a) / sizeof((a)[0]))
-#define RTOL 1e-12 /* the C code and the reference share formulas, not code */
+#define RTOL    1e-12 /* the C code and the reference share formulas, not code */
 
 static const vfb_drag_params drag = {238e-6, 1.2, 1.8e-5};
 static const vfb_kinetic_params kin = {238e-6, 2500, 0.97, VFB_RDF_CARNAHAN_STARLING};
 
 static vfb_friction_params table_s3(void) {
-  vfb_friction_params p = {
-      .eps_s_max = 0.63, .eps_s_minf = 0.5, .a_pc = 1e24, .n_pc = 10, .delta = 0.01,
-      .fr = 0.05, .r = 2, .s = 5, .n_compaction = 1.03, .phi = 28.5 * M_PI / 180,
-      .t1_sharpness = 1e4, .mu_max = 100, .zeta_min = 1e-3, .d_p = 238e-6, .rho_p = 2500,
-      .schaeffer_onset_minf = false};
+  vfb_friction_params p = {.eps_s_max = 0.63,
+                           .eps_s_minf = 0.5,
+                           .a_pc = 1e24,
+                           .n_pc = 10,
+                           .delta = 0.01,
+                           .fr = 0.05,
+                           .r = 2,
+                           .s = 5,
+                           .n_compaction = 1.03,
+                           .phi = 28.5 * M_PI / 180,
+                           .t1_sharpness = 1e4,
+                           .mu_max = 100,
+                           .zeta_min = 1e-3,
+                           .d_p = 238e-6,
+                           .rho_p = 2500,
+                           .schaeffer_onset_minf = false};
   return p;
 }
 
@@ -58,11 +69,13 @@ static void test_drag_values(void **state) {
 static void test_drag_blend_continuity(void **state) {
   (void)state;
   /* The plain law jumps 2-12 % at 0.8 (closures.md Sec. 6): measure it ... */
-  double below = vfb_drag_gidaspow(&drag, 0.8, 0.01), above = vfb_drag_gidaspow(&drag, 0.8 + 1e-12, 0.01);
+  double below = vfb_drag_gidaspow(&drag, 0.8, 0.01),
+         above = vfb_drag_gidaspow(&drag, 0.8 + 1e-12, 0.01);
   assert_true(below / above > 1.10 && below / above < 1.14); /* 1.12 at |slip| 0.01 m/s */
   /* ... the blend removes it, and tends to each law away from the switch */
   for (double u = 0.01; u < 2; u *= 3) {
-    double l = vfb_drag_gidaspow_blend(&drag, 0.8 - 1e-9, u), r = vfb_drag_gidaspow_blend(&drag, 0.8 + 1e-9, u);
+    double l = vfb_drag_gidaspow_blend(&drag, 0.8 - 1e-9, u),
+           r = vfb_drag_gidaspow_blend(&drag, 0.8 + 1e-9, u);
     assert_rel(l, r, 1e-6);
     /* away from the switch the blend lies between the laws, as close to the nearer one as
        the atan weight allows: within 1/(262.5 pi |eps_g - 0.8|) of the gap */
@@ -110,7 +123,8 @@ static void test_lun(void **state) {
   /* dp/deps against a central difference */
   for (double x = 0.1; x < 0.64; x += 0.13) {
     double h = 1e-7;
-    double fd = (vfb_lun_pressure(&kin, x + h, 1e-3) - vfb_lun_pressure(&kin, x - h, 1e-3)) / (2 * h);
+    double fd =
+        (vfb_lun_pressure(&kin, x + h, 1e-3) - vfb_lun_pressure(&kin, x - h, 1e-3)) / (2 * h);
     assert_rel(vfb_lun_dpressure_deps(&kin, x, 1e-3), fd, 1e-6);
   }
 }
@@ -128,7 +142,8 @@ static void test_lun_pressure_slope(void **state) {
     for (size_t a = 0; a < N_OF(eps); a++)
       for (size_t b = 0; b < N_OF(th); b++) {
         double dp = -1, p = vfb_lun_pressure_slope(&k, eps[a], th[b], &dp);
-        if (p != vfb_lun_pressure(&k, eps[a], th[b]) || dp != vfb_lun_dpressure_deps(&k, eps[a], th[b]))
+        if (p != vfb_lun_pressure(&k, eps[a], th[b]) ||
+            dp != vfb_lun_dpressure_deps(&k, eps[a], th[b]))
           fail_msg("rdf %d, eps_s %g, Theta %g: (%.17g, %.17g)", r, eps[a], th[b], p, dp);
       }
   }
@@ -137,9 +152,9 @@ static void test_lun_pressure_slope(void **state) {
 static void test_theta_algebraic(void **state) {
   (void)state;
   for (size_t i = 0; i < N_OF(ref_theta_alg); i++)
-    assert_rel(vfb_theta_algebraic(&kin, ref_theta_alg[i][0], ref_theta_alg[i][1],
-                                   ref_theta_alg[i][2]),
-               ref_theta_alg[i][3], 1e-10);
+    assert_rel(
+        vfb_theta_algebraic(&kin, ref_theta_alg[i][0], ref_theta_alg[i][1], ref_theta_alg[i][2]),
+        ref_theta_alg[i][3], 1e-10);
   /* Simple shear (tr D = 0): production 2 K3 eps_s sqrt(Theta) tr(D.D) balances dissipation
      K4 eps_s^2 Theta^1.5, so Theta = 2 K3 tr(D.D) / (K4 eps_s): proportional to tr(D.D) */
   double th = vfb_theta_algebraic(&kin, 0.4, 0.0, 10.0);
@@ -198,13 +213,14 @@ static void test_fig6g_reference_numbers(void **state) {
   /* closures.md Sec. 1.3 table (3 significant digits), p_f = 1.00626 p_c */
   vfb_friction_params p = table_s3();
   vfb_strain s = strain(65, -10, 1e-4);
-  const double rows[][3] = {{0.51, 0.201, 0.698}, {0.55, 38.1, 1.58}, {0.58, 1.02e3, 4.04},
-                            {0.60, 2.06e4, 11.2}, {0.62, 7.20e6, 101}, {0.63, 4.44e7, 1.01e4},
+  const double rows[][3] = {{0.51, 0.201, 0.698},   {0.55, 38.1, 1.58},   {0.58, 1.02e3, 4.04},
+                            {0.60, 2.06e4, 11.2},   {0.62, 7.20e6, 101},  {0.63, 4.44e7, 1.01e4},
                             {0.64, 8.16e7, 1.02e7}, {0.65, 1.19e8, 5.9e8}};
   for (size_t i = 0; i < N_OF(rows); i++) {
     assert_rel(vfb_friction_srivastava(&p, rows[i][0], &s).p_c, rows[i][1], 6e-3);
     assert_rel(vfb_friction_proposed(&p, rows[i][0], &s).p_c, rows[i][2], 8e-3);
-    assert_rel(vfb_friction_proposed(&p, rows[i][0], &s).p_f / vfb_friction_proposed(&p, rows[i][0], &s).p_c,
+    assert_rel(vfb_friction_proposed(&p, rows[i][0], &s).p_f /
+                   vfb_friction_proposed(&p, rows[i][0], &s).p_c,
                1.00626, 1e-5);
   }
 }
@@ -232,11 +248,13 @@ static void test_continuity(void **state) {
   assert_rel(vfb_p_c_srivastava(&p, 0.65, NULL), v_lo + d_lo * 0.03, 1e-12);
   /* Eq. S2 at div u_s = 0: n jumps (1.03 <-> 1.815) but p_f = p_c on both sides */
   vfb_strain sm = strain(65, -1e-9, 1e-4), s0 = strain(65, 0, 1e-4), sp = strain(65, 1e-9, 1e-4);
-  double f_m = vfb_friction_proposed(&p, 0.6, &sm).p_f, f_0 = vfb_friction_proposed(&p, 0.6, &s0).p_f;
+  double f_m = vfb_friction_proposed(&p, 0.6, &sm).p_f,
+         f_0 = vfb_friction_proposed(&p, 0.6, &s0).p_f;
   double f_p = vfb_friction_proposed(&p, 0.6, &sp).p_f;
   assert_rel(f_m, f_0, 1e-9);
   assert_rel(f_p, f_0, 1e-9);
-  assert_rel(vfb_friction_proposed(&p, 0.6, &sm).mu_f, vfb_friction_proposed(&p, 0.6, &sp).mu_f, 1e-8);
+  assert_rel(vfb_friction_proposed(&p, 0.6, &sm).mu_f, vfb_friction_proposed(&p, 0.6, &sp).mu_f,
+             1e-8);
 }
 
 static void test_derivatives(void **state) {
@@ -247,7 +265,8 @@ static void test_derivatives(void **state) {
   for (int m = VFB_FRICTION_SCHAEFFER; m <= VFB_FRICTION_PROPOSED; m++)
     for (size_t i = 0; i < N_OF(pts); i++) {
       double x = pts[i], h = 1e-8 * x;
-      double fd = (vfb_friction(m, &p, x + h, &s).p_f - vfb_friction(m, &p, x - h, &s).p_f) / (2 * h);
+      double fd =
+          (vfb_friction(m, &p, x + h, &s).p_f - vfb_friction(m, &p, x - h, &s).p_f) / (2 * h);
       double an = vfb_friction(m, &p, x, &s).dp_f_deps;
       if (an == 0 && fd == 0) continue;
       assert_rel(an, fd, 1e-5);
@@ -379,7 +398,8 @@ static void test_critical_state_split(void **state) {
           vfb_cs_strain cs = vfb_critical_state_strain(&p, &st);
           for (size_t e = 0; e < 9; e++) {
             vfb_friction_out whole = vfb_friction(models[m], &p, eps[e], &st);
-            double dp_c, p_c = vfb_critical_pressure(models[m], &p, eps[e], sqrt(2.0 * sds[a]), &dp_c);
+            double dp_c,
+                p_c = vfb_critical_pressure(models[m], &p, eps[e], sqrt(2.0 * sds[a]), &dp_c);
             vfb_friction_out split = vfb_friction_critical_state_at(p_c, dp_c, &cs);
             assert_true(whole.p_f == split.p_f);
             assert_true(whole.mu_f == split.mu_f);

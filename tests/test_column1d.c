@@ -167,8 +167,8 @@ static void fluidized(const char *model) {
   int st = integrate(&c, 3.0, &p, &s);
   if (st) fail_msg("%s", vfb_last_error());
   double dp = p.sum_dp / p.n;
-  print_message("%s: U = %.4g m/s, time-mean dp/W = %.5f, sigma_plate/W = %.5f\n", model,
-                c.flow.u, dp / c.weight, p.sum_sigma / p.n / c.weight);
+  print_message("%s: U = %.4g m/s, time-mean dp/W = %.5f, sigma_plate/W = %.5f\n", model, c.flow.u,
+                dp / c.weight, p.sum_sigma / p.n / c.weight);
   assert_rel(dp, c.weight, 1e-2);
   assert_true(p.max_drift < 1e-10);
   vfb_scene_free(sc);
@@ -247,7 +247,8 @@ static void test_eps_s_cap(void **state) {
  */
 static void test_overpacked_stops(void **state) {
   (void)state;
-  vfb_scene *sc = scene("[bed]\neps_s_init = 0.62\n[flow]\nu = 0\n[friction]\nmodel = srivastava\n");
+  vfb_scene *sc =
+      scene("[bed]\neps_s_init = 0.62\n[flow]\nu = 0\n[friction]\nmodel = srivastava\n");
   vfb_column c;
   column(sc, &c);
   probe p;
@@ -298,7 +299,8 @@ static void test_band(void **state) {
   double *y = malloc(sizeof(double) * (size_t)n), *f0 = malloc(sizeof(double) * (size_t)n),
          *f1 = malloc(sizeof(double) * (size_t)n);
   vfb_column_initial(&c, y);
-  for (int k = 0; k < n; k++) y[k] += (k % 2 ? 0.01 * sin(k) : 0.002 * cos(k)) * (y[k] > 0 || k % 2);
+  for (int k = 0; k < n; k++)
+    y[k] += (k % 2 ? 0.01 * sin(k) : 0.002 * cos(k)) * (y[k] > 0 || k % 2);
   vfb_column_rhs(&c, 0.03, y, f0);
   for (int k = 0; k < n; k++) {
     double save = y[k];
@@ -316,12 +318,17 @@ static void test_band(void **state) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_static_proposed),   cmocka_unit_test(test_static_schaeffer),
-      cmocka_unit_test(test_static_srivastava), cmocka_unit_test(test_riding_bed),
+      cmocka_unit_test(test_static_proposed),
+      cmocka_unit_test(test_static_schaeffer),
+      cmocka_unit_test(test_static_srivastava),
+      cmocka_unit_test(test_riding_bed),
       cmocka_unit_test(test_fluidized_proposed),
-      cmocka_unit_test(test_fluidized_srivastava), cmocka_unit_test(test_umf),
-      cmocka_unit_test(test_eps_s_cap),         cmocka_unit_test(test_overpacked_stops),
-      cmocka_unit_test(test_cvode_failure),     cmocka_unit_test(test_band),
+      cmocka_unit_test(test_fluidized_srivastava),
+      cmocka_unit_test(test_umf),
+      cmocka_unit_test(test_eps_s_cap),
+      cmocka_unit_test(test_overpacked_stops),
+      cmocka_unit_test(test_cvode_failure),
+      cmocka_unit_test(test_band),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -147,8 +147,8 @@ static void test_lift_off(void **state) {
 }
 
 /* The window error of runs against the finest, over the last 0.2 s (one cycle). */
-static void convergence(const char *model, int n_ref, const int *grids, const double *rtols,
-                        int m, double rtol_ref, double min_order) {
+static void convergence(const char *model, int n_ref, const int *grids, const double *rtols, int m,
+                        double rtol_ref, double min_order) {
   vfb_scene *sc = scene(model, "[vibration]\namplitude = 4.5e-3\n[flow]\nu_over_umf = 1.37\n"
                                "u_mf_model = value\nu_mf_value = 0.0425\n");
   vfb_column c;
@@ -214,8 +214,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_gamma_10),         cmocka_unit_test(test_u_up_to_5_umf),
       cmocka_unit_test(test_dense_start),      cmocka_unit_test(test_lift_off),
-      cmocka_unit_test(test_convergence_grid),
-      cmocka_unit_test(test_convergence_rtol),
+      cmocka_unit_test(test_convergence_grid), cmocka_unit_test(test_convergence_rtol),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

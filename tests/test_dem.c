@@ -38,8 +38,7 @@ static void test_free_fall(void **state) {
   double x0[3] = {0.005, 0.001, 0.5}, v0[3] = {0.01, 0.0, 0.3};
   vfb_dem_add(&s, x0, v0, D);
   assert_int_equal(vfb_dem_forces(&s), 0);
-  for (int k = 0; k < 20000; k++)
-    assert_int_equal(vfb_dem_step(&s), 0);
+  for (int k = 0; k < 20000; k++) assert_int_equal(vfb_dem_step(&s), 0);
   double t = s.time;
   double z = x0[2] + v0[2] * t - 0.5 * VFB_G0_EARTH * t * t;
   double vz = v0[2] - VFB_G0_EARTH * t;
@@ -170,8 +169,7 @@ static void test_energy(void **state) {
   assert_int_equal(n, 27);
   /* random velocities of up to 0.2 m/s */
   for (int i = 0; i < s.n; i++)
-    for (int k = 0; k < 3; k++)
-      s.v[3 * i + k] = 0.2 * (((i * 7 + k * 13) % 17) / 8.0 - 1.0);
+    for (int k = 0; k < 3; k++) s.v[3 * i + k] = 0.2 * (((i * 7 + k * 13) % 17) / 8.0 - 1.0);
   assert_int_equal(vfb_dem_forces(&s), 0);
   double e0 = vfb_dem_kinetic_energy(&s) + vfb_dem_potential_energy(&s);
   double worst = 0;
@@ -230,11 +228,9 @@ static double incline_acceleration(double theta, double mu, double *spin_ratio) 
   double x[3] = {0.001, 0.002, 0.5 * D - delta}, v[3] = {0, 0, 0};
   vfb_dem_add(&s, x, v, D);
   vfb_dem_forces(&s);
-  while (s.time < 0.01 - 1e-12)
-    vfb_dem_step(&s);
+  while (s.time < 0.01 - 1e-12) vfb_dem_step(&s);
   double v1 = s.v[0], t1 = s.time;
-  while (s.time < 0.03 - 1e-12)
-    vfb_dem_step(&s);
+  while (s.time < 0.03 - 1e-12) vfb_dem_step(&s);
   double a = (s.v[0] - v1) / (s.time - t1);
   /* rolling: v = w R (w about +y for motion along +x on a floor below) */
   *spin_ratio = s.w[1] * 0.5 * D / s.v[0];

@@ -80,8 +80,7 @@ static void bed_from_settled(vfb_dem *s) {
   vfb_dem_law law = table_s2();
   assert_int_equal(vfb_dem_init(s, NP, LX, LY, LZ, false, &law, DT, 0.1 * D), 0);
   double v0[3] = {0, 0, 0};
-  for (int i = 0; i < NP; i++)
-    vfb_dem_add(s, settled + 3 * i, v0, D);
+  for (int i = 0; i < NP; i++) vfb_dem_add(s, settled + 3 * i, v0, D);
   s->g = VFB_G0_EARTH;
 }
 
@@ -109,8 +108,8 @@ static double run_coupled(vfb_dem *s, vfb_dem_cfd *c, double U, double t, double
       if (getenv("VFB_TEST_VERBOSE") && k % (50 * cfd_every) == 0) {
         double pz = 0;
         for (int i = 0; i < s->n; i++) pz += s->m[i] * s->v[3 * i + 2];
-        printf("#   t %.4f dp %.4g Pa, floor %.4g N, walls %.4g N, p_z %.4g\n", s->time, c->dp_plate,
-               s->wall_force[0][2], s->wall_force[1][2] + s->wall_force[2][2], pz);
+        printf("#   t %.4f dp %.4g Pa, floor %.4g N, walls %.4g N, p_z %.4g\n", s->time,
+               c->dp_plate, s->wall_force[0][2], s->wall_force[1][2] + s->wall_force[2][2], pz);
       }
       if (k >= from) {
         sum += c->dp_plate;
@@ -138,8 +137,7 @@ static void packing(const vfb_dem_cfd *c, double *eps_bulk, double *height) {
   double sum = 0;
   int n = 0;
   for (int j = 1; j < 10; j++) /* rows 0.5 .. 5 mm: the bed is ~6 mm */
-    for (int i = 0; i < nx; i++, n++)
-      sum += c->eps_s[j * nx + i];
+    for (int i = 0; i < nx; i++, n++) sum += c->eps_s[j * nx + i];
   *eps_bulk = sum / n;
   *height = NP * M_PI / 6 * D * D * D / (*eps_bulk * LX * LY);
 }
@@ -209,7 +207,8 @@ static void test_fluidized_weight(void **state) {
 }
 
 int main(void) {
-  omp_set_num_threads(1); /* 1000 beads: threads do not pay (and a loaded CI machine makes them cost) */
+  omp_set_num_threads(
+      1); /* 1000 beads: threads do not pay (and a loaded CI machine makes them cost) */
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_packed_bed_ergun),
       cmocka_unit_test(test_fluidized_weight),

@@ -40,7 +40,8 @@ static double p_srivastava(double e) {
   if (e <= eminf) return 0.0;
   double x = emax - delta;
   if (e <= x) return pc_ss_raw(e);
-  double slope = 0.05 * (2 * (x - eminf) / pow(emax - x, 5) + 5 * pow(x - eminf, 2) / pow(emax - x, 6));
+  double slope =
+      0.05 * (2 * (x - eminf) / pow(emax - x, 5) + 5 * pow(x - eminf, 2) / pow(emax - x, 6));
   return pc_ss_raw(x) + slope * (e - x);
 }
 
@@ -71,7 +72,8 @@ static void test_fig6g_table(void **state) {
     for (int k = 0; k < 3; k++) {
       double err = want[k] == 0 ? fabs(got[k]) : fabs(got[k] / want[k] - 1.0);
       if (err > worst) worst = err;
-      if (err > 1e-9) fail_msg("eps_s = %g column %d: %.15g, expected %.15g", e, k + 2, got[k], want[k]);
+      if (err > 1e-9)
+        fail_msg("eps_s = %g column %d: %.15g, expected %.15g", e, k + 2, got[k], want[k]);
     }
     if (rows == 0) assert_abs(e, 0.45, 1e-12);
     rows++;

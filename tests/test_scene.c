@@ -41,7 +41,8 @@ static void expect_error(const char *file, int line, const char *what) {
   else
     snprintf(head, sizeof head, "%s/%s: ", dir, file);
   const char *msg = vfb_last_error();
-  if (strncmp(msg, head, strlen(head)) != 0) fail_msg("message '%s' does not start with '%s'", msg, head);
+  if (strncmp(msg, head, strlen(head)) != 0)
+    fail_msg("message '%s' does not start with '%s'", msg, head);
   if (!strstr(msg, what)) fail_msg("message '%s' does not say '%s'", msg, what);
   if (!strstr(msg, "allowed")) fail_msg("message '%s' does not say what is allowed", msg);
   if (strchr(msg, '\n')) fail_msg("message '%s' is more than one line", msg);
@@ -73,8 +74,8 @@ static void test_good_scene_with_include(void **state) {
                             "[friction]\nmodel = schaeffer\n");
   vfb_scene *sc = NULL;
   assert_int_equal(load("child.scene", &sc), VFB_SUCCESS);
-  assert_rel(vfb_scene_num(sc, "material.d_p"), 300e-6, 0);  /* from the base */
-  assert_rel(vfb_scene_num(sc, "material.rho_p"), 2400, 0);  /* overridden by the child */
+  assert_rel(vfb_scene_num(sc, "material.d_p"), 300e-6, 0); /* from the base */
+  assert_rel(vfb_scene_num(sc, "material.rho_p"), 2400, 0); /* overridden by the child */
   assert_true(vfb_scene_is(sc, "friction.model", "schaeffer"));
   char o[600], want[600];
   snprintf(want, sizeof want, "%s/base.scene:3", dir);
@@ -233,10 +234,15 @@ static int teardown(void **state) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_defaults_and_getters), cmocka_unit_test(test_good_scene_with_include),
-      cmocka_unit_test(test_long_lines), cmocka_unit_test(test_unknown_section_and_key), cmocka_unit_test(test_malformed_numbers),
-      cmocka_unit_test(test_out_of_range), cmocka_unit_test(test_duplicates_and_includes),
-      cmocka_unit_test(test_missing_file), cmocka_unit_test(test_set_overrides),
+      cmocka_unit_test(test_defaults_and_getters),
+      cmocka_unit_test(test_good_scene_with_include),
+      cmocka_unit_test(test_long_lines),
+      cmocka_unit_test(test_unknown_section_and_key),
+      cmocka_unit_test(test_malformed_numbers),
+      cmocka_unit_test(test_out_of_range),
+      cmocka_unit_test(test_duplicates_and_includes),
+      cmocka_unit_test(test_missing_file),
+      cmocka_unit_test(test_set_overrides),
   };
   return cmocka_run_group_tests_name("scene", tests, setup, teardown);
 }

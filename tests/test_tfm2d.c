@@ -21,7 +21,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-
 static void all_finite(const vfb_tfm2d *S) {
   size_t n = vfb_grid2d_size(&S->g, VFB_FIELD_CELL);
   for (size_t k = 0; k < n; k++) {
@@ -102,13 +101,15 @@ static void test_multigrid_w_cycle_and_threads(void **state) {
       assert_int_equal(vfb_mg_solve(mg, f, x[cyc][th], 1e-10, 0, 100, &rep), VFB_SUCCESS);
       its[cyc][th] = rep.iterations;
       double rel = true_residual(mg, f, x[cyc][th], n);
-      if (!(rel <= 1e-8)) fail_msg("cycle %d, %d thread(s): true residual %g of |f|", cyc + 1, th + 1, rel);
+      if (!(rel <= 1e-8))
+        fail_msg("cycle %d, %d thread(s): true residual %g of |f|", cyc + 1, th + 1, rel);
     }
     if (memcmp(x[cyc][0], x[cyc][1], sizeof(double) * (size_t)n))
       fail_msg("cycle %d: 1 and 2 threads differ", cyc + 1);
     assert_int_equal(its[cyc][0], its[cyc][1]);
   }
-  print_message("multigrid 96 x 80: V %d, W %d iterations (1 and 2 threads identical)\n", its[0][0], its[1][0]);
+  print_message("multigrid 96 x 80: V %d, W %d iterations (1 and 2 threads identical)\n", its[0][0],
+                its[1][0]);
   omp_set_num_threads(threads0);
   if (!(its[1][0] < its[0][0])) fail_msg("W-cycle %d iterations, V-cycle %d", its[1][0], its[0][0]);
   for (int cyc = 0; cyc < 2; cyc++)
@@ -130,8 +131,9 @@ static void settled_bed(const char *model) {
     assert_int_equal(vfb_tfm2d_step(S, 0.6), VFB_SUCCESS);
     umax = fmax(umax, vfb_tfm2d_max_us(S));
   }
-  print_message("settled %-10s max |u_s| %.2e m/s, plate stress / W %.5f, max eps_s %.5f\n", model, umax,
-                vfb_tfm2d_plate_stress(S) / vfb_tfm2d_weight(S), vfb_tfm2d_max_eps(S, NULL, NULL));
+  print_message("settled %-10s max |u_s| %.2e m/s, plate stress / W %.5f, max eps_s %.5f\n", model,
+                umax, vfb_tfm2d_plate_stress(S) / vfb_tfm2d_weight(S),
+                vfb_tfm2d_max_eps(S, NULL, NULL));
   assert_true(umax < 1e-3);
   /* the plate carries the weight, buoyancy included (1 %) */
   assert_rel(vfb_tfm2d_plate_stress(S), vfb_tfm2d_weight(S), 0.01);
@@ -186,7 +188,9 @@ static void test_gas_volume_balance(void **state) {
     double ratio = imb / (S->P.mg_rtol * S->gas_rhs_norm);
     if (ratio > worst) worst = ratio;
   }
-  print_message("gas volume balance: max ||h div J|| / (mg_rtol ||h div J0||) = %.3f over 200 steps\n", worst);
+  print_message(
+      "gas volume balance: max ||h div J|| / (mg_rtol ||h div J0||) = %.3f over 200 steps\n",
+      worst);
   /* the CG stops on its recursive residual; the flux rebuilt from the
      velocities may differ from it by round-off (measured worst 0.999) */
   assert_true(worst <= 1.01);
@@ -204,13 +208,15 @@ static void test_mirror_symmetry(void **state) {
      solves at 1e-3): this test of the indexing runs every
      solve at 1e-9 */
   vfb_tfm2d *S = make("domain.width=0.064;flow.u_over_umf=2;tfm2d.init_noise=0;"
-                      "tfm2d.mg_rtol_inner=1e-9;tfm2d.mg_rtol=1e-9;tfm2d.newton_linear_rtol=1e-9", &P);
+                      "tfm2d.mg_rtol_inner=1e-9;tfm2d.mg_rtol=1e-9;tfm2d.newton_linear_rtol=1e-9",
+                      &P);
   int nx = P.nx;
   /* a void off the axis, mirrored: two bubbles at x = W/2 -+ 12 mm */
   for (int j = 0; j < P.nz; j++)
     for (int i = 0; i < nx; i++) {
       double x = (i + 0.5) * P.h, z = (j + 0.5) * P.h;
-      double d1 = hypot(x - (0.5 * P.width - 0.012), z - 0.03), d2 = hypot(x - (0.5 * P.width + 0.012), z - 0.03);
+      double d1 = hypot(x - (0.5 * P.width - 0.012), z - 0.03),
+             d2 = hypot(x - (0.5 * P.width + 0.012), z - 0.03);
       if (d1 < 0.008 || d2 < 0.008) S->eps[vfb_grid2d_at(&S->g, i, j)] = 0.1;
     }
   double v0 = vfb_tfm2d_solids_volume(S);
@@ -218,7 +224,8 @@ static void test_mirror_symmetry(void **state) {
   double worst = 0, moved = 0;
   for (int j = 0; j < P.nz; j++)
     for (int i = 0; i < nx; i++) {
-      double a = S->eps[vfb_grid2d_at(&S->g, i, j)], b = S->eps[vfb_grid2d_at(&S->g, nx - 1 - i, j)];
+      double a = S->eps[vfb_grid2d_at(&S->g, i, j)],
+             b = S->eps[vfb_grid2d_at(&S->g, nx - 1 - i, j)];
       worst = fmax(worst, fabs(a - b));
       moved = fmax(moved, fabs(S->us[vfb_grid2d_at(&S->g, i, j)]));
     }
@@ -278,8 +285,10 @@ static void run_extreme(const char *extra, double t_end) {
   }
   all_finite(S);
   /* a bed that starts above its own cap must stop at once, never run on */
-  if (above) assert_int_equal(st, VFB_ESOLVER);
-  else assert_true(vfb_tfm2d_max_eps(S, NULL, NULL) <= S->P.eps_s_cap);
+  if (above)
+    assert_int_equal(st, VFB_ESOLVER);
+  else
+    assert_true(vfb_tfm2d_max_eps(S, NULL, NULL) <= S->P.eps_s_cap);
   assert_rel(vfb_tfm2d_solids_volume(S), v0, 1e-10);
   vfb_tfm2d_free(S);
 }
@@ -289,7 +298,9 @@ static void test_extreme_packed_each_model(void **state) {
   const char *models[] = {"schaeffer", "srivastava", "proposed"};
   for (int k = 0; k < 3; k++) {
     char extra[256];
-    snprintf(extra, sizeof extra, "bed.eps_s_init=0.625;bed.height=0.09;friction.model=%s;flow.u_over_umf=1;tfm2d.init_noise=0",
+    snprintf(extra, sizeof extra,
+             "bed.eps_s_init=0.625;bed.height=0.09;friction.model=%s;flow.u_over_umf=1;tfm2d.init_"
+             "noise=0",
              models[k]);
     run_extreme(extra, 0.1);
   }
@@ -298,7 +309,9 @@ static void test_extreme_packed_each_model(void **state) {
 static void test_extreme_gamma3_dt_max(void **state) {
   (void)state;
   /* Gamma = 3 at 5 Hz: A = 3 g / (2 pi f)^2 = 0.0298 m; dt starts at dt_max */
-  run_extreme("vibration.amplitude=0.0298;vibration.frequency=5;flow.u_over_umf=1.37;tfm2d.dt_init=4e-4", 0.2);
+  run_extreme(
+      "vibration.amplitude=0.0298;vibration.frequency=5;flow.u_over_umf=1.37;tfm2d.dt_init=4e-4",
+      0.2);
 }
 
 /* ---------------------------------------------------------------- one bubble */
@@ -325,7 +338,8 @@ static void test_single_bubble_davidson_harrison(void **state) {
   (void)state;
   vfb_tfm2d_params P;
   vfb_tfm2d *S = make("domain.width=0.064;domain.height=0.12;bed.height=0.1;grid.dx=0.002;"
-                      "bed.eps_s_init=0.6;flow.u_over_umf=1;tfm2d.init_noise=0", &P);
+                      "bed.eps_s_init=0.6;flow.u_over_umf=1;tfm2d.init_noise=0",
+                      &P);
   double D = 0.02, xc = 0.5 * P.width, zc = 0.025;
   /* settle the bed at U_mf first (it packs to the proposed model's packing) */
   if (vfb_tfm2d_advance(S, 0.1)) fail_msg("settle: %s", vfb_last_error());
@@ -359,7 +373,8 @@ static void test_single_bubble_davidson_harrison(void **state) {
   if (vfb_tfm2d_advance(S, t1)) fail_msg("rise: %s", vfb_last_error());
   double z1 = bubble_z(S, eps_ref, H - 0.01);
   double u_b = (z1 - z0) / (t1 - t0), u_dh = 0.5 * sqrt(VFB_G0_EARTH * D);
-  print_message("single bubble: z %.4f -> %.4f m, u_b = %.4f m/s, Davidson-Harrison 2D %.4f m/s (ratio %.3f)\n",
+  print_message("single bubble: z %.4f -> %.4f m, u_b = %.4f m/s, Davidson-Harrison 2D %.4f m/s "
+                "(ratio %.3f)\n",
                 z0, z1, u_b, u_dh, u_b / u_dh);
   assert_true(isfinite(u_b));
   assert_rel(u_b, u_dh, 0.30);

@@ -19,7 +19,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-
 /* A homogeneous state for the Theta equation alone: eps_s uniform in every
  * cell, no fluxes, no drag (no gas), solids velocity u(z) = rate (z - L/2). */
 static void homogeneous(vfb_tfm2d *S, double eps, double theta, double rate) {
@@ -37,7 +36,9 @@ static void homogeneous(vfb_tfm2d *S, double eps, double theta, double rate) {
       S->us[vfb_grid2d_at(&S->g, i, j)] = rate * ((j + 0.5) * S->P.h - 0.5 * S->P.height);
 }
 
-static double theta_at(const vfb_tfm2d *S, int i, int j) { return S->theta[vfb_grid2d_at(&S->g, i, j)]; }
+static double theta_at(const vfb_tfm2d *S, int i, int j) {
+  return S->theta[vfb_grid2d_at(&S->g, i, j)];
+}
 
 /* Haff's law: (3/2) eps rho dTheta/dt = -gamma = -K Theta^(3/2), so
  * Theta(t) = Theta0 / (1 + c sqrt(Theta0) t / 2)^2 with
@@ -56,10 +57,12 @@ static void test_haff_cooling(void **state) {
     assert_int_equal(vfb_tfm2d_theta_solve(S, dt), VFB_SUCCESS);
     double exact = th0 / pow(1.0 + 0.5 * c * sqrt(th0) * k * dt, 2);
     for (int j = 0; j < S->P.nz; j += 7)
-      for (int i = 0; i < S->P.nx; i += 3) worst = fmax(worst, fabs(theta_at(S, i, j) / exact - 1.0));
+      for (int i = 0; i < S->P.nx; i += 3)
+        worst = fmax(worst, fabs(theta_at(S, i, j) / exact - 1.0));
   }
-  print_message("Haff: Theta0 %.1e -> %.3e m^2/s^2 in %.3e s (%d steps), worst relative error %.2e\n", th0,
-                theta_at(S, 2, 10), t_end, n, worst);
+  print_message(
+      "Haff: Theta0 %.1e -> %.3e m^2/s^2 in %.3e s (%d steps), worst relative error %.2e\n", th0,
+      theta_at(S, 2, 10), t_end, n, worst);
   assert_true(worst < 0.02);
   vfb_tfm2d_free(S);
 }
@@ -88,12 +91,14 @@ static void test_simple_shear_reaches_algebraic(void **state) {
   }
   double th = theta_at(S, 3, S->P.nz / 2);
   double sds = 0.5 * rate * rate; /* D:D for simple shear, tr D = 0 */
-  double m1 = vfb_lun_shear_viscosity(&S->P.kin, eps, 1.0, 0.0), g1 = vfb_lun_dissipation(&S->P.kin, eps, 1.0);
+  double m1 = vfb_lun_shear_viscosity(&S->P.kin, eps, 1.0, 0.0),
+         g1 = vfb_lun_dissipation(&S->P.kin, eps, 1.0);
   double th_balance = 2.0 * m1 * sds / g1;
   double th_alg = vfb_theta_algebraic(&S->P.kin, eps, 0.0, sds);
-  print_message("simple shear %.0f 1/s, eps_s %.2f: PDE %.5e after %d steps, Lun balance %.5e (%.2e), "
-                "algebraic %.5e (%.2e)\n",
-                rate, eps, th, it, th_balance, th / th_balance - 1, th_alg, th / th_alg - 1);
+  print_message(
+      "simple shear %.0f 1/s, eps_s %.2f: PDE %.5e after %d steps, Lun balance %.5e (%.2e), "
+      "algebraic %.5e (%.2e)\n",
+      rate, eps, th, it, th_balance, th / th_balance - 1, th_alg, th / th_alg - 1);
   assert_rel(th, th_balance, 0.01);
   assert_true(th_alg > 0);
   vfb_tfm2d_free(S);
@@ -108,7 +113,8 @@ static void test_theta_extremes(void **state) {
   homogeneous(S, 0.6, 1e-4, 1e4);
   for (int k = 0; k < 50; k++) assert_int_equal(vfb_tfm2d_theta_solve(S, 1e-4), VFB_SUCCESS);
   size_t nc = vfb_grid2d_size(&S->g, VFB_FIELD_CELL);
-  for (size_t k = 0; k < nc; k++) assert_true(isfinite(S->theta[k]) && S->theta[k] >= 0 && S->theta[k] <= S->P.theta_max);
+  for (size_t k = 0; k < nc; k++)
+    assert_true(isfinite(S->theta[k]) && S->theta[k] >= 0 && S->theta[k] <= S->P.theta_max);
   assert_true(theta_at(S, 1, S->P.nz / 2) == S->P.theta_max);
   homogeneous(S, 0.3, 0.0, 50.0);
   assert_int_equal(vfb_tfm2d_theta_solve(S, 1e-4), VFB_SUCCESS);
@@ -150,8 +156,8 @@ static void test_settled_bed_pde(void **state) {
       assert_true(isfinite(S->theta[k]) && S->theta[k] >= 0);
       thmax = fmax(thmax, S->theta[k]);
     }
-    print_message("settled (pde) %-10s max |u_s| %.2e m/s, plate stress / W %.5f, max Theta %.2e\n", models[m],
-                  umax, vfb_tfm2d_plate_stress(S) / vfb_tfm2d_weight(S), thmax);
+    print_message("settled (pde) %-10s max |u_s| %.2e m/s, plate stress / W %.5f, max Theta %.2e\n",
+                  models[m], umax, vfb_tfm2d_plate_stress(S) / vfb_tfm2d_weight(S), thmax);
     assert_true(umax < 1e-3);
     assert_rel(vfb_tfm2d_plate_stress(S), vfb_tfm2d_weight(S), 0.01);
     assert_rel(vfb_tfm2d_solids_volume(S), v0, 1e-10);
@@ -189,14 +195,16 @@ static void test_extremes_pde(void **state) {
   for (int k = 0; k < 3; k++) {
     char extra[256];
     snprintf(extra, sizeof extra,
-             "kinetic.theta=pde;bed.eps_s_init=0.625;bed.height=0.09;friction.model=%s;flow.u_over_umf=1;"
+             "kinetic.theta=pde;bed.eps_s_init=0.625;bed.height=0.09;friction.model=%s;flow.u_over_"
+             "umf=1;"
              "tfm2d.init_noise=0",
              models[k]);
     run_extreme(extra, 0.1);
   }
-  run_extreme("kinetic.theta=pde;vibration.amplitude=0.0298;vibration.frequency=5;flow.u_over_umf=1.37;"
-              "tfm2d.dt_init=4e-4",
-              0.2);
+  run_extreme(
+      "kinetic.theta=pde;vibration.amplitude=0.0298;vibration.frequency=5;flow.u_over_umf=1.37;"
+      "tfm2d.dt_init=4e-4",
+      0.2);
 }
 
 /* Bit for bit: a checkpoint written mid-run and read into a fresh solver
@@ -204,7 +212,8 @@ static void test_extremes_pde(void **state) {
  * algebraic Theta does not see kinetic.theta_init. */
 static void test_restart_and_algebraic_untouched(void **state) {
   (void)state;
-  const char *sets = "kinetic.theta=pde;flow.u_over_umf=1.37;vibration.frequency=5;vibration.amplitude=4.5e-3";
+  const char *sets =
+      "kinetic.theta=pde;flow.u_over_umf=1.37;vibration.frequency=5;vibration.amplitude=4.5e-3";
   vfb_tfm2d *A = make(sets, NULL);
   assert_int_equal(vfb_tfm2d_advance(A, 0.05), VFB_SUCCESS);
   const char *ck = "test_tfm2d_theta.ckpt";
@@ -232,12 +241,9 @@ static void test_restart_and_algebraic_untouched(void **state) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_haff_cooling),
-      cmocka_unit_test(test_simple_shear_reaches_algebraic),
-      cmocka_unit_test(test_theta_extremes),
-      cmocka_unit_test(test_settled_bed_pde),
-      cmocka_unit_test(test_extremes_pde),
-      cmocka_unit_test(test_restart_and_algebraic_untouched),
+      cmocka_unit_test(test_haff_cooling),   cmocka_unit_test(test_simple_shear_reaches_algebraic),
+      cmocka_unit_test(test_theta_extremes), cmocka_unit_test(test_settled_bed_pde),
+      cmocka_unit_test(test_extremes_pde),   cmocka_unit_test(test_restart_and_algebraic_untouched),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -17,7 +17,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-
 /* Janssen with coefficient 1 (sigma_n = p_s), the walls fully mobilized:
  * dp/dz = -w - (2 tan phi_w / D) p, p(H) = 0, so the plate carries
  * W (L/H)(1 - exp(-H/L)), L = D / (2 tan phi_w): the least it can carry. */
@@ -28,9 +27,10 @@ static void test_bed_at_rest_walls_share(void **state) {
   double W = vfb_tfm2d_weight(S), plate = vfb_tfm2d_plate_stress(S), wall = vfb_tfm2d_wall_force(S);
   double H = vfb_tfm2d_bed_height(S), L = S->P.depth / (2.0 * S->P.tan_phi_w);
   double janssen = L / H * (1.0 - exp(-H / L));
-  print_message("bed at rest, D = 2 mm: plate %.4f W, walls %.4f W, sum %.4f W; Janssen (fully mobilized) "
-                "plate >= %.4f W; max |u_s| %.2e m/s\n",
-                plate / W, wall / W, (plate + wall) / W, janssen, vfb_tfm2d_max_us(S));
+  print_message(
+      "bed at rest, D = 2 mm: plate %.4f W, walls %.4f W, sum %.4f W; Janssen (fully mobilized) "
+      "plate >= %.4f W; max |u_s| %.2e m/s\n",
+      plate / W, wall / W, (plate + wall) / W, janssen, vfb_tfm2d_max_us(S));
   /* the walls carry a real share, and plate + walls = weight (1 %) */
   assert_true(wall > 0.1 * W);
   assert_rel(plate + wall, W, 0.01);
@@ -83,8 +83,9 @@ static void test_sliding_bed_coulomb_deceleration(void **state) {
   if (vfb_tfm2d_advance(S, t1)) fail_msg("%s", vfb_last_error());
   double p1 = solids_x_momentum(S, &mass, &pint, &umin);
   double measured = (p0 - p1) / mass / (S->t - t0);
-  print_message("sliding bed: deceleration %.4f m/s^2, Coulomb %.4f m/s^2 (ratio %.4f); stop time %.3f s\n",
-                measured, decel, measured / decel, u0 / decel);
+  print_message(
+      "sliding bed: deceleration %.4f m/s^2, Coulomb %.4f m/s^2 (ratio %.4f); stop time %.3f s\n",
+      measured, decel, measured / decel, u0 / decel);
   assert_rel(measured, decel, 0.03);
   double t_stop = t0 + 1.5 * u0 / decel, worst_neg = 0, prev = p1;
   while (S->t < t_stop - 1e-12) {
@@ -95,8 +96,8 @@ static void test_sliding_bed_coulomb_deceleration(void **state) {
     worst_neg = fmin(worst_neg, umin);
   }
   double pend = solids_x_momentum(S, &mass, &pint, &umin);
-  print_message("after 1.5 stop times: mean u_s %.2e m/s, most negative u_s on the way %.2e m/s\n", pend / mass,
-                worst_neg);
+  print_message("after 1.5 stop times: mean u_s %.2e m/s, most negative u_s on the way %.2e m/s\n",
+                pend / mass, worst_neg);
   assert_true(pend / mass >= 0 && pend / mass < 0.2 * u0);
   assert_true(worst_neg > -0.01 * u0);
   vfb_tfm2d_free(S);

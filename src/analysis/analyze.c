@@ -75,8 +75,7 @@ void vfb_bubble_summarize(const vfb_frame_stats *st, int n, int segment, vfb_bub
   }
 #define SEG(field, expr)                                                                           \
   do {                                                                                             \
-    for (int k = 0; k < n; k++)                                                                    \
-      x[k] = (expr);                                                                               \
+    for (int k = 0; k < n; k++) x[k] = (expr);                                                     \
     sum->field = seg_stat(x, n, nseg);                                                             \
   } while (0)
   SEG(d_b, st[k].d_b);
@@ -536,13 +535,11 @@ int vfb_analyze(vfb_frame_source *src, const vfb_bubble_opts *o, const vfb_analy
 
 cleanup:
   if (lists)
-    for (int k = 0; k < n; k++)
-      vfb_bubble_list_free(&lists[k]);
+    for (int k = 0; k < n; k++) vfb_bubble_list_free(&lists[k]);
   free(lists);
   free(fs);
   if (ring)
-    for (int q = 0; q < nring; q++)
-      free(ring[q]);
+    for (int q = 0; q < nring; q++) free(ring[q]);
   free(ring);
   free(fig_label);
   free(fig_surface);

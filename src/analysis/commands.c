@@ -108,11 +108,9 @@ typedef struct {
 } run_scene;
 
 static char *trim(char *s) {
-  while (isspace((unsigned char)*s))
-    s++;
+  while (isspace((unsigned char)*s)) s++;
   char *e = s + strlen(s);
-  while (e > s && isspace((unsigned char)e[-1]))
-    *--e = 0;
+  while (e > s && isspace((unsigned char)e[-1])) *--e = 0;
   return s;
 }
 
@@ -303,8 +301,7 @@ static int cmd_analyze(int argc, char **argv) {
     st = vfb_source_open_png(frames, fps, px, bubble_light, &src);
     if (!out_dir) {
       size_t l = strlen(frames);
-      while (l > 1 && frames[l - 1] == '/')
-        l--;
+      while (l > 1 && frames[l - 1] == '/') l--;
       snprintf(out_buf, sizeof out_buf, "%.*s-analysis", (int)l, frames);
       out_dir = out_buf;
     }
@@ -352,8 +349,7 @@ static int cmd_analyze(int argc, char **argv) {
       vfb_source_close(src);
       return st == VFB_EINVAL ? EXIT_USAGE : 1;
     }
-    for (int k = 1; k < m; k++)
-      dt[k - 1] = t[k] - t[k - 1];
+    for (int k = 1; k < m; k++) dt[k - 1] = t[k] - t[k - 1];
     gsl_sort(dt, 1, (size_t)(m - 1));
     double med = gsl_stats_median_from_sorted_data(dt, 1, (size_t)(m - 1));
     if (med > 0) fps = 1.0 / med;

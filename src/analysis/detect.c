@@ -236,10 +236,8 @@ int vfb_bubbles_detect(const vfb_frame *f, const vfb_bubble_opts *o, vfb_bubble_
     int k = w->label[c];
     double i = c % nx + 0.5;
     if (wrap) {
-      while (i - centre[k] > 0.5 * nx)
-        i -= nx;
-      while (i - centre[k] < -0.5 * nx)
-        i += nx;
+      while (i - centre[k] > 0.5 * nx) i -= nx;
+      while (i - centre[k] < -0.5 * nx) i += nx;
     }
     acc[k].sum_x += i;
   }

@@ -21,8 +21,7 @@ void vfb_bubbles_diameter(const vfb_bubble_list *l, double *d_mean, double *d_sd
   if (l->n < 1) return;
   double *d = malloc((size_t)l->n * sizeof *d);
   if (!d) return;
-  for (int k = 0; k < l->n; k++)
-    d[k] = l->b[k].d_eq;
+  for (int k = 0; k < l->n; k++) d[k] = l->b[k].d_eq;
   *d_mean = gsl_stats_mean(d, 1, (size_t)l->n);
   if (l->n >= 2) *d_sd = gsl_stats_sd_m(d, 1, (size_t)l->n, *d_mean);
   free(d);
@@ -109,8 +108,7 @@ int vfb_bubbles_track(vfb_bubble_list *prev, vfb_bubble_list *next, double dt, d
     bwd[k] = nearest(&next->b[k], prev, width, periodic_x, max_jump);
     if (bwd[k] >= 0) claims_prev[bwd[k]]++;
   }
-  for (int k = 0; k < next->n; k++)
-    next->b[k].track = -1;
+  for (int k = 0; k < next->n; k++) next->b[k].track = -1;
   for (int i = 0; i < prev->n; i++) {
     int k = fwd[i];
     prev->b[i].u_rise = NAN;

@@ -62,8 +62,7 @@ int vfb_source_skip_before(vfb_frame_source *s, double t0) {
 
 void vfb_source_close(vfb_frame_source *s) {
   if (!s) return;
-  for (int k = 0; k < s->n; k++)
-    free(s->paths[k]);
+  for (int k = 0; k < s->n; k++) free(s->paths[k]);
   free(s->paths);
   free(s->times);
   free(s);
@@ -119,8 +118,7 @@ static int list_dir(const char *dir, const char *ext, char ***names, int *n) {
 }
 
 static void free_names(char **names, int n) {
-  for (int k = 0; k < n; k++)
-    free(names[k]);
+  for (int k = 0; k < n; k++) free(names[k]);
   free(names);
 }
 
@@ -138,8 +136,7 @@ int vfb_source_open_run(const char *run_dir, vfb_frame_source **out) {
     while (st == VFB_SUCCESS && fgets(line, sizeof line, idx)) {
       lineno++;
       char *p = line;
-      while (*p == ' ' || *p == '\t')
-        p++;
+      while (*p == ' ' || *p == '\t') p++;
       if (*p == '#' || *p == '\n' || *p == 0) continue;
       char name[512];
       double t;
@@ -237,8 +234,7 @@ static int read_vtk(vfb_frame_source *s, int k, vfb_frame *f) {
     VFB_ERROR(VFB_ENOMEM, "out of memory");
   }
   f->gas = g;
-  for (size_t c = 0; c < n; c++)
-    g[c] = 1.0 - fld.data[ie][c];
+  for (size_t c = 0; c < n; c++) g[c] = 1.0 - fld.data[ie][c];
   f->nx = fld.nx;
   f->nz = fld.nz;
   f->dx = fld.dx;
@@ -313,8 +309,7 @@ static int read_png(vfb_frame_source *s, int k, vfb_frame *f) {
   pixels = malloc(rowbytes * h);
   rows = malloc(h * sizeof(png_bytep));
   if (!pixels || !rows) png_error(png, "out of memory");
-  for (png_uint_32 r = 0; r < h; r++)
-    rows[r] = pixels + r * rowbytes;
+  for (png_uint_32 r = 0; r < h; r++) rows[r] = pixels + r * rowbytes;
   png_read_image(png, rows);
   png_read_end(png, NULL);
   png_destroy_read_struct(&png, &info, NULL);

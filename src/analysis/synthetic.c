@@ -97,8 +97,7 @@ static int synthetic_centres(const vfb_synthetic_bed *s, double t, centre *c, in
     }
   }
   gsl_rng_free(rng);
-  for (int k = 0; k < n; k++)
-    c[k].z += s->u_rise * (t - p * T);
+  for (int k = 0; k < n; k++) c[k].z += s->u_rise * (t - p * T);
   return n;
 }
 

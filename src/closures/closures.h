@@ -91,20 +91,19 @@ typedef struct {
 double vfb_lun_pressure(const vfb_kinetic_params *p, double eps_s, double theta);
 double vfb_lun_dpressure_deps(const vfb_kinetic_params *p, double eps_s, double theta);
 /* both at once (the same numbers): returns p_kin, *dp_deps its slope */
-double vfb_lun_pressure_slope(const vfb_kinetic_params *p, double eps_s, double theta, double *dp_deps);
+double vfb_lun_pressure_slope(const vfb_kinetic_params *p, double eps_s, double theta,
+                              double *dp_deps);
 /* Shear viscosity mu_kin [Pa s]; beta: drag coefficient (0 for none). */
 double vfb_lun_shear_viscosity(const vfb_kinetic_params *p, double eps_s, double theta,
                                double beta);
 /* Bulk viscosity eta mu_b = (4/3)(1+e) rho_s d_p eps_s^2 g0 sqrt(Theta/pi) [Pa s]. */
 double vfb_lun_bulk_viscosity(const vfb_kinetic_params *p, double eps_s, double theta);
 /* Granular conductivity k_s [kg/(m s)]. */
-double vfb_lun_conductivity(const vfb_kinetic_params *p, double eps_s, double theta,
-                            double beta);
+double vfb_lun_conductivity(const vfb_kinetic_params *p, double eps_s, double theta, double beta);
 /* Collisional dissipation gamma [W/m^3]. */
 double vfb_lun_dissipation(const vfb_kinetic_params *p, double eps_s, double theta);
 /* Local-equilibrium (algebraic) Theta [m^2/s^2] from tr D and tr(D.D). */
-double vfb_theta_algebraic(const vfb_kinetic_params *p, double eps_s, double tr_d,
-                           double tr_d2);
+double vfb_theta_algebraic(const vfb_kinetic_params *p, double eps_s, double tr_d, double tr_d2);
 
 /* ------------------------------------------------------ frictional stress */
 typedef enum {
@@ -115,20 +114,20 @@ typedef enum {
 } vfb_friction_model;
 
 typedef struct {
-  double eps_s_max;    /* eps_s,max [-] (Table S3: 0.63) */
-  double eps_s_minf;   /* eps_s,minf [-] (0.5) */
-  double a_pc;         /* A_pc [Pa] (1e24) */
-  double n_pc;         /* n_pc [-] (10) */
-  double delta;        /* delta [-] (0.01) */
-  double fr;           /* S&S Fr [Pa] (0.05) */
-  double r, s;         /* S&S exponents [-] (2, 5) */
-  double n_compaction; /* n for div u_s < 0 [-] (1.03) */
-  double phi;          /* angle of internal friction [rad] */
-  double t1_sharpness; /* k of t1 = (2/pi) atan(k (eps_s - eps_s,minf)) [-] (1e4) */
-  double mu_max;       /* Schaeffer viscosity cap [Pa s] (100) */
-  double zeta_min;     /* floor of zeta = sqrt(S:S + Theta/d_p^2) [1/s] */
-  double d_p;          /* [m] */
-  double rho_p;        /* [kg/m^3] */
+  double eps_s_max;          /* eps_s,max [-] (Table S3: 0.63) */
+  double eps_s_minf;         /* eps_s,minf [-] (0.5) */
+  double a_pc;               /* A_pc [Pa] (1e24) */
+  double n_pc;               /* n_pc [-] (10) */
+  double delta;              /* delta [-] (0.01) */
+  double fr;                 /* S&S Fr [Pa] (0.05) */
+  double r, s;               /* S&S exponents [-] (2, 5) */
+  double n_compaction;       /* n for div u_s < 0 [-] (1.03) */
+  double phi;                /* angle of internal friction [rad] */
+  double t1_sharpness;       /* k of t1 = (2/pi) atan(k (eps_s - eps_s,minf)) [-] (1e4) */
+  double mu_max;             /* Schaeffer viscosity cap [Pa s] (100) */
+  double zeta_min;           /* floor of zeta = sqrt(S:S + Theta/d_p^2) [1/s] */
+  double d_p;                /* [m] */
+  double rho_p;              /* [kg/m^3] */
   bool schaeffer_onset_minf; /* Schaeffer starts at eps_s,minf (OpenFOAM), not eps_s,max */
 } vfb_friction_params;
 
@@ -141,19 +140,18 @@ typedef struct {
 
 /* The local strain state a frictional model sees. */
 typedef struct {
-  double sds;      /* S:S, deviatoric [1/s^2] */
-  double div_u_s;  /* tr D [1/s] */
-  double theta;    /* granular temperature [m^2/s^2] */
+  double sds;     /* S:S, deviatoric [1/s^2] */
+  double div_u_s; /* tr D [1/s] */
+  double theta;   /* granular temperature [m^2/s^2] */
 } vfb_strain;
 
 /* Packing pressures and their slopes d/deps_s (written to *dp if non-NULL). */
 double vfb_p_star_schaeffer(const vfb_friction_params *p, double eps_s, double *dp);
 double vfb_p_c_srivastava(const vfb_friction_params *p, double eps_s, double *dp);
-double vfb_p_c_proposed(const vfb_friction_params *p, double eps_s, double gamma_dot,
-                        double *dp);
+double vfb_p_c_proposed(const vfb_friction_params *p, double eps_s, double gamma_dot, double *dp);
 /* Eqs. S2-S4: p_f, mu_f from p_c and the strain state (S&S and proposed). */
-vfb_friction_out vfb_friction_critical_state(const vfb_friction_params *p, double p_c,
-                                             double dp_c, const vfb_strain *st);
+vfb_friction_out vfb_friction_critical_state(const vfb_friction_params *p, double p_c, double dp_c,
+                                             const vfb_strain *st);
 /* The same in two parts, for a solver that evaluates p_f at many packings
  * of one strain state (a Newton on eps_s): the strain part of Eqs. S2-S4
  * (zeta, n, X and p_f/p_c = X^(n-1), capped), then p_f, mu_f, dp_f/deps_s
@@ -180,8 +178,8 @@ vfb_friction_out vfb_friction_srivastava(const vfb_friction_params *p, double ep
 vfb_friction_out vfb_friction_proposed(const vfb_friction_params *p, double eps_s,
                                        const vfb_strain *st);
 /* Dispatcher. */
-vfb_friction_out vfb_friction(vfb_friction_model model, const vfb_friction_params *p,
-                              double eps_s, const vfb_strain *st);
+vfb_friction_out vfb_friction(vfb_friction_model model, const vfb_friction_params *p, double eps_s,
+                              const vfb_strain *st);
 const char *vfb_friction_name(vfb_friction_model model);
 /* eps_cap: the packing at which p_f of a bed at rest (no strain, Theta = 0)
  * reaches `factor` times `weight_per_area` [Pa]; NAN for the model none. */
@@ -205,8 +203,7 @@ double vfb_terminal_velocity(const vfb_umf_params *p);
 
 /* -------------------------------------------------- from a scene */
 struct vfb_scene;
-void vfb_drag_from_scene(const struct vfb_scene *sc, vfb_drag_model *model,
-                         vfb_drag_params *p);
+void vfb_drag_from_scene(const struct vfb_scene *sc, vfb_drag_model *model, vfb_drag_params *p);
 void vfb_kinetic_from_scene(const struct vfb_scene *sc, vfb_kinetic_params *p);
 void vfb_friction_from_scene(const struct vfb_scene *sc, vfb_friction_model *model,
                              vfb_friction_params *p);

@@ -27,7 +27,7 @@ void vfb_kinetic_from_scene(const vfb_scene *sc, vfb_kinetic_params *p) {
 void vfb_friction_from_scene(const vfb_scene *sc, vfb_friction_model *model,
                              vfb_friction_params *p) {
   const char *m = vfb_scene_str(sc, "friction.model");
-  *model = m[0] == 's' ? (m[1] == 'c' ? VFB_FRICTION_SCHAEFFER : VFB_FRICTION_SRIVASTAVA)
+  *model = m[0] == 's'   ? (m[1] == 'c' ? VFB_FRICTION_SCHAEFFER : VFB_FRICTION_SRIVASTAVA)
            : m[0] == 'p' ? VFB_FRICTION_PROPOSED
                          : VFB_FRICTION_NONE;
   p->eps_s_max = vfb_scene_num(sc, "friction.eps_s_max");

@@ -26,7 +26,9 @@ int vfb_flow_from_scene(const vfb_scene *sc, vfb_flow *flow) {
     snprintf(flow->u_mf_how, sizeof flow->u_mf_how, "measured");
   }
   const char *mode = vfb_scene_str(sc, "flow.mode");
-  flow->mode = mode[0] == 'r' ? VFB_FLOW_RAMP : mode[0] == 'p' ? VFB_FLOW_PULSED : VFB_FLOW_CONSTANT;
+  flow->mode = mode[0] == 'r'   ? VFB_FLOW_RAMP
+               : mode[0] == 'p' ? VFB_FLOW_PULSED
+                                : VFB_FLOW_CONSTANT;
   double k = vfb_scene_num(sc, "flow.u_over_umf");
   flow->u = k > 0 ? k * flow->u_mf : vfb_scene_num(sc, "flow.u");
   double ka = vfb_scene_num(sc, "flow.u_amp_over_umf");

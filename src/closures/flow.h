@@ -20,14 +20,14 @@ typedef enum { VFB_FLOW_CONSTANT, VFB_FLOW_RAMP, VFB_FLOW_PULSED } vfb_flow_mode
 
 typedef struct {
   vfb_flow_mode mode;
-  double u_mf;     /* [m/s] */
-  double eps_s_mf; /* packing at U_mf where measured (NAN otherwise) */
+  double u_mf;       /* [m/s] */
+  double eps_s_mf;   /* packing at U_mf where measured (NAN otherwise) */
   char u_mf_how[64]; /* "wen_yu", "ergun at eps_s = 0.55", "value", "measured" */
-  double u;        /* U, or U_avg when pulsed, or the ramp's end [m/s] */
-  double u_start;  /* ramp start [m/s] */
-  double u_amp;    /* pulsation amplitude [m/s] */
-  double f_flow;   /* pulsation frequency [Hz] */
-  double t_end;    /* ramp duration [s] */
+  double u;          /* U, or U_avg when pulsed, or the ramp's end [m/s] */
+  double u_start;    /* ramp start [m/s] */
+  double u_amp;      /* pulsation amplitude [m/s] */
+  double f_flow;     /* pulsation frequency [Hz] */
+  double t_end;      /* ramp duration [s] */
 } vfb_flow;
 
 typedef struct {

@@ -67,13 +67,15 @@ vfb_friction_out vfb_friction_critical_state_at(double p_c, double dp_c, const v
   if (!(p_c > 0) || !(c->x >= 0)) return o;
   o.p_f = p_c * c->ratio;
   o.dp_f_deps = dp_c * c->ratio;
-  o.mu_f = c->capped ? 0.0 : M_SQRT2 * o.p_f * c->sin_phi * (c->n - (c->n - 1.0) * c->x) / (2.0 * c->zeta);
+  o.mu_f = c->capped
+               ? 0.0
+               : M_SQRT2 * o.p_f * c->sin_phi * (c->n - (c->n - 1.0) * c->x) / (2.0 * c->zeta);
   if (o.mu_f < 0) o.mu_f = 0.0;
   return o;
 }
 
-vfb_friction_out vfb_friction_critical_state(const vfb_friction_params *p, double p_c,
-                                             double dp_c, const vfb_strain *st) {
+vfb_friction_out vfb_friction_critical_state(const vfb_friction_params *p, double p_c, double dp_c,
+                                             const vfb_strain *st) {
   if (!(p_c > 0)) {
     vfb_friction_out o = {0};
     o.p_c = p_c;
@@ -94,8 +96,8 @@ double vfb_critical_pressure(vfb_friction_model model, const vfb_friction_params
   }
 }
 
-vfb_friction_out vfb_friction(vfb_friction_model model, const vfb_friction_params *p,
-                              double eps_s, const vfb_strain *st) {
+vfb_friction_out vfb_friction(vfb_friction_model model, const vfb_friction_params *p, double eps_s,
+                              const vfb_strain *st) {
   switch (model) {
   case VFB_FRICTION_NONE: {
     vfb_friction_out o = {0};

@@ -22,8 +22,7 @@
 
 #include <math.h>
 
-double vfb_p_c_proposed(const vfb_friction_params *p, double eps_s, double gamma_dot,
-                        double *dp) {
+double vfb_p_c_proposed(const vfb_friction_params *p, double eps_s, double gamma_dot, double *dp) {
   if (!(eps_s >= p->eps_s_minf)) {
     if (dp) *dp = 0.0;
     return 0.0;

@@ -20,8 +20,9 @@
 static double pc_branch(const vfb_friction_params *p, double x, double *dp) {
   double a = x - p->eps_s_minf, b = p->eps_s_max - x;
   double pc = p->fr * pow(a, p->r) / pow(b, p->s);
-  if (dp) *dp = p->fr * (p->r * pow(a, p->r - 1.0) / pow(b, p->s) +
-                         p->s * pow(a, p->r) / pow(b, p->s + 1.0));
+  if (dp)
+    *dp = p->fr *
+          (p->r * pow(a, p->r - 1.0) / pow(b, p->s) + p->s * pow(a, p->r) / pow(b, p->s + 1.0));
   return pc;
 }
 

@@ -15,9 +15,7 @@
 
 #define LUN_ALPHA 1.6 /* MFiX constant_mod.f: (2+alpha)/3 = 1.2 */
 
-static int dead(double eps_s, double theta) {
-  return !(eps_s > VFB_EPS_S_TINY) || !(theta > 0);
-}
+static int dead(double eps_s, double theta) { return !(eps_s > VFB_EPS_S_TINY) || !(theta > 0); }
 
 /**
  * ## Granular pressure
@@ -58,7 +56,8 @@ double vfb_lun_dpressure_deps(const vfb_kinetic_params *p, double eps_s, double 
 
 /* p_kin and d p_kin / d eps_s together, with one g0 (the Newton of the
  * two-fluid solver evaluates both in every cell of every iteration). */
-double vfb_lun_pressure_slope(const vfb_kinetic_params *p, double eps_s, double theta, double *dp_deps) {
+double vfb_lun_pressure_slope(const vfb_kinetic_params *p, double eps_s, double theta,
+                              double *dp_deps) {
   *dp_deps = 0.0;
   if (dead(eps_s, theta)) return 0.0;
   double g0 = vfb_g0(p->rdf, eps_s);
@@ -75,8 +74,7 @@ double vfb_lun_pressure_slope(const vfb_kinetic_params *p, double eps_s, double 
 double vfb_lun_bulk_viscosity(const vfb_kinetic_params *p, double eps_s, double theta) {
   if (dead(eps_s, theta)) return 0.0;
   double g0 = vfb_g0(p->rdf, eps_s);
-  return (4.0 / 3.0) * (1.0 + p->e) * p->rho_s * p->d_p * eps_s * eps_s * g0 *
-         sqrt(theta / M_PI);
+  return (4.0 / 3.0) * (1.0 + p->e) * p->rho_s * p->d_p * eps_s * eps_s * g0 * sqrt(theta / M_PI);
 }
 
 /**
@@ -99,10 +97,9 @@ double vfb_lun_shear_viscosity(const vfb_kinetic_params *p, double eps_s, double
   double mu_star = a * mu_dil / (a + 2.0 * fmax(beta, 0.0) * mu_dil / (p->rho_s * eps_s));
   double mu_b = (8.0 / 3.0) * p->rho_s * p->d_p * eps_s * eps_s * g0 * sqrt(theta / M_PI);
   double eg = eta * eps_s * g0;
-  return ((2.0 + LUN_ALPHA) / 3.0) *
-         (mu_star / (g0 * eta * (2.0 - eta)) * (1.0 + 1.6 * eg) *
-              (1.0 + 1.6 * (3.0 * eta - 2.0) * eg) +
-          0.6 * eta * mu_b);
+  return ((2.0 + LUN_ALPHA) / 3.0) * (mu_star / (g0 * eta * (2.0 - eta)) * (1.0 + 1.6 * eg) *
+                                          (1.0 + 1.6 * (3.0 * eta - 2.0) * eg) +
+                                      0.6 * eta * mu_b);
 }
 
 /**
@@ -114,16 +111,16 @@ double vfb_lun_shear_viscosity(const vfb_kinetic_params *p, double eps_s, double
  *   (1+\tfrac{12}{5}\eta^2(4\eta-3)\varepsilon_s g_0)
  *   + \tfrac{64}{25\pi}(41-33\eta)(\eta\varepsilon_s g_0)^2\Big]$$
  */
-double vfb_lun_conductivity(const vfb_kinetic_params *p, double eps_s, double theta,
-                            double beta) {
+double vfb_lun_conductivity(const vfb_kinetic_params *p, double eps_s, double theta, double beta) {
   if (dead(eps_s, theta)) return 0.0;
   double eta = 0.5 * (1.0 + p->e), g0 = vfb_g0(p->rdf, eps_s);
   double k_dil = 75.0 * p->rho_s * p->d_p * sqrt(M_PI * theta) / (48.0 * eta * (41.0 - 33.0 * eta));
   double a = p->rho_s * eps_s * g0 * theta;
   double k_star = a * k_dil / (a + 1.2 * fmax(beta, 0.0) * k_dil / (p->rho_s * eps_s));
   double eg = eta * eps_s * g0;
-  return (k_star / g0) * ((1.0 + 2.4 * eg) * (1.0 + 2.4 * eta * eta * (4.0 * eta - 3.0) * eps_s * g0) +
-                          (64.0 / (25.0 * M_PI)) * (41.0 - 33.0 * eta) * eg * eg);
+  return (k_star / g0) *
+         ((1.0 + 2.4 * eg) * (1.0 + 2.4 * eta * eta * (4.0 * eta - 3.0) * eps_s * g0) +
+          (64.0 / (25.0 * M_PI)) * (41.0 - 33.0 * eta) * eg * eg);
 }
 
 /**
@@ -159,7 +156,8 @@ double vfb_theta_algebraic(const vfb_kinetic_params *p, double eps_s, double tr_
               (VFB_SQRT_PI / (3.0 * (3.0 - e)) *
                    (0.5 * (3.0 * e + 1.0) + 0.4 * (1.0 + e) * (3.0 * e - 1.0) * eps_s * g0) +
                8.0 * eps_s * g0 * (1.0 + e) / (5.0 * VFB_SQRT_PI));
-  double k2 = 4.0 * p->d_p * p->rho_s * (1.0 + e) * eps_s * g0 / (3.0 * VFB_SQRT_PI) - 2.0 / 3.0 * k3;
+  double k2 =
+      4.0 * p->d_p * p->rho_s * (1.0 + e) * eps_s * g0 / (3.0 * VFB_SQRT_PI) - 2.0 / 3.0 * k3;
   double k4 = 12.0 * (1.0 - e * e) * p->rho_s * g0 / (p->d_p * VFB_SQRT_PI);
   double a = k4 * eps_s, b = k1 * eps_s * tr_d;
   double c = -(k2 * tr_d * tr_d + 2.0 * k3 * tr_d2);

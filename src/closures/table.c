@@ -37,27 +37,28 @@ static int write_fig6g_gp(const char *dir, const vfb_friction_params *fp, double
                   "for the three models; written by `vfb closures`.");
   if (!f) return VFB_EIO;
   double em = fp->eps_s_max, emd = fp->eps_s_max - fp->delta, emin = fp->eps_s_minf;
-  fprintf(f,
-          "set logscale y\n"
-          "set format y '10^{%%T}'\n"
-          "set xrange [%g:%g]\n"
-          "set yrange [1e-2:1e10]\n"
-          "set xlabel 'solids fraction {/Symbol e}_s'\n"
-          "set ylabel 'frictional solids pressure p_s^f (Pa)'\n"
-          "set key top left box opaque\n"
-          "set grid xtics ytics mytics lc rgb '#dddddd'\n"
-          "eps_minf = %.10g; eps_md = %.10g; eps_max = %.10g\n"
-          "set arrow 1 from eps_minf, graph 0 to eps_minf, graph 1 nohead dt 2 lc rgb 'gray30'\n"
-          "set arrow 2 from eps_md, graph 0 to eps_md, graph 1 nohead dt 2 lc rgb 'gray30'\n"
-          "set arrow 3 from eps_max, graph 0 to eps_max, graph 1 nohead dt 3 lc rgb 'gray30'\n"
-          "set label 1 '{/Symbol e}_{s,minf}' at eps_minf, graph 0.04 offset 0.5,0\n"
-          "set label 2 '{/Symbol e}_{s,max}-{/Symbol d}' at eps_md, graph 0.04 right offset -0.5,0\n"
-          "set label 3 '{/Symbol e}_{s,max}' at eps_max, graph 0.10 offset 0.5,0\n"
-          "pos(y) = (y > 0 ? y : 1/0)\n"
-          "plot 'fig6g.dat' u 1:(pos($2)) w l lw 2.5 lc rgb '#1f77b4' t 'Schaeffer', \\\n"
-          "     ''          u 1:(pos($3)) w l lw 2.5 lc rgb '#ff7f0e' t 'Srivastava-Sundaresan', \\\n"
-          "     ''          u 1:(pos($4)) w l lw 2.5 lc rgb '#2ca02c' t 'proposed (Eq. S1)'\n",
-          lo, hi, emin, emd, em);
+  fprintf(
+      f,
+      "set logscale y\n"
+      "set format y '10^{%%T}'\n"
+      "set xrange [%g:%g]\n"
+      "set yrange [1e-2:1e10]\n"
+      "set xlabel 'solids fraction {/Symbol e}_s'\n"
+      "set ylabel 'frictional solids pressure p_s^f (Pa)'\n"
+      "set key top left box opaque\n"
+      "set grid xtics ytics mytics lc rgb '#dddddd'\n"
+      "eps_minf = %.10g; eps_md = %.10g; eps_max = %.10g\n"
+      "set arrow 1 from eps_minf, graph 0 to eps_minf, graph 1 nohead dt 2 lc rgb 'gray30'\n"
+      "set arrow 2 from eps_md, graph 0 to eps_md, graph 1 nohead dt 2 lc rgb 'gray30'\n"
+      "set arrow 3 from eps_max, graph 0 to eps_max, graph 1 nohead dt 3 lc rgb 'gray30'\n"
+      "set label 1 '{/Symbol e}_{s,minf}' at eps_minf, graph 0.04 offset 0.5,0\n"
+      "set label 2 '{/Symbol e}_{s,max}-{/Symbol d}' at eps_md, graph 0.04 right offset -0.5,0\n"
+      "set label 3 '{/Symbol e}_{s,max}' at eps_max, graph 0.10 offset 0.5,0\n"
+      "pos(y) = (y > 0 ? y : 1/0)\n"
+      "plot 'fig6g.dat' u 1:(pos($2)) w l lw 2.5 lc rgb '#1f77b4' t 'Schaeffer', \\\n"
+      "     ''          u 1:(pos($3)) w l lw 2.5 lc rgb '#ff7f0e' t 'Srivastava-Sundaresan', \\\n"
+      "     ''          u 1:(pos($4)) w l lw 2.5 lc rgb '#2ca02c' t 'proposed (Eq. S1)'\n",
+      lo, hi, emin, emd, em);
   fclose(f);
   return VFB_SUCCESS;
 }

@@ -110,25 +110,25 @@
 
 /* Everything the right-hand side needs. */
 typedef struct {
-  int n_cells;          /* N [-] */
-  double length;        /* column height L [m] */
-  double dz;            /* L/N [m] */
-  double rho_s, rho_g;  /* [kg/m^3] */
-  double bed_height;    /* initial bed height [m] */
-  double eps_s_init;    /* initial packing [-] */
-  double eps_floor;     /* solids-inertia floor [-] */
-  double nu_n_max;      /* cap of the normal viscosity [Pa s] */
-  double rtol, atol;    /* CVODE tolerances */
-  long max_steps;       /* CVODE steps per output interval */
-  double cap_factor;    /* eps_s_cap: p_f = cap_factor W */
-  double eps_s_cap;     /* [-] (1 for friction none) */
-  double weight;        /* W [Pa] (from the initial state) */
+  int n_cells;         /* N [-] */
+  double length;       /* column height L [m] */
+  double dz;           /* L/N [m] */
+  double rho_s, rho_g; /* [kg/m^3] */
+  double bed_height;   /* initial bed height [m] */
+  double eps_s_init;   /* initial packing [-] */
+  double eps_floor;    /* solids-inertia floor [-] */
+  double nu_n_max;     /* cap of the normal viscosity [Pa s] */
+  double rtol, atol;   /* CVODE tolerances */
+  long max_steps;      /* CVODE steps per output interval */
+  double cap_factor;   /* eps_s_cap: p_f = cap_factor W */
+  double eps_s_cap;    /* [-] (1 for friction none) */
+  double weight;       /* W [Pa] (from the initial state) */
   vfb_drag_model drag_model;
   vfb_drag_params drag;
   vfb_kinetic_params kin;
   vfb_friction_model fric_model;
   vfb_friction_params fric;
-  double c_f;           /* normal-viscosity factor of mu_f (4/3 or 2) */
+  double c_f; /* normal-viscosity factor of mu_f (4/3 or 2) */
   vfb_flow flow;
   vfb_vibration vib;
 } vfb_column;
@@ -144,18 +144,18 @@ int vfb_column_rhs(const vfb_column *c, double t, const double *y, double *ydot)
 
 /* Diagnostics of a state. */
 typedef struct {
-  double u;            /* U(t) [m/s] */
-  double g;            /* g(t) [m/s^2] */
-  double dp_gas;       /* plate gas pressure drop, gas hydrostatics removed [Pa] */
-  double sigma_plate;  /* solids normal stress on the plate [Pa] */
-  double mass;         /* int eps_s dz [m] (solids volume per area) */
-  double surface;      /* bed surface height (eps_s falls below half its max) [m] */
-  double bottom;       /* lowest height where eps_s exceeds half its max [m] */
-  double eps_mean;     /* mass / (surface - bottom) [-] */
-  double max_eps;      /* [-] */
-  int max_cell;        /* where [-] */
-  double bed_speed;    /* max |w_s| on faces inside the bed (both cells >= max_eps/2) [m/s] */
-  long steps;          /* CVODE steps so far (set by the integrator) */
+  double u;           /* U(t) [m/s] */
+  double g;           /* g(t) [m/s^2] */
+  double dp_gas;      /* plate gas pressure drop, gas hydrostatics removed [Pa] */
+  double sigma_plate; /* solids normal stress on the plate [Pa] */
+  double mass;        /* int eps_s dz [m] (solids volume per area) */
+  double surface;     /* bed surface height (eps_s falls below half its max) [m] */
+  double bottom;      /* lowest height where eps_s exceeds half its max [m] */
+  double eps_mean;    /* mass / (surface - bottom) [-] */
+  double max_eps;     /* [-] */
+  int max_cell;       /* where [-] */
+  double bed_speed;   /* max |w_s| on faces inside the bed (both cells >= max_eps/2) [m/s] */
+  long steps;         /* CVODE steps so far (set by the integrator) */
 } vfb_column_diag;
 void vfb_column_diagnose(const vfb_column *c, double t, const double *y, vfb_column_diag *d);
 /* Solids normal stress sigma of cell i [Pa]. */
@@ -172,19 +172,19 @@ typedef int (*vfb_column_sample_fn)(void *user, double t, const double *y,
                                     const vfb_column_diag *d);
 
 typedef struct {
-  double t_end;           /* [s] */
-  double sample_interval; /* [s] */
+  double t_end;                /* [s] */
+  double sample_interval;      /* [s] */
   vfb_column_sample_fn sample; /* may be NULL */
   void *user;
-  const double *y0;       /* initial state (NULL: vfb_column_initial) */
-  double t0;              /* start time [s] (0, or a checkpoint's time) */
+  const double *y0; /* initial state (NULL: vfb_column_initial) */
+  double t0;        /* start time [s] (0, or a checkpoint's time) */
 } vfb_column_integration;
 
 /* Integrate; on failure the message (vfb_last_error) names t, the cell or the
  * CVODE flag, and the samples delivered so far stay valid. y_end (may be NULL,
  * size 2N-1) receives the last good state. */
-int vfb_column_integrate(const vfb_column *c, const vfb_column_integration *in,
-                         double *y_end, vfb_column_stats *stats);
+int vfb_column_integrate(const vfb_column *c, const vfb_column_integration *in, double *y_end,
+                         vfb_column_stats *stats);
 
 /* ---- speed against accuracy ---- */
 /* Run `c` to t_end and keep eps_s(z) at the samples t0, t0 + dt, ..., t_end:
@@ -194,8 +194,7 @@ int vfb_column_window(const vfb_column *c, double t_end, double t0, double dt, d
 /* The space-time L1 error of eps_s of an n-cell run against a reference of
  * n_ref cells (n_ref a multiple of n; the reference is averaged onto the
  * coarse cells): mean over samples and height of |eps_s - eps_ref| [-]. */
-double vfb_column_window_error(const double *a, int n, const double *ref, int n_ref,
-                               int nsamples);
+double vfb_column_window_error(const double *a, int n, const double *ref, int n_ref, int nsamples);
 
 /* ---- figures (figures.c) ---- */
 /* column1d.gp/png in a run folder: map of the last two cycles (period > 0)
@@ -206,11 +205,11 @@ int vfb_column1d_compare(int nrun, char *const *runs, const char *out, const cha
 
 /* ---- the U_mf procedure ---- */
 typedef struct {
-  double u_mf;       /* measured: where the fixed-bed and fluidized branches meet [m/s] */
-  double eps_s_mf;   /* mean packing of the bed there [-] */
-  double weight;     /* W [Pa] */
+  double u_mf;             /* measured: where the fixed-bed and fluidized branches meet [m/s] */
+  double eps_s_mf;         /* mean packing of the bed there [-] */
+  double weight;           /* W [Pa] */
   double slope, intercept; /* the fixed-bed line dp = intercept + slope U [Pa s/m, Pa] */
-  int npoints;       /* samples of the ramp */
+  int npoints;             /* samples of the ramp */
   double *u, *dp, *eps_mean, *speed; /* samples (owned; vfb_umf_result_free) */
   vfb_column_stats stats;
 } vfb_umf_result;

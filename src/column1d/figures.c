@@ -58,8 +58,7 @@ int vfb_column1d_figures(const vfb_column *c, const char *dir, double t_end, dou
 
 /* Copy the window [t0, t1] of a run's column.dat (every `stride`-th sample)
  * and series.dat into the output folder. */
-static int copy_window(const char *run, const char *out, const char *stem, double t0,
-                       int stride) {
+static int copy_window(const char *run, const char *out, const char *stem, double t0, int stride) {
   char in_path[4096], out_path[4096], line[512];
   snprintf(in_path, sizeof in_path, "%s/column.dat", run);
   snprintf(out_path, sizeof out_path, "%s/%s-map.dat", out, stem);
@@ -98,9 +97,8 @@ static int copy_window(const char *run, const char *out, const char *stem, doubl
   fprintf(o, "# from %s, t >= %g s\n# t U dp_over_weight surface\n", in_path, t0);
   while (fgets(line, sizeof line, in)) {
     double v[7];
-    if (line[0] == '#' ||
-        sscanf(line, "%lf %lf %lf %lf %lf %lf %lf", &v[0], &v[1], &v[2], &v[3], &v[4], &v[5],
-               &v[6]) != 7)
+    if (line[0] == '#' || sscanf(line, "%lf %lf %lf %lf %lf %lf %lf", &v[0], &v[1], &v[2], &v[3],
+                                 &v[4], &v[5], &v[6]) != 7)
       continue;
     if (v[0] >= t0 - 1e-9) fprintf(o, "%.6g %.5g %.5g %.5g\n", v[0], v[1], v[4], v[6]);
   }

@@ -13,7 +13,7 @@
 #include <stdlib.h>
 
 #define EPS(y, i) ((y)[2 * (i)])
-#define W(y, j) ((y)[2 * (j) - 1])
+#define W(y, j)   ((y)[2 * (j)-1])
 
 int vfb_column_from_scene(const vfb_scene *sc, const vfb_flow *flow, vfb_column *c) {
   c->n_cells = (int)vfb_scene_int(sc, "column1d.cells");
@@ -45,7 +45,9 @@ void vfb_column_initial(const vfb_column *c, double *y) {
   int n = c->n_cells;
   for (int i = 0; i < n; i++) {
     double lo = i * c->dz, hi = lo + c->dz;
-    double filled = hi <= c->bed_height ? 1.0 : lo >= c->bed_height ? 0.0 : (c->bed_height - lo) / c->dz;
+    double filled = hi <= c->bed_height   ? 1.0
+                    : lo >= c->bed_height ? 0.0
+                                          : (c->bed_height - lo) / c->dz;
     EPS(y, i) = c->eps_s_init * filled;
   }
   for (int j = 1; j < n; j++) W(y, j) = 0.0;
@@ -147,7 +149,8 @@ int vfb_column_rhs(const vfb_column *c, double t, const double *y, double *ydot)
     if (eps_f < 0) eps_f = 0.0;
     double w = W(y, j);
     double pack = pack_max(EPS(y, j - 1), EPS(y, j));
-    double force = drag_force(c, eps_f, pack, u, w) - eps_f * dens * g - (sigma[j] - sigma[j - 1]) / dz;
+    double force =
+        drag_force(c, eps_f, pack, u, w) - eps_f * dens * g - (sigma[j] - sigma[j - 1]) / dz;
     double inertia = c->rho_s * (eps_f > c->eps_floor ? eps_f : c->eps_floor);
     W(ydot, j) = force / inertia;
   }
@@ -214,5 +217,6 @@ void vfb_column_diagnose(const vfb_column *c, double t, const double *y, vfb_col
   d->eps_mean = h > 0 ? d->mass / h : 0.0;
   /* faces inside the bed: both cells at least half as packed as the densest */
   for (int j = 1; j < n; j++)
-    if (EPS(y, j - 1) >= half && EPS(y, j) >= half) d->bed_speed = fmax(d->bed_speed, fabs(W(y, j)));
+    if (EPS(y, j - 1) >= half && EPS(y, j) >= half)
+      d->bed_speed = fmax(d->bed_speed, fabs(W(y, j)));
 }

@@ -14,8 +14,7 @@
 static const vfb_param_def column1d_defs[] = {
     {"column1d", "cells", VFB_P_INT, "160", 4, 100000, 0, NULL, "-",
      "number of cells N over the column height domain.height (160: dz = 1 mm, Table S4)"},
-    {"column1d", "rtol", VFB_P_NUM, "1e-5", 1e-14, 0.1, 0, NULL, "-",
-     "CVODE relative tolerance"},
+    {"column1d", "rtol", VFB_P_NUM, "1e-5", 1e-14, 0.1, 0, NULL, "-", "CVODE relative tolerance"},
     {"column1d", "atol", VFB_P_NUM, "1e-6", 0, 0, VFB_P_MIN_OPEN | VFB_P_NOMAX, NULL, "-",
      "CVODE absolute tolerance of eps_s [-] and w_s [m/s]"},
     {"column1d", "max_steps", VFB_P_INT, "200000", 10, 0, VFB_P_NOMAX, NULL, "-",

@@ -39,23 +39,23 @@ static void err_cb(int code, const char *module, const char *function, char *msg
   snprintf(buf, 512, "%s/%s: %s", module, function, msg);
 }
 
-#define CHECK_FLAG(call)                                                                         \
-  do {                                                                                           \
-    int flag_ = (call);                                                                          \
-    if (flag_ < 0) {                                                                             \
-      vfb_error_set("%s failed with flag %d", #call, flag_);                                     \
-      status = VFB_ESOLVER;                                                                      \
-      goto cleanup;                                                                              \
-    }                                                                                            \
+#define CHECK_FLAG(call)                                                                           \
+  do {                                                                                             \
+    int flag_ = (call);                                                                            \
+    if (flag_ < 0) {                                                                               \
+      vfb_error_set("%s failed with flag %d", #call, flag_);                                       \
+      status = VFB_ESOLVER;                                                                        \
+      goto cleanup;                                                                                \
+    }                                                                                              \
   } while (0)
 
-#define CHECK_NULL(ptr, what)                                                                    \
-  do {                                                                                           \
-    if (!(ptr)) {                                                                                \
-      vfb_error_set("%s returned NULL", what);                                                   \
-      status = VFB_ENOMEM;                                                                       \
-      goto cleanup;                                                                              \
-    }                                                                                            \
+#define CHECK_NULL(ptr, what)                                                                      \
+  do {                                                                                             \
+    if (!(ptr)) {                                                                                  \
+      vfb_error_set("%s returned NULL", what);                                                     \
+      status = VFB_ENOMEM;                                                                         \
+      goto cleanup;                                                                                \
+    }                                                                                              \
   } while (0)
 
 /* The state check after each sample: NaN or overpacking stops the run. */
@@ -160,7 +160,7 @@ cleanup:
   }
   if (y_end && y) memcpy(y_end, N_VGetArrayPointer(y), sizeof(double) * (size_t)n);
   stats->wall_s = vfb_wall_time() - wall0;
-  CVodeFree(&mem);          /* the integrator */
+  CVodeFree(&mem);           /* the integrator */
   if (ls) SUNLinSolFree(ls); /* the band solver */
   if (a) SUNMatDestroy(a);   /* the band matrix */
   if (y) N_VDestroy(y);      /* the state */

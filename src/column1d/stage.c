@@ -87,9 +87,10 @@ static int checkpoint_write(const run_ctx *r, double t, const double *y) {
   FILE *f = fopen(tmp, "w");
   if (!f) return VFB_EIO;
   int n = vfb_column_size(r->col);
-  fprintf(f, "# vfb column1d checkpoint\nt = %.17g\nn = %d\nmass0 = %.17g\nmax_drift = %.17g\n"
-             "max_eps = %.17g\nsum_dp = %.17g\nsum_sigma = %.17g\nsum_surface = %.17g\n"
-             "n_avg = %ld\ny\n",
+  fprintf(f,
+          "# vfb column1d checkpoint\nt = %.17g\nn = %d\nmass0 = %.17g\nmax_drift = %.17g\n"
+          "max_eps = %.17g\nsum_dp = %.17g\nsum_sigma = %.17g\nsum_surface = %.17g\n"
+          "n_avg = %ld\ny\n",
           t, n, r->mass0, r->max_drift, r->max_eps, r->sum_dp, r->sum_sigma, r->sum_surface,
           r->n_avg);
   for (int k = 0; k < n; k++) fprintf(f, "%.17g\n", y[k]);
@@ -102,9 +103,11 @@ static int checkpoint_read(const char *dir, run_ctx *r, double *t0, double *y) {
   char path[4200], line[256];
   snprintf(path, sizeof path, "%s/checkpoint.txt", dir);
   FILE *f = fopen(path, "r");
-  if (!f) VFB_ERROR(VFB_EINVAL, "--restart %s: no checkpoint.txt there; allowed: a column1d run "
-                                "folder with a checkpoint",
-                    dir);
+  if (!f)
+    VFB_ERROR(VFB_EINVAL,
+              "--restart %s: no checkpoint.txt there; allowed: a column1d run "
+              "folder with a checkpoint",
+              dir);
   int n = -1, want = vfb_column_size(r->col), got = 0, in_y = 0, lineno = 0;
   *t0 = NAN;
   while (fgets(line, sizeof line, f)) {
@@ -119,11 +122,16 @@ static int checkpoint_read(const char *dir, run_ctx *r, double *t0, double *y) {
     if (!strncmp(line, "y", 1) && (line[1] == '\n' || line[1] == 0)) {
       in_y = 1;
     } else if (sscanf(line, "%63s = %lf", key, &v) == 2) {
-      if (!strcmp(key, "t")) *t0 = v;
-      else if (!strcmp(key, "n")) n = (int)v;
-      else if (!strcmp(key, "mass0")) r->mass0 = v, r->have_mass0 = 1;
-      else if (!strcmp(key, "max_drift")) r->max_drift = v;
-      else if (!strcmp(key, "max_eps")) r->max_eps = v;
+      if (!strcmp(key, "t"))
+        *t0 = v;
+      else if (!strcmp(key, "n"))
+        n = (int)v;
+      else if (!strcmp(key, "mass0"))
+        r->mass0 = v, r->have_mass0 = 1;
+      else if (!strcmp(key, "max_drift"))
+        r->max_drift = v;
+      else if (!strcmp(key, "max_eps"))
+        r->max_eps = v;
       /* the time means are summed again from the rows kept (keep_rows) */
     } else {
       fclose(f);
@@ -161,8 +169,7 @@ static int keep_rows(const char *src_dir, vfb_run *run, const char *name, FILE *
     fputs(line, out);
     /* series.dat: t U g dp_gas dp/W sigma_plate surface bottom eps_mean ... bed_speed */
     if (r && sscanf(line, "%lf %lf %lf %lf %lf %lf %lf %lf %lf %lf %lf %lf %lf", &t, &v[0], &v[1],
-                    &v[2], &v[3], &v[4], &v[5], &v[6], &v[7], &v[8], &v[9], &v[10],
-                    &v[11]) == 13) {
+                    &v[2], &v[3], &v[4], &v[5], &v[6], &v[7], &v[8], &v[9], &v[10], &v[11]) == 13) {
       if (t >= r->t_avg0 && t > 0) {
         r->sum_dp += v[2];
         r->sum_sigma += v[4];
@@ -189,9 +196,9 @@ static int sample_cb(void *user, double t, const double *y, const vfb_column_dia
   if (drift > r->max_drift) r->max_drift = drift;
   if (d->max_eps > r->max_eps) r->max_eps = d->max_eps;
   if (r->series)
-    fprintf(r->series, "%.6f %.6g %.6g %.6g %.6g %.6g %.6g %.6g %.6g %.6g %.3e %ld %.3g\n", t, d->u, d->g,
-            d->dp_gas, d->dp_gas / c->weight, d->sigma_plate, d->surface, d->bottom, d->eps_mean,
-            d->max_eps, drift, d->steps, d->bed_speed);
+    fprintf(r->series, "%.6f %.6g %.6g %.6g %.6g %.6g %.6g %.6g %.6g %.6g %.3e %ld %.3g\n", t, d->u,
+            d->g, d->dp_gas, d->dp_gas / c->weight, d->sigma_plate, d->surface, d->bottom,
+            d->eps_mean, d->max_eps, drift, d->steps, d->bed_speed);
   if (r->column) {
     for (int i = 0; i < c->n_cells; i++) {
       double wc = 0.5 * ((i > 0 ? y[2 * i - 1] : 0.0) + (i + 1 < c->n_cells ? y[2 * i + 1] : 0.0));
@@ -250,8 +257,8 @@ static int umf_report(const vfb_scene *sc, vfb_run *run, const vfb_column *c, ru
                            "U dp dp_over_weight eps_mean bed_speed");
   if (f) {
     for (int k = 0; k < u.npoints; k++)
-      fprintf(f, "%.6g %.6g %.6g %.6g %.3g\n", u.u[k], u.dp[k], u.dp[k] / c->weight,
-              u.eps_mean[k], u.speed[k]);
+      fprintf(f, "%.6g %.6g %.6g %.6g %.3g\n", u.u[k], u.dp[k], u.dp[k] / c->weight, u.eps_mean[k],
+              u.speed[k]);
     fclose(f);
   }
   if (st) return st;
@@ -364,11 +371,10 @@ static int column1d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options
     keep_rows(opt->restart, run, "series.dat", r.series, t0, &r);
     keep_rows(opt->restart, run, "column.dat", r.column, t0, NULL);
   }
-  vfb_progress_start(&r.prog, t0, t_end,
-                     !opt->quiet && vfb_scene_bool(sc, "run.progress"));
+  vfb_progress_start(&r.prog, t0, t_end, !opt->quiet && vfb_scene_bool(sc, "run.progress"));
   double *y_end = malloc(sizeof(double) * (size_t)n_y);
-  vfb_column_integration in = {t_end, vfb_scene_num(sc, "column1d.sample_interval"), sample_cb,
-                               &r, y0, t0};
+  vfb_column_integration in = {
+      t_end, vfb_scene_num(sc, "column1d.sample_interval"), sample_cb, &r, y0, t0};
   vfb_column_stats stats;
   int st = y_end ? vfb_column_integrate(&col, &in, y_end, &stats) : VFB_ENOMEM;
   vfb_progress_end(&r.prog);
@@ -381,7 +387,7 @@ static int column1d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options
   vfb_run_summary_num(run, "weight_per_area", col.weight);
   vfb_run_summary_num(run, "u_mf", flow.u_mf);
   vfb_run_summary_str(run, "friction", vfb_friction_name(col.fric_model));
-  double period = col.vib.amplitude > 0 ? 1.0 / col.vib.frequency
+  double period = col.vib.amplitude > 0                             ? 1.0 / col.vib.frequency
                   : flow.mode == VFB_FLOW_PULSED && flow.f_flow > 0 ? 1.0 / flow.f_flow
                                                                     : 0.0;
   vfb_run_summary_num(run, "period_s", period);

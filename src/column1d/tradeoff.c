@@ -85,8 +85,10 @@ static int parse_list(const char *text, double *v, int max) {
     v[n] = strtod(p, &end);
     if (end == p || !(v[n] > 0)) return -1;
     n++;
-    if (*end == ',') end++;
-    else if (*end) return -1;
+    if (*end == ',')
+      end++;
+    else if (*end)
+      return -1;
     p = end;
   }
   return *p ? -1 : n;
@@ -155,7 +157,7 @@ static int cmd_tradeoff(int argc, char **argv) {
     return 2;
   }
   double t_end = vfb_scene_num(sc, "run.t_end"), dt = vfb_scene_num(sc, "column1d.sample_interval");
-  double period = c.vib.amplitude > 0 ? 1.0 / c.vib.frequency
+  double period = c.vib.amplitude > 0                               ? 1.0 / c.vib.frequency
                   : flow.mode == VFB_FLOW_PULSED && flow.f_flow > 0 ? 1.0 / flow.f_flow
                                                                     : 0.2 * t_end;
   double t0 = t_end > period ? t_end - period : 0.0;
@@ -232,8 +234,9 @@ static int cmd_tradeoff(int argc, char **argv) {
                "set ylabel 'L1 error of {/Symbol e}_s(z,t) over the last cycle'\nset grid\n"
                "set key outside right\nset format y '10^{%%L}'\nplot ");
     for (int g = 0; g < ng; g++)
-      fprintf(f, "%s'column1d-tradeoff.dat' index %d u 3:($5 > 0 ? $5 : 1/0) w lp pt 7 lw 2 "
-                 "t 'N = %g'",
+      fprintf(f,
+              "%s'column1d-tradeoff.dat' index %d u 3:($5 > 0 ? $5 : 1/0) w lp pt 7 lw 2 "
+              "t 'N = %g'",
               g ? ", \\\n     " : "", g, grid[g]);
     fprintf(f, "\n");
     fclose(f);

@@ -49,8 +49,7 @@ int vfb_column_window(const vfb_column *c, double t_end, double t0, double dt, d
   return VFB_SUCCESS;
 }
 
-double vfb_column_window_error(const double *a, int n, const double *ref, int n_ref,
-                               int nsamples) {
+double vfb_column_window_error(const double *a, int n, const double *ref, int n_ref, int nsamples) {
   if (n_ref % n != 0 || nsamples < 1) return NAN;
   int r = n_ref / n;
   double sum = 0.0;

@@ -10,9 +10,7 @@
 
 #include <fenv.h>
 
-static inline void vfb_fpe_enable(void) {
-  feenableexcept(FE_INVALID | FE_DIVBYZERO | FE_OVERFLOW);
-}
+static inline void vfb_fpe_enable(void) { feenableexcept(FE_INVALID | FE_DIVBYZERO | FE_OVERFLOW); }
 static inline void vfb_fpe_disable(void) {
   fedisableexcept(FE_INVALID | FE_DIVBYZERO | FE_OVERFLOW);
 }

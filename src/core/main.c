@@ -27,7 +27,7 @@
 #include <unistd.h>
 
 #define EXIT_USAGE 2
-#define MAX_SETS 256
+#define MAX_SETS   256
 
 int vfb_closures_tabulate(const vfb_scene *sc, const char *dir, int make_figures);
 
@@ -184,8 +184,7 @@ static void print_derived(const vfb_scene *sc, FILE *f) {
     double t_r = M_PI * r * sqrt(rho / g) / (0.1631 * nu + 0.8766);
     fprintf(f, "  %-34s %12.6g  %s\n", "Rayleigh time t_R", t_r, "s");
     fprintf(f, "  %-34s %12.6g  %s\n", "dt / t_R", vfb_scene_num(sc, "dem.dt") / t_r, "-");
-    fprintf(f, "  %-34s %12.6g  %s\n", "particle mass", rho * 4.0 / 3.0 * M_PI * r * r * r,
-            "kg");
+    fprintf(f, "  %-34s %12.6g  %s\n", "particle mass", rho * 4.0 / 3.0 * M_PI * r * r * r, "kg");
   }
   fprintf(f, "\nphysics switched on:\n");
   fprintf(f, "  stage       %s\n", vfb_scene_str(sc, "run.stage"));
@@ -296,7 +295,8 @@ static int cmd_run(int argc, char **argv) {
     snprintf(dir, sizeof dir, "runs/%s", vfb_scene_name(sc));
   vfb_run *run;
   bool resume_here = o.restart && !strcmp(dir, o.restart);
-  if ((resume_here ? vfb_run_open_resume(dir, sc, &run) : vfb_run_open(dir, sc, &run)) != VFB_SUCCESS) {
+  if ((resume_here ? vfb_run_open_resume(dir, sc, &run) : vfb_run_open(dir, sc, &run)) !=
+      VFB_SUCCESS) {
     vfb_error_print();
     vfb_scene_free(sc);
     return 1;
@@ -306,9 +306,13 @@ static int cmd_run(int argc, char **argv) {
   vfb_run_options ro = {o.restart, o.quiet};
   st = stage->run(sc, run, &ro);
   vfb_run_summary_str(run, "stage", stage->name);
-  if (st && st != VFB_EINTR) vfb_run_fail(run, vfb_last_error()[0] ? vfb_last_error() : "the solver failed");
+  if (st && st != VFB_EINTR)
+    vfb_run_fail(run, vfb_last_error()[0] ? vfb_last_error() : "the solver failed");
   vfb_run_log(run, "%s in %.3g s wall; summary in %s/summary.txt",
-              st == VFB_EINTR ? "interrupted" : st ? "failed" : "finished", vfb_run_elapsed(run), dir);
+              st == VFB_EINTR ? "interrupted"
+              : st            ? "failed"
+                              : "finished",
+              vfb_run_elapsed(run), dir);
   int cst = vfb_run_close(run);
   vfb_scene_free(sc);
   if (cst) vfb_error_print();
@@ -527,7 +531,8 @@ static int cmd_sweep(int argc, char **argv) {
     char sp[PATH_MAX + 64], v[512];
     snprintf(sp, sizeof sp, "%s/run-%03ld/summary.txt", dir, c);
     fprintf(f, "%ld", c);
-    for (int a = 0; a < o.nvary; a++) fprintf(f, " %s", strchr(combo_sets[c * o.nvary + a], '=') + 1);
+    for (int a = 0; a < o.nvary; a++)
+      fprintf(f, " %s", strchr(combo_sets[c * o.nvary + a], '=') + 1);
     int ok = vfb_summary_read(sp, "status", v, sizeof v) == 0 && !strcmp(v, "ok");
     fprintf(f, " %d", ok);
     for (int i = 0; i < nkeys; i++) {

@@ -185,14 +185,14 @@ static char *vtk_line(vtk_reader *r) {
   return NULL;
 }
 
-#define VTK_FAIL(r, ...)                                                                         \
-  do {                                                                                           \
-    char m_[1024];                                                                               \
-    snprintf(m_, sizeof m_, __VA_ARGS__);                                                        \
-    vfb_error_set("%s:%d: %s", (r)->path, (r)->line, m_);                                        \
-    fclose((r)->fp);                                                                             \
-    vfb_vtk_free(f);                                                                             \
-    return VFB_EINVAL;                                                                           \
+#define VTK_FAIL(r, ...)                                                                           \
+  do {                                                                                             \
+    char m_[1024];                                                                                 \
+    snprintf(m_, sizeof m_, __VA_ARGS__);                                                          \
+    vfb_error_set("%s:%d: %s", (r)->path, (r)->line, m_);                                          \
+    fclose((r)->fp);                                                                               \
+    vfb_vtk_free(f);                                                                               \
+    return VFB_EINVAL;                                                                             \
   } while (0)
 
 int vfb_vtk_read(const char *path, vfb_field2d *f) {

@@ -63,10 +63,10 @@ bool vfb_gnuplot_available(void);
 
 /* ---- VTK structured points ---- */
 typedef struct {
-  int nx, nz;        /* cells */
-  double dx, dz;     /* cell size [m] */
-  double x0, z0;     /* origin of the lower-left corner [m] */
-  double time;       /* simulated time [s] */
+  int nx, nz;    /* cells */
+  double dx, dz; /* cell size [m] */
+  double x0, z0; /* origin of the lower-left corner [m] */
+  double time;   /* simulated time [s] */
   int nfields;
   char names[8][32]; /* field names */
   double *data[8];   /* nx*nz values each, x fastest (owned by the caller

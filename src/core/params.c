@@ -19,10 +19,9 @@
 #include <math.h>
 #include <string.h>
 
-
-#define POS (VFB_P_MIN_OPEN | VFB_P_NOMAX)      /* > 0 */
-#define NONNEG (VFB_P_NOMAX)                    /* >= 0 */
-#define ANY (VFB_P_NOMIN | VFB_P_NOMAX)         /* any finite number */
+#define POS           (VFB_P_MIN_OPEN | VFB_P_NOMAX)    /* > 0 */
+#define NONNEG        (VFB_P_NOMAX)                     /* >= 0 */
+#define ANY           (VFB_P_NOMIN | VFB_P_NOMAX)       /* any finite number */
 #define FRACTION_OPEN (VFB_P_MIN_OPEN | VFB_P_MAX_OPEN) /* (0,1) */
 
 static const vfb_param_def core_defs[] = {
@@ -81,7 +80,8 @@ static const vfb_param_def core_defs[] = {
     NUM("friction", "n_pc", "10", 0, 0, POS, "-", "packing-pressure exponent n_pc (Table S3)"),
     NUM("friction", "delta", "0.01", 0, 1, FRACTION_OPEN, "-",
         "delta of Eq. S1 and of the S&S linear extension (Table S3)"),
-    NUM("friction", "fr", "0.05", 0, 0, POS, "Pa", "S&S critical-pressure constant Fr (MFiX 0.5 dyn/cm^2)"),
+    NUM("friction", "fr", "0.05", 0, 0, POS, "Pa",
+        "S&S critical-pressure constant Fr (MFiX 0.5 dyn/cm^2)"),
     NUM("friction", "r", "2", 0, 0, POS, "-", "S&S numerator exponent r (MFiX N_Pc)"),
     NUM("friction", "s", "5", 0, 0, POS, "-", "S&S denominator exponent s (MFiX D_Pc)"),
     NUM("friction", "n_compaction", "1.03", 1, 0, VFB_P_MIN_OPEN | VFB_P_NOMAX, "-",
@@ -108,7 +108,8 @@ static const vfb_param_def core_defs[] = {
     NUM("grid", "dx", "1e-3", 0, 0, POS, "m", "cell size (Table S4: 1 mm)"),
 
     /* [vibration] : oscillating gravity g(t) = 9.81 + (2 pi f)^2 A sin(2 pi f t) */
-    NUM("vibration", "frequency", "5", 0, 0, NONNEG, "Hz", "vibration frequency f (Table S4: 5 Hz)"),
+    NUM("vibration", "frequency", "5", 0, 0, NONNEG, "Hz",
+        "vibration frequency f (Table S4: 5 Hz)"),
     NUM("vibration", "amplitude", "0", 0, 0, NONNEG, "m",
         "vibration amplitude A, 0 = off (Table S4: 4.5e-3; Table S2: 8e-3)"),
 
@@ -189,6 +190,6 @@ extern const vfb_param_table vfb_params_analysis;
 extern const vfb_param_table vfb_params_dem;
 
 const vfb_param_table *const vfb_param_tables[] = {
-    &core_table, &vfb_params_column1d, &vfb_params_tfm2d, &vfb_params_analysis, &vfb_params_dem,
-    NULL,
+    &core_table,          &vfb_params_column1d, &vfb_params_tfm2d,
+    &vfb_params_analysis, &vfb_params_dem,      NULL,
 };

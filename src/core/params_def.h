@@ -9,15 +9,15 @@
 
 #include "core/scene.h"
 
-#define NUM(sec, key, def, lo, hi, fl, unit, doc)                                                \
+#define NUM(sec, key, def, lo, hi, fl, unit, doc)                                                  \
   { sec, key, VFB_P_NUM, def, lo, hi, fl, NULL, unit, doc }
-#define INT(sec, key, def, lo, hi, fl, unit, doc)                                                \
+#define INT(sec, key, def, lo, hi, fl, unit, doc)                                                  \
   { sec, key, VFB_P_INT, def, lo, hi, fl, NULL, unit, doc }
-#define CHOICE(sec, key, def, choices, doc)                                                      \
+#define CHOICE(sec, key, def, choices, doc)                                                        \
   { sec, key, VFB_P_CHOICE, def, 0, 0, 0, choices, "-", doc }
-#define BOOL(sec, key, def, doc)                                                                 \
+#define BOOL(sec, key, def, doc)                                                                   \
   { sec, key, VFB_P_BOOL, def, 0, 0, 0, NULL, "-", doc }
-#define STR(sec, key, def, doc)                                                                  \
+#define STR(sec, key, def, doc)                                                                    \
   { sec, key, VFB_P_STR, def, 0, 0, 0, NULL, "-", doc }
 
 #endif

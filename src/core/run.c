@@ -50,7 +50,9 @@ int vfb_mkdir_p(const char *dir) {
 
 static int run_open(const char *dir, const vfb_scene *sc, const char *log_mode, vfb_run **out);
 
-int vfb_run_open(const char *dir, const vfb_scene *sc, vfb_run **out) { return run_open(dir, sc, "w", out); }
+int vfb_run_open(const char *dir, const vfb_scene *sc, vfb_run **out) {
+  return run_open(dir, sc, "w", out);
+}
 
 int vfb_run_open_resume(const char *dir, const vfb_scene *sc, vfb_run **out) {
   return run_open(dir, sc, "a", out);

@@ -21,14 +21,14 @@
 #include <string.h>
 
 #define VFB_SCENE_MAX_DEPTH 16
-#define VFB_TEXT_MAX 512
+#define VFB_TEXT_MAX        512
 
 typedef struct {
   const vfb_param_def *def;
-  char text[VFB_TEXT_MAX]; /* the value as written (or the default) */
+  char text[VFB_TEXT_MAX];    /* the value as written (or the default) */
   char origin[PATH_MAX + 16]; /* "file:line", "--set:N", "" for default */
-  int file_id;             /* file that set it (duplicate detection), -1 default */
-  double num;              /* parsed NUM / INT / BOOL value */
+  int file_id;                /* file that set it (duplicate detection), -1 default */
+  double num;                 /* parsed NUM / INT / BOOL value */
   bool is_auto;
 } vfb_value;
 
@@ -218,8 +218,8 @@ static int convert(const vfb_param_def *d, const char *text, vfb_value *v, char 
     return -1;
   case VFB_P_CHOICE:
     if (choice_ok(d->choices, text)) return 0;
-    snprintf(why, n, "%s.%s = '%s' is not a known choice; allowed: %s", d->section, d->key,
-             text, allowed);
+    snprintf(why, n, "%s.%s = '%s' is not a known choice; allowed: %s", d->section, d->key, text,
+             allowed);
     return -1;
   case VFB_P_STR: return 0;
   }
@@ -272,16 +272,16 @@ void vfb_scene_free(vfb_scene *sc) {
 
 typedef struct {
   vfb_scene *sc;
-  const char *file;  /* as the user named it, for messages */
+  const char *file;   /* as the user named it, for messages */
   char dir[PATH_MAX]; /* folder of the file, for includes */
-  int line;          /* current line (counted by the reader) */
+  int line;           /* current line (counted by the reader) */
   int file_id;
   int depth;
   char (*stack)[PATH_MAX]; /* realpaths of the include chain */
   bool seen_section;
-  int failed;        /* first failure recorded */
+  int failed; /* first failure recorded */
   FILE *fp;
-  const char *text;  /* in-memory source (vfb_scene_load_string) */
+  const char *text; /* in-memory source (vfb_scene_load_string) */
   size_t text_pos;
 } parse_ctx;
 
@@ -330,7 +330,8 @@ static char *check_header(parse_ctx *c, char *line) {
 static char *hand_over(parse_ctx *c, const char *line, char *str, int num) {
   size_t len = strcspn(line, "\r\n");
   for (size_t i = 0; i < len; i++)
-    if ((line[i] == '#' || line[i] == ';') && (i == 0 || line[i - 1] == ' ' || line[i - 1] == '\t')) {
+    if ((line[i] == '#' || line[i] == ';') &&
+        (i == 0 || line[i - 1] == ' ' || line[i - 1] == '\t')) {
       len = i;
       break;
     }
@@ -400,7 +401,8 @@ static int handler(void *user, const char *section, const char *name, const char
     int len = value[0] == '/' ? snprintf(path, sizeof path, "%s", value)
                               : snprintf(path, sizeof path, "%s/%s", c->dir, value);
     if (len < 0 || (size_t)len >= sizeof path)
-      return ctx_fail(c, "include path longer than %d characters; allowed: a shorter path", PATH_MAX - 1);
+      return ctx_fail(c, "include path longer than %d characters; allowed: a shorter path",
+                      PATH_MAX - 1);
     char from[PATH_MAX + 32];
     snprintf(from, sizeof from, "%s:%d", c->file, c->line);
     int st = parse_file(c->sc, path, from, c->depth + 1, c->stack);
@@ -408,8 +410,9 @@ static int handler(void *user, const char *section, const char *name, const char
     return st ? 0 : 1;
   }
   if (!section[0]) {
-    return ctx_fail(c, "key '%s' outside any section; allowed before the first section: "
-                       "include = path",
+    return ctx_fail(c,
+                    "key '%s' outside any section; allowed before the first section: "
+                    "include = path",
                     name);
   }
   if (!strcmp(name, "include"))
@@ -428,8 +431,8 @@ static int handler(void *user, const char *section, const char *name, const char
   }
   vfb_value *v = value_of(c->sc, section, name);
   if (v->file_id == c->file_id)
-    return ctx_fail(c, "%s.%s given twice (first at %s); allowed: each key once per file",
-                    section, name, v->origin);
+    return ctx_fail(c, "%s.%s given twice (first at %s); allowed: each key once per file", section,
+                    name, v->origin);
   char origin[PATH_MAX + 32], why[1536];
   snprintf(origin, sizeof origin, "%s:%d", c->file, c->line);
   if (assign(c->sc, d, value, origin, c->file_id, why, sizeof why) != 0)
@@ -469,8 +472,8 @@ static int parse_file(vfb_scene *sc, const char *path, const char *from, int dep
   const char *where = from ? from : path;
   char real[PATH_MAX];
   if (depth >= VFB_SCENE_MAX_DEPTH)
-    VFB_ERROR(VFB_EINVAL, "%s: includes nested deeper than %d; allowed: a shallower chain",
-              where, VFB_SCENE_MAX_DEPTH);
+    VFB_ERROR(VFB_EINVAL, "%s: includes nested deeper than %d; allowed: a shallower chain", where,
+              VFB_SCENE_MAX_DEPTH);
   FILE *fp = fopen(path, "r");
   if (!fp) {
     if (from)
@@ -483,7 +486,8 @@ static int parse_file(vfb_scene *sc, const char *path, const char *from, int dep
   for (int i = 0; i < depth; i++)
     if (!strcmp(stack[i], real)) {
       fclose(fp);
-      VFB_ERROR(VFB_EINVAL, "%s: include cycle: '%s' includes itself through the chain; "
+      VFB_ERROR(VFB_EINVAL,
+                "%s: include cycle: '%s' includes itself through the chain; "
                 "allowed: includes without cycles",
                 where, path);
     }
@@ -554,8 +558,7 @@ int vfb_scene_set(vfb_scene *sc, const char *assignment, int index) {
   if (!d) {
     char keys[2048];
     section_keys(section, keys, sizeof keys);
-    VFB_ERROR(VFB_EINVAL, "%s: unknown key '%s' in [%s]; allowed: %s", origin, key, section,
-              keys);
+    VFB_ERROR(VFB_EINVAL, "%s: unknown key '%s' in [%s]; allowed: %s", origin, key, section, keys);
   }
   char why[1536];
   if (assign(sc, d, value, origin, -2 - index, why, sizeof why) != 0)

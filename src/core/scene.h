@@ -54,8 +54,8 @@ typedef struct {
   const char *section; /* e.g. "friction" */
   const char *key;     /* e.g. "delta" */
   vfb_ptype type;
-  const char *def;     /* default, as text ("" for an unset string) */
-  double min, max;     /* range of NUM/INT (see flags) */
+  const char *def; /* default, as text ("" for an unset string) */
+  double min, max; /* range of NUM/INT (see flags) */
   unsigned flags;
   const char *choices; /* CHOICE: "a|b|c" */
   const char *unit;    /* SI unit, "-" for dimensionless */
@@ -68,8 +68,8 @@ typedef struct vfb_scene vfb_scene;
 typedef int (*vfb_scene_validator)(const vfb_scene *sc);
 
 typedef struct {
-  const char *name;          /* "core", "column1d", ... */
-  const vfb_param_def *defs; /* terminated by a {NULL} entry */
+  const char *name;             /* "core", "column1d", ... */
+  const vfb_param_def *defs;    /* terminated by a {NULL} entry */
   vfb_scene_validator validate; /* may be NULL */
 } vfb_param_table;
 

@@ -31,8 +31,8 @@ typedef struct {
 } vfb_stage;
 
 typedef struct {
-  const char *name;    /* "analyze" */
-  const char *summary; /* one line for `vfb --help` */
+  const char *name;                   /* "analyze" */
+  const char *summary;                /* one line for `vfb --help` */
   int (*main)(int argc, char **argv); /* argv[0] is the command name; returns exit status */
 } vfb_command;
 

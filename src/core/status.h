@@ -15,13 +15,13 @@
 #include <stdarg.h>
 
 enum vfb_status {
-  VFB_SUCCESS = 0, /* all is well */
-  VFB_EINVAL = 2,  /* bad input: scene, option, file (exit status 2) */
-  VFB_ENOMEM = 3,  /* allocation failed */
+  VFB_SUCCESS = 0,  /* all is well */
+  VFB_EINVAL = 2,   /* bad input: scene, option, file (exit status 2) */
+  VFB_ENOMEM = 3,   /* allocation failed */
   VFB_EMAXITER = 4, /* an iteration did not converge */
-  VFB_ESOLVER = 5, /* a numerical solver failed (CVODE flag, NaN, overpacking) */
-  VFB_EIO = 6,     /* reading or writing a file failed */
-  VFB_EINTR = 7    /* interrupted by a signal (the run can be resumed) */
+  VFB_ESOLVER = 5,  /* a numerical solver failed (CVODE flag, NaN, overpacking) */
+  VFB_EIO = 6,      /* reading or writing a file failed */
+  VFB_EINTR = 7     /* interrupted by a signal (the run can be resumed) */
 };
 
 /* Record a formatted message (no trailing newline) as the last error. */
@@ -33,17 +33,17 @@ const char *vfb_last_error(void);
 void vfb_error_print(void);
 
 /* Record the reason and return code from the current function. */
-#define VFB_ERROR(code, ...)                                                   \
-  do {                                                                         \
-    vfb_error_set(__VA_ARGS__);                                                \
-    return (code);                                                             \
+#define VFB_ERROR(code, ...)                                                                       \
+  do {                                                                                             \
+    vfb_error_set(__VA_ARGS__);                                                                    \
+    return (code);                                                                                 \
   } while (0)
 
 /* Propagate a failing status. */
-#define VFB_TRY(expr)                                                          \
-  do {                                                                         \
-    int vfb_try_status_ = (expr);                                              \
-    if (vfb_try_status_ != VFB_SUCCESS) return vfb_try_status_;                \
+#define VFB_TRY(expr)                                                                              \
+  do {                                                                                             \
+    int vfb_try_status_ = (expr);                                                                  \
+    if (vfb_try_status_ != VFB_SUCCESS) return vfb_try_status_;                                    \
   } while (0)
 
 #endif

@@ -187,8 +187,7 @@ int vfb_dem_cfd_step(vfb_dem_cfd *c, vfb_dem *s, double U, double g, double dt_c
               s->time, why);
   }
   for (int j = 0; j < nz; j++)
-    for (int i = 0; i < nx; i++)
-      AT(c->eps_g_old, i, j) = AT(c->eps_g_new, i, j);
+    for (int i = 0; i < nx; i++) AT(c->eps_g_old, i, j) = AT(c->eps_g_new, i, j);
   c->steps++;
   /* gas velocity and pressure gradient back to the particles */
   const double *ug = c->gas->ug, *wg = c->gas->wg, *pr = c->gas->p;
@@ -240,8 +239,7 @@ int vfb_dem_cfd_step(vfb_dem_cfd *c, vfb_dem *s, double U, double g, double dt_c
       if (AT(c->vsz, i, j) > 0) pz -= (1.0 - eg_zface(c, i, j)) * vz * dpdz;
     }
   double dpl = 0;
-  for (int i = 0; i < nx; i++)
-    dpl += AT(pr, i, 0);
+  for (int i = 0; i < nx; i++) dpl += AT(pr, i, 0);
   for (int d = 0; d < 3; d++) {
     c->drag_on_particles[d] = sd[d];
     c->pressure_on_particles[d] = spf[d];

@@ -49,27 +49,22 @@ static inline double vfb_dem_contact_inline(const vfb_dem_law *law, double y_sta
                                     : -2.0 * sqrt(5.0 / 6.0) * law->beta * sqrt(8.0 * g_star));
   double v_n = v_rel[0] * n[0] + v_rel[1] * n[1] + v_rel[2] * n[2];
   double fn = k_n * delta - gamma_n * v_n;
-  for (int k = 0; k < 3; k++)
-    f_n[k] = fn * n[k];
+  for (int k = 0; k < 3; k++) f_n[k] = fn * n[k];
 
   double v_t[3];
-  for (int k = 0; k < 3; k++)
-    v_t[k] = v_rel[k] - v_n * n[k];
+  for (int k = 0; k < 3; k++) v_t[k] = v_rel[k] - v_n * n[k];
   /* shear history: add this step's tangential displacement, then project onto
    * the current tangent plane (the normal turns during the contact) */
-  for (int k = 0; k < 3; k++)
-    xi[k] += v_t[k] * dt;
+  for (int k = 0; k < 3; k++) xi[k] += v_t[k] * dt;
   double xn = xi[0] * n[0] + xi[1] * n[1] + xi[2] * n[2];
-  for (int k = 0; k < 3; k++)
-    xi[k] -= xn * n[k];
+  for (int k = 0; k < 3; k++) xi[k] -= xn * n[k];
 
   /* Coulomb limit on the whole tangential force, damping included (LAMMPS
    * gran/hooke/history form): when |F_t| > mu |F_n| the force is scaled down
    * to mu |F_n| and the spring is reset to what that force implies,
    * xi = -(F_t + gamma_t v_t) / k_t, so that |F_t| <= mu |F_n| at every step. */
   double ft_limit = law->friction * fabs(fn);
-  for (int k = 0; k < 3; k++)
-    f_t[k] = -k_t * xi[k] - gamma_t * v_t[k];
+  for (int k = 0; k < 3; k++) f_t[k] = -k_t * xi[k] - gamma_t * v_t[k];
   double ft2 = f_t[0] * f_t[0] + f_t[1] * f_t[1] + f_t[2] * f_t[2];
   if (ft2 > ft_limit * ft_limit) {
     double ft_mag = sqrt(ft2);

@@ -122,8 +122,7 @@ int vfb_dem_add(vfb_dem *s, const double x[3], const double v[3], double d) {
     s->v[3 * i + k] = v[k];
     s->w[3 * i + k] = 0.0;
   }
-  for (int k = 0; k < 12; k++)
-    s->wall_xi[12 * (size_t)i + k] = 0.0;
+  for (int k = 0; k < 12; k++) s->wall_xi[12 * (size_t)i + k] = 0.0;
   s->wall_on[i] = 0;
   s->id[i] = i;
   s->r[i] = 0.5 * d;
@@ -144,8 +143,7 @@ static inline double wrap_dx(double dx, double lx) {
 /* Reorder a per-particle array of k values: a[new] = a[old_of_new[new]]. */
 static void permute_d(double *a, int k, const int *old_of_new, int n, double *scratch) {
   for (int i = 0; i < n; i++)
-    for (int c = 0; c < k; c++)
-      scratch[(size_t)k * i + c] = a[(size_t)k * old_of_new[i] + c];
+    for (int c = 0; c < k; c++) scratch[(size_t)k * i + c] = a[(size_t)k * old_of_new[i] + c];
   memcpy(a, scratch, (size_t)n * k * sizeof(double));
 }
 
@@ -168,8 +166,7 @@ static int index_chunks(vfb_dem *s) {
     VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the chunk index");
   }
   s->nchunk = nchunk;
-  for (int c = 0; c <= nchunk; c++)
-    s->chunk_lo[c] = (int)((long)n * c / nchunk);
+  for (int c = 0; c <= nchunk; c++) s->chunk_lo[c] = (int)((long)n * c / nchunk);
   int ncross = 0;
   for (int c = 0; c < nchunk; c++)
     for (int i = s->chunk_lo[c]; i < s->chunk_lo[c + 1]; i++)
@@ -181,8 +178,7 @@ static int index_chunks(vfb_dem *s) {
         }
       }
   int ngroups = 0;
-  for (int j = 0; j < n; j++)
-    ngroups += count[j] > 0;
+  for (int j = 0; j < n; j++) ngroups += count[j] > 0;
   s->cross_tgt = malloc(((size_t)ngroups + 1) * sizeof(int));
   s->cross_gstart = malloc(((size_t)ngroups + 2) * sizeof(int));
   s->cross_f = malloc((10 * (size_t)ncross + 10) * sizeof(double));
@@ -262,11 +258,9 @@ static int build_lists(vfb_dem *s) {
     cell_of[i] = (cx * ncz + cz) * ncy + cy;
     s->cell_start[cell_of[i] + 1]++;
   }
-  for (int c = 0; c < ncell; c++)
-    s->cell_start[c + 1] += s->cell_start[c];
+  for (int c = 0; c < ncell; c++) s->cell_start[c + 1] += s->cell_start[c];
   memcpy(fill, s->cell_start, (size_t)ncell * sizeof(int));
-  for (int i = 0; i < n; i++)
-    s->cell_part[fill[cell_of[i]]++] = i;
+  for (int i = 0; i < n; i++) s->cell_part[fill[cell_of[i]]++] = i;
   free(fill);
   s->ncx = ncx;
   s->ncy = ncy;
@@ -301,19 +295,14 @@ static int build_lists(vfb_dem *s) {
       free(cell_of);
       VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the sort buffers");
     }
-    for (int k = 0; k < n; k++)
-      iscr[k] = s->id[old_of_new[k]];
+    for (int k = 0; k < n; k++) iscr[k] = s->id[old_of_new[k]];
     memcpy(s->id, iscr, (size_t)n * sizeof(int));
-    for (int k = 0; k < n; k++)
-      iscr[k] = cell_of[old_of_new[k]];
+    for (int k = 0; k < n; k++) iscr[k] = cell_of[old_of_new[k]];
     memcpy(cell_of, iscr, (size_t)n * sizeof(int));
-    for (int k = 0; k < n; k++)
-      iscr[k] = s->wall_on[old_of_new[k]];
-    for (int k = 0; k < n; k++)
-      s->wall_on[k] = (unsigned char)iscr[k];
+    for (int k = 0; k < n; k++) iscr[k] = s->wall_on[old_of_new[k]];
+    for (int k = 0; k < n; k++) s->wall_on[k] = (unsigned char)iscr[k];
     free(iscr);
-    for (int k = 0; k < n; k++)
-      s->cell_part[k] = k;
+    for (int k = 0; k < n; k++) s->cell_part[k] = k;
     free(scratch);
   }
 
@@ -360,8 +349,7 @@ static int build_lists(vfb_dem *s) {
       if (!pass) start[i + 1] = cnt;
     }
     if (!pass) {
-      for (int i = 0; i < n; i++)
-        start[i + 1] += start[i];
+      for (int i = 0; i < n; i++) start[i + 1] += start[i];
       nbr = malloc(((size_t)start[n] + 1) * sizeof(int));
       if (!nbr) {
         free(start);
@@ -439,8 +427,7 @@ static int build_lists(vfb_dem *s) {
   VFB_TRY(index_chunks(s));
   /* one size and mass: constant R* and m* */
   s->mono = true;
-  for (int i = 1; i < n && s->mono; i++)
-    s->mono = s->r[i] == s->r[0] && s->m[i] == s->m[0];
+  for (int i = 1; i < n && s->mono; i++) s->mono = s->r[i] == s->r[0] && s->m[i] == s->m[0];
   memcpy(s->x_list, s->x, 3 * (size_t)n * sizeof(double));
   s->list_builds++;
   return VFB_SUCCESS;
@@ -473,8 +460,7 @@ static inline double wall_contact(vfb_dem *s, int i, int w, double gap, const do
   const double *vi = s->v + 3 * i, *wi = s->w + 3 * i;
   double rwn[3] = {ri * wi[0], ri * wi[1], ri * wi[2]};
   cross(rwn, n, wr);
-  for (int k = 0; k < 3; k++)
-    rw[k] = vi[k] - wr[k];
+  for (int k = 0; k < 3; k++) rw[k] = vi[k] - wr[k];
   double f_n[3], f_t[3];
   double e = vfb_dem_contact_inline(&s->law, s->law.y_star_wall, s->law.g_star_wall, delta, ri,
                                     s->m[i], n, rw, xi, s->dt, f_n, f_t);
@@ -689,8 +675,7 @@ static int forces(vfb_dem *s, bool rebuild) {
         a[1] += s->f_gas[3 * i + 1];
         a[2] += s->f_gas[3 * i + 2];
       }
-      for (int k = 0; k < 7; k++)
-        ai[k] = a[k];
+      for (int k = 0; k < 7; k++) ai[k] = a[k];
     }
     e_part[c] = e_el;
     memcpy(wf_part[c], wf, sizeof wf);
@@ -718,8 +703,7 @@ static int forces(vfb_dem *s, bool rebuild) {
   double e_el = 0, wfs[12] = {0};
   for (int c = 0; c < nchunk; c++) {
     e_el += e_part[c];
-    for (int k = 0; k < 12; k++)
-      wfs[k] += wf_part[c][k];
+    for (int k = 0; k < 12; k++) wfs[k] += wf_part[c][k];
   }
   memcpy(s->wall_force, wfs, sizeof wfs);
   s->e_elastic = e_el;
@@ -798,8 +782,7 @@ double vfb_dem_kinetic_energy(const vfb_dem *s) {
 
 double vfb_dem_potential_energy(const vfb_dem *s) {
   double e = 0;
-  for (int i = 0; i < s->n; i++)
-    e += s->m[i] * s->g * cos(s->tilt) * s->x[3 * i + 2];
+  for (int i = 0; i < s->n; i++) e += s->m[i] * s->g * cos(s->tilt) * s->x[3 * i + 2];
   return e + s->e_elastic;
 }
 
@@ -834,8 +817,7 @@ int vfb_dem_insert_random(vfb_dem *s, int n, double d, double d_spread, double z
     gsl_rng_free(rng);
     return 0;
   }
-  for (size_t c = 0; c < ncell; c++)
-    head[c] = -1;
+  for (size_t c = 0; c < ncell; c++) head[c] = -1;
   int first = s->n, placed = 0;
   long tries = 0, max_tries = 200L * n + 1000;
   while (placed < n && tries < max_tries && s->n < s->cap) {
@@ -1046,8 +1028,7 @@ static int state_io(vfb_dem *s, ckio *c) {
     /* what the list build derives: the chunks and slots, one size or not */
     VFB_TRY(index_chunks(s));
     s->mono = true;
-    for (int i = 1; i < n && s->mono; i++)
-      s->mono = s->r[i] == s->r[0] && s->m[i] == s->m[0];
+    for (int i = 1; i < n && s->mono; i++) s->mono = s->r[i] == s->r[0] && s->m[i] == s->m[0];
     s->need_build = false;
   }
   if (!c->write && !has_list) s->need_build = true;

@@ -27,8 +27,11 @@ static int nearest_snapshot(const char *run_dir, double t, char *name, size_t n,
   char path[4200];
   snprintf(path, sizeof path, "%s/particles/index.txt", run_dir);
   FILE *f = fopen(path, "r");
-  if (!f) VFB_ERROR(VFB_EINVAL, "%s: no particle snapshots; allowed: a dem run with "
-                    "dem.particle_snapshots = true", path);
+  if (!f)
+    VFB_ERROR(VFB_EINVAL,
+              "%s: no particle snapshots; allowed: a dem run with "
+              "dem.particle_snapshots = true",
+              path);
   char line[512], file[256];
   double tt, best = INFINITY;
   while (fgets(line, sizeof line, f)) {
@@ -72,17 +75,21 @@ static int dem_figure_main(int argc, char **argv) {
   const char *run_dir = NULL, *out = NULL;
   double from = NAN;
   for (int i = 1; i < argc; i++) {
-    if (!strcmp(argv[i], "--out") && i + 1 < argc) out = argv[++i];
-    else if (!strcmp(argv[i], "--from") && i + 1 < argc) from = atof(argv[++i]);
+    if (!strcmp(argv[i], "--out") && i + 1 < argc)
+      out = argv[++i];
+    else if (!strcmp(argv[i], "--from") && i + 1 < argc)
+      from = atof(argv[++i]);
     else if (!strcmp(argv[i], "--help")) {
       printf("usage: vfb dem-figure RUN_DIR [--out DIR] [--from T]\n"
              "  SI Fig. S3 from a dem run: particles coloured by contact force over weight at\n"
              "  eight phases of two vibration cycles from T (default: the last two), and the\n"
              "  gas pressure drop and bed height against time. Writes figS3.png (+ .gp, .dat).\n");
       return 0;
-    } else if (!run_dir && argv[i][0] != '-') run_dir = argv[i];
+    } else if (!run_dir && argv[i][0] != '-')
+      run_dir = argv[i];
     else {
-      fprintf(stderr, "vfb dem-figure: unknown argument '%s'; allowed: RUN_DIR --out DIR --from T\n",
+      fprintf(stderr,
+              "vfb dem-figure: unknown argument '%s'; allowed: RUN_DIR --out DIR --from T\n",
               argv[i]);
       return 2;
     }
@@ -125,7 +132,10 @@ static int dem_figure_main(int argc, char **argv) {
     snprintf(path, sizeof path, "%s/%s", out, names[k]);
     FILE *d = vfb_table_open(path, "particles of one snapshot (mm); fow = contact force / weight",
                              "x_mm z_mm r_mm fow");
-    if (!d) { free(p); return 1; }
+    if (!d) {
+      free(p);
+      return 1;
+    }
     for (int i = 0; i < n; i++) {
       fprintf(d, "%.5g %.5g %.4g %.4g\n", 1e3 * p[4 * i], 1e3 * p[4 * i + 1], 1e3 * p[4 * i + 2],
               p[4 * i + 3]);
@@ -146,8 +156,10 @@ static int dem_figure_main(int argc, char **argv) {
   /* series.dat is in the run folder: name it relative to the figure folder
    * when they are the same, else by its path */
   char series[4300];
-  if (!strcmp(out, run_dir)) snprintf(series, sizeof series, "series.dat");
-  else snprintf(series, sizeof series, "%s/series.dat", run_dir);
+  if (!strcmp(out, run_dir))
+    snprintf(series, sizeof series, "series.dat");
+  else
+    snprintf(series, sizeof series, "%s/series.dat", run_dir);
   double ztop = fmin(lz, 1.3 * zmax + 1e-3) * 1e3;
   fprintf(g,
           "set multiplot title 'DEM slab, f = %g Hz, A = %g mm: contact force / weight'\n"
@@ -164,13 +176,15 @@ static int dem_figure_main(int argc, char **argv) {
     fprintf(g, "plot '%s' using 1:2:3:4 with circles fill solid noborder lc palette\n", names[k]);
     if (k == 7) fprintf(g, "unset colorbox\n");
   }
-  fprintf(g, "set size noratio\nset origin 0.03,0.0\nset size 0.94,0.33\nunset logscale cb\n"
-             "set title 'gas pressure drop / bed weight and bed height'\nset xrange [*:*]\n"
-             "set yrange [*:*]\nset xlabel 't (s)'\nset ylabel 'dp / W_0 (static bed weight)'\nset y2label 'h_{bed} (mm)'\n"
-             "set ytics nomirror\nset y2tics\nset key top right\n"
-             "plot '%s' using 1:($8/$9) with lines lw 2 title 'dp_{gas} / W_0', \\\n"
-             "     '' using 1:($4*1e3) axes x1y2 with lines lw 2 title 'h_{bed}'\n"
-             "unset multiplot\n",
+  fprintf(g,
+          "set size noratio\nset origin 0.03,0.0\nset size 0.94,0.33\nunset logscale cb\n"
+          "set title 'gas pressure drop / bed weight and bed height'\nset xrange [*:*]\n"
+          "set yrange [*:*]\nset xlabel 't (s)'\nset ylabel 'dp / W_0 (static bed weight)'\nset "
+          "y2label 'h_{bed} (mm)'\n"
+          "set ytics nomirror\nset y2tics\nset key top right\n"
+          "plot '%s' using 1:($8/$9) with lines lw 2 title 'dp_{gas} / W_0', \\\n"
+          "     '' using 1:($4*1e3) axes x1y2 with lines lw 2 title 'h_{bed}'\n"
+          "unset multiplot\n",
           series);
   fclose(g);
   if (vfb_gnuplot(out, "figS3.gp")) {

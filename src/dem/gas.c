@@ -58,8 +58,7 @@ void vfb_dem_drag_force(int drag_model, double rho_g, double mu_g, double d_p, d
   vfb_drag_params p = {.d_p = d_p, .rho_g = rho_g, .mu_g = mu_g};
   double beta = vfb_drag_beta((vfb_drag_model)drag_model, &p, 1.0 - eps_s, mag);
   double vol = M_PI / 6.0 * d_p * d_p * d_p;
-  for (int k = 0; k < 3; k++)
-    f[k] = beta * vol / eps_s * slip[k];
+  for (int k = 0; k < 3; k++) f[k] = beta * vol / eps_s * slip[k];
 }
 
 void vfb_dem_gas_column_update(const vfb_dem *s, vfb_dem_gas *gas, double u_superficial, double g) {

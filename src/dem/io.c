@@ -37,8 +37,7 @@ int vfb_dem_read_csv(const char *path, double **rows, int *n) {
   while (fgets(line, sizeof line, f)) {
     lineno++;
     char *p = line;
-    while (*p == ' ' || *p == '\t')
-      p++;
+    while (*p == ' ' || *p == '\t') p++;
     if (*p == '#' || *p == '\n' || *p == '\r' || *p == 0) continue;
     for (char *q = p; *q; q++)
       if (*q == ',') *q = ' ';
@@ -102,15 +101,13 @@ int vfb_dem_write_csv(const vfb_dem *s, const char *path) {
     VFB_ERROR(VFB_ENOMEM, "%s: out of memory", path);
   }
   bool perm = true;
-  for (int i = 0; i < s->n; i++)
-    at[i] = -1;
+  for (int i = 0; i < s->n; i++) at[i] = -1;
   for (int i = 0; i < s->n; i++) {
     if (s->id[i] < 0 || s->id[i] >= s->n || at[s->id[i]] >= 0) perm = false;
     if (perm) at[s->id[i]] = i;
   }
   if (!perm)
-    for (int i = 0; i < s->n; i++)
-      at[i] = i;
+    for (int i = 0; i < s->n; i++) at[i] = i;
   fprintf(f, "# vfb dem particles at t = %.9g s (SI units)\nx,y,z,vx,vy,vz,d\n", s->time);
   for (int k = 0; k < s->n; k++) {
     int i = at[k];
@@ -132,18 +129,15 @@ int vfb_dem_write_vtk(const vfb_dem *s, const char *path) {
   for (int i = 0; i < s->n; i++)
     fprintf(f, "%.7g %.7g %.7g\n", s->x[3 * i], s->x[3 * i + 1], s->x[3 * i + 2]);
   fprintf(f, "VERTICES %d %d\n", s->n, 2 * s->n);
-  for (int i = 0; i < s->n; i++)
-    fprintf(f, "1 %d\n", i);
+  for (int i = 0; i < s->n; i++) fprintf(f, "1 %d\n", i);
   fprintf(f, "POINT_DATA %d\nVECTORS velocity double\n", s->n);
   for (int i = 0; i < s->n; i++)
     fprintf(f, "%.6g %.6g %.6g\n", s->v[3 * i], s->v[3 * i + 1], s->v[3 * i + 2]);
   fprintf(f, "SCALARS radius double 1\nLOOKUP_TABLE default\n");
-  for (int i = 0; i < s->n; i++)
-    fprintf(f, "%.6g\n", s->r[i]);
+  for (int i = 0; i < s->n; i++) fprintf(f, "%.6g\n", s->r[i]);
   fprintf(f, "SCALARS force_over_weight double 1\nLOOKUP_TABLE default\n");
   double g = s->g > 0 ? s->g : 9.81;
-  for (int i = 0; i < s->n; i++)
-    fprintf(f, "%.5g\n", s->fc_sum[i] / (s->m[i] * g));
+  for (int i = 0; i < s->n; i++) fprintf(f, "%.5g\n", s->fc_sum[i] / (s->m[i] * g));
   if (fclose(f)) VFB_ERROR(VFB_EIO, "%s: write failed", path);
   return VFB_SUCCESS;
 }

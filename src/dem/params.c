@@ -161,8 +161,7 @@ static int dem_validate(const vfb_scene *sc) {
       VFB_ERROR(VFB_EINVAL, "%s: no particles; allowed: at least one particle line", path);
     }
     double d_min = INFINITY;
-    for (int i = 0; i < n; i++)
-      d_min = fmin(d_min, rows[7 * i + 6]);
+    for (int i = 0; i < n; i++) d_min = fmin(d_min, rows[7 * i + 6]);
     int st = check_dt(sc, d_min, "from the particle file,");
     if (st) {
       free(rows);
@@ -177,8 +176,7 @@ static int dem_validate(const vfb_scene *sc) {
       free(rows);
       return st;
     }
-    for (int i = 0; i < n; i++)
-      vfb_dem_add(&s, rows + 7 * i, rows + 7 * i + 3, rows[7 * i + 6]);
+    for (int i = 0; i < n; i++) vfb_dem_add(&s, rows + 7 * i, rows + 7 * i + 3, rows[7 * i + 6]);
     free(rows);
     char why[512];
     int bad =
@@ -192,8 +190,7 @@ static int dem_validate(const vfb_scene *sc) {
       while (f && fgets(buf, sizeof buf, f)) {
         line++;
         char *p = buf;
-        while (*p == ' ' || *p == '\t')
-          p++;
+        while (*p == ' ' || *p == '\t') p++;
         if (*p == '#' || *p == '\n' || *p == '\r' || !*p) continue;
         if (++seen == bad) break;
       }

@@ -137,8 +137,7 @@ static void bed_stats(const vfb_dem *s, double *h_bed, double *eps_bulk) {
 /* Gas pressure drop from the floor to the top of the grid, averaged over x [Pa]. */
 static double gas_dp(const vfb_dem_gas *gas) {
   double dp = 0;
-  for (int c = 0; c < gas->nx * gas->nz; c++)
-    dp -= gas->dpdz[c] * gas->dz;
+  for (int c = 0; c < gas->nx * gas->nz; c++) dp -= gas->dpdz[c] * gas->dz;
   return dp / gas->nx;
 }
 
@@ -197,8 +196,7 @@ static int setup_particles(const vfb_scene *sc, vfb_dem *s, vfb_run *run) {
     double *rows;
     int n;
     VFB_TRY(vfb_dem_read_csv(path, &rows, &n));
-    for (int i = 0; i < n; i++)
-      vfb_dem_add(s, rows + 7 * i, rows + 7 * i + 3, rows[7 * i + 6]);
+    for (int i = 0; i < n; i++) vfb_dem_add(s, rows + 7 * i, rows + 7 * i + 3, rows[7 * i + 6]);
     free(rows);
     vfb_run_log(run, "read %d particles from %s", n, path);
     return VFB_SUCCESS;
@@ -497,8 +495,7 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
   double wall0 = vfb_wall_time();
   long steps0 = s.steps; /* a restarted run times its own steps */
   double weight = 0;
-  for (int i = 0; i < s.n; i++)
-    weight += s.m[i];
+  for (int i = 0; i < s.n; i++) weight += s.m[i];
   for (long k = opt && opt->restart ? s.steps + 1 : 0; k <= n_steps; k++) {
     if (k > 0) {
       s.g = gravity ? vfb_gravity(&vib, s.time + s.dt) : 0.0;
@@ -548,8 +545,7 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
     }
     if (k >= avg_from && k > 0) {
       for (int w = 0; w < 4; w++)
-        for (int c = 0; c < 3; c++)
-          X.avg.wall[w][c] += s.wall_force[w][c] * s.dt;
+        for (int c = 0; c < 3; c++) X.avg.wall[w][c] += s.wall_force[w][c] * s.dt;
       X.avg.time += s.dt;
     }
     if (k % stats_every == 0 && series_dat) {

@@ -20,14 +20,15 @@
 #include <string.h>
 
 #define MAX_RUNS 6
-#define NCOL 8
+#define NCOL     8
 
 /* the snapshot file of a run nearest to time t */
 static int nearest_snapshot(const char *run, double t, char *file, size_t n, double *tf) {
   char idx[4200];
   snprintf(idx, sizeof idx, "%s/fields/index.txt", run);
   FILE *f = fopen(idx, "r");
-  if (!f) VFB_ERROR(VFB_EINVAL, "%s: no snapshots (fields/index.txt); allowed: a tfm2d run folder", run);
+  if (!f)
+    VFB_ERROR(VFB_EINVAL, "%s: no snapshots (fields/index.txt); allowed: a tfm2d run folder", run);
   char line[512], best[256] = "";
   double bt = INFINITY;
   while (fgets(line, sizeof line, f)) {
@@ -52,14 +53,21 @@ static int figure_main(int argc, char **argv) {
   const char *runs[MAX_RUNS];
   int nrun = 0;
   for (int i = 1; i < argc; i++) {
-    if (!strcmp(argv[i], "--out") && i + 1 < argc) out = argv[++i];
-    else if (!strcmp(argv[i], "--name") && i + 1 < argc) name = argv[++i];
-    else if (!strcmp(argv[i], "--t0") && i + 1 < argc) t0 = atof(argv[++i]);
-    else if (!strcmp(argv[i], "--period") && i + 1 < argc) period = atof(argv[++i]);
-    else if (argv[i][0] != '-' && nrun < MAX_RUNS) runs[nrun++] = argv[i];
+    if (!strcmp(argv[i], "--out") && i + 1 < argc)
+      out = argv[++i];
+    else if (!strcmp(argv[i], "--name") && i + 1 < argc)
+      name = argv[++i];
+    else if (!strcmp(argv[i], "--t0") && i + 1 < argc)
+      t0 = atof(argv[++i]);
+    else if (!strcmp(argv[i], "--period") && i + 1 < argc)
+      period = atof(argv[++i]);
+    else if (argv[i][0] != '-' && nrun < MAX_RUNS)
+      runs[nrun++] = argv[i];
     else {
-      fprintf(stderr, "vfb tfm2d-figure: unknown argument '%s'; allowed: --out DIR --name NAME --t0 T "
-                      "--period P RUN...\n", argv[i]);
+      fprintf(stderr,
+              "vfb tfm2d-figure: unknown argument '%s'; allowed: --out DIR --name NAME --t0 T "
+              "--period P RUN...\n",
+              argv[i]);
       return 2;
     }
   }
@@ -76,7 +84,8 @@ static int figure_main(int argc, char **argv) {
   for (int r = 0; r < nrun; r++) {
     char sp[4200];
     snprintf(sp, sizeof sp, "%s/summary.txt", runs[r]);
-    if (vfb_summary_read(sp, "friction", label[r], sizeof label[r])) snprintf(label[r], sizeof label[r], "run %d", r + 1);
+    if (vfb_summary_read(sp, "friction", label[r], sizeof label[r]))
+      snprintf(label[r], sizeof label[r], "run %d", r + 1);
     for (int c = 0; c < NCOL; c++) {
       char file[4300];
       double tf;
@@ -102,7 +111,8 @@ static int figure_main(int argc, char **argv) {
       fprintf(o, "# %s t = %.4f s: x_mm z_mm eps_s\n", file, tf);
       for (int j = 0; j < f.nz; j++) {
         for (int i = 0; i < f.nx; i++)
-          fprintf(o, "%.4g %.4g %.5f\n", (i + 0.5) * f.dx * 1e3, (j + 0.5) * f.dz * 1e3, f.data[k][j * f.nx + i]);
+          fprintf(o, "%.4g %.4g %.5f\n", (i + 0.5) * f.dx * 1e3, (j + 0.5) * f.dz * 1e3,
+                  f.data[k][j * f.nx + i]);
         fputc('\n', o);
       }
       fclose(o);
@@ -130,11 +140,16 @@ static int figure_main(int argc, char **argv) {
           nrun, NCOL, name, H / W, W, H);
   for (int r = 0; r < nrun; r++)
     for (int c = 0; c < NCOL; c++) {
-      if (r == 0) fprintf(g, "set title '%d/4 T'\n", c);
-      else fprintf(g, "unset title\n");
-      if (c == 0) fprintf(g, "set ylabel '%s'\n", label[r]);
-      else fprintf(g, "unset ylabel\n");
-      if (r == nrun - 1 && c == NCOL - 1) fprintf(g, "set colorbox vertical user origin 0.93,0.1 size 0.015,0.7\n");
+      if (r == 0)
+        fprintf(g, "set title '%d/4 T'\n", c);
+      else
+        fprintf(g, "unset title\n");
+      if (c == 0)
+        fprintf(g, "set ylabel '%s'\n", label[r]);
+      else
+        fprintf(g, "unset ylabel\n");
+      if (r == nrun - 1 && c == NCOL - 1)
+        fprintf(g, "set colorbox vertical user origin 0.93,0.1 size 0.015,0.7\n");
       fprintf(g, "plot '%s-r%d-c%d.dat' using 1:2:3 with image notitle\n", name, r, c);
     }
   fprintf(g, "unset multiplot\n");
@@ -160,10 +175,12 @@ static int figure_main(int argc, char **argv) {
     }
     fprintf(g, "plot ");
     for (int r = 0; r < nrun; r++)
-      fprintf(g, "%s'%s-series-r%d.dat' using 1:3 with lines title '%s'", r ? ", " : "", name, r, label[r]);
+      fprintf(g, "%s'%s-series-r%d.dat' using 1:3 with lines title '%s'", r ? ", " : "", name, r,
+              label[r]);
     fprintf(g, "\nset ylabel 'bed height [mm]'\nplot ");
     for (int r = 0; r < nrun; r++)
-      fprintf(g, "%s'%s-series-r%d.dat' using 1:($5*1e3) with lines title '%s'", r ? ", " : "", name, r, label[r]);
+      fprintf(g, "%s'%s-series-r%d.dat' using 1:($5*1e3) with lines title '%s'", r ? ", " : "",
+              name, r, label[r]);
     fprintf(g, "\nunset multiplot\n");
     fclose(g);
   }
@@ -189,7 +206,8 @@ typedef struct {
 
 /* bubbles of one snapshot: cells of eps_s < thr below z_top, and the number
  * of 4-connected groups of at least 2 cells (periodic in x) */
-static void bubbles(const vfb_field2d *f, int k, double z_top, double thr, double *frac, int *count) {
+static void bubbles(const vfb_field2d *f, int k, double z_top, double thr, double *frac,
+                    int *count) {
   int nx = f->nx, nz = f->nz, n = nx * nz, inside = 0, cells = 0, groups = 0;
   int *lab = calloc((size_t)n, sizeof(int)), *stack = malloc(sizeof(int) * (size_t)n);
   if (!lab || !stack) {
@@ -213,7 +231,8 @@ static void bubbles(const vfb_field2d *f, int k, double z_top, double thr, doubl
     while (top) {
       int q = stack[--top], i = q % nx, j = q / nx;
       size++;
-      int nb[4] = {j * nx + (i + 1) % nx, j * nx + (i + nx - 1) % nx, j > 0 ? q - nx : -1, j + 1 < jt ? q + nx : -1};
+      int nb[4] = {j * nx + (i + 1) % nx, j * nx + (i + nx - 1) % nx, j > 0 ? q - nx : -1,
+                   j + 1 < jt ? q + nx : -1};
       for (int a = 0; a < 4; a++)
         if (nb[a] >= 0 && !lab[nb[a]] && f->data[k][nb[a]] < thr) {
           lab[nb[a]] = 1;
@@ -231,7 +250,8 @@ static void bubbles(const vfb_field2d *f, int k, double z_top, double thr, doubl
 static int tradeoff_run(const char *run, double t_from, double t_to, tradeoff_row *r) {
   char path[4200], v[128];
   snprintf(path, sizeof path, "%s/summary.txt", run);
-  if (vfb_summary_read(path, "wall_s", v, sizeof v)) VFB_ERROR(VFB_EINVAL, "%s: no summary.txt", run);
+  if (vfb_summary_read(path, "wall_s", v, sizeof v))
+    VFB_ERROR(VFB_EINVAL, "%s: no summary.txt", run);
   double wall = atof(v), t_a = 0, t_b = NAN;
   if (!vfb_summary_read(path, "t_start_s", v, sizeof v)) t_a = atof(v);
   if (!vfb_summary_read(path, "t_reached_s", v, sizeof v)) t_b = atof(v);
@@ -247,7 +267,8 @@ static int tradeoff_run(const char *run, double t_from, double t_to, tradeoff_ro
   while (fgets(line, sizeof line, f)) {
     if (line[0] == '#') continue;
     double t, dp, dpw, st, h;
-    if (sscanf(line, "%lf %lf %lf %lf %lf", &t, &dp, &dpw, &st, &h) != 5 || t < t_from || t > t_to) continue;
+    if (sscanf(line, "%lf %lf %lf %lf %lf", &t, &dp, &dpw, &st, &h) != 5 || t < t_from || t > t_to)
+      continue;
     sh += h;
     re += dp * cos(2 * M_PI * 5.0 * t);
     im += dp * sin(2 * M_PI * 5.0 * t);
@@ -265,7 +286,8 @@ static int tradeoff_run(const char *run, double t_from, double t_to, tradeoff_ro
   while (f && fgets(line, sizeof line, f)) {
     char name[256];
     double t;
-    if (line[0] == '#' || sscanf(line, "%255s %lf", name, &t) != 2 || t < t_from || t > t_to) continue;
+    if (line[0] == '#' || sscanf(line, "%255s %lf", name, &t) != 2 || t < t_from || t > t_to)
+      continue;
     char fp[4400];
     snprintf(fp, sizeof fp, "%s/fields/%s", run, name);
     vfb_field2d fld;
@@ -294,12 +316,18 @@ static int tradeoff_main(int argc, char **argv) {
   const char *runs[MAX_RUNS];
   int nrun = 0;
   for (int i = 1; i < argc; i++) {
-    if (!strcmp(argv[i], "--out") && i + 1 < argc) out = argv[++i];
-    else if (!strcmp(argv[i], "--from") && i + 1 < argc) t_from = atof(argv[++i]);
-    else if (!strcmp(argv[i], "--to") && i + 1 < argc) t_to = atof(argv[++i]);
-    else if (argv[i][0] != '-' && nrun < MAX_RUNS) runs[nrun++] = argv[i];
+    if (!strcmp(argv[i], "--out") && i + 1 < argc)
+      out = argv[++i];
+    else if (!strcmp(argv[i], "--from") && i + 1 < argc)
+      t_from = atof(argv[++i]);
+    else if (!strcmp(argv[i], "--to") && i + 1 < argc)
+      t_to = atof(argv[++i]);
+    else if (argv[i][0] != '-' && nrun < MAX_RUNS)
+      runs[nrun++] = argv[i];
     else {
-      fprintf(stderr, "usage: vfb tfm2d-tradeoff [--out DIR] [--from T] [--to T] RUN_COARSE ... RUN_FINEST\n");
+      fprintf(
+          stderr,
+          "usage: vfb tfm2d-tradeoff [--out DIR] [--from T] [--to T] RUN_COARSE ... RUN_FINEST\n");
       return 2;
     }
   }
@@ -319,21 +347,24 @@ static int tradeoff_main(int argc, char **argv) {
   }
   char path[4300];
   snprintf(path, sizeof path, "%s/tfm2d-tradeoff.dat", out);
-  FILE *f = vfb_table_open(path,
-                           "tfm2d grid trade-off: time averages from t_from; errors relative to the "
-                           "finest run (last row); dp5 = plate dp amplitude at 5 Hz; bubbles: eps_s < 0.4 "
-                           "below the mean bed height (fraction of cells, groups of >= 2 cells)",
-                           "dx_mm wall_s_per_simulated_s bed_height_m dp5_Pa bubble_frac bubble_count err_height err_dp5 "
-                           "err_frac err_count");
+  FILE *f = vfb_table_open(
+      path,
+      "tfm2d grid trade-off: time averages from t_from; errors relative to the "
+      "finest run (last row); dp5 = plate dp amplitude at 5 Hz; bubbles: eps_s < 0.4 "
+      "below the mean bed height (fraction of cells, groups of >= 2 cells)",
+      "dx_mm wall_s_per_simulated_s bed_height_m dp5_Pa bubble_frac bubble_count err_height "
+      "err_dp5 "
+      "err_frac err_count");
   if (!f) {
     fprintf(stderr, "vfb tfm2d-tradeoff: cannot write %s\n", path);
     return 6;
   }
   const tradeoff_row *ref = &row[nrun - 1];
   for (int r = 0; r < nrun; r++)
-    fprintf(f, "%g %.4g %.6g %.6g %.6g %.4g %.4g %.4g %.4g %.4g\n", row[r].dx_mm, row[r].wall, row[r].h_mean,
-            row[r].dp5, row[r].frac, row[r].count, fabs(row[r].h_mean - ref->h_mean) / ref->h_mean,
-            fabs(row[r].dp5 - ref->dp5) / ref->dp5, ref->frac > 0 ? fabs(row[r].frac - ref->frac) / ref->frac : NAN,
+    fprintf(f, "%g %.4g %.6g %.6g %.6g %.4g %.4g %.4g %.4g %.4g\n", row[r].dx_mm, row[r].wall,
+            row[r].h_mean, row[r].dp5, row[r].frac, row[r].count,
+            fabs(row[r].h_mean - ref->h_mean) / ref->h_mean, fabs(row[r].dp5 - ref->dp5) / ref->dp5,
+            ref->frac > 0 ? fabs(row[r].frac - ref->frac) / ref->frac : NAN,
             ref->count > 0 ? fabs(row[r].count - ref->count) / ref->count : NAN);
   fclose(f);
   printf("%s:\n", path);
@@ -367,7 +398,9 @@ static int tradeoff_main(int argc, char **argv) {
 }
 
 const vfb_command vfb_tfm2d_commands[] = {
-    {"tfm2d-figure", "Figs. S5/S6: eps_s maps of tfm2d runs, models x phases (gnuplot)", figure_main},
-    {"tfm2d-tradeoff", "grid trade-off of tfm2d runs (4/2/1 mm): errors vs wall time (gnuplot)", tradeoff_main},
+    {"tfm2d-figure", "Figs. S5/S6: eps_s maps of tfm2d runs, models x phases (gnuplot)",
+     figure_main},
+    {"tfm2d-tradeoff", "grid trade-off of tfm2d runs (4/2/1 mm): errors vs wall time (gnuplot)",
+     tradeoff_main},
     {NULL, NULL, NULL},
 };

@@ -77,12 +77,14 @@ int vfb_gas2d_step(vfb_gas2d *G, const double *eps_g_new, const double *eps_g_ol
   for (int i = 0; i < nx; i++) tz[i] = 0;
   for (int j = 0; j < nz; j++)
     for (int i = 0; i < nx; i++) {
-      double ee = 0.5 * (AT(eg, i, j) + AT(eg, i + 1, j)), ew = 0.5 * (AT(eg, i - 1, j) + AT(eg, i, j));
+      double ee = 0.5 * (AT(eg, i, j) + AT(eg, i + 1, j)),
+             ew = 0.5 * (AT(eg, i - 1, j) + AT(eg, i, j));
       double en = j == nz - 1 ? AT(eg, i, j) : 0.5 * (AT(eg, i, j) + AT(eg, i, j + 1));
       double es = 0.5 * (AT(eg, i, j - 1) + AT(eg, i, j));
-      double out = ee * AT(uh, i + 1 == nx ? 0 : i + 1, j) - ew * AT(uh, i, j) + en * AT(wh, i, j + 1) -
-                   (j == 0 ? U : es * AT(wh, i, j));
-      double src = -(eps_g_new[vfb_grid2d_at(&G->g, i, j)] - eps_g_old[vfb_grid2d_at(&G->g, i, j)]) / dt;
+      double out = ee * AT(uh, i + 1 == nx ? 0 : i + 1, j) - ew * AT(uh, i, j) +
+                   en * AT(wh, i, j + 1) - (j == 0 ? U : es * AT(wh, i, j));
+      double src =
+          -(eps_g_new[vfb_grid2d_at(&G->g, i, j)] - eps_g_old[vfb_grid2d_at(&G->g, i, j)]) / dt;
       dg[j * nx + i] = 0;
       G->f[j * nx + i] = -h * out + h * h * src;
       G->x[j * nx + i] = AT(G->p, i, j);
@@ -100,7 +102,8 @@ int vfb_gas2d_step(vfb_gas2d *G, const double *eps_g_new, const double *eps_g_ol
     for (int i = 0; i < nx; i++) {
       AT(G->wg, i, 0) = U / AT(eg, i, 0);
       for (int j = 1; j <= nz; j++) {
-        double dp = j == nz ? (0.0 - AT(G->p, i, nz - 1)) / (0.5 * h) : (AT(G->p, i, j) - AT(G->p, i, j - 1)) / h;
+        double dp = j == nz ? (0.0 - AT(G->p, i, nz - 1)) / (0.5 * h)
+                            : (AT(G->p, i, j) - AT(G->p, i, j - 1)) / h;
         AT(G->wg, i, j) = AT(wh, i, j) - AT(kz, i, j) * dp;
       }
     }

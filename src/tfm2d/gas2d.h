@@ -27,7 +27,7 @@ typedef struct {
   double *ug, *wg; /* x-face and z-face gas velocities [m/s] (grid2d fields) */
   double *p;       /* cell gauge pressure [Pa] (grid2d field) */
   vfb_mg *mg;
-  double *f, *x;   /* work */
+  double *f, *x; /* work */
   int last_iterations;
 } vfb_gas2d;
 

@@ -34,13 +34,25 @@ void vfb_grid2d_fill_halo(const vfb_grid2d *g, vfb_field_kind k, double *f, vfb_
     double sign_b = 1, sign_t = 1;
     switch (bottom) {
     case VFB_HALO_EVEN: sb = f + vfb_grid2d_at(g, -VFB_HALO, q - 1); break;
-    case VFB_HALO_ODD: sb = f + vfb_grid2d_at(g, -VFB_HALO, q - 1); sign_b = -1; break;
-    default: sb = f + vfb_grid2d_at(g, -VFB_HALO, q); sign_b = -1; break;
+    case VFB_HALO_ODD:
+      sb = f + vfb_grid2d_at(g, -VFB_HALO, q - 1);
+      sign_b = -1;
+      break;
+    default:
+      sb = f + vfb_grid2d_at(g, -VFB_HALO, q);
+      sign_b = -1;
+      break;
     }
     switch (top) {
     case VFB_HALO_EVEN: st = f + vfb_grid2d_at(g, -VFB_HALO, rows - q); break;
-    case VFB_HALO_ODD: st = f + vfb_grid2d_at(g, -VFB_HALO, rows - q); sign_t = -1; break;
-    default: st = f + vfb_grid2d_at(g, -VFB_HALO, rows - 1 - q); sign_t = -1; break;
+    case VFB_HALO_ODD:
+      st = f + vfb_grid2d_at(g, -VFB_HALO, rows - q);
+      sign_t = -1;
+      break;
+    default:
+      st = f + vfb_grid2d_at(g, -VFB_HALO, rows - 1 - q);
+      sign_t = -1;
+      break;
     }
     const double *wb = f + vfb_grid2d_at(g, -VFB_HALO, 0);
     const double *wt = f + vfb_grid2d_at(g, -VFB_HALO, rows - 1);

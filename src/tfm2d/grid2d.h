@@ -28,9 +28,9 @@
 #define VFB_HALO 2
 
 typedef struct {
-  int nx, nz;  /* cells */
-  double h;    /* cell size [m] */
-  int stride;  /* nx + 2 VFB_HALO */
+  int nx, nz; /* cells */
+  double h;   /* cell size [m] */
+  int stride; /* nx + 2 VFB_HALO */
 } vfb_grid2d;
 
 typedef enum {

@@ -32,7 +32,7 @@
 
 typedef struct {
   int nx, nz, n;
-  int rx, rz; /* coarsening factors (1 or 2) from this level to the next */
+  int rx, rz;                    /* coarsening factors (1 or 2) from this level to the next */
   double *tx, *tz, *diag, *dsum; /* dsum: diag + all conductances (GS denominator) */
   double *inv_dsum;              /* 1 / dsum (0 where dsum is 0: a row without coupling) */
   double *x, *b, *r;             /* work vectors of this level */
@@ -40,7 +40,7 @@ typedef struct {
   double *zero_row;              /* nx zeros: the value beyond a Dirichlet boundary */
 } mg_level;
 
-#define MG_MAX_LEVELS 16
+#define MG_MAX_LEVELS     16
 #define MG_COARSEST_CELLS 64
 #ifndef MG_SWEEPS
 #define MG_SWEEPS 2 /* smoothing sweeps (red+black) before and after the coarse correction */
@@ -73,8 +73,8 @@ static int level_alloc(mg_level *L, int nx, int nz, bool coarse) {
   L->w = coarse ? calloc(n, sizeof(double)) : NULL;
   L->e = coarse ? calloc(n, sizeof(double)) : NULL;
   L->zero_row = calloc((size_t)nx, sizeof(double));
-  return (L->tx && L->tz && L->diag && L->dsum && L->inv_dsum && L->x && L->b && L->r && L->zero_row &&
-          (!coarse || (L->w && L->e)))
+  return (L->tx && L->tz && L->diag && L->dsum && L->inv_dsum && L->x && L->b && L->r &&
+          L->zero_row && (!coarse || (L->w && L->e)))
              ? 0
              : -1;
 }
@@ -219,16 +219,19 @@ static inline void apply_row(const mg_level *L, const double *x, int j, const do
   }
   const double *tx = L->tx + r0, *ts = L->tz + r0, *tn = L->tz + r0 + nx, *dg = L->diag + r0;
   const double *xr = x + r0;
-  const double *xs = j > 0 ? x + r0 - nx : L->zero_row, *xn = j < nz - 1 ? x + r0 + nx : L->zero_row;
+  const double *xs = j > 0 ? x + r0 - nx : L->zero_row,
+               *xn = j < nz - 1 ? x + r0 + nx : L->zero_row;
   double a0 = apply_cell(xr, xs, xn, tx, ts, tn, dg, 0, nx - 1, 1);
   double a1 = apply_cell(xr, xs, xn, tx, ts, tn, dg, nx - 1, nx - 2, 0);
   if (b) {
     out[0] = b[0] - a0;
-    for (int i = 1; i < nx - 1; i++) out[i] = b[i] - apply_cell(xr, xs, xn, tx, ts, tn, dg, i, i - 1, i + 1);
+    for (int i = 1; i < nx - 1; i++)
+      out[i] = b[i] - apply_cell(xr, xs, xn, tx, ts, tn, dg, i, i - 1, i + 1);
     out[nx - 1] = b[nx - 1] - a1;
   } else {
     out[0] = a0;
-    for (int i = 1; i < nx - 1; i++) out[i] = apply_cell(xr, xs, xn, tx, ts, tn, dg, i, i - 1, i + 1);
+    for (int i = 1; i < nx - 1; i++)
+      out[i] = apply_cell(xr, xs, xn, tx, ts, tn, dg, i, i - 1, i + 1);
     out[nx - 1] = a1;
   }
 }
@@ -240,10 +243,11 @@ static void level_residual(const mg_level *L, const double *x, const double *b, 
 
 /* Gauss-Seidel update of cell i of a row (row pointers as in gs_colour). A
  * cell without coupling (inv_dsum = 0) keeps its value. */
-static inline void gs_cell(double *restrict xr, const double *restrict xs, const double *restrict xn,
-                           const double *restrict br, const double *restrict tx,
-                           const double *restrict ts, const double *restrict tn,
-                           const double *restrict inv, int i, int w, int e) {
+static inline void gs_cell(double *restrict xr, const double *restrict xs,
+                           const double *restrict xn, const double *restrict br,
+                           const double *restrict tx, const double *restrict ts,
+                           const double *restrict tn, const double *restrict inv, int i, int w,
+                           int e) {
   /* summed as a tree: a shorter chain of dependent additions */
   double s = (br[i] + tx[i] * xr[w]) + (tx[e] * xr[e] + (ts[i] * xs[i] + tn[i] * xn[i]));
   xr[i] = inv[i] > 0 ? s * inv[i] : xr[i];
@@ -258,7 +262,8 @@ static inline void gs_row(const mg_level *L, double *x, const double *b, int j, 
   const double *tx = L->tx + r0, *ts = L->tz + r0, *tn = L->tz + r0 + nx;
   const double *inv = L->inv_dsum + r0, *br = b + r0;
   double *xr = x + r0;
-  const double *xs = j > 0 ? x + r0 - nx : L->zero_row, *xn = j < nz - 1 ? x + r0 + nx : L->zero_row;
+  const double *xs = j > 0 ? x + r0 - nx : L->zero_row,
+               *xn = j < nz - 1 ? x + r0 + nx : L->zero_row;
   if (nx < 3) { /* one or two cells: the generic neighbours (one cell: no x coupling) */
     for (int i = i0; i < nx; i += 2) {
       double s = br[i] + ts[i] * xs[i] + tn[i] * xn[i];
@@ -334,14 +339,14 @@ static int factor_coarsest(vfb_mg *mg) {
   int n = C->n, nx = C->nx, bw = mg->bw, w1 = bw + 1;
   double *A = mg->chol;
   memset(A, 0, sizeof(double) * (size_t)n * (size_t)w1);
-#define BAND(p, q) A[(size_t)(p) * w1 + (size_t)((q) - (p) + bw)]
+#define BAND(p, q) A[(size_t)(p)*w1 + (size_t)((q) - (p) + bw)]
   for (int j = 0; j < C->nz; j++)
     for (int i = 0; i < nx; i++) {
       int p = j * nx + i;
       BAND(p, p) += C->diag[p];
-      if (j == 0) BAND(p, p) += C->tz[p];               /* bottom boundary */
-      if (j == C->nz - 1) BAND(p, p) += C->tz[p + nx];  /* top boundary */
-      if (j > 0) {                                      /* face (j-1, j) */
+      if (j == 0) BAND(p, p) += C->tz[p];              /* bottom boundary */
+      if (j == C->nz - 1) BAND(p, p) += C->tz[p + nx]; /* top boundary */
+      if (j > 0) {                                     /* face (j-1, j) */
         double t = C->tz[p];
         BAND(p, p) += t;
         BAND(p - nx, p - nx) += t;
@@ -363,8 +368,9 @@ static int factor_coarsest(vfb_mg *mg) {
       int r0 = (q - bw > q0) ? q - bw : q0;
       for (int r = r0; r < q; r++) s -= BAND(p, r) * BAND(q, r);
       if (q == p) {
-        if (!(s > 0)) VFB_ERROR(VFB_ESOLVER, "multigrid: the coarsest operator is not positive "
-                                             "definite (a singular problem: pure Neumann and no diag?)");
+        if (!(s > 0))
+          VFB_ERROR(VFB_ESOLVER, "multigrid: the coarsest operator is not positive "
+                                 "definite (a singular problem: pure Neumann and no diag?)");
         BAND(p, p) = sqrt(s);
       } else {
         BAND(p, q) = s / BAND(q, q);
@@ -379,7 +385,7 @@ static void solve_coarsest(vfb_mg *mg, double *x, const double *b) {
   mg_level *C = &mg->lev[mg->nlev - 1];
   int n = C->n, bw = mg->bw, w1 = bw + 1;
   const double *A = mg->chol;
-#define BAND(p, q) A[(size_t)(p) * w1 + (size_t)((q) - (p) + bw)]
+#define BAND(p, q) A[(size_t)(p)*w1 + (size_t)((q) - (p) + bw)]
   for (int p = 0; p < n; p++) {
     double s = b[p];
     int q0 = p - bw < 0 ? 0 : p - bw;
@@ -484,7 +490,8 @@ typedef struct {
 
 /* Preconditioned CG, run by every thread of the team: each computes the same
  * scalars and takes the same branches. */
-static void cg(vfb_mg *mg, const double *f, double *phi, double rtol, double atol, int max_iter, cg_out *out) {
+static void cg(vfb_mg *mg, const double *f, double *phi, double rtol, double atol, int max_iter,
+               cg_out *out) {
   mg_level *L = &mg->lev[0];
   int n = L->n, nz = L->nz, nx = L->nx;
   double *r = mg->cg_r, *z = mg->cg_z, *p = mg->cg_p, *q = mg->cg_q;
@@ -536,8 +543,8 @@ static void cg(vfb_mg *mg, const double *f, double *phi, double rtol, double ato
   if (omp_get_thread_num() == 0) *out = o;
 }
 
-int vfb_mg_solve(vfb_mg *mg, const double *f, double *phi, double rtol, double atol,
-                 int max_iter, vfb_mg_report *rep) {
+int vfb_mg_solve(vfb_mg *mg, const double *f, double *phi, double rtol, double atol, int max_iter,
+                 vfb_mg_report *rep) {
   cg_out o;
 #pragma omp parallel if (mg->lev[0].n >= VFB_MG_PAR_MIN_CELLS)
   cg(mg, f, phi, rtol, atol, max_iter, &o);

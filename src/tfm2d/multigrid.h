@@ -55,8 +55,8 @@ int vfb_mg_setup(vfb_mg *mg);
 /* Solve A phi = f (phi holds the initial guess on entry) until
  * |r| <= rtol |f| + atol (2-norms); VFB_EMAXITER after max_iter iterations
  * (phi then holds the last iterate). `rep` may be NULL. */
-int vfb_mg_solve(vfb_mg *mg, const double *f, double *phi, double rtol, double atol,
-                 int max_iter, vfb_mg_report *rep);
+int vfb_mg_solve(vfb_mg *mg, const double *f, double *phi, double rtol, double atol, int max_iter,
+                 vfb_mg_report *rep);
 /* r = f - A phi on the finest level (for tests). */
 void vfb_mg_residual(vfb_mg *mg, const double *f, const double *phi, double *r);
 /* The cycle of the preconditioner: gamma 1 is the V(2,2) cycle, 2 a

@@ -12,7 +12,6 @@
 #include <math.h>
 #include <stddef.h>
 
-
 static const vfb_param_def tfm2d_defs[] = {
     NUM("tfm2d", "dt_max", "auto", 0, 0, VFB_P_MIN_OPEN | VFB_P_NOMAX | VFB_P_AUTO, "s",
         "largest time step; auto = 1e-4 s x (grid.dx / 1 mm), Table S4's 1e-4 s at 1 mm"),
@@ -44,7 +43,8 @@ static const vfb_param_def tfm2d_defs[] = {
     NUM("tfm2d", "mu_s_max", "100", 0, 0, VFB_P_MIN_OPEN | VFB_P_NOMAX, "Pa s",
         "cap of the total solids shear viscosity (MFiX caps Schaeffer's at 1000 poise)"),
     NUM("tfm2d", "theta_max", "0.1", 0, 0, VFB_P_MIN_OPEN | VFB_P_NOMAX, "m^2/s^2",
-        "cap of the granular temperature, algebraic or transported (sqrt = 0.3 m/s, above any fluctuation of this "
+        "cap of the granular temperature, algebraic or transported (sqrt = 0.3 m/s, above any "
+        "fluctuation of this "
         "bed; keeps a dilute bed surface from running away)"),
     NUM("tfm2d", "init_noise", "0.001", 0, 0.1, 0, "-",
         "relative random perturbation of the initial eps_s (seed run.seed): breaks the "
@@ -68,7 +68,8 @@ static const vfb_param_def tfm2d_defs[] = {
          "with wall_friction = coulomb, also the gas wall stress of plane Poiseuille flow, "
          "eps_g 12 mu_g u_g / D^2"),
     NUM("tfm2d", "wall_slip_velocity", "1e-3", 0, 0, VFB_P_MIN_OPEN | VFB_P_NOMAX, "m/s",
-        "regularization of the Coulomb wall stress: below this slip it is proportional to the slip"),
+        "regularization of the Coulomb wall stress: below this slip it is proportional to the "
+        "slip"),
     {NULL, NULL, 0, NULL, 0, 0, 0, NULL, NULL, NULL},
 };
 
@@ -87,10 +88,12 @@ static int tfm2d_validate(const vfb_scene *sc) {
                           "domain.height / grid.dx = %g is not a whole number of at least 4 cells; "
                           "allowed: dx dividing the height",
                           nz);
-  if (vfb_scene_bool(sc, "tfm2d.wall_gas_friction") && vfb_scene_is(sc, "tfm2d.wall_friction", "none"))
-    return vfb_scene_fail(sc, "tfm2d.wall_gas_friction",
-                          "the gas wall term needs the walls; allowed: tfm2d.wall_friction = coulomb, "
-                          "or wall_gas_friction = false");
+  if (vfb_scene_bool(sc, "tfm2d.wall_gas_friction") &&
+      vfb_scene_is(sc, "tfm2d.wall_friction", "none"))
+    return vfb_scene_fail(
+        sc, "tfm2d.wall_gas_friction",
+        "the gas wall term needs the walls; allowed: tfm2d.wall_friction = coulomb, "
+        "or wall_gas_friction = false");
   if (!vfb_scene_is_auto(sc, "tfm2d.dt_max") &&
       vfb_scene_num(sc, "tfm2d.dt_max") < vfb_scene_num(sc, "tfm2d.dt_min"))
     return vfb_scene_fail(sc, "tfm2d.dt_max", "dt_max is below dt_min; allowed: dt_min <= dt_max");

@@ -22,13 +22,14 @@
 /* What the stage keeps across a restart besides the solver state. */
 typedef struct {
   double next_field, next_series, next_ckpt;
-  double dp_sum, dp_w;      /* time integral of plate dp and its weight (from average_from) */
-  double max_eps;           /* over the run */
-  double max_drift;         /* max |V - V0| / V0 */
+  double dp_sum, dp_w; /* time integral of plate dp and its weight (from average_from) */
+  double max_eps;      /* over the run */
+  double max_drift;    /* max |V - V0| / V0 */
   double dp_sum_all, dp_w_all;
 } run_extra;
 
-static const char *FIELD_NAMES[] = {"eps_s", "p_s", "theta", "u_s_x", "u_s_z", "u_g_x", "u_g_z", "p_g"};
+static const char *FIELD_NAMES[] = {"eps_s", "p_s",   "theta", "u_s_x",
+                                    "u_s_z", "u_g_x", "u_g_z", "p_g"};
 
 static int write_fields(vfb_tfm2d *S, vfb_series *ser, double *buf) {
   vfb_field2d f;
@@ -48,10 +49,10 @@ static int write_fields(vfb_tfm2d *S, vfb_series *ser, double *buf) {
 
 static void series_row(FILE *ts, vfb_tfm2d *S) {
   double W = vfb_tfm2d_weight(S);
-  fprintf(ts, "%.9g %.9g %.9g %.9g %.9g %.15g %.9g %.6g %ld %.9g %.9g\n", S->t, vfb_tfm2d_plate_dp(S),
-          vfb_tfm2d_plate_dp(S) / W, vfb_tfm2d_plate_stress(S) / W, vfb_tfm2d_bed_height(S),
-          vfb_tfm2d_solids_volume(S), vfb_tfm2d_max_eps(S, NULL, NULL), S->dt, S->mg_iterations,
-          vfb_flow_u(&S->P.flow, S->t), vfb_gravity(&S->P.vib, S->t));
+  fprintf(ts, "%.9g %.9g %.9g %.9g %.9g %.15g %.9g %.6g %ld %.9g %.9g\n", S->t,
+          vfb_tfm2d_plate_dp(S), vfb_tfm2d_plate_dp(S) / W, vfb_tfm2d_plate_stress(S) / W,
+          vfb_tfm2d_bed_height(S), vfb_tfm2d_solids_volume(S), vfb_tfm2d_max_eps(S, NULL, NULL),
+          S->dt, S->mg_iterations, vfb_flow_u(&S->P.flow, S->t), vfb_gravity(&S->P.vib, S->t));
 }
 
 static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt) {
@@ -70,8 +71,9 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
   double out_dt = vfb_scene_num(sc, "output.interval");
   double ser_dt = vfb_scene_num(sc, "tfm2d.series_interval");
   double ck_dt = vfb_scene_num(sc, "run.checkpoint_interval");
-  double avg_from = vfb_scene_is_auto(sc, "tfm2d.average_from") ? fmin(1.0, 0.5 * t_end)
-                                                                 : vfb_scene_num(sc, "tfm2d.average_from");
+  double avg_from = vfb_scene_is_auto(sc, "tfm2d.average_from")
+                        ? fmin(1.0, 0.5 * t_end)
+                        : vfb_scene_num(sc, "tfm2d.average_from");
   bool fields = vfb_scene_bool(sc, "output.fields");
   char path[4200], fdir[4200], ckpath[4200];
   vfb_run_path(run, "timeseries.dat", path, sizeof path);
@@ -99,11 +101,12 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
     ts = vfb_table_truncate(path, S->t, 0, NULL);
     vfb_run_log(run, "tfm2d: restarted from %s at t = %.6f s (step %ld)", rp, S->t, S->steps);
   } else {
-    ts = vfb_table_open(path,
-                        "tfm2d time series: plate dp = gas pressure at the plate minus the gas column; "
-                        "stress = dp + solids normal stress on the plate; W = bed weight per area",
-                        "t_s dp_plate_Pa dp_over_weight plate_stress_over_weight bed_height_m "
-                        "solids_volume_m2 max_eps_s dt_s cg_iterations U_m_s g_m_s2");
+    ts = vfb_table_open(
+        path,
+        "tfm2d time series: plate dp = gas pressure at the plate minus the gas column; "
+        "stress = dp + solids normal stress on the plate; W = bed weight per area",
+        "t_s dp_plate_Pa dp_over_weight plate_stress_over_weight bed_height_m "
+        "solids_volume_m2 max_eps_s dt_s cg_iterations U_m_s g_m_s2");
   }
   if (!ts) {
     vfb_run_fail(run, "cannot write timeseries.dat");
@@ -119,12 +122,13 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
     }
     ser_open = true;
   }
-  vfb_run_log(run,
-              "tfm2d: %d x %d cells of %.3g mm, friction %s, U_mf = %.4g m/s (%s), U = %.4g m/s, "
-              "A = %.3g mm, f = %.3g Hz (Gamma %.3f), eps_s_cap = %.5f, dt_max = %.3g s, %s limiter",
-              P.nx, P.nz, P.h * 1e3, vfb_friction_name(P.friction), P.flow.u_mf, P.flow.u_mf_how,
-              P.flow.u, P.vib.amplitude * 1e3, P.vib.frequency, vfb_vibration_gamma(&P.vib),
-              P.eps_s_cap, P.dt_max, vfb_scene_str(sc, "tfm2d.limiter"));
+  vfb_run_log(
+      run,
+      "tfm2d: %d x %d cells of %.3g mm, friction %s, U_mf = %.4g m/s (%s), U = %.4g m/s, "
+      "A = %.3g mm, f = %.3g Hz (Gamma %.3f), eps_s_cap = %.5f, dt_max = %.3g s, %s limiter",
+      P.nx, P.nz, P.h * 1e3, vfb_friction_name(P.friction), P.flow.u_mf, P.flow.u_mf_how, P.flow.u,
+      P.vib.amplitude * 1e3, P.vib.frequency, vfb_vibration_gamma(&P.vib), P.eps_s_cap, P.dt_max,
+      vfb_scene_str(sc, "tfm2d.limiter"));
   double *buf = malloc(sizeof(double) * 8 * (size_t)P.nx * P.nz);
   vfb_progress prog;
   bool show = !(opt && opt->quiet) && vfb_scene_bool(sc, "run.progress") && isatty(2);
@@ -177,8 +181,10 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
     if (vfb_interrupted()) { /* SIGINT/SIGTERM: keep the state and say how to go on */
       if ((st = vfb_tfm2d_checkpoint_write(S, ckpath, &X, sizeof X))) break;
       char why[600];
-      snprintf(why, sizeof why, "interrupted by a signal at t = %.6f s (checkpoint written); resume with "
-                                "vfb run SCENE --restart %s", S->t, vfb_run_dir(run));
+      snprintf(why, sizeof why,
+               "interrupted by a signal at t = %.6f s (checkpoint written); resume with "
+               "vfb run SCENE --restart %s",
+               S->t, vfb_run_dir(run));
       vfb_run_interrupted(run, why);
       st = VFB_EINTR;
       break;
@@ -193,9 +199,11 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
   vfb_run_summary_num(run, "cells", cells);
   vfb_run_summary_num(run, "solver_wall_s", wall);
   vfb_run_summary_num(run, "cell_updates_per_s", wall > 0 ? cells * steps / wall : 0);
-  vfb_run_summary_num(run, "cg_iterations_per_step", S->steps ? (double)S->mg_iterations_all / S->steps : 0);
+  vfb_run_summary_num(run, "cg_iterations_per_step",
+                      S->steps ? (double)S->mg_iterations_all / S->steps : 0);
   /* the Newton count is this process's (not checkpointed): per step of this process */
-  vfb_run_summary_num(run, "newton_iterations_per_step", steps ? (double)S->newton_iterations_all / steps : 0);
+  vfb_run_summary_num(run, "newton_iterations_per_step",
+                      steps ? (double)S->newton_iterations_all / steps : 0);
   vfb_run_summary_num(run, "extra_outer_iterations", (double)S->outer_extra);
   /* where the time went (this process only: a restarted run counts from the restart) */
   for (int k = 0; k < VFB_TFM2D_NPHASES; k++) {
@@ -212,7 +220,10 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
   vfb_run_summary_num(run, "eps_s_cap", P.eps_s_cap);
   vfb_run_summary_num(run, "weight_per_area_Pa", vfb_tfm2d_weight(S));
   double W = vfb_tfm2d_weight(S);
-  vfb_run_summary_num(run, "dp_over_weight", X.dp_w > 0 ? X.dp_sum / X.dp_w / W : X.dp_w_all > 0 ? X.dp_sum_all / X.dp_w_all / W : NAN);
+  vfb_run_summary_num(run, "dp_over_weight",
+                      X.dp_w > 0       ? X.dp_sum / X.dp_w / W
+                      : X.dp_w_all > 0 ? X.dp_sum_all / X.dp_w_all / W
+                                       : NAN);
   vfb_run_summary_num(run, "average_from_s", X.dp_w > 0 ? avg_from : 0);
   vfb_run_summary_num(run, "u_mf_m_s", P.flow.u_mf);
   vfb_run_summary_str(run, "u_mf_how", P.flow.u_mf_how);
@@ -230,8 +241,11 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
   } else {
     int cst = vfb_tfm2d_checkpoint_write(S, ckpath, &X, sizeof X);
     if (cst) vfb_run_log(run, "tfm2d: %s", vfb_last_error());
-    vfb_run_log(run, "tfm2d: done, t = %.4f s, %ld steps (%ld rejected), %.3g cell-updates/s, max eps_s %.5f (cap %.5f)",
-                S->t, S->steps, S->rejected, wall > 0 ? cells * steps / wall : 0, X.max_eps, P.eps_s_cap);
+    vfb_run_log(run,
+                "tfm2d: done, t = %.4f s, %ld steps (%ld rejected), %.3g cell-updates/s, max eps_s "
+                "%.5f (cap %.5f)",
+                S->t, S->steps, S->rejected, wall > 0 ? cells * steps / wall : 0, X.max_eps,
+                P.eps_s_cap);
   }
   if (ser_open) vfb_series_close(&ser);
   fclose(ts);
@@ -246,11 +260,12 @@ static void tfm2d_check(const vfb_scene *sc, FILE *out) {
     fprintf(out, "tfm2d: %s\n", vfb_last_error());
     return;
   }
-  fprintf(out, "tfm2d: grid %d x %d = %d cells of %.3g mm; dt_max %.3g s; U_mf %.4g m/s (%s); U %.4g m/s; "
-               "eps_s_cap %.5f; Gamma %.3f\n",
-          P.nx, P.nz, P.nx * P.nz, P.h * 1e3, P.dt_max, P.flow.u_mf, P.flow.u_mf_how, P.flow.u, P.eps_s_cap,
-          vfb_vibration_gamma(&P.vib));
+  fprintf(
+      out,
+      "tfm2d: grid %d x %d = %d cells of %.3g mm; dt_max %.3g s; U_mf %.4g m/s (%s); U %.4g m/s; "
+      "eps_s_cap %.5f; Gamma %.3f\n",
+      P.nx, P.nz, P.nx * P.nz, P.h * 1e3, P.dt_max, P.flow.u_mf, P.flow.u_mf_how, P.flow.u,
+      P.eps_s_cap, vfb_vibration_gamma(&P.vib));
 }
 
 const vfb_stage vfb_stage_tfm2d = {"tfm2d", tfm2d_run, tfm2d_check};
-

@@ -21,11 +21,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define EPS_FLOOR 1e-6     /* solids fraction floor in the face inertia and drag [-] */
-#define C_FLOOR 1e-6       /* floor of dp_s/deps_s [Pa] */
-#define EPS_NEG_TOL 1e-9   /* most negative eps_s accepted [-] */
-#define GAS_CFL 0.3        /* target max |u_g| dt / h (explicit gas advection; rejected above 1.5x) */
-#define EPS_DILUTE 1e-5    /* faces with less solids on both sides carry no solids momentum */
+#define EPS_FLOOR   1e-6 /* solids fraction floor in the face inertia and drag [-] */
+#define C_FLOOR     1e-6 /* floor of dp_s/deps_s [Pa] */
+#define EPS_NEG_TOL 1e-9 /* most negative eps_s accepted [-] */
+#define GAS_CFL     0.3  /* target max |u_g| dt / h (explicit gas advection; rejected above 1.5x) */
+#define EPS_DILUTE  1e-5 /* faces with less solids on both sides carry no solids momentum */
 
 /* ------------------------------------------------------------ helpers */
 #define AT(f, i, j) (f)[vfb_grid2d_at(&S->g, (i), (j))]
@@ -67,6 +67,7 @@ static const struct {
   size_t off;
   vfb_field_kind kind;
 } FIELDS[] = {
+// clang-format off
 #define F(name, kind) {offsetof(vfb_tfm2d, name), kind}
     F(eps, VFB_FIELD_CELL),     F(eps_n, VFB_FIELD_CELL),  F(p, VFB_FIELD_CELL),
     F(ps, VFB_FIELD_CELL),      F(ps_n, VFB_FIELD_CELL),   F(cps, VFB_FIELD_CELL),
@@ -87,6 +88,7 @@ static const struct {
     F(zHs, VFB_FIELD_ZFACE),    F(zHg, VFB_FIELD_ZFACE),   F(zJhat, VFB_FIELD_ZFACE),
     F(zK, VFB_FIELD_ZFACE),     F(zL, VFB_FIELD_ZFACE),    F(zF, VFB_FIELD_ZFACE),
 #undef F
+    // clang-format on
 };
 #define NFIELDS (sizeof FIELDS / sizeof FIELDS[0])
 
@@ -140,7 +142,8 @@ static void initial_state(vfb_tfm2d *S) {
       gsl_rng_set(r, P->seed);
       for (int j = 0; j < nz; j++)
         for (int i = 0; i < nx; i++)
-          if (AT(S->eps, i, j) > 0) AT(S->eps, i, j) *= 1.0 + P->init_noise * (2.0 * gsl_rng_uniform(r) - 1.0);
+          if (AT(S->eps, i, j) > 0)
+            AT(S->eps, i, j) *= 1.0 + P->init_noise * (2.0 * gsl_rng_uniform(r) - 1.0);
       gsl_rng_free(r);
     }
   }
@@ -150,14 +153,16 @@ static void initial_state(vfb_tfm2d *S) {
     double zc = (j + 0.5) * h;
     double above = vfb_max(0.0, P->bed_height - zc) / P->bed_height;
     for (int i = 0; i < nx; i++)
-      AT(S->p, i, j) = P->rho_g * VFB_G0_EARTH * (P->height - zc) + carry * P->weight_per_area * above;
+      AT(S->p, i, j) =
+          P->rho_g * VFB_G0_EARTH * (P->height - zc) + carry * P->weight_per_area * above;
   }
   if (P->theta_pde)
     for (size_t k = 0; k < vfb_grid2d_size(&S->g, VFB_FIELD_CELL); k++) S->theta[k] = P->theta_init;
   for (int j = 0; j <= nz; j++)
     for (int i = 0; i < nx; i++) {
-      double e = j == 0 ? AT(S->eps, i, 0) : j == nz ? AT(S->eps, i, nz - 1)
-                                                      : 0.5 * (AT(S->eps, i, j - 1) + AT(S->eps, i, j));
+      double e = j == 0    ? AT(S->eps, i, 0)
+                 : j == nz ? AT(S->eps, i, nz - 1)
+                           : 0.5 * (AT(S->eps, i, j - 1) + AT(S->eps, i, j));
       AT(S->wg, i, j) = U / (1.0 - e);
       AT(S->jz, i, j) = U;
     }
@@ -262,7 +267,8 @@ static void cell_strain(const vfb_tfm2d *S, const double *u, const double *w, in
 
 /* p_s and dp_s/deps_s at a packing, with the strain of cell (i, j) stored
  * by closures() (and mu_f, when asked for). */
-static inline void kinetic_pressure(const vfb_tfm2d_params *P, double eps, double th, double *pk, double *dpk) {
+static inline void kinetic_pressure(const vfb_tfm2d_params *P, double eps, double th, double *pk,
+                                    double *dpk) {
   *pk = *dpk = 0;
   if (eps > VFB_EPS_S_TINY && th > 0) *pk = vfb_lun_pressure_slope(&P->kin, eps, th, dpk);
 }
@@ -271,7 +277,8 @@ static inline bool critical_state_model(const vfb_tfm2d_params *P) {
   return P->friction == VFB_FRICTION_SRIVASTAVA || P->friction == VFB_FRICTION_PROPOSED;
 }
 
-static void cell_pressure(const vfb_tfm2d *S, int i, int j, double eps, double *ps, double *c, double *mu_f) {
+static void cell_pressure(const vfb_tfm2d *S, int i, int j, double eps, double *ps, double *c,
+                          double *mu_f) {
   const vfb_tfm2d_params *P = &S->P;
   double th = AT(S->theta, i, j);
   double pk, dpk;
@@ -320,7 +327,9 @@ static void closures(vfb_tfm2d *S) {
         vfb_strain st = {sds, tr, th};
         vfb_cs_strain cs = vfb_critical_state_strain(&P->fric, &st);
         AT(S->fr_ratio, i, j) = cs.x >= 0 ? cs.ratio : 0.0;
-        double pk, dpk, dp_c, p_c = vfb_critical_pressure(P->friction, &P->fric, eps, sqrt(2.0 * vfb_max(sds, 0.0)), &dp_c);
+        double pk, dpk, dp_c,
+            p_c = vfb_critical_pressure(P->friction, &P->fric, eps, sqrt(2.0 * vfb_max(sds, 0.0)),
+                                        &dp_c);
         kinetic_pressure(P, eps, th, &pk, &dpk);
         vfb_friction_out fo = vfb_friction_critical_state_at(p_c, dp_c, &cs);
         ps = pk + fo.p_f;
@@ -331,16 +340,20 @@ static void closures(vfb_tfm2d *S) {
       }
       double mu_k = 0, lam = 0;
       if (P->theta_pde) { /* the cell drag coefficient for the damping of Theta */
-        double su = 0.5 * (AT(S->ug, i, j) + AT(S->ug, i + 1, j) - AT(S->us, i, j) - AT(S->us, i + 1, j));
-        double sw = 0.5 * (AT(S->wg, i, j) + AT(S->wg, i, j + 1) - AT(S->ws, i, j) - AT(S->ws, i, j + 1));
+        double su =
+            0.5 * (AT(S->ug, i, j) + AT(S->ug, i + 1, j) - AT(S->us, i, j) - AT(S->us, i + 1, j));
+        double sw =
+            0.5 * (AT(S->wg, i, j) + AT(S->wg, i, j + 1) - AT(S->ws, i, j) - AT(S->ws, i, j + 1));
         AT(S->beta_c, i, j) = eps > VFB_EPS_S_TINY ? face_beta(S, eps, fast_hypot(su, sw)) : 0.0;
       }
       if (eps > VFB_EPS_S_TINY && th > 0) {
         /* the drag damps the dilute (kinetic) viscosity: Lun et al. with the
            gas-phase correction (MFiX SWITCH = 1); slip from the cell-centred
            velocities */
-        double su = 0.5 * (AT(S->ug, i, j) + AT(S->ug, i + 1, j) - AT(S->us, i, j) - AT(S->us, i + 1, j));
-        double sw = 0.5 * (AT(S->wg, i, j) + AT(S->wg, i, j + 1) - AT(S->ws, i, j) - AT(S->ws, i, j + 1));
+        double su =
+            0.5 * (AT(S->ug, i, j) + AT(S->ug, i + 1, j) - AT(S->us, i, j) - AT(S->us, i + 1, j));
+        double sw =
+            0.5 * (AT(S->wg, i, j) + AT(S->wg, i, j + 1) - AT(S->ws, i, j) - AT(S->ws, i, j + 1));
         double beta_c = face_beta(S, eps, fast_hypot(su, sw));
         mu_k = vfb_lun_shear_viscosity(&P->kin, eps, th, beta_c);
         lam = vfb_lun_bulk_viscosity(&P->kin, eps, th);
@@ -360,7 +373,8 @@ static void closures(vfb_tfm2d *S) {
 
 /* corner viscosity at (x_i, z_j): mean of the four cells around it */
 static inline double mu_corner(const vfb_tfm2d *S, int i, int j) {
-  return 0.25 * (AT(S->mu, i - 1, j - 1) + AT(S->mu, i, j - 1) + AT(S->mu, i - 1, j) + AT(S->mu, i, j));
+  return 0.25 *
+         (AT(S->mu, i - 1, j - 1) + AT(S->mu, i, j - 1) + AT(S->mu, i - 1, j) + AT(S->mu, i, j));
 }
 /* normal-stress coefficient 2 mu + lambda' = 4/3 mu + lambda_b at a cell */
 static inline double k_normal(const vfb_tfm2d *S, int i, int j) {
@@ -389,7 +403,8 @@ static double visc_x(const vfb_tfm2d *S, const double *u, const double *w, int i
       txz[b] = 0.0;
       continue;
     }
-    double dudz = (AT(u, i, cj) - AT(u, i, cj - 1)) / h, dwdx = (AT(w, i, cj) - AT(w, i - 1, cj)) / h;
+    double dudz = (AT(u, i, cj) - AT(u, i, cj - 1)) / h,
+           dwdx = (AT(w, i, cj) - AT(w, i - 1, cj)) / h;
     txz[b] = mu_corner(S, i, cj) * ((own ? dudz : 0.0) + (cross ? dwdx : 0.0));
   }
   return (txx[1] - txx[0]) / h + (txz[1] - txz[0]) / h;
@@ -405,7 +420,8 @@ static double visc_z(const vfb_tfm2d *S, const double *u, const double *w, int i
   }
   for (int a = 0; a < 2; a++) {
     int ci = i + a;
-    double dudz = (AT(u, ci, j) - AT(u, ci, j - 1)) / h, dwdx = (AT(w, ci, j) - AT(w, ci - 1, j)) / h;
+    double dudz = (AT(u, ci, j) - AT(u, ci, j - 1)) / h,
+           dwdx = (AT(w, ci, j) - AT(w, ci - 1, j)) / h;
     txz[a] = mu_corner(S, ci, j) * ((cross ? dudz : 0.0) + (own ? dwdx : 0.0));
   }
   return (tzz[1] - tzz[0]) / h + (txz[1] - txz[0]) / h;
@@ -503,7 +519,8 @@ static int predictor(vfb_tfm2d *S, const step_ctx *C) {
         double dw = w_at_x(S, S->wg, i, j) - w_at_x(S, S->ws, i, j);
         double beta = face_beta(S, ea, sqrt((ug - us) * (ug - us) + dw * dw));
         AT(S->xB, i, j) = beta;
-        double rhs = a_s * us + beta * ug - vfb_max(ea, EPS_FLOOR) * P->rho_s * adv_x(S, S->us, S->ws, i, j) -
+        double rhs = a_s * us + beta * ug -
+                     vfb_max(ea, EPS_FLOOR) * P->rho_s * adv_x(S, S->us, S->ws, i, j) -
                      ea * (AT(S->p, i, j) - AT(S->p, i - 1, j)) / h -
                      (AT(S->ps, i, j) - AT(S->ps, i - 1, j)) / h;
         if (P->implicit_viscous) {
@@ -519,7 +536,8 @@ static int predictor(vfb_tfm2d *S, const step_ctx *C) {
         }
         dg[q] = (a_s + beta) * h2;
         if (P->wall_friction) {
-          double kw = wall_coef(P, 0.5 * (AT(S->ps, i - 1, j) + AT(S->ps, i, j)), fast_hypot(us, w_at_x(S, S->ws, i, j)));
+          double kw = wall_coef(P, 0.5 * (AT(S->ps, i - 1, j) + AT(S->ps, i, j)),
+                                fast_hypot(us, w_at_x(S, S->ws, i, j)));
           AT(S->xW, i, j) = kw;
           dg[q] += kw * h2;
         }
@@ -545,7 +563,8 @@ static int predictor(vfb_tfm2d *S, const step_ctx *C) {
         double du = u_at_z(S, S->ug, i, j) - u_at_z(S, S->us, i, j);
         double beta = face_beta(S, ea, sqrt((wg - ws) * (wg - ws) + du * du));
         AT(S->zB, i, j) = beta;
-        double rhs = a_s * ws + beta * wg - vfb_max(ea, EPS_FLOOR) * P->rho_s * adv_z(S, S->ws, S->us, i, j) -
+        double rhs = a_s * ws + beta * wg -
+                     vfb_max(ea, EPS_FLOOR) * P->rho_s * adv_z(S, S->ws, S->us, i, j) -
                      ea * (AT(S->p, i, j) - AT(S->p, i, j - 1)) / h -
                      (AT(S->ps, i, j) - AT(S->ps, i, j - 1)) / h - ea * P->rho_s * C->g;
         if (P->implicit_viscous) {
@@ -561,7 +580,8 @@ static int predictor(vfb_tfm2d *S, const step_ctx *C) {
         }
         dg[q] = (a_s + beta) * h2;
         if (P->wall_friction) {
-          double kw = wall_coef(P, 0.5 * (AT(S->ps, i, j - 1) + AT(S->ps, i, j)), fast_hypot(ws, u_at_z(S, S->us, i, j)));
+          double kw = wall_coef(P, 0.5 * (AT(S->ps, i, j - 1) + AT(S->ps, i, j)),
+                                fast_hypot(ws, u_at_z(S, S->us, i, j)));
           AT(S->zW, i, j) = kw;
           dg[q] += kw * h2;
         }
@@ -593,12 +613,14 @@ static int predictor(vfb_tfm2d *S, const step_ctx *C) {
   {
 #pragma omp section
     {
-      st_x = mg_solve_f(S, S->mg_u, "solids x-momentum", S->buf_f, S->buf_x, P->mg_rtol_inner, &it_x, NULL);
+      st_x = mg_solve_f(S, S->mg_u, "solids x-momentum", S->buf_f, S->buf_x, P->mg_rtol_inner,
+                        &it_x, NULL);
       if (st_x) snprintf(msg_x, sizeof msg_x, "%s", vfb_last_error());
     }
 #pragma omp section
     {
-      st_z = mg_solve_f(S, S->mg_w, "solids z-momentum", S->buf_f2, S->buf_x2, P->mg_rtol_inner, &it_z, NULL);
+      st_z = mg_solve_f(S, S->mg_w, "solids z-momentum", S->buf_f2, S->buf_x2, P->mg_rtol_inner,
+                        &it_z, NULL);
       if (st_z) snprintf(msg_z, sizeof msg_z, "%s", vfb_last_error());
     }
   }
@@ -633,8 +655,9 @@ static void face_systems(vfb_tfm2d *S, const step_ctx *C) {
         bs += visc_x(S, S->us_star, S->ws_star, i, j, 2) + AT(S->xVc, i, j);
       else
         bs += visc_x(S, S->us_star, S->ws_star, i, j, 0);
-      double lap = (AT(S->ug, i + 1, j) + AT(S->ug, i - 1, j) + AT(S->ug, i, j + 1) + AT(S->ug, i, j - 1) -
-                    4.0 * ug) / (h * h);
+      double lap = (AT(S->ug, i + 1, j) + AT(S->ug, i - 1, j) + AT(S->ug, i, j + 1) +
+                    AT(S->ug, i, j - 1) - 4.0 * ug) /
+                   (h * h);
       double bg = a_g * ug - eg * P->rho_g * adv_x(S, S->ug, S->wg, i, j) + eg * P->mu_g * lap;
       double A11 = a_s + beta, A22 = a_g + beta;
       if (P->wall_friction) {
@@ -655,8 +678,9 @@ static void face_systems(vfb_tfm2d *S, const step_ctx *C) {
         Gg = eg / A22;
       }
       double usr = AT(S->us_star, i, j);
-      double e = face_fraction(usr, tvd_face(lim, AT(S->eps, i - 2, j), AT(S->eps, i - 1, j), AT(S->eps, i, j)),
-                               tvd_face(lim, AT(S->eps, i + 1, j), AT(S->eps, i, j), AT(S->eps, i - 1, j)));
+      double e = face_fraction(
+          usr, tvd_face(lim, AT(S->eps, i - 2, j), AT(S->eps, i - 1, j), AT(S->eps, i, j)),
+          tvd_face(lim, AT(S->eps, i + 1, j), AT(S->eps, i, j), AT(S->eps, i - 1, j)));
       AT(S->ex, i, j) = e;
       AT(S->xs_hat, i, j) = sh;
       AT(S->xg_hat, i, j) = gh;
@@ -700,8 +724,9 @@ static void face_systems(vfb_tfm2d *S, const step_ctx *C) {
         bs += visc_z(S, S->us_star, S->ws_star, i, j, 2) + AT(S->zVc, i, j);
       else
         bs += visc_z(S, S->us_star, S->ws_star, i, j, 0);
-      double lap = (AT(S->wg, i + 1, j) + AT(S->wg, i - 1, j) + AT(S->wg, i, j + 1) + AT(S->wg, i, j - 1) -
-                    4.0 * wg) / (h * h);
+      double lap = (AT(S->wg, i + 1, j) + AT(S->wg, i - 1, j) + AT(S->wg, i, j + 1) +
+                    AT(S->wg, i, j - 1) - 4.0 * wg) /
+                   (h * h);
       double bg = a_g * wg - eg * P->rho_g * adv_z(S, S->wg, S->ug, i, j) + eg * P->mu_g * lap -
                   eg * P->rho_g * C->g;
       double A11 = a_s + beta, A22 = a_g + beta;
@@ -722,8 +747,9 @@ static void face_systems(vfb_tfm2d *S, const step_ctx *C) {
         Gg = eg / A22;
       }
       double wsr = AT(S->ws_star, i, j);
-      double e = face_fraction(wsr, tvd_face(lim, AT(S->eps, i, j - 2), AT(S->eps, i, j - 1), AT(S->eps, i, j)),
-                               tvd_face(lim, AT(S->eps, i, j + 1), AT(S->eps, i, j), AT(S->eps, i, j - 1)));
+      double e = face_fraction(
+          wsr, tvd_face(lim, AT(S->eps, i, j - 2), AT(S->eps, i, j - 1), AT(S->eps, i, j)),
+          tvd_face(lim, AT(S->eps, i, j + 1), AT(S->eps, i, j), AT(S->eps, i, j - 1)));
       AT(S->ez, i, j) = e;
       AT(S->zs_hat, i, j) = sh;
       AT(S->zg_hat, i, j) = gh;
@@ -811,8 +837,8 @@ static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
   for (int j = 0; j < nz; j++)
     for (int i = 0; i < nx; i++) {
       double F0, E;
-      schur(AT(S->ex, i, j), AT(S->xs_hat, i, j), AT(S->xGs, i, j), AT(S->xHs, i, j), AT(S->xJhat, i, j),
-            AT(S->xK, i, j), AT(S->xL, i, j), AT(S->jx, i, j), &F0, &E);
+      schur(AT(S->ex, i, j), AT(S->xs_hat, i, j), AT(S->xGs, i, j), AT(S->xHs, i, j),
+            AT(S->xJhat, i, j), AT(S->xK, i, j), AT(S->xL, i, j), AT(S->jx, i, j), &F0, &E);
       AT(F0x, i, j) = F0;
       tx[j * nx + i] = E;
     }
@@ -858,10 +884,16 @@ static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
       double row_worst = 0, row_de = 0;
       int row_wi = 0;
       for (int i = 0; i < nx; i++) {
-        double fe = AT(F0x, i + 1, j) - tx[j * nx + (i + 1) % nx] * (AT(S->phi, i + 1, j) - AT(S->phi, i, j)) / h;
+        double fe = AT(F0x, i + 1, j) -
+                    tx[j * nx + (i + 1) % nx] * (AT(S->phi, i + 1, j) - AT(S->phi, i, j)) / h;
         double fw = AT(F0x, i, j) - tx[j * nx + i] * (AT(S->phi, i, j) - AT(S->phi, i - 1, j)) / h;
-        double fn = j + 1 < nz ? AT(F0z, i, j + 1) - tz[(j + 1) * nx + i] * (AT(S->phi, i, j + 1) - AT(S->phi, i, j)) / h : 0.0;
-        double fs = j > 0 ? AT(F0z, i, j) - tz[j * nx + i] * (AT(S->phi, i, j) - AT(S->phi, i, j - 1)) / h : 0.0;
+        double fn = j + 1 < nz
+                        ? AT(F0z, i, j + 1) -
+                              tz[(j + 1) * nx + i] * (AT(S->phi, i, j + 1) - AT(S->phi, i, j)) / h
+                        : 0.0;
+        double fs =
+            j > 0 ? AT(F0z, i, j) - tz[j * nx + i] * (AT(S->phi, i, j) - AT(S->phi, i, j - 1)) / h
+                  : 0.0;
         double enew = AT(S->eps_n, i, j) - dt * (fe - fw + fn - fs) / h;
         double de = fabs(enew - AT(S->eps, i, j));
         AT(S->eps, i, j) = enew;
@@ -913,7 +945,8 @@ static int pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
   for (int j = 0; j < nz; j++)
     for (int i = 0; i < nx; i++) {
       tx[j * nx + i] = AT(S->xK, i, j);
-      AT(S->xF, i, j) = AT(S->xJhat, i, j) - AT(S->xL, i, j) * (AT(S->phi, i, j) - AT(S->phi, i - 1, j)) / h;
+      AT(S->xF, i, j) =
+          AT(S->xJhat, i, j) - AT(S->xL, i, j) * (AT(S->phi, i, j) - AT(S->phi, i - 1, j)) / h;
     }
 #pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
   for (int j = 0; j <= nz; j++)
@@ -926,7 +959,8 @@ static int pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
         AT(S->zF, i, j) = AT(S->zJhat, i, j);
       } else {
         tz[j * nx + i] = AT(S->zK, i, j);
-        AT(S->zF, i, j) = AT(S->zJhat, i, j) - AT(S->zL, i, j) * (AT(S->phi, i, j) - AT(S->phi, i, j - 1)) / h;
+        AT(S->zF, i, j) =
+            AT(S->zJhat, i, j) - AT(S->zL, i, j) * (AT(S->phi, i, j) - AT(S->phi, i, j - 1)) / h;
       }
     }
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_XFACE, S->xF, VFB_HALO_EVEN, VFB_HALO_EVEN);
@@ -978,7 +1012,8 @@ static void velocities(vfb_tfm2d *S, const step_ctx *C) {
         AT(S->jz, i, j) = C->U;
         continue;
       }
-      double dp = j == nz ? (0.0 - AT(S->p, i, nz - 1)) / (0.5 * h) : (AT(S->p, i, j) - AT(S->p, i, j - 1)) / h;
+      double dp = j == nz ? (0.0 - AT(S->p, i, nz - 1)) / (0.5 * h)
+                          : (AT(S->p, i, j) - AT(S->p, i, j - 1)) / h;
       double dphi = j == nz ? 0.0 : (AT(S->phi, i, j) - AT(S->phi, i, j - 1)) / h;
       double ws = AT(S->zs_hat, i, j) - AT(S->zGs, i, j) * dp - AT(S->zHs, i, j) * dphi;
       double wg = AT(S->zg_hat, i, j) - AT(S->zGg, i, j) * dp - AT(S->zHg, i, j) * dphi;
@@ -991,7 +1026,8 @@ static void velocities(vfb_tfm2d *S, const step_ctx *C) {
 }
 
 /* ------------------------------------------------------------ Theta PDE */
-#define THETA_EVAL_FLOOR 1e-10 /* Theta at which the production is evaluated when Theta^n is below
+#define THETA_EVAL_FLOOR                                                                           \
+  1e-10 /* Theta at which the production is evaluated when Theta^n is below
                                   it [m^2/s^2]: Theta = 0 is an unstable fixed point (mu ~ sqrt
                                   Theta), a bed sheared from rest must be able to leave it */
 
@@ -1011,10 +1047,12 @@ int vfb_tfm2d_theta_solve(vfb_tfm2d *S, double dt) {
       double th0 = AT(S->theta, i, j), tr, tr2, sds;
       cell_strain(S, S->us, S->ws, i, j, &tr, &tr2, &sds);
       /* advection: outflow implicit (diag), inflow of the upwind Theta^n explicit */
-      double fe = AT(S->xF, i + 1, j), fw = AT(S->xF, i, j), fn = AT(S->zF, i, j + 1), fs = AT(S->zF, i, j);
+      double fe = AT(S->xF, i + 1, j), fw = AT(S->xF, i, j), fn = AT(S->zF, i, j + 1),
+             fs = AT(S->zF, i, j);
       double in = vfb_max(-fe, 0.0) + vfb_max(fw, 0.0) + vfb_max(-fn, 0.0) + vfb_max(fs, 0.0);
-      double in_th = vfb_max(-fe, 0.0) * AT(S->theta, i + 1, j) + vfb_max(fw, 0.0) * AT(S->theta, i - 1, j) +
-                     vfb_max(-fn, 0.0) * AT(S->theta, i, j + 1) + vfb_max(fs, 0.0) * AT(S->theta, i, j - 1);
+      double in_th =
+          vfb_max(-fe, 0.0) * AT(S->theta, i + 1, j) + vfb_max(fw, 0.0) * AT(S->theta, i - 1, j) +
+          vfb_max(-fn, 0.0) * AT(S->theta, i, j + 1) + vfb_max(fs, 0.0) * AT(S->theta, i, j - 1);
       /* e0 + dt (inflow) / h = e1 + dt (outflow) / h: the mass the cell holds at the new time
          plus what left it */
       double m = vfb_max(e0 + dt * in / h, EPS_FLOOR);
@@ -1022,7 +1060,7 @@ int vfb_tfm2d_theta_solve(vfb_tfm2d *S, double dt) {
       double k = 0;
       if (e1 > VFB_EPS_S_TINY) {
         double the = vfb_max(th0, THETA_EVAL_FLOOR), beta = AT(S->beta_c, i, j);
-        double pk = vfb_lun_pressure(&P->kin, e1, the) / the;     /* p_kin / Theta */
+        double pk = vfb_lun_pressure(&P->kin, e1, the) / the; /* p_kin / Theta */
         double mu_k = vfb_lun_shear_viscosity(&P->kin, e1, the, beta);
         double lam_b = vfb_lun_bulk_viscosity(&P->kin, e1, the);
         double gam = vfb_lun_dissipation(&P->kin, e1, the) / the; /* gamma / Theta */
@@ -1059,7 +1097,8 @@ int vfb_tfm2d_theta_solve(vfb_tfm2d *S, double dt) {
     for (int i = 0; i < nx; i++) {
       double th = S->buf_x[j * nx + i];
       if (!isfinite(th))
-        VFB_ERROR(VFB_ESOLVER, "theta is not finite at cell (%d, %d) (eps_s %.6f)", i, j, AT(S->eps, i, j));
+        VFB_ERROR(VFB_ESOLVER, "theta is not finite at cell (%d, %d) (eps_s %.6f)", i, j,
+                  AT(S->eps, i, j));
       /* >= 0 by construction (M-matrix, non-negative sources) up to the solver tolerance */
       AT(S->theta, i, j) = vfb_min(vfb_max(th, 0.0), P->theta_max);
     }
@@ -1090,8 +1129,8 @@ static bool flux_inconsistent(vfb_tfm2d *S, double dt, double tol) {
 
 /* One try of a step of size dt; on failure the reason in S->last_note. */
 const char *const vfb_tfm2d_phase_names[VFB_TFM2D_NPHASES] = {
-    "closures", "predictor", "face_systems", "solids_pressure",
-    "gas_pressure", "update", "theta", "checks"};
+    "closures",     "predictor", "face_systems", "solids_pressure",
+    "gas_pressure", "update",    "theta",        "checks"};
 
 /* charge the time since *t0 (and the CG iterations since *it0) to phase k */
 static void phase_end(vfb_tfm2d *S, int k, double *t0, long *it0) {
@@ -1202,7 +1241,8 @@ static int check_state(vfb_tfm2d *S, const step_ctx *C, char *why, size_t n, int
           snprintf(why, n, "%s is not finite", *var);
           return 1;
         }
-        if (AT(S->ex, i, j) > 1e-6 && fabs(u) * C->dt / h > cfl_s) cfl_s = fabs(u) * C->dt / h, wi = i, wj = j;
+        if (AT(S->ex, i, j) > 1e-6 && fabs(u) * C->dt / h > cfl_s)
+          cfl_s = fabs(u) * C->dt / h, wi = i, wj = j;
         if (fabs(ug) * C->dt / h > cfl_g) cfl_g = fabs(ug) * C->dt / h;
       }
     }
@@ -1270,8 +1310,9 @@ int vfb_tfm2d_step(vfb_tfm2d *S, double t_stop) {
     S->phase_s[7] += vfb_wall_time() - t_check;
     restore_state(S);
     S->rejected++;
-    snprintf(S->last_note, sizeof S->last_note, "t = %.6f s: dt %.3g s rejected (%.120s) at cell (%d, %d); retry with dt/2",
-             S->t, dt, why, ci, cj);
+    snprintf(S->last_note, sizeof S->last_note,
+             "t = %.6f s: dt %.3g s rejected (%.120s) at cell (%d, %d); retry with dt/2", S->t, dt,
+             why, ci, cj);
     if (S->log) fprintf(S->log, "tfm2d: %s\n", S->last_note);
     if (dt * 0.5 < P->dt_min) {
       VFB_ERROR(VFB_ESOLVER,
@@ -1280,9 +1321,10 @@ int vfb_tfm2d_step(vfb_tfm2d *S, double t_stop) {
                 S->t, why, ci, cj, (ci + 0.5) * P->h, (cj + 0.5) * P->h, var ? var : "?", dt,
                 strstr(why, "overpack") ? "the frictional pressure did not hold the packing: check "
                                           "friction.* (eps_s_max, a_pc) and tfm2d.newton_iterations"
-                : strstr(why, "CFL")   ? "velocities grew without bound: check the driving (U, A, f) "
-                                         "and tfm2d.dt_min"
-                                       : "lower tfm2d.dt_max, raise tfm2d.mg_max_iter, or check the scene");
+                : strstr(why, "CFL")
+                    ? "velocities grew without bound: check the driving (U, A, f) "
+                      "and tfm2d.dt_min"
+                    : "lower tfm2d.dt_max, raise tfm2d.mg_max_iter, or check the scene");
     }
     S->dt = 0.5 * dt;
   }
@@ -1385,22 +1427,31 @@ int vfb_tfm2d_cell_field(const vfb_tfm2d *S, const char *name, double *out) {
   for (int j = 0; j < nz; j++)
     for (int i = 0; i < nx; i++) {
       double v;
-      if (!strcmp(name, "eps_s")) v = AT(S->eps, i, j);
-      else if (!strcmp(name, "p_s")) v = AT(S->ps, i, j);
-      else if (!strcmp(name, "theta")) v = AT(S->theta, i, j);
-      else if (!strcmp(name, "p_g")) v = AT(S->p, i, j);
-      else if (!strcmp(name, "u_s_x")) v = 0.5 * (AT(S->us, i, j) + AT(S->us, (i + 1) % nx, j));
-      else if (!strcmp(name, "u_g_x")) v = 0.5 * (AT(S->ug, i, j) + AT(S->ug, (i + 1) % nx, j));
-      else if (!strcmp(name, "u_s_z")) v = 0.5 * (AT(S->ws, i, j) + AT(S->ws, i, j + 1));
-      else if (!strcmp(name, "u_g_z")) v = 0.5 * (AT(S->wg, i, j) + AT(S->wg, i, j + 1));
-      else return -1;
+      if (!strcmp(name, "eps_s"))
+        v = AT(S->eps, i, j);
+      else if (!strcmp(name, "p_s"))
+        v = AT(S->ps, i, j);
+      else if (!strcmp(name, "theta"))
+        v = AT(S->theta, i, j);
+      else if (!strcmp(name, "p_g"))
+        v = AT(S->p, i, j);
+      else if (!strcmp(name, "u_s_x"))
+        v = 0.5 * (AT(S->us, i, j) + AT(S->us, (i + 1) % nx, j));
+      else if (!strcmp(name, "u_g_x"))
+        v = 0.5 * (AT(S->ug, i, j) + AT(S->ug, (i + 1) % nx, j));
+      else if (!strcmp(name, "u_s_z"))
+        v = 0.5 * (AT(S->ws, i, j) + AT(S->ws, i, j + 1));
+      else if (!strcmp(name, "u_g_z"))
+        v = 0.5 * (AT(S->wg, i, j) + AT(S->wg, i, j + 1));
+      else
+        return -1;
       out[j * nx + i] = v;
     }
   return 0;
 }
 
 /* ------------------------------------------------------------ checkpoints */
-#define CKPT_MAGIC 0x7466326e    /* "tf2n": since the pressure of the previous step is kept */
+#define CKPT_MAGIC    0x7466326e /* "tf2n": since the pressure of the previous step is kept */
 #define CKPT_MAGIC_V1 0x7466326d /* "tf2m": the first format, still read */
 
 /* Move n items of `size` bytes to (write) or from (read) the file. */
@@ -1434,7 +1485,8 @@ static bool ckpt_body(vfb_tfm2d *S, FILE *f, bool write, void *extra, size_t ext
     S->dt_prev = 0;
   } else {
     ok = ok && ckpt_xfer(&S->dt_prev, sizeof S->dt_prev, 1, f, write);
-    ok = ok && ckpt_xfer(S->p_prev, sizeof(double), vfb_grid2d_size(&S->g, VFB_FIELD_CELL), f, write);
+    ok = ok &&
+         ckpt_xfer(S->p_prev, sizeof(double), vfb_grid2d_size(&S->g, VFB_FIELD_CELL), f, write);
   }
   if (ok && extra_n) ok = ckpt_xfer(extra, 1, extra_n, f, write);
   return ok;
@@ -1458,7 +1510,9 @@ int vfb_tfm2d_checkpoint_write(const vfb_tfm2d *S, const char *path, const void 
 
 int vfb_tfm2d_checkpoint_read(vfb_tfm2d *S, const char *path, void *extra, size_t extra_n) {
   FILE *f = fopen(path, "rb");
-  if (!f) VFB_ERROR(VFB_EINVAL, "%s: cannot read the checkpoint; allowed: a run folder with checkpoint.bin", path);
+  if (!f)
+    VFB_ERROR(VFB_EINVAL,
+              "%s: cannot read the checkpoint; allowed: a run folder with checkpoint.bin", path);
   unsigned magic = 0;
   int dims[2] = {0, 0};
   size_t ok = 0;
@@ -1467,8 +1521,10 @@ int vfb_tfm2d_checkpoint_read(vfb_tfm2d *S, const char *path, void *extra, size_
   bool v1 = magic == CKPT_MAGIC_V1;
   if (ok != 2 || (magic != CKPT_MAGIC && !v1) || dims[0] != S->P.nx || dims[1] != S->P.nz) {
     fclose(f);
-    VFB_ERROR(VFB_EINVAL, "%s: not a tfm2d checkpoint of this grid (%d x %d); allowed: a checkpoint "
-                          "of the same scene", path, S->P.nx, S->P.nz);
+    VFB_ERROR(VFB_EINVAL,
+              "%s: not a tfm2d checkpoint of this grid (%d x %d); allowed: a checkpoint "
+              "of the same scene",
+              path, S->P.nx, S->P.nz);
   }
   bool body = ckpt_body(S, f, false, extra, extra_n, v1);
   fclose(f);

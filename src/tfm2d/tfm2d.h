@@ -82,8 +82,8 @@ typedef enum { VFB_LIMITER_UPWIND, VFB_LIMITER_VAN_LEER, VFB_LIMITER_SUPERBEE } 
 
 typedef struct {
   int nx, nz;
-  double h;                       /* cell size [m] */
-  double width, height;           /* domain [m] */
+  double h;             /* cell size [m] */
+  double width, height; /* domain [m] */
   double rho_s, rho_g, mu_g;
   vfb_drag_model drag;
   vfb_drag_params dragp;
@@ -96,27 +96,27 @@ typedef struct {
   double dt_max, dt_min, dt_init; /* [s] */
   double cfl;                     /* max |u_s| dt / h */
   int outer_iterations, newton_iterations;
-  double mg_rtol;                 /* gas pressure and Theta solves */
-  double mg_rtol_inner;           /* predictor solves */
-  double newton_linear_rtol;      /* the linear solve of each Newton iteration (inexact Newton) */
+  double mg_rtol;            /* gas pressure and Theta solves */
+  double mg_rtol_inner;      /* predictor solves */
+  double newton_linear_rtol; /* the linear solve of each Newton iteration (inexact Newton) */
   int mg_max_iter;
-  int mg_cycle; /* gas-pressure preconditioner: 1 V-cycle, 2 W-cycle (tfm2d.gas_cycle) */
-  double mu_s_max;                /* cap of the solids shear viscosity [Pa s] */
-  double theta_max;               /* cap of the algebraic Theta [m^2/s^2] */
-  double init_noise;              /* relative random perturbation of the initial eps_s */
-  unsigned long seed;             /* its seed (run.seed) */
-  double eps_s_cap;               /* overpacking bound (computed) */
+  int mg_cycle;       /* gas-pressure preconditioner: 1 V-cycle, 2 W-cycle (tfm2d.gas_cycle) */
+  double mu_s_max;    /* cap of the solids shear viscosity [Pa s] */
+  double theta_max;   /* cap of the algebraic Theta [m^2/s^2] */
+  double init_noise;  /* relative random perturbation of the initial eps_s */
+  unsigned long seed; /* its seed (run.seed) */
+  double eps_s_cap;   /* overpacking bound (computed) */
   vfb_limiter limiter;
-  bool implicit_solids_pressure;  /* false: p_s explicit (for the lesson) */
-  bool implicit_viscous;          /* false: solids viscous stress explicit (lesson) */
-  double weight_per_area;         /* (rho_s - rho_g) g0 eps_s H [Pa] */
-  bool theta_pde;                 /* kinetic.theta = pde: the transport equation of Theta */
-  double theta_init;              /* its initial value [m^2/s^2] (kinetic.theta_init) */
-  bool wall_friction;             /* tfm2d.wall_friction = coulomb: depth-averaged front/back walls */
-  bool wall_gas_friction;         /* and the gas no-slip term 12 mu_g / D^2 */
-  double tan_phi_w;               /* tan(material.phi_w_deg) */
-  double depth;                   /* domain.depth D [m] */
-  double wall_slip;               /* tfm2d.wall_slip_velocity: Coulomb regularization [m/s] */
+  bool implicit_solids_pressure; /* false: p_s explicit (for the lesson) */
+  bool implicit_viscous;         /* false: solids viscous stress explicit (lesson) */
+  double weight_per_area;        /* (rho_s - rho_g) g0 eps_s H [Pa] */
+  bool theta_pde;                /* kinetic.theta = pde: the transport equation of Theta */
+  double theta_init;             /* its initial value [m^2/s^2] (kinetic.theta_init) */
+  bool wall_friction;     /* tfm2d.wall_friction = coulomb: depth-averaged front/back walls */
+  bool wall_gas_friction; /* and the gas no-slip term 12 mu_g / D^2 */
+  double tan_phi_w;       /* tan(material.phi_w_deg) */
+  double depth;           /* domain.depth D [m] */
+  double wall_slip;       /* tfm2d.wall_slip_velocity: Coulomb regularization [m/s] */
 } vfb_tfm2d_params;
 
 typedef struct {
@@ -125,9 +125,9 @@ typedef struct {
   /* cell fields */
   double *eps, *eps_n, *p, *ps, *ps_n, *cps, *mu, *lam, *theta, *sds, *divu, *phi;
   double *beta_c, *k_theta; /* cell drag coefficient and granular conductivity (Theta PDE only) */
-  double *xW, *zW;          /* implicit wall-friction coefficient of the solids on the faces [kg/(m^3 s)] */
-  double *xB, *zB;          /* face drag coefficient of the step (predictor; reused by the face systems) */
-  double *xVc, *zVc;        /* explicit cross-derivative viscous force of u_s^n on the faces */
+  double *xW, *zW; /* implicit wall-friction coefficient of the solids on the faces [kg/(m^3 s)] */
+  double *xB, *zB; /* face drag coefficient of the step (predictor; reused by the face systems) */
+  double *xVc, *zVc; /* explicit cross-derivative viscous force of u_s^n on the faces */
   /* x-face fields */
   double *us, *ug, *us_star, *jx, *ex;
   double *xs_hat, *xg_hat, *xGs, *xGg, *xHs, *xHg, *xJhat, *xK, *xL, *xF;
@@ -141,13 +141,16 @@ typedef struct {
   double *buf_f, *buf_x;   /* packed rhs / solution */
   double *buf_f2, *buf_x2; /* the second pair (the z-momentum predictor, solved beside x) */
   double *row_scratch;     /* 3 per row: per-row reductions in a fixed order */
-  double *p_prev, *p_start; /* p of the step before the last (state: checkpointed) and at this try's start */
-  double *fr_ratio;         /* p_f / p_c of the strain of u_s^n (S&S, proposed): the Newton's friction at fixed strain */
-  double dt_prev;           /* dt of the last accepted step (0 before the first) */
+  double *p_prev,
+      *p_start; /* p of the step before the last (state: checkpointed) and at this try's start */
+  double *
+      fr_ratio; /* p_f / p_c of the strain of u_s^n (S&S, proposed): the Newton's friction at fixed strain */
+  double dt_prev; /* dt of the last accepted step (0 before the first) */
   double t, dt;
   long steps, rejected;
-  long mg_iterations;     /* CG iterations of the last step (all solves) */
-  double gas_rhs_norm;    /* ||h div J0||_2 of the last gas pressure solve [m^2/s]: its tolerance is mg_rtol times this */
+  long mg_iterations; /* CG iterations of the last step (all solves) */
+  double
+      gas_rhs_norm; /* ||h div J0||_2 of the last gas pressure solve [m^2/s]: its tolerance is mg_rtol times this */
   long mg_iterations_all; /* since start */
   double solids_volume0;  /* initial sum eps h^2 [m^2] */
   char last_note[256];    /* why the last step was retried (empty if not) */
@@ -155,10 +158,10 @@ typedef struct {
      the order of the step: closures, predictor, face systems, solids pressure
      (Newton), gas pressure, velocities + update, Theta, checks */
   double phase_s[VFB_TFM2D_NPHASES];
-  long newton_iterations_all; /* Newton iterations of the solids pressure since start */
-  long outer_extra;           /* outer iterations beyond the first since start */
+  long newton_iterations_all;          /* Newton iterations of the solids pressure since start */
+  long outer_extra;                    /* outer iterations beyond the first since start */
   long cg_by_phase[VFB_TFM2D_NPHASES]; /* CG iterations by phase since start */
-  FILE *log;              /* where back-offs are reported (may be NULL) */
+  FILE *log;                           /* where back-offs are reported (may be NULL) */
 } vfb_tfm2d;
 
 /* Parameters from a scene (VFB_EINVAL with a message when something does not fit). */
@@ -184,7 +187,7 @@ int vfb_tfm2d_advance(vfb_tfm2d *S, double t_end);
 double vfb_tfm2d_solids_volume(const vfb_tfm2d *S); /* sum eps h^2 [m^2 per m depth] */
 double vfb_tfm2d_max_eps(const vfb_tfm2d *S, int *ci, int *cj);
 double vfb_tfm2d_min_eps(const vfb_tfm2d *S);
-double vfb_tfm2d_max_us(const vfb_tfm2d *S);     /* max |u_s| over solid-laden faces [m/s] */
+double vfb_tfm2d_max_us(const vfb_tfm2d *S); /* max |u_s| over solid-laden faces [m/s] */
 /* Gas pressure drop from the plate to the outlet minus the gas column
  * rho_g g(t) L_z [Pa], averaged over the width. */
 /* ||h div J||_2 over the cells [m^2/s], J = eps_s u_s + eps_g u_g the

@@ -17,7 +17,8 @@ int vfb_tfm2d_params_from_scene(const vfb_scene *sc, vfb_tfm2d_params *P) {
   P->nx = (int)lround(P->width / P->h);
   P->nz = (int)lround(P->height / P->h);
   if (P->nx < 2 || P->nz < 4)
-    VFB_ERROR(VFB_EINVAL, "tfm2d: the grid %d x %d is too small; allowed: nx >= 2, nz >= 4", P->nx, P->nz);
+    VFB_ERROR(VFB_EINVAL, "tfm2d: the grid %d x %d is too small; allowed: nx >= 2, nz >= 4", P->nx,
+              P->nz);
   P->rho_s = vfb_scene_num(sc, "material.rho_p");
   P->rho_g = vfb_scene_num(sc, "gas.rho_g");
   P->mu_g = vfb_scene_num(sc, "gas.mu_g");
@@ -28,7 +29,8 @@ int vfb_tfm2d_params_from_scene(const vfb_scene *sc, vfb_tfm2d_params *P) {
   vfb_vibration_from_scene(sc, &P->vib);
   P->bed_height = vfb_scene_num(sc, "bed.height");
   P->eps_s_init = vfb_scene_num(sc, "bed.eps_s_init");
-  P->dt_max = vfb_scene_is_auto(sc, "tfm2d.dt_max") ? 1e-4 * P->h / 1e-3 : vfb_scene_num(sc, "tfm2d.dt_max");
+  P->dt_max = vfb_scene_is_auto(sc, "tfm2d.dt_max") ? 1e-4 * P->h / 1e-3
+                                                    : vfb_scene_num(sc, "tfm2d.dt_max");
   P->dt_min = vfb_scene_num(sc, "tfm2d.dt_min");
   P->dt_init = fmin(vfb_scene_num(sc, "tfm2d.dt_init"), P->dt_max);
   P->cfl = vfb_scene_num(sc, "tfm2d.cfl");
@@ -44,7 +46,9 @@ int vfb_tfm2d_params_from_scene(const vfb_scene *sc, vfb_tfm2d_params *P) {
   P->init_noise = vfb_scene_num(sc, "tfm2d.init_noise");
   P->seed = (unsigned long)vfb_scene_int(sc, "run.seed");
   const char *lim = vfb_scene_str(sc, "tfm2d.limiter");
-  P->limiter = lim[0] == 's' ? VFB_LIMITER_SUPERBEE : lim[0] == 'v' ? VFB_LIMITER_VAN_LEER : VFB_LIMITER_UPWIND;
+  P->limiter = lim[0] == 's'   ? VFB_LIMITER_SUPERBEE
+               : lim[0] == 'v' ? VFB_LIMITER_VAN_LEER
+                               : VFB_LIMITER_UPWIND;
   P->implicit_solids_pressure = vfb_scene_bool(sc, "tfm2d.implicit_solids_pressure");
   P->implicit_viscous = vfb_scene_bool(sc, "tfm2d.implicit_viscous");
   P->weight_per_area = vfb_bed_weight_per_area(sc);
