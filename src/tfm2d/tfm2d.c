@@ -265,8 +265,6 @@ static void cell_strain(const vfb_tfm2d *S, const double *u, const double *w, in
   *sds = vfb_max(0.0, *tr2 - (*tr) * (*tr) / 3.0);
 }
 
-/* p_s and dp_s/deps_s at a packing, with the strain of cell (i, j) stored
- * by closures() (and mu_f, when asked for). */
 static inline void kinetic_pressure(const vfb_tfm2d_params *P, double eps, double th, double *pk,
                                     double *dpk) {
   *pk = *dpk = 0;
@@ -277,20 +275,24 @@ static inline bool critical_state_model(const vfb_tfm2d_params *P) {
   return P->friction == VFB_FRICTION_SRIVASTAVA || P->friction == VFB_FRICTION_PROPOSED;
 }
 
-static void cell_pressure(const vfb_tfm2d *S, int i, int j, double eps, double *ps, double *c,
-                          double *mu_f) {
+/* p_s and dp_s/deps_s of cell (i, j) at a packing eps, with the strain that
+ * closures() stored for the cell (and mu_f where asked for). The critical-
+ * state models use the stored p_f/p_c (fr_ratio): the same numbers as the
+ * whole model, without its powers in the Newton loop; closures() passes the
+ * strain part cs it computed, from which mu_f follows. */
+static void cell_pressure(const vfb_tfm2d *S, int i, int j, double eps, const vfb_cs_strain *cs,
+                          double *ps, double *c, double *mu_f) {
   const vfb_tfm2d_params *P = &S->P;
   double th = AT(S->theta, i, j);
   double pk, dpk;
   kinetic_pressure(P, eps, th, &pk, &dpk);
-  if (critical_state_model(P) && !mu_f) {
-    /* the strain of u_s^n: p_f/p_c as closures() left it (the same numbers
-       as the whole model, without its powers in the Newton loop) */
+  if (critical_state_model(P)) {
     double dp_c, gamma_dot = sqrt(2.0 * vfb_max(AT(S->sds, i, j), 0.0));
     double p_c = vfb_critical_pressure(P->friction, &P->fric, eps, gamma_dot, &dp_c);
     double r = AT(S->fr_ratio, i, j);
     *ps = pk + (p_c > 0 ? p_c * r : 0.0);
     *c = vfb_max(dpk + (p_c > 0 ? dp_c * r : 0.0), C_FLOOR);
+    if (mu_f) *mu_f = vfb_friction_critical_state_at(p_c, dp_c, cs).mu_f;
     return;
   }
   vfb_strain st = {AT(S->sds, i, j), AT(S->divu, i, j), th};
@@ -322,22 +324,14 @@ static void closures(vfb_tfm2d *S) {
       AT(S->sds, i, j) = sds;
       AT(S->divu, i, j) = tr;
       double ps, c, mu_f;
+      vfb_cs_strain cs = {0};
       if (critical_state_model(P)) {
-        /* the strain part once: kept for the Newton, and used here */
+        /* the strain part once: kept for the Newton (p_f/p_c), used here */
         vfb_strain st = {sds, tr, th};
-        vfb_cs_strain cs = vfb_critical_state_strain(&P->fric, &st);
+        cs = vfb_critical_state_strain(&P->fric, &st);
         AT(S->fr_ratio, i, j) = cs.x >= 0 ? cs.ratio : 0.0;
-        double pk, dpk, dp_c,
-            p_c = vfb_critical_pressure(P->friction, &P->fric, eps, sqrt(2.0 * vfb_max(sds, 0.0)),
-                                        &dp_c);
-        kinetic_pressure(P, eps, th, &pk, &dpk);
-        vfb_friction_out fo = vfb_friction_critical_state_at(p_c, dp_c, &cs);
-        ps = pk + fo.p_f;
-        c = vfb_max(dpk + fo.dp_f_deps, C_FLOOR);
-        mu_f = fo.mu_f;
-      } else {
-        cell_pressure(S, i, j, eps, &ps, &c, &mu_f);
       }
+      cell_pressure(S, i, j, eps, &cs, &ps, &c, &mu_f);
       double mu_k = 0, lam = 0;
       if (P->theta_pde) { /* the cell drag coefficient for the damping of Theta */
         double su =
@@ -898,7 +892,7 @@ static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
         double de = fabs(enew - AT(S->eps, i, j));
         AT(S->eps, i, j) = enew;
         double psn, cn;
-        cell_pressure(S, i, j, enew, &psn, &cn, NULL);
+        cell_pressure(S, i, j, enew, NULL, &psn, &cn, NULL);
         AT(S->ps, i, j) = psn;
         AT(S->cps, i, j) = cn;
         double mis = fabs(psn - AT(S->ps_n, i, j) - AT(S->phi, i, j));
