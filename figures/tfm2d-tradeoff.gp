@@ -1,4 +1,5 @@
-# error against the finest run versus wall time (vfb tfm2d-tradeoff); edit and rerun
+# error against the finest run versus wall time (vfb tfm2d-tradeoff)
+# edit and rerun in this folder: gnuplot tfm2d-tradeoff.gp (draws tfm2d-tradeoff.png)
 set terminal pngcairo size 800,560 font ',10'
 set output 'tfm2d-tradeoff.png'
 set logscale xy
