@@ -269,6 +269,56 @@ static void test_overpacking_stops(void **state) {
   vfb_tfm2d_free(S);
 }
 
+/* ------------------------------------------------- predictive dt by compaction
+ * tfm2d.dt_compaction: after a step dt, the next may close at most half of a
+ * cell's gap to eps_s_cap at that step's compaction rate, counting only the
+ * cells whose friction was under half its critical-state value (p_f/p_c <
+ * 1/2; every cell for Schaeffer); never below dt / 4. Values by hand. */
+static void set_cell(vfb_tfm2d *S, int i, int j, double eps_n, double eps, double fr) {
+  size_t k = vfb_grid2d_at(&S->g, i, j);
+  S->eps_n[k] = eps_n;
+  S->eps[k] = eps;
+  S->fr_ratio[k] = fr;
+}
+
+static void test_compaction_dt(void **state) {
+  (void)state;
+  const double dt = 1e-4;
+  const char *models[] = {"proposed", "schaeffer"};
+  for (int m = 0; m < 2; m++) {
+    char sets[128];
+    snprintf(sets, sizeof sets, "friction.model=%s", models[m]);
+    vfb_tfm2d *S = make(sets, NULL);
+    double cap = S->P.eps_s_cap;
+    assert_true(S->P.dt_compaction == 0.5); /* the default */
+    for (int j = 0; j < S->P.nz; j++)
+      for (int i = 0; i < S->P.nx; i++) set_cell(S, i, j, 0.55, 0.55 - 1e-3 * (i % 2), 0.0);
+    /* nothing compacts (or cells dilate): no limit */
+    assert_true(isinf(vfb_tfm2d_compaction_dt(S, dt)));
+    /* a cell held by friction compacts at 100 /s: a limit for Schaeffer only */
+    set_cell(S, 3, 7, 0.60, 0.61, 1.0);
+    double held = vfb_tfm2d_compaction_dt(S, dt);
+    if (m == 0)
+      assert_true(isinf(held));
+    else
+      assert_rel(held, 0.5 * (cap - 0.61) / 100.0, 1e-12);
+    /* without friction: half its gap at that rate */
+    set_cell(S, 3, 7, 0.60, 0.61, 0.2);
+    assert_rel(vfb_tfm2d_compaction_dt(S, dt), 0.5 * (cap - 0.61) / 100.0, 1e-12);
+    /* the smallest over the cells, and never below dt / 4 */
+    set_cell(S, 5, 2, 0.61, 0.612, 0.4); /* rate 20 /s: a longer time */
+    assert_rel(vfb_tfm2d_compaction_dt(S, dt), 0.5 * (cap - 0.61) / 100.0, 1e-12);
+    set_cell(S, 1, 30, cap - 2e-3, cap - 1e-3, 0.0); /* 1e-3 / 10 /s: half of 1e-4 s */
+    assert_rel(vfb_tfm2d_compaction_dt(S, dt), 0.5 * 1e-3 / 10.0, 1e-9);
+    set_cell(S, 1, 30, cap - 1e-3, cap - 1e-6, 0.0); /* 5e-8 s: floored */
+    assert_rel(vfb_tfm2d_compaction_dt(S, dt), 0.25 * dt, 1e-12);
+    /* switched off */
+    S->P.dt_compaction = 0;
+    assert_true(isinf(vfb_tfm2d_compaction_dt(S, dt)));
+    vfb_tfm2d_free(S);
+  }
+}
+
 /* ---------------------------------------------------------------- extremes */
 static void run_extreme(const char *extra, double t_end) {
   vfb_tfm2d *S = make(extra, NULL);
@@ -415,6 +465,7 @@ int main(void) {
       cmocka_unit_test(test_mirror_symmetry),
       cmocka_unit_test(test_nan_stops_with_cell),
       cmocka_unit_test(test_overpacking_stops),
+      cmocka_unit_test(test_compaction_dt),
       cmocka_unit_test(test_extreme_packed_each_model),
       cmocka_unit_test(test_extreme_gamma3_dt_max),
       cmocka_unit_test(test_single_bubble_davidson_harrison),

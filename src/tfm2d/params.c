@@ -20,6 +20,10 @@ static const vfb_param_def tfm2d_defs[] = {
     NUM("tfm2d", "dt_init", "1e-5", 0, 0, VFB_P_MIN_OPEN | VFB_P_NOMAX, "s", "first time step"),
     NUM("tfm2d", "cfl", "0.3", 0, 1, VFB_P_MIN_OPEN, "-",
         "target solids Courant number |u_s| dt / dx (TVD transport needs <= 0.5)"),
+    NUM("tfm2d", "dt_compaction", "0.5", 0, 1, 0, "-",
+        "predictive dt control: the next step may close at most this fraction of any cell's gap "
+        "eps_s_cap - eps_s at the compaction rate of the step just taken (at most a fourfold cut "
+        "per step); spares most overpacking retries at 1 mm (src/tfm2d/README.md); 0: off"),
     INT("tfm2d", "outer_iterations", "3", 1, 20, 0, "-",
         "most solids-pressure / gas-pressure passes per step (mixture flux updated between); a "
         "pass beyond the first only where the solids fluxes after the gas pressure would overpack "

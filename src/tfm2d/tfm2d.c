@@ -1268,6 +1268,35 @@ static double cfl_dt(const vfb_tfm2d *S) {
   return vfb_min(P->cfl * P->h / vs, GAS_CFL * P->h / vg);
 }
 
+/* Predictive control of dt by compaction (tfm2d.dt_compaction): the largest
+ * next dt at which no cell, compacting at the rate of the step just taken
+ * (eps_n holds eps^n), closes more than the fraction P->dt_compaction of its
+ * gap to eps_s_cap; never below dt / 4 (the retry with dt/2 stays the
+ * guard). Only cells whose frictional pressure was under half its critical-
+ * state value in that step count (p_f/p_c = fr_ratio < 1/2; for Schaeffer,
+ * whose p_f has no strain part, every compacting cell): with the lagged
+ * strain such a cell has nothing to stop it during the next step but its
+ * own compaction rate, and on the 1 mm grid it is what packs past the cap
+ * (src/tfm2d/README.md, "Overpacking at 1 mm"). A cell held by friction is
+ * held by the implicit p_s, and limiting dt there only costs steps (all
+ * compacting cells: +53 % steps at 4 mm, measured). */
+double vfb_tfm2d_compaction_dt(const vfb_tfm2d *S, double dt) {
+  const vfb_tfm2d_params *P = &S->P;
+  int nx = P->nx, nz = P->nz;
+  if (!(P->dt_compaction > 0)) return INFINITY;
+  bool strain_part = critical_state_model(P);
+  double gap_time = INFINITY; /* min over the counted cells of gap / rate */
+  bool team = nz * nx > VFB_OMP_MIN_WORK;
+#pragma omp parallel for schedule(static) reduction(min : gap_time) if (team)
+  for (int j = 0; j < nz; j++)
+    for (int i = 0; i < nx; i++) {
+      double e = AT(S->eps, i, j), rate = (e - AT(S->eps_n, i, j)) / dt;
+      if (!(rate > 0) || (strain_part && AT(S->fr_ratio, i, j) >= 0.5)) continue;
+      gap_time = vfb_min(gap_time, vfb_max(P->eps_s_cap - e, 0.0) / rate);
+    }
+  return vfb_max(P->dt_compaction * gap_time, 0.25 * dt);
+}
+
 int vfb_tfm2d_step(vfb_tfm2d *S, double t_stop) {
   const vfb_tfm2d_params *P = &S->P;
   save_state(S);
@@ -1297,6 +1326,7 @@ int vfb_tfm2d_step(vfb_tfm2d *S, double t_stop) {
       S->steps++;
       S->mg_iterations_all += S->mg_iterations;
       double dnext = vfb_min(P->dt_max, vfb_min(1.2 * dt, cfl_dt(S)));
+      dnext = vfb_min(dnext, vfb_tfm2d_compaction_dt(S, dt));
       if (!last || dnext < S->dt) S->dt = vfb_max(dnext, P->dt_min);
       return VFB_SUCCESS;
     }

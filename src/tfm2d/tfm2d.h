@@ -95,6 +95,7 @@ typedef struct {
   double bed_height, eps_s_init;
   double dt_max, dt_min, dt_init; /* [s] */
   double cfl;                     /* max |u_s| dt / h */
+  double dt_compaction; /* fraction of a cell's gap to eps_s_cap a step may close (0: off) */
   int outer_iterations, newton_iterations;
   double mg_rtol;            /* gas pressure and Theta solves */
   double mg_rtol_inner;      /* predictor solves */
@@ -180,6 +181,10 @@ int vfb_tfm2d_step(vfb_tfm2d *S, double t_stop);
  * coefficient beta_c of the step, the new theta (implicit; >= 0). Public for
  * the tests. VFB_ESOLVER when a solve fails or a value is not finite. */
 int vfb_tfm2d_theta_solve(vfb_tfm2d *S, double dt);
+/* The predictive dt limit by compaction after an accepted step of size dt
+ * (tfm2d.dt_compaction; INFINITY when off): eps holds the new state, eps_n
+ * the old one. */
+double vfb_tfm2d_compaction_dt(const vfb_tfm2d *S, double dt);
 /* Advance to t_end (calls vfb_tfm2d_step). */
 int vfb_tfm2d_advance(vfb_tfm2d *S, double t_end);
 
