@@ -252,12 +252,24 @@ static void test_nan_stops_with_cell(void **state) {
   vfb_tfm2d_free(S);
 }
 
+/* counts the back-offs reported through vfb_tfm2d.note */
+static void count_note(void *ctx, const char *text) {
+  (void)text;
+  (*(long *)ctx)++;
+}
+
 static void test_overpacking_stops(void **state) {
   (void)state;
   vfb_tfm2d_params P;
   vfb_tfm2d *S = make("flow.u=0;tfm2d.dt_min=1e-6", &P);
   S->P.eps_s_cap = 0.58; /* a bound the settling bed must cross */
+  long notes = 0;
+  S->note = count_note;
+  S->note_ctx = &notes;
   int st = vfb_tfm2d_advance(S, 0.5);
+  /* every back-off reported, the several of the last step included */
+  assert_true(S->rejected >= 2);
+  assert_int_equal(notes, S->rejected);
   assert_int_equal(st, VFB_ESOLVER);
   const char *m = vfb_last_error();
   assert_non_null(strstr(m, "overpacking"));

@@ -55,6 +55,9 @@ static void series_row(FILE *ts, vfb_tfm2d *S) {
           S->dt, S->mg_iterations, vfb_flow_u(&S->P.flow, S->t), vfb_gravity(&S->P.vib, S->t));
 }
 
+/* each back-off of the solver into the run's log (and on the terminal) */
+static void log_note(void *run, const char *text) { vfb_run_log(run, "tfm2d: %s", text); }
+
 static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt) {
   vfb_tfm2d_params P;
   int st = vfb_tfm2d_params_from_scene(sc, &P);
@@ -67,6 +70,8 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
     vfb_run_fail(run, "out of memory");
     return VFB_ENOMEM;
   }
+  S->note = log_note;
+  S->note_ctx = run;
   double t_end = vfb_scene_num(sc, "run.t_end");
   double out_dt = vfb_scene_num(sc, "output.interval");
   double ser_dt = vfb_scene_num(sc, "tfm2d.series_interval");
@@ -149,7 +154,6 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
     if (!fields) stop = fmin(t_end, fmin(X.next_series, X.next_ckpt));
     double t0 = S->t;
     st = vfb_tfm2d_step(S, stop);
-    if (S->last_note[0]) vfb_run_log(run, "tfm2d: %s", S->last_note);
     if (st) break;
     double dp = vfb_tfm2d_plate_dp(S), dtt = S->t - t0;
     X.dp_sum_all += dp * dtt;

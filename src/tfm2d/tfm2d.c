@@ -1337,7 +1337,7 @@ int vfb_tfm2d_step(vfb_tfm2d *S, double t_stop) {
     snprintf(S->last_note, sizeof S->last_note,
              "t = %.6f s: dt %.3g s rejected (%.120s) at cell (%d, %d); retry with dt/2", S->t, dt,
              why, ci, cj);
-    if (S->log) fprintf(S->log, "tfm2d: %s\n", S->last_note);
+    if (S->note) S->note(S->note_ctx, S->last_note);
     if (dt * 0.5 < P->dt_min) {
       VFB_ERROR(VFB_ESOLVER,
                 "tfm2d stopped at t = %.6f s: %s at cell (i = %d, j = %d, x = %.4g m, z = %.4g m), "

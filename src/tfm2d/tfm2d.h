@@ -162,7 +162,9 @@ typedef struct {
   long newton_iterations_all;          /* Newton iterations of the solids pressure since start */
   long outer_extra;                    /* outer iterations beyond the first since start */
   long cg_by_phase[VFB_TFM2D_NPHASES]; /* CG iterations by phase since start */
-  FILE *log;                           /* where back-offs are reported (may be NULL) */
+  /* called with each back-off as it happens, e.g. two in one step (may be NULL) */
+  void (*note)(void *note_ctx, const char *text);
+  void *note_ctx;
 } vfb_tfm2d;
 
 /* Parameters from a scene (VFB_EINVAL with a message when something does not fit). */
