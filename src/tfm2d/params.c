@@ -21,8 +21,9 @@ static const vfb_param_def tfm2d_defs[] = {
     NUM("tfm2d", "cfl", "0.3", 0, 1, VFB_P_MIN_OPEN, "-",
         "target solids Courant number |u_s| dt / dx (TVD transport needs <= 0.5)"),
     NUM("tfm2d", "dt_compaction", "0.5", 0, 1, 0, "-",
-        "predictive dt control: the next step may close at most this fraction of any cell's gap "
-        "eps_s_cap - eps_s at the compaction rate of the step just taken (at most a fourfold cut "
+        "predictive dt control: the next step may close at most this fraction of the gap "
+        "eps_s_cap - eps_s of a cell without frictional support (p_f/p_c < 1/2 in the step just "
+        "taken; for Schaeffer any cell), at that step's compaction rate (at most a fourfold cut "
         "per step); spares most overpacking retries at 1 mm (src/tfm2d/README.md); 0: off"),
     INT("tfm2d", "outer_iterations", "3", 1, 20, 0, "-",
         "most solids-pressure / gas-pressure passes per step (mixture flux updated between); a "
