@@ -83,4 +83,31 @@ wait $pid; rc=$?
   || bad "SIGINT: status interrupted" "$(head -3 "$TMP/int/summary.txt")"
 grep -q "restart" "$TMP/int/summary.txt" && ok "SIGINT: the reason says how to resume" || bad "SIGINT reason" "$(head -3 "$TMP/int/summary.txt")"
 [ -s "$TMP/int/checkpoint.bin" ] && ok "SIGINT: checkpoint written" || bad "SIGINT: checkpoint" "none"
+# vfb tfm2d-tradeoff on synthetic runs (8 mm voids of the analysis stage's
+# lattice, a plate dp of 200 Pa amplitude at 5 Hz): the bubbles with the
+# analysis detector and a physical smallest size, the 5 Hz amplitude, the
+# errors against the last run, bad options
+for r in s1 s2; do
+  "$VFB" analyze --make-synthetic "$TMP/$r" --count 40 > /dev/null
+  awk 'BEGIN { print "# t dp dpw st h"; for (k = 0; k <= 400; k++) { t = 0.002 * k;
+       printf "%.3f %.6f 0 0 %.4f\n", t, 1000 + 200 * sin(2 * 3.141592653589793 * 5 * t), 0.1 } }' \
+    > "$TMP/$r/timeseries.dat"
+  printf 'wall_s = 8\nt_start_s = 0\nt_reached_s = 0.8\n' > "$TMP/$r/summary.txt"
+done
+expect_exit 0 "tfm2d-tradeoff of two synthetic runs" "$VFB" tfm2d-tradeoff --out "$TMP/tr" --from 0 --to 0.8 \
+  "$TMP/s1" "$TMP/s2"
+row=$(grep -v '^#' "$TMP/tr/tfm2d-tradeoff.dat" | head -1)
+awk -v r="$row" 'BEGIN { split(r, a, " "); exit !(a[6] >= 1 && a[7] > 7.76 && a[7] < 8.24 && a[8] > 19.4 && a[8] < 20.6) }' \
+  && ok "tradeoff: bubbles found, D_b within 3 % of 8 mm, lambda_H of 20 mm" || bad "tradeoff bubbles" "$row"
+awk -v r="$row" 'BEGIN { split(r, a, " "); exit !(a[4] > 198 && a[4] < 202 && a[2] == 10) }' \
+  && ok "tradeoff: dp amplitude at 5 Hz 200 Pa within 1 %, 10 s wall per simulated s" || bad "tradeoff dp5" "$row"
+awk -v r="$row" 'BEGIN { split(r, a, " "); exit !(a[9] == 0 && a[12] == 0 && a[13] == 0) }' \
+  && ok "tradeoff: a run against itself has no error" || bad "tradeoff errors" "$row"
+expect_exit 0 "tfm2d-tradeoff with bubbles of at least 9 mm" "$VFB" tfm2d-tradeoff --out "$TMP/tr9" \
+  --from 0 --to 0.8 --min-d 0.009 "$TMP/s1" "$TMP/s2"
+row=$(grep -v '^#' "$TMP/tr9/tfm2d-tradeoff.dat" | head -1)
+awk -v r="$row" 'BEGIN { split(r, a, " "); exit !(a[6] == 0) }' \
+  && ok "tradeoff: --min-d 9 mm leaves none of the 8 mm voids" || bad "tradeoff --min-d" "$row"
+expect_exit 2 "tfm2d-tradeoff --min-d not a number: exit 2" "$VFB" tfm2d-tradeoff --min-d 6mm "$TMP/s1" "$TMP/s2"
+expect_stderr "--min-d '6mm' is not a number" "tradeoff: the message names the option"
 finish

@@ -8,7 +8,15 @@
  * eps_s maps on one colour scale (0 .. 0.65). Writes NAME-rR-cC.dat (x z eps
  * blocks for gnuplot `with image`), NAME.gp (editable, pngcairo) and runs it;
  * also NAME-series.gp/.png: the plate dp and bed height of each run.
+ *
+ *     vfb tfm2d-tradeoff [--from T] [--to T] [--threshold EPS_G] [--min-d M] RUN ... FINEST
+ *
+ * The grid trade-off: per run the wall time per simulated second, the mean
+ * bed height, the plate dp amplitude at 5 Hz and the bubbles of its
+ * snapshots (the analysis stage's detector with one physical smallest
+ * bubble on every grid), each with its error against the last run.
  */
+#include "analysis/bubbles.h"
 #include "core/output.h"
 #include "core/run.h"
 #include "core/stage.h"
@@ -200,54 +208,96 @@ static int figure_main(int argc, char **argv) {
 }
 
 /* ---------------------------------------------------------------- trade-off */
+/* The bubbles of the trade-off: the analysis stage's detector (src/analysis,
+ * the experiments' definitions: 8-connected gas cells below the column-by-
+ * column bed surface, periodic in x), with one physical smallest bubble on
+ * every grid: an equivalent diameter of at least min_d. A minimum in cells
+ * (the analysis default, 3 cells across) would be 3 mm at 1 mm and 12 mm at
+ * 4 mm, and counting groups of cells of any size counts the 1-2 mm voids
+ * that only the fine grid has (session 6: that count moved by 41 % between
+ * two 1 mm runs whose bubbles of D >= 6 mm differ by 6 %). */
 typedef struct {
-  double dx_mm, wall, h_mean, dp5, frac, count;
+  double threshold; /* gas where eps_g > threshold (0.6: eps_s < 0.4) */
+  double min_d;     /* smallest bubble: equivalent diameter [m] */
+} tradeoff_opts;
+
+typedef struct {
+  double dx_mm, wall, h_mean, dp5, frac, count, d_b, lambda_h;
 } tradeoff_row;
 
-/* bubbles of one snapshot: cells of eps_s < thr below z_top, and the number
- * of 4-connected groups of at least 2 cells (periodic in x) */
-static void bubbles(const vfb_field2d *f, int k, double z_top, double thr, double *frac,
-                    int *count) {
-  int nx = f->nx, nz = f->nz, n = nx * nz, inside = 0, cells = 0, groups = 0;
-  int *lab = calloc((size_t)n, sizeof(int)), *stack = malloc(sizeof(int) * (size_t)n);
-  if (!lab || !stack) {
-    free(lab);
-    free(stack);
-    *frac = NAN;
-    *count = 0;
-    return;
-  }
-  int jt = (int)(z_top / f->dz);
-  if (jt > nz) jt = nz;
-  for (int p = 0; p < jt * nx; p++) {
-    inside++;
-    if (f->data[k][p] < thr) cells++;
-  }
-  for (int p = 0; p < jt * nx; p++) {
-    if (lab[p] || f->data[k][p] >= thr) continue;
-    int top = 0, size = 0;
-    stack[top++] = p;
-    lab[p] = 1;
-    while (top) {
-      int q = stack[--top], i = q % nx, j = q / nx;
-      size++;
-      int nb[4] = {j * nx + (i + 1) % nx, j * nx + (i + nx - 1) % nx, j > 0 ? q - nx : -1,
-                   j + 1 < jt ? q + nx : -1};
-      for (int a = 0; a < 4; a++)
-        if (nb[a] >= 0 && !lab[nb[a]] && f->data[k][nb[a]] < thr) {
-          lab[nb[a]] = 1;
-          stack[top++] = nb[a];
-        }
-    }
-    if (size >= 2) groups++;
-  }
-  *frac = inside ? (double)cells / inside : 0;
-  *count = groups;
-  free(lab);
-  free(stack);
+/* mean of the finite values of a[0..n) (NAN when none) */
+static double finite_mean(const double *a, int n) {
+  double s = 0;
+  int m = 0;
+  for (int k = 0; k < n; k++)
+    if (isfinite(a[k])) s += a[k], m++;
+  return m ? s / m : NAN;
 }
 
-static int tradeoff_run(const char *run, double t_from, double t_to, tradeoff_row *r) {
+/* bubble fraction, count, D_b and lambda_H of the snapshots in [t_from, t_to] */
+static int tradeoff_bubbles(const char *run, double t_from, double t_to, double z_top,
+                            const tradeoff_opts *to, tradeoff_row *r) {
+  vfb_frame_source *src = NULL;
+  VFB_TRY(vfb_source_open_run(run, &src));
+  vfb_source_skip_before(src, t_from - 1e-9);
+  int n = vfb_source_count(src), m = 0, st = VFB_SUCCESS;
+  double *frac = calloc((size_t)n + 1, sizeof(double)),
+         *cnt = calloc((size_t)n + 1, sizeof(double));
+  double *db = calloc((size_t)n + 1, sizeof(double)), *lh = calloc((size_t)n + 1, sizeof(double));
+  vfb_frame fr = {0};
+  vfb_bubble_work w = {0};
+  vfb_bubble_list l = {0};
+  if (!frac || !cnt || !db || !lh) {
+    vfb_error_set("out of memory");
+    st = VFB_ENOMEM;
+  }
+  for (int k = 0; k < n && !st; k++) {
+    double t = vfb_source_time(src, k);
+    if (t > t_to + 1e-9) break;
+    if ((st = vfb_source_read(src, k, &fr))) break;
+    vfb_bubble_opts o;
+    vfb_bubble_opts_default(&o);
+    o.threshold = to->threshold;
+    o.min_area = M_PI * 0.25 * to->min_d * to->min_d / (fr.dx * fr.dz);
+    if ((st = vfb_bubbles_detect(&fr, &o, &w, &l))) break;
+    /* the fraction of gas cells below the mean bed height */
+    int jt = (int)(z_top / fr.dz), inside = 0, gas = 0;
+    if (jt > fr.nz) jt = fr.nz;
+    for (int p = 0; p < jt * fr.nx; p++, inside++)
+      if (fr.gas[p] > to->threshold) gas++;
+    frac[m] = inside ? (double)gas / inside : NAN;
+    cnt[m] = l.n;
+    double sd;
+    vfb_bubbles_diameter(&l, &db[m], &sd);
+    double lv;
+    vfb_bubbles_spacing(&l, fr.nx * fr.dx, true, &lh[m], &lv);
+    r->dx_mm = fr.dx * 1e3;
+    m++;
+  }
+  if (!st && m == 0) {
+    vfb_error_set("%s: no snapshot between t = %g and %g s; allowed: a run folder with fields/",
+                  run, t_from, t_to);
+    st = VFB_EINVAL;
+  }
+  if (!st) {
+    r->frac = finite_mean(frac, m);
+    r->count = finite_mean(cnt, m);
+    r->d_b = finite_mean(db, m);
+    r->lambda_h = finite_mean(lh, m);
+  }
+  vfb_bubble_list_free(&l);
+  vfb_bubble_work_free(&w);
+  vfb_frame_free(&fr);
+  vfb_source_close(src);
+  free(frac);
+  free(cnt);
+  free(db);
+  free(lh);
+  return st;
+}
+
+static int tradeoff_run(const char *run, double t_from, double t_to, const tradeoff_opts *to,
+                        tradeoff_row *r) {
   char path[4200], v[128];
   snprintf(path, sizeof path, "%s/summary.txt", run);
   if (vfb_summary_read(path, "wall_s", v, sizeof v))
@@ -278,41 +328,37 @@ static int tradeoff_run(const char *run, double t_from, double t_to, tradeoff_ro
   if (n < 4) VFB_ERROR(VFB_EINVAL, "%s: fewer than 4 rows after t = %g s", run, t_from);
   r->h_mean = sh / n;
   r->dp5 = 2.0 * hypot(re, im) / n;
-  /* bubbles in the snapshots of the window */
-  snprintf(path, sizeof path, "%s/fields/index.txt", run);
-  f = fopen(path, "r");
-  double sf = 0, sc = 0;
-  int m = 0;
-  while (f && fgets(line, sizeof line, f)) {
-    char name[256];
-    double t;
-    if (line[0] == '#' || sscanf(line, "%255s %lf", name, &t) != 2 || t < t_from || t > t_to)
-      continue;
-    char fp[4400];
-    snprintf(fp, sizeof fp, "%s/fields/%s", run, name);
-    vfb_field2d fld;
-    if (vfb_vtk_read(fp, &fld)) continue;
-    int k = vfb_field_index(&fld, "eps_s");
-    if (k >= 0) {
-      double fr;
-      int c;
-      bubbles(&fld, k, r->h_mean, 0.4, &fr, &c);
-      r->dx_mm = fld.dx * 1e3;
-      sf += fr;
-      sc += c;
-      m++;
-    }
-    vfb_vtk_free(&fld);
+  return tradeoff_bubbles(run, t_from, t_to, r->h_mean, to, r);
+}
+
+static double rel_err(double a, double ref) {
+  return ref > 0 && isfinite(a) ? fabs(a - ref) / ref : NAN;
+}
+
+static int tradeoff_usage(void) {
+  fprintf(stderr, "usage: vfb tfm2d-tradeoff [--out DIR] [--from T] [--to T] [--threshold EPS_G] "
+                  "[--min-d M] RUN_COARSE ... RUN_FINEST\n"
+                  "  --threshold: gas cells have eps_g above it (0.6, i.e. eps_s < 0.4)\n"
+                  "  --min-d: smallest bubble, equivalent diameter in m (0.006), on every grid\n");
+  return 2;
+}
+
+/* a number option in (lo, hi); 0 and a message when it is not one */
+static int number_arg(const char *opt, const char *text, double lo, double hi, double *v) {
+  char *end = NULL;
+  double x = strtod(text, &end);
+  if (end == text || *end || !(x > lo && x < hi)) {
+    fprintf(stderr, "vfb tfm2d-tradeoff: %s '%s' is not a number in (%g, %g)\n", opt, text, lo, hi);
+    return 0;
   }
-  if (f) fclose(f);
-  r->frac = m ? sf / m : NAN;
-  r->count = m ? sc / m : NAN;
-  return VFB_SUCCESS;
+  *v = x;
+  return 1;
 }
 
 static int tradeoff_main(int argc, char **argv) {
   const char *out = "figures";
   double t_from = 1.0, t_to = INFINITY;
+  tradeoff_opts to = {0.6, 6e-3};
   const char *runs[MAX_RUNS];
   int nrun = 0;
   for (int i = 1; i < argc; i++) {
@@ -322,22 +368,19 @@ static int tradeoff_main(int argc, char **argv) {
       t_from = atof(argv[++i]);
     else if (!strcmp(argv[i], "--to") && i + 1 < argc)
       t_to = atof(argv[++i]);
-    else if (argv[i][0] != '-' && nrun < MAX_RUNS)
+    else if (!strcmp(argv[i], "--threshold") && i + 1 < argc) {
+      if (!number_arg("--threshold", argv[++i], 0, 1, &to.threshold)) return 2;
+    } else if (!strcmp(argv[i], "--min-d") && i + 1 < argc) {
+      if (!number_arg("--min-d", argv[++i], 0, 1, &to.min_d)) return 2;
+    } else if (argv[i][0] != '-' && nrun < MAX_RUNS)
       runs[nrun++] = argv[i];
-    else {
-      fprintf(
-          stderr,
-          "usage: vfb tfm2d-tradeoff [--out DIR] [--from T] [--to T] RUN_COARSE ... RUN_FINEST\n");
-      return 2;
-    }
+    else
+      return tradeoff_usage();
   }
-  if (nrun < 2) {
-    fprintf(stderr, "usage: vfb tfm2d-tradeoff [--out DIR] [--from T] RUN_COARSE ... RUN_FINEST\n");
-    return 2;
-  }
+  if (nrun < 2) return tradeoff_usage();
   tradeoff_row row[MAX_RUNS];
   for (int r = 0; r < nrun; r++)
-    if (tradeoff_run(runs[r], t_from, t_to, &row[r])) {
+    if (tradeoff_run(runs[r], t_from, t_to, &to, &row[r])) {
       vfb_error_print();
       return 2;
     }
@@ -345,27 +388,33 @@ static int tradeoff_main(int argc, char **argv) {
     vfb_error_print();
     return 6;
   }
-  char path[4300];
+  char path[4300], desc[600], t_end[32] = "the end";
   snprintf(path, sizeof path, "%s/tfm2d-tradeoff.dat", out);
-  FILE *f = vfb_table_open(
-      path,
-      "tfm2d grid trade-off: time averages from t_from; errors relative to the "
-      "finest run (last row); dp5 = plate dp amplitude at 5 Hz; bubbles: eps_s < 0.4 "
-      "below the mean bed height (fraction of cells, groups of >= 2 cells)",
-      "dx_mm wall_s_per_simulated_s bed_height_m dp5_Pa bubble_frac bubble_count err_height "
-      "err_dp5 "
-      "err_frac err_count");
+  if (isfinite(t_to)) snprintf(t_end, sizeof t_end, "%g s", t_to);
+  snprintf(desc, sizeof desc,
+           "tfm2d grid trade-off: time averages from %g s to %s; errors relative to the finest run "
+           "(last row); dp5 = plate dp amplitude at 5 Hz; gas: eps_g > %g; bubble_frac: gas "
+           "cells below the mean bed height; bubbles (analysis stage, 8-connected, below the "
+           "bed surface, equivalent diameter >= %g mm on every grid): count, D_b and lambda_H "
+           "per frame, averaged over the frames",
+           t_from, t_end, to.threshold, to.min_d * 1e3);
+  FILE *f = vfb_table_open(path, desc,
+                           "dx_mm wall_s_per_simulated_s bed_height_m dp5_Pa bubble_frac "
+                           "bubbles_per_frame d_b_mm lambda_h_mm err_height err_dp5 err_frac "
+                           "err_count err_d_b err_lambda_h");
   if (!f) {
     fprintf(stderr, "vfb tfm2d-tradeoff: cannot write %s\n", path);
     return 6;
   }
   const tradeoff_row *ref = &row[nrun - 1];
-  for (int r = 0; r < nrun; r++)
-    fprintf(f, "%g %.4g %.6g %.6g %.6g %.4g %.4g %.4g %.4g %.4g\n", row[r].dx_mm, row[r].wall,
-            row[r].h_mean, row[r].dp5, row[r].frac, row[r].count,
-            fabs(row[r].h_mean - ref->h_mean) / ref->h_mean, fabs(row[r].dp5 - ref->dp5) / ref->dp5,
-            ref->frac > 0 ? fabs(row[r].frac - ref->frac) / ref->frac : NAN,
-            ref->count > 0 ? fabs(row[r].count - ref->count) / ref->count : NAN);
+  for (int r = 0; r < nrun; r++) {
+    const tradeoff_row *w = &row[r];
+    fprintf(f, "%g %.4g %.6g %.6g %.6g %.4g %.4g %.4g %.4g %.4g %.4g %.4g %.4g %.4g\n", w->dx_mm,
+            w->wall, w->h_mean, w->dp5, w->frac, w->count, w->d_b * 1e3, w->lambda_h * 1e3,
+            rel_err(w->h_mean, ref->h_mean), rel_err(w->dp5, ref->dp5), rel_err(w->frac, ref->frac),
+            rel_err(w->count, ref->count), rel_err(w->d_b, ref->d_b),
+            rel_err(w->lambda_h, ref->lambda_h));
+  }
   fclose(f);
   printf("%s:\n", path);
   FILE *in = fopen(path, "r");
@@ -378,17 +427,22 @@ static int tradeoff_main(int argc, char **argv) {
     vfb_error_print();
     return 6;
   }
+  static const struct {
+    int col;
+    const char *title;
+  } curves[] = {{9, "bed height"},         {10, "dp at 5 Hz"}, {11, "bubble fraction"},
+                {12, "bubbles per frame"}, {13, "D_b"},        {14, "lambda_H"}};
   fprintf(g,
           "set logscale xy\nset xlabel 'wall time per simulated second [s]'\n"
           "set ylabel 'relative error vs finest grid'\n"
           "set key top right\nset grid\n"
-          "plot 'tfm2d-tradeoff.dat' every ::0::%d using 2:($7+1e-6):(sprintf('%%g mm',$1)) "
-          "with labels offset 0,1 notitle, \\\n"
-          "     '' every ::0::%d using 2:($7+1e-6) with linespoints title 'bed height', \\\n"
-          "     '' every ::0::%d using 2:($8+1e-6) with linespoints title 'dp at 5 Hz', \\\n"
-          "     '' every ::0::%d using 2:($9+1e-6) with linespoints title 'bubble fraction', \\\n"
-          "     '' every ::0::%d using 2:($10+1e-6) with linespoints title 'bubble count'\n",
-          nrun - 2, nrun - 2, nrun - 2, nrun - 2, nrun - 2);
+          "plot 'tfm2d-tradeoff.dat' every ::0::%d using 2:($9+1e-6):(sprintf('%%g mm',$1)) "
+          "with labels offset 0,1 notitle",
+          nrun - 2);
+  for (size_t c = 0; c < sizeof curves / sizeof curves[0]; c++)
+    fprintf(g, ", \\\n     '' every ::0::%d using 2:($%d+1e-6) with linespoints title '%s'",
+            nrun - 2, curves[c].col, curves[c].title);
+  fprintf(g, "\n");
   fclose(g);
   if (vfb_gnuplot(out, "tfm2d-tradeoff.gp")) {
     vfb_error_print();
