@@ -121,6 +121,7 @@ void vfb_tfm2d_free(vfb_tfm2d *S) {
   free(S->buf_x);
   free(S->buf_f2);
   free(S->row_scratch);
+  free(S->row_check);
   free(S->buf_x2);
   free(S);
 }
@@ -199,9 +200,10 @@ vfb_tfm2d *vfb_tfm2d_create(const vfb_tfm2d_params *P) {
   S->buf_x = calloc(n, sizeof(double));
   S->buf_f2 = calloc(n, sizeof(double));
   S->row_scratch = calloc(3 * (size_t)P->nz, sizeof(double));
+  S->row_check = calloc((size_t)P->nz + 1, sizeof *S->row_check);
   S->buf_x2 = calloc(n, sizeof(double));
   if (!S->save || !S->mg_p || !S->mg_phi || !S->mg_u || !S->mg_w || !S->buf_f || !S->buf_x ||
-      !S->buf_f2 || !S->buf_x2 || !S->row_scratch)
+      !S->buf_f2 || !S->buf_x2 || !S->row_scratch || !S->row_check)
     goto oom;
   /* the gas pressure needs 8-9 V-cycles per step (rtol 1e-8, 4 mm): a W-cycle
      saves a third to a half of them; the predictor and the Newton need one or
@@ -216,27 +218,32 @@ oom:
   return NULL;
 }
 
-static void save_state(vfb_tfm2d *S) {
-  size_t o = 0;
-  for (int k = 0; k < NSTATE_ALL; k++) {
+/* Copy the state fields to (save = true) or back from S->save. The fields
+ * are shared out among the threads (8 or 9 fields of the same size: 2 MB a
+ * step at 1 mm, which one thread copied while the other waited). */
+static void copy_state(vfb_tfm2d *S, bool save) {
+  size_t off[16], o = 0;
+  double *field[16];
+  int nf = NSTATE_ALL;
+  for (int k = 0; k < nf; k++) {
     vfb_field_kind kind;
-    double **f = state_field(S, k, &kind);
-    size_t n = vfb_grid2d_size(&S->g, kind);
-    memcpy(S->save + o, *f, n * sizeof(double));
-    o += n;
+    field[k] = *state_field(S, k, &kind);
+    off[k] = o;
+    o += vfb_grid2d_size(&S->g, kind);
+  }
+  off[nf] = o;
+#pragma omp parallel for schedule(static) if (o > 8 * VFB_OMP_MIN_WORK)
+  for (int k = 0; k < nf; k++) {
+    size_t bytes = (off[k + 1] - off[k]) * sizeof(double);
+    if (save)
+      memcpy(S->save + off[k], field[k], bytes);
+    else
+      memcpy(field[k], S->save + off[k], bytes);
   }
 }
 
-static void restore_state(vfb_tfm2d *S) {
-  size_t o = 0;
-  for (int k = 0; k < NSTATE_ALL; k++) {
-    vfb_field_kind kind;
-    double **f = state_field(S, k, &kind);
-    size_t n = vfb_grid2d_size(&S->g, kind);
-    memcpy(*f, S->save + o, n * sizeof(double));
-    o += n;
-  }
-}
+static void save_state(vfb_tfm2d *S) { copy_state(S, true); }
+static void restore_state(vfb_tfm2d *S) { copy_state(S, false); }
 
 /* |(a, b)| without hypot's overflow care (velocities are far from overflow;
    hypot costs several times more) */
@@ -1144,8 +1151,16 @@ static int step_try(vfb_tfm2d *S, double dt, step_ctx *C) {
   C->U = vfb_flow_u(&P->flow, S->t + dt);
   C->fail_var = NULL;
   S->mg_iterations = 0;
-  memcpy(S->eps_n, S->eps, sizeof(double) * vfb_grid2d_size(&S->g, VFB_FIELD_CELL));
-  memcpy(S->p_start, S->p, sizeof(double) * vfb_grid2d_size(&S->g, VFB_FIELD_CELL));
+  {
+    size_t bytes = sizeof(double) * vfb_grid2d_size(&S->g, VFB_FIELD_CELL);
+#pragma omp parallel sections if (P->nx * P->nz > VFB_OMP_MIN_WORK)
+    {
+#pragma omp section
+      memcpy(S->eps_n, S->eps, bytes);
+#pragma omp section
+      memcpy(S->p_start, S->p, bytes);
+    }
+  }
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->eps, VFB_HALO_EVEN, VFB_HALO_EVEN);
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->eps_n, VFB_HALO_EVEN, VFB_HALO_EVEN);
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->p, VFB_HALO_EVEN, VFB_HALO_ODD);
@@ -1188,58 +1203,100 @@ static int step_try(vfb_tfm2d *S, double dt, step_ctx *C) {
   return st;
 }
 
-/* Checks after a try: finite, bounded, CFL. Returns 0 when accepted. */
+/* Checks after a try: finite, bounded, CFL. Returns 0 when accepted.
+ * Rows in parallel; each row keeps its first failure and its largest
+ * speeds, and the rows are then read in order: the cell reported is the
+ * first in row-major order, as a serial scan finds it, on any number of
+ * threads. The largest speeds are kept for cfl_dt (S->v_s_max, v_g_max). */
+enum {
+  CHK_OK,
+  CHK_EPS_NAN,
+  CHK_P_NAN,
+  CHK_OVERPACK,
+  CHK_NEGATIVE,
+  CHK_W_NAN,
+  CHK_WG_NAN,
+  CHK_U_NAN,
+  CHK_UG_NAN
+};
+
 static int check_state(vfb_tfm2d *S, const step_ctx *C, char *why, size_t n, int *ci, int *cj,
                        const char **var) {
   const vfb_tfm2d_params *P = &S->P;
   int nx = P->nx, nz = P->nz;
   double h = P->h;
+  vfb_tfm2d_row_check *rc = S->row_check;
   *ci = *cj = -1;
   *var = NULL;
-  for (int j = 0; j < nz; j++)
-    for (int i = 0; i < nx; i++) {
-      double e = AT(S->eps, i, j), p = AT(S->p, i, j);
-      if (!isfinite(e) || !isfinite(p)) {
-        *ci = i, *cj = j, *var = !isfinite(e) ? "eps_s" : "p_g";
-        snprintf(why, n, "%s is not finite", *var);
-        return 1;
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+  for (int j = 0; j <= nz; j++) {
+    vfb_tfm2d_row_check r = {CHK_OK, -1, CHK_OK, -1, 0.0, -1, 0.0};
+    if (j < nz)
+      for (int i = 0; i < nx && r.cell == CHK_OK; i++) {
+        double e = AT(S->eps, i, j), p = AT(S->p, i, j);
+        r.cell = !isfinite(e)       ? CHK_EPS_NAN
+                 : !isfinite(p)     ? CHK_P_NAN
+                 : e > P->eps_s_cap ? CHK_OVERPACK
+                 : e < -EPS_NEG_TOL ? CHK_NEGATIVE
+                                    : CHK_OK;
+        r.cell_i = i;
       }
-      if (e > P->eps_s_cap) {
-        *ci = i, *cj = j, *var = "eps_s";
-        snprintf(why, n, "eps_s = %.6f exceeds eps_s_cap = %.6f (overpacking)", e, P->eps_s_cap);
-        return 1;
-      }
-      if (e < -EPS_NEG_TOL) {
-        *ci = i, *cj = j, *var = "eps_s";
-        snprintf(why, n, "eps_s = %.3g is negative", e);
-        return 1;
-      }
-    }
-  double cfl_s = 0, cfl_g = 0;
-  int wi = 0, wj = 0;
-  for (int j = 0; j <= nz; j++)
-    for (int i = 0; i < nx; i++) {
+    for (int i = 0; i < nx && r.face == CHK_OK; i++) {
       double w = AT(S->ws, i, j), wg = AT(S->wg, i, j);
+      r.face_i = i;
       if (!isfinite(w) || !isfinite(wg)) {
-        *ci = i, *cj = j, *var = !isfinite(w) ? "u_s_z" : "u_g_z";
-        snprintf(why, n, "%s is not finite", *var);
-        return 1;
+        r.face = !isfinite(w) ? CHK_W_NAN : CHK_WG_NAN;
+        break;
       }
-      double ez = AT(S->ez, i, j);
-      if (ez > 1e-6 && fabs(w) * C->dt / h > cfl_s) cfl_s = fabs(w) * C->dt / h, wi = i, wj = j;
-      if (fabs(wg) * C->dt / h > cfl_g) cfl_g = fabs(wg) * C->dt / h;
+      if (AT(S->ez, i, j) > 1e-6 && fabs(w) > r.v_s) r.v_s = fabs(w), r.v_s_i = i;
+      if (fabs(wg) > r.v_g) r.v_g = fabs(wg);
       if (j < nz) {
         double u = AT(S->us, i, j), ug = AT(S->ug, i, j);
         if (!isfinite(u) || !isfinite(ug)) {
-          *ci = i, *cj = j, *var = !isfinite(u) ? "u_s_x" : "u_g_x";
-          snprintf(why, n, "%s is not finite", *var);
-          return 1;
+          r.face = !isfinite(u) ? CHK_U_NAN : CHK_UG_NAN;
+          break;
         }
-        if (AT(S->ex, i, j) > 1e-6 && fabs(u) * C->dt / h > cfl_s)
-          cfl_s = fabs(u) * C->dt / h, wi = i, wj = j;
-        if (fabs(ug) * C->dt / h > cfl_g) cfl_g = fabs(ug) * C->dt / h;
+        if (AT(S->ex, i, j) > 1e-6 && fabs(u) > r.v_s) r.v_s = fabs(u), r.v_s_i = i;
+        if (fabs(ug) > r.v_g) r.v_g = fabs(ug);
       }
     }
+    rc[j] = r;
+  }
+  /* the cells first (a serial scan checked every cell before any face) */
+  for (int j = 0; j < nz; j++) {
+    const vfb_tfm2d_row_check *r = &rc[j];
+    if (r->cell == CHK_OK) continue;
+    int i = r->cell_i;
+    double e = AT(S->eps, i, j);
+    *ci = i, *cj = j;
+    *var = r->cell == CHK_P_NAN ? "p_g" : "eps_s";
+    if (r->cell == CHK_OVERPACK)
+      snprintf(why, n, "eps_s = %.6f exceeds eps_s_cap = %.6f (overpacking)", e, P->eps_s_cap);
+    else if (r->cell == CHK_NEGATIVE)
+      snprintf(why, n, "eps_s = %.3g is negative", e);
+    else
+      snprintf(why, n, "%s is not finite", *var);
+    return 1;
+  }
+  double v_s = 0, v_g = 0;
+  int wi = 0, wj = 0;
+  for (int j = 0; j <= nz; j++) {
+    const vfb_tfm2d_row_check *r = &rc[j];
+    /* the faces of this row before its failure count, as in a serial scan */
+    if (r->v_s > v_s) v_s = r->v_s, wi = r->v_s_i, wj = j;
+    if (r->v_g > v_g) v_g = r->v_g;
+    if (r->face == CHK_OK) continue;
+    static const char *const names[] = {[CHK_W_NAN] = "u_s_z",
+                                        [CHK_WG_NAN] = "u_g_z",
+                                        [CHK_U_NAN] = "u_s_x",
+                                        [CHK_UG_NAN] = "u_g_x"};
+    *ci = r->face_i, *cj = j, *var = names[r->face];
+    snprintf(why, n, "%s is not finite", *var);
+    return 1;
+  }
+  S->v_s_max = v_s;
+  S->v_g_max = v_g;
+  double cfl_s = v_s * C->dt / h, cfl_g = v_g * C->dt / h;
   if (cfl_s > 1.5 * P->cfl) {
     *ci = wi, *cj = wj, *var = "u_s";
     snprintf(why, n, "solids CFL %.3f above %.3f", cfl_s, 1.5 * P->cfl);
@@ -1253,18 +1310,11 @@ static int check_state(vfb_tfm2d *S, const step_ctx *C, char *why, size_t n, int
   return 0;
 }
 
+/* the CFL limit of the next dt, from the largest speeds check_state found
+   in the state it accepted */
 static double cfl_dt(const vfb_tfm2d *S) {
   const vfb_tfm2d_params *P = &S->P;
-  double vs = 1e-12, vg = 1e-12;
-  for (int j = 0; j <= P->nz; j++)
-    for (int i = 0; i < P->nx; i++) {
-      if (AT(S->ez, i, j) > 1e-6) vs = vfb_max(vs, fabs(AT(S->ws, i, j)));
-      vg = vfb_max(vg, fabs(AT(S->wg, i, j)));
-      if (j < P->nz) {
-        if (AT(S->ex, i, j) > 1e-6) vs = vfb_max(vs, fabs(AT(S->us, i, j)));
-        vg = vfb_max(vg, fabs(AT(S->ug, i, j)));
-      }
-    }
+  double vs = vfb_max(1e-12, S->v_s_max), vg = vfb_max(1e-12, S->v_g_max);
   return vfb_min(P->cfl * P->h / vs, GAS_CFL * P->h / vg);
 }
 
@@ -1320,8 +1370,11 @@ int vfb_tfm2d_step(vfb_tfm2d *S, double t_stop) {
     } else if (check_state(S, &C, why, sizeof why, &ci, &cj, &var) == 0) {
       S->phase_s[7] += vfb_wall_time() - t_check;
       S->t = last ? t_stop : S->t + dt;
-      /* p^n and dt of this step: the next step's pressure extrapolation */
-      memcpy(S->p_prev, S->p_start, sizeof(double) * vfb_grid2d_size(&S->g, VFB_FIELD_CELL));
+      /* p^n and dt of this step: the next step's pressure extrapolation
+         (p_start is refilled at the start of every try: the two swap) */
+      double *p_n = S->p_start;
+      S->p_start = S->p_prev;
+      S->p_prev = p_n;
       S->dt_prev = dt;
       S->steps++;
       S->mg_iterations_all += S->mg_iterations;

@@ -120,6 +120,15 @@ typedef struct {
   double wall_slip;       /* tfm2d.wall_slip_velocity: Coulomb regularization [m/s] */
 } vfb_tfm2d_params;
 
+/* One row of the checks after a try (tfm2d.c, check_state): its first
+ * failing cell and face (codes, 0 none) and its largest speeds. */
+typedef struct {
+  int cell, cell_i, face, face_i;
+  double v_s;
+  int v_s_i;
+  double v_g;
+} vfb_tfm2d_row_check;
+
 typedef struct {
   vfb_tfm2d_params P;
   vfb_grid2d g;
@@ -139,9 +148,11 @@ typedef struct {
   double *save;
   size_t save_n;
   vfb_mg *mg_p, *mg_phi, *mg_u, *mg_w;
-  double *buf_f, *buf_x;   /* packed rhs / solution */
-  double *buf_f2, *buf_x2; /* the second pair (the z-momentum predictor, solved beside x) */
-  double *row_scratch;     /* 3 per row: per-row reductions in a fixed order */
+  double *buf_f, *buf_x;          /* packed rhs / solution */
+  double *buf_f2, *buf_x2;        /* the second pair (the z-momentum predictor, solved beside x) */
+  double *row_scratch;            /* 3 per row: per-row reductions in a fixed order */
+  vfb_tfm2d_row_check *row_check; /* nz + 1 rows: the checks after a try */
+  double v_s_max, v_g_max;        /* largest |u_s| (where eps_s > 1e-6), |u_g| of the last check */
   double *p_prev,
       *p_start; /* p of the step before the last (state: checkpointed) and at this try's start */
   double *
