@@ -331,6 +331,43 @@ static void test_compaction_dt(void **state) {
   }
 }
 
+/* tfm2d.compaction_reject: a try in which a cell without frictional support
+ * closed more than 0.9 of its gap to eps_s_cap is retried (hand values) */
+static void test_compaction_reject(void **state) {
+  (void)state;
+  const char *models[] = {"proposed", "schaeffer"};
+  for (int m = 0; m < 2; m++) {
+    char sets[128];
+    snprintf(sets, sizeof sets, "friction.model=%s", models[m]);
+    vfb_tfm2d *S = make(sets, NULL);
+    double cap = S->P.eps_s_cap, en = 0.62, gap = cap - en;
+    assert_true(S->P.compaction_reject == 0.9); /* the default */
+    /* no friction, 95 % of the gap closed: retried; 85 %: accepted */
+    set_cell(S, 3, 7, en, en + 0.95 * gap, 0.0);
+    assert_true(vfb_tfm2d_compacted_unsupported(S, 3, 7));
+    set_cell(S, 3, 7, en, en + 0.85 * gap, 0.0);
+    assert_false(vfb_tfm2d_compacted_unsupported(S, 3, 7));
+    /* p_f/p_c just under 1/2 counts; held by friction (1/2 and above) only for Schaeffer */
+    set_cell(S, 3, 7, en, en + 0.95 * gap, 0.499);
+    assert_true(vfb_tfm2d_compacted_unsupported(S, 3, 7));
+    set_cell(S, 3, 7, en, en + 0.95 * gap, 0.5);
+    assert_true(vfb_tfm2d_compacted_unsupported(S, 3, 7) == (m == 1));
+    /* a dilating cell, a cell at or above the cap before the try: never */
+    set_cell(S, 3, 7, en + 0.95 * gap, en, 0.0);
+    assert_false(vfb_tfm2d_compacted_unsupported(S, 3, 7));
+    set_cell(S, 3, 7, cap, cap + 1e-6, 0.0);
+    assert_false(vfb_tfm2d_compacted_unsupported(S, 3, 7));
+    /* another fraction, and off */
+    set_cell(S, 3, 7, en, en + 0.85 * gap, 0.0);
+    S->P.compaction_reject = 0.8;
+    assert_true(vfb_tfm2d_compacted_unsupported(S, 3, 7));
+    S->P.compaction_reject = 0;
+    set_cell(S, 3, 7, en, en + 0.999 * gap, 0.0);
+    assert_false(vfb_tfm2d_compacted_unsupported(S, 3, 7));
+    vfb_tfm2d_free(S);
+  }
+}
+
 /* ---------------------------------------------------------------- extremes */
 static void run_extreme(const char *extra, double t_end) {
   vfb_tfm2d *S = make(extra, NULL);
@@ -478,6 +515,7 @@ int main(void) {
       cmocka_unit_test(test_nan_stops_with_cell),
       cmocka_unit_test(test_overpacking_stops),
       cmocka_unit_test(test_compaction_dt),
+      cmocka_unit_test(test_compaction_reject),
       cmocka_unit_test(test_extreme_packed_each_model),
       cmocka_unit_test(test_extreme_gamma3_dt_max),
       cmocka_unit_test(test_single_bubble_davidson_harrison),

@@ -25,6 +25,12 @@ static const vfb_param_def tfm2d_defs[] = {
         "eps_s_cap - eps_s of a cell without frictional support (p_f/p_c < 1/2 in the step just "
         "taken; for Schaeffer any cell), at that step's compaction rate (at most a fourfold cut "
         "per step); spares most overpacking retries at 1 mm (src/tfm2d/README.md); 0: off"),
+    NUM("tfm2d", "compaction_reject", "0.9", 0, 1, 0, "-",
+        "a step in which a cell without frictional support (as for dt_compaction) closed more "
+        "than this fraction of its gap eps_s_cap - eps_s^n is retried with dt/2: the lagged "
+        "strain can leave a cell that turns from dilating to compacting without friction for a "
+        "whole step, and the momentum it gathers then packs it past eps_s_cap at any later dt "
+        "(src/tfm2d/README.md); 0: off"),
     INT("tfm2d", "outer_iterations", "3", 1, 20, 0, "-",
         "most solids-pressure / gas-pressure passes per step (mixture flux updated between); a "
         "pass beyond the first only where the solids fluxes after the gas pressure would overpack "

@@ -1214,11 +1214,33 @@ enum {
   CHK_P_NAN,
   CHK_OVERPACK,
   CHK_NEGATIVE,
+  CHK_UNSUPPORTED,
   CHK_W_NAN,
   CHK_WG_NAN,
   CHK_U_NAN,
   CHK_UG_NAN
 };
+
+/* A cell without frictional support in this step (p_f/p_c < 1/2 from the
+ * lagged strain; for Schaeffer, whose p_f has no strain part, any cell): the
+ * cells that tfm2d.dt_compaction and tfm2d.compaction_reject watch. */
+static inline bool unsupported(const vfb_tfm2d *S, bool strain_part, int i, int j) {
+  return !strain_part || AT(S->fr_ratio, i, j) < 0.5;
+}
+
+/* tfm2d.compaction_reject: did cell (i, j), without frictional support,
+ * close more than the fraction P->compaction_reject of its gap to eps_s_cap
+ * in this try? Such a cell turned from dilating (no friction: the strain is
+ * that of u^n) to compacting within the step; the momentum its compaction
+ * gathers unresisted is what, in the next steps, packs it past eps_s_cap at
+ * any dt (measured at 1 mm: run.seed 2 stopped so at t = 9.228 s,
+ * src/tfm2d/README.md). */
+static inline bool compacted_unsupported(const vfb_tfm2d *S, bool strain_part, int i, int j) {
+  const vfb_tfm2d_params *P = &S->P;
+  double e = AT(S->eps, i, j), en = AT(S->eps_n, i, j), gap = P->eps_s_cap - en;
+  return P->compaction_reject > 0 && e > en && gap > 0 && e - en > P->compaction_reject * gap &&
+         unsupported(S, strain_part, i, j);
+}
 
 static int check_state(vfb_tfm2d *S, const step_ctx *C, char *why, size_t n, int *ci, int *cj,
                        const char **var) {
@@ -1226,6 +1248,7 @@ static int check_state(vfb_tfm2d *S, const step_ctx *C, char *why, size_t n, int
   int nx = P->nx, nz = P->nz;
   double h = P->h;
   vfb_tfm2d_row_check *rc = S->row_check;
+  bool strain_part = critical_state_model(P);
   *ci = *cj = -1;
   *var = NULL;
 #pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
@@ -1234,11 +1257,12 @@ static int check_state(vfb_tfm2d *S, const step_ctx *C, char *why, size_t n, int
     if (j < nz)
       for (int i = 0; i < nx && r.cell == CHK_OK; i++) {
         double e = AT(S->eps, i, j), p = AT(S->p, i, j);
-        r.cell = !isfinite(e)       ? CHK_EPS_NAN
-                 : !isfinite(p)     ? CHK_P_NAN
-                 : e > P->eps_s_cap ? CHK_OVERPACK
-                 : e < -EPS_NEG_TOL ? CHK_NEGATIVE
-                                    : CHK_OK;
+        r.cell = !isfinite(e)                                  ? CHK_EPS_NAN
+                 : !isfinite(p)                                ? CHK_P_NAN
+                 : e > P->eps_s_cap                            ? CHK_OVERPACK
+                 : e < -EPS_NEG_TOL                            ? CHK_NEGATIVE
+                 : compacted_unsupported(S, strain_part, i, j) ? CHK_UNSUPPORTED
+                                                               : CHK_OK;
         r.cell_i = i;
       }
     for (int i = 0; i < nx && r.face == CHK_OK; i++) {
@@ -1274,7 +1298,13 @@ static int check_state(vfb_tfm2d *S, const step_ctx *C, char *why, size_t n, int
       snprintf(why, n, "eps_s = %.6f exceeds eps_s_cap = %.6f (overpacking)", e, P->eps_s_cap);
     else if (r->cell == CHK_NEGATIVE)
       snprintf(why, n, "eps_s = %.3g is negative", e);
-    else
+    else if (r->cell == CHK_UNSUPPORTED) {
+      double en = AT(S->eps_n, i, j);
+      snprintf(why, n,
+               "eps_s %.6f -> %.6f closed %.0f %% of its gap to eps_s_cap without frictional "
+               "support (compaction_reject %g)",
+               en, e, 100 * (e - en) / (P->eps_s_cap - en), P->compaction_reject);
+    } else
       snprintf(why, n, "%s is not finite", *var);
     return 1;
   }
@@ -1318,6 +1348,10 @@ static double cfl_dt(const vfb_tfm2d *S) {
   return vfb_min(P->cfl * P->h / vs, GAS_CFL * P->h / vg);
 }
 
+bool vfb_tfm2d_compacted_unsupported(const vfb_tfm2d *S, int i, int j) {
+  return compacted_unsupported(S, critical_state_model(&S->P), i, j);
+}
+
 /* Predictive control of dt by compaction (tfm2d.dt_compaction): the largest
  * next dt at which no cell, compacting at the rate of the step just taken
  * (eps_n holds eps^n), closes more than the fraction P->dt_compaction of its
@@ -1341,7 +1375,7 @@ double vfb_tfm2d_compaction_dt(const vfb_tfm2d *S, double dt) {
   for (int j = 0; j < nz; j++)
     for (int i = 0; i < nx; i++) {
       double e = AT(S->eps, i, j), rate = (e - AT(S->eps_n, i, j)) / dt;
-      if (!(rate > 0) || (strain_part && AT(S->fr_ratio, i, j) >= 0.5)) continue;
+      if (!(rate > 0) || !unsupported(S, strain_part, i, j)) continue;
       gap_time = vfb_min(gap_time, vfb_max(P->eps_s_cap - e, 0.0) / rate);
     }
   return vfb_max(P->dt_compaction * gap_time, 0.25 * dt);
@@ -1398,6 +1432,9 @@ int vfb_tfm2d_step(vfb_tfm2d *S, double t_stop) {
                 S->t, why, ci, cj, (ci + 0.5) * P->h, (cj + 0.5) * P->h, var ? var : "?", dt,
                 strstr(why, "overpack") ? "the frictional pressure did not hold the packing: check "
                                           "friction.* (eps_s_max, a_pc) and tfm2d.newton_iterations"
+                : strstr(why, "frictional support")
+                    ? "a cell compacts without friction at every dt: raise "
+                      "tfm2d.compaction_reject (at most 1) or set it to 0 (off)"
                 : strstr(why, "CFL")
                     ? "velocities grew without bound: check the driving (U, A, f) "
                       "and tfm2d.dt_min"

@@ -58,9 +58,10 @@
  *    is an M-matrix, so Theta stays >= 0; it is capped at tfm2d.theta_max.
  *    Steps 1-6 then use this Theta (no algebraic Theta).
  * The step is rejected and retried with dt/2 (logged) when a solve fails, a
- * value is not finite, eps_s leaves [-1e-9, eps_cap], or the CFL number
- * exceeds its bound; below dt_min the run stops with time, cell, variable,
- * and a hint.
+ * value is not finite, eps_s leaves [-1e-9, eps_cap], a cell without
+ * frictional support closes more than tfm2d.compaction_reject of its gap to
+ * eps_cap, or the CFL number exceeds its bound; below dt_min the run stops
+ * with time, cell, variable, and a hint.
  */
 #ifndef VFB_TFM2D_H
 #define VFB_TFM2D_H
@@ -95,7 +96,9 @@ typedef struct {
   double bed_height, eps_s_init;
   double dt_max, dt_min, dt_init; /* [s] */
   double cfl;                     /* max |u_s| dt / h */
-  double dt_compaction; /* fraction of a cell's gap to eps_s_cap a step may close (0: off) */
+  double dt_compaction;     /* fraction of a cell's gap to eps_s_cap a step may close (0: off) */
+  double compaction_reject; /* retry a step in which a cell without friction closed more than
+                               this fraction of its gap to eps_s_cap (0: off) */
   int outer_iterations, newton_iterations;
   double mg_rtol;            /* gas pressure and Theta solves */
   double mg_rtol_inner;      /* predictor solves */
@@ -198,6 +201,11 @@ int vfb_tfm2d_theta_solve(vfb_tfm2d *S, double dt);
  * (tfm2d.dt_compaction; INFINITY when off): eps holds the new state, eps_n
  * the old one. */
 double vfb_tfm2d_compaction_dt(const vfb_tfm2d *S, double dt);
+/* tfm2d.compaction_reject: did cell (i, j), without frictional support in
+ * the try just made, close more than that fraction of its gap eps_s_cap -
+ * eps_s^n (eps holds the try's state, eps_n eps^n)? Such a try is retried
+ * with dt/2. */
+bool vfb_tfm2d_compacted_unsupported(const vfb_tfm2d *S, int i, int j);
 /* Advance to t_end (calls vfb_tfm2d_step). */
 int vfb_tfm2d_advance(vfb_tfm2d *S, double t_end);
 

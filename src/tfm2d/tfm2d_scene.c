@@ -35,6 +35,7 @@ int vfb_tfm2d_params_from_scene(const vfb_scene *sc, vfb_tfm2d_params *P) {
   P->dt_init = fmin(vfb_scene_num(sc, "tfm2d.dt_init"), P->dt_max);
   P->cfl = vfb_scene_num(sc, "tfm2d.cfl");
   P->dt_compaction = vfb_scene_num(sc, "tfm2d.dt_compaction");
+  P->compaction_reject = vfb_scene_num(sc, "tfm2d.compaction_reject");
   P->outer_iterations = (int)vfb_scene_int(sc, "tfm2d.outer_iterations");
   P->newton_iterations = (int)vfb_scene_int(sc, "tfm2d.newton_iterations");
   P->mg_rtol = vfb_scene_num(sc, "tfm2d.mg_rtol");
