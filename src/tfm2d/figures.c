@@ -225,29 +225,21 @@ typedef struct {
   double dx_mm, wall, h_mean, dp5, frac, count, d_b, lambda_h;
 } tradeoff_row;
 
-/* mean of the finite values of a[0..n) (NAN when none) */
-static double finite_mean(const double *a, int n) {
-  double s = 0;
-  int m = 0;
-  for (int k = 0; k < n; k++)
-    if (isfinite(a[k])) s += a[k], m++;
-  return m ? s / m : NAN;
-}
-
-/* bubble fraction, count, D_b and lambda_H of the snapshots in [t_from, t_to] */
+/* bubble fraction, count, D_b and lambda_H of the snapshots in [t_from,
+ * t_to]: the per-frame statistics of the analysis stage, averaged over the
+ * frames by its summary (one segment: the mean of the finite values) */
 static int tradeoff_bubbles(const char *run, double t_from, double t_to, double z_top,
                             const tradeoff_opts *to, tradeoff_row *r) {
   vfb_frame_source *src = NULL;
   VFB_TRY(vfb_source_open_run(run, &src));
   vfb_source_skip_before(src, t_from - 1e-9);
   int n = vfb_source_count(src), m = 0, st = VFB_SUCCESS;
-  double *frac = calloc((size_t)n + 1, sizeof(double)),
-         *cnt = calloc((size_t)n + 1, sizeof(double));
-  double *db = calloc((size_t)n + 1, sizeof(double)), *lh = calloc((size_t)n + 1, sizeof(double));
+  vfb_frame_stats *fs = calloc((size_t)n + 1, sizeof *fs);
+  double frac = 0;
   vfb_frame fr = {0};
   vfb_bubble_work w = {0};
   vfb_bubble_list l = {0};
-  if (!frac || !cnt || !db || !lh) {
+  if (!fs) {
     vfb_error_set("out of memory");
     st = VFB_ENOMEM;
   }
@@ -261,18 +253,16 @@ static int tradeoff_bubbles(const char *run, double t_from, double t_to, double 
     o.min_area = M_PI * 0.25 * to->min_d * to->min_d / (fr.dx * fr.dz);
     if ((st = vfb_bubbles_detect(&fr, &o, &w, &l))) break;
     /* the fraction of gas cells below the mean bed height */
-    int jt = (int)(z_top / fr.dz), inside = 0, gas = 0;
+    int jt = (int)(z_top / fr.dz), gas = 0;
     if (jt > fr.nz) jt = fr.nz;
-    for (int p = 0; p < jt * fr.nx; p++, inside++)
+    for (int p = 0; p < jt * fr.nx; p++)
       if (fr.gas[p] > to->threshold) gas++;
-    frac[m] = inside ? (double)gas / inside : NAN;
-    cnt[m] = l.n;
-    double sd;
-    vfb_bubbles_diameter(&l, &db[m], &sd);
-    double lv;
-    vfb_bubbles_spacing(&l, fr.nx * fr.dx, true, &lh[m], &lv);
+    frac += jt > 0 ? (double)gas / (jt * fr.nx) : 0.0;
+    vfb_frame_stats *f = &fs[m++];
+    *f = (vfb_frame_stats){t, l.n, l.bands, NAN, NAN, NAN, NAN, NAN, NAN, NAN};
+    vfb_bubbles_diameter(&l, &f->d_b, &f->sd_d_b);
+    vfb_bubbles_spacing(&l, fr.nx * fr.dx, o.periodic_x, &f->lambda_h, &f->lambda_v);
     r->dx_mm = fr.dx * 1e3;
-    m++;
   }
   if (!st && m == 0) {
     vfb_error_set("%s: no snapshot between t = %g and %g s; allowed: a run folder with fields/",
@@ -280,19 +270,18 @@ static int tradeoff_bubbles(const char *run, double t_from, double t_to, double 
     st = VFB_EINVAL;
   }
   if (!st) {
-    r->frac = finite_mean(frac, m);
-    r->count = finite_mean(cnt, m);
-    r->d_b = finite_mean(db, m);
-    r->lambda_h = finite_mean(lh, m);
+    vfb_bubble_summary sum;
+    vfb_bubble_summarize(fs, m, m, &sum);
+    r->frac = frac / m;
+    r->count = sum.count.mean;
+    r->d_b = sum.d_b.mean;
+    r->lambda_h = sum.lambda_h.mean;
   }
   vfb_bubble_list_free(&l);
   vfb_bubble_work_free(&w);
   vfb_frame_free(&fr);
   vfb_source_close(src);
-  free(frac);
-  free(cnt);
-  free(db);
-  free(lh);
+  free(fs);
   return st;
 }
 
