@@ -170,6 +170,47 @@ static void test_fluidized_dp_equals_weight(void **state) {
   vfb_tfm2d_free(S);
 }
 
+/* ------------------------------------------------------------- Newton tolerance
+ * tfm2d.newton_tol bounds the p_s mismatch of the implicit solids pressure
+ * (a fraction of W). A vibrated bed (Table S4's f and A at 4 mm): the default
+ * 1e-2 needs fewer Newton iterations per step than 1e-4, and its time-mean
+ * plate dp over the second half of 0.4 s stays within 1e-2 W of the 1e-4
+ * run's (the error the tolerance allows a cell's p_s). */
+static void newton_run(const char *tol, double *iters, double *dp_mean) {
+  char sets[256];
+  snprintf(sets, sizeof sets,
+           "vibration.frequency=5;vibration.amplitude=4.5e-3;flow.u_over_umf=1.37;"
+           "tfm2d.newton_tol=%s",
+           tol);
+  vfb_tfm2d *S = make(sets, NULL);
+  double sum = 0, wsum = 0;
+  while (S->t < 0.4 - 1e-12) {
+    double t0 = S->t;
+    if (vfb_tfm2d_step(S, 0.4)) fail_msg("newton_tol %s: %s", tol, vfb_last_error());
+    if (S->t > 0.2) {
+      sum += vfb_tfm2d_plate_dp(S) * (S->t - t0);
+      wsum += S->t - t0;
+    }
+  }
+  *iters = (double)S->newton_iterations_all / (double)S->steps;
+  *dp_mean = sum / wsum / vfb_tfm2d_weight(S);
+  all_finite(S);
+  vfb_tfm2d_free(S);
+}
+
+static void test_newton_tol(void **state) {
+  (void)state;
+  double it_tight, dp_tight, it_default, dp_default;
+  newton_run("1e-4", &it_tight, &dp_tight);
+  newton_run("1e-2", &it_default, &dp_default);
+  print_message("newton_tol 1e-4: %.3f Newton iterations per step, dp/W %.6f; 1e-2: %.3f, %.6f\n",
+                it_tight, dp_tight, it_default, dp_default);
+  if (!(it_default < it_tight))
+    fail_msg("1e-2 takes %.3f Newton iterations per step, 1e-4 %.3f", it_default, it_tight);
+  if (!(fabs(dp_default - dp_tight) <= 1e-2))
+    fail_msg("time-mean dp/W %.6f with 1e-2 against %.6f with 1e-4", dp_default, dp_tight);
+}
+
 /* ---------------------------------------------------------- gas volume balance
  * div(eps_s u_s + eps_g u_g) = 0 to the gas pressure solve's tolerance: after
  * each step of a vibrated, bubbling bed the mixture flux of the faces
@@ -510,6 +551,7 @@ int main(void) {
       cmocka_unit_test(test_gas2d_darcy),
       cmocka_unit_test(test_settled_bed_at_rest),
       cmocka_unit_test(test_fluidized_dp_equals_weight),
+      cmocka_unit_test(test_newton_tol),
       cmocka_unit_test(test_gas_volume_balance),
       cmocka_unit_test(test_mirror_symmetry),
       cmocka_unit_test(test_nan_stops_with_cell),

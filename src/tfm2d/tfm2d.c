@@ -855,8 +855,8 @@ static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
     }
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_XFACE, F0x, VFB_HALO_EVEN, VFB_HALO_EVEN);
   /* Newton: eps^k starts at eps^n; converged when p_s(eps^{k+1}) matches
-     p_s^n + phi within 1e-3 W (or eps_s stalls, below, with a tight solve) */
-  double tol_p = 1e-3 * P->weight_per_area, lin_rtol = P->newton_linear_rtol;
+     p_s^n + phi within tfm2d.newton_tol W (or eps_s stalls, below, with a tight solve) */
+  double tol_p = P->newton_tol * P->weight_per_area, lin_rtol = P->newton_linear_rtol;
   for (int it = 0;; it++) {
 #pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
     for (int j = 0; j < nz; j++)
@@ -1190,7 +1190,7 @@ static int step_try(vfb_tfm2d *S, double dt, step_ctx *C) {
        Newton held the old mixture flux) would overpack a cell or miss the
        Newton's p_s by more than ten times its tolerance */
     if (outer + 1 < P->outer_iterations) {
-      if (!flux_inconsistent(S, dt, 1e-2 * P->weight_per_area)) break;
+      if (!flux_inconsistent(S, dt, 10.0 * P->newton_tol * P->weight_per_area)) break;
       S->outer_extra++;
     }
   }

@@ -103,6 +103,7 @@ typedef struct {
   double mg_rtol;            /* gas pressure and Theta solves */
   double mg_rtol_inner;      /* predictor solves */
   double newton_linear_rtol; /* the linear solve of each Newton iteration (inexact Newton) */
+  double newton_tol;         /* Newton converged: p_s mismatch below this fraction of W */
   int mg_max_iter;
   int mg_cycle;       /* gas-pressure preconditioner: 1 V-cycle, 2 W-cycle (tfm2d.gas_cycle) */
   double mu_s_max;    /* cap of the solids shear viscosity [Pa s] */

@@ -41,6 +41,7 @@ int vfb_tfm2d_params_from_scene(const vfb_scene *sc, vfb_tfm2d_params *P) {
   P->mg_rtol = vfb_scene_num(sc, "tfm2d.mg_rtol");
   P->mg_rtol_inner = vfb_scene_num(sc, "tfm2d.mg_rtol_inner");
   P->newton_linear_rtol = vfb_scene_num(sc, "tfm2d.newton_linear_rtol");
+  P->newton_tol = vfb_scene_num(sc, "tfm2d.newton_tol");
   P->mg_max_iter = (int)vfb_scene_int(sc, "tfm2d.mg_max_iter");
   P->mg_cycle = vfb_scene_str(sc, "tfm2d.gas_cycle")[0] == 'W' ? 2 : 1;
   P->mu_s_max = vfb_scene_num(sc, "tfm2d.mu_s_max");
