@@ -26,6 +26,14 @@
 #define EPS_NEG_TOL 1e-9 /* most negative eps_s accepted [-] */
 #define GAS_CFL     0.3  /* target max |u_g| dt / h (explicit gas advection; rejected above 1.5x) */
 #define EPS_DILUTE  1e-5 /* faces with less solids on both sides carry no solids momentum */
+/* Rows dealt to the threads in chunks of ROWS_CHUNK (round robin) in the loops
+ * whose cost per cell depends on the flow: Wen-Yu's powers in the dilute
+ * region, which lies in the upper rows of the bed and the splash above it.
+ * In contiguous halves the upper-rows thread took the longer share: at 1 mm
+ * the predictor's assembly 0.77 ms against 0.59 ms (static, 4), the closures
+ * about 6 % (src/tfm2d/README.md). The rows are independent, so the results
+ * do not depend on the split. */
+#define ROWS_CHUNK 4
 
 /* ------------------------------------------------------------ helpers */
 #define AT(f, i, j) (f)[vfb_grid2d_at(&S->g, (i), (j))]
@@ -314,7 +322,7 @@ static double face_beta(const vfb_tfm2d *S, double eps_f, double slip);
 static void closures(vfb_tfm2d *S) {
   const vfb_tfm2d_params *P = &S->P;
   int nx = P->nx, nz = P->nz;
-#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+#pragma omp parallel for schedule(static, ROWS_CHUNK) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
   for (int j = 0; j < nz; j++)
     for (int i = 0; i < nx; i++) {
       double eps = AT(S->eps, i, j), tr, tr2, sds;
@@ -510,7 +518,7 @@ static int predictor(vfb_tfm2d *S, const step_ctx *C) {
   /* x-faces */
   {
     double *tx = vfb_mg_tx(S->mg_u), *tz = vfb_mg_tz(S->mg_u), *dg = vfb_mg_diag(S->mg_u);
-#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+#pragma omp parallel for schedule(static, ROWS_CHUNK) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
     for (int j = 0; j < nz; j++)
       for (int i = 0; i < nx; i++) {
         int q = j * nx + i;
@@ -554,7 +562,7 @@ static int predictor(vfb_tfm2d *S, const step_ctx *C) {
   /* interior z-faces j = 1 .. nz-1 -> rows 0 .. nz-2 */
   {
     double *tx = vfb_mg_tx(S->mg_w), *tz = vfb_mg_tz(S->mg_w), *dg = vfb_mg_diag(S->mg_w);
-#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+#pragma omp parallel for schedule(static, ROWS_CHUNK) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
     for (int j = 1; j < nz; j++)
       for (int i = 0; i < nx; i++) {
         int q = (j - 1) * nx + i;
