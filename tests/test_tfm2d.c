@@ -172,10 +172,10 @@ static void test_fluidized_dp_equals_weight(void **state) {
 
 /* ------------------------------------------------------------- Newton tolerance
  * tfm2d.newton_tol bounds the p_s mismatch of the implicit solids pressure
- * (a fraction of W). A vibrated bed (Table S4's f and A at 4 mm): the default
- * 1e-2 needs fewer Newton iterations per step than 1e-4, and its time-mean
- * plate dp over the second half of 0.4 s stays within 1e-2 W of the 1e-4
- * run's (the error the tolerance allows a cell's p_s). */
+ * (a fraction of W; default 1e-3). A vibrated bed (Table S4's f and A at
+ * 4 mm): 1e-2 needs fewer Newton iterations per step than 1e-4, and its
+ * time-mean plate dp over the second half of 0.4 s stays within 1e-2 W of
+ * the 1e-4 run's (the error the tolerance allows a cell's p_s). */
 static void newton_run(const char *tol, double *iters, double *dp_mean) {
   char sets[256];
   snprintf(sets, sizeof sets,

@@ -36,14 +36,17 @@ static const vfb_param_def tfm2d_defs[] = {
         "pass beyond the first only where the solids fluxes after the gas pressure would overpack "
         "a cell or miss the Newton's p_s by more than 10x its tolerance"),
     INT("tfm2d", "newton_iterations", "8", 1, 50, 0, "-",
-        "most Newton iterations of the implicit p_s(eps_s) (converged: p_s mismatch < tfm2d.newton_tol W); "
+        "most Newton iterations of the implicit p_s(eps_s) (converged: p_s mismatch < "
+        "tfm2d.newton_tol W); "
         "more: the step is retried with dt/2. It is also the step's accuracy control: with 16, "
         "Schaeffer at 1 mm takes steps of 1e-4 s that a 2.5e-5 s reference does not support "
         "(src/tfm2d/README.md)"),
-    NUM("tfm2d", "newton_tol", "1e-2", 0, 1, VFB_P_MIN_OPEN, "-",
+    NUM("tfm2d", "newton_tol", "1e-3", 0, 1, VFB_P_MIN_OPEN, "-",
         "convergence of the Newton of the implicit p_s(eps_s): the largest p_s mismatch "
         "|p_s(eps_s^(k+1)) - p_s^n - phi| of any cell, as a fraction of the bed weight per area W; "
-        "the second solids-pressure pass (tfm2d.outer_iterations) is taken at 10 times it"),
+        "the second solids-pressure pass (tfm2d.outer_iterations) is taken at 10 times it. 1e-2 "
+        "takes a quarter fewer Newton iterations, but over the 10 s 1 mm figS5 scene it took 15 % "
+        "more steps and 5 % more time (src/tfm2d/README.md)"),
     NUM("tfm2d", "mg_rtol", "1e-8", 0, 1, VFB_P_MIN_OPEN | VFB_P_MAX_OPEN, "-",
         "relative residual of the gas-pressure (div J = 0) and Theta solves"),
     NUM("tfm2d", "newton_linear_rtol", "1e-4", 0, 1, VFB_P_MIN_OPEN | VFB_P_MAX_OPEN, "-",
