@@ -200,15 +200,15 @@ static void newton_run(const char *tol, double *iters, double *dp_mean) {
 
 static void test_newton_tol(void **state) {
   (void)state;
-  double it_tight, dp_tight, it_default, dp_default;
+  double it_tight, dp_tight, it_loose, dp_loose;
   newton_run("1e-4", &it_tight, &dp_tight);
-  newton_run("1e-2", &it_default, &dp_default);
+  newton_run("1e-2", &it_loose, &dp_loose);
   print_message("newton_tol 1e-4: %.3f Newton iterations per step, dp/W %.6f; 1e-2: %.3f, %.6f\n",
-                it_tight, dp_tight, it_default, dp_default);
-  if (!(it_default < it_tight))
-    fail_msg("1e-2 takes %.3f Newton iterations per step, 1e-4 %.3f", it_default, it_tight);
-  if (!(fabs(dp_default - dp_tight) <= 1e-2))
-    fail_msg("time-mean dp/W %.6f with 1e-2 against %.6f with 1e-4", dp_default, dp_tight);
+                it_tight, dp_tight, it_loose, dp_loose);
+  if (!(it_loose < it_tight))
+    fail_msg("1e-2 takes %.3f Newton iterations per step, 1e-4 %.3f", it_loose, it_tight);
+  if (!(fabs(dp_loose - dp_tight) <= 1e-2))
+    fail_msg("time-mean dp/W %.6f with 1e-2 against %.6f with 1e-4", dp_loose, dp_tight);
 }
 
 /* ---------------------------------------------------------- gas volume balance
