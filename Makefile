@@ -27,7 +27,9 @@ BUILD      ?= build-debug
 OPTFLAGS   := -O0 -g -DVFB_DEBUG
 else
 BUILD      ?= build
-OPTFLAGS   := -O3 -g
+# -fno-math-errno: sqrt inline without its errno branch (no result changes; 1-2 %
+# of a 1 mm tfm2d run, src/tfm2d/README.md); vfb never reads errno after libm
+OPTFLAGS   := -O3 -g -fno-math-errno
 endif
 
 WARN       := -Wall -Wextra -Wpedantic

@@ -80,19 +80,24 @@ static void test_multigrid_residual(void **state) {
 }
 
 /* The W-cycle preconditioner: the same tolerance in fewer iterations than the
- * V-cycle; and a grid large enough for the threaded region (above
- * VFB_MG_PAR_MIN_CELLS) gives bit for bit the same answer on 1 and 2 threads,
- * with either cycle. */
+ * V-cycle, and the W truncated below the first coarse level
+ * (vfb_mg_set_w_depth 1, the gas pressure's default) in between; and a grid
+ * large enough for the threaded region (above VFB_MG_PAR_MIN_CELLS) gives bit
+ * for bit the same answer on 1 and 2 threads, with each cycle. */
 static void test_multigrid_w_cycle_and_threads(void **state) {
   (void)state;
   int nx = 96, nz = 80, n = nx * nz;
   vfb_mg *mg = vfb_mg_create(nx, nz);
   assert_non_null(mg);
-  double *f = calloc((size_t)n, sizeof(double)), *x[2][2];
+  assert_true(vfb_mg_levels(mg) >= 4); /* so that depth 1 truncates the W */
+  double *f = calloc((size_t)n, sizeof(double)), *x[3][2];
   contrast_problem(mg, nx, nz, f);
-  int its[2][2], threads0 = omp_get_max_threads();
-  for (int cyc = 0; cyc < 2; cyc++) {
-    vfb_mg_set_cycle(mg, cyc + 1);
+  static const char *const name[3] = {"V", "W", "W to depth 1"};
+  static const int gamma[3] = {1, 2, 2}, depth[3] = {0, 0, 1};
+  int its[3][2], threads0 = omp_get_max_threads();
+  for (int cyc = 0; cyc < 3; cyc++) {
+    vfb_mg_set_cycle(mg, gamma[cyc]);
+    vfb_mg_set_w_depth(mg, depth[cyc]);
     for (int th = 0; th < 2; th++) {
       omp_set_num_threads(th + 1);
       x[cyc][th] = calloc((size_t)n, sizeof(double));
@@ -102,17 +107,25 @@ static void test_multigrid_w_cycle_and_threads(void **state) {
       its[cyc][th] = rep.iterations;
       double rel = true_residual(mg, f, x[cyc][th], n);
       if (!(rel <= 1e-8))
-        fail_msg("cycle %d, %d thread(s): true residual %g of |f|", cyc + 1, th + 1, rel);
+        fail_msg("%s cycle, %d thread(s): true residual %g of |f|", name[cyc], th + 1, rel);
     }
     if (memcmp(x[cyc][0], x[cyc][1], sizeof(double) * (size_t)n))
-      fail_msg("cycle %d: 1 and 2 threads differ", cyc + 1);
+      fail_msg("%s cycle: 1 and 2 threads differ", name[cyc]);
     assert_int_equal(its[cyc][0], its[cyc][1]);
   }
-  print_message("multigrid 96 x 80: V %d, W %d iterations (1 and 2 threads identical)\n", its[0][0],
-                its[1][0]);
+  print_message("multigrid 96 x 80: V %d, W %d, W to depth 1 %d iterations (1 and 2 threads "
+                "identical)\n",
+                its[0][0], its[1][0], its[2][0]);
   omp_set_num_threads(threads0);
   if (!(its[1][0] < its[0][0])) fail_msg("W-cycle %d iterations, V-cycle %d", its[1][0], its[0][0]);
-  for (int cyc = 0; cyc < 2; cyc++)
+  if (!(its[1][0] <= its[2][0] && its[2][0] <= its[0][0]))
+    fail_msg("W to depth 1: %d iterations, not between W (%d) and V (%d)", its[2][0], its[1][0],
+             its[0][0]);
+  /* the truncation changes the preconditioner (the same solution to the tolerance, not bit
+     for bit) */
+  if (!memcmp(x[1][0], x[2][0], sizeof(double) * (size_t)n))
+    fail_msg("W to depth 1 gave the full W's iterates: the depth is not applied");
+  for (int cyc = 0; cyc < 3; cyc++)
     for (int th = 0; th < 2; th++) free(x[cyc][th]);
   free(f);
   vfb_mg_free(mg);

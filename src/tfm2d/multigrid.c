@@ -48,7 +48,8 @@ typedef struct {
 
 struct vfb_mg {
   int nlev;
-  int gamma; /* cycles per coarse level: 1 V, 2 W (vfb_mg_set_cycle) */
+  int gamma;   /* cycles per coarse level: 1 V, 2 W (vfb_mg_set_cycle) */
+  int w_depth; /* a W-cycle visits twice only coarse levels 1 .. w_depth (0: all) */
   mg_level lev[MG_MAX_LEVELS];
   double *chol; /* coarsest: lower band, n x (bw+1), row p holds L(p, p-bw .. p) */
   int bw;
@@ -161,6 +162,7 @@ double *vfb_mg_tz(vfb_mg *mg) { return mg->lev[0].tz; }
 double *vfb_mg_diag(vfb_mg *mg) { return mg->lev[0].diag; }
 int vfb_mg_levels(const vfb_mg *mg) { return mg->nlev; }
 void vfb_mg_set_cycle(vfb_mg *mg, int gamma) { mg->gamma = gamma < 1 ? 1 : gamma > 2 ? 2 : gamma; }
+void vfb_mg_set_w_depth(vfb_mg *mg, int depth) { mg->w_depth = depth < 0 ? 0 : depth; }
 
 static inline int wrap_w(int i, int nx) { return i == 0 ? nx - 1 : i - 1; }
 static inline int wrap_e(int i, int nx) { return i == nx - 1 ? 0 : i + 1; }
@@ -447,8 +449,10 @@ static void vcycle(vfb_mg *mg, int l, const double *b, double *x) {
     }
   vcycle(mg, l + 1, C->b, C->x);
   /* W-cycle (gamma = 2): a second cycle on the coarse level's own residual
-     (not on the coarsest, solved exactly) */
-  for (int c = 1; c < mg->gamma && l + 2 < mg->nlev; c++) {
+     (not on the coarsest, solved exactly; with a w_depth only on the coarse
+     levels 1 .. w_depth, a V-cycle below them) */
+  int gamma = mg->w_depth > 0 && l + 1 > mg->w_depth ? 1 : mg->gamma;
+  for (int c = 1; c < gamma && l + 2 < mg->nlev; c++) {
     level_residual(C, C->x, C->b, C->w);
     vcycle(mg, l + 1, C->w, C->e);
     MG_FOR

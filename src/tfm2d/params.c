@@ -57,6 +57,9 @@ static const vfb_param_def tfm2d_defs[] = {
     CHOICE("tfm2d", "gas_cycle", "W", "W|V",
            "multigrid cycle preconditioning the gas-pressure CG: W needs a third to a half fewer "
            "iterations than V at rtol 1e-8 (about 20 % less time, measured at 4 and 1 mm)"),
+    INT("tfm2d", "gas_w_depth", "1", 0, 16, 0, "-",
+        "coarse levels the gas-pressure W-cycle visits twice (0: all, the full W; 1: the first, "
+        "a V below it, 9 % less gas-pressure time at 1 mm on 2 threads)"),
     INT("tfm2d", "mg_max_iter", "200", 1, 100000, 0, "-", "CG iterations before a solve fails"),
     NUM("tfm2d", "mu_s_max", "100", 0, 0, VFB_P_MIN_OPEN | VFB_P_NOMAX, "Pa s",
         "cap of the total solids shear viscosity (MFiX caps Schaeffer's at 1000 poise)"),

@@ -217,6 +217,7 @@ vfb_tfm2d *vfb_tfm2d_create(const vfb_tfm2d_params *P) {
      saves a third to a half of them; the predictor and the Newton need one or
      two V-cycles and keep them (src/tfm2d/README.md) */
   vfb_mg_set_cycle(S->mg_p, P->mg_cycle);
+  vfb_mg_set_w_depth(S->mg_p, P->mg_w_depth);
   initial_state(S);
   S->dt = P->dt_init;
   S->solids_volume0 = vfb_tfm2d_solids_volume(S);
@@ -290,6 +291,22 @@ static inline bool critical_state_model(const vfb_tfm2d_params *P) {
   return P->friction == VFB_FRICTION_SRIVASTAVA || P->friction == VFB_FRICTION_PROPOSED;
 }
 
+/* p_f/p_c of cell (i, j) for the strain closures() stored. closures()
+ * computes it (a power of X, Eq. S2) only where p_c can be positive, eps_s^n
+ * > eps_s,minf (below, p_c = 0 for both critical-state models), and leaves
+ * NaN elsewhere: half the cells of a bubbling bed. Where a Newton iterate or
+ * a check needs it there after all (a cell that crossed eps_s,minf in the
+ * step), it is computed here from the same stored strain: the same number.
+ * With the Theta equation closures() computes it everywhere, since Theta is
+ * updated after the eps_s update. */
+static inline double fr_ratio_at(const vfb_tfm2d *S, int i, int j) {
+  double r = AT(S->fr_ratio, i, j);
+  if (!isnan(r)) return r;
+  vfb_strain st = {AT(S->sds, i, j), AT(S->divu, i, j), AT(S->theta, i, j)};
+  vfb_cs_strain cs = vfb_critical_state_strain(&S->P.fric, &st);
+  return cs.x >= 0 ? cs.ratio : 0.0;
+}
+
 /* p_s and dp_s/deps_s of cell (i, j) at a packing eps, with the strain that
  * closures() stored for the cell (and mu_f where asked for). The critical-
  * state models use the stored p_f/p_c (fr_ratio): the same numbers as the
@@ -304,7 +321,7 @@ static void cell_pressure(const vfb_tfm2d *S, int i, int j, double eps, const vf
   if (critical_state_model(P)) {
     double dp_c, gamma_dot = sqrt(2.0 * vfb_max(AT(S->sds, i, j), 0.0));
     double p_c = vfb_critical_pressure(P->friction, &P->fric, eps, gamma_dot, &dp_c);
-    double r = AT(S->fr_ratio, i, j);
+    double r = p_c > 0 ? fr_ratio_at(S, i, j) : 0.0;
     *ps = pk + (p_c > 0 ? p_c * r : 0.0);
     *c = vfb_max(dpk + (p_c > 0 ? dp_c * r : 0.0), C_FLOOR);
     if (mu_f) *mu_f = vfb_friction_critical_state_at(p_c, dp_c, cs).mu_f;
@@ -341,10 +358,14 @@ static void closures(vfb_tfm2d *S) {
       double ps, c, mu_f;
       vfb_cs_strain cs = {0};
       if (critical_state_model(P)) {
-        /* the strain part once: kept for the Newton (p_f/p_c), used here */
-        vfb_strain st = {sds, tr, th};
-        cs = vfb_critical_state_strain(&P->fric, &st);
-        AT(S->fr_ratio, i, j) = cs.x >= 0 ? cs.ratio : 0.0;
+        if (eps > P->fric.eps_s_minf || P->theta_pde) {
+          /* the strain part once: kept for the Newton (p_f/p_c), used here */
+          vfb_strain st = {sds, tr, th};
+          cs = vfb_critical_state_strain(&P->fric, &st);
+          AT(S->fr_ratio, i, j) = cs.x >= 0 ? cs.ratio : 0.0;
+        } else {
+          AT(S->fr_ratio, i, j) = NAN; /* p_c = 0 at eps_s^n: fr_ratio_at if needed */
+        }
       }
       cell_pressure(S, i, j, eps, &cs, &ps, &c, &mu_f);
       double mu_k = 0, lam = 0;
@@ -1233,7 +1254,7 @@ enum {
  * lagged strain; for Schaeffer, whose p_f has no strain part, any cell): the
  * cells that tfm2d.dt_compaction and tfm2d.compaction_reject watch. */
 static inline bool unsupported(const vfb_tfm2d *S, bool strain_part, int i, int j) {
-  return !strain_part || AT(S->fr_ratio, i, j) < 0.5;
+  return !strain_part || fr_ratio_at(S, i, j) < 0.5;
 }
 
 /* tfm2d.compaction_reject: did cell (i, j), without frictional support,
@@ -1383,8 +1404,10 @@ double vfb_tfm2d_compaction_dt(const vfb_tfm2d *S, double dt) {
   for (int j = 0; j < nz; j++)
     for (int i = 0; i < nx; i++) {
       double e = AT(S->eps, i, j), rate = (e - AT(S->eps_n, i, j)) / dt;
-      if (!(rate > 0) || !unsupported(S, strain_part, i, j)) continue;
-      gap_time = vfb_min(gap_time, vfb_max(P->eps_s_cap - e, 0.0) / rate);
+      if (!(rate > 0)) continue;
+      /* the friction test last: only a cell that would lower the minimum */
+      double t_gap = vfb_max(P->eps_s_cap - e, 0.0) / rate;
+      if (t_gap < gap_time && unsupported(S, strain_part, i, j)) gap_time = t_gap;
     }
   return vfb_max(P->dt_compaction * gap_time, 0.25 * dt);
 }

@@ -106,6 +106,7 @@ typedef struct {
   double newton_tol;         /* Newton converged: p_s mismatch below this fraction of W */
   int mg_max_iter;
   int mg_cycle;       /* gas-pressure preconditioner: 1 V-cycle, 2 W-cycle (tfm2d.gas_cycle) */
+  int mg_w_depth;     /* coarse levels its W-cycle visits twice, 0 all (tfm2d.gas_w_depth) */
   double mu_s_max;    /* cap of the solids shear viscosity [Pa s] */
   double theta_max;   /* cap of the algebraic Theta [m^2/s^2] */
   double init_noise;  /* relative random perturbation of the initial eps_s */
