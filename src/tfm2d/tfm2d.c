@@ -913,10 +913,12 @@ static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
     for (int j = 0; j < nz; j++) {
       double row_worst = 0, row_de = 0;
       int row_wi = 0;
+      /* the east flux of a cell is the west flux of the next: carried along the row (the
+         periodic end: face nx is face 0, whose value the halos repeat) */
+      double fw = AT(F0x, 0, j) - tx[j * nx] * (AT(S->phi, 0, j) - AT(S->phi, -1, j)) / h;
       for (int i = 0; i < nx; i++) {
         double fe = AT(F0x, i + 1, j) -
-                    tx[j * nx + (i + 1) % nx] * (AT(S->phi, i + 1, j) - AT(S->phi, i, j)) / h;
-        double fw = AT(F0x, i, j) - tx[j * nx + i] * (AT(S->phi, i, j) - AT(S->phi, i - 1, j)) / h;
+                    tx[j * nx + (i + 1 < nx ? i + 1 : 0)] * (AT(S->phi, i + 1, j) - AT(S->phi, i, j)) / h;
         double fn = j + 1 < nz
                         ? AT(F0z, i, j + 1) -
                               tz[(j + 1) * nx + i] * (AT(S->phi, i, j + 1) - AT(S->phi, i, j)) / h
@@ -934,6 +936,7 @@ static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
         double mis = fabs(psn - AT(S->ps_n, i, j) - AT(S->phi, i, j));
         if (!(mis <= row_worst)) row_worst = mis, row_wi = i;
         if (de > row_de) row_de = de;
+        fw = fe;
       }
       S->row_scratch[3 * j] = row_worst;
       S->row_scratch[3 * j + 1] = row_de;
