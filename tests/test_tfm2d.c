@@ -251,6 +251,47 @@ static void test_gas_volume_balance(void **state) {
   vfb_tfm2d_free(S);
 }
 
+/* ------------------------------------------------------------ outlet backflow
+ * Gas that enters through the top outlet comes from rest at p_atm, so the
+ * face pressure is p_atm - rho_g w^2/2 (tfm2d.outlet_backflow =
+ * total_pressure, the default); at the static p_atm an inflow jet meets no
+ * resistance (on the 1 mm grid such jets grew to 61 m/s in the freeboard and
+ * forced dt down to 1e-6 s: src/tfm2d/README.md). A jet of 3 m/s imposed
+ * down one column of the freeboard, then 20 ms: with the total pressure the
+ * inflow through the outlet dies out; at the static pressure it lives on. */
+static double outlet_inflow(const vfb_tfm2d *S) {
+  double m = 0;
+  for (int i = 0; i < S->P.nx; i++) m = fmax(m, -S->wg[vfb_grid2d_at(&S->g, i, S->P.nz)]);
+  return m;
+}
+
+static void test_outlet_backflow(void **state) {
+  (void)state;
+  double inflow[2], inflow0 = 0;
+  for (int mode = 0; mode < 2; mode++) {
+    vfb_tfm2d *S = make(mode == 0 ? "tfm2d.outlet_backflow=total_pressure"
+                                  : "tfm2d.outlet_backflow=static_pressure",
+                        NULL);
+    assert_int_equal(vfb_tfm2d_advance(S, 0.05), VFB_SUCCESS);
+    int nz = S->P.nz, j0 = (int)(0.13 / S->P.h);
+    for (int j = j0; j <= nz; j++) S->wg[vfb_grid2d_at(&S->g, 3, j)] = -3.0;
+    inflow0 = outlet_inflow(S);
+    assert_int_equal(vfb_tfm2d_advance(S, 0.07), VFB_SUCCESS);
+    inflow[mode] = outlet_inflow(S);
+    vfb_tfm2d_free(S);
+  }
+  print_message("outlet inflow 20 ms after a 3 m/s jet: %.3g m/s (total pressure), %.3g m/s "
+                "(static pressure)\n",
+                inflow[0], inflow[1]);
+  assert_true(inflow0 == 3.0);
+  /* measured 0.142 and 2.64 m/s */
+  if (!(inflow[0] < 0.1 * inflow0))
+    fail_msg("total pressure: inflow %g m/s, not below a tenth of the jet", inflow[0]);
+  if (!(inflow[1] > 0.5 * inflow0))
+    fail_msg("static pressure: inflow %g m/s; the jet should live on (the test's contrast)",
+             inflow[1]);
+}
+
 /* ---------------------------------------------------------------- symmetry */
 static void test_mirror_symmetry(void **state) {
   (void)state;
@@ -566,6 +607,7 @@ int main(void) {
       cmocka_unit_test(test_fluidized_dp_equals_weight),
       cmocka_unit_test(test_newton_tol),
       cmocka_unit_test(test_gas_volume_balance),
+      cmocka_unit_test(test_outlet_backflow),
       cmocka_unit_test(test_mirror_symmetry),
       cmocka_unit_test(test_nan_stops_with_cell),
       cmocka_unit_test(test_overpacking_stops),

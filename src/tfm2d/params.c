@@ -57,6 +57,10 @@ static const vfb_param_def tfm2d_defs[] = {
     CHOICE("tfm2d", "gas_cycle", "W", "W|V",
            "multigrid cycle preconditioning the gas-pressure CG: W needs a third to a half fewer "
            "iterations than V at rtol 1e-8 (about 20 % less time, measured at 4 and 1 mm)"),
+    CHOICE("tfm2d", "outlet_backflow", "total_pressure", "total_pressure|static_pressure",
+           "gas entering through the top outlet: from rest at p_atm (face pressure p_atm - rho_g "
+           "w^2/2, as OpenFOAM's totalPressure) or at the static p_atm, which lets inflow jets "
+           "grow (61 m/s at 1 mm, src/tfm2d/README.md)"),
     INT("tfm2d", "gas_w_depth", "1", 0, 16, 0, "-",
         "coarse levels the gas-pressure W-cycle visits twice (0: all, the full W; 1: the first, "
         "a V below it, 9 % less gas-pressure time at 1 mm on 2 threads)"),

@@ -730,6 +730,13 @@ static void face_systems(vfb_tfm2d *S, const step_ctx *C) {
         double a_g = eg * P->rho_g / dt;
         double beta = face_beta(S, es, fabs(AT(S->wg, i, j)));
         if (P->wall_friction) beta += wall_coef_gas(P, eg);
+        /* backflow (tfm2d.outlet_backflow = total_pressure): gas that enters
+           through the outlet comes from rest at p_atm, so the face pressure
+           is p_atm - rho_g w^2 / 2 (OpenFOAM's totalPressure); its force
+           -eg (p_face - p)/(h/2) is, linearized about w^n < 0, the implicit
+           resistance eg rho_g |w^n| / h */
+        if (P->outlet_total_pressure && AT(S->wg, i, j) < 0)
+          beta += eg * P->rho_g * -AT(S->wg, i, j) / h;
         double bg = a_g * AT(S->wg, i, j) - eg * P->rho_g * C->g;
         double Gg = eg / (a_g + beta);
         AT(S->ez, i, j) = es;
@@ -917,8 +924,8 @@ static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
          periodic end: face nx is face 0, whose value the halos repeat) */
       double fw = AT(F0x, 0, j) - tx[j * nx] * (AT(S->phi, 0, j) - AT(S->phi, -1, j)) / h;
       for (int i = 0; i < nx; i++) {
-        double fe = AT(F0x, i + 1, j) -
-                    tx[j * nx + (i + 1 < nx ? i + 1 : 0)] * (AT(S->phi, i + 1, j) - AT(S->phi, i, j)) / h;
+        double fe = AT(F0x, i + 1, j) - tx[j * nx + (i + 1 < nx ? i + 1 : 0)] *
+                                            (AT(S->phi, i + 1, j) - AT(S->phi, i, j)) / h;
         double fn = j + 1 < nz
                         ? AT(F0z, i, j + 1) -
                               tz[(j + 1) * nx + i] * (AT(S->phi, i, j + 1) - AT(S->phi, i, j)) / h

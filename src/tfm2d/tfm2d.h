@@ -105,7 +105,8 @@ typedef struct {
   double newton_linear_rtol; /* the linear solve of each Newton iteration (inexact Newton) */
   double newton_tol;         /* Newton converged: p_s mismatch below this fraction of W */
   int mg_max_iter;
-  int mg_cycle;       /* gas-pressure preconditioner: 1 V-cycle, 2 W-cycle (tfm2d.gas_cycle) */
+  int mg_cycle; /* gas-pressure preconditioner: 1 V-cycle, 2 W-cycle (tfm2d.gas_cycle) */
+  bool outlet_total_pressure; /* backflow at the outlet enters at p_atm - rho_g w^2/2 */
   int mg_w_depth;     /* coarse levels its W-cycle visits twice, 0 all (tfm2d.gas_w_depth) */
   double mu_s_max;    /* cap of the solids shear viscosity [Pa s] */
   double theta_max;   /* cap of the algebraic Theta [m^2/s^2] */
