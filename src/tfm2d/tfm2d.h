@@ -5,7 +5,8 @@
  * (grid2d.h): eps_s and the pressures at cell centres, velocities on the
  * faces. Periodic in x; at z = 0 the distributor (gas in at U(t), a wall for
  * the solids); at the top an outlet at p = p_atm (gauge 0) that the solids
- * cannot cross. Walls are free-slip for both phases. Vibration enters as the
+ * cannot cross, where gas flowing back in enters at the total pressure p_atm
+ * - rho_g w^2/2 (tfm2d.outlet_backflow). Walls are free-slip for both phases. Vibration enters as the
  * oscillating gravity g(t) of the plate frame (closures/flow.h).
  *
  * ## One time step (algorithm; notebooks-c/04-two-fluid.c explains why)
