@@ -451,8 +451,8 @@ static void vcycle(vfb_mg *mg, int l, const double *b, double *x) {
   /* W-cycle (gamma = 2): a second cycle on the coarse level's own residual
      (not on the coarsest, solved exactly; with a w_depth only on the coarse
      levels 1 .. w_depth, a V-cycle below them) */
-  int gamma = mg->w_depth > 0 && l + 1 > mg->w_depth ? 1 : mg->gamma;
-  for (int c = 1; c < gamma && l + 2 < mg->nlev; c++) {
+  int visits = mg->w_depth > 0 && l + 1 > mg->w_depth ? 1 : mg->gamma;
+  for (int c = 1; c < visits && l + 2 < mg->nlev; c++) {
     level_residual(C, C->x, C->b, C->w);
     vcycle(mg, l + 1, C->w, C->e);
     MG_FOR

@@ -321,9 +321,9 @@ static void cell_pressure(const vfb_tfm2d *S, int i, int j, double eps, const vf
   if (critical_state_model(P)) {
     double dp_c, gamma_dot = sqrt(2.0 * vfb_max(AT(S->sds, i, j), 0.0));
     double p_c = vfb_critical_pressure(P->friction, &P->fric, eps, gamma_dot, &dp_c);
-    double r = p_c > 0 ? fr_ratio_at(S, i, j) : 0.0;
-    *ps = pk + (p_c > 0 ? p_c * r : 0.0);
-    *c = vfb_max(dpk + (p_c > 0 ? dp_c * r : 0.0), C_FLOOR);
+    double r = p_c > 0 ? fr_ratio_at(S, i, j) : 0.0; /* p_f = 0 where p_c = 0 */
+    *ps = pk + p_c * r;
+    *c = vfb_max(dpk + dp_c * r, C_FLOOR);
     if (mu_f) *mu_f = vfb_friction_critical_state_at(p_c, dp_c, cs).mu_f;
     return;
   }
