@@ -93,10 +93,10 @@ static void test_multigrid_w_cycle_and_threads(void **state) {
   double *f = calloc((size_t)n, sizeof(double)), *x[3][2];
   contrast_problem(mg, nx, nz, f);
   static const char *const name[3] = {"V", "W", "W to depth 1"};
-  static const int gamma[3] = {1, 2, 2}, depth[3] = {0, 0, 1};
+  static const int cycle[3] = {1, 2, 2}, depth[3] = {0, 0, 1};
   int its[3][2], threads0 = omp_get_max_threads();
   for (int cyc = 0; cyc < 3; cyc++) {
-    vfb_mg_set_cycle(mg, gamma[cyc]);
+    vfb_mg_set_cycle(mg, cycle[cyc]);
     vfb_mg_set_w_depth(mg, depth[cyc]);
     for (int th = 0; th < 2; th++) {
       omp_set_num_threads(th + 1);

@@ -5,9 +5,10 @@
  * (grid2d.h): eps_s and the pressures at cell centres, velocities on the
  * faces. Periodic in x; at z = 0 the distributor (gas in at U(t), a wall for
  * the solids); at the top an outlet at p = p_atm (gauge 0) that the solids
- * cannot cross, where gas flowing back in enters at the total pressure p_atm
- * - rho_g w^2/2 (tfm2d.outlet_backflow). Walls are free-slip for both phases. Vibration enters as the
- * oscillating gravity g(t) of the plate frame (closures/flow.h).
+ * cannot cross, where gas flowing back in enters at the total pressure
+ * p_atm - rho_g w^2/2 (tfm2d.outlet_backflow). Walls are free-slip for both
+ * phases. Vibration enters as the oscillating gravity g(t) of the plate
+ * frame (closures/flow.h).
  *
  * ## One time step (algorithm; notebooks-c/04-two-fluid.c explains why)
  * 1. Cell closures from eps_s^n and the strain of u_s^n: algebraic Theta,
@@ -106,14 +107,14 @@ typedef struct {
   double newton_linear_rtol; /* the linear solve of each Newton iteration (inexact Newton) */
   double newton_tol;         /* Newton converged: p_s mismatch below this fraction of W */
   int mg_max_iter;
-  int mg_cycle; /* gas-pressure preconditioner: 1 V-cycle, 2 W-cycle (tfm2d.gas_cycle) */
-  bool outlet_total_pressure; /* backflow at the outlet enters at p_atm - rho_g w^2/2 */
-  int mg_w_depth;     /* coarse levels its W-cycle visits twice, 0 all (tfm2d.gas_w_depth) */
-  double mu_s_max;    /* cap of the solids shear viscosity [Pa s] */
-  double theta_max;   /* cap of the algebraic Theta [m^2/s^2] */
-  double init_noise;  /* relative random perturbation of the initial eps_s */
-  unsigned long seed; /* its seed (run.seed) */
-  double eps_s_cap;   /* overpacking bound (computed) */
+  int mg_cycle;   /* gas-pressure preconditioner: 1 V-cycle, 2 W-cycle (tfm2d.gas_cycle) */
+  int mg_w_depth; /* coarse levels its W-cycle visits twice, 0 all (tfm2d.gas_w_depth) */
+  bool outlet_total_pressure; /* backflow enters at p_atm - rho_g w^2/2 (tfm2d.outlet_backflow) */
+  double mu_s_max;            /* cap of the solids shear viscosity [Pa s] */
+  double theta_max;           /* cap of the algebraic Theta [m^2/s^2] */
+  double init_noise;          /* relative random perturbation of the initial eps_s */
+  unsigned long seed;         /* its seed (run.seed) */
+  double eps_s_cap;           /* overpacking bound (computed) */
   vfb_limiter limiter;
   bool implicit_solids_pressure; /* false: p_s explicit (for the lesson) */
   bool implicit_viscous;         /* false: solids viscous stress explicit (lesson) */
