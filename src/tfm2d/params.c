@@ -47,8 +47,10 @@ static const vfb_param_def tfm2d_defs[] = {
         "the second solids-pressure pass (tfm2d.outer_iterations) is taken at 10 times it. 1e-2 "
         "takes a quarter fewer Newton iterations, but over the 10 s 1 mm figS5 scene it took 15 % "
         "more steps and 5 % more time (src/tfm2d/README.md)"),
-    NUM("tfm2d", "mg_rtol", "1e-8", 0, 1, VFB_P_MIN_OPEN | VFB_P_MAX_OPEN, "-",
-        "relative residual of the gas-pressure (div J = 0) and Theta solves"),
+    NUM("tfm2d", "mg_rtol", "1e-6", 0, 1, VFB_P_MIN_OPEN | VFB_P_MAX_OPEN, "-",
+        "relative residual of the gas-pressure (div J = 0) and Theta solves; 1e-6 leaves per "
+        "step a 1e-5 part of the time-step error and 30 % fewer CG iterations than 1e-8; 1e-5 "
+        "shifted the 4 mm bed height (src/tfm2d/README.md)"),
     NUM("tfm2d", "newton_linear_rtol", "1e-4", 0, 1, VFB_P_MIN_OPEN | VFB_P_MAX_OPEN, "-",
         "relative residual of the linear solve in each Newton iteration of the solids pressure (an "
         "inexact Newton: convergence is judged on the p_s mismatch, tfm2d.newton_iterations)"),
