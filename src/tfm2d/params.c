@@ -58,7 +58,8 @@ static const vfb_param_def tfm2d_defs[] = {
         "relative residual of the two momentum-predictor solves"),
     CHOICE("tfm2d", "gas_cycle", "W", "W|V",
            "multigrid cycle preconditioning the gas-pressure CG: W needs a third to a half fewer "
-           "iterations than V at rtol 1e-8 (about 20 % less time, measured at 4 and 1 mm)"),
+           "iterations than V at rtol 1e-8 (about 20 % less time, measured at 4 and 1 mm); at the "
+           "default 1e-6 and 1 mm, with gas_w_depth 1, a quarter fewer and 4-7 % less time"),
     CHOICE("tfm2d", "outlet_backflow", "total_pressure", "total_pressure|static_pressure",
            "gas entering through the top outlet: from rest at p_atm (face pressure p_atm - rho_g "
            "w^2/2, as OpenFOAM's totalPressure) or at the static p_atm, which lets inflow jets "
