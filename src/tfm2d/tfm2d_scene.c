@@ -45,8 +45,7 @@ int vfb_tfm2d_params_from_scene(const vfb_scene *sc, vfb_tfm2d_params *P) {
   P->mg_max_iter = (int)vfb_scene_int(sc, "tfm2d.mg_max_iter");
   P->mg_cycle = vfb_scene_str(sc, "tfm2d.gas_cycle")[0] == 'W' ? 2 : 1;
   P->mg_w_depth = (int)vfb_scene_int(sc, "tfm2d.gas_w_depth");
-  P->outlet_total_pressure =
-      strcmp(vfb_scene_str(sc, "tfm2d.outlet_backflow"), "total_pressure") == 0;
+  P->outlet_total_pressure = vfb_scene_is(sc, "tfm2d.outlet_backflow", "total_pressure");
   P->mu_s_max = vfb_scene_num(sc, "tfm2d.mu_s_max");
   P->theta_max = vfb_scene_num(sc, "tfm2d.theta_max");
   P->init_noise = vfb_scene_num(sc, "tfm2d.init_noise");
