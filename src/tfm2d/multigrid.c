@@ -53,7 +53,8 @@ struct vfb_mg {
   mg_level lev[MG_MAX_LEVELS];
   double *chol; /* coarsest: lower band, n x (bw+1), row p holds L(p, p-bw .. p) */
   int bw;
-  double *rowsum; /* per-row partial sums (deterministic dot products) */
+  double *rowsum;  /* per-row partial sums (deterministic dot products) */
+  double *rowsum2; /* the second buffer: the dot products fused into a loop (cg) */
   double *cg_r, *cg_z, *cg_p, *cg_q;
 };
 
@@ -133,12 +134,14 @@ vfb_mg *vfb_mg_create(int nx, int nz) {
   mg->bw = C->nx;
   mg->chol = calloc((size_t)C->n * (size_t)(mg->bw + 1), sizeof(double));
   mg->rowsum = calloc((size_t)nz + 1, sizeof(double));
+  mg->rowsum2 = calloc((size_t)nz + 1, sizeof(double));
   size_t n = (size_t)nx * (size_t)nz;
   mg->cg_r = calloc(n, sizeof(double));
   mg->cg_z = calloc(n, sizeof(double));
   mg->cg_p = calloc(n, sizeof(double));
   mg->cg_q = calloc(n, sizeof(double));
-  if (!mg->chol || !mg->rowsum || !mg->cg_r || !mg->cg_z || !mg->cg_p || !mg->cg_q) {
+  if (!mg->chol || !mg->rowsum || !mg->rowsum2 || !mg->cg_r || !mg->cg_z || !mg->cg_p ||
+      !mg->cg_q) {
     vfb_mg_free(mg);
     return NULL;
   }
@@ -150,6 +153,7 @@ void vfb_mg_free(vfb_mg *mg) {
   for (int l = 0; l < mg->nlev; l++) level_free(&mg->lev[l]);
   free(mg->chol);
   free(mg->rowsum);
+  free(mg->rowsum2);
   free(mg->cg_r);
   free(mg->cg_z);
   free(mg->cg_p);
@@ -467,18 +471,22 @@ static void vcycle(vfb_mg *mg, int l, const double *b, double *x) {
 /* a . b, the same on every thread: row sums shared, then each thread adds
  * them in row order. Between two calls there is always a shared loop (its
  * barrier keeps a thread from overwriting rowsum while another still reads). */
+static inline double row_dot(const double *restrict a, const double *restrict b, int nx) {
+  double s = 0;
+  for (int i = 0; i < nx; i++) s += a[i] * b[i];
+  return s;
+}
+static double sum_rows(const double *rowsum, int nz) {
+  double s = 0;
+  for (int j = 0; j < nz; j++) s += rowsum[j];
+  return s;
+}
 static double dot(vfb_mg *mg, const double *a, const double *b) {
   const mg_level *L = &mg->lev[0];
   int nx = L->nx;
   MG_FOR
-  for (int j = 0; j < L->nz; j++) {
-    double s = 0;
-    for (int i = 0; i < nx; i++) s += a[j * nx + i] * b[j * nx + i];
-    mg->rowsum[j] = s;
-  }
-  double s = 0;
-  for (int j = 0; j < L->nz; j++) s += mg->rowsum[j];
-  return s;
+  for (int j = 0; j < L->nz; j++) mg->rowsum[j] = row_dot(a + j * nx, b + j * nx, nx);
+  return sum_rows(mg->rowsum, L->nz);
 }
 
 void vfb_mg_residual(vfb_mg *mg, const double *f, const double *phi, double *r) {
@@ -507,25 +515,39 @@ static void cg(vfb_mg *mg, const double *f, double *phi, double rtol, double ato
     o.status = 2;
   } else if (rnorm > o.tol) {
     vcycle(mg, 0, r, z);
+    /* r . z before the copy: the copy's barrier keeps a thread from writing
+       the row sums of p . q below while another still adds up these */
+    double rz = dot(mg, r, z);
     MG_FOR
     for (int k = 0; k < n; k++) p[k] = z[k];
-    double rz = dot(mg, r, z);
     o.status = 1;
     for (int it = 1; it <= max_iter; it++) {
+      /* q = A p and p . q in one pass over the rows (the same row sums, in
+         the same order, as dot()) */
       MG_FOR
-      for (int j = 0; j < nz; j++) apply_row(L, p, j, NULL, q + j * nx);
-      double pq = dot(mg, p, q);
+      for (int j = 0; j < nz; j++) {
+        apply_row(L, p, j, NULL, q + j * nx);
+        mg->rowsum[j] = row_dot(p + j * nx, q + j * nx, nx);
+      }
+      double pq = sum_rows(mg->rowsum, nz);
       if (!(pq > 0)) {
         o.status = 4, o.pq = pq;
         break;
       }
       double alpha = rz / pq;
+      /* the update and r . r in one pass; the second row-sum buffer, since a
+         thread may get here while another still adds up p . q */
       MG_FOR
-      for (int k = 0; k < n; k++) {
-        phi[k] += alpha * p[k];
-        r[k] -= alpha * q[k];
+      for (int j = 0; j < nz; j++) {
+        double *restrict phr = phi + j * nx, *restrict rr = r + j * nx;
+        const double *restrict pr = p + j * nx, *restrict qr = q + j * nx;
+        for (int i = 0; i < nx; i++) {
+          phr[i] += alpha * pr[i];
+          rr[i] -= alpha * qr[i];
+        }
+        mg->rowsum2[j] = row_dot(rr, rr, nx);
       }
-      rnorm = sqrt(dot(mg, r, r));
+      rnorm = sqrt(sum_rows(mg->rowsum2, nz));
       o.rep.iterations = it;
       o.rep.res = rnorm;
       if (!isfinite(rnorm)) {

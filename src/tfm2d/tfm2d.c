@@ -83,7 +83,8 @@ static const struct {
     F(sds, VFB_FIELD_CELL),     F(divu, VFB_FIELD_CELL),   F(phi, VFB_FIELD_CELL),
     F(beta_c, VFB_FIELD_CELL),  F(k_theta, VFB_FIELD_CELL),  F(xW, VFB_FIELD_XFACE),
     F(zW, VFB_FIELD_ZFACE),     F(xB, VFB_FIELD_XFACE),    F(zB, VFB_FIELD_ZFACE),
-    F(xVc, VFB_FIELD_XFACE),    F(zVc, VFB_FIELD_ZFACE),    F(p_prev, VFB_FIELD_CELL),
+    F(xVc, VFB_FIELD_XFACE),    F(zVc, VFB_FIELD_ZFACE),    F(xA, VFB_FIELD_XFACE),
+    F(zA, VFB_FIELD_ZFACE),    F(p_prev, VFB_FIELD_CELL),
     F(p_start, VFB_FIELD_CELL), F(fr_ratio, VFB_FIELD_CELL),
     F(us, VFB_FIELD_XFACE),     F(ug, VFB_FIELD_XFACE),    F(us_star, VFB_FIELD_XFACE),
     F(jx, VFB_FIELD_XFACE),     F(ex, VFB_FIELD_XFACE),    F(xs_hat, VFB_FIELD_XFACE),
@@ -549,9 +550,10 @@ static int predictor(vfb_tfm2d *S, const step_ctx *C) {
         double dw = w_at_x(S, S->wg, i, j) - w_at_x(S, S->ws, i, j);
         double beta = face_beta(S, ea, sqrt((ug - us) * (ug - us) + dw * dw));
         AT(S->xB, i, j) = beta;
-        double rhs = a_s * us + beta * ug -
-                     vfb_max(ea, EPS_FLOOR) * P->rho_s * adv_x(S, S->us, S->ws, i, j) -
-                     ea * (AT(S->p, i, j) - AT(S->p, i - 1, j)) / h -
+        /* the solids advection term, kept for the face systems */
+        double adv = vfb_max(ea, EPS_FLOOR) * P->rho_s * adv_x(S, S->us, S->ws, i, j);
+        AT(S->xA, i, j) = adv;
+        double rhs = a_s * us + beta * ug - adv - ea * (AT(S->p, i, j) - AT(S->p, i - 1, j)) / h -
                      (AT(S->ps, i, j) - AT(S->ps, i - 1, j)) / h;
         if (P->implicit_viscous) {
           double vc = visc_x(S, S->us, S->ws, i, j, 1);
@@ -593,9 +595,10 @@ static int predictor(vfb_tfm2d *S, const step_ctx *C) {
         double du = u_at_z(S, S->ug, i, j) - u_at_z(S, S->us, i, j);
         double beta = face_beta(S, ea, sqrt((wg - ws) * (wg - ws) + du * du));
         AT(S->zB, i, j) = beta;
-        double rhs = a_s * ws + beta * wg -
-                     vfb_max(ea, EPS_FLOOR) * P->rho_s * adv_z(S, S->ws, S->us, i, j) -
-                     ea * (AT(S->p, i, j) - AT(S->p, i, j - 1)) / h -
+        /* the solids advection term, kept for the face systems */
+        double adv = vfb_max(ea, EPS_FLOOR) * P->rho_s * adv_z(S, S->ws, S->us, i, j);
+        AT(S->zA, i, j) = adv;
+        double rhs = a_s * ws + beta * wg - adv - ea * (AT(S->p, i, j) - AT(S->p, i, j - 1)) / h -
                      (AT(S->ps, i, j) - AT(S->ps, i, j - 1)) / h - ea * P->rho_s * C->g;
         if (P->implicit_viscous) {
           double vc = visc_z(S, S->us, S->ws, i, j, 1);
@@ -679,8 +682,7 @@ static void face_systems(vfb_tfm2d *S, const step_ctx *C) {
       double a_s = vfb_max(ea, EPS_FLOOR) * P->rho_s / dt, a_g = eg * P->rho_g / dt;
       double us = AT(S->us, i, j), ug = AT(S->ug, i, j);
       double beta = AT(S->xB, i, j); /* the predictor's, from the same u^n */
-      double bs = a_s * us - vfb_max(ea, EPS_FLOOR) * P->rho_s * adv_x(S, S->us, S->ws, i, j) -
-                  (AT(S->ps, i, j) - AT(S->ps, i - 1, j)) / h;
+      double bs = a_s * us - AT(S->xA, i, j) - (AT(S->ps, i, j) - AT(S->ps, i - 1, j)) / h;
       if (P->implicit_viscous) /* normal derivatives of u_s*, the cross ones as the predictor had them */
         bs += visc_x(S, S->us_star, S->ws_star, i, j, 2) + AT(S->xVc, i, j);
       else
@@ -755,8 +757,8 @@ static void face_systems(vfb_tfm2d *S, const step_ctx *C) {
       double a_s = vfb_max(ea, EPS_FLOOR) * P->rho_s / dt, a_g = eg * P->rho_g / dt;
       double ws = AT(S->ws, i, j), wg = AT(S->wg, i, j);
       double beta = AT(S->zB, i, j);
-      double bs = a_s * ws - vfb_max(ea, EPS_FLOOR) * P->rho_s * adv_z(S, S->ws, S->us, i, j) -
-                  (AT(S->ps, i, j) - AT(S->ps, i, j - 1)) / h - ea * P->rho_s * C->g;
+      double bs = a_s * ws - AT(S->zA, i, j) - (AT(S->ps, i, j) - AT(S->ps, i, j - 1)) / h -
+                  ea * P->rho_s * C->g;
       if (P->implicit_viscous)
         bs += visc_z(S, S->us_star, S->ws_star, i, j, 2) + AT(S->zVc, i, j);
       else

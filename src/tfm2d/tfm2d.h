@@ -146,6 +146,8 @@ typedef struct {
   double *xW, *zW; /* implicit wall-friction coefficient of the solids on the faces [kg/(m^3 s)] */
   double *xB, *zB; /* face drag coefficient of the step (predictor; reused by the face systems) */
   double *xVc, *zVc; /* explicit cross-derivative viscous force of u_s^n on the faces */
+  double *xA, *zA;   /* the predictor's solids advection term eps_s rho_s (u.grad) u_s^n (reused
+                        by the face systems) */
   /* x-face fields */
   double *us, *ug, *us_star, *jx, *ex;
   double *xs_hat, *xg_hat, *xGs, *xGg, *xHs, *xHg, *xJhat, *xK, *xL, *xF;
