@@ -468,9 +468,9 @@ static void vcycle(vfb_mg *mg, int l, const double *b, double *x) {
   for (int s = 0; s < MG_SWEEPS; s++) gs_pair(L, x, b, 1);
 }
 
-/* a . b, the same on every thread: row sums shared, then each thread adds
- * them in row order. Between two calls there is always a shared loop (its
- * barrier keeps a thread from overwriting rowsum while another still reads). */
+/* The dot product of one row, and the sum of the row sums in row order:
+ * every dot product is taken this way, so the result is the same on any
+ * number of threads. */
 static inline double row_dot(const double *restrict a, const double *restrict b, int nx) {
   double s = 0;
   for (int i = 0; i < nx; i++) s += a[i] * b[i];
@@ -481,6 +481,10 @@ static double sum_rows(const double *rowsum, int nz) {
   for (int j = 0; j < nz; j++) s += rowsum[j];
   return s;
 }
+/* a . b, the same on every thread: row sums shared, then each thread adds
+ * them in row order. Between two sums into one buffer there is always a
+ * shared loop (its barrier keeps a thread from overwriting rowsum while
+ * another still reads it); cg also sums into rowsum2. */
 static double dot(vfb_mg *mg, const double *a, const double *b) {
   const mg_level *L = &mg->lev[0];
   int nx = L->nx;
