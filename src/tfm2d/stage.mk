@@ -40,7 +40,8 @@ paper-tfm2d: $(VFB)
 	$(VFB) tfm2d-figure --out figures --name figS6-1mm --t0 9.2 --period 0.2 \
 	  $(BUILD)/tfm2d-paper/figS6-schaeffer $(BUILD)/tfm2d-paper/figS6-srivastava $(BUILD)/tfm2d-paper/figS6-proposed
 
-# The 4/2/1 mm trade-off (figS5-proposed, 10 s each; 27 min on 2 cores, 24.6 of them the 1 mm run, session 9):
+# The 4/2/1 mm trade-off (figS5-proposed, 10 s each; 30 min on 2 cores, 27.4 of them the 1 mm run, session 10
+# on a host running slower than in session 9, when it took 27 and 24.6 min):
 # figures/tfm2d-tradeoff.{dat,gp,png}. TFM2D_TRADE_T shortens it.
 TFM2D_TRADE_T ?= 10
 PAPER_TARGETS += tradeoff-tfm2d
