@@ -8,7 +8,9 @@
 #
 # Variants: `make SAN=1 ...` builds into build-san/ with AddressSanitizer and
 # UndefinedBehaviorSanitizer; `make DEBUG=1 ...` builds into build-debug/ with
-# -DVFB_DEBUG (floating-point traps, NaN-filled fresh arrays, asserts).
+# -DVFB_DEBUG (floating-point traps, NaN-filled fresh arrays, asserts);
+# `make STRICT=1 ...` builds into build-strict/ the release build without LTO
+# and -march=native (the same numbers, a portable binary).
 #
 # Each stage may add rules in src/<stage>/stage.mk (figures, benchmarks,
 # paper runs) by appending to FIGURE_TARGETS, BENCH_TARGETS, PAPER_TARGETS.
@@ -26,10 +28,32 @@ else ifeq ($(DEBUG),1)
 BUILD      ?= build-debug
 OPTFLAGS   := -O0 -g -DVFB_DEBUG
 else
-BUILD      ?= build
 # -fno-math-errno: sqrt inline without its errno branch (no result changes; 1-2 %
-# of a 1 mm tfm2d run, src/tfm2d/README.md); vfb never reads errno after libm
+# of a 1 mm tfm2d run); vfb never reads errno after libm.
+# -flto with ARCH (-march=native: the build machine's vector units): the
+# closures (src/closures) inline into the solvers' cell and face loops. The
+# same numbers as without (IEEE arithmetic as written: -std=c11 contracts no
+# a * b + c into an FMA), 5-6 % less time per 1 mm tfm2d step; either alone
+# gains less than the noise (src/tfm2d/README.md, "The release build").
+# STRICT=1 builds without them into build-strict/; ARCH= for a portable binary.
+# PGO=generate / PGO=use are the two stages of scripts/build-pgo (make pgo).
+ARCH       ?= -march=native
+RELEASE    := -O3 -g -fno-math-errno $(ARCH) -flto=auto
+AR         := gcc-ar
+ifeq ($(STRICT),1)
+BUILD      ?= build-strict
 OPTFLAGS   := -O3 -g -fno-math-errno
+AR         := ar
+else ifeq ($(PGO),generate)
+BUILD      ?= build-pgo
+OPTFLAGS   := $(RELEASE) -fprofile-generate -fprofile-update=single
+else ifeq ($(PGO),use)
+BUILD      ?= build-pgo
+OPTFLAGS   := $(RELEASE) -fprofile-use -fprofile-partial-training -fprofile-correction
+else
+BUILD      ?= build
+OPTFLAGS   := $(RELEASE)
+endif
 endif
 
 WARN       := -Wall -Wextra -Wpedantic
@@ -68,7 +92,8 @@ help: ## list the targets
 	@echo "vfb make targets:"
 	@grep -hE '^[a-zA-Z_-]+:.*## ' $(MAKEFILE_LIST) | sort -u | \
 	  awk -F':.*## ' '{printf "  %-12s %s\n", $$1, $$2}'
-	@echo "variables: SAN=1 (sanitizers, build-san/), DEBUG=1 (FP traps, build-debug/), WERROR=1"
+	@echo "variables: SAN=1 (sanitizers, build-san/), DEBUG=1 (FP traps, build-debug/),"
+	@echo "  STRICT=1 (no LTO, no -march=native: build-strict/), ARCH= (default -march=native), WERROR=1"
 
 deps: ## install missing Debian packages (scripts/install-deps)
 	@bash scripts/install-deps
@@ -79,7 +104,7 @@ $(BUILD)/obj/%.o: src/%.c
 
 $(LIB): $(LIB_OBJ)
 	@rm -f $@
-	ar rcs $@ $^
+	$(AR) rcs $@ $^
 
 $(VFB): $(BUILD)/obj/core/main.o $(LIB)
 	$(CC) $(CFLAGS) -o $@ $^ $(LDLIBS)
@@ -116,6 +141,18 @@ bench: deps ## benchmarks (medians of repeated runs) into build/bench/
 paper: deps ## full-resolution paper runs (long: hours)
 	@$(MAKE) --no-print-directory $(VFB)
 	@$(MAKE) --no-print-directory $(PAPER_TARGETS)
+
+# The profile-guided release build (scripts/build-pgo: the release build, a
+# minute of training runs of tfm2d, and the build again with their profile).
+# The same numbers as build/vfb, 10-11 % less time per 1 mm tfm2d step; the
+# tfm2d benchmarks and paper runs use it (src/tfm2d/stage.mk).
+PGO_VFB := build-pgo/vfb
+ifeq ($(PGO),)
+$(PGO_VFB): $(LIB_SRC) $(MAIN_SRC) $(wildcard src/*/*.h) scripts/build-pgo Makefile
+	@bash scripts/build-pgo
+.PHONY: pgo
+pgo: $(PGO_VFB) ## build-pgo/vfb: the release build guided by a profile of tfm2d runs (a minute)
+endif
 
 format: ## clang-format every C source in place
 	clang-format -i $(wildcard src/*/*.c src/*/*.h tests/*.c tests/*.h notebooks-c/*.c)

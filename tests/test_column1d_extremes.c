@@ -154,8 +154,8 @@ static void convergence(const char *model, int n_ref, const int *grids, const do
   vfb_column c;
   column(sc, &c);
   double t_end = 0.3, t0 = 0.1;
-  double *ref;
-  int nref_s;
+  double *ref = NULL;
+  int nref_s = 0;
   vfb_column_stats s;
   c.n_cells = n_ref;
   c.dz = c.length / n_ref;

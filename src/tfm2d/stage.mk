@@ -13,6 +13,10 @@ TFM2D_FIG    := $(BUILD)/tfm2d-figures
 # measured) -- on a machine shared with other work set
 # TFM2D_ENV=OMP_WAIT_POLICY=PASSIVE
 TFM2D_ENV    ?=
+# the program of the benchmarks and the paper runs: the profile-guided build
+# (Makefile, make pgo: the same numbers as build/vfb, 10-11 % faster at 1 mm);
+# TFM2D_VFB=build/vfb runs them with the plain release build
+TFM2D_VFB    ?= $(PGO_VFB)
 
 FIGURE_TARGETS += figures-tfm2d
 BENCH_TARGETS  += bench-tfm2d
@@ -28,12 +32,12 @@ figures-tfm2d: $(VFB)
 	$(VFB) tfm2d-figure --out figures --name figS6 --t0 4.6 --period 0.2 \
 	  $(TFM2D_FIG)/figS6-schaeffer $(TFM2D_FIG)/figS6-srivastava $(TFM2D_FIG)/figS6-proposed
 
-bench-tfm2d: $(VFB)
-	@bash src/tfm2d/bench.sh $(VFB) $(BUILD)/bench
+bench-tfm2d: $(TFM2D_VFB)
+	@bash src/tfm2d/bench.sh $(TFM2D_VFB) $(BUILD)/bench
 
-paper-tfm2d: $(VFB)
+paper-tfm2d: $(TFM2D_VFB)
 	@mkdir -p figures $(BUILD)/tfm2d-paper
-	@printf '%s\n' $(TFM2D_SCENES) | xargs -P 1 -I{} env $(TFM2D_ENV) $(VFB) run models/tfm2d/{}.scene \
+	@printf '%s\n' $(TFM2D_SCENES) | xargs -P 1 -I{} env $(TFM2D_ENV) $(TFM2D_VFB) run models/tfm2d/{}.scene \
 	  --set output.interval=0.025 --out $(BUILD)/tfm2d-paper/{}
 	$(VFB) tfm2d-figure --out figures --name figS5-1mm --t0 9.2 --period 0.2 \
 	  $(BUILD)/tfm2d-paper/figS5-schaeffer $(BUILD)/tfm2d-paper/figS5-srivastava $(BUILD)/tfm2d-paper/figS5-proposed
@@ -46,9 +50,9 @@ paper-tfm2d: $(VFB)
 TFM2D_TRADE_T ?= 10
 PAPER_TARGETS += tradeoff-tfm2d
 .PHONY: tradeoff-tfm2d
-tradeoff-tfm2d: $(VFB)
+tradeoff-tfm2d: $(TFM2D_VFB)
 	@mkdir -p figures $(BUILD)/tfm2d-tradeoff
-	@for dx in 0.004 0.002 0.001; do $(TFM2D_ENV) $(VFB) run models/tfm2d/figS5-proposed.scene --set grid.dx=$$dx \
+	@for dx in 0.004 0.002 0.001; do $(TFM2D_ENV) $(TFM2D_VFB) run models/tfm2d/figS5-proposed.scene --set grid.dx=$$dx \
 	  --set run.t_end=$(TFM2D_TRADE_T) --set output.interval=0.05 --out $(BUILD)/tfm2d-tradeoff/dx$$dx --quiet; done
 	$(VFB) tfm2d-tradeoff --out figures --from $$(awk "BEGIN{print $(TFM2D_TRADE_T)/3}") --to $(TFM2D_TRADE_T) \
 	  $(BUILD)/tfm2d-tradeoff/dx0.004 $(BUILD)/tfm2d-tradeoff/dx0.002 $(BUILD)/tfm2d-tradeoff/dx0.001
