@@ -6,6 +6,8 @@
 #     and on 2 threads;
 #  3. with TFM2D_BENCH_FULL=1 also the full figS5-proposed scene (1 mm, 10 s)
 #     once on 2 threads (about half an hour).
+# VFB is build-pgo/vfb under make bench (the profile-guided build: the same
+# numbers as build/vfb; TFM2D_VFB=build/vfb to time the release build).
 # Writes BENCH_DIR/tfm2d.txt. OpenMP waits as its default (spin, then sleep):
 # right on an otherwise idle machine; on a loaded one set
 # OMP_WAIT_POLICY=PASSIVE or use one thread (spinning threads that lose their
@@ -34,7 +36,7 @@ run_case() {
   echo "${vals[*]}" >"$OUT/.runs"
 }
 {
-  echo "# tfm2d benchmarks ($(date -u +%F), $(nproc) cores, OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-default}, load $(cut -d' ' -f1 /proc/loadavg))"
+  echo "# tfm2d benchmarks ($(date -u +%F), $(nproc) cores, OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-default}, load $(cut -d' ' -f1 /proc/loadavg), program $VFB)"
   for th in 1 2; do
     m=$(run_case 1mm $th cell_updates_per_s --set run.t_end=0.03)
     echo "1mm_cell_updates_per_s_median_threads$th = $m   # runs: $(cat "$OUT/.runs")"
