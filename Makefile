@@ -37,6 +37,7 @@ else
 # gains less than the noise (src/tfm2d/README.md, "The release build").
 # STRICT=1 builds without them into build-strict/; ARCH= for a portable binary.
 # PGO=generate / PGO=use are the two stages of scripts/build-pgo (make pgo).
+# The archive of LTO objects needs the compiler's ar: gcc-ar (CC=clang: AR=llvm-ar).
 ARCH       ?= -march=native
 RELEASE    := -O3 -g -fno-math-errno $(ARCH) -flto=auto
 AR         := gcc-ar
