@@ -7,6 +7,7 @@
 #include "core/minmax.h"
 #include "core/run.h"
 #include "core/status.h"
+#include "core/vectorize.h"
 
 #include <gsl/gsl_rng.h>
 #include <math.h>
@@ -38,24 +39,26 @@
 /* ------------------------------------------------------------ helpers */
 #define AT(f, i, j) (f)[vfb_grid2d_at(&S->g, (i), (j))]
 
-static double limiter(vfb_limiter lim, double r) {
-  switch (lim) {
-  case VFB_LIMITER_UPWIND: return 0.0;
-  case VFB_LIMITER_VAN_LEER: return (r + fabs(r)) / (1.0 + fabs(r));
-  case VFB_LIMITER_SUPERBEE: {
-    double a = vfb_min(2.0 * r, 1.0), b = vfb_min(r, 2.0);
-    return vfb_max(0.0, vfb_max(a, b));
-  }
-  }
-  return 0.0;
+/* The limiters, the TVD face value and the transported face fraction are
+ * written without branches (selects, the same values as the branches), so
+ * that the face loops that call them vectorize; called with a constant
+ * `lim`, the limiter folds to one formula. */
+static inline VFB_ALWAYS_INLINE double limiter(vfb_limiter lim, double r) {
+  if (lim == VFB_LIMITER_UPWIND) return 0.0;
+  if (lim == VFB_LIMITER_VAN_LEER) return (r + fabs(r)) / (1.0 + fabs(r));
+  double a = vfb_min(2.0 * r, 1.0), b = vfb_min(r, 2.0); /* Superbee */
+  return vfb_max(0.0, vfb_max(a, b));
 }
 
-/* TVD face value from upwind-upwind, upwind, downwind cell values. */
-static double tvd_face(vfb_limiter lim, double uu, double u, double d) {
+/* TVD face value from upwind-upwind, upwind, downwind cell values (u where
+ * the downwind difference is below 1e-14; the division is then by 1, so
+ * that the unused branch raises no floating-point exception). */
+static inline VFB_ALWAYS_INLINE double tvd_face(vfb_limiter lim, double uu, double u, double d) {
   double den = d - u;
-  if (fabs(den) < 1e-14) return u;
-  double r = (u - uu) / den;
-  return u + 0.5 * limiter(lim, r) * den;
+  bool flat = fabs(den) < 1e-14;
+  double r = (u - uu) / (flat ? 1.0 : den);
+  double v = u + 0.5 * limiter(lim, r) * den;
+  return flat ? u : v;
 }
 
 /* The transported face fraction: the TVD value upwind of u; below
@@ -63,11 +66,11 @@ static double tvd_face(vfb_limiter lim, double uu, double u, double d) {
  * rest (u = +-0 by round-off, on a symmetry axis) does not pick a side. The
  * flux e u there is below 1e-9 eps_s m/s either way. */
 #define U_BLEND_M_S 1e-9
-static inline double face_fraction(double u, double e_from_left, double e_from_right) {
-  if (u >= U_BLEND_M_S) return e_from_left;
-  if (u <= -U_BLEND_M_S) return e_from_right;
+static inline VFB_ALWAYS_INLINE double face_fraction(double u, double e_from_left,
+                                                     double e_from_right) {
   double w = 0.5 + 0.5 * u / U_BLEND_M_S;
-  return w * e_from_left + (1.0 - w) * e_from_right;
+  double blend = w * e_from_left + (1.0 - w) * e_from_right;
+  return u >= U_BLEND_M_S ? e_from_left : u <= -U_BLEND_M_S ? e_from_right : blend;
 }
 
 /* ------------------------------------------------------------ creation */
@@ -403,15 +406,15 @@ static void closures(vfb_tfm2d *S) {
 }
 
 /* corner viscosity at (x_i, z_j): mean of the four cells around it */
-static inline double mu_corner(const vfb_tfm2d *S, int i, int j) {
+static inline VFB_ALWAYS_INLINE double mu_corner(const vfb_tfm2d *S, int i, int j) {
   return 0.25 *
          (AT(S->mu, i - 1, j - 1) + AT(S->mu, i, j - 1) + AT(S->mu, i - 1, j) + AT(S->mu, i, j));
 }
 /* normal-stress coefficient 2 mu + lambda' = 4/3 mu + lambda_b at a cell */
-static inline double k_normal(const vfb_tfm2d *S, int i, int j) {
+static inline VFB_ALWAYS_INLINE double k_normal(const vfb_tfm2d *S, int i, int j) {
   return 4.0 / 3.0 * AT(S->mu, i, j) + AT(S->lam, i, j);
 }
-static inline double lam_prime(const vfb_tfm2d *S, int i, int j) {
+static inline VFB_ALWAYS_INLINE double lam_prime(const vfb_tfm2d *S, int i, int j) {
   return AT(S->lam, i, j) - 2.0 / 3.0 * AT(S->mu, i, j);
 }
 
@@ -420,7 +423,8 @@ static inline double lam_prime(const vfb_tfm2d *S, int i, int j) {
  * the cross derivatives (the part the predictor keeps explicit); 2 only the
  * normal and shear derivatives of the face's own component (the implicit
  * part), so that part 1 + part 2 = part 0. */
-static double visc_x(const vfb_tfm2d *S, const double *u, const double *w, int i, int j, int part) {
+static inline VFB_ALWAYS_INLINE double visc_x(const vfb_tfm2d *S, const double *u, const double *w,
+                                              int i, int j, int part) {
   double h = S->P.h, own = part != 1, cross = part != 2;
   double txx[2], txz[2];
   for (int a = 0; a < 2; a++) {
@@ -441,7 +445,8 @@ static double visc_x(const vfb_tfm2d *S, const double *u, const double *w, int i
   return (txx[1] - txx[0]) / h + (txz[1] - txz[0]) / h;
 }
 
-static double visc_z(const vfb_tfm2d *S, const double *u, const double *w, int i, int j, int part) {
+static inline VFB_ALWAYS_INLINE double visc_z(const vfb_tfm2d *S, const double *u, const double *w,
+                                              int i, int j, int part) {
   double h = S->P.h, own = part != 1, cross = part != 2;
   double tzz[2], txz[2];
   for (int b = 0; b < 2; b++) {
@@ -464,14 +469,6 @@ static double face_beta(const vfb_tfm2d *S, double eps_f, double slip) {
   return vfb_drag_beta(S->P.drag, &S->P.dragp, 1.0 - e, slip);
 }
 
-/* tangential velocity at an x-face from the z-faces around it, and vice versa */
-static inline double w_at_x(const vfb_tfm2d *S, const double *w, int i, int j) {
-  return 0.25 * (AT(w, i - 1, j) + AT(w, i, j) + AT(w, i - 1, j + 1) + AT(w, i, j + 1));
-}
-static inline double u_at_z(const vfb_tfm2d *S, const double *u, int i, int j) {
-  return 0.25 * (AT(u, i, j - 1) + AT(u, i + 1, j - 1) + AT(u, i, j) + AT(u, i + 1, j));
-}
-
 /* Depth-averaged Coulomb friction of the front/back walls (tfm2d.h): the
  * implicit coefficient k_w = 2 tan(phi_w) p_s / (D max(|u_s|, u_reg)) of a
  * face with normal solids stress ps_face and solids speed `speed`. */
@@ -481,20 +478,6 @@ static inline double wall_coef(const vfb_tfm2d_params *P, double ps_face, double
 /* the gas's: plane Poiseuille flow in a gap D, eps_g 12 mu_g / D^2 */
 static inline double wall_coef_gas(const vfb_tfm2d_params *P, double eps_g) {
   return P->wall_gas_friction ? eps_g * 12.0 * P->mu_g / (P->depth * P->depth) : 0.0;
-}
-
-/* upwind advection (u.grad) q of x-face field q at (i, j) */
-static double adv_x(const vfb_tfm2d *S, const double *q, const double *w, int i, int j) {
-  double h = S->P.h, u = AT(q, i, j), wv = w_at_x(S, w, i, j);
-  double dqx = u > 0 ? AT(q, i, j) - AT(q, i - 1, j) : AT(q, i + 1, j) - AT(q, i, j);
-  double dqz = wv > 0 ? AT(q, i, j) - AT(q, i, j - 1) : AT(q, i, j + 1) - AT(q, i, j);
-  return (u * dqx + wv * dqz) / h;
-}
-static double adv_z(const vfb_tfm2d *S, const double *q, const double *u, int i, int j) {
-  double h = S->P.h, w = AT(q, i, j), uv = u_at_z(S, u, i, j);
-  double dqx = uv > 0 ? AT(q, i, j) - AT(q, i - 1, j) : AT(q, i + 1, j) - AT(q, i, j);
-  double dqz = w > 0 ? AT(q, i, j) - AT(q, i, j - 1) : AT(q, i, j + 1) - AT(q, i, j);
-  return (uv * dqx + w * dqz) / h;
 }
 
 static void fill_velocity_halos(vfb_tfm2d *S) {
@@ -532,104 +515,184 @@ static int mg_solve(vfb_tfm2d *S, vfb_mg *mg, const char *what, double *x, doubl
   return mg_solve_f(S, mg, what, S->buf_f, x, rtol, &S->mg_iterations, NULL);
 }
 
+/* The predictor's x-face rows (i-1, j | i, j) and z-face rows (i, j-1 |
+ * i, j), written for the vectorizer: row pointers (k the row's first cell,
+ * neighbours at +-1 and +-s), no calls but inlined helpers, and the flags of
+ * the scene (implicit viscous terms, wall friction) as constants of each
+ * instance. The drag (Wen-Yu's powers: library calls) takes a scalar pass of
+ * its own over the row first. Each value is the one the per-face code
+ * computed before (src/tfm2d/README.md, "Vectorized loops"). */
+static inline VFB_ALWAYS_INLINE void pred_x_row(vfb_tfm2d *S, const step_ctx *C, int j,
+                                                bool implicit, bool wall) {
+  const vfb_tfm2d_params *P = &S->P;
+  int nx = P->nx, nz = P->nz;
+  const ptrdiff_t s = S->g.stride;
+  const size_t k = vfb_grid2d_at(&S->g, 0, j), q = (size_t)j * (size_t)nx;
+  const double h = P->h, h2 = h * h, dt = C->dt, rho_s = P->rho_s;
+  const double *eps = S->eps + k, *us_ = S->us + k, *ug_ = S->ug + k, *ws_ = S->ws + k;
+  const double *wg_ = S->wg + k, *p = S->p + k, *ps = S->ps + k, *mu = S->mu + k;
+  const double *lam = S->lam + k;
+  double *xB = S->xB + k, *xA = S->xA + k, *xVc = S->xVc + k, *xW = S->xW + k;
+  double *bf = S->buf_f + q, *bx = S->buf_x + q;
+  double *tx = vfb_mg_tx(S->mg_u) + q, *tz = vfb_mg_tz(S->mg_u) + q;
+  double *dg = vfb_mg_diag(S->mg_u) + q;
+  for (int i = 0; i < nx; i++) {
+    double ea = 0.5 * (eps[i - 1] + eps[i]), dus = ug_[i] - us_[i];
+    double dw = 0.25 * (wg_[i - 1] + wg_[i] + wg_[i - 1 + s] + wg_[i + s]) -
+                0.25 * (ws_[i - 1] + ws_[i] + ws_[i - 1 + s] + ws_[i + s]);
+    xB[i] = face_beta(S, ea, sqrt(dus * dus + dw * dw));
+  }
+  const bool bottom = j == 0, top = j + 1 == nz;
+  VFB_SIMD
+  for (int i = 0; i < nx; i++) {
+    double ea = 0.5 * (eps[i - 1] + eps[i]);
+    double a_s = vfb_max(ea, EPS_FLOOR) * rho_s / dt;
+    double us = us_[i], ug = ug_[i], beta = xB[i];
+    /* the solids advection term (upwind, adv_x), kept for the face systems */
+    double wv = 0.25 * (ws_[i - 1] + ws_[i] + ws_[i - 1 + s] + ws_[i + s]);
+    double dqx = us > 0 ? us - us_[i - 1] : us_[i + 1] - us;
+    double dqz = wv > 0 ? us - us_[i - s] : us_[i + s] - us;
+    double adv = vfb_max(ea, EPS_FLOOR) * rho_s * ((us * dqx + wv * dqz) / h);
+    xA[i] = adv;
+    double rhs = a_s * us + beta * ug - adv - ea * (p[i] - p[i - 1]) / h - (ps[i] - ps[i - 1]) / h;
+    if (implicit) {
+      /* visc_x part 1: the cross derivatives of u_s^n, explicit */
+      double txx0 =
+          0.0 + (lam[i - 1] - 2.0 / 3.0 * mu[i - 1]) * ((ws_[i - 1 + s] - ws_[i - 1]) / h);
+      double txx1 = 0.0 + (lam[i] - 2.0 / 3.0 * mu[i]) * ((ws_[i + s] - ws_[i]) / h);
+      double mc0 = 0.25 * (mu[i - 1 - s] + mu[i - s] + mu[i - 1] + mu[i]);
+      double mc1 = 0.25 * (mu[i - 1] + mu[i] + mu[i - 1 + s] + mu[i + s]);
+      double txz0 = bottom ? 0.0 : mc0 * (0.0 + (ws_[i] - ws_[i - 1]) / h);
+      double txz1 = top ? 0.0 : mc1 * (0.0 + (ws_[i + s] - ws_[i - 1 + s]) / h);
+      double vc = (txx1 - txx0) / h + (txz1 - txz0) / h;
+      xVc[i] = vc;
+      rhs += vc;
+      tx[i] = 4.0 / 3.0 * mu[i - 1] + lam[i - 1]; /* k_normal(i - 1, j) */
+      tz[i] = bottom ? 0.0 : mc0;                 /* mu_corner(i, j) */
+    } else {
+      rhs += visc_x(S, S->us, S->ws, i, j, 0);
+      tx[i] = 0;
+      tz[i] = 0;
+    }
+    dg[i] = (a_s + beta) * h2;
+    if (wall) {
+      double kw = wall_coef(P, 0.5 * (ps[i - 1] + ps[i]), fast_hypot(us, wv));
+      xW[i] = kw;
+      dg[i] += kw * h2;
+    }
+    bool dilute = (eps[i - 1] < EPS_DILUTE) & (eps[i] < EPS_DILUTE);
+    bf[i] = dilute ? 0.0 : rhs * h2;
+    bx[i] = dilute ? 0.0 : us;
+  }
+}
+
+static inline VFB_ALWAYS_INLINE void pred_z_row(vfb_tfm2d *S, const step_ctx *C, int j,
+                                                bool implicit, bool wall) {
+  const vfb_tfm2d_params *P = &S->P;
+  int nx = P->nx;
+  const ptrdiff_t s = S->g.stride;
+  /* interior z-faces j = 1 .. nz-1 -> rows 0 .. nz-2 of the solve */
+  const size_t k = vfb_grid2d_at(&S->g, 0, j), q = (size_t)(j - 1) * (size_t)nx;
+  const double h = P->h, h2 = h * h, dt = C->dt, rho_s = P->rho_s, g = C->g;
+  const double *eps = S->eps + k, *us_ = S->us + k, *ug_ = S->ug + k, *ws_ = S->ws + k;
+  const double *wg_ = S->wg + k, *p = S->p + k, *ps = S->ps + k, *mu = S->mu + k;
+  const double *lam = S->lam + k;
+  double *zB = S->zB + k, *zA = S->zA + k, *zVc = S->zVc + k, *zW = S->zW + k;
+  double *bf = S->buf_f2 + q, *bx = S->buf_x2 + q;
+  double *tx = vfb_mg_tx(S->mg_w) + q, *tz = vfb_mg_tz(S->mg_w) + q;
+  double *dg = vfb_mg_diag(S->mg_w) + q;
+  for (int i = 0; i < nx; i++) {
+    double ea = 0.5 * (eps[i - s] + eps[i]), dws = wg_[i] - ws_[i];
+    double du = 0.25 * (ug_[i - s] + ug_[i + 1 - s] + ug_[i] + ug_[i + 1]) -
+                0.25 * (us_[i - s] + us_[i + 1 - s] + us_[i] + us_[i + 1]);
+    zB[i] = face_beta(S, ea, sqrt(dws * dws + du * du));
+  }
+  VFB_SIMD
+  for (int i = 0; i < nx; i++) {
+    double ea = 0.5 * (eps[i - s] + eps[i]);
+    double a_s = vfb_max(ea, EPS_FLOOR) * rho_s / dt;
+    double ws = ws_[i], wg = wg_[i], beta = zB[i];
+    /* the solids advection term (upwind, adv_z), kept for the face systems */
+    double uv = 0.25 * (us_[i - s] + us_[i + 1 - s] + us_[i] + us_[i + 1]);
+    double dqx = uv > 0 ? ws - ws_[i - 1] : ws_[i + 1] - ws;
+    double dqz = ws > 0 ? ws - ws_[i - s] : ws_[i + s] - ws;
+    double adv = vfb_max(ea, EPS_FLOOR) * rho_s * ((uv * dqx + ws * dqz) / h);
+    zA[i] = adv;
+    double rhs = a_s * ws + beta * wg - adv - ea * (p[i] - p[i - s]) / h - (ps[i] - ps[i - s]) / h -
+                 ea * rho_s * g;
+    if (implicit) {
+      /* visc_z part 1: the cross derivatives of u_s^n, explicit */
+      double tzz0 =
+          0.0 + (lam[i - s] - 2.0 / 3.0 * mu[i - s]) * ((us_[i + 1 - s] - us_[i - s]) / h);
+      double tzz1 = 0.0 + (lam[i] - 2.0 / 3.0 * mu[i]) * ((us_[i + 1] - us_[i]) / h);
+      double mc0 = 0.25 * (mu[i - 1 - s] + mu[i - s] + mu[i - 1] + mu[i]);
+      double mc1 = 0.25 * (mu[i - s] + mu[i + 1 - s] + mu[i] + mu[i + 1]);
+      double txz0 = mc0 * ((us_[i] - us_[i - s]) / h + 0.0);
+      double txz1 = mc1 * ((us_[i + 1] - us_[i + 1 - s]) / h + 0.0);
+      double vc = (tzz1 - tzz0) / h + (txz1 - txz0) / h;
+      zVc[i] = vc;
+      rhs += vc;
+      tx[i] = mc0;                                /* mu_corner(i, j) */
+      tz[i] = 4.0 / 3.0 * mu[i - s] + lam[i - s]; /* k_normal(i, j - 1) */
+    } else {
+      rhs += visc_z(S, S->us, S->ws, i, j, 0);
+      tx[i] = 0;
+      tz[i] = 0;
+    }
+    dg[i] = (a_s + beta) * h2;
+    if (wall) {
+      double kw = wall_coef(P, 0.5 * (ps[i - s] + ps[i]), fast_hypot(ws, uv));
+      zW[i] = kw;
+      dg[i] += kw * h2;
+    }
+    bool dilute = (eps[i - s] < EPS_DILUTE) & (eps[i] < EPS_DILUTE);
+    bf[i] = dilute ? 0.0 : rhs * h2;
+    bx[i] = dilute ? 0.0 : ws;
+  }
+}
+
+/* one instance of a row kernel per combination of the scene's flags */
+#define VFB_FLAG_DISPATCH(call, implicit, wall)                                                    \
+  do {                                                                                             \
+    if (implicit && !wall)                                                                         \
+      call(true, false);                                                                           \
+    else if (implicit)                                                                             \
+      call(true, true);                                                                            \
+    else if (!wall)                                                                                \
+      call(false, false);                                                                          \
+    else                                                                                           \
+      call(false, true);                                                                           \
+  } while (0)
+
 /* Predictor u_s*, w_s* (implicit viscous, implicit drag to u_g^n). */
 static int predictor(vfb_tfm2d *S, const step_ctx *C) {
   const vfb_tfm2d_params *P = &S->P;
   int nx = P->nx, nz = P->nz;
-  double h = P->h, h2 = h * h, dt = C->dt;
-  /* x-faces */
-  {
-    double *tx = vfb_mg_tx(S->mg_u), *tz = vfb_mg_tz(S->mg_u), *dg = vfb_mg_diag(S->mg_u);
+  bool implicit = P->implicit_viscous, wall = P->wall_friction;
+  /* x-faces, then the interior z-faces */
 #pragma omp parallel for schedule(static, ROWS_CHUNK) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
-    for (int j = 0; j < nz; j++)
-      for (int i = 0; i < nx; i++) {
-        int q = j * nx + i;
-        double ea = 0.5 * (AT(S->eps, i - 1, j) + AT(S->eps, i, j));
-        double a_s = vfb_max(ea, EPS_FLOOR) * P->rho_s / dt;
-        double us = AT(S->us, i, j), ug = AT(S->ug, i, j);
-        double dw = w_at_x(S, S->wg, i, j) - w_at_x(S, S->ws, i, j);
-        double beta = face_beta(S, ea, sqrt((ug - us) * (ug - us) + dw * dw));
-        AT(S->xB, i, j) = beta;
-        /* the solids advection term, kept for the face systems */
-        double adv = vfb_max(ea, EPS_FLOOR) * P->rho_s * adv_x(S, S->us, S->ws, i, j);
-        AT(S->xA, i, j) = adv;
-        double rhs = a_s * us + beta * ug - adv - ea * (AT(S->p, i, j) - AT(S->p, i - 1, j)) / h -
-                     (AT(S->ps, i, j) - AT(S->ps, i - 1, j)) / h;
-        if (P->implicit_viscous) {
-          double vc = visc_x(S, S->us, S->ws, i, j, 1);
-          AT(S->xVc, i, j) = vc;
-          rhs += vc;
-          tx[q] = k_normal(S, i - 1, j);
-          tz[q] = (j == 0) ? 0.0 : mu_corner(S, i, j);
-        } else {
-          rhs += visc_x(S, S->us, S->ws, i, j, 0);
-          tx[q] = 0;
-          tz[q] = 0;
-        }
-        dg[q] = (a_s + beta) * h2;
-        if (P->wall_friction) {
-          double kw = wall_coef(P, 0.5 * (AT(S->ps, i - 1, j) + AT(S->ps, i, j)),
-                                fast_hypot(us, w_at_x(S, S->ws, i, j)));
-          AT(S->xW, i, j) = kw;
-          dg[q] += kw * h2;
-        }
-        S->buf_f[q] = rhs * h2;
-        S->buf_x[q] = us;
-        if (AT(S->eps, i - 1, j) < EPS_DILUTE && AT(S->eps, i, j) < EPS_DILUTE) {
-          S->buf_f[q] = 0;
-          S->buf_x[q] = 0;
-        }
-      }
+  for (int j = 0; j < nz; j++) {
+#define PRED_X(a, b) pred_x_row(S, C, j, a, b)
+    VFB_FLAG_DISPATCH(PRED_X, implicit, wall);
+#undef PRED_X
+  }
+  {
+    double *tz = vfb_mg_tz(S->mg_u);
     for (int i = 0; i < nx; i++) tz[nz * nx + i] = 0.0;
   }
-  /* interior z-faces j = 1 .. nz-1 -> rows 0 .. nz-2 */
-  {
-    double *tx = vfb_mg_tx(S->mg_w), *tz = vfb_mg_tz(S->mg_w), *dg = vfb_mg_diag(S->mg_w);
 #pragma omp parallel for schedule(static, ROWS_CHUNK) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
-    for (int j = 1; j < nz; j++)
-      for (int i = 0; i < nx; i++) {
-        int q = (j - 1) * nx + i;
-        double ea = 0.5 * (AT(S->eps, i, j - 1) + AT(S->eps, i, j));
-        double a_s = vfb_max(ea, EPS_FLOOR) * P->rho_s / dt;
-        double ws = AT(S->ws, i, j), wg = AT(S->wg, i, j);
-        double du = u_at_z(S, S->ug, i, j) - u_at_z(S, S->us, i, j);
-        double beta = face_beta(S, ea, sqrt((wg - ws) * (wg - ws) + du * du));
-        AT(S->zB, i, j) = beta;
-        /* the solids advection term, kept for the face systems */
-        double adv = vfb_max(ea, EPS_FLOOR) * P->rho_s * adv_z(S, S->ws, S->us, i, j);
-        AT(S->zA, i, j) = adv;
-        double rhs = a_s * ws + beta * wg - adv - ea * (AT(S->p, i, j) - AT(S->p, i, j - 1)) / h -
-                     (AT(S->ps, i, j) - AT(S->ps, i, j - 1)) / h - ea * P->rho_s * C->g;
-        if (P->implicit_viscous) {
-          double vc = visc_z(S, S->us, S->ws, i, j, 1);
-          AT(S->zVc, i, j) = vc;
-          rhs += vc;
-          tx[q] = mu_corner(S, i, j);
-          tz[q] = k_normal(S, i, j - 1);
-        } else {
-          rhs += visc_z(S, S->us, S->ws, i, j, 0);
-          tx[q] = 0;
-          tz[q] = 0;
-        }
-        dg[q] = (a_s + beta) * h2;
-        if (P->wall_friction) {
-          double kw = wall_coef(P, 0.5 * (AT(S->ps, i, j - 1) + AT(S->ps, i, j)),
-                                fast_hypot(ws, u_at_z(S, S->us, i, j)));
-          AT(S->zW, i, j) = kw;
-          dg[q] += kw * h2;
-        }
-        S->buf_f2[q] = rhs * h2;
-        S->buf_x2[q] = ws;
-        if (AT(S->eps, i, j - 1) < EPS_DILUTE && AT(S->eps, i, j) < EPS_DILUTE) {
-          S->buf_f2[q] = 0;
-          S->buf_x2[q] = 0;
-        }
-      }
+  for (int j = 1; j < nz; j++) {
+#define PRED_Z(a, b) pred_z_row(S, C, j, a, b)
+    VFB_FLAG_DISPATCH(PRED_Z, implicit, wall);
+#undef PRED_Z
+  }
+  {
+    double *tz = vfb_mg_tz(S->mg_w), *dg = vfb_mg_diag(S->mg_w);
     /* the top wall (w = 0 at face nz) is a Dirichlet neighbour of the last
        interior row: its conductance goes on that row's diagonal; the dummy
        row nz - 1 is decoupled (x = 0 exactly) */
     for (int i = 0; i < nx; i++) {
-      dg[(nz - 2) * nx + i] += P->implicit_viscous ? k_normal(S, i, nz - 1) : 0.0;
+      dg[(nz - 2) * nx + i] += implicit ? k_normal(S, i, nz - 1) : 0.0;
       tz[(nz - 1) * nx + i] = 0.0;
       tz[nz * nx + i] = 0.0;
       dg[(nz - 1) * nx + i] = 1.0;
@@ -669,137 +732,221 @@ static int predictor(vfb_tfm2d *S, const step_ctx *C) {
   return VFB_SUCCESS;
 }
 
-/* The per-face 2x2 systems (partial elimination of drag). */
+/* The per-face 2x2 systems (partial elimination of drag): x-face row j and
+ * interior z-face row j, written for the vectorizer as the predictor's rows
+ * (the limiter and the scene's flags constants of each instance). */
+static inline VFB_ALWAYS_INLINE void face_x_row(vfb_tfm2d *S, const step_ctx *C, int j,
+                                                vfb_limiter lim, bool implicit, bool wall) {
+  const vfb_tfm2d_params *P = &S->P;
+  int nx = P->nx, nz = P->nz;
+  const ptrdiff_t s = S->g.stride;
+  const size_t k = vfb_grid2d_at(&S->g, 0, j);
+  const double h = P->h, dt = C->dt, rho_s = P->rho_s, rho_g = P->rho_g, mu_g = P->mu_g;
+  const double *eps = S->eps + k, *us_ = S->us + k, *ug_ = S->ug + k, *wg_ = S->wg + k;
+  const double *xB = S->xB + k, *xA = S->xA + k, *xVc = S->xVc + k, *xW = S->xW + k;
+  const double *ps = S->ps + k, *usr_ = S->us_star + k, *mu = S->mu + k, *lam = S->lam + k;
+  double *ex = S->ex + k, *xs_hat = S->xs_hat + k, *xg_hat = S->xg_hat + k, *xGs = S->xGs + k;
+  double *xGg = S->xGg + k, *xHs = S->xHs + k, *xHg = S->xHg + k, *xJhat = S->xJhat + k;
+  double *xK = S->xK + k, *xL = S->xL + k;
+  const bool bottom = j == 0, top = j + 1 == nz;
+  VFB_SIMD
+  for (int i = 0; i < nx; i++) {
+    double ea = 0.5 * (eps[i - 1] + eps[i]), eg = 1.0 - ea;
+    double a_s = vfb_max(ea, EPS_FLOOR) * rho_s / dt, a_g = eg * rho_g / dt;
+    double us = us_[i], ug = ug_[i];
+    double beta = xB[i]; /* the predictor's, from the same u^n */
+    double bs = a_s * us - xA[i] - (ps[i] - ps[i - 1]) / h;
+    if (implicit) {
+      /* visc_x part 2: the normal and shear derivatives of u_s*, the cross
+         ones as the predictor had them */
+      double txx0 = (4.0 / 3.0 * mu[i - 1] + lam[i - 1]) * ((usr_[i] - usr_[i - 1]) / h) + 0.0;
+      double txx1 = (4.0 / 3.0 * mu[i] + lam[i]) * ((usr_[i + 1] - usr_[i]) / h) + 0.0;
+      double mc0 = 0.25 * (mu[i - 1 - s] + mu[i - s] + mu[i - 1] + mu[i]);
+      double mc1 = 0.25 * (mu[i - 1] + mu[i] + mu[i - 1 + s] + mu[i + s]);
+      double txz0 = bottom ? 0.0 : mc0 * ((usr_[i] - usr_[i - s]) / h + 0.0);
+      double txz1 = top ? 0.0 : mc1 * ((usr_[i + s] - usr_[i]) / h + 0.0);
+      bs += ((txx1 - txx0) / h + (txz1 - txz0) / h) + xVc[i];
+    } else {
+      bs += visc_x(S, S->us_star, S->ws_star, i, j, 0);
+    }
+    double lap = (ug_[i + 1] + ug_[i - 1] + ug_[i + s] + ug_[i - s] - 4.0 * ug) / (h * h);
+    /* the gas advection term (upwind, adv_x) */
+    double wv = 0.25 * (wg_[i - 1] + wg_[i] + wg_[i - 1 + s] + wg_[i + s]);
+    double dqx = ug > 0 ? ug - ug_[i - 1] : ug_[i + 1] - ug;
+    double dqz = wv > 0 ? ug - ug_[i - s] : ug_[i + s] - ug;
+    double bg = a_g * ug - eg * rho_g * ((ug * dqx + wv * dqz) / h) + eg * mu_g * lap;
+    double A11 = a_s + beta, A22 = a_g + beta;
+    if (wall) {
+      A11 += xW[i];
+      A22 += wall_coef_gas(P, eg);
+    }
+    double det = A11 * A22 - beta * beta;
+    double Mss = A22 / det, Msg = beta / det, Mgg = A11 / det;
+    double sh = Mss * bs + Msg * bg, gh = Msg * bs + Mgg * bg;
+    double Gs = Mss * ea + Msg * eg, Gg = Msg * ea + Mgg * eg;
+    /* no solids: the gas alone, u_s = 0 */
+    bool dilute = (eps[i - 1] < EPS_DILUTE) & (eps[i] < EPS_DILUTE);
+    double gh_alone = bg / A22, Gg_alone = eg / A22;
+    sh = dilute ? 0.0 : sh;
+    Gs = dilute ? 0.0 : Gs;
+    Mss = dilute ? 0.0 : Mss;
+    Msg = dilute ? 0.0 : Msg;
+    gh = dilute ? gh_alone : gh;
+    Gg = dilute ? Gg_alone : Gg;
+    double e = face_fraction(usr_[i], tvd_face(lim, eps[i - 2], eps[i - 1], eps[i]),
+                             tvd_face(lim, eps[i + 1], eps[i], eps[i - 1]));
+    ex[i] = e;
+    xs_hat[i] = sh;
+    xg_hat[i] = gh;
+    xGs[i] = Gs;
+    xGg[i] = Gg;
+    xHs[i] = Mss;
+    xHg[i] = Msg;
+    xJhat[i] = e * sh + (1 - e) * gh;
+    xK[i] = e * Gs + (1 - e) * Gg;
+    xL[i] = e * Mss + (1 - e) * Msg;
+  }
+}
+
+static inline VFB_ALWAYS_INLINE void face_z_row(vfb_tfm2d *S, const step_ctx *C, int j,
+                                                vfb_limiter lim, bool implicit, bool wall) {
+  const vfb_tfm2d_params *P = &S->P;
+  int nx = P->nx;
+  const ptrdiff_t s = S->g.stride;
+  const size_t k = vfb_grid2d_at(&S->g, 0, j);
+  const double h = P->h, dt = C->dt, rho_s = P->rho_s, rho_g = P->rho_g, mu_g = P->mu_g;
+  const double g = C->g;
+  const double *eps = S->eps + k, *ws_ = S->ws + k, *wg_ = S->wg + k, *ug_ = S->ug + k;
+  const double *zB = S->zB + k, *zA = S->zA + k, *zVc = S->zVc + k, *zW = S->zW + k;
+  const double *ps = S->ps + k, *wsr_ = S->ws_star + k, *mu = S->mu + k, *lam = S->lam + k;
+  double *ez = S->ez + k, *zs_hat = S->zs_hat + k, *zg_hat = S->zg_hat + k, *zGs = S->zGs + k;
+  double *zGg = S->zGg + k, *zHs = S->zHs + k, *zHg = S->zHg + k, *zJhat = S->zJhat + k;
+  double *zK = S->zK + k, *zL = S->zL + k;
+  VFB_SIMD
+  for (int i = 0; i < nx; i++) {
+    double ea = 0.5 * (eps[i - s] + eps[i]), eg = 1.0 - ea;
+    double a_s = vfb_max(ea, EPS_FLOOR) * rho_s / dt, a_g = eg * rho_g / dt;
+    double ws = ws_[i], wg = wg_[i];
+    double beta = zB[i];
+    double bs = a_s * ws - zA[i] - (ps[i] - ps[i - s]) / h - ea * rho_s * g;
+    if (implicit) {
+      /* visc_z part 2 */
+      double tzz0 = (4.0 / 3.0 * mu[i - s] + lam[i - s]) * ((wsr_[i] - wsr_[i - s]) / h) + 0.0;
+      double tzz1 = (4.0 / 3.0 * mu[i] + lam[i]) * ((wsr_[i + s] - wsr_[i]) / h) + 0.0;
+      double mc0 = 0.25 * (mu[i - 1 - s] + mu[i - s] + mu[i - 1] + mu[i]);
+      double mc1 = 0.25 * (mu[i - s] + mu[i + 1 - s] + mu[i] + mu[i + 1]);
+      double txz0 = mc0 * (0.0 + (wsr_[i] - wsr_[i - 1]) / h);
+      double txz1 = mc1 * (0.0 + (wsr_[i + 1] - wsr_[i]) / h);
+      bs += ((tzz1 - tzz0) / h + (txz1 - txz0) / h) + zVc[i];
+    } else {
+      bs += visc_z(S, S->us_star, S->ws_star, i, j, 0);
+    }
+    double lap = (wg_[i + 1] + wg_[i - 1] + wg_[i + s] + wg_[i - s] - 4.0 * wg) / (h * h);
+    /* the gas advection term (upwind, adv_z) */
+    double uv = 0.25 * (ug_[i - s] + ug_[i + 1 - s] + ug_[i] + ug_[i + 1]);
+    double dqx = uv > 0 ? wg - wg_[i - 1] : wg_[i + 1] - wg;
+    double dqz = wg > 0 ? wg - wg_[i - s] : wg_[i + s] - wg;
+    double bg =
+        a_g * wg - eg * rho_g * ((uv * dqx + wg * dqz) / h) + eg * mu_g * lap - eg * rho_g * g;
+    double A11 = a_s + beta, A22 = a_g + beta;
+    if (wall) {
+      A11 += zW[i];
+      A22 += wall_coef_gas(P, eg);
+    }
+    double det = A11 * A22 - beta * beta;
+    double Mss = A22 / det, Msg = beta / det, Mgg = A11 / det;
+    double sh = Mss * bs + Msg * bg, gh = Msg * bs + Mgg * bg;
+    double Gs = Mss * ea + Msg * eg, Gg = Msg * ea + Mgg * eg;
+    bool dilute = (eps[i - s] < EPS_DILUTE) & (eps[i] < EPS_DILUTE);
+    double gh_alone = bg / A22, Gg_alone = eg / A22;
+    sh = dilute ? 0.0 : sh;
+    Gs = dilute ? 0.0 : Gs;
+    Mss = dilute ? 0.0 : Mss;
+    Msg = dilute ? 0.0 : Msg;
+    gh = dilute ? gh_alone : gh;
+    Gg = dilute ? Gg_alone : Gg;
+    double e = face_fraction(wsr_[i], tvd_face(lim, eps[i - 2 * s], eps[i - s], eps[i]),
+                             tvd_face(lim, eps[i + s], eps[i], eps[i - s]));
+    ez[i] = e;
+    zs_hat[i] = sh;
+    zg_hat[i] = gh;
+    zGs[i] = Gs;
+    zGg[i] = Gg;
+    zHs[i] = Mss;
+    zHg[i] = Msg;
+    zJhat[i] = e * sh + (1 - e) * gh;
+    zK[i] = e * Gs + (1 - e) * Gg;
+    zL[i] = e * Mss + (1 - e) * Msg;
+  }
+}
+
+/* a face row kernel for the scene's limiter and flags */
+#define VFB_LIMITER_DISPATCH(call, lim, implicit, wall)                                            \
+  do {                                                                                             \
+    if (lim == VFB_LIMITER_UPWIND) {                                                               \
+      VFB_FLAG_DISPATCH(call##_UPWIND, implicit, wall);                                            \
+    } else if (lim == VFB_LIMITER_VAN_LEER) {                                                      \
+      VFB_FLAG_DISPATCH(call##_VAN_LEER, implicit, wall);                                          \
+    } else {                                                                                       \
+      VFB_FLAG_DISPATCH(call##_SUPERBEE, implicit, wall);                                          \
+    }                                                                                              \
+  } while (0)
+
 static void face_systems(vfb_tfm2d *S, const step_ctx *C) {
   const vfb_tfm2d_params *P = &S->P;
   int nx = P->nx, nz = P->nz;
   double h = P->h, dt = C->dt;
   vfb_limiter lim = P->limiter;
+  bool implicit = P->implicit_viscous, wall = P->wall_friction;
 #pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
-  for (int j = 0; j < nz; j++)
-    for (int i = 0; i < nx; i++) {
-      double ea = 0.5 * (AT(S->eps, i - 1, j) + AT(S->eps, i, j)), eg = 1.0 - ea;
-      double a_s = vfb_max(ea, EPS_FLOOR) * P->rho_s / dt, a_g = eg * P->rho_g / dt;
-      double us = AT(S->us, i, j), ug = AT(S->ug, i, j);
-      double beta = AT(S->xB, i, j); /* the predictor's, from the same u^n */
-      double bs = a_s * us - AT(S->xA, i, j) - (AT(S->ps, i, j) - AT(S->ps, i - 1, j)) / h;
-      if (P->implicit_viscous) /* normal derivatives of u_s*, the cross ones as the predictor had them */
-        bs += visc_x(S, S->us_star, S->ws_star, i, j, 2) + AT(S->xVc, i, j);
-      else
-        bs += visc_x(S, S->us_star, S->ws_star, i, j, 0);
-      double lap = (AT(S->ug, i + 1, j) + AT(S->ug, i - 1, j) + AT(S->ug, i, j + 1) +
-                    AT(S->ug, i, j - 1) - 4.0 * ug) /
-                   (h * h);
-      double bg = a_g * ug - eg * P->rho_g * adv_x(S, S->ug, S->wg, i, j) + eg * P->mu_g * lap;
-      double A11 = a_s + beta, A22 = a_g + beta;
-      if (P->wall_friction) {
-        A11 += AT(S->xW, i, j);
-        A22 += wall_coef_gas(P, eg);
-      }
-      double det = A11 * A22 - beta * beta;
-      double Mss = A22 / det, Msg = beta / det, Mgg = A11 / det;
-      double sh = Mss * bs + Msg * bg, gh = Msg * bs + Mgg * bg;
-      double Gs = Mss * ea + Msg * eg, Gg = Msg * ea + Mgg * eg;
-      if (AT(S->eps, i - 1, j) < EPS_DILUTE && AT(S->eps, i, j) < EPS_DILUTE) {
-        /* no solids: the gas alone, u_s = 0 */
-        sh = 0;
-        Gs = 0;
-        Mss = 0;
-        Msg = 0;
-        gh = bg / A22;
-        Gg = eg / A22;
-      }
-      double usr = AT(S->us_star, i, j);
-      double e = face_fraction(
-          usr, tvd_face(lim, AT(S->eps, i - 2, j), AT(S->eps, i - 1, j), AT(S->eps, i, j)),
-          tvd_face(lim, AT(S->eps, i + 1, j), AT(S->eps, i, j), AT(S->eps, i - 1, j)));
-      AT(S->ex, i, j) = e;
-      AT(S->xs_hat, i, j) = sh;
-      AT(S->xg_hat, i, j) = gh;
-      AT(S->xGs, i, j) = Gs;
-      AT(S->xGg, i, j) = Gg;
-      AT(S->xHs, i, j) = Mss;
-      AT(S->xHg, i, j) = Msg;
-      AT(S->xJhat, i, j) = e * sh + (1 - e) * gh;
-      AT(S->xK, i, j) = e * Gs + (1 - e) * Gg;
-      AT(S->xL, i, j) = e * Mss + (1 - e) * Msg;
-    }
+  for (int j = 0; j < nz; j++) {
+#define FACE_X_UPWIND(a, b)   face_x_row(S, C, j, VFB_LIMITER_UPWIND, a, b)
+#define FACE_X_VAN_LEER(a, b) face_x_row(S, C, j, VFB_LIMITER_VAN_LEER, a, b)
+#define FACE_X_SUPERBEE(a, b) face_x_row(S, C, j, VFB_LIMITER_SUPERBEE, a, b)
+    VFB_LIMITER_DISPATCH(FACE_X, lim, implicit, wall);
+  }
 #pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
-  for (int j = 1; j <= nz; j++)
+  for (int j = 1; j < nz; j++) {
+#define FACE_Z_UPWIND(a, b)   face_z_row(S, C, j, VFB_LIMITER_UPWIND, a, b)
+#define FACE_Z_VAN_LEER(a, b) face_z_row(S, C, j, VFB_LIMITER_VAN_LEER, a, b)
+#define FACE_Z_SUPERBEE(a, b) face_z_row(S, C, j, VFB_LIMITER_SUPERBEE, a, b)
+    VFB_LIMITER_DISPATCH(FACE_Z, lim, implicit, wall);
+  }
+  {
+    int j = nz;
     for (int i = 0; i < nx; i++) {
-      if (j == nz) { /* outlet: gas only, solids wall */
-        double es = AT(S->eps, i, nz - 1), eg = 1.0 - es;
-        double a_g = eg * P->rho_g / dt;
-        double beta = face_beta(S, es, fabs(AT(S->wg, i, j)));
-        if (P->wall_friction) beta += wall_coef_gas(P, eg);
-        /* backflow (tfm2d.outlet_backflow = total_pressure): gas that enters
-           through the outlet comes from rest at p_atm, so the face pressure
-           is p_atm - rho_g w^2 / 2 (OpenFOAM's totalPressure); its force
-           -eg (p_face - p)/(h/2) is, linearized about w^n < 0, the implicit
-           resistance eg rho_g |w^n| / h */
-        if (P->outlet_total_pressure && AT(S->wg, i, j) < 0)
-          beta += eg * P->rho_g * -AT(S->wg, i, j) / h;
-        double bg = a_g * AT(S->wg, i, j) - eg * P->rho_g * C->g;
-        double Gg = eg / (a_g + beta);
-        AT(S->ez, i, j) = es;
-        AT(S->zs_hat, i, j) = 0;
-        AT(S->zg_hat, i, j) = bg / (a_g + beta);
-        AT(S->zGs, i, j) = 0;
-        AT(S->zGg, i, j) = Gg;
-        AT(S->zHs, i, j) = 0;
-        AT(S->zHg, i, j) = 0;
-        AT(S->zJhat, i, j) = eg * bg / (a_g + beta);
-        AT(S->zK, i, j) = eg * Gg;
-        AT(S->zL, i, j) = 0;
-        continue;
-      }
-      double ea = 0.5 * (AT(S->eps, i, j - 1) + AT(S->eps, i, j)), eg = 1.0 - ea;
-      double a_s = vfb_max(ea, EPS_FLOOR) * P->rho_s / dt, a_g = eg * P->rho_g / dt;
-      double ws = AT(S->ws, i, j), wg = AT(S->wg, i, j);
-      double beta = AT(S->zB, i, j);
-      double bs = a_s * ws - AT(S->zA, i, j) - (AT(S->ps, i, j) - AT(S->ps, i, j - 1)) / h -
-                  ea * P->rho_s * C->g;
-      if (P->implicit_viscous)
-        bs += visc_z(S, S->us_star, S->ws_star, i, j, 2) + AT(S->zVc, i, j);
-      else
-        bs += visc_z(S, S->us_star, S->ws_star, i, j, 0);
-      double lap = (AT(S->wg, i + 1, j) + AT(S->wg, i - 1, j) + AT(S->wg, i, j + 1) +
-                    AT(S->wg, i, j - 1) - 4.0 * wg) /
-                   (h * h);
-      double bg = a_g * wg - eg * P->rho_g * adv_z(S, S->wg, S->ug, i, j) + eg * P->mu_g * lap -
-                  eg * P->rho_g * C->g;
-      double A11 = a_s + beta, A22 = a_g + beta;
-      if (P->wall_friction) {
-        A11 += AT(S->zW, i, j);
-        A22 += wall_coef_gas(P, eg);
-      }
-      double det = A11 * A22 - beta * beta;
-      double Mss = A22 / det, Msg = beta / det, Mgg = A11 / det;
-      double sh = Mss * bs + Msg * bg, gh = Msg * bs + Mgg * bg;
-      double Gs = Mss * ea + Msg * eg, Gg = Msg * ea + Mgg * eg;
-      if (AT(S->eps, i, j - 1) < EPS_DILUTE && AT(S->eps, i, j) < EPS_DILUTE) {
-        sh = 0;
-        Gs = 0;
-        Mss = 0;
-        Msg = 0;
-        gh = bg / A22;
-        Gg = eg / A22;
-      }
-      double wsr = AT(S->ws_star, i, j);
-      double e = face_fraction(
-          wsr, tvd_face(lim, AT(S->eps, i, j - 2), AT(S->eps, i, j - 1), AT(S->eps, i, j)),
-          tvd_face(lim, AT(S->eps, i, j + 1), AT(S->eps, i, j), AT(S->eps, i, j - 1)));
-      AT(S->ez, i, j) = e;
-      AT(S->zs_hat, i, j) = sh;
-      AT(S->zg_hat, i, j) = gh;
-      AT(S->zGs, i, j) = Gs;
+      /* outlet: gas only, solids wall */
+      double es = AT(S->eps, i, nz - 1), eg = 1.0 - es;
+      double a_g = eg * P->rho_g / dt;
+      double beta = face_beta(S, es, fabs(AT(S->wg, i, j)));
+      if (P->wall_friction) beta += wall_coef_gas(P, eg);
+      /* backflow (tfm2d.outlet_backflow = total_pressure): gas that enters
+         through the outlet comes from rest at p_atm, so the face pressure
+         is p_atm - rho_g w^2 / 2 (OpenFOAM's totalPressure); its force
+         -eg (p_face - p)/(h/2) is, linearized about w^n < 0, the implicit
+         resistance eg rho_g |w^n| / h */
+      if (P->outlet_total_pressure && AT(S->wg, i, j) < 0)
+        beta += eg * P->rho_g * -AT(S->wg, i, j) / h;
+      double bg = a_g * AT(S->wg, i, j) - eg * P->rho_g * C->g;
+      double Gg = eg / (a_g + beta);
+      AT(S->ez, i, j) = es;
+      AT(S->zs_hat, i, j) = 0;
+      AT(S->zg_hat, i, j) = bg / (a_g + beta);
+      AT(S->zGs, i, j) = 0;
       AT(S->zGg, i, j) = Gg;
-      AT(S->zHs, i, j) = Mss;
-      AT(S->zHg, i, j) = Msg;
-      AT(S->zJhat, i, j) = e * sh + (1 - e) * gh;
-      AT(S->zK, i, j) = e * Gs + (1 - e) * Gg;
-      AT(S->zL, i, j) = e * Mss + (1 - e) * Msg;
+      AT(S->zHs, i, j) = 0;
+      AT(S->zHg, i, j) = 0;
+      AT(S->zJhat, i, j) = eg * bg / (a_g + beta);
+      AT(S->zK, i, j) = eg * Gg;
+      AT(S->zL, i, j) = 0;
     }
+  }
+#undef FACE_X_UPWIND
+#undef FACE_X_VAN_LEER
+#undef FACE_X_SUPERBEE
+#undef FACE_Z_UPWIND
+#undef FACE_Z_VAN_LEER
+#undef FACE_Z_SUPERBEE
   for (int i = 0; i < nx; i++) {
     AT(S->ez, i, 0) = AT(S->eps, i, 0);
     AT(S->zK, i, 0) = 0;
