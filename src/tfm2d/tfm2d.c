@@ -311,17 +311,16 @@ static inline double fr_ratio_at(const vfb_tfm2d *S, int i, int j) {
   return cs.x >= 0 ? cs.ratio : 0.0;
 }
 
-/* p_s and dp_s/deps_s of cell (i, j) at a packing eps, with the strain that
- * closures() stored for the cell (and mu_f where asked for). The critical-
- * state models use the stored p_f/p_c (fr_ratio): the same numbers as the
- * whole model, without its powers in the Newton loop; closures() passes the
- * strain part cs it computed, from which mu_f follows. */
-static void cell_pressure(const vfb_tfm2d *S, int i, int j, double eps, const vfb_cs_strain *cs,
-                          double *ps, double *c, double *mu_f) {
+/* The frictional part of p_s and dp_s/deps_s of cell (i, j) at a packing
+ * eps, added to the kinetic pk and dpk given (and mu_f where asked for), with
+ * the strain that closures() stored for the cell. The critical-state models
+ * use the stored p_f/p_c (fr_ratio): the same numbers as the whole model,
+ * without its powers in the Newton loop; closures() passes the strain part
+ * cs it computed, from which mu_f follows. */
+static inline void cell_friction(const vfb_tfm2d *S, int i, int j, double eps,
+                                 const vfb_cs_strain *cs, double pk, double dpk, double *ps,
+                                 double *c, double *mu_f) {
   const vfb_tfm2d_params *P = &S->P;
-  double th = AT(S->theta, i, j);
-  double pk, dpk;
-  kinetic_pressure(P, eps, th, &pk, &dpk);
   if (critical_state_model(P)) {
     double dp_c, gamma_dot = sqrt(2.0 * vfb_max(AT(S->sds, i, j), 0.0));
     double p_c = vfb_critical_pressure(P->friction, &P->fric, eps, gamma_dot, &dp_c);
@@ -331,73 +330,120 @@ static void cell_pressure(const vfb_tfm2d *S, int i, int j, double eps, const vf
     if (mu_f) *mu_f = vfb_friction_critical_state_at(p_c, dp_c, cs).mu_f;
     return;
   }
-  vfb_strain st = {AT(S->sds, i, j), AT(S->divu, i, j), th};
+  vfb_strain st = {AT(S->sds, i, j), AT(S->divu, i, j), AT(S->theta, i, j)};
   vfb_friction_out fo = vfb_friction(P->friction, &P->fric, eps, &st);
   *ps = pk + fo.p_f;
   *c = vfb_max(dpk + fo.dp_f_deps, C_FLOOR);
   if (mu_f) *mu_f = fo.mu_f;
 }
 
+/* p_s and dp_s/deps_s of cell (i, j) at a packing eps (the Newton's). */
+static void cell_pressure(const vfb_tfm2d *S, int i, int j, double eps, double *ps, double *c) {
+  double pk, dpk;
+  kinetic_pressure(&S->P, eps, AT(S->theta, i, j), &pk, &dpk);
+  cell_friction(S, i, j, eps, NULL, pk, dpk, ps, c, NULL);
+}
+
 static double face_beta(const vfb_tfm2d *S, double eps_f, double slip);
+
+/* The closures of row j in three passes: the strain, Theta, the kinetic
+ * pressure and bulk viscosity and the cell slip (pure arithmetic: the loop
+ * vectorizes where the closures are inlined, as in the release build's
+ * link-time optimization); the friction and the drag (powers, arctan:
+ * library calls, scalar); the shear viscosity. Scratch: p_kin and its slope
+ * in ps and cps, mu_f in mu, the slip and then beta in row j of buf_f2 (free
+ * until the predictor). Each value is the one the per-cell code computed
+ * before (src/tfm2d/README.md, "Vectorized loops"). */
+static void closures_row(vfb_tfm2d *S, int j) {
+  const vfb_tfm2d_params *P = &S->P;
+  int nx = P->nx, nz = P->nz;
+  const ptrdiff_t s = S->g.stride;
+  const size_t k = vfb_grid2d_at(&S->g, 0, j);
+  const double h = P->h, theta_max = P->theta_max, mu_s_max = P->mu_s_max;
+  const bool pde = P->theta_pde, bottom = j == 0, top = j + 1 == nz;
+  const double *eps = S->eps + k, *us = S->us + k, *ws = S->ws + k, *ug = S->ug + k;
+  const double *wg = S->wg + k;
+  double *theta = S->theta + k, *sds_ = S->sds + k, *divu = S->divu + k, *ps = S->ps + k;
+  double *cps = S->cps + k, *lam_ = S->lam + k, *mu = S->mu + k;
+  double *slip_beta = S->buf_f2 + (size_t)j * (size_t)nx;
+  VFB_SIMD
+  for (int i = 0; i < nx; i++) {
+    double e = eps[i];
+    /* the strain of u_s^n (cell_strain): tr D, tr(D.D), S:S */
+    double dudx = (us[i + 1] - us[i]) / h, dwdz = (ws[i + s] - ws[i]) / h;
+    double g = 0;
+    for (int a = 0; a <= 1; a++)
+      for (int b = 0; b <= 1; b++) {
+        const double *uc = us + i + a + b * s, *wc = ws + i + a + b * s;
+        double dudz = (uc[0] - uc[-s]) / h, dwdx = (wc[0] - wc[-1]) / h;
+        if ((b == 0 && bottom) || (b == 1 && top)) dudz = 0.0; /* free slip */
+        g += 0.25 * (dudz + dwdx);
+      }
+    double dxz = 0.5 * g;
+    double tr = dudx + dwdz, tr2 = dudx * dudx + dwdz * dwdz + 2.0 * dxz * dxz;
+    double sds = vfb_max(0.0, tr2 - tr * tr / 3.0);
+    double th = 0;
+    if (pde) {
+      th = theta[i]; /* Theta^n of its own equation (>= 0, capped there) */
+    } else {
+      th = e > VFB_EPS_S_TINY ? vfb_theta_algebraic(&P->kin, e, tr, tr2) : 0.0;
+      th = th >= 0 ? th : 0.0;
+      th = th > theta_max ? theta_max : th;
+      theta[i] = th;
+    }
+    sds_[i] = sds;
+    divu[i] = tr;
+    double pk = 0, dpk = 0;
+    kinetic_pressure(P, e, th, &pk, &dpk);
+    ps[i] = pk;
+    cps[i] = dpk;
+    bool kinetic = e > VFB_EPS_S_TINY && th > 0;
+    double lam = kinetic ? vfb_lun_bulk_viscosity(&P->kin, e, th) : 0.0;
+    lam_[i] = vfb_min(lam, mu_s_max);
+    /* the slip from the cell-centred velocities (the drag that damps the
+       dilute viscosity, MFiX SWITCH = 1, and Theta's) */
+    double su = 0.5 * (ug[i] + ug[i + 1] - us[i] - us[i + 1]);
+    double sw = 0.5 * (wg[i] + wg[i + s] - ws[i] - ws[i + s]);
+    slip_beta[i] = fast_hypot(su, sw);
+  }
+  for (int i = 0; i < nx; i++) {
+    double e = eps[i], th = theta[i];
+    vfb_cs_strain cs = {0};
+    if (critical_state_model(P)) {
+      if (e > P->fric.eps_s_minf || pde) {
+        /* the strain part once: kept for the Newton (p_f/p_c), used here */
+        vfb_strain st = {sds_[i], divu[i], th};
+        cs = vfb_critical_state_strain(&P->fric, &st);
+        AT(S->fr_ratio, i, j) = cs.x >= 0 ? cs.ratio : 0.0;
+      } else {
+        AT(S->fr_ratio, i, j) = NAN; /* p_c = 0 at eps_s^n: fr_ratio_at if needed */
+      }
+    }
+    double p_s, c, mu_f;
+    cell_friction(S, i, j, e, &cs, ps[i], cps[i], &p_s, &c, &mu_f);
+    ps[i] = p_s;
+    AT(S->ps_n, i, j) = p_s;
+    cps[i] = c;
+    mu[i] = mu_f;
+    bool drag = e > VFB_EPS_S_TINY && (pde || th > 0);
+    double beta = drag ? face_beta(S, e, slip_beta[i]) : 0.0;
+    if (pde) AT(S->beta_c, i, j) = beta; /* the cell drag coefficient for the damping of Theta */
+    slip_beta[i] = beta;
+  }
+  VFB_SIMD
+  for (int i = 0; i < nx; i++) {
+    double e = eps[i], th = theta[i];
+    bool kinetic = e > VFB_EPS_S_TINY && th > 0;
+    double mu_k = kinetic ? vfb_lun_shear_viscosity(&P->kin, e, th, slip_beta[i]) : 0.0;
+    mu[i] = vfb_min(mu_k + mu[i], mu_s_max);
+  }
+}
 
 static void closures(vfb_tfm2d *S) {
   const vfb_tfm2d_params *P = &S->P;
   int nx = P->nx, nz = P->nz;
 #pragma omp parallel for schedule(static, ROWS_CHUNK) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
-  for (int j = 0; j < nz; j++)
-    for (int i = 0; i < nx; i++) {
-      double eps = AT(S->eps, i, j), tr, tr2, sds;
-      cell_strain(S, S->us, S->ws, i, j, &tr, &tr2, &sds);
-      double th = 0;
-      if (P->theta_pde) {
-        th = AT(S->theta, i, j); /* Theta^n of its own equation (>= 0, capped there) */
-      } else {
-        if (eps > VFB_EPS_S_TINY) th = vfb_theta_algebraic(&P->kin, eps, tr, tr2);
-        if (!(th >= 0)) th = 0;
-        if (th > P->theta_max) th = P->theta_max;
-        AT(S->theta, i, j) = th;
-      }
-      AT(S->sds, i, j) = sds;
-      AT(S->divu, i, j) = tr;
-      double ps, c, mu_f;
-      vfb_cs_strain cs = {0};
-      if (critical_state_model(P)) {
-        if (eps > P->fric.eps_s_minf || P->theta_pde) {
-          /* the strain part once: kept for the Newton (p_f/p_c), used here */
-          vfb_strain st = {sds, tr, th};
-          cs = vfb_critical_state_strain(&P->fric, &st);
-          AT(S->fr_ratio, i, j) = cs.x >= 0 ? cs.ratio : 0.0;
-        } else {
-          AT(S->fr_ratio, i, j) = NAN; /* p_c = 0 at eps_s^n: fr_ratio_at if needed */
-        }
-      }
-      cell_pressure(S, i, j, eps, &cs, &ps, &c, &mu_f);
-      double mu_k = 0, lam = 0;
-      if (P->theta_pde) { /* the cell drag coefficient for the damping of Theta */
-        double su =
-            0.5 * (AT(S->ug, i, j) + AT(S->ug, i + 1, j) - AT(S->us, i, j) - AT(S->us, i + 1, j));
-        double sw =
-            0.5 * (AT(S->wg, i, j) + AT(S->wg, i, j + 1) - AT(S->ws, i, j) - AT(S->ws, i, j + 1));
-        AT(S->beta_c, i, j) = eps > VFB_EPS_S_TINY ? face_beta(S, eps, fast_hypot(su, sw)) : 0.0;
-      }
-      if (eps > VFB_EPS_S_TINY && th > 0) {
-        /* the drag damps the dilute (kinetic) viscosity: Lun et al. with the
-           gas-phase correction (MFiX SWITCH = 1); slip from the cell-centred
-           velocities */
-        double su =
-            0.5 * (AT(S->ug, i, j) + AT(S->ug, i + 1, j) - AT(S->us, i, j) - AT(S->us, i + 1, j));
-        double sw =
-            0.5 * (AT(S->wg, i, j) + AT(S->wg, i, j + 1) - AT(S->ws, i, j) - AT(S->ws, i, j + 1));
-        double beta_c = face_beta(S, eps, fast_hypot(su, sw));
-        mu_k = vfb_lun_shear_viscosity(&P->kin, eps, th, beta_c);
-        lam = vfb_lun_bulk_viscosity(&P->kin, eps, th);
-      }
-      AT(S->ps, i, j) = ps;
-      AT(S->ps_n, i, j) = ps;
-      AT(S->cps, i, j) = c;
-      AT(S->mu, i, j) = vfb_min(mu_k + mu_f, P->mu_s_max);
-      AT(S->lam, i, j) = vfb_min(lam, P->mu_s_max);
-    }
+  for (int j = 0; j < nz; j++) closures_row(S, j);
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->ps, VFB_HALO_EVEN, VFB_HALO_EVEN);
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->ps_n, VFB_HALO_EVEN, VFB_HALO_EVEN);
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->cps, VFB_HALO_EVEN, VFB_HALO_EVEN);
@@ -1086,7 +1132,7 @@ static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
         double de = fabs(enew - AT(S->eps, i, j));
         AT(S->eps, i, j) = enew;
         double psn, cn;
-        cell_pressure(S, i, j, enew, NULL, &psn, &cn, NULL);
+        cell_pressure(S, i, j, enew, &psn, &cn);
         AT(S->ps, i, j) = psn;
         AT(S->cps, i, j) = cn;
         double mis = fabs(psn - AT(S->ps_n, i, j) - AT(S->phi, i, j));
