@@ -9,13 +9,21 @@
  */
 #include "closures/closures.h"
 
+#include "closures/kinetic_inline.h"
 #include "core/constants.h"
 
 #include <math.h>
 
-#define LUN_ALPHA 1.6 /* MFiX constant_mod.f: (2+alpha)/3 = 1.2 */
+/* the formulas themselves: kinetic_inline.h (one copy, also inlined by the
+   two-fluid solver's vectorized loops) */
+static int dead(double eps_s, double theta) { return vfb_kin_dead(eps_s, theta); }
 
-static int dead(double eps_s, double theta) { return !(eps_s > VFB_EPS_S_TINY) || !(theta > 0); }
+/* dg0/deps_s: Carnahan-Starling's, or a central difference (Ma-Ahmadi) */
+static double dg0_at(const vfb_kinetic_params *p, double eps_s) {
+  if (p->rdf == VFB_RDF_CARNAHAN_STARLING) return vfb_dg0_carnahan_starling(eps_s);
+  double h = 1e-6;
+  return (vfb_g0(p->rdf, eps_s + h) - vfb_g0(p->rdf, eps_s - h)) / (2 * h);
+}
 
 /**
  * ## Granular pressure
@@ -23,8 +31,8 @@ static int dead(double eps_s, double theta) { return !(eps_s > VFB_EPS_S_TINY) |
  *   \quad \eta = (1+e)/2$$
  */
 static double p_kin_at(const vfb_kinetic_params *p, double eps_s, double theta, double g0) {
-  double eta = 0.5 * (1.0 + p->e);
-  return p->rho_s * eps_s * theta * (1.0 + 4.0 * eta * eps_s * g0);
+  double dp;
+  return vfb_lun_pressure_slope_g0(p, eps_s, theta, g0, 0.0, &dp);
 }
 
 double vfb_lun_pressure(const vfb_kinetic_params *p, double eps_s, double theta) {
@@ -39,14 +47,9 @@ double vfb_lun_pressure(const vfb_kinetic_params *p, double eps_s, double theta)
  * central difference for Ma-Ahmadi.
  */
 static double dp_kin_at(const vfb_kinetic_params *p, double eps_s, double theta, double g0) {
-  double dg0;
-  if (p->rdf == VFB_RDF_CARNAHAN_STARLING) {
-    dg0 = vfb_dg0_carnahan_starling(eps_s);
-  } else {
-    double h = 1e-6;
-    dg0 = (vfb_g0(p->rdf, eps_s + h) - vfb_g0(p->rdf, eps_s - h)) / (2 * h);
-  }
-  return p->rho_s * theta * (1.0 + (1.0 + p->e) * (4.0 * eps_s * g0 + 2.0 * eps_s * eps_s * dg0));
+  double dp;
+  vfb_lun_pressure_slope_g0(p, eps_s, theta, g0, dg0_at(p, eps_s), &dp);
+  return dp;
 }
 
 double vfb_lun_dpressure_deps(const vfb_kinetic_params *p, double eps_s, double theta) {
@@ -61,8 +64,7 @@ double vfb_lun_pressure_slope(const vfb_kinetic_params *p, double eps_s, double 
   *dp_deps = 0.0;
   if (dead(eps_s, theta)) return 0.0;
   double g0 = vfb_g0(p->rdf, eps_s);
-  *dp_deps = dp_kin_at(p, eps_s, theta, g0);
-  return p_kin_at(p, eps_s, theta, g0);
+  return vfb_lun_pressure_slope_g0(p, eps_s, theta, g0, dg0_at(p, eps_s), dp_deps);
 }
 
 /**
@@ -73,8 +75,7 @@ double vfb_lun_pressure_slope(const vfb_kinetic_params *p, double eps_s, double 
  */
 double vfb_lun_bulk_viscosity(const vfb_kinetic_params *p, double eps_s, double theta) {
   if (dead(eps_s, theta)) return 0.0;
-  double g0 = vfb_g0(p->rdf, eps_s);
-  return (4.0 / 3.0) * (1.0 + p->e) * p->rho_s * p->d_p * eps_s * eps_s * g0 * sqrt(theta / M_PI);
+  return vfb_lun_bulk_viscosity_g0(p, eps_s, theta, vfb_g0(p->rdf, eps_s));
 }
 
 /**
@@ -91,15 +92,7 @@ double vfb_lun_bulk_viscosity(const vfb_kinetic_params *p, double eps_s, double 
 double vfb_lun_shear_viscosity(const vfb_kinetic_params *p, double eps_s, double theta,
                                double beta) {
   if (dead(eps_s, theta)) return 0.0;
-  double eta = 0.5 * (1.0 + p->e), g0 = vfb_g0(p->rdf, eps_s);
-  double mu_dil = (5.0 / 96.0) * p->rho_s * p->d_p * sqrt(M_PI * theta);
-  double a = p->rho_s * eps_s * g0 * theta;
-  double mu_star = a * mu_dil / (a + 2.0 * fmax(beta, 0.0) * mu_dil / (p->rho_s * eps_s));
-  double mu_b = (8.0 / 3.0) * p->rho_s * p->d_p * eps_s * eps_s * g0 * sqrt(theta / M_PI);
-  double eg = eta * eps_s * g0;
-  return ((2.0 + LUN_ALPHA) / 3.0) * (mu_star / (g0 * eta * (2.0 - eta)) * (1.0 + 1.6 * eg) *
-                                          (1.0 + 1.6 * (3.0 * eta - 2.0) * eg) +
-                                      0.6 * eta * mu_b);
+  return vfb_lun_shear_viscosity_g0(p, eps_s, theta, beta, vfb_g0(p->rdf, eps_s));
 }
 
 /**
@@ -150,22 +143,5 @@ double vfb_lun_dissipation(const vfb_kinetic_params *p, double eps_s, double the
  */
 double vfb_theta_algebraic(const vfb_kinetic_params *p, double eps_s, double tr_d, double tr_d2) {
   if (!(eps_s > VFB_EPS_S_TINY)) return 0.0;
-  double e = p->e, g0 = vfb_g0(p->rdf, eps_s);
-  double k1 = 2.0 * (1.0 + e) * p->rho_s * g0;
-  double k3 = 0.5 * p->d_p * p->rho_s *
-              (VFB_SQRT_PI / (3.0 * (3.0 - e)) *
-                   (0.5 * (3.0 * e + 1.0) + 0.4 * (1.0 + e) * (3.0 * e - 1.0) * eps_s * g0) +
-               8.0 * eps_s * g0 * (1.0 + e) / (5.0 * VFB_SQRT_PI));
-  double k2 =
-      4.0 * p->d_p * p->rho_s * (1.0 + e) * eps_s * g0 / (3.0 * VFB_SQRT_PI) - 2.0 / 3.0 * k3;
-  double k4 = 12.0 * (1.0 - e * e) * p->rho_s * g0 / (p->d_p * VFB_SQRT_PI);
-  double a = k4 * eps_s, b = k1 * eps_s * tr_d;
-  double c = -(k2 * tr_d * tr_d + 2.0 * k3 * tr_d2);
-  if (c > 0) c = 0; /* round-off: production is non-negative */
-  if (!(a > 0)) return c < 0 ? VFB_THETA_MAX : 0.0;
-  double disc = b * b - 4.0 * a * c;
-  double root = (-b + sqrt(disc > 0 ? disc : 0)) / (2.0 * a); /* = sqrt(Theta) */
-  if (!(root > 0)) return 0.0;
-  double theta = root * root;
-  return theta > VFB_THETA_MAX ? VFB_THETA_MAX : theta;
+  return vfb_theta_algebraic_g0(p, eps_s, tr_d, tr_d2, vfb_g0(p->rdf, eps_s));
 }

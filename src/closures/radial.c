@@ -3,14 +3,12 @@
  */
 #include "closures/closures.h"
 
+#include "closures/kinetic_inline.h"
 #include "core/constants.h"
 
 #include <math.h>
 
-static double clamp_eps_s(double eps_s) {
-  if (!(eps_s > 0)) return 0.0;
-  return eps_s > VFB_EPS_S_RDF_CAP ? VFB_EPS_S_RDF_CAP : eps_s;
-}
+static double clamp_eps_s(double eps_s) { return vfb_rdf_clamp(eps_s); }
 
 /**
  * ## Carnahan-Starling
@@ -19,18 +17,9 @@ static double clamp_eps_s(double eps_s) {
  * Carnahan & Starling (1969), J. Chem. Phys. 51, 635; MFiX rdf_mod.f. Finite
  * at eps_s,max (13.5 at 0.63), singular at 1: frozen above VFB_EPS_S_RDF_CAP.
  */
-double vfb_g0_carnahan_starling(double eps_s) {
-  eps_s = clamp_eps_s(eps_s);
-  double eg = 1.0 - eps_s;
-  return (1.0 - 0.5 * eps_s) / (eg * eg * eg);
-}
+double vfb_g0_carnahan_starling(double eps_s) { return vfb_g0_cs_inline(eps_s); }
 
-double vfb_dg0_carnahan_starling(double eps_s) {
-  if (eps_s > VFB_EPS_S_RDF_CAP) return 0.0;
-  eps_s = clamp_eps_s(eps_s);
-  double eg = 1.0 - eps_s;
-  return (2.5 - eps_s) / (eg * eg * eg * eg);
-}
+double vfb_dg0_carnahan_starling(double eps_s) { return vfb_dg0_cs_inline(eps_s); }
 
 /**
  * ## Ma-Ahmadi

@@ -3,6 +3,8 @@
  */
 #include "tfm2d/tfm2d.h"
 
+#include "closures/kinetic_inline.h"
+
 #include "core/constants.h"
 #include "core/minmax.h"
 #include "core/run.h"
@@ -347,20 +349,22 @@ static void cell_pressure(const vfb_tfm2d *S, int i, int j, double eps, double *
 static double face_beta(const vfb_tfm2d *S, double eps_f, double slip);
 
 /* The closures of row j in three passes: the strain, Theta, the kinetic
- * pressure and bulk viscosity and the cell slip (pure arithmetic: the loop
- * vectorizes where the closures are inlined, as in the release build's
- * link-time optimization); the friction and the drag (powers, arctan:
- * library calls, scalar); the shear viscosity. Scratch: p_kin and its slope
- * in ps and cps, mu_f in mu, the slip and then beta in row j of buf_f2 (free
- * until the predictor). Each value is the one the per-cell code computed
- * before (src/tfm2d/README.md, "Vectorized loops"). */
-static void closures_row(vfb_tfm2d *S, int j) {
+ * pressure and bulk viscosity and the cell slip; the friction and the drag
+ * (powers, arctan: library calls, scalar); the shear viscosity. With
+ * Carnahan-Starling's g0 (`cs`, the default) the first and the last pass
+ * are pure arithmetic (kinetic_inline.h) and vectorize; with Ma-Ahmadi's
+ * (a power) they call the library. Scratch: p_kin and its slope in ps and
+ * cps, mu_f in mu, the slip and then beta in row j of buf_f2 (free until
+ * the predictor). Each value is the one the per-cell code computed before
+ * (src/tfm2d/README.md, "Vectorized loops"). */
+static inline VFB_ALWAYS_INLINE void closures_row_rdf(vfb_tfm2d *S, int j, bool cs, bool pde) {
   const vfb_tfm2d_params *P = &S->P;
+  const vfb_kinetic_params *kin = &P->kin;
   int nx = P->nx, nz = P->nz;
   const ptrdiff_t s = S->g.stride;
   const size_t k = vfb_grid2d_at(&S->g, 0, j);
   const double h = P->h, theta_max = P->theta_max, mu_s_max = P->mu_s_max;
-  const bool pde = P->theta_pde, bottom = j == 0, top = j + 1 == nz;
+  const bool bottom = j == 0, top = j + 1 == nz;
   const double *eps = S->eps + k, *us = S->us + k, *ws = S->ws + k, *ug = S->ug + k;
   const double *wg = S->wg + k;
   double *theta = S->theta + k, *sds_ = S->sds + k, *divu = S->divu + k, *ps = S->ps + k;
@@ -376,29 +380,32 @@ static void closures_row(vfb_tfm2d *S, int j) {
       for (int b = 0; b <= 1; b++) {
         const double *uc = us + i + a + b * s, *wc = ws + i + a + b * s;
         double dudz = (uc[0] - uc[-s]) / h, dwdx = (wc[0] - wc[-1]) / h;
-        if ((b == 0 && bottom) || (b == 1 && top)) dudz = 0.0; /* free slip */
+        dudz = (b == 0 && bottom) || (b == 1 && top) ? 0.0 : dudz; /* free slip */
         g += 0.25 * (dudz + dwdx);
       }
     double dxz = 0.5 * g;
     double tr = dudx + dwdz, tr2 = dudx * dudx + dwdz * dwdz + 2.0 * dxz * dxz;
     double sds = vfb_max(0.0, tr2 - tr * tr / 3.0);
-    double th = 0;
+    double g0 = cs ? vfb_g0_cs_inline(e) : 0.0;
+    double th;
     if (pde) {
       th = theta[i]; /* Theta^n of its own equation (>= 0, capped there) */
     } else {
-      th = e > VFB_EPS_S_TINY ? vfb_theta_algebraic(&P->kin, e, tr, tr2) : 0.0;
+      /* 0 at eps_s <= VFB_EPS_S_TINY */
+      th = cs ? vfb_theta_algebraic_g0(kin, e, tr, tr2, g0) : vfb_theta_algebraic(kin, e, tr, tr2);
       th = th >= 0 ? th : 0.0;
       th = th > theta_max ? theta_max : th;
-      theta[i] = th;
     }
+    theta[i] = th;
     sds_[i] = sds;
     divu[i] = tr;
-    double pk = 0, dpk = 0;
-    kinetic_pressure(P, e, th, &pk, &dpk);
-    ps[i] = pk;
+    double dpk;
+    ps[i] = cs ? vfb_lun_pressure_slope_g0(kin, e, th, g0, vfb_dg0_cs_inline(e), &dpk)
+               : vfb_lun_pressure_slope(kin, e, th, &dpk);
     cps[i] = dpk;
-    bool kinetic = e > VFB_EPS_S_TINY && th > 0;
-    double lam = kinetic ? vfb_lun_bulk_viscosity(&P->kin, e, th) : 0.0;
+    /* 0 without kinetic stress */
+    double lam =
+        cs ? vfb_lun_bulk_viscosity_g0(kin, e, th, g0) : vfb_lun_bulk_viscosity(kin, e, th);
     lam_[i] = vfb_min(lam, mu_s_max);
     /* the slip from the cell-centred velocities (the drag that damps the
        dilute viscosity, MFiX SWITCH = 1, and Theta's) */
@@ -408,19 +415,19 @@ static void closures_row(vfb_tfm2d *S, int j) {
   }
   for (int i = 0; i < nx; i++) {
     double e = eps[i], th = theta[i];
-    vfb_cs_strain cs = {0};
+    vfb_cs_strain cstr = {0};
     if (critical_state_model(P)) {
       if (e > P->fric.eps_s_minf || pde) {
         /* the strain part once: kept for the Newton (p_f/p_c), used here */
         vfb_strain st = {sds_[i], divu[i], th};
-        cs = vfb_critical_state_strain(&P->fric, &st);
-        AT(S->fr_ratio, i, j) = cs.x >= 0 ? cs.ratio : 0.0;
+        cstr = vfb_critical_state_strain(&P->fric, &st);
+        AT(S->fr_ratio, i, j) = cstr.x >= 0 ? cstr.ratio : 0.0;
       } else {
         AT(S->fr_ratio, i, j) = NAN; /* p_c = 0 at eps_s^n: fr_ratio_at if needed */
       }
     }
     double p_s, c, mu_f;
-    cell_friction(S, i, j, e, &cs, ps[i], cps[i], &p_s, &c, &mu_f);
+    cell_friction(S, i, j, e, &cstr, ps[i], cps[i], &p_s, &c, &mu_f);
     ps[i] = p_s;
     AT(S->ps_n, i, j) = p_s;
     cps[i] = c;
@@ -433,10 +440,18 @@ static void closures_row(vfb_tfm2d *S, int j) {
   VFB_SIMD
   for (int i = 0; i < nx; i++) {
     double e = eps[i], th = theta[i];
-    bool kinetic = e > VFB_EPS_S_TINY && th > 0;
-    double mu_k = kinetic ? vfb_lun_shear_viscosity(&P->kin, e, th, slip_beta[i]) : 0.0;
+    double mu_k = cs ? vfb_lun_shear_viscosity_g0(kin, e, th, slip_beta[i], vfb_g0_cs_inline(e))
+                     : vfb_lun_shear_viscosity(kin, e, th, slip_beta[i]);
     mu[i] = vfb_min(mu_k + mu[i], mu_s_max);
   }
+}
+
+static void closures_row(vfb_tfm2d *S, int j) {
+  bool cs = S->P.kin.rdf == VFB_RDF_CARNAHAN_STARLING;
+  if (S->P.theta_pde)
+    cs ? closures_row_rdf(S, j, true, true) : closures_row_rdf(S, j, false, true);
+  else
+    cs ? closures_row_rdf(S, j, true, false) : closures_row_rdf(S, j, false, false);
 }
 
 static void closures(vfb_tfm2d *S) {
