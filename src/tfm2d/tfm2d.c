@@ -287,12 +287,6 @@ static void cell_strain(const vfb_tfm2d *S, const double *u, const double *w, in
   *sds = vfb_max(0.0, *tr2 - (*tr) * (*tr) / 3.0);
 }
 
-static inline void kinetic_pressure(const vfb_tfm2d_params *P, double eps, double th, double *pk,
-                                    double *dpk) {
-  *pk = *dpk = 0;
-  if (eps > VFB_EPS_S_TINY && th > 0) *pk = vfb_lun_pressure_slope(&P->kin, eps, th, dpk);
-}
-
 static inline bool critical_state_model(const vfb_tfm2d_params *P) {
   return P->friction == VFB_FRICTION_SRIVASTAVA || P->friction == VFB_FRICTION_PROPOSED;
 }
@@ -337,13 +331,6 @@ static inline void cell_friction(const vfb_tfm2d *S, int i, int j, double eps,
   *ps = pk + fo.p_f;
   *c = vfb_max(dpk + fo.dp_f_deps, C_FLOOR);
   if (mu_f) *mu_f = fo.mu_f;
-}
-
-/* p_s and dp_s/deps_s of cell (i, j) at a packing eps (the Newton's). */
-static void cell_pressure(const vfb_tfm2d *S, int i, int j, double eps, double *ps, double *c) {
-  double pk, dpk;
-  kinetic_pressure(&S->P, eps, AT(S->theta, i, j), &pk, &dpk);
-  cell_friction(S, i, j, eps, NULL, pk, dpk, ps, c, NULL);
 }
 
 static double face_beta(const vfb_tfm2d *S, double eps_f, double slip);
@@ -1015,15 +1002,26 @@ static void face_systems(vfb_tfm2d *S, const step_ctx *C) {
 }
 
 /* Schur flux F0 and mobility E at an x-face / z-face (fixed mixture flux J*). */
-static inline void schur(double e, double sh, double Gs, double Hs, double Jhat, double K, double L,
-                         double Jstar, double *F0, double *E) {
-  if (!(K > 0)) {
-    *F0 = e * sh;
-    *E = 0;
-    return;
-  }
-  *F0 = e * sh - e * Gs * (Jhat - Jstar) / K;
-  *E = vfb_max(0.0, e * (Hs - Gs * L / K));
+static inline VFB_ALWAYS_INLINE void schur(double e, double sh, double Gs, double Hs, double Jhat,
+                                           double K, double L, double Jstar, double *F0,
+                                           double *E) {
+  /* without branches (K = 0 on gas-free faces: the division is then by 1, unused) */
+  bool coupled = K > 0;
+  double Kd = coupled ? K : 1.0;
+  double f = e * sh - e * Gs * (Jhat - Jstar) / Kd;
+  double m = vfb_max(0.0, e * (Hs - Gs * L / Kd));
+  *F0 = coupled ? f : e * sh;
+  *E = coupled ? m : 0.0;
+}
+
+/* the Schur fluxes and mobilities of a row of faces (row pointers: the loop vectorizes) */
+static inline VFB_ALWAYS_INLINE void schur_row(int nx, const double *e, const double *sh,
+                                               const double *Gs, const double *Hs,
+                                               const double *Jhat, const double *K, const double *L,
+                                               const double *Jstar, double *F0, double *E) {
+  VFB_SIMD
+  for (int i = 0; i < nx; i++)
+    schur(e[i], sh[i], Gs[i], Hs[i], Jhat[i], K[i], L[i], Jstar[i], &F0[i], &E[i]);
 }
 
 /* The conservative update eps^{n+1} = eps^n - dt div F, with a positivity
@@ -1065,6 +1063,67 @@ static void update_eps(vfb_tfm2d *S, double dt) {
   for (size_t k = 0; k < vfb_grid2d_size(&S->g, VFB_FIELD_CELL); k++) S->phi[k] = 0;
 }
 
+/* The Newton's iterate on row j: eps_s from the fluxes of phi (conservative
+ * for any phi), then p_s, dp_s/deps_s and the mismatch |p_s - p_s^n - phi|
+ * there; the row's worst cell and largest eps_s change go to row_scratch.
+ * Two passes, as the closures: the fluxes, the update and the kinetic
+ * pressure (vectorized with Carnahan-Starling's g0), then the friction
+ * (library calls) and the mismatch. Each value is the one the per-cell code
+ * computed before (src/tfm2d/README.md, "Vectorized loops"). Scratch: p_kin
+ * and its slope in ps and cps, |delta eps_s| in row j of buf_f2. */
+static inline VFB_ALWAYS_INLINE void newton_update_row_rdf(vfb_tfm2d *S, double dt, int j,
+                                                           bool cs) {
+  const vfb_tfm2d_params *P = &S->P;
+  const vfb_kinetic_params *kin = &P->kin;
+  int nx = P->nx, nz = P->nz;
+  const ptrdiff_t s = S->g.stride;
+  const size_t k = vfb_grid2d_at(&S->g, 0, j), q = (size_t)j * (size_t)nx;
+  const double h = P->h;
+  const double *F0x = S->xF + k, *F0z = S->zF + k, *phi = S->phi + k, *eps_n = S->eps_n + k;
+  const double *theta = S->theta + k, *ps_n = S->ps_n + k;
+  const double *tx = vfb_mg_tx(S->mg_phi) + q, *tz = vfb_mg_tz(S->mg_phi) + q;
+  double *eps = S->eps + k, *ps = S->ps + k, *cps = S->cps + k;
+  double *de_row = S->buf_f2 + q;
+  const bool bottom = j == 0, top = j + 1 == nz;
+  VFB_SIMD
+  for (int i = 0; i < nx; i++) {
+    /* the face i of the cell is face i; face nx is face 0 (periodic) */
+    double fw = F0x[i] - tx[i] * (phi[i] - phi[i - 1]) / h;
+    double fe = F0x[i + 1] - tx[i + 1 < nx ? i + 1 : 0] * (phi[i + 1] - phi[i]) / h;
+    double fn = top ? 0.0 : F0z[i + s] - tz[i + nx] * (phi[i + s] - phi[i]) / h;
+    double fs = bottom ? 0.0 : F0z[i] - tz[i] * (phi[i] - phi[i - s]) / h;
+    double enew = eps_n[i] - dt * (fe - fw + fn - fs) / h;
+    de_row[i] = fabs(enew - eps[i]);
+    eps[i] = enew;
+    double dpk;
+    ps[i] = cs ? vfb_lun_pressure_slope_g0(kin, enew, theta[i], vfb_g0_cs_inline(enew),
+                                           vfb_dg0_cs_inline(enew), &dpk)
+               : vfb_lun_pressure_slope(kin, enew, theta[i], &dpk);
+    cps[i] = dpk;
+  }
+  double row_worst = 0, row_de = 0;
+  int row_wi = 0;
+  for (int i = 0; i < nx; i++) {
+    double psn, cn;
+    cell_friction(S, i, j, eps[i], NULL, ps[i], cps[i], &psn, &cn, NULL);
+    ps[i] = psn;
+    cps[i] = cn;
+    double mis = fabs(psn - ps_n[i] - phi[i]);
+    if (!(mis <= row_worst)) row_worst = mis, row_wi = i;
+    if (de_row[i] > row_de) row_de = de_row[i];
+  }
+  S->row_scratch[3 * j] = row_worst;
+  S->row_scratch[3 * j + 1] = row_de;
+  S->row_scratch[3 * j + 2] = row_wi;
+}
+
+static void newton_update_row(vfb_tfm2d *S, double dt, int j) {
+  if (S->P.kin.rdf == VFB_RDF_CARNAHAN_STARLING)
+    newton_update_row_rdf(S, dt, j, true);
+  else
+    newton_update_row_rdf(S, dt, j, false);
+}
+
 /* the Newton's linear tolerance after a stall of the inexact one */
 #define NEWTON_TIGHT_RTOL 1e-9
 
@@ -1081,43 +1140,40 @@ static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
   /* face mobilities and Schur fluxes (independent of the Newton iterate) */
   double *F0x = S->xF, *F0z = S->zF;
 #pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
-  for (int j = 0; j < nz; j++)
-    for (int i = 0; i < nx; i++) {
-      double F0, E;
-      schur(AT(S->ex, i, j), AT(S->xs_hat, i, j), AT(S->xGs, i, j), AT(S->xHs, i, j),
-            AT(S->xJhat, i, j), AT(S->xK, i, j), AT(S->xL, i, j), AT(S->jx, i, j), &F0, &E);
-      AT(F0x, i, j) = F0;
-      tx[j * nx + i] = E;
-    }
+  for (int j = 0; j < nz; j++) {
+    size_t k = vfb_grid2d_at(&S->g, 0, j);
+    schur_row(nx, S->ex + k, S->xs_hat + k, S->xGs + k, S->xHs + k, S->xJhat + k, S->xK + k,
+              S->xL + k, S->jx + k, F0x + k, tx + (size_t)j * nx);
+  }
 #pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
-  for (int j = 0; j <= nz; j++)
-    for (int i = 0; i < nx; i++) {
-      double F0 = 0, E = 0;
-      if (j > 0 && j < nz)
-        schur(AT(S->ez, i, j), AT(S->zs_hat, i, j), AT(S->zGs, i, j), AT(S->zHs, i, j),
-              AT(S->zJhat, i, j), AT(S->zK, i, j), AT(S->zL, i, j), AT(S->jz, i, j), &F0, &E);
-      AT(F0z, i, j) = F0;
-      tz[j * nx + i] = E;
+  for (int j = 0; j <= nz; j++) {
+    size_t k = vfb_grid2d_at(&S->g, 0, j);
+    if (j > 0 && j < nz) {
+      schur_row(nx, S->ez + k, S->zs_hat + k, S->zGs + k, S->zHs + k, S->zJhat + k, S->zK + k,
+                S->zL + k, S->jz + k, F0z + k, tz + (size_t)j * nx);
+    } else {
+      for (int i = 0; i < nx; i++) F0z[k + i] = tz[(size_t)j * nx + i] = 0.0;
     }
+  }
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_XFACE, F0x, VFB_HALO_EVEN, VFB_HALO_EVEN);
   /* Newton: eps^k starts at eps^n; converged when p_s(eps^{k+1}) matches
      p_s^n + phi within tfm2d.newton_tol W (or eps_s stalls, below, with a tight solve) */
   double tol_p = P->newton_tol * P->weight_per_area, lin_rtol = P->newton_linear_rtol;
   for (int it = 0;; it++) {
 #pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
-    for (int j = 0; j < nz; j++)
-      for (int i = 0; i < nx; i++) {
-        int q = j * nx + i;
-        double ek = AT(S->eps, i, j), en = AT(S->eps_n, i, j);
-        /* p_s and its slope at the iterate: eps^n's at first, then those the
+    for (int j = 0; j < nz; j++) VFB_SIMD
+    for (int i = 0; i < nx; i++) {
+      int q = j * nx + i;
+      double ek = AT(S->eps, i, j), en = AT(S->eps_n, i, j);
+      /* p_s and its slope at the iterate: eps^n's at first, then those the
            mismatch check below computed (kept in ps and cps) */
-        double psk = AT(S->ps, i, j), ck = AT(S->cps, i, j);
-        double delta = (psk - AT(S->ps_n, i, j)) / ck - (ek - en);
-        double div0 = AT(F0x, i + 1, j) - AT(F0x, i, j) + AT(F0z, i, j + 1) - AT(F0z, i, j);
-        dg[q] = h2 / (ck * dt);
-        S->buf_f[q] = -h * div0 + h2 * delta / dt;
-        S->buf_x[q] = AT(S->phi, i, j);
-      }
+      double psk = AT(S->ps, i, j), ck = AT(S->cps, i, j);
+      double delta = (psk - AT(S->ps_n, i, j)) / ck - (ek - en);
+      double div0 = AT(F0x, i + 1, j) - AT(F0x, i, j) + AT(F0z, i, j + 1) - AT(F0z, i, j);
+      dg[q] = h2 / (ck * dt);
+      S->buf_f[q] = -h * div0 + h2 * delta / dt;
+      S->buf_x[q] = AT(S->phi, i, j);
+    }
     VFB_TRY(mg_solve(S, S->mg_phi, "solids pressure (eps_s)", S->buf_x, lin_rtol));
     vfb_grid2d_unpack(&S->g, VFB_FIELD_CELL, S->buf_x, S->phi);
     vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->phi, VFB_HALO_EVEN, VFB_HALO_EVEN);
@@ -1127,38 +1183,7 @@ static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
     /* rows in parallel, each row's worst kept, reduced in row order below
        (the same answer on any number of threads) */
 #pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
-    for (int j = 0; j < nz; j++) {
-      double row_worst = 0, row_de = 0;
-      int row_wi = 0;
-      /* the east flux of a cell is the west flux of the next: carried along the row (the
-         periodic end: face nx is face 0, whose value the halos repeat) */
-      double fw = AT(F0x, 0, j) - tx[j * nx] * (AT(S->phi, 0, j) - AT(S->phi, -1, j)) / h;
-      for (int i = 0; i < nx; i++) {
-        double fe = AT(F0x, i + 1, j) - tx[j * nx + (i + 1 < nx ? i + 1 : 0)] *
-                                            (AT(S->phi, i + 1, j) - AT(S->phi, i, j)) / h;
-        double fn = j + 1 < nz
-                        ? AT(F0z, i, j + 1) -
-                              tz[(j + 1) * nx + i] * (AT(S->phi, i, j + 1) - AT(S->phi, i, j)) / h
-                        : 0.0;
-        double fs =
-            j > 0 ? AT(F0z, i, j) - tz[j * nx + i] * (AT(S->phi, i, j) - AT(S->phi, i, j - 1)) / h
-                  : 0.0;
-        double enew = AT(S->eps_n, i, j) - dt * (fe - fw + fn - fs) / h;
-        double de = fabs(enew - AT(S->eps, i, j));
-        AT(S->eps, i, j) = enew;
-        double psn, cn;
-        cell_pressure(S, i, j, enew, &psn, &cn);
-        AT(S->ps, i, j) = psn;
-        AT(S->cps, i, j) = cn;
-        double mis = fabs(psn - AT(S->ps_n, i, j) - AT(S->phi, i, j));
-        if (!(mis <= row_worst)) row_worst = mis, row_wi = i;
-        if (de > row_de) row_de = de;
-        fw = fe;
-      }
-      S->row_scratch[3 * j] = row_worst;
-      S->row_scratch[3 * j + 1] = row_de;
-      S->row_scratch[3 * j + 2] = row_wi;
-    }
+    for (int j = 0; j < nz; j++) newton_update_row(S, dt, j);
     for (int j = 0; j < nz; j++) {
       double mis = S->row_scratch[3 * j];
       if (!(mis <= worst)) worst = mis, wi = (int)S->row_scratch[3 * j + 2], wj = j;
@@ -1191,40 +1216,47 @@ static int pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
   double *tx = vfb_mg_tx(S->mg_p), *tz = vfb_mg_tz(S->mg_p), *dg = vfb_mg_diag(S->mg_p);
   double w = S->dt_prev > 0 ? C->dt / S->dt_prev : 0.0;
   /* x-face and z-face known fluxes J0 = Jhat - L grad phi, kept in xF/zF */
+  const ptrdiff_t s = S->g.stride;
 #pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
-  for (int j = 0; j < nz; j++)
+  for (int j = 0; j < nz; j++) {
+    size_t k = vfb_grid2d_at(&S->g, 0, j);
+    const double *xK = S->xK + k, *xJhat = S->xJhat + k, *xL = S->xL + k, *phi = S->phi + k;
+    double *xF = S->xF + k, *txr = tx + (size_t)j * nx;
+    VFB_SIMD
     for (int i = 0; i < nx; i++) {
-      tx[j * nx + i] = AT(S->xK, i, j);
-      AT(S->xF, i, j) =
-          AT(S->xJhat, i, j) - AT(S->xL, i, j) * (AT(S->phi, i, j) - AT(S->phi, i - 1, j)) / h;
+      txr[i] = xK[i];
+      xF[i] = xJhat[i] - xL[i] * (phi[i] - phi[i - 1]) / h;
     }
+  }
 #pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
-  for (int j = 0; j <= nz; j++)
-    for (int i = 0; i < nx; i++) {
-      if (j == 0) {
-        tz[i] = 0;
-        AT(S->zF, i, j) = C->U;
-      } else if (j == nz) {
-        tz[j * nx + i] = 2.0 * AT(S->zK, i, j);
-        AT(S->zF, i, j) = AT(S->zJhat, i, j);
-      } else {
-        tz[j * nx + i] = AT(S->zK, i, j);
-        AT(S->zF, i, j) =
-            AT(S->zJhat, i, j) - AT(S->zL, i, j) * (AT(S->phi, i, j) - AT(S->phi, i, j - 1)) / h;
+  for (int j = 0; j <= nz; j++) {
+    size_t k = vfb_grid2d_at(&S->g, 0, j);
+    const double *zK = S->zK + k, *zJhat = S->zJhat + k, *zL = S->zL + k, *phi = S->phi + k;
+    double *zF = S->zF + k, *tzr = tz + (size_t)j * nx;
+    if (j == 0) { /* the distributor: the inflow U */
+      for (int i = 0; i < nx; i++) tzr[i] = 0, zF[i] = C->U;
+    } else if (j == nz) { /* the outlet: p = 0 half a cell above */
+      for (int i = 0; i < nx; i++) tzr[i] = 2.0 * zK[i], zF[i] = zJhat[i];
+    } else {
+      VFB_SIMD
+      for (int i = 0; i < nx; i++) {
+        tzr[i] = zK[i];
+        zF[i] = zJhat[i] - zL[i] * (phi[i] - phi[i - s]) / h;
       }
     }
+  }
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_XFACE, S->xF, VFB_HALO_EVEN, VFB_HALO_EVEN);
 #pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
-  for (int j = 0; j < nz; j++)
-    for (int i = 0; i < nx; i++) {
-      int q = j * nx + i;
-      dg[q] = 0;
-      double out = AT(S->xF, i + 1, j) - AT(S->xF, i, j) + AT(S->zF, i, j + 1) - AT(S->zF, i, j);
-      S->buf_f[q] = -h * out;
-      /* first guess: p extrapolated linearly in time from the last two steps
+  for (int j = 0; j < nz; j++) VFB_SIMD
+  for (int i = 0; i < nx; i++) {
+    int q = j * nx + i;
+    dg[q] = 0;
+    double out = AT(S->xF, i + 1, j) - AT(S->xF, i, j) + AT(S->zF, i, j + 1) - AT(S->zF, i, j);
+    S->buf_f[q] = -h * out;
+    /* first guess: p extrapolated linearly in time from the last two steps
          (measured: a quarter fewer CG iterations at 1 mm than p^n) */
-      S->buf_x[q] = AT(S->p, i, j) + w * (AT(S->p, i, j) - AT(S->p_prev, i, j));
-    }
+    S->buf_x[q] = AT(S->p, i, j) + w * (AT(S->p, i, j) - AT(S->p_prev, i, j));
+  }
   /* ||f|| as the solver measured it: the tolerance's scale (vfb_tfm2d_mixture_imbalance) */
   VFB_TRY(mg_solve_f(S, S->mg_p, "gas pressure", S->buf_f, S->buf_x, P->mg_rtol, &S->mg_iterations,
                      &S->gas_rhs_norm));
@@ -1238,41 +1270,60 @@ static void velocities(vfb_tfm2d *S, const step_ctx *C) {
   const vfb_tfm2d_params *P = &S->P;
   int nx = P->nx, nz = P->nz;
   double h = P->h;
+  const ptrdiff_t s = S->g.stride;
+  /* row pointers (k: the row's first face), so that the loops vectorize */
 #pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
-  for (int j = 0; j < nz; j++)
+  for (int j = 0; j < nz; j++) {
+    size_t k = vfb_grid2d_at(&S->g, 0, j);
+    const double *p = S->p + k, *phi = S->phi + k, *xs_hat = S->xs_hat + k, *xGs = S->xGs + k;
+    const double *xHs = S->xHs + k, *xg_hat = S->xg_hat + k, *xGg = S->xGg + k;
+    const double *xHg = S->xHg + k, *ex = S->ex + k;
+    double *us_ = S->us + k, *ug_ = S->ug + k, *xF = S->xF + k, *jx = S->jx + k;
+    VFB_SIMD
     for (int i = 0; i < nx; i++) {
-      double dp = (AT(S->p, i, j) - AT(S->p, i - 1, j)) / h;
-      double dphi = (AT(S->phi, i, j) - AT(S->phi, i - 1, j)) / h;
-      double us = AT(S->xs_hat, i, j) - AT(S->xGs, i, j) * dp - AT(S->xHs, i, j) * dphi;
-      double ug = AT(S->xg_hat, i, j) - AT(S->xGg, i, j) * dp - AT(S->xHg, i, j) * dphi;
-      double e = AT(S->ex, i, j);
-      AT(S->us, i, j) = us;
-      AT(S->ug, i, j) = ug;
-      AT(S->xF, i, j) = e * us;
-      AT(S->jx, i, j) = e * us + (1 - e) * ug;
+      double dp = (p[i] - p[i - 1]) / h;
+      double dphi = (phi[i] - phi[i - 1]) / h;
+      double us = xs_hat[i] - xGs[i] * dp - xHs[i] * dphi;
+      double ug = xg_hat[i] - xGg[i] * dp - xHg[i] * dphi;
+      double e = ex[i];
+      us_[i] = us;
+      ug_[i] = ug;
+      xF[i] = e * us;
+      jx[i] = e * us + (1 - e) * ug;
     }
+  }
 #pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
-  for (int j = 0; j <= nz; j++)
-    for (int i = 0; i < nx; i++) {
-      double e = AT(S->ez, i, j);
-      if (j == 0) {
-        AT(S->ws, i, j) = 0;
-        AT(S->wg, i, j) = C->U / (1.0 - AT(S->eps, i, 0));
-        AT(S->zF, i, j) = 0;
-        AT(S->jz, i, j) = C->U;
-        continue;
+  for (int j = 0; j <= nz; j++) {
+    size_t k = vfb_grid2d_at(&S->g, 0, j);
+    const double *p = S->p + k, *phi = S->phi + k, *zs_hat = S->zs_hat + k, *zGs = S->zGs + k;
+    const double *zHs = S->zHs + k, *zg_hat = S->zg_hat + k, *zGg = S->zGg + k;
+    const double *zHg = S->zHg + k, *ez = S->ez + k, *eps = S->eps + k;
+    double *ws_ = S->ws + k, *wg_ = S->wg + k, *zF = S->zF + k, *jz = S->jz + k;
+    if (j == 0) { /* the distributor: gas in at U, solids wall */
+      for (int i = 0; i < nx; i++) {
+        ws_[i] = 0;
+        wg_[i] = C->U / (1.0 - eps[i]);
+        zF[i] = 0;
+        jz[i] = C->U;
       }
-      double dp = j == nz ? (0.0 - AT(S->p, i, nz - 1)) / (0.5 * h)
-                          : (AT(S->p, i, j) - AT(S->p, i, j - 1)) / h;
-      double dphi = j == nz ? 0.0 : (AT(S->phi, i, j) - AT(S->phi, i, j - 1)) / h;
-      double ws = AT(S->zs_hat, i, j) - AT(S->zGs, i, j) * dp - AT(S->zHs, i, j) * dphi;
-      double wg = AT(S->zg_hat, i, j) - AT(S->zGg, i, j) * dp - AT(S->zHg, i, j) * dphi;
-      if (j == nz) ws = 0;
-      AT(S->ws, i, j) = ws;
-      AT(S->wg, i, j) = wg;
-      AT(S->zF, i, j) = e * ws;
-      AT(S->jz, i, j) = e * ws + (1 - e) * wg;
+      continue;
     }
+    const bool outlet = j == nz;
+    VFB_SIMD
+    for (int i = 0; i < nx; i++) {
+      double e = ez[i];
+      /* the outlet: p = 0 half a cell above the last centre; solids wall */
+      double dp = outlet ? (0.0 - p[i - s]) / (0.5 * h) : (p[i] - p[i - s]) / h;
+      double dphi = outlet ? 0.0 : (phi[i] - phi[i - s]) / h;
+      double ws = zs_hat[i] - zGs[i] * dp - zHs[i] * dphi;
+      double wg = zg_hat[i] - zGg[i] * dp - zHg[i] * dphi;
+      ws = outlet ? 0.0 : ws;
+      ws_[i] = ws;
+      wg_[i] = wg;
+      zF[i] = e * ws;
+      jz[i] = e * ws + (1 - e) * wg;
+    }
+  }
 }
 
 /* ------------------------------------------------------------ Theta PDE */
