@@ -4,6 +4,7 @@
 #include "tfm2d/multigrid.h"
 
 #include "core/status.h"
+#include "core/vectorize.h"
 
 #include <math.h>
 #include <omp.h>
@@ -174,14 +175,19 @@ static inline int wrap_e(int i, int nx) { return i == nx - 1 ? 0 : i + 1; }
 static void level_dsum(mg_level *L) {
   int nx = L->nx, nz = L->nz;
   MG_FOR
-  for (int j = 0; j < nz; j++)
+  for (int j = 0; j < nz; j++) {
+    /* row pointers; the east face of the last cell is face 0 (periodic) */
+    const double *dg = L->diag + j * nx, *ts = L->tz + j * nx, *tn = ts + nx;
+    const double *tx = L->tx + j * nx;
+    double *ds = L->dsum + j * nx, *inv = L->inv_dsum + j * nx;
+    VFB_SIMD
     for (int i = 0; i < nx; i++) {
-      int p = j * nx + i;
-      double s = L->diag[p] + L->tz[p] + L->tz[p + nx];
-      if (nx > 1) s += L->tx[p] + L->tx[j * nx + wrap_e(i, nx)];
-      L->dsum[p] = s;
-      L->inv_dsum[p] = s > 0 ? 1.0 / s : 0.0;
+      double s = dg[i] + ts[i] + tn[i];
+      if (nx > 1) s += tx[i] + tx[i + 1 < nx ? i + 1 : 0];
+      ds[i] = s;
+      inv[i] = s > 0 ? 1.0 / (s > 0 ? s : 1.0) : 0.0;
     }
+  }
 }
 
 /* A x at cell p (level L): the generic form (any nx, the periodic wrap). */
@@ -318,25 +324,59 @@ static void gs_pair(const mg_level *L, double *x, const double *b, int first) {
 static void coarsen(const mg_level *F, mg_level *C) {
   int nx = C->nx, nz = C->nz, fx = F->nx, rx = F->rx, rz = F->rz;
   double sx = (double)rz / rx, sz = (double)rx / rz; /* face length / distance */
-  MG_FOR
-  for (int J = 0; J < nz; J++)
-    for (int I = 0; I < nx; I++) {
-      int p = J * nx + I;
-      double d = 0, t = 0;
-      for (int b = 0; b < rz; b++) {
-        for (int a = 0; a < rx; a++) d += F->diag[(rz * J + b) * fx + rx * I + a];
-        t += F->tx[(rz * J + b) * fx + rx * I];
+  if (rx == 2 && rz == 2) { /* the common case, as the loops below, unrolled: it vectorizes */
+    MG_FOR
+    for (int J = 0; J < nz; J++) {
+      const double *d0 = F->diag + 2 * J * fx, *d1 = d0 + fx, *t0 = F->tx + 2 * J * fx,
+                   *t1 = t0 + fx;
+      double *cd = C->diag + J * nx, *ct = C->tx + J * nx;
+      VFB_SIMD
+      for (int I = 0; I < nx; I++) {
+        double d = 0, t = 0;
+        d += d0[2 * I];
+        d += d0[2 * I + 1];
+        t += t0[2 * I];
+        d += d1[2 * I];
+        d += d1[2 * I + 1];
+        t += t1[2 * I];
+        cd[I] = d;
+        ct[I] = sx * t / 2;
       }
-      C->diag[p] = d;
-      C->tx[p] = sx * t / rz;
     }
+  } else {
+    MG_FOR
+    for (int J = 0; J < nz; J++)
+      for (int I = 0; I < nx; I++) {
+        int p = J * nx + I;
+        double d = 0, t = 0;
+        for (int b = 0; b < rz; b++) {
+          for (int a = 0; a < rx; a++) d += F->diag[(rz * J + b) * fx + rx * I + a];
+          t += F->tx[(rz * J + b) * fx + rx * I];
+        }
+        C->diag[p] = d;
+        C->tx[p] = sx * t / rz;
+      }
+  }
   MG_FOR
-  for (int J = 0; J <= nz; J++)
-    for (int I = 0; I < nx; I++) {
-      double t = 0;
-      for (int a = 0; a < rx; a++) t += F->tz[(rz * J) * fx + rx * I + a];
-      C->tz[J * nx + I] = sz * t / rx;
+  for (int J = 0; J <= nz; J++) {
+    const double *tf = F->tz + rz * J * fx;
+    double *tc = C->tz + J * nx;
+    if (rx == 2) {
+      VFB_SIMD
+      for (int I = 0; I < nx; I++) {
+        double t = 0;
+        t += tf[2 * I];
+        t += tf[2 * I + 1];
+        tc[I] = sz * t / 2;
+      }
+    } else {
+      for (int I = 0; I < nx; I++) {
+        double t = 0;
+        for (int a = 0; a < rx; a++) t += tf[rx * I + a];
+        tc[I] = sz * t / rx;
+      }
     }
+  }
 }
 
 /* Banded Cholesky of the coarsest operator: L(p, q) at chol[p*(bw+1) + (q - p + bw)]. */
@@ -444,13 +484,28 @@ static void vcycle(vfb_mg *mg, int l, const double *b, double *x) {
   level_residual(L, x, b, L->r);
   mg_level *C = &mg->lev[l + 1];
   MG_FOR
-  for (int J = 0; J < C->nz; J++)
-    for (int I = 0; I < C->nx; I++) {
-      double s = 0;
-      for (int b = 0; b < rz; b++)
-        for (int a = 0; a < rx; a++) s += L->r[(rz * J + b) * fx + rx * I + a];
-      C->b[J * C->nx + I] = s;
+  for (int J = 0; J < C->nz; J++) {
+    double *cb = C->b + J * C->nx;
+    if (rx == 2 && rz == 2) { /* as below, unrolled: it vectorizes */
+      const double *r0 = L->r + 2 * J * fx, *r1 = r0 + fx;
+      VFB_SIMD
+      for (int I = 0; I < C->nx; I++) {
+        double s = 0;
+        s += r0[2 * I];
+        s += r0[2 * I + 1];
+        s += r1[2 * I];
+        s += r1[2 * I + 1];
+        cb[I] = s;
+      }
+    } else {
+      for (int I = 0; I < C->nx; I++) {
+        double s = 0;
+        for (int b = 0; b < rz; b++)
+          for (int a = 0; a < rx; a++) s += L->r[(rz * J + b) * fx + rx * I + a];
+        cb[I] = s;
+      }
     }
+  }
   vcycle(mg, l + 1, C->b, C->x);
   /* W-cycle (gamma = 2): a second cycle on the coarse level's own residual
      (not on the coarsest, solved exactly; with a w_depth only on the coarse
@@ -463,8 +518,16 @@ static void vcycle(vfb_mg *mg, int l, const double *b, double *x) {
     for (int k = 0; k < C->n; k++) C->x[k] += C->e[k];
   }
   MG_FOR
-  for (int j = 0; j < L->nz; j++)
-    for (int i = 0; i < L->nx; i++) x[j * fx + i] += C->x[(j / rz) * C->nx + i / rx];
+  for (int j = 0; j < L->nz; j++) {
+    double *xr = x + j * fx;
+    const double *cx = C->x + (j / rz) * C->nx;
+    if (rx == 2) {
+      VFB_SIMD
+      for (int i = 0; i < L->nx; i++) xr[i] += cx[i / 2];
+    } else {
+      for (int i = 0; i < L->nx; i++) xr[i] += cx[i / rx];
+    }
+  }
   for (int s = 0; s < MG_SWEEPS; s++) gs_pair(L, x, b, 1);
 }
 
