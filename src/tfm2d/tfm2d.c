@@ -265,26 +265,35 @@ static void restore_state(vfb_tfm2d *S) { copy_state(S, false); }
 static inline double fast_hypot(double a, double b) { return sqrt(a * a + b * b); }
 
 /* ------------------------------------------------------------ closures */
-/* Strain of a solids velocity field at cell (i, j): tr D, tr(D.D), S:S. */
-static void cell_strain(const vfb_tfm2d *S, const double *u, const double *w, int i, int j,
-                        double *tr, double *tr2, double *sds) {
-  double h = S->P.h;
-  double dudx = (AT(u, i + 1, j) - AT(u, i, j)) / h;
-  double dwdz = (AT(w, i, j + 1) - AT(w, i, j)) / h;
+/* Strain of a solids velocity field at cell i of a row: tr D, tr(D.D), S:S
+ * (u, w: the row's pointers into the x- and z-face fields, s the stride;
+ * bottom and top: the row is the first or the last, where du/dz is 0 on the
+ * wall, free slip). Written for the closures' vectorized pass. */
+static inline VFB_ALWAYS_INLINE void strain_at(const double *u, const double *w, int i, ptrdiff_t s,
+                                               double h, bool bottom, bool top, double *tr,
+                                               double *tr2, double *sds) {
+  double dudx = (u[i + 1] - u[i]) / h;
+  double dwdz = (w[i + s] - w[i]) / h;
   /* shear du/dz + dw/dx at the four corners */
   double g = 0;
   for (int a = 0; a <= 1; a++)
     for (int b = 0; b <= 1; b++) {
-      int ci = i + a, cj = j + b;
-      double dudz = (AT(u, ci, cj) - AT(u, ci, cj - 1)) / h;
-      double dwdx = (AT(w, ci, cj) - AT(w, ci - 1, cj)) / h;
-      if (cj == 0 || cj == S->P.nz) dudz = 0.0; /* free slip */
+      const double *uc = u + i + a + b * s, *wc = w + i + a + b * s;
+      double dudz = (uc[0] - uc[-s]) / h, dwdx = (wc[0] - wc[-1]) / h;
+      dudz = (b == 0 && bottom) || (b == 1 && top) ? 0.0 : dudz; /* free slip */
       g += 0.25 * (dudz + dwdx);
     }
   double dxz = 0.5 * g;
   *tr = dudx + dwdz;
   *tr2 = dudx * dudx + dwdz * dwdz + 2.0 * dxz * dxz;
   *sds = vfb_max(0.0, *tr2 - (*tr) * (*tr) / 3.0);
+}
+
+/* the same at cell (i, j) */
+static void cell_strain(const vfb_tfm2d *S, const double *u, const double *w, int i, int j,
+                        double *tr, double *tr2, double *sds) {
+  size_t k = vfb_grid2d_at(&S->g, 0, j);
+  strain_at(u + k, w + k, i, S->g.stride, S->P.h, j == 0, j + 1 == S->P.nz, tr, tr2, sds);
 }
 
 static inline bool critical_state_model(const vfb_tfm2d_params *P) {
@@ -360,19 +369,8 @@ static inline VFB_ALWAYS_INLINE void closures_row_rdf(vfb_tfm2d *S, int j, bool 
   VFB_SIMD
   for (int i = 0; i < nx; i++) {
     double e = eps[i];
-    /* the strain of u_s^n (cell_strain): tr D, tr(D.D), S:S */
-    double dudx = (us[i + 1] - us[i]) / h, dwdz = (ws[i + s] - ws[i]) / h;
-    double g = 0;
-    for (int a = 0; a <= 1; a++)
-      for (int b = 0; b <= 1; b++) {
-        const double *uc = us + i + a + b * s, *wc = ws + i + a + b * s;
-        double dudz = (uc[0] - uc[-s]) / h, dwdx = (wc[0] - wc[-1]) / h;
-        dudz = (b == 0 && bottom) || (b == 1 && top) ? 0.0 : dudz; /* free slip */
-        g += 0.25 * (dudz + dwdx);
-      }
-    double dxz = 0.5 * g;
-    double tr = dudx + dwdz, tr2 = dudx * dudx + dwdz * dwdz + 2.0 * dxz * dxz;
-    double sds = vfb_max(0.0, tr2 - tr * tr / 3.0);
+    double tr, tr2, sds; /* the strain of u_s^n */
+    strain_at(us, ws, i, s, h, bottom, top, &tr, &tr2, &sds);
     double g0 = cs ? vfb_g0_cs_inline(e) : 0.0;
     double th;
     if (pde) {
