@@ -441,8 +441,8 @@ static void closures_row(vfb_tfm2d *S, int j) {
 
 static void closures(vfb_tfm2d *S) {
   const vfb_tfm2d_params *P = &S->P;
-  int nx = P->nx, nz = P->nz;
-#pragma omp parallel for schedule(static, ROWS_CHUNK) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+  int nz = P->nz;
+#pragma omp parallel for schedule(static, ROWS_CHUNK) if (nz * P->nx > VFB_OMP_MIN_WORK)
   for (int j = 0; j < nz; j++) closures_row(S, j);
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->ps, VFB_HALO_EVEN, VFB_HALO_EVEN);
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->ps_n, VFB_HALO_EVEN, VFB_HALO_EVEN);
@@ -700,11 +700,11 @@ static inline VFB_ALWAYS_INLINE void pred_z_row(vfb_tfm2d *S, const step_ctx *C,
 /* one instance of a row kernel per combination of the scene's flags */
 #define VFB_FLAG_DISPATCH(call, implicit, wall)                                                    \
   do {                                                                                             \
-    if (implicit && !wall)                                                                         \
+    if ((implicit) && !(wall))                                                                     \
       call(true, false);                                                                           \
     else if (implicit)                                                                             \
       call(true, true);                                                                            \
-    else if (!wall)                                                                                \
+    else if (!(wall))                                                                              \
       call(false, false);                                                                          \
     else                                                                                           \
       call(false, true);                                                                           \
@@ -929,9 +929,9 @@ static inline VFB_ALWAYS_INLINE void face_z_row(vfb_tfm2d *S, const step_ctx *C,
 /* a face row kernel for the scene's limiter and flags */
 #define VFB_LIMITER_DISPATCH(call, lim, implicit, wall)                                            \
   do {                                                                                             \
-    if (lim == VFB_LIMITER_UPWIND) {                                                               \
+    if ((lim) == VFB_LIMITER_UPWIND) {                                                             \
       VFB_FLAG_DISPATCH(call##_UPWIND, implicit, wall);                                            \
-    } else if (lim == VFB_LIMITER_VAN_LEER) {                                                      \
+    } else if ((lim) == VFB_LIMITER_VAN_LEER) {                                                    \
       VFB_FLAG_DISPATCH(call##_VAN_LEER, implicit, wall);                                          \
     } else {                                                                                       \
       VFB_FLAG_DISPATCH(call##_SUPERBEE, implicit, wall);                                          \
