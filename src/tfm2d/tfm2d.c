@@ -778,6 +778,47 @@ static int predictor(vfb_tfm2d *S, const step_ctx *C) {
   return VFB_SUCCESS;
 }
 
+/* The 2 x 2 system of a face (partial elimination of drag): solids and gas
+ * momentum with inertia a_s, a_g, drag beta, wall terms kw_s, kw_g (where
+ * `wall`), right-hand sides bs, bg; the face's transported fraction e. Its
+ * results at index i of the face rows: the velocities without pressure
+ * gradients (s_hat, g_hat), their responses to grad p (Gs, Gg) and to grad
+ * phi (Hs, Hg), and the mixture flux's Jhat, K, L. A face without solids
+ * on either side (`dilute`) carries the gas alone, u_s = 0. */
+static inline VFB_ALWAYS_INLINE void
+face_eliminate(double ea, double a_s, double a_g, double beta, double bs, double bg, double kw_s,
+               double kw_g, bool wall, bool dilute, double e, int i, double *ef, double *s_hat,
+               double *g_hat, double *Gs_, double *Gg_, double *Hs, double *Hg, double *Jhat,
+               double *K, double *L) {
+  double eg = 1.0 - ea;
+  double A11 = a_s + beta, A22 = a_g + beta;
+  if (wall) {
+    A11 += kw_s;
+    A22 += kw_g;
+  }
+  double det = A11 * A22 - beta * beta;
+  double Mss = A22 / det, Msg = beta / det, Mgg = A11 / det;
+  double sh = Mss * bs + Msg * bg, gh = Msg * bs + Mgg * bg;
+  double Gs = Mss * ea + Msg * eg, Gg = Msg * ea + Mgg * eg;
+  double gh_alone = bg / A22, Gg_alone = eg / A22;
+  sh = dilute ? 0.0 : sh;
+  Gs = dilute ? 0.0 : Gs;
+  Mss = dilute ? 0.0 : Mss;
+  Msg = dilute ? 0.0 : Msg;
+  gh = dilute ? gh_alone : gh;
+  Gg = dilute ? Gg_alone : Gg;
+  ef[i] = e;
+  s_hat[i] = sh;
+  g_hat[i] = gh;
+  Gs_[i] = Gs;
+  Gg_[i] = Gg;
+  Hs[i] = Mss;
+  Hg[i] = Msg;
+  Jhat[i] = e * sh + (1 - e) * gh;
+  K[i] = e * Gs + (1 - e) * Gg;
+  L[i] = e * Mss + (1 - e) * Msg;
+}
+
 /* The per-face 2x2 systems (partial elimination of drag): x-face row j and
  * interior z-face row j, written for the vectorizer as the predictor's rows
  * (the limiter and the scene's flags constants of each instance). */
@@ -821,36 +862,13 @@ static inline VFB_ALWAYS_INLINE void face_x_row(vfb_tfm2d *S, const step_ctx *C,
     double dqx = ug > 0 ? ug - ug_[i - 1] : ug_[i + 1] - ug;
     double dqz = wv > 0 ? ug - ug_[i - s] : ug_[i + s] - ug;
     double bg = a_g * ug - eg * rho_g * ((ug * dqx + wv * dqz) / h) + eg * mu_g * lap;
-    double A11 = a_s + beta, A22 = a_g + beta;
-    if (wall) {
-      A11 += xW[i];
-      A22 += wall_coef_gas(P, eg);
-    }
-    double det = A11 * A22 - beta * beta;
-    double Mss = A22 / det, Msg = beta / det, Mgg = A11 / det;
-    double sh = Mss * bs + Msg * bg, gh = Msg * bs + Mgg * bg;
-    double Gs = Mss * ea + Msg * eg, Gg = Msg * ea + Mgg * eg;
-    /* no solids: the gas alone, u_s = 0 */
-    bool dilute = (eps[i - 1] < EPS_DILUTE) & (eps[i] < EPS_DILUTE);
-    double gh_alone = bg / A22, Gg_alone = eg / A22;
-    sh = dilute ? 0.0 : sh;
-    Gs = dilute ? 0.0 : Gs;
-    Mss = dilute ? 0.0 : Mss;
-    Msg = dilute ? 0.0 : Msg;
-    gh = dilute ? gh_alone : gh;
-    Gg = dilute ? Gg_alone : Gg;
+    /* the fraction transported through the face, upwind of u_s* */
     double e = face_fraction(usr_[i], tvd_face(lim, eps[i - 2], eps[i - 1], eps[i]),
                              tvd_face(lim, eps[i + 1], eps[i], eps[i - 1]));
-    ex[i] = e;
-    xs_hat[i] = sh;
-    xg_hat[i] = gh;
-    xGs[i] = Gs;
-    xGg[i] = Gg;
-    xHs[i] = Mss;
-    xHg[i] = Msg;
-    xJhat[i] = e * sh + (1 - e) * gh;
-    xK[i] = e * Gs + (1 - e) * Gg;
-    xL[i] = e * Mss + (1 - e) * Msg;
+    bool dilute = (eps[i - 1] < EPS_DILUTE) & (eps[i] < EPS_DILUTE);
+    face_eliminate(ea, a_s, a_g, beta, bs, bg, wall ? xW[i] : 0.0,
+                   wall ? wall_coef_gas(P, eg) : 0.0, wall, dilute, e, i, ex, xs_hat, xg_hat, xGs,
+                   xGg, xHs, xHg, xJhat, xK, xL);
   }
 }
 
@@ -894,35 +912,12 @@ static inline VFB_ALWAYS_INLINE void face_z_row(vfb_tfm2d *S, const step_ctx *C,
     double dqz = wg > 0 ? wg - wg_[i - s] : wg_[i + s] - wg;
     double bg =
         a_g * wg - eg * rho_g * ((uv * dqx + wg * dqz) / h) + eg * mu_g * lap - eg * rho_g * g;
-    double A11 = a_s + beta, A22 = a_g + beta;
-    if (wall) {
-      A11 += zW[i];
-      A22 += wall_coef_gas(P, eg);
-    }
-    double det = A11 * A22 - beta * beta;
-    double Mss = A22 / det, Msg = beta / det, Mgg = A11 / det;
-    double sh = Mss * bs + Msg * bg, gh = Msg * bs + Mgg * bg;
-    double Gs = Mss * ea + Msg * eg, Gg = Msg * ea + Mgg * eg;
-    bool dilute = (eps[i - s] < EPS_DILUTE) & (eps[i] < EPS_DILUTE);
-    double gh_alone = bg / A22, Gg_alone = eg / A22;
-    sh = dilute ? 0.0 : sh;
-    Gs = dilute ? 0.0 : Gs;
-    Mss = dilute ? 0.0 : Mss;
-    Msg = dilute ? 0.0 : Msg;
-    gh = dilute ? gh_alone : gh;
-    Gg = dilute ? Gg_alone : Gg;
     double e = face_fraction(wsr_[i], tvd_face(lim, eps[i - 2 * s], eps[i - s], eps[i]),
                              tvd_face(lim, eps[i + s], eps[i], eps[i - s]));
-    ez[i] = e;
-    zs_hat[i] = sh;
-    zg_hat[i] = gh;
-    zGs[i] = Gs;
-    zGg[i] = Gg;
-    zHs[i] = Mss;
-    zHg[i] = Msg;
-    zJhat[i] = e * sh + (1 - e) * gh;
-    zK[i] = e * Gs + (1 - e) * Gg;
-    zL[i] = e * Mss + (1 - e) * Msg;
+    bool dilute = (eps[i - s] < EPS_DILUTE) & (eps[i] < EPS_DILUTE);
+    face_eliminate(ea, a_s, a_g, beta, bs, bg, wall ? zW[i] : 0.0,
+                   wall ? wall_coef_gas(P, eg) : 0.0, wall, dilute, e, i, ez, zs_hat, zg_hat, zGs,
+                   zGg, zHs, zHg, zJhat, zK, zL);
   }
 }
 
