@@ -58,6 +58,12 @@ endif
 endif
 
 WARN       := -Wall -Wextra -Wpedantic
+# clang reports every `omp simd` loop it leaves scalar (-Wpass-failed): the
+# tfm2d row kernels' instances that call the library (Ma-Ahmadi's g0, the
+# explicit viscous terms) are scalar by design (src/core/vectorize.h)
+ifneq ($(findstring clang,$(shell $(CC) --version 2>/dev/null)),)
+WARN       += -Wno-pass-failed
+endif
 ifeq ($(WERROR),1)
 WARN       += -Werror
 endif
