@@ -16,7 +16,6 @@
 
 /* the formulas themselves: kinetic_inline.h (one copy, also inlined by the
    two-fluid solver's vectorized loops) */
-static int dead(double eps_s, double theta) { return vfb_kin_dead(eps_s, theta); }
 
 /* dg0/deps_s: Carnahan-Starling's, or a central difference (Ma-Ahmadi) */
 static double dg0_at(const vfb_kinetic_params *p, double eps_s) {
@@ -36,7 +35,7 @@ static double p_kin_at(const vfb_kinetic_params *p, double eps_s, double theta, 
 }
 
 double vfb_lun_pressure(const vfb_kinetic_params *p, double eps_s, double theta) {
-  if (dead(eps_s, theta)) return 0.0;
+  if (vfb_kin_dead(eps_s, theta)) return 0.0;
   return p_kin_at(p, eps_s, theta, vfb_g0(p->rdf, eps_s));
 }
 
@@ -53,7 +52,7 @@ static double dp_kin_at(const vfb_kinetic_params *p, double eps_s, double theta,
 }
 
 double vfb_lun_dpressure_deps(const vfb_kinetic_params *p, double eps_s, double theta) {
-  if (dead(eps_s, theta)) return 0.0;
+  if (vfb_kin_dead(eps_s, theta)) return 0.0;
   return dp_kin_at(p, eps_s, theta, vfb_g0(p->rdf, eps_s));
 }
 
@@ -62,7 +61,7 @@ double vfb_lun_dpressure_deps(const vfb_kinetic_params *p, double eps_s, double 
 double vfb_lun_pressure_slope(const vfb_kinetic_params *p, double eps_s, double theta,
                               double *dp_deps) {
   *dp_deps = 0.0;
-  if (dead(eps_s, theta)) return 0.0;
+  if (vfb_kin_dead(eps_s, theta)) return 0.0;
   double g0 = vfb_g0(p->rdf, eps_s);
   return vfb_lun_pressure_slope_g0(p, eps_s, theta, g0, dg0_at(p, eps_s), dp_deps);
 }
@@ -74,7 +73,7 @@ double vfb_lun_pressure_slope(const vfb_kinetic_params *p, double eps_s, double 
  * sqrt(pi Theta); the stress carries eta mu_b.)
  */
 double vfb_lun_bulk_viscosity(const vfb_kinetic_params *p, double eps_s, double theta) {
-  if (dead(eps_s, theta)) return 0.0;
+  if (vfb_kin_dead(eps_s, theta)) return 0.0;
   return vfb_lun_bulk_viscosity_g0(p, eps_s, theta, vfb_g0(p->rdf, eps_s));
 }
 
@@ -91,7 +90,7 @@ double vfb_lun_bulk_viscosity(const vfb_kinetic_params *p, double eps_s, double 
  */
 double vfb_lun_shear_viscosity(const vfb_kinetic_params *p, double eps_s, double theta,
                                double beta) {
-  if (dead(eps_s, theta)) return 0.0;
+  if (vfb_kin_dead(eps_s, theta)) return 0.0;
   return vfb_lun_shear_viscosity_g0(p, eps_s, theta, beta, vfb_g0(p->rdf, eps_s));
 }
 
@@ -105,7 +104,7 @@ double vfb_lun_shear_viscosity(const vfb_kinetic_params *p, double eps_s, double
  *   + \tfrac{64}{25\pi}(41-33\eta)(\eta\varepsilon_s g_0)^2\Big]$$
  */
 double vfb_lun_conductivity(const vfb_kinetic_params *p, double eps_s, double theta, double beta) {
-  if (dead(eps_s, theta)) return 0.0;
+  if (vfb_kin_dead(eps_s, theta)) return 0.0;
   double eta = 0.5 * (1.0 + p->e), g0 = vfb_g0(p->rdf, eps_s);
   double k_dil = 75.0 * p->rho_s * p->d_p * sqrt(M_PI * theta) / (48.0 * eta * (41.0 - 33.0 * eta));
   double a = p->rho_s * eps_s * g0 * theta;
@@ -121,7 +120,7 @@ double vfb_lun_conductivity(const vfb_kinetic_params *p, double eps_s, double th
  * $$\gamma = \frac{12(1-e^2)\rho_s\varepsilon_s^2 g_0\Theta^{3/2}}{d_p\sqrt\pi}$$
  */
 double vfb_lun_dissipation(const vfb_kinetic_params *p, double eps_s, double theta) {
-  if (dead(eps_s, theta)) return 0.0;
+  if (vfb_kin_dead(eps_s, theta)) return 0.0;
   double g0 = vfb_g0(p->rdf, eps_s);
   return 12.0 * (1.0 - p->e * p->e) * p->rho_s * eps_s * eps_s * g0 * theta * sqrt(theta) /
          (p->d_p * VFB_SQRT_PI);

@@ -8,8 +8,6 @@
 
 #include <math.h>
 
-static double clamp_eps_s(double eps_s) { return vfb_rdf_clamp(eps_s); }
-
 /**
  * ## Carnahan-Starling
  * $$g_0 = \frac{1 - \varepsilon_s/2}{(1 - \varepsilon_s)^3},\qquad
@@ -31,7 +29,7 @@ double vfb_dg0_carnahan_starling(double eps_s) { return vfb_dg0_cs_inline(eps_s)
  * finite below its singularity at 0.64356.
  */
 double vfb_g0_ma_ahmadi(double eps_s) {
-  double x = clamp_eps_s(eps_s);
+  double x = vfb_rdf_clamp(eps_s);
   if (x > 0.643) x = 0.643;
   double num = 1.0 + 2.5 * x + 4.5094 * x * x + 4.515439 * x * x * x;
   double r = x / 0.64356;

@@ -465,18 +465,19 @@ static inline VFB_ALWAYS_INLINE double lam_prime(const vfb_tfm2d *S, int i, int 
 }
 
 /* Solids viscous force per volume on x-face (i, j) and z-face (i, j) of (u, w):
- * div of tau = 2 mu D + (lambda_b - 2/3 mu) tr D I. `part`: 0 all; 1 only
- * the cross derivatives (the part the predictor keeps explicit); 2 only the
- * normal and shear derivatives of the face's own component (the implicit
- * part), so that part 1 + part 2 = part 0. */
+ * div of tau = 2 mu D + (lambda_b - 2/3 mu) tr D I, all derivatives of (u,
+ * w) (the explicit form, tfm2d.implicit_viscous = false). The implicit form
+ * splits it: the predictor's row kernels take the cross derivatives of u_s^n
+ * (pred_x_row, pred_z_row), the face systems' the normal and shear
+ * derivatives of the face's own component of u_s* (face_x_row, face_z_row). */
 static inline VFB_ALWAYS_INLINE double visc_x(const vfb_tfm2d *S, const double *u, const double *w,
-                                              int i, int j, int part) {
-  double h = S->P.h, own = part != 1, cross = part != 2;
+                                              int i, int j) {
+  double h = S->P.h;
   double txx[2], txz[2];
   for (int a = 0; a < 2; a++) {
     int c = i - 1 + a;
     double dudx = (AT(u, c + 1, j) - AT(u, c, j)) / h, dwdz = (AT(w, c, j + 1) - AT(w, c, j)) / h;
-    txx[a] = (own ? k_normal(S, c, j) * dudx : 0.0) + (cross ? lam_prime(S, c, j) * dwdz : 0.0);
+    txx[a] = k_normal(S, c, j) * dudx + lam_prime(S, c, j) * dwdz;
   }
   for (int b = 0; b < 2; b++) {
     int cj = j + b;
@@ -486,25 +487,24 @@ static inline VFB_ALWAYS_INLINE double visc_x(const vfb_tfm2d *S, const double *
     }
     double dudz = (AT(u, i, cj) - AT(u, i, cj - 1)) / h,
            dwdx = (AT(w, i, cj) - AT(w, i - 1, cj)) / h;
-    txz[b] = mu_corner(S, i, cj) * ((own ? dudz : 0.0) + (cross ? dwdx : 0.0));
+    txz[b] = mu_corner(S, i, cj) * (dudz + dwdx);
   }
   return (txx[1] - txx[0]) / h + (txz[1] - txz[0]) / h;
 }
-
 static inline VFB_ALWAYS_INLINE double visc_z(const vfb_tfm2d *S, const double *u, const double *w,
-                                              int i, int j, int part) {
-  double h = S->P.h, own = part != 1, cross = part != 2;
+                                              int i, int j) {
+  double h = S->P.h;
   double tzz[2], txz[2];
   for (int b = 0; b < 2; b++) {
     int c = j - 1 + b;
     double dudx = (AT(u, i + 1, c) - AT(u, i, c)) / h, dwdz = (AT(w, i, c + 1) - AT(w, i, c)) / h;
-    tzz[b] = (own ? k_normal(S, i, c) * dwdz : 0.0) + (cross ? lam_prime(S, i, c) * dudx : 0.0);
+    tzz[b] = k_normal(S, i, c) * dwdz + lam_prime(S, i, c) * dudx;
   }
   for (int a = 0; a < 2; a++) {
     int ci = i + a;
     double dudz = (AT(u, ci, j) - AT(u, ci, j - 1)) / h,
            dwdx = (AT(w, ci, j) - AT(w, ci - 1, j)) / h;
-    txz[a] = mu_corner(S, ci, j) * ((cross ? dudz : 0.0) + (own ? dwdx : 0.0));
+    txz[a] = mu_corner(S, ci, j) * (dudz + dwdx);
   }
   return (tzz[1] - tzz[0]) / h + (txz[1] - txz[0]) / h;
 }
@@ -616,7 +616,7 @@ static inline VFB_ALWAYS_INLINE void pred_x_row(vfb_tfm2d *S, const step_ctx *C,
       tx[i] = 4.0 / 3.0 * mu[i - 1] + lam[i - 1]; /* k_normal(i - 1, j) */
       tz[i] = bottom ? 0.0 : mc0;                 /* mu_corner(i, j) */
     } else {
-      rhs += visc_x(S, S->us, S->ws, i, j, 0);
+      rhs += visc_x(S, S->us, S->ws, i, j);
       tx[i] = 0;
       tz[i] = 0;
     }
@@ -681,7 +681,7 @@ static inline VFB_ALWAYS_INLINE void pred_z_row(vfb_tfm2d *S, const step_ctx *C,
       tx[i] = mc0;                                /* mu_corner(i, j) */
       tz[i] = 4.0 / 3.0 * mu[i - s] + lam[i - s]; /* k_normal(i, j - 1) */
     } else {
-      rhs += visc_z(S, S->us, S->ws, i, j, 0);
+      rhs += visc_z(S, S->us, S->ws, i, j);
       tx[i] = 0;
       tz[i] = 0;
     }
@@ -854,7 +854,7 @@ static inline VFB_ALWAYS_INLINE void face_x_row(vfb_tfm2d *S, const step_ctx *C,
       double txz1 = top ? 0.0 : mc1 * ((usr_[i + s] - usr_[i]) / h + 0.0);
       bs += ((txx1 - txx0) / h + (txz1 - txz0) / h) + xVc[i];
     } else {
-      bs += visc_x(S, S->us_star, S->ws_star, i, j, 0);
+      bs += visc_x(S, S->us_star, S->ws_star, i, j);
     }
     double lap = (ug_[i + 1] + ug_[i - 1] + ug_[i + s] + ug_[i - s] - 4.0 * ug) / (h * h);
     /* the gas advection term (upwind, adv_x) */
@@ -903,7 +903,7 @@ static inline VFB_ALWAYS_INLINE void face_z_row(vfb_tfm2d *S, const step_ctx *C,
       double txz1 = mc1 * (0.0 + (wsr_[i + 1] - wsr_[i]) / h);
       bs += ((tzz1 - tzz0) / h + (txz1 - txz0) / h) + zVc[i];
     } else {
-      bs += visc_z(S, S->us_star, S->ws_star, i, j, 0);
+      bs += visc_z(S, S->us_star, S->ws_star, i, j);
     }
     double lap = (wg_[i + 1] + wg_[i - 1] + wg_[i + s] + wg_[i - s] - 4.0 * wg) / (h * h);
     /* the gas advection term (upwind, adv_z) */
