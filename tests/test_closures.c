@@ -15,6 +15,7 @@
 #include "closures/flow.h"
 #include "core/constants.h"
 #include "core/fpe.h"
+#include "core/vmath.h"
 
 #include "closures_ref.h"
 
@@ -419,6 +420,77 @@ static void test_critical_state_split(void **state) {
   assert_true(vfb_pow_whole(2.0, 0.5) == pow(2.0, 0.5)); /* not whole: pow itself */
 }
 
+/* The row versions the two-fluid solver calls: libmvec's vector pow (within
+ * 1 ulp of pow, core/vmath.h), the same value for an element at any position
+ * of an array of any length; the drag and the critical-state strain of a row
+ * as the scalar functions within a few ulp (Ergun's values to the bit). */
+static void test_row_versions(void **state) {
+  (void)state;
+  enum { N = 203 };
+  double x[N], e[N], y[N], y1[N];
+  for (int i = 0; i < N; i++) {
+    x[i] = 1e-3 + 1.7 * i / N;
+    e[i] = -3.0 + 6.0 * ((i * 37) % N) / N;
+  }
+  vfb_vpow(N, x, e, y);
+  vfb_vpow1(N, x, -2.65, y1);
+  for (int i = 0; i < N; i++) {
+    assert_true(fabs(y[i] - pow(x[i], e[i])) <= 2.0 * DBL_EPSILON * fabs(pow(x[i], e[i])));
+    assert_true(fabs(y1[i] - pow(x[i], -2.65)) <= 2.0 * DBL_EPSILON * pow(x[i], -2.65));
+  }
+  for (int n = 1; n <= 17; n++) /* every tail length, every offset */
+    for (int off = 0; off + n <= N; off += 29) {
+      double z[17];
+      vfb_vpow(n, x + off, e + off, z);
+      for (int i = 0; i < n; i++) assert_true(z[i] == y[off + i]);
+    }
+  assert_true(vfb_vpow_kind()[0] != 0);
+
+  double eg[N], slip[N], beta[N];
+  for (int i = 0; i < N; i++) {
+    eg[i] = i == 0 ? 0.0 : i == 1 ? 1.0 : i == 2 ? 1.5 : 0.35 + 0.65 * i / N;
+    slip[i] = (i % 7 == 0) ? 0.0 : (i % 5 == 0 ? 40.0 : 0.3 * ((i * 13) % N) / N);
+    if (i % 11 == 0) slip[i] = -slip[i];
+  }
+  vfb_drag_beta_n(VFB_DRAG_GIDASPOW, &drag, N, eg, slip, beta);
+  int dense = 0, dilute = 0;
+  for (int i = 0; i < N; i++) {
+    double ref = vfb_drag_gidaspow(&drag, eg[i], slip[i]);
+    assert_true(isfinite(beta[i]) && beta[i] >= 0);
+    if (eg[i] <= 0.8) {
+      assert_true(beta[i] == ref);
+      dense++;
+    } else {
+      assert_true(fabs(beta[i] - ref) <= 8.0 * DBL_EPSILON * ref);
+      dilute += ref > 0;
+    }
+  }
+  assert_true(dense > 20 && dilute > 20);
+  vfb_drag_beta_n(VFB_DRAG_GIDASPOW_BLEND, &drag, N, eg, slip, beta);
+  for (int i = 0; i < N; i++)
+    assert_true(beta[i] == vfb_drag_gidaspow_blend(&drag, eg[i], slip[i]));
+
+  vfb_friction_params p = table_s3();
+  double sds[N], div[N], th[N];
+  vfb_cs_strain cs[N];
+  for (int i = 0; i < N; i++) {
+    sds[i] = (i % 9) * 300.0;
+    div[i] = i % 13 == 0 ? 0.0 : -200.0 + 400.0 * ((i * 17) % N) / N;
+    th[i] = (i % 3) * 1e-4;
+  }
+  vfb_critical_state_strain_n(&p, N, sds, div, th, cs);
+  int powered = 0;
+  for (int i = 0; i < N; i++) {
+    vfb_strain st = {sds[i], div[i], th[i]};
+    vfb_cs_strain ref = vfb_critical_state_strain(&p, &st);
+    assert_true(cs[i].zeta == ref.zeta && cs[i].n == ref.n && cs[i].x == ref.x);
+    assert_true(cs[i].capped == ref.capped);
+    assert_true(fabs(cs[i].ratio - ref.ratio) <= 4.0 * DBL_EPSILON * ref.ratio);
+    powered += ref.x > 0 && div[i] != 0 && !ref.capped;
+  }
+  assert_true(powered > 50);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_drag_values),
@@ -438,6 +510,7 @@ int main(void) {
       cmocka_unit_test(test_flow_and_gravity),
       cmocka_unit_test(test_extremes),
       cmocka_unit_test(test_critical_state_split),
+      cmocka_unit_test(test_row_versions),
   };
   return cmocka_run_group_tests_name("closures", tests, NULL, NULL);
 }

@@ -70,6 +70,12 @@ double vfb_drag_wen_yu(const vfb_drag_params *p, double eps_g, double slip);
 double vfb_drag_gidaspow(const vfb_drag_params *p, double eps_g, double slip);
 double vfb_drag_gidaspow_blend(const vfb_drag_params *p, double eps_g, double slip);
 double vfb_drag_beta(vfb_drag_model model, const vfb_drag_params *p, double eps_g, double slip);
+/* beta of n (eps_g, slip) pairs at once (the two-fluid solver's rows of
+ * faces and cells): vfb_drag_beta's formulas; for Gidaspow without branches
+ * and with Wen-Yu's two powers through libmvec (core/vmath.h: each within 1
+ * ulp of pow), other models value by value. */
+void vfb_drag_beta_n(vfb_drag_model model, const vfb_drag_params *p, int n, const double *eps_g,
+                     const double *slip, double *beta);
 /* Blend weight phi_gs of Huilin-Gidaspow (0: Ergun, 1: Wen-Yu). */
 double vfb_drag_blend_weight(double eps_g);
 
@@ -165,6 +171,11 @@ typedef struct {
   bool capped;    /* ratio at its cap (n/(n-1))^(n-1): mu_f = 0 */
 } vfb_cs_strain;
 vfb_cs_strain vfb_critical_state_strain(const vfb_friction_params *p, const vfb_strain *st);
+/* The strain part of n cells (arrays of S:S, div u_s, Theta), the powers
+ * X^(n-1) through libmvec (core/vmath.h: each within 1 ulp of pow): the
+ * two-fluid solver's rows. */
+void vfb_critical_state_strain_n(const vfb_friction_params *p, int n, const double *sds,
+                                 const double *div_u_s, const double *theta, vfb_cs_strain *out);
 vfb_friction_out vfb_friction_critical_state_at(double p_c, double dp_c, const vfb_cs_strain *c);
 /* p_c (S&S: packing only; proposed: packing and gamma_dot = sqrt(2 S:S)) of
  * a critical-state model, and its slope in *dp; 0 for the other models. */

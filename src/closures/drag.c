@@ -10,6 +10,7 @@
 #include "closures/closures.h"
 
 #include "core/constants.h"
+#include "core/vmath.h"
 
 #include <math.h>
 
@@ -81,4 +82,49 @@ double vfb_drag_beta(vfb_drag_model model, const vfb_drag_params *p, double eps_
   case VFB_DRAG_GIDASPOW_BLEND: return vfb_drag_gidaspow_blend(p, eps_g, slip);
   }
   return NAN; /* unknown model: a programming error the tests catch */
+}
+
+/**
+ * ## beta of a row of faces or cells (vfb_drag_beta_n)
+ * The formulas above, evaluated for n values in blocks on the stack. For
+ * Gidaspow, Ergun's values as vfb_drag_ergun's (to the bit); the Wen-Yu
+ * values gathered, their powers Re^0.687 and eps_g^-2.65 through libmvec's
+ * vector pow (core/vmath.h: each within 1 ulp of pow). The blend keeps the
+ * scalar path (its arctan).
+ */
+void vfb_drag_beta_n(vfb_drag_model model, const vfb_drag_params *p, int n, const double *eps_g,
+                     const double *slip, double *beta) {
+  if (model != VFB_DRAG_GIDASPOW) {
+    for (int i = 0; i < n; i++) beta[i] = vfb_drag_beta(model, p, eps_g[i], slip[i]);
+    return;
+  }
+  enum { BLOCK = 64 };
+  const double d2 = p->d_p * p->d_p;
+  for (int i0 = 0; i0 < n; i0 += BLOCK) {
+    int m = n - i0 < BLOCK ? n - i0 : BLOCK;
+    /* Ergun where eps_g <= 0.8 (the switch on eps_g as given, as
+       vfb_drag_gidaspow); the others gathered for the powers */
+    double eg[BLOCK], re[BLOCK], re_pow[BLOCK], eg_pow[BLOCK];
+    int dilute[BLOCK], nd = 0;
+    for (int b = 0; b < m; b++) {
+      double e = clamp_eps_g(eps_g[i0 + b]), eps_s = 1.0 - e, s = fabs(slip[i0 + b]);
+      if (eps_s <= 0) {
+        beta[i0 + b] = 0.0;
+      } else if (eps_g[i0 + b] <= 0.8) {
+        beta[i0 + b] = 150.0 * eps_s * eps_s * p->mu_g / (e * p->d_p * p->d_p) +
+                       1.75 * eps_s * p->rho_g * s / p->d_p;
+      } else {
+        dilute[nd] = i0 + b;
+        eg[nd] = e;
+        re[nd] = p->d_p * s * p->rho_g * e / p->mu_g;
+        nd++;
+      }
+    }
+    vfb_vpow1(nd, re, 0.687, re_pow);
+    vfb_vpow1(nd, eg, -2.65, eg_pow);
+    for (int d = 0; d < nd; d++) {
+      double cd_re = re[d] <= 1000.0 ? 24.0 * (1.0 + 0.15 * re_pow[d]) : 0.44 * re[d];
+      beta[dilute[d]] = 0.75 * cd_re * p->mu_g * (1.0 - eg[d]) * eg_pow[d] / d2;
+    }
+  }
 }

@@ -19,46 +19,96 @@
 #include "closures/closures.h"
 
 #include "core/constants.h"
+#include "core/vmath.h"
 
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_roots.h>
 #include <math.h>
 
-vfb_cs_strain vfb_critical_state_strain(const vfb_friction_params *p, const vfb_strain *st) {
-  /* sin(phi) and the two caps (n / (n - 1))^(n - 1) depend on the constants
-     only: remembered per thread for the last constants seen (the same
-     numbers as computing them each call, at a fraction of the cost) */
-  static _Thread_local double memo_phi = NAN, memo_sin_phi, memo_n = NAN, memo_cap;
+/* sin(phi) and the two caps (n / (n - 1))^(n - 1) depend on the constants
+   only: remembered per thread for the last constants seen (the same numbers
+   as computing them each call, at a fraction of the cost) */
+static _Thread_local double memo_phi = NAN, memo_sin_phi;
+static _Thread_local double memo_n[2] = {NAN, NAN}, memo_cap[2];
+static _Thread_local int memo_next;
+static double sin_phi_of(const vfb_friction_params *p) {
   if (p->phi != memo_phi) {
     memo_phi = p->phi;
     memo_sin_phi = sin(p->phi);
   }
-  vfb_cs_strain c = {0};
-  c.sin_phi = memo_sin_phi;
-  c.zeta = sqrt(fmax(st->sds, 0.0) + fmax(st->theta, 0.0) / (p->d_p * p->d_p));
-  if (c.zeta < p->zeta_min) c.zeta = p->zeta_min;
-  double div = st->div_u_s;
-  c.n = div >= 0 ? sqrt(3.0) / (2.0 * c.sin_phi) : p->n_compaction;
+  return memo_sin_phi;
+}
+/* the cap of each of the two exponents of Eq. S3 (two entries) */
+static double cap_of(double n) {
+  if (n == memo_n[0]) return memo_cap[0];
+  if (n == memo_n[1]) return memo_cap[1];
+  int k = memo_next;
+  memo_next = 1 - k;
+  memo_n[k] = n;
+  memo_cap[k] = pow(n / (n - 1.0), n - 1.0);
+  return memo_cap[k];
+}
+
+/* The strain part up to the power: zeta, n, X; returns true where the ratio
+ * is X^(n-1) (X >= 0 and div u_s != 0), else sets the ratio (1 at div u_s
+ * = 0, 0 in strong dilation). */
+static inline bool cs_strain_base(const vfb_friction_params *p, double sin_phi, double sds,
+                                  double div, double theta, vfb_cs_strain *c) {
+  vfb_cs_strain z = {0};
+  *c = z;
+  c->sin_phi = sin_phi;
+  c->zeta = sqrt(fmax(sds, 0.0) + fmax(theta, 0.0) / (p->d_p * p->d_p));
+  if (c->zeta < p->zeta_min) c->zeta = p->zeta_min;
+  c->n = div >= 0 ? sqrt(3.0) / (2.0 * c->sin_phi) : p->n_compaction;
   if (div == 0) {
-    c.ratio = 1.0;
-    c.x = 1.0;
-    return c;
+    c->ratio = 1.0;
+    c->x = 1.0;
+    return false;
   }
-  c.x = 1.0 - div / (c.n * M_SQRT2 * c.sin_phi * c.zeta);
-  if (c.x < 0) { /* strong dilation: no frictional stress */
-    c.ratio = 0.0;
-    return c;
+  c->x = 1.0 - div / (c->n * M_SQRT2 * c->sin_phi * c->zeta);
+  if (c->x < 0) { /* strong dilation: no frictional stress */
+    c->ratio = 0.0;
+    return false;
   }
-  if (c.n != memo_n) {
-    memo_n = c.n;
-    memo_cap = pow(c.n / (c.n - 1.0), c.n - 1.0);
+  return true;
+}
+/* the ratio X^(n-1) = `power`, capped */
+static inline void cs_strain_cap(vfb_cs_strain *c, double power) {
+  double cap = cap_of(c->n);
+  c->ratio = power;
+  if (c->ratio > cap) {
+    c->ratio = cap;
+    c->capped = true;
   }
-  c.ratio = pow(c.x, c.n - 1.0);
-  if (c.ratio > memo_cap) {
-    c.ratio = memo_cap;
-    c.capped = true;
-  }
+}
+
+vfb_cs_strain vfb_critical_state_strain(const vfb_friction_params *p, const vfb_strain *st) {
+  vfb_cs_strain c;
+  if (cs_strain_base(p, sin_phi_of(p), st->sds, st->div_u_s, st->theta, &c))
+    cs_strain_cap(&c, pow(c.x, c.n - 1.0));
   return c;
+}
+
+/* The same for n cells, the powers through vfb_vpow (core/vmath.h: within
+ * 1 ulp of pow), in blocks on the stack. */
+void vfb_critical_state_strain_n(const vfb_friction_params *p, int n, const double *sds,
+                                 const double *div_u_s, const double *theta, vfb_cs_strain *out) {
+  enum { BLOCK = 64 };
+  double sin_phi = sin_phi_of(p);
+  for (int i0 = 0; i0 < n; i0 += BLOCK) {
+    int m = n - i0 < BLOCK ? n - i0 : BLOCK;
+    double base[BLOCK], expo[BLOCK], power[BLOCK];
+    bool need[BLOCK];
+    for (int b = 0; b < m; b++) {
+      vfb_cs_strain *c = out + i0 + b;
+      need[b] = cs_strain_base(p, sin_phi, sds[i0 + b], div_u_s[i0 + b], theta[i0 + b], c);
+      base[b] = need[b] ? c->x : 1.0;
+      expo[b] = need[b] ? c->n - 1.0 : 1.0;
+    }
+    vfb_vpow(m, base, expo, power);
+    for (int b = 0; b < m; b++)
+      if (need[b]) cs_strain_cap(out + i0 + b, power[b]);
+  }
 }
 
 vfb_friction_out vfb_friction_critical_state_at(double p_c, double dp_c, const vfb_cs_strain *c) {

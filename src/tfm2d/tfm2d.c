@@ -311,8 +311,9 @@ static inline bool critical_state_model(const vfb_tfm2d_params *P) {
 static inline double fr_ratio_at(const vfb_tfm2d *S, int i, int j) {
   double r = AT(S->fr_ratio, i, j);
   if (!isnan(r)) return r;
-  vfb_strain st = {AT(S->sds, i, j), AT(S->divu, i, j), AT(S->theta, i, j)};
-  vfb_cs_strain cs = vfb_critical_state_strain(&S->P.fric, &st);
+  vfb_cs_strain cs;
+  vfb_critical_state_strain_n(&S->P.fric, 1, &AT(S->sds, i, j), &AT(S->divu, i, j),
+                              &AT(S->theta, i, j), &cs);
   return cs.x >= 0 ? cs.ratio : 0.0;
 }
 
@@ -343,6 +344,13 @@ static inline void cell_friction(const vfb_tfm2d *S, int i, int j, double eps,
 }
 
 static double face_beta(const vfb_tfm2d *S, double eps_f, double slip);
+/* the gas fraction the drag sees at a face or cell of solids fraction eps_f */
+static inline VFB_ALWAYS_INLINE double face_eps_g(double eps_f) {
+  return 1.0 - vfb_max(eps_f, EPS_FLOOR);
+}
+/* the drag and the critical-state powers of a row in blocks of this many
+ * values (vfb_drag_beta_n, vfb_critical_state_strain_n: libmvec's pow) */
+enum { DRAG_BLOCK = 64 };
 
 /* The closures of row j in three passes: the strain, Theta, the kinetic
  * pressure and bulk viscosity and the cell slip; the friction and the drag
@@ -398,29 +406,51 @@ static inline VFB_ALWAYS_INLINE void closures_row_rdf(vfb_tfm2d *S, int j, bool 
     double sw = 0.5 * (wg[i] + wg[i + s] - ws[i] - ws[i + s]);
     slip_beta[i] = fast_hypot(su, sw);
   }
-  for (int i = 0; i < nx; i++) {
-    double e = eps[i], th = theta[i];
-    vfb_cs_strain cstr = {0};
-    if (critical_state_model(P)) {
-      if (e > P->fric.eps_s_minf || pde) {
-        /* the strain part once: kept for the Newton (p_f/p_c), used here */
-        vfb_strain st = {sds_[i], divu[i], th};
-        cstr = vfb_critical_state_strain(&P->fric, &st);
-        AT(S->fr_ratio, i, j) = cstr.x >= 0 ? cstr.ratio : 0.0;
-      } else {
-        AT(S->fr_ratio, i, j) = NAN; /* p_c = 0 at eps_s^n: fr_ratio_at if needed */
-      }
+  const bool cs_model = critical_state_model(P);
+  for (int i0 = 0; i0 < nx; i0 += DRAG_BLOCK) {
+    int m = nx - i0 < DRAG_BLOCK ? nx - i0 : DRAG_BLOCK;
+    /* the strain part of the critical-state models (a power of X) and the
+       cell drag (Wen-Yu's powers) of the block, with libmvec's pow */
+    vfb_cs_strain cstr_b[DRAG_BLOCK];
+    double eg[DRAG_BLOCK], beta_b[DRAG_BLOCK];
+    int at[DRAG_BLOCK], nc = 0; /* the cells whose p_c can be positive, gathered */
+    if (cs_model) {
+      double sds_c[DRAG_BLOCK], div_c[DRAG_BLOCK], th_c[DRAG_BLOCK];
+      for (int b = 0; b < m; b++)
+        if (eps[i0 + b] > P->fric.eps_s_minf || pde) {
+          at[b] = nc;
+          sds_c[nc] = sds_[i0 + b], div_c[nc] = divu[i0 + b], th_c[nc] = theta[i0 + b];
+          nc++;
+        }
+      vfb_critical_state_strain_n(&P->fric, nc, sds_c, div_c, th_c, cstr_b);
     }
-    double p_s, c, mu_f;
-    cell_friction(S, i, j, e, &cstr, ps[i], cps[i], &p_s, &c, &mu_f);
-    ps[i] = p_s;
-    AT(S->ps_n, i, j) = p_s;
-    cps[i] = c;
-    mu[i] = mu_f;
-    bool drag = e > VFB_EPS_S_TINY && (pde || th > 0);
-    double beta = drag ? face_beta(S, e, slip_beta[i]) : 0.0;
-    if (pde) AT(S->beta_c, i, j) = beta; /* the cell drag coefficient for the damping of Theta */
-    slip_beta[i] = beta;
+    VFB_SIMD
+    for (int b = 0; b < m; b++) eg[b] = face_eps_g(eps[i0 + b]);
+    vfb_drag_beta_n(P->drag, &P->dragp, m, eg, slip_beta + i0, beta_b);
+    for (int b = 0; b < m; b++) {
+      int i = i0 + b;
+      double e = eps[i], th = theta[i];
+      vfb_cs_strain cstr = {0};
+      if (cs_model) {
+        if (e > P->fric.eps_s_minf || pde) {
+          /* the strain part once: kept for the Newton (p_f/p_c), used here */
+          cstr = cstr_b[at[b]];
+          AT(S->fr_ratio, i, j) = cstr.x >= 0 ? cstr.ratio : 0.0;
+        } else {
+          AT(S->fr_ratio, i, j) = NAN; /* p_c = 0 at eps_s^n: fr_ratio_at if needed */
+        }
+      }
+      double p_s, c, mu_f;
+      cell_friction(S, i, j, e, &cstr, ps[i], cps[i], &p_s, &c, &mu_f);
+      ps[i] = p_s;
+      AT(S->ps_n, i, j) = p_s;
+      cps[i] = c;
+      mu[i] = mu_f;
+      bool drag = e > VFB_EPS_S_TINY && (pde || th > 0);
+      double beta = drag ? beta_b[b] : 0.0;
+      if (pde) AT(S->beta_c, i, j) = beta; /* the cell drag coefficient for the damping of Theta */
+      slip_beta[i] = beta;
+    }
   }
   VFB_SIMD
   for (int i = 0; i < nx; i++) {
@@ -509,10 +539,10 @@ static inline VFB_ALWAYS_INLINE double visc_z(const vfb_tfm2d *S, const double *
   return (tzz[1] - tzz[0]) / h + (txz[1] - txz[0]) / h;
 }
 
-/* face drag coefficient from the face packing and the slip */
+/* face drag coefficient from the face packing and the slip (the outlet
+ * faces; the rows of faces and cells take vfb_drag_beta_n, face_eps_g) */
 static double face_beta(const vfb_tfm2d *S, double eps_f, double slip) {
-  double e = vfb_max(eps_f, EPS_FLOOR);
-  return vfb_drag_beta(S->P.drag, &S->P.dragp, 1.0 - e, slip);
+  return vfb_drag_beta(S->P.drag, &S->P.dragp, face_eps_g(eps_f), slip);
 }
 
 /* Depth-averaged Coulomb friction of the front/back walls (tfm2d.h): the
@@ -582,11 +612,19 @@ static inline VFB_ALWAYS_INLINE void pred_x_row(vfb_tfm2d *S, const step_ctx *C,
   double *bf = S->buf_f + q, *bx = S->buf_x + q;
   double *tx = vfb_mg_tx(S->mg_u) + q, *tz = vfb_mg_tz(S->mg_u) + q;
   double *dg = vfb_mg_diag(S->mg_u) + q;
-  for (int i = 0; i < nx; i++) {
-    double ea = 0.5 * (eps[i - 1] + eps[i]), dus = ug_[i] - us_[i];
-    double dw = 0.25 * (wg_[i - 1] + wg_[i] + wg_[i - 1 + s] + wg_[i + s]) -
-                0.25 * (ws_[i - 1] + ws_[i] + ws_[i - 1 + s] + ws_[i + s]);
-    xB[i] = face_beta(S, ea, sqrt(dus * dus + dw * dw));
+  for (int i0 = 0; i0 < nx; i0 += DRAG_BLOCK) {
+    int m = nx - i0 < DRAG_BLOCK ? nx - i0 : DRAG_BLOCK;
+    double eg[DRAG_BLOCK], slip[DRAG_BLOCK];
+    VFB_SIMD
+    for (int b = 0; b < m; b++) {
+      int i = i0 + b;
+      double ea = 0.5 * (eps[i - 1] + eps[i]), dus = ug_[i] - us_[i];
+      double dw = 0.25 * (wg_[i - 1] + wg_[i] + wg_[i - 1 + s] + wg_[i + s]) -
+                  0.25 * (ws_[i - 1] + ws_[i] + ws_[i - 1 + s] + ws_[i + s]);
+      eg[b] = face_eps_g(ea);
+      slip[b] = sqrt(dus * dus + dw * dw);
+    }
+    vfb_drag_beta_n(P->drag, &P->dragp, m, eg, slip, xB + i0);
   }
   const bool bottom = j == 0, top = j + 1 == nz;
   VFB_SIMD
@@ -647,11 +685,19 @@ static inline VFB_ALWAYS_INLINE void pred_z_row(vfb_tfm2d *S, const step_ctx *C,
   double *bf = S->buf_f2 + q, *bx = S->buf_x2 + q;
   double *tx = vfb_mg_tx(S->mg_w) + q, *tz = vfb_mg_tz(S->mg_w) + q;
   double *dg = vfb_mg_diag(S->mg_w) + q;
-  for (int i = 0; i < nx; i++) {
-    double ea = 0.5 * (eps[i - s] + eps[i]), dws = wg_[i] - ws_[i];
-    double du = 0.25 * (ug_[i - s] + ug_[i + 1 - s] + ug_[i] + ug_[i + 1]) -
-                0.25 * (us_[i - s] + us_[i + 1 - s] + us_[i] + us_[i + 1]);
-    zB[i] = face_beta(S, ea, sqrt(dws * dws + du * du));
+  for (int i0 = 0; i0 < nx; i0 += DRAG_BLOCK) {
+    int m = nx - i0 < DRAG_BLOCK ? nx - i0 : DRAG_BLOCK;
+    double eg[DRAG_BLOCK], slip[DRAG_BLOCK];
+    VFB_SIMD
+    for (int b = 0; b < m; b++) {
+      int i = i0 + b;
+      double ea = 0.5 * (eps[i - s] + eps[i]), dws = wg_[i] - ws_[i];
+      double du = 0.25 * (ug_[i - s] + ug_[i + 1 - s] + ug_[i] + ug_[i + 1]) -
+                  0.25 * (us_[i - s] + us_[i + 1 - s] + us_[i] + us_[i + 1]);
+      eg[b] = face_eps_g(ea);
+      slip[b] = sqrt(dws * dws + du * du);
+    }
+    vfb_drag_beta_n(P->drag, &P->dragp, m, eg, slip, zB + i0);
   }
   VFB_SIMD
   for (int i = 0; i < nx; i++) {
