@@ -8,25 +8,72 @@
 
 #include <math.h>
 #include <omp.h>
+#include <sched.h>
+#include <stdatomic.h>
 
 /* Threads. vfb_mg_setup and vfb_mg_solve each open one parallel region for
- * the whole of their work (a barrier costs 0.35 us here, a fork and join
- * 0.9 us: a cycle has some twenty synchronisation points). Every loop over
- * rows below is an orphaned `omp for` (MG_FOR): in that region the team
- * shares it, outside it (or in an inactive, nested region: the predictor's
- * two solves in parallel sections) one thread runs it. Levels of fewer than
- * VFB_MG_PAR_MIN_CELLS cells, and solves of grids that small, run on one
- * thread: there the barriers cost more than the work. Measured on this
- * 2-core machine, W-cycle CG to 1e-8, min of 5 interleaved runs per
- * iteration: 200 x 160 cells, 2 threads 585-603 us with this region (any
- * threshold 1000-8000), 717 us with a fork and join per loop, 876 us on one
- * thread; 50 x 40 cells, 2 threads 59-60 us in parallel, 48-53 us on one
- * thread (hence a threshold above 2000). Every sum is taken in the same
- * order on any number of threads. */
+ * the whole of their work (a fork and join per loop would cost more: a cycle
+ * has some twenty synchronisation points). Every loop over rows below is an
+ * orphaned `omp for` (MG_FOR) without its implied barrier, followed by our
+ * own (sync_wait, below) where a later loop needs its results: in the
+ * region the team shares it, outside it (or in an inactive, nested region:
+ * the predictor's two solves in parallel sections) one thread runs it.
+ * Levels of fewer than VFB_MG_PAR_MIN_CELLS cells, and solves of grids that
+ * small, run on one thread: there the barriers cost more than the work.
+ * Measured on this 2-core machine (session 8, libgomp's barriers), W-cycle
+ * CG to 1e-8, min of 5 interleaved runs per iteration: 200 x 160 cells, 2
+ * threads 585-603 us with this region (any threshold 1000-8000), 717 us with
+ * a fork and join per loop, 876 us on one thread; 50 x 40 cells, 2 threads
+ * 59-60 us in parallel, 48-53 us on one thread (hence a threshold above
+ * 2000). Session 13 (our barrier): the levels of 2000 cells in parallel
+ * (threshold 1000 or 400 within a solve) made the 1 mm gas pressure 4-10 %
+ * slower. Every sum is taken in the same order on any number of threads. */
 #ifndef VFB_MG_PAR_MIN_CELLS
 #define VFB_MG_PAR_MIN_CELLS 3000
 #endif
-#define MG_FOR _Pragma("omp for schedule(static)")
+#define MG_FOR _Pragma("omp for schedule(static) nowait")
+
+/* The team's barrier. libgomp's costs 1.6-1.8 us on this machine (measured
+ * 2026-12-15, 2 threads, 200,000 barriers; 0.35 us in session 8 on another
+ * host), this spinning one 0.27-0.32 us; a multigrid-CG iteration on the 1
+ * mm grid has some 40. A W-cycle CG solve of 200 x 160 cells to 1e-6 (7
+ * iterations, 2 threads, best of 200): 3,050-3,270 us with libgomp's
+ * barriers, 1,940-2,270 us with this one. A generation counter: the last
+ * thread to arrive resets the count and releases the others
+ * (release/acquire: what each thread wrote before the barrier is seen by all
+ * after it). After SYNC_SPINS polls a waiting thread yields its core (more
+ * threads than cores). */
+typedef struct {
+  atomic_uint arrived;
+  char pad0[60];
+  atomic_uint generation;
+  char pad1[60];
+} mg_sync;
+#define SYNC_SPINS 20000u
+
+static inline void cpu_relax(void) {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#endif
+}
+
+static void sync_wait(mg_sync *s) {
+  unsigned nt = (unsigned)omp_get_num_threads();
+  if (nt == 1) return;
+  unsigned gen = atomic_load_explicit(&s->generation, memory_order_acquire);
+  if (atomic_fetch_add_explicit(&s->arrived, 1u, memory_order_acq_rel) + 1u == nt) {
+    atomic_store_explicit(&s->arrived, 0u, memory_order_relaxed);
+    atomic_store_explicit(&s->generation, gen + 1u, memory_order_release);
+    return;
+  }
+  for (unsigned spins = 0; atomic_load_explicit(&s->generation, memory_order_acquire) == gen;
+       spins++) {
+    if (spins < SYNC_SPINS)
+      cpu_relax();
+    else
+      sched_yield();
+  }
+}
 #include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
@@ -39,6 +86,7 @@ typedef struct {
   double *x, *b, *r;             /* work vectors of this level */
   double *w, *e;                 /* W-cycle: second residual and correction (coarse levels) */
   double *zero_row;              /* nx zeros: the value beyond a Dirichlet boundary */
+  mg_sync *sync;                 /* the solver's team barrier (shared by the levels) */
 } mg_level;
 
 #define MG_MAX_LEVELS     16
@@ -57,6 +105,7 @@ struct vfb_mg {
   double *rowsum;  /* per-row partial sums (deterministic dot products) */
   double *rowsum2; /* the second buffer: the dot products fused into a loop (cg) */
   double *cg_r, *cg_z, *cg_p, *cg_q;
+  mg_sync sync;
 };
 
 /* w and e only on the coarse levels (the W-cycle's second visit). */
@@ -131,6 +180,9 @@ vfb_mg *vfb_mg_create(int nx, int nz) {
     cx /= rx;
     cz /= rz;
   }
+  atomic_init(&mg->sync.arrived, 0u);
+  atomic_init(&mg->sync.generation, 0u);
+  for (int l = 0; l < mg->nlev; l++) mg->lev[l].sync = &mg->sync;
   mg_level *C = &mg->lev[mg->nlev - 1];
   mg->bw = C->nx;
   mg->chol = calloc((size_t)C->n * (size_t)(mg->bw + 1), sizeof(double));
@@ -251,9 +303,10 @@ static inline void apply_row(const mg_level *L, const double *x, int j, const do
 static void level_residual(const mg_level *L, const double *x, const double *b, double *r) {
   MG_FOR
   for (int j = 0; j < L->nz; j++) apply_row(L, x, j, b + j * L->nx, r + j * L->nx);
+  sync_wait(L->sync);
 }
 
-/* Gauss-Seidel update of cell i of a row (row pointers as in gs_colour). A
+/* Gauss-Seidel update of cell i of a row (row pointers as in gs_row). A
  * cell without coupling (inv_dsum = 0) keeps its value. */
 static inline void gs_cell(double *restrict xr, const double *restrict xs,
                            const double *restrict xn, const double *restrict br,
@@ -293,29 +346,33 @@ static inline void gs_row(const mg_level *L, double *x, const double *b, int j, 
   if (i == nx - 1) gs_cell(xr, xs, xn, br, tx, ts, tn, inv, nx - 1, nx - 2, 0);
 }
 
-/* One colour of Gauss-Seidel over the level: rows in parallel (vertical
- * neighbours have the other colour). */
-static void gs_colour(const mg_level *L, double *x, const double *b, int colour) {
-  MG_FOR
-  for (int j = 0; j < L->nz; j++) gs_row(L, x, b, j, colour);
-}
-
-/* A colour `first` sweep followed by a sweep of the other colour: on one
- * thread as one pass over the rows (the second colour one row behind the
- * first, which gives exactly the values of two separate sweeps, since a row's
- * second-colour cells need the first colour of the rows j-1, j, j+1 only),
- * i.e. half the memory traffic; in a team of threads, two shared sweeps. */
+/* A colour `first` sweep followed by a sweep of the other colour, as one
+ * pass over the rows: the second colour one row behind the first. That gives
+ * exactly the values of two separate sweeps, since a row's second-colour
+ * cells need the first colour of the rows j-1, j, j+1 only; it halves the
+ * memory traffic. In a team each thread takes a block of rows and makes that
+ * pass over it, leaving the second colour of its first and last rows (whose
+ * neighbours in the next blocks are another thread's) until the team has
+ * done its first colour (a barrier). */
 static void gs_pair(const mg_level *L, double *x, const double *b, int first) {
-  int nz = L->nz;
-  if (omp_get_num_threads() > 1) {
-    gs_colour(L, x, b, first);
-    gs_colour(L, x, b, 1 - first);
+  int nz = L->nz, nt = omp_get_num_threads();
+  if (nt == 1) {
+    for (int j = 0; j <= nz; j++) {
+      if (j < nz) gs_row(L, x, b, j, first);
+      if (j > 0) gs_row(L, x, b, j - 1, 1 - first);
+    }
     return;
   }
-  for (int j = 0; j <= nz; j++) {
-    if (j < nz) gs_row(L, x, b, j, first);
-    if (j > 0) gs_row(L, x, b, j - 1, 1 - first);
+  int t = omp_get_thread_num(), per = (nz + nt - 1) / nt;
+  int j0 = t * per < nz ? t * per : nz, j1 = j0 + per < nz ? j0 + per : nz;
+  for (int j = j0; j < j1; j++) {
+    gs_row(L, x, b, j, first);
+    if (j - 1 > j0) gs_row(L, x, b, j - 1, 1 - first); /* rows j0+1 .. j1-2 */
   }
+  sync_wait(L->sync);
+  if (j1 > j0) gs_row(L, x, b, j0, 1 - first);
+  if (j1 - 1 > j0) gs_row(L, x, b, j1 - 1, 1 - first);
+  sync_wait(L->sync);
 }
 
 /* Coarse operator by aggregation of rx x rz fine cells: diag summed; a
@@ -377,6 +434,7 @@ static void coarsen(const mg_level *F, mg_level *C) {
       }
     }
   }
+  sync_wait(F->sync); /* the two loops above are independent: one barrier */
 }
 
 /* Banded Cholesky of the coarsest operator: L(p, q) at chol[p*(bw+1) + (q - p + bw)]. */
@@ -453,6 +511,8 @@ int vfb_mg_setup(vfb_mg *mg) {
 #pragma omp parallel if (mg->lev[0].n >= VFB_MG_PAR_MIN_CELLS)
   {
     for (int l = 0; l + 1 < mg->nlev; l++) coarsen(&mg->lev[l], &mg->lev[l + 1]);
+    /* each level's sums from its own coefficients: no barrier between them
+       (the region's end joins the team) */
     for (int l = 0; l < mg->nlev; l++) level_dsum(&mg->lev[l]);
   }
   return factor_coarsest(mg);
@@ -463,23 +523,24 @@ int vfb_mg_setup(vfb_mg *mg) {
 static void vcycle(vfb_mg *mg, int l, const double *b, double *x) {
   mg_level *L = &mg->lev[l];
   if (l == mg->nlev - 1) {
-#pragma omp single
-    solve_coarsest(mg, x, b);
+    if (omp_get_thread_num() == 0) solve_coarsest(mg, x, b);
+    sync_wait(&mg->sync);
     return;
   }
   if (omp_get_num_threads() > 1 && L->n < VFB_MG_PAR_MIN_CELLS) {
     /* this level and those below on one thread: an inactive nested region
        of one thread, to which the orphaned loops bind */
-#pragma omp single
-    {
+    if (omp_get_thread_num() == 0) {
 #pragma omp parallel num_threads(1)
       vcycle(mg, l, b, x);
     }
+    sync_wait(&mg->sync);
     return;
   }
   int fx = L->nx, rx = L->rx, rz = L->rz;
   MG_FOR
   for (int j = 0; j < L->nz; j++) memset(x + (size_t)j * fx, 0, sizeof(double) * (size_t)fx);
+  sync_wait(&mg->sync);
   for (int s = 0; s < MG_SWEEPS; s++) gs_pair(L, x, b, 0);
   level_residual(L, x, b, L->r);
   mg_level *C = &mg->lev[l + 1];
@@ -506,6 +567,7 @@ static void vcycle(vfb_mg *mg, int l, const double *b, double *x) {
       }
     }
   }
+  sync_wait(&mg->sync);
   vcycle(mg, l + 1, C->b, C->x);
   /* W-cycle (gamma = 2): a second cycle on the coarse level's own residual
      (not on the coarsest, solved exactly; with a w_depth only on the coarse
@@ -516,6 +578,7 @@ static void vcycle(vfb_mg *mg, int l, const double *b, double *x) {
     vcycle(mg, l + 1, C->w, C->e);
     MG_FOR
     for (int k = 0; k < C->n; k++) C->x[k] += C->e[k];
+    sync_wait(&mg->sync);
   }
   MG_FOR
   for (int j = 0; j < L->nz; j++) {
@@ -528,6 +591,7 @@ static void vcycle(vfb_mg *mg, int l, const double *b, double *x) {
       for (int i = 0; i < L->nx; i++) xr[i] += cx[i / rx];
     }
   }
+  sync_wait(&mg->sync);
   for (int s = 0; s < MG_SWEEPS; s++) gs_pair(L, x, b, 1);
 }
 
@@ -553,6 +617,7 @@ static double dot(vfb_mg *mg, const double *a, const double *b) {
   int nx = L->nx;
   MG_FOR
   for (int j = 0; j < L->nz; j++) mg->rowsum[j] = row_dot(a + j * nx, b + j * nx, nx);
+  sync_wait(&mg->sync);
   return sum_rows(mg->rowsum, L->nz);
 }
 
@@ -587,6 +652,7 @@ static void cg(vfb_mg *mg, const double *f, double *phi, double rtol, double ato
     double rz = dot(mg, r, z);
     MG_FOR
     for (int k = 0; k < n; k++) p[k] = z[k];
+    sync_wait(&mg->sync);
     o.status = 1;
     for (int it = 1; it <= max_iter; it++) {
       /* q = A p and p . q in one pass over the rows (the same row sums, in
@@ -596,6 +662,7 @@ static void cg(vfb_mg *mg, const double *f, double *phi, double rtol, double ato
         apply_row(L, p, j, NULL, q + j * nx);
         mg->rowsum[j] = row_dot(p + j * nx, q + j * nx, nx);
       }
+      sync_wait(&mg->sync);
       double pq = sum_rows(mg->rowsum, nz);
       if (!(pq > 0)) {
         o.status = 4, o.pq = pq;
@@ -614,6 +681,7 @@ static void cg(vfb_mg *mg, const double *f, double *phi, double rtol, double ato
         }
         mg->rowsum2[j] = row_dot(rr, rr, nx);
       }
+      sync_wait(&mg->sync);
       rnorm = sqrt(sum_rows(mg->rowsum2, nz));
       o.rep.iterations = it;
       o.rep.res = rnorm;
@@ -631,6 +699,7 @@ static void cg(vfb_mg *mg, const double *f, double *phi, double rtol, double ato
       rz = rz_new;
       MG_FOR
       for (int k = 0; k < n; k++) p[k] = z[k] + beta * p[k];
+      sync_wait(&mg->sync);
     }
   }
   if (omp_get_thread_num() == 0) *out = o;

@@ -26,7 +26,10 @@
  * goes on while a dimension is even and the grid has more than 64 cells, so
  * grids of 2^k times a small number are fastest. Work per cycle is O(N); with the CG acceleration the iterations are
  * nearly independent of N (tests/test_tfm2d.c bounds them). OpenMP over rows,
- * one parallel region per setup and per solve (grids of 3000 cells and more);
+ * one parallel region per setup and per solve (grids of 3000 cells and more),
+ * synchronized by a spinning barrier of our own (libgomp's costs 5 times
+ * more here, multigrid.c), each Gauss-Seidel pair of colours one pass over
+ * each thread's block of rows;
  * every sum is taken in a fixed order, so results depend neither on timing
  * nor on the number of threads (bit-for-bit restarts, tests/test_tfm2d.c).
  */
