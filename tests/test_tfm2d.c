@@ -131,6 +131,46 @@ static void test_multigrid_w_cycle_and_threads(void **state) {
   vfb_mg_free(mg);
 }
 
+/* vfb_mg_setup_diag after a change of the diagonal alone: the operator of a
+ * full setup, bit for bit (the same iterates), on 1 and 2 threads. */
+static void test_multigrid_setup_diag(void **state) {
+  (void)state;
+  int nx = 96, nz = 80, n = nx * nz, threads0 = omp_get_max_threads();
+  vfb_mg *mg = vfb_mg_create(nx, nz);
+  assert_non_null(mg);
+  double *f = calloc((size_t)n, sizeof(double));
+  contrast_problem(mg, nx, nz, f);
+  vfb_mg_set_cycle(mg, 2);
+  vfb_mg_set_w_depth(mg, 1);
+  for (int th = 0; th < 2; th++) {
+    omp_set_num_threads(th + 1);
+    double *xa = calloc((size_t)n, sizeof(double)), *xb = calloc((size_t)n, sizeof(double));
+    double *dg = vfb_mg_diag(mg);
+    for (int k = 0; k < n; k++) dg[k] = 1e-3 * (1 + k % 7);
+    assert_int_equal(vfb_mg_setup(mg), VFB_SUCCESS);
+    for (int k = 0; k < n; k++) dg[k] = 1e-2 * (1 + (k * 3) % 11); /* a new diagonal */
+    assert_int_equal(vfb_mg_setup_diag(mg), VFB_SUCCESS);
+    vfb_mg_report ra, rb;
+    assert_int_equal(vfb_mg_solve(mg, f, xa, 1e-10, 0, 100, &ra), VFB_SUCCESS);
+    assert_int_equal(vfb_mg_setup(mg), VFB_SUCCESS);
+    assert_int_equal(vfb_mg_solve(mg, f, xb, 1e-10, 0, 100, &rb), VFB_SUCCESS);
+    assert_int_equal(ra.iterations, rb.iterations);
+    if (memcmp(xa, xb, sizeof(double) * (size_t)n))
+      fail_msg("%d thread(s): setup_diag and setup give different iterates", th + 1);
+    /* and it did take the new diagonal: the solve with the old one differs */
+    for (int k = 0; k < n; k++) dg[k] = 1e-3 * (1 + k % 7);
+    assert_int_equal(vfb_mg_setup(mg), VFB_SUCCESS);
+    for (int k = 0; k < n; k++) xb[k] = 0;
+    assert_int_equal(vfb_mg_solve(mg, f, xb, 1e-10, 0, 100, &rb), VFB_SUCCESS);
+    assert_true(memcmp(xa, xb, sizeof(double) * (size_t)n) != 0);
+    free(xa);
+    free(xb);
+  }
+  omp_set_num_threads(threads0);
+  free(f);
+  vfb_mg_free(mg);
+}
+
 /* ---------------------------------------------------------------- bed at rest */
 static void settled_bed(const char *model) {
   char sets[128];
@@ -602,6 +642,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_multigrid_residual),
       cmocka_unit_test(test_multigrid_w_cycle_and_threads),
+      cmocka_unit_test(test_multigrid_setup_diag),
       cmocka_unit_test(test_gas2d_darcy),
       cmocka_unit_test(test_settled_bed_at_rest),
       cmocka_unit_test(test_fluidized_dp_equals_weight),

@@ -505,6 +505,45 @@ static void solve_coarsest(vfb_mg *mg, double *x, const double *b) {
 #undef BAND
 }
 
+/* The coarse diag alone (the loop of coarsen, the same sums in the same
+ * order). */
+static void coarsen_diag(const mg_level *F, mg_level *C) {
+  int nx = C->nx, nz = C->nz, fx = F->nx, rx = F->rx, rz = F->rz;
+  MG_FOR
+  for (int J = 0; J < nz; J++) {
+    double *cd = C->diag + J * nx;
+    if (rx == 2 && rz == 2) {
+      const double *d0 = F->diag + 2 * J * fx, *d1 = d0 + fx;
+      VFB_SIMD
+      for (int I = 0; I < nx; I++) {
+        double d = 0;
+        d += d0[2 * I];
+        d += d0[2 * I + 1];
+        d += d1[2 * I];
+        d += d1[2 * I + 1];
+        cd[I] = d;
+      }
+    } else {
+      for (int I = 0; I < nx; I++) {
+        double d = 0;
+        for (int b = 0; b < rz; b++)
+          for (int a = 0; a < rx; a++) d += F->diag[(rz * J + b) * fx + rx * I + a];
+        cd[I] = d;
+      }
+    }
+  }
+  sync_wait(F->sync);
+}
+
+int vfb_mg_setup_diag(vfb_mg *mg) {
+#pragma omp parallel if (mg->lev[0].n >= VFB_MG_PAR_MIN_CELLS)
+  {
+    for (int l = 0; l + 1 < mg->nlev; l++) coarsen_diag(&mg->lev[l], &mg->lev[l + 1]);
+    for (int l = 0; l < mg->nlev; l++) level_dsum(&mg->lev[l]);
+  }
+  return factor_coarsest(mg);
+}
+
 int vfb_mg_setup(vfb_mg *mg) {
   /* the interior z-faces couple both cells; the boundary rows only one: the
      apply/GS code handles both, the coarsening averages them alike */

@@ -55,6 +55,12 @@ double *vfb_mg_diag(vfb_mg *mg);
 /* Build the coarse levels and factor the coarsest; VFB_ESOLVER if the
  * coarsest operator is not positive definite (a singular problem). */
 int vfb_mg_setup(vfb_mg *mg);
+/* The same after a vfb_mg_setup when only diag has changed since (tx and tz
+ * as they were): the coarse diagonals, the smoother's denominators and the
+ * coarsest factor anew, the coarse conductances kept (the Newton of the
+ * solids pressure, whose iterations change the diagonal only). The same
+ * operator, to the bit, as a full setup. */
+int vfb_mg_setup_diag(vfb_mg *mg);
 /* Solve A phi = f (phi holds the initial guess on entry) until
  * |r| <= rtol |f| + atol (2-norms); VFB_EMAXITER after max_iter iterations
  * (phi then holds the last iterate). `rep` may be NULL. */

@@ -572,10 +572,10 @@ typedef struct {
 
 /* One multigrid-CG solve of mg with right-hand side f; the CG iterations are
  * added to *iterations (not to S: the predictor runs two solves at once). */
-static int mg_solve_f(const vfb_tfm2d *S, vfb_mg *mg, const char *what, const double *f, double *x,
-                      double rtol, long *iterations, double *fnorm) {
+static int mg_solve_setup(const vfb_tfm2d *S, vfb_mg *mg, const char *what, const double *f,
+                          double *x, double rtol, long *iterations, double *fnorm, bool diag_only) {
   vfb_mg_report rep = {0, 0, 0, 0};
-  VFB_TRY(vfb_mg_setup(mg));
+  VFB_TRY(diag_only ? vfb_mg_setup_diag(mg) : vfb_mg_setup(mg));
   int st = vfb_mg_solve(mg, f, x, rtol, 0.0, S->P.mg_max_iter, &rep);
   *iterations += rep.iterations;
   if (fnorm) *fnorm = rep.fnorm;
@@ -585,6 +585,11 @@ static int mg_solve_f(const vfb_tfm2d *S, vfb_mg *mg, const char *what, const do
     vfb_error_set("%s", msg);
   }
   return st;
+}
+
+static int mg_solve_f(const vfb_tfm2d *S, vfb_mg *mg, const char *what, const double *f, double *x,
+                      double rtol, long *iterations, double *fnorm) {
+  return mg_solve_setup(S, mg, what, f, x, rtol, iterations, fnorm, false);
 }
 
 static int mg_solve(vfb_tfm2d *S, vfb_mg *mg, const char *what, double *x, double rtol) {
@@ -1213,7 +1218,10 @@ static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
       S->buf_f[q] = -h * div0 + h2 * delta / dt;
       S->buf_x[q] = AT(S->phi, i, j);
     }
-    VFB_TRY(mg_solve(S, S->mg_phi, "solids pressure (eps_s)", S->buf_x, lin_rtol));
+    /* the face conductances are those of the first iteration: only the
+       diagonal is new (vfb_mg_setup_diag) */
+    VFB_TRY(mg_solve_setup(S, S->mg_phi, "solids pressure (eps_s)", S->buf_f, S->buf_x, lin_rtol,
+                           &S->mg_iterations, NULL, it > 0));
     vfb_grid2d_unpack(&S->g, VFB_FIELD_CELL, S->buf_x, S->phi);
     vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->phi, VFB_HALO_EVEN, VFB_HALO_EVEN);
     /* the iterate: conservative eps from these fluxes; the mismatch of p_s */
