@@ -445,6 +445,11 @@ static void test_row_versions(void **state) {
       for (int i = 0; i < n; i++) assert_true(z[i] == y[off + i]);
     }
   assert_true(vfb_vpow_kind()[0] != 0);
+  double at[N], u[N];
+  for (int i = 0; i < N; i++) u[i] = (i - 100) * (i % 3 == 0 ? 1e3 : 0.37);
+  vfb_vatan(N, u, at);
+  for (int i = 0; i < N; i++)
+    assert_true(fabs(at[i] - atan(u[i])) <= 2.0 * DBL_EPSILON * fabs(atan(u[i])));
 
   double eg[N], slip[N], beta[N];
   for (int i = 0; i < N; i++) {
@@ -489,6 +494,28 @@ static void test_row_versions(void **state) {
     powered += ref.x > 0 && div[i] != 0 && !ref.capped;
   }
   assert_true(powered > 50);
+
+  /* the proposed p_c of a row: both branches and below eps_s,minf */
+  double eps[N], gd[N], pc[N], dpc[N];
+  int shear = 0, packing = 0;
+  for (int i = 0; i < N; i++) {
+    eps[i] = 0.45 + 0.2 * i / N; /* 0.45 .. 0.65: every branch, past eps_s,max */
+    gd[i] = (i % 4) * 7.0;
+  }
+  vfb_p_c_proposed_n(&p, N, eps, gd, pc, dpc);
+  for (int i = 0; i < N; i++) {
+    double dref, ref = vfb_p_c_proposed(&p, eps[i], gd[i], &dref);
+    assert_true(isfinite(pc[i]) && pc[i] >= 0 && isfinite(dpc[i]) && dpc[i] >= 0);
+    if (eps[i] > p.eps_s_max - p.delta || !(eps[i] >= p.eps_s_minf)) {
+      assert_true(pc[i] == ref && dpc[i] == dref); /* no arctangent: to the bit */
+      packing += eps[i] > p.eps_s_max - p.delta;
+    } else {
+      assert_true(fabs(pc[i] - ref) <= 8.0 * DBL_EPSILON * ref);
+      assert_true(fabs(dpc[i] - dref) <= 8.0 * DBL_EPSILON * dref);
+      shear += ref > 0;
+    }
+  }
+  assert_true(shear > 50 && packing > 10);
 }
 
 int main(void) {

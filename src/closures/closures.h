@@ -155,6 +155,10 @@ typedef struct {
 double vfb_p_star_schaeffer(const vfb_friction_params *p, double eps_s, double *dp);
 double vfb_p_c_srivastava(const vfb_friction_params *p, double eps_s, double *dp);
 double vfb_p_c_proposed(const vfb_friction_params *p, double eps_s, double gamma_dot, double *dp);
+/* the same for n cells (arrays; dp required), the arctangents through
+ * libmvec (core/vmath.h: within 1 ulp of atan): the two-fluid solver's rows */
+void vfb_p_c_proposed_n(const vfb_friction_params *p, int n, const double *eps_s,
+                        const double *gamma_dot, double *pc, double *dp);
 /* Eqs. S2-S4: p_f, mu_f from p_c and the strain state (S&S and proposed). */
 vfb_friction_out vfb_friction_critical_state(const vfb_friction_params *p, double p_c, double dp_c,
                                              const vfb_strain *st);

@@ -20,24 +20,26 @@
  */
 #include "closures/closures.h"
 
+#include "core/vmath.h"
+
 #include <math.h>
 
-double vfb_p_c_proposed(const vfb_friction_params *p, double eps_s, double gamma_dot, double *dp) {
-  if (!(eps_s >= p->eps_s_minf)) {
-    if (dp) *dp = 0.0;
-    return 0.0;
-  }
+/* K = rho_p [(eps_s,max - eps_s,minf) gamma_dot d_p]^2 */
+static inline double pc_k(const vfb_friction_params *p, double gamma_dot) {
   double span = (p->eps_s_max - p->eps_s_minf) * gamma_dot * p->d_p;
-  double k = p->rho_p * span * span;
-  double x_pack = p->eps_s_max - p->delta;
-  if (eps_s > x_pack) {
-    double x = eps_s - x_pack;
-    double xn1 = vfb_pow_whole(x, p->n_pc - 1.0);
-    if (dp) *dp = p->a_pc * p->n_pc * xn1;
-    return k / (p->delta * p->delta) + p->a_pc * xn1 * x;
-  }
-  double u = p->t1_sharpness * (eps_s - p->eps_s_minf);
-  double t1 = (2.0 / M_PI) * atan(u);
+  return p->rho_p * span * span;
+}
+/* the packing branch, eps_s > eps_s,max - delta */
+static inline double pc_packing(const vfb_friction_params *p, double eps_s, double k, double *dp) {
+  double x = eps_s - (p->eps_s_max - p->delta);
+  double xn1 = vfb_pow_whole(x, p->n_pc - 1.0);
+  if (dp) *dp = p->a_pc * p->n_pc * xn1;
+  return k / (p->delta * p->delta) + p->a_pc * xn1 * x;
+}
+/* the shear branch, given atan(u), u = t1_sharpness (eps_s - eps_s,minf) */
+static inline double pc_shear(const vfb_friction_params *p, double eps_s, double k, double u,
+                              double atan_u, double *dp) {
+  double t1 = (2.0 / M_PI) * atan_u;
   double gap = p->eps_s_max - eps_s;
   double pc = t1 * k / (gap * gap);
   if (dp) {
@@ -45,6 +47,49 @@ double vfb_p_c_proposed(const vfb_friction_params *p, double eps_s, double gamma
     *dp = dt1 * k / (gap * gap) + 2.0 * t1 * k / (gap * gap * gap);
   }
   return pc;
+}
+
+double vfb_p_c_proposed(const vfb_friction_params *p, double eps_s, double gamma_dot, double *dp) {
+  if (!(eps_s >= p->eps_s_minf)) {
+    if (dp) *dp = 0.0;
+    return 0.0;
+  }
+  double k = pc_k(p, gamma_dot);
+  if (eps_s > p->eps_s_max - p->delta) return pc_packing(p, eps_s, k, dp);
+  double u = p->t1_sharpness * (eps_s - p->eps_s_minf);
+  return pc_shear(p, eps_s, k, u, atan(u), dp);
+}
+
+/* The same for n cells (the two-fluid solver's rows): the arctangents of
+ * the shear branch gathered and taken by vfb_vatan (libmvec, within 1 ulp
+ * of atan, core/vmath.h); the other branches as above, to the bit. */
+void vfb_p_c_proposed_n(const vfb_friction_params *p, int n, const double *eps_s,
+                        const double *gamma_dot, double *pc, double *dp) {
+  enum { BLOCK = 64 };
+  for (int i0 = 0; i0 < n; i0 += BLOCK) {
+    int m = n - i0 < BLOCK ? n - i0 : BLOCK;
+    int at[BLOCK], ns = 0;
+    double u[BLOCK], k[BLOCK], atan_u[BLOCK];
+    for (int b = 0; b < m; b++) {
+      int i = i0 + b;
+      double e = eps_s[i];
+      if (!(e >= p->eps_s_minf)) {
+        pc[i] = dp[i] = 0.0;
+      } else if (e > p->eps_s_max - p->delta) {
+        pc[i] = pc_packing(p, e, pc_k(p, gamma_dot[i]), &dp[i]);
+      } else {
+        at[ns] = i;
+        k[ns] = pc_k(p, gamma_dot[i]);
+        u[ns] = p->t1_sharpness * (e - p->eps_s_minf);
+        ns++;
+      }
+    }
+    vfb_vatan(ns, u, atan_u);
+    for (int c = 0; c < ns; c++) {
+      int i = at[c];
+      pc[i] = pc_shear(p, eps_s[i], k[c], u[c], atan_u[c], &dp[i]);
+    }
+  }
 }
 
 vfb_friction_out vfb_friction_proposed(const vfb_friction_params *p, double eps_s,

@@ -5,6 +5,7 @@
 
 #include <errno.h>
 #include <limits.h>
+#include <omp.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
@@ -132,6 +133,9 @@ int vfb_gnuplot(const char *dir, const char *script) {
 /* ---------------------------------------------------------------------- */
 /* VTK                                                                     */
 
+/* room for one "%.9g" number and its separator: -1.23456789e-308 and ' ' */
+#define VTK_NUMBER_BYTES 24
+
 int vfb_vtk_write(const char *path, const vfb_field2d *f, const char *title) {
   FILE *fp = fopen(path, "w");
   if (!fp) VFB_ERROR(VFB_EIO, "cannot write '%s': %s", path, strerror(errno));
@@ -144,10 +148,55 @@ int vfb_vtk_write(const char *path, const vfb_field2d *f, const char *title) {
   fprintf(fp, "ORIGIN %.17g %.17g 0\n", f->x0, f->z0);
   size_t n = (size_t)f->nx * (size_t)f->nz;
   fprintf(fp, "CELL_DATA %zu\n", n);
-  for (int k = 0; k < f->nfields; k++) {
+  /* the numbers of a field are formatted into memory, each thread a block
+     of rows through a stream of its own (a 1 mm snapshot of 8 fields is
+     256,000 numbers: 48 ms on one thread), then written in row order: the
+     same bytes on any number of threads */
+  int nx = f->nx, nz = f->nz;
+  size_t row_bytes = (size_t)nx * VTK_NUMBER_BYTES + 1;
+  char *text = malloc(row_bytes * (size_t)(nz > 0 ? nz : 1));
+  if (!text) {
+    fclose(fp);
+    VFB_ERROR(VFB_ENOMEM, "out of memory writing '%s'", path);
+  }
+  enum { MAX_BLOCKS = 64 };
+  size_t used[MAX_BLOCKS];
+  int ok = 1;
+  for (int k = 0; k < f->nfields && ok; k++) {
     fprintf(fp, "SCALARS %s double 1\nLOOKUP_TABLE default\n", f->names[k]);
-    for (size_t i = 0; i < n; i++)
-      fprintf(fp, "%.9g%c", f->data[k][i], (i + 1) % (size_t)f->nx ? ' ' : '\n');
+    const double *d = f->data[k];
+    int blocks = n > 20000 ? omp_get_max_threads() : 1;
+    if (blocks > MAX_BLOCKS) blocks = MAX_BLOCKS;
+    int per = (nz + blocks - 1) / blocks;
+#pragma omp parallel for schedule(static) num_threads(blocks) if (blocks > 1)
+    for (int b = 0; b < blocks; b++) {
+      int j0 = b * per < nz ? b * per : nz, j1 = j0 + per < nz ? j0 + per : nz;
+      used[b] = 0;
+      if (j1 <= j0) continue;
+      FILE *ms = fmemopen(text + (size_t)j0 * row_bytes, (size_t)(j1 - j0) * row_bytes, "w");
+      if (!ms) {
+        used[b] = (size_t)-1;
+        continue;
+      }
+      setvbuf(ms, NULL, _IOFBF, 1 << 16);
+      for (int j = j0; j < j1; j++)
+        for (int i = 0; i < nx; i++)
+          fprintf(ms, "%.9g%c", d[(size_t)j * nx + i], i + 1 < nx ? ' ' : '\n');
+      long len = ftell(ms);
+      fclose(ms);
+      used[b] = len < 0 ? (size_t)-1 : (size_t)len;
+    }
+    for (int b = 0; b < blocks && ok; b++) {
+      if (used[b] == (size_t)-1)
+        ok = 0;
+      else
+        fwrite(text + (size_t)(b * per) * row_bytes, 1, used[b], fp);
+    }
+  }
+  free(text);
+  if (!ok) {
+    fclose(fp);
+    VFB_ERROR(VFB_EIO, "cannot format '%s' in memory", path);
   }
   if (fclose(fp) != 0) VFB_ERROR(VFB_EIO, "cannot write '%s': %s", path, strerror(errno));
   return VFB_SUCCESS;

@@ -13,6 +13,8 @@
 #define LANES 8
 typedef __m512d vec;
 __m512d _ZGVeN8vv_pow(__m512d x, __m512d y);
+__m512d _ZGVeN8v_atan(__m512d x);
+#define VATAN(x)     _ZGVeN8v_atan(x)
 #define VPOW(x, y)   _ZGVeN8vv_pow(x, y)
 #define VLOAD(p)     _mm512_loadu_pd(p)
 #define VSTORE(p, v) _mm512_storeu_pd(p, v)
@@ -22,6 +24,8 @@ __m512d _ZGVeN8vv_pow(__m512d x, __m512d y);
 #define LANES        4
 typedef __m256d vec;
 __m256d _ZGVdN4vv_pow(__m256d x, __m256d y);
+__m256d _ZGVdN4v_atan(__m256d x);
+#define VATAN(x)     _ZGVdN4v_atan(x)
 #define VPOW(x, y)   _ZGVdN4vv_pow(x, y)
 #define VLOAD(p)     _mm256_loadu_pd(p)
 #define VSTORE(p, v) _mm256_storeu_pd(p, v)
@@ -31,6 +35,8 @@ __m256d _ZGVdN4vv_pow(__m256d x, __m256d y);
 #define LANES        2
 typedef __m128d vec;
 __m128d _ZGVbN2vv_pow(__m128d x, __m128d y);
+__m128d _ZGVbN2v_atan(__m128d x);
+#define VATAN(x)     _ZGVbN2v_atan(x)
 #define VPOW(x, y)   _ZGVbN2vv_pow(x, y)
 #define VLOAD(p)     _mm_loadu_pd(p)
 #define VSTORE(p, v) _mm_storeu_pd(p, v)
@@ -64,6 +70,18 @@ void vfb_vpow1(int n, const double *x, double e, double *y) {
   }
 }
 
+void vfb_vatan(int n, const double *x, double *y) {
+  int i = 0;
+  for (; i + LANES <= n; i += LANES) VSTORE(y + i, VATAN(VLOAD(x + i)));
+  if (i < n) { /* the tail, padded with atan(0) */
+    double xt[LANES], yt[LANES];
+    for (int l = 0; l < LANES; l++) xt[l] = 0.0;
+    memcpy(xt, x + i, sizeof(double) * (size_t)(n - i));
+    VSTORE(yt, VATAN(VLOAD(xt)));
+    memcpy(y + i, yt, sizeof(double) * (size_t)(n - i));
+  }
+}
+
 const char *vfb_vpow_kind(void) { return KIND; }
 
 #else /* no libmvec: the scalar pow */
@@ -73,6 +91,9 @@ void vfb_vpow(int n, const double *x, const double *e, double *y) {
 }
 void vfb_vpow1(int n, const double *x, double e, double *y) {
   for (int i = 0; i < n; i++) y[i] = pow(x[i], e);
+}
+void vfb_vatan(int n, const double *x, double *y) {
+  for (int i = 0; i < n; i++) y[i] = atan(x[i]);
 }
 const char *vfb_vpow_kind(void) { return "scalar pow"; }
 

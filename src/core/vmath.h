@@ -1,5 +1,5 @@
 /**
- * # Vector powers (glibc's libmvec)
+ * # Vector powers and arctangents (glibc's libmvec)
  *
  * `vfb_vpow` evaluates pow(x[i], y[i]) for a whole array through libmvec's
  * vector pow (`_ZGVeN8vv_pow` with AVX-512, `_ZGVdN4vv_pow` with AVX2,
@@ -23,6 +23,9 @@
 void vfb_vpow(int n, const double *x, const double *e, double *y);
 /* y[i] = pow(x[i], e) for 0 <= i < n */
 void vfb_vpow1(int n, const double *x, double e, double *y);
+/* y[i] = atan(x[i]) for 0 <= i < n (libmvec's vector atan, likewise within
+ * 1 ulp of atan, glibc 2.35 and later) */
+void vfb_vatan(int n, const double *x, double *y);
 /* the name of the routine in use ("libmvec AVX-512 (8 lanes)", ..., "scalar pow") */
 const char *vfb_vpow_kind(void);
 

@@ -320,16 +320,15 @@ static inline double fr_ratio_at(const vfb_tfm2d *S, int i, int j) {
 /* The frictional part of p_s and dp_s/deps_s of cell (i, j) at a packing
  * eps, added to the kinetic pk and dpk given (and mu_f where asked for), with
  * the strain that closures() stored for the cell. The critical-state models
- * use the stored p_f/p_c (fr_ratio): the same numbers as the whole model,
- * without its powers in the Newton loop; closures() passes the strain part
- * cs it computed, from which mu_f follows. */
+ * take p_c and dp_c/deps_s at eps from row_critical_pressure and use the
+ * stored p_f/p_c (fr_ratio): the same numbers as the whole model, without
+ * its powers in the Newton loop; closures() passes the strain part cs it
+ * computed, from which mu_f follows. The other models ignore p_c, dp_c. */
 static inline void cell_friction(const vfb_tfm2d *S, int i, int j, double eps,
-                                 const vfb_cs_strain *cs, double pk, double dpk, double *ps,
-                                 double *c, double *mu_f) {
+                                 const vfb_cs_strain *cs, double p_c, double dp_c, double pk,
+                                 double dpk, double *ps, double *c, double *mu_f) {
   const vfb_tfm2d_params *P = &S->P;
   if (critical_state_model(P)) {
-    double dp_c, gamma_dot = sqrt(2.0 * vfb_max(AT(S->sds, i, j), 0.0));
-    double p_c = vfb_critical_pressure(P->friction, &P->fric, eps, gamma_dot, &dp_c);
     double r = p_c > 0 ? fr_ratio_at(S, i, j) : 0.0; /* p_f = 0 where p_c = 0 */
     *ps = pk + p_c * r;
     *c = vfb_max(dpk + dp_c * r, C_FLOOR);
@@ -344,13 +343,33 @@ static inline void cell_friction(const vfb_tfm2d *S, int i, int j, double eps,
 }
 
 static double face_beta(const vfb_tfm2d *S, double eps_f, double slip);
+/* the drag and the critical-state closures of a row in blocks of this many
+ * values (vfb_drag_beta_n, vfb_critical_state_strain_n, vfb_p_c_proposed_n:
+ * libmvec's pow and atan) */
+enum { DRAG_BLOCK = 64 };
+
+/* p_c and dp_c/deps_s of the critical-state models for the n <= DRAG_BLOCK
+ * cells i0 .. i0+n-1 of row j at the packings eps (the proposed model's row
+ * version: its arctangents through libmvec), gamma_dot = sqrt(2 S:S) of the
+ * strain closures() stored */
+static void row_critical_pressure(const vfb_tfm2d *S, int j, int i0, int n, const double *eps,
+                                  double *pc, double *dpc) {
+  const vfb_tfm2d_params *P = &S->P;
+  const double *sds = S->sds + vfb_grid2d_at(&S->g, i0, j);
+  double gamma_dot[DRAG_BLOCK];
+  VFB_SIMD
+  for (int b = 0; b < n; b++) gamma_dot[b] = sqrt(2.0 * vfb_max(sds[b], 0.0));
+  if (P->friction == VFB_FRICTION_PROPOSED) {
+    vfb_p_c_proposed_n(&P->fric, n, eps, gamma_dot, pc, dpc);
+  } else {
+    for (int b = 0; b < n; b++)
+      pc[b] = vfb_critical_pressure(P->friction, &P->fric, eps[b], gamma_dot[b], &dpc[b]);
+  }
+}
 /* the gas fraction the drag sees at a face or cell of solids fraction eps_f */
 static inline VFB_ALWAYS_INLINE double face_eps_g(double eps_f) {
   return 1.0 - vfb_max(eps_f, EPS_FLOOR);
 }
-/* the drag and the critical-state powers of a row in blocks of this many
- * values (vfb_drag_beta_n, vfb_critical_state_strain_n: libmvec's pow) */
-enum { DRAG_BLOCK = 64 };
 
 /* The closures of row j in three passes: the strain, Theta, the kinetic
  * pressure and bulk viscosity and the cell slip; the friction and the drag
@@ -412,7 +431,11 @@ static inline VFB_ALWAYS_INLINE void closures_row_rdf(vfb_tfm2d *S, int j, bool 
     /* the strain part of the critical-state models (a power of X) and the
        cell drag (Wen-Yu's powers) of the block, with libmvec's pow */
     vfb_cs_strain cstr_b[DRAG_BLOCK];
-    double eg[DRAG_BLOCK], beta_b[DRAG_BLOCK];
+    double eg[DRAG_BLOCK], beta_b[DRAG_BLOCK], pc_b[DRAG_BLOCK], dpc_b[DRAG_BLOCK];
+    if (cs_model)
+      row_critical_pressure(S, j, i0, m, eps + i0, pc_b, dpc_b);
+    else
+      for (int b = 0; b < m; b++) pc_b[b] = dpc_b[b] = 0.0; /* unused */
     int at[DRAG_BLOCK], nc = 0; /* the cells whose p_c can be positive, gathered */
     if (cs_model) {
       double sds_c[DRAG_BLOCK], div_c[DRAG_BLOCK], th_c[DRAG_BLOCK];
@@ -441,7 +464,7 @@ static inline VFB_ALWAYS_INLINE void closures_row_rdf(vfb_tfm2d *S, int j, bool 
         }
       }
       double p_s, c, mu_f;
-      cell_friction(S, i, j, e, &cstr, ps[i], cps[i], &p_s, &c, &mu_f);
+      cell_friction(S, i, j, e, &cstr, pc_b[b], dpc_b[b], ps[i], cps[i], &p_s, &c, &mu_f);
       ps[i] = p_s;
       AT(S->ps_n, i, j) = p_s;
       cps[i] = c;
@@ -1147,14 +1170,24 @@ static inline VFB_ALWAYS_INLINE void newton_update_row_rdf(vfb_tfm2d *S, double 
   }
   double row_worst = 0, row_de = 0;
   int row_wi = 0;
-  for (int i = 0; i < nx; i++) {
-    double psn, cn;
-    cell_friction(S, i, j, eps[i], NULL, ps[i], cps[i], &psn, &cn, NULL);
-    ps[i] = psn;
-    cps[i] = cn;
-    double mis = fabs(psn - ps_n[i] - phi[i]);
-    if (!(mis <= row_worst)) row_worst = mis, row_wi = i;
-    if (de_row[i] > row_de) row_de = de_row[i];
+  const bool cs_model = critical_state_model(P);
+  for (int i0 = 0; i0 < nx; i0 += DRAG_BLOCK) {
+    int m = nx - i0 < DRAG_BLOCK ? nx - i0 : DRAG_BLOCK;
+    double pc_b[DRAG_BLOCK], dpc_b[DRAG_BLOCK];
+    if (cs_model)
+      row_critical_pressure(S, j, i0, m, eps + i0, pc_b, dpc_b);
+    else
+      for (int b = 0; b < m; b++) pc_b[b] = dpc_b[b] = 0.0; /* unused */
+    for (int b = 0; b < m; b++) {
+      int i = i0 + b;
+      double psn, cn;
+      cell_friction(S, i, j, eps[i], NULL, pc_b[b], dpc_b[b], ps[i], cps[i], &psn, &cn, NULL);
+      ps[i] = psn;
+      cps[i] = cn;
+      double mis = fabs(psn - ps_n[i] - phi[i]);
+      if (!(mis <= row_worst)) row_worst = mis, row_wi = i;
+      if (de_row[i] > row_de) row_de = de_row[i];
+    }
   }
   S->row_scratch[3 * j] = row_worst;
   S->row_scratch[3 * j + 1] = row_de;
