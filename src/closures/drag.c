@@ -105,7 +105,7 @@ void vfb_drag_beta_n(vfb_drag_model model, const vfb_drag_params *p, int n, cons
     /* Ergun where eps_g <= 0.8 (the switch on eps_g as given, as
        vfb_drag_gidaspow); the others gathered for the powers */
     double eg[BLOCK], re[BLOCK], re_pow[BLOCK], eg_pow[BLOCK];
-    int dilute[BLOCK], nd = 0;
+    int dilute[BLOCK] = {0}, nd = 0;
     for (int b = 0; b < m; b++) {
       double e = clamp_eps_g(eps_g[i0 + b]), eps_s = 1.0 - e, s = fabs(slip[i0 + b]);
       if (eps_s <= 0) {

@@ -68,7 +68,7 @@ void vfb_p_c_proposed_n(const vfb_friction_params *p, int n, const double *eps_s
   enum { BLOCK = 64 };
   for (int i0 = 0; i0 < n; i0 += BLOCK) {
     int m = n - i0 < BLOCK ? n - i0 : BLOCK;
-    int at[BLOCK], ns = 0;
+    int at[BLOCK] = {0}, ns = 0;
     double u[BLOCK], k[BLOCK], atan_u[BLOCK];
     for (int b = 0; b < m; b++) {
       int i = i0 + b;

@@ -436,7 +436,7 @@ static inline VFB_ALWAYS_INLINE void closures_row_rdf(vfb_tfm2d *S, int j, bool 
       row_critical_pressure(S, j, i0, m, eps + i0, pc_b, dpc_b);
     else
       for (int b = 0; b < m; b++) pc_b[b] = dpc_b[b] = 0.0; /* unused */
-    int at[DRAG_BLOCK], nc = 0; /* the cells whose p_c can be positive, gathered */
+    int at[DRAG_BLOCK] = {0}, nc = 0; /* the cells whose p_c can be positive, gathered */
     if (cs_model) {
       double sds_c[DRAG_BLOCK], div_c[DRAG_BLOCK], th_c[DRAG_BLOCK];
       for (int b = 0; b < m; b++)
