@@ -25,9 +25,10 @@
  * threads 585-603 us with this region (any threshold 1000-8000), 717 us with
  * a fork and join per loop, 876 us on one thread; 50 x 40 cells, 2 threads
  * 59-60 us in parallel, 48-53 us on one thread (hence a threshold above
- * 2000). Session 13 (our barrier): the levels of 2000 cells in parallel
- * (threshold 1000 or 400 within a solve) made the 1 mm gas pressure 4-10 %
- * slower. Every sum is taken in the same order on any number of threads. */
+ * 2000). Session 13: the levels of 2000 cells in parallel (a threshold of
+ * 1000 or 400 within a solve) made the 1 mm gas pressure 4-10 % slower with
+ * libgomp's barriers and changed nothing measurable with ours. Every sum is
+ * taken in the same order on any number of threads. */
 #ifndef VFB_MG_PAR_MIN_CELLS
 #define VFB_MG_PAR_MIN_CELLS 3000
 #endif

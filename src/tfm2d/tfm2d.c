@@ -373,7 +373,8 @@ static inline VFB_ALWAYS_INLINE double face_eps_g(double eps_f) {
 
 /* The closures of row j in three passes: the strain, Theta, the kinetic
  * pressure and bulk viscosity and the cell slip; the friction and the drag
- * (powers, arctan: library calls, scalar); the shear viscosity. With
+ * (in blocks of DRAG_BLOCK cells: their powers and arctangents through
+ * libmvec, then cell by cell); the shear viscosity. With
  * Carnahan-Starling's g0 (`cs`, the default) the first and the last pass
  * are pure arithmetic (kinetic_inline.h) and vectorize; with Ma-Ahmadi's
  * (a power) they call the library. Scratch: p_kin and its slope in ps and
@@ -623,9 +624,10 @@ static int mg_solve(vfb_tfm2d *S, vfb_mg *mg, const char *what, double *x, doubl
  * i, j), written for the vectorizer: row pointers (k the row's first cell,
  * neighbours at +-1 and +-s), no calls but inlined helpers, and the flags of
  * the scene (implicit viscous terms, wall friction) as constants of each
- * instance. The drag (Wen-Yu's powers: library calls) takes a scalar pass of
- * its own over the row first. Each value is the one the per-face code
- * computed before (src/tfm2d/README.md, "Vectorized loops"). */
+ * instance. The drag takes a pass of its own over the row first, in blocks
+ * (vfb_drag_beta_n: Wen-Yu's powers through libmvec). Each other value is
+ * the one the per-face code computed before (src/tfm2d/README.md,
+ * "Vectorized loops"). */
 static inline VFB_ALWAYS_INLINE void pred_x_row(vfb_tfm2d *S, const step_ctx *C, int j,
                                                 bool implicit, bool wall) {
   const vfb_tfm2d_params *P = &S->P;
@@ -1135,8 +1137,9 @@ static void update_eps(vfb_tfm2d *S, double dt) {
  * there; the row's worst cell and largest eps_s change go to row_scratch.
  * Two passes, as the closures: the fluxes, the update and the kinetic
  * pressure (vectorized with Carnahan-Starling's g0), then the friction
- * (library calls) and the mismatch. Each value is the one the per-cell code
- * computed before (src/tfm2d/README.md, "Vectorized loops"). Scratch: p_kin
+ * (p_c of a block through row_critical_pressure) and the mismatch
+ * (src/tfm2d/README.md, "Vectorized loops" and "Vector powers and a cheaper
+ * barrier"). Scratch: p_kin
  * and its slope in ps and cps, |delta eps_s| in row j of buf_f2. */
 static inline VFB_ALWAYS_INLINE void newton_update_row_rdf(vfb_tfm2d *S, double dt, int j,
                                                            bool cs) {
