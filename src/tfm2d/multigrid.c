@@ -506,33 +506,38 @@ static void solve_coarsest(vfb_mg *mg, double *x, const double *b) {
 #undef BAND
 }
 
-/* The coarse diag alone (the loop of coarsen, the same sums in the same
- * order). */
-static void coarsen_diag(const mg_level *F, mg_level *C) {
-  int nx = C->nx, nz = C->nz, fx = F->nx, rx = F->rx, rz = F->rz;
-  MG_FOR
-  for (int J = 0; J < nz; J++) {
-    double *cd = C->diag + J * nx;
-    if (rx == 2 && rz == 2) {
-      const double *d0 = F->diag + 2 * J * fx, *d1 = d0 + fx;
-      VFB_SIMD
-      for (int I = 0; I < nx; I++) {
-        double d = 0;
-        d += d0[2 * I];
-        d += d0[2 * I + 1];
-        d += d1[2 * I];
-        d += d1[2 * I + 1];
-        cd[I] = d;
-      }
-    } else {
-      for (int I = 0; I < nx; I++) {
-        double d = 0;
-        for (int b = 0; b < rz; b++)
-          for (int a = 0; a < rx; a++) d += F->diag[(rz * J + b) * fx + rx * I + a];
-        cd[I] = d;
-      }
+/* Row J of a coarse level's sums of rx x rz fine values (the fine array f
+ * of row length fx; the coarse row has nx values): the restriction of the
+ * residual and the coarse diagonal. The 2 x 2 case unrolled: it vectorizes;
+ * the same sums in the same order as the general loop. */
+static inline void aggregate_row(const double *f, int fx, int rx, int rz, int J, int nx,
+                                 double *restrict out) {
+  if (rx == 2 && rz == 2) {
+    const double *r0 = f + 2 * J * fx, *r1 = r0 + fx;
+    VFB_SIMD
+    for (int I = 0; I < nx; I++) {
+      double s = 0;
+      s += r0[2 * I];
+      s += r0[2 * I + 1];
+      s += r1[2 * I];
+      s += r1[2 * I + 1];
+      out[I] = s;
+    }
+  } else {
+    for (int I = 0; I < nx; I++) {
+      double s = 0;
+      for (int b = 0; b < rz; b++)
+        for (int a = 0; a < rx; a++) s += f[(rz * J + b) * fx + rx * I + a];
+      out[I] = s;
     }
   }
+}
+
+/* The coarse diag alone (the sums of coarsen, in the same order). */
+static void coarsen_diag(const mg_level *F, mg_level *C) {
+  MG_FOR
+  for (int J = 0; J < C->nz; J++)
+    aggregate_row(F->diag, F->nx, F->rx, F->rz, J, C->nx, C->diag + J * C->nx);
   sync_wait(F->sync);
 }
 
@@ -585,28 +590,7 @@ static void vcycle(vfb_mg *mg, int l, const double *b, double *x) {
   level_residual(L, x, b, L->r);
   mg_level *C = &mg->lev[l + 1];
   MG_FOR
-  for (int J = 0; J < C->nz; J++) {
-    double *cb = C->b + J * C->nx;
-    if (rx == 2 && rz == 2) { /* as below, unrolled: it vectorizes */
-      const double *r0 = L->r + 2 * J * fx, *r1 = r0 + fx;
-      VFB_SIMD
-      for (int I = 0; I < C->nx; I++) {
-        double s = 0;
-        s += r0[2 * I];
-        s += r0[2 * I + 1];
-        s += r1[2 * I];
-        s += r1[2 * I + 1];
-        cb[I] = s;
-      }
-    } else {
-      for (int I = 0; I < C->nx; I++) {
-        double s = 0;
-        for (int b = 0; b < rz; b++)
-          for (int a = 0; a < rx; a++) s += L->r[(rz * J + b) * fx + rx * I + a];
-        cb[I] = s;
-      }
-    }
-  }
+  for (int J = 0; J < C->nz; J++) aggregate_row(L->r, fx, rx, rz, J, C->nx, C->b + J * C->nx);
   sync_wait(&mg->sync);
   vcycle(mg, l + 1, C->b, C->x);
   /* W-cycle (gamma = 2): a second cycle on the coarse level's own residual
