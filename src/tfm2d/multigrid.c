@@ -81,13 +81,13 @@ static void sync_wait(mg_sync *s) {
 
 typedef struct {
   int nx, nz, n;
-  int rx, rz;                    /* coarsening factors (1 or 2) from this level to the next */
-  double *tx, *tz, *diag, *dsum; /* dsum: diag + all conductances (GS denominator) */
-  double *inv_dsum;              /* 1 / dsum (0 where dsum is 0: a row without coupling) */
-  double *x, *b, *r;             /* work vectors of this level */
-  double *w, *e;                 /* W-cycle: second residual and correction (coarse levels) */
-  double *zero_row;              /* nx zeros: the value beyond a Dirichlet boundary */
-  mg_sync *sync;                 /* the solver's team barrier (shared by the levels) */
+  int rx, rz; /* coarsening factors (1 or 2) from this level to the next */
+  double *tx, *tz, *diag;
+  double *inv_dsum;  /* 1 / (diag + all conductances), the GS denominator (0 where that is 0) */
+  double *x, *b, *r; /* work vectors of this level */
+  double *w, *e;     /* W-cycle: second residual and correction (coarse levels) */
+  double *zero_row;  /* nx zeros: the value beyond a Dirichlet boundary */
+  mg_sync *sync;     /* the solver's team barrier (shared by the levels) */
 } mg_level;
 
 #define MG_MAX_LEVELS     16
@@ -104,7 +104,8 @@ struct vfb_mg {
   double *chol; /* coarsest: lower band, n x (bw+1), row p holds L(p, p-bw .. p) */
   int bw;
   double *rowsum;  /* per-row partial sums (deterministic dot products) */
-  double *rowsum2; /* the second buffer: the dot products fused into a loop (cg) */
+  double *rowsum2; /* the second and third buffers: the dot products fused into */
+  double *rowsum3; /* the loops of cg (which buffer takes which: cg) */
   double *cg_r, *cg_z, *cg_p, *cg_q;
   mg_sync sync;
 };
@@ -118,7 +119,6 @@ static int level_alloc(mg_level *L, int nx, int nz, bool coarse) {
   L->tx = calloc(n, sizeof(double));
   L->tz = calloc(nf, sizeof(double));
   L->diag = calloc(n, sizeof(double));
-  L->dsum = calloc(n, sizeof(double));
   L->inv_dsum = calloc(n, sizeof(double));
   L->x = calloc(n, sizeof(double));
   L->b = calloc(n, sizeof(double));
@@ -126,8 +126,8 @@ static int level_alloc(mg_level *L, int nx, int nz, bool coarse) {
   L->w = coarse ? calloc(n, sizeof(double)) : NULL;
   L->e = coarse ? calloc(n, sizeof(double)) : NULL;
   L->zero_row = calloc((size_t)nx, sizeof(double));
-  return (L->tx && L->tz && L->diag && L->dsum && L->inv_dsum && L->x && L->b && L->r &&
-          L->zero_row && (!coarse || (L->w && L->e)))
+  return (L->tx && L->tz && L->diag && L->inv_dsum && L->x && L->b && L->r && L->zero_row &&
+          (!coarse || (L->w && L->e)))
              ? 0
              : -1;
 }
@@ -136,7 +136,6 @@ static void level_free(mg_level *L) {
   free(L->tx);
   free(L->tz);
   free(L->diag);
-  free(L->dsum);
   free(L->inv_dsum);
   free(L->x);
   free(L->b);
@@ -189,13 +188,14 @@ vfb_mg *vfb_mg_create(int nx, int nz) {
   mg->chol = calloc((size_t)C->n * (size_t)(mg->bw + 1), sizeof(double));
   mg->rowsum = calloc((size_t)nz + 1, sizeof(double));
   mg->rowsum2 = calloc((size_t)nz + 1, sizeof(double));
+  mg->rowsum3 = calloc((size_t)nz + 1, sizeof(double));
   size_t n = (size_t)nx * (size_t)nz;
   mg->cg_r = calloc(n, sizeof(double));
   mg->cg_z = calloc(n, sizeof(double));
   mg->cg_p = calloc(n, sizeof(double));
   mg->cg_q = calloc(n, sizeof(double));
-  if (!mg->chol || !mg->rowsum || !mg->rowsum2 || !mg->cg_r || !mg->cg_z || !mg->cg_p ||
-      !mg->cg_q) {
+  if (!mg->chol || !mg->rowsum || !mg->rowsum2 || !mg->rowsum3 || !mg->cg_r || !mg->cg_z ||
+      !mg->cg_p || !mg->cg_q) {
     vfb_mg_free(mg);
     return NULL;
   }
@@ -208,6 +208,7 @@ void vfb_mg_free(vfb_mg *mg) {
   free(mg->chol);
   free(mg->rowsum);
   free(mg->rowsum2);
+  free(mg->rowsum3);
   free(mg->cg_r);
   free(mg->cg_z);
   free(mg->cg_p);
@@ -225,22 +226,27 @@ void vfb_mg_set_w_depth(vfb_mg *mg, int depth) { mg->w_depth = depth < 0 ? 0 : d
 static inline int wrap_w(int i, int nx) { return i == 0 ? nx - 1 : i - 1; }
 static inline int wrap_e(int i, int nx) { return i == nx - 1 ? 0 : i + 1; }
 
-static void level_dsum(mg_level *L) {
-  int nx = L->nx, nz = L->nz;
-  MG_FOR
-  for (int j = 0; j < nz; j++) {
-    /* row pointers; the east face of the last cell is face 0 (periodic) */
-    const double *dg = L->diag + j * nx, *ts = L->tz + j * nx, *tn = ts + nx;
-    const double *tx = L->tx + j * nx;
-    double *ds = L->dsum + j * nx, *inv = L->inv_dsum + j * nx;
-    VFB_SIMD
-    for (int i = 0; i < nx; i++) {
-      double s = dg[i] + ts[i] + tn[i];
-      if (nx > 1) s += tx[i] + tx[i + 1 < nx ? i + 1 : 0];
-      ds[i] = s;
-      inv[i] = s > 0 ? 1.0 / (s > 0 ? s : 1.0) : 0.0;
-    }
+/* The smoother's 1 / (diag + all conductances) on row j (0 where that sum
+ * is 0: a cell without coupling); the east face of the last cell is face 0
+ * (periodic). */
+static inline void level_dsum_row(mg_level *L, int j) {
+  int nx = L->nx;
+  const double *dg = L->diag + j * nx, *ts = L->tz + j * nx, *tn = ts + nx;
+  const double *tx = L->tx + j * nx;
+  double *inv = L->inv_dsum + j * nx;
+  VFB_SIMD
+  for (int i = 0; i < nx; i++) {
+    double s = dg[i] + ts[i] + tn[i];
+    if (nx > 1) s += tx[i] + tx[i + 1 < nx ? i + 1 : 0];
+    inv[i] = s > 0 ? 1.0 / (s > 0 ? s : 1.0) : 0.0;
   }
+}
+
+/* The same for every row (the coarsest level; the others get theirs in the
+ * pass that coarsens them). */
+static void level_dsum(mg_level *L) {
+  MG_FOR
+  for (int j = 0; j < L->nz; j++) level_dsum_row(L, j);
 }
 
 /* A x at cell p (level L): the generic form (any nx, the periodic wrap). */
@@ -301,9 +307,48 @@ static inline void apply_row(const mg_level *L, const double *x, int j, const do
   }
 }
 
+/* The dot product of one row, and the sum of the row sums in row order:
+ * every dot product is taken this way, so the result is the same on any
+ * number of threads. */
+static inline double row_dot(const double *restrict a, const double *restrict b, int nx) {
+  double s = 0;
+  for (int i = 0; i < nx; i++) s += a[i] * b[i];
+  return s;
+}
+static double sum_rows(const double *rowsum, int nz) {
+  double s = 0;
+  for (int j = 0; j < nz; j++) s += rowsum[j];
+  return s;
+}
 static void level_residual(const mg_level *L, const double *x, const double *b, double *r) {
   MG_FOR
   for (int j = 0; j < L->nz; j++) apply_row(L, x, j, b + j * L->nx, r + j * L->nx);
+  sync_wait(L->sync);
+}
+
+/* r = b - A x at the cells of `colour` ((i + j) % 2), 0 at the others:
+ * the residual after a sweep of the other colour, whose cells were just
+ * solved for their neighbours (their residuals zero but for rounding). */
+static void level_residual_colour(const mg_level *L, const double *x, const double *b, double *r,
+                                  int colour) {
+  int nx = L->nx;
+  MG_FOR
+  for (int j = 0; j < L->nz; j++) {
+    double *restrict rr = r + (size_t)j * nx;
+    int i0 = (j + colour) % 2;
+    for (int i = 1 - i0; i < nx; i += 2) rr[i] = 0.0;
+    if (nx < 3) {
+      for (int i = i0; i < nx; i += 2) rr[i] = b[(size_t)j * nx + i] - apply_at(L, x, i, j);
+      continue;
+    }
+    size_t r0 = (size_t)j * nx;
+    const double *tx = L->tx + r0, *ts = L->tz + r0, *tn = ts + nx, *dg = L->diag + r0;
+    const double *br = b + r0, *xr = x + r0;
+    const double *xs = j > 0 ? xr - nx : L->zero_row, *xn = j < L->nz - 1 ? xr + nx : L->zero_row;
+    for (int i = i0; i < nx; i += 2)
+      rr[i] = br[i] - apply_cell(xr, xs, xn, tx, ts, tn, dg, i, i == 0 ? nx - 1 : i - 1,
+                                 i == nx - 1 ? 0 : i + 1);
+  }
   sync_wait(L->sync);
 }
 
@@ -347,6 +392,25 @@ static inline void gs_row(const mg_level *L, double *x, const double *b, int j, 
   if (i == nx - 1) gs_cell(xr, xs, xn, br, tx, ts, tn, inv, nx - 1, nx - 2, 0);
 }
 
+/* The first colour of row j from x = 0 (the first sweep of a cycle): that
+ * colour's cells b / dsum (a cell without coupling 0), the other colour's
+ * 0. The values gs_row gives on a zero row, where its sum is b + 0 (only a
+ * zero b may differ, in the sign of the zero), without the pass that zeroes
+ * x first. On a row of odd length the periodic wrap joins cells 0 and nx-1,
+ * both even: gs_row updates nx-1 from the new value at 0 (its neighbours in
+ * the rows above and below are of the other colour, still 0: the zero row). */
+static inline void gs_row_from_zero(const mg_level *L, double *x, const double *b, int j,
+                                    int colour) {
+  int nx = L->nx, r0 = j * nx, i0 = (j + colour) % 2;
+  const double *restrict inv = L->inv_dsum + r0, *restrict br = b + r0;
+  double *restrict xr = x + r0;
+  VFB_SIMD
+  for (int i = 0; i < nx; i++) xr[i] = ((i & 1) == i0 && inv[i] > 0) ? br[i] * inv[i] : 0.0;
+  if (nx >= 3 && (nx & 1) && i0 == 0)
+    gs_cell(xr, L->zero_row, L->zero_row, br, L->tx + r0, L->tz + r0, L->tz + r0 + nx, inv, nx - 1,
+            nx - 2, 0);
+}
+
 /* A colour `first` sweep followed by a sweep of the other colour, as one
  * pass over the rows: the second colour one row behind the first. That gives
  * exactly the values of two separate sweeps, since a row's second-colour
@@ -354,32 +418,45 @@ static inline void gs_row(const mg_level *L, double *x, const double *b, int j, 
  * memory traffic. In a team each thread takes a block of rows and makes that
  * pass over it, leaving the second colour of its first and last rows (whose
  * neighbours in the next blocks are another thread's) until the team has
- * done its first colour (a barrier). */
-static void gs_pair(const mg_level *L, double *x, const double *b, int first) {
-  int nz = L->nz, nt = omp_get_num_threads();
+ * done its first colour (a barrier).
+ * `from_zero`: x is taken as 0 on entry (not read; gs_row_from_zero makes
+ * the first colour). `rowsum`, where not NULL: the dot product of each
+ * finished row of x with that of b, as row_dot would take it (the CG's
+ * r . z without a pass of its own). */
+static void gs_pair(const mg_level *L, double *x, const double *b, int first, bool from_zero,
+                    double *rowsum) {
+  int nz = L->nz, nx = L->nx, nt = omp_get_num_threads();
+#define GS_FIRST(j) (from_zero ? gs_row_from_zero(L, x, b, j, first) : gs_row(L, x, b, j, first))
+#define GS_SECOND(j)                                                                               \
+  do {                                                                                             \
+    gs_row(L, x, b, j, 1 - first);                                                                 \
+    if (rowsum) rowsum[j] = row_dot(x + (size_t)(j)*nx, b + (size_t)(j)*nx, nx);                   \
+  } while (0)
   if (nt == 1) {
     for (int j = 0; j <= nz; j++) {
-      if (j < nz) gs_row(L, x, b, j, first);
-      if (j > 0) gs_row(L, x, b, j - 1, 1 - first);
+      if (j < nz) GS_FIRST(j);
+      if (j > 0) GS_SECOND(j - 1);
     }
     return;
   }
   int t = omp_get_thread_num(), per = (nz + nt - 1) / nt;
   int j0 = t * per < nz ? t * per : nz, j1 = j0 + per < nz ? j0 + per : nz;
   for (int j = j0; j < j1; j++) {
-    gs_row(L, x, b, j, first);
-    if (j - 1 > j0) gs_row(L, x, b, j - 1, 1 - first); /* rows j0+1 .. j1-2 */
+    GS_FIRST(j);
+    if (j - 1 > j0) GS_SECOND(j - 1); /* rows j0+1 .. j1-2 */
   }
   sync_wait(L->sync);
-  if (j1 > j0) gs_row(L, x, b, j0, 1 - first);
-  if (j1 - 1 > j0) gs_row(L, x, b, j1 - 1, 1 - first);
+  if (j1 > j0) GS_SECOND(j0);
+  if (j1 - 1 > j0) GS_SECOND(j1 - 1);
   sync_wait(L->sync);
+#undef GS_FIRST
+#undef GS_SECOND
 }
 
 /* Coarse operator by aggregation of rx x rz fine cells: diag summed; a
  * coarse face conductance is the mean of the fine faces on it, times the
  * ratio of the coarse face length to the coarse distance (rx, rz = 1 or 2). */
-static void coarsen(const mg_level *F, mg_level *C) {
+static void coarsen(mg_level *F, mg_level *C) {
   int nx = C->nx, nz = C->nz, fx = F->nx, rx = F->rx, rz = F->rz;
   double sx = (double)rz / rx, sz = (double)rx / rz; /* face length / distance */
   if (rx == 2 && rz == 2) { /* the common case, as the loops below, unrolled: it vectorizes */
@@ -400,10 +477,12 @@ static void coarsen(const mg_level *F, mg_level *C) {
         cd[I] = d;
         ct[I] = sx * t / 2;
       }
+      level_dsum_row(F, 2 * J);
+      level_dsum_row(F, 2 * J + 1);
     }
   } else {
     MG_FOR
-    for (int J = 0; J < nz; J++)
+    for (int J = 0; J < nz; J++) {
       for (int I = 0; I < nx; I++) {
         int p = J * nx + I;
         double d = 0, t = 0;
@@ -414,6 +493,8 @@ static void coarsen(const mg_level *F, mg_level *C) {
         C->diag[p] = d;
         C->tx[p] = sx * t / rz;
       }
+      for (int b = 0; b < rz; b++) level_dsum_row(F, rz * J + b);
+    }
   }
   MG_FOR
   for (int J = 0; J <= nz; J++) {
@@ -533,11 +614,75 @@ static inline void aggregate_row(const double *f, int fx, int rx, int rz, int J,
   }
 }
 
-/* The coarse diag alone (the sums of coarsen, in the same order). */
-static void coarsen_diag(const mg_level *F, mg_level *C) {
+/* The residual b - A x of level L restricted onto C->b (the aggregation's
+ * sums), after a smoothing pass whose last sweep was of the other colour
+ * than `colour`: each cell of that colour was just solved for its
+ * neighbours, all of `colour`, so its residual is zero but for rounding.
+ * With 2 x 2 aggregation only the cells of `colour` are evaluated, one in
+ * each fine row of a coarse cell (half the work of the whole residual, and
+ * no array of it); other aggregations take the whole residual into L->r,
+ * row by row. Either way each coarse row is made from its own fine rows, so
+ * no barrier stands between the residual and the restriction. */
+static void restrict_residual(const mg_level *L, mg_level *C, const double *x, const double *b,
+                              int colour) {
+  int fx = L->nx, fz = L->nz, rx = L->rx, rz = L->rz, nc = C->nx;
   MG_FOR
-  for (int J = 0; J < C->nz; J++)
+  for (int J = 0; J < C->nz; J++) {
+    double *restrict cb = C->b + (size_t)J * nc;
+#ifdef MG_FULL_RESIDUAL
+    if (1) {
+#else
+    if (!(rx == 2 && rz == 2 && fx >= 4)) {
+#endif
+      for (int k = 0; k < rz; k++)
+        apply_row(L, x, rz * J + k, b + (size_t)(rz * J + k) * fx,
+                  L->r + (size_t)(rz * J + k) * fx);
+      aggregate_row(L->r, fx, rx, rz, J, nc, cb);
+      continue;
+    }
+    /* row ja = 2J (even): the cells of `colour` at i = 2I + colour; row jb = 2J + 1 at
+       i = 2I + 1 - colour */
+    int ja = 2 * J, jb = ja + 1, ca = colour, cbo = 1 - colour;
+    const double *restrict xa = x + (size_t)ja * fx, *restrict xb = xa + fx;
+    const double *restrict xs = ja > 0 ? xa - fx : L->zero_row;
+    const double *restrict xn = jb < fz - 1 ? xb + fx : L->zero_row;
+    const double *restrict ba = b + (size_t)ja * fx, *restrict bb = ba + fx;
+    const double *restrict txa = L->tx + (size_t)ja * fx, *restrict txb = txa + fx;
+    const double *restrict tza = L->tz + (size_t)ja * fx, *restrict tzb = tza + fx,
+                           *restrict tzc = tzb + fx;
+    const double *restrict dga = L->diag + (size_t)ja * fx, *restrict dgb = dga + fx;
+#define RES_A(i, w, e) (ba[i] - apply_cell(xa, xs, xb, txa, tza, tzb, dga, i, w, e))
+#define RES_B(i, w, e) (bb[i] - apply_cell(xb, xa, xn, txb, tzb, tzc, dgb, i, w, e))
+    /* the periodic ends: cell 0 of row ja (colour 0) or cell fx-1 (colour 1) */
+    {
+      int i = ca, ib = cbo;
+      cb[0] =
+          RES_A(i, i == 0 ? fx - 1 : i - 1, i + 1) + RES_B(ib, ib == 0 ? fx - 1 : ib - 1, ib + 1);
+    }
+    VFB_SIMD
+    for (int I = 1; I < nc - 1; I++) {
+      int i = 2 * I + ca, ib = 2 * I + cbo;
+      cb[I] = RES_A(i, i - 1, i + 1) + RES_B(ib, ib - 1, ib + 1);
+    }
+    {
+      int I = nc - 1, i = 2 * I + ca, ib = 2 * I + cbo;
+      cb[I] =
+          RES_A(i, i - 1, i == fx - 1 ? 0 : i + 1) + RES_B(ib, ib - 1, ib == fx - 1 ? 0 : ib + 1);
+    }
+#undef RES_A
+#undef RES_B
+  }
+  sync_wait(L->sync);
+}
+
+/* The coarse diag alone (the sums of coarsen, in the same order), and the
+ * fine level's smoother denominators. */
+static void coarsen_diag(mg_level *F, mg_level *C) {
+  MG_FOR
+  for (int J = 0; J < C->nz; J++) {
     aggregate_row(F->diag, F->nx, F->rx, F->rz, J, C->nx, C->diag + J * C->nx);
+    for (int b = 0; b < F->rz; b++) level_dsum_row(F, F->rz * J + b);
+  }
   sync_wait(F->sync);
 }
 
@@ -545,7 +690,7 @@ int vfb_mg_setup_diag(vfb_mg *mg) {
 #pragma omp parallel if (mg->lev[0].n >= VFB_MG_PAR_MIN_CELLS)
   {
     for (int l = 0; l + 1 < mg->nlev; l++) coarsen_diag(&mg->lev[l], &mg->lev[l + 1]);
-    for (int l = 0; l < mg->nlev; l++) level_dsum(&mg->lev[l]);
+    level_dsum(&mg->lev[mg->nlev - 1]);
   }
   return factor_coarsest(mg);
 }
@@ -555,20 +700,28 @@ int vfb_mg_setup(vfb_mg *mg) {
      apply/GS code handles both, the coarsening averages them alike */
 #pragma omp parallel if (mg->lev[0].n >= VFB_MG_PAR_MIN_CELLS)
   {
+    /* each level's smoother denominators in the pass that coarsens it; the
+       coarsest's after (the region's end joins the team) */
     for (int l = 0; l + 1 < mg->nlev; l++) coarsen(&mg->lev[l], &mg->lev[l + 1]);
-    /* each level's sums from its own coefficients: no barrier between them
-       (the region's end joins the team) */
-    for (int l = 0; l < mg->nlev; l++) level_dsum(&mg->lev[l]);
+    level_dsum(&mg->lev[mg->nlev - 1]);
   }
   return factor_coarsest(mg);
 }
 
-/* x = V- or W-cycle(b) from x = 0 on level l; called by every thread of the
- * team (or by one). */
-static void vcycle(vfb_mg *mg, int l, const double *b, double *x) {
+/* x = V- or W-cycle(b) from x = 0 on level l (x not read); called by every
+ * thread of the team (or by one). `rowsum`, where not NULL: the row sums of
+ * b . x at the end (the CG's r . z; gs_pair). */
+#if MG_SWEEPS < 1
+#error "MG_SWEEPS must be at least 1 (the first sweep starts from x = 0)"
+#endif
+static void vcycle(vfb_mg *mg, int l, const double *b, double *x, double *rowsum) {
   mg_level *L = &mg->lev[l];
   if (l == mg->nlev - 1) {
-    if (omp_get_thread_num() == 0) solve_coarsest(mg, x, b);
+    if (omp_get_thread_num() == 0) {
+      solve_coarsest(mg, x, b);
+      if (rowsum)
+        for (int j = 0; j < L->nz; j++) rowsum[j] = row_dot(x + j * L->nx, b + j * L->nx, L->nx);
+    }
     sync_wait(&mg->sync);
     return;
   }
@@ -577,76 +730,105 @@ static void vcycle(vfb_mg *mg, int l, const double *b, double *x) {
        of one thread, to which the orphaned loops bind */
     if (omp_get_thread_num() == 0) {
 #pragma omp parallel num_threads(1)
-      vcycle(mg, l, b, x);
+      vcycle(mg, l, b, x, rowsum);
     }
     sync_wait(&mg->sync);
     return;
   }
   int fx = L->nx, rx = L->rx, rz = L->rz;
-  MG_FOR
-  for (int j = 0; j < L->nz; j++) memset(x + (size_t)j * fx, 0, sizeof(double) * (size_t)fx);
-  sync_wait(&mg->sync);
-  for (int s = 0; s < MG_SWEEPS; s++) gs_pair(L, x, b, 0);
-  level_residual(L, x, b, L->r);
+  /* pre-smoothing, red then black, the first sweep from x = 0 */
+  for (int s = 0; s < MG_SWEEPS; s++) gs_pair(L, x, b, 0, s == 0, NULL);
   mg_level *C = &mg->lev[l + 1];
-  MG_FOR
-  for (int J = 0; J < C->nz; J++) aggregate_row(L->r, fx, rx, rz, J, C->nx, C->b + J * C->nx);
-  sync_wait(&mg->sync);
-  vcycle(mg, l + 1, C->b, C->x);
+  restrict_residual(L, C, x, b, 0); /* the last sweep was black: red residuals only */
+  vcycle(mg, l + 1, C->b, C->x, NULL);
   /* W-cycle (gamma = 2): a second cycle on the coarse level's own residual
      (not on the coarsest, solved exactly; with a w_depth only on the coarse
      levels 1 .. w_depth, a V-cycle below them) */
-  int visits = mg->w_depth > 0 && l + 1 > mg->w_depth ? 1 : mg->gamma;
-  for (int c = 1; c < visits && l + 2 < mg->nlev; c++) {
+  int visits = mg->w_depth > 0 && l + 1 > mg->w_depth ? 1 : mg->gamma; /* gamma <= 2 */
+  const double *ce = NULL; /* the second visit's correction, added in the prolongation */
+  if (visits > 1 && l + 2 < mg->nlev) {
+#ifdef MG_FULL_RESIDUAL
     level_residual(C, C->x, C->b, C->w);
-    vcycle(mg, l + 1, C->w, C->e);
-    MG_FOR
-    for (int k = 0; k < C->n; k++) C->x[k] += C->e[k];
-    sync_wait(&mg->sync);
+#else
+    /* the last sweep was red: black residuals only, where the colours
+       alternate around the periodic rows (an even nx) */
+    if (C->nx % 2 == 0)
+      level_residual_colour(C, C->x, C->b, C->w, 1);
+    else
+      level_residual(C, C->x, C->b, C->w);
+#endif
+    vcycle(mg, l + 1, C->w, C->e, NULL);
+    ce = C->e;
   }
+  /* the prolongation (piecewise constant) of C->x (+ C->e) */
   MG_FOR
   for (int j = 0; j < L->nz; j++) {
-    double *xr = x + j * fx;
-    const double *cx = C->x + (j / rz) * C->nx;
-    if (rx == 2) {
+    double *restrict xr = x + j * fx;
+    const double *restrict cx = C->x + (j / rz) * C->nx;
+    const double *restrict cxe = ce ? ce + (j / rz) * C->nx : NULL;
+    if (rx == 2 && cxe) {
+      VFB_SIMD
+      for (int i = 0; i < L->nx; i++) xr[i] += cx[i / 2] + cxe[i / 2];
+    } else if (rx == 2) {
       VFB_SIMD
       for (int i = 0; i < L->nx; i++) xr[i] += cx[i / 2];
     } else {
-      for (int i = 0; i < L->nx; i++) xr[i] += cx[i / rx];
+      for (int i = 0; i < L->nx; i++) xr[i] += cxe ? cx[i / rx] + cxe[i / rx] : cx[i / rx];
     }
   }
   sync_wait(&mg->sync);
-  for (int s = 0; s < MG_SWEEPS; s++) gs_pair(L, x, b, 1);
-}
-
-/* The dot product of one row, and the sum of the row sums in row order:
- * every dot product is taken this way, so the result is the same on any
- * number of threads. */
-static inline double row_dot(const double *restrict a, const double *restrict b, int nx) {
-  double s = 0;
-  for (int i = 0; i < nx; i++) s += a[i] * b[i];
-  return s;
-}
-static double sum_rows(const double *rowsum, int nz) {
-  double s = 0;
-  for (int j = 0; j < nz; j++) s += rowsum[j];
-  return s;
-}
-/* a . b, the same on every thread: row sums shared, then each thread adds
- * them in row order. Between two sums into one buffer there is always a
- * shared loop (its barrier keeps a thread from overwriting rowsum while
- * another still reads it); cg also sums into rowsum2. */
-static double dot(vfb_mg *mg, const double *a, const double *b) {
-  const mg_level *L = &mg->lev[0];
-  int nx = L->nx;
-  MG_FOR
-  for (int j = 0; j < L->nz; j++) mg->rowsum[j] = row_dot(a + j * nx, b + j * nx, nx);
-  sync_wait(&mg->sync);
-  return sum_rows(mg->rowsum, L->nz);
+  for (int s = 0; s < MG_SWEEPS; s++)
+    gs_pair(L, x, b, 1, false, s == MG_SWEEPS - 1 ? rowsum : NULL);
 }
 
 void vfb_mg_residual(vfb_mg *mg, const double *f, const double *phi, double *r) {
   level_residual(&mg->lev[0], phi, f, r);
+}
+
+/* The CG's search direction and its image: p = z + beta p (p = z where
+ * `copy`), q = A p and the row sums of p . q, in one pass over the rows,
+ * the product one row behind the update (a row of q needs the rows j-1 .. j+1
+ * of p). In a team each thread takes a block of rows and leaves the product
+ * of its first and last rows, which need another thread's rows of p, until
+ * the team has updated p (a barrier); as gs_pair. Each value is that of the
+ * separate loops, in the same order. */
+static void direction_apply(vfb_mg *mg, const double *z, double beta, bool copy, double *p,
+                            double *q, double *rowsum) {
+  const mg_level *L = &mg->lev[0];
+  int nz = L->nz, nx = L->nx, nt = omp_get_num_threads();
+#define UPDATE(j)                                                                                  \
+  do {                                                                                             \
+    double *restrict pr = p + (size_t)(j)*nx;                                                      \
+    const double *restrict zr = z + (size_t)(j)*nx;                                                \
+    if (copy)                                                                                      \
+      memcpy(pr, zr, sizeof(double) * (size_t)nx);                                                 \
+    else                                                                                           \
+      for (int i = 0; i < nx; i++) pr[i] = zr[i] + beta * pr[i];                                   \
+  } while (0)
+#define APPLY(j)                                                                                   \
+  do {                                                                                             \
+    apply_row(L, p, j, NULL, q + (size_t)(j)*nx);                                                  \
+    rowsum[j] = row_dot(p + (size_t)(j)*nx, q + (size_t)(j)*nx, nx);                               \
+  } while (0)
+  if (nt == 1) {
+    for (int j = 0; j <= nz; j++) {
+      if (j < nz) UPDATE(j);
+      if (j > 0) APPLY(j - 1);
+    }
+    return;
+  }
+  int t = omp_get_thread_num(), per = (nz + nt - 1) / nt;
+  int j0 = t * per < nz ? t * per : nz, j1 = j0 + per < nz ? j0 + per : nz;
+  for (int j = j0; j < j1; j++) {
+    UPDATE(j);
+    if (j - 1 > j0) APPLY(j - 1); /* rows j0+1 .. j1-2 */
+  }
+  sync_wait(&mg->sync);
+  if (j1 > j0) APPLY(j0);
+  if (j1 - 1 > j0) APPLY(j1 - 1);
+  sync_wait(&mg->sync);
+#undef UPDATE
+#undef APPLY
 }
 
 /* The outcome of the CG of one team (written by thread 0). */
@@ -661,40 +843,39 @@ typedef struct {
 static void cg(vfb_mg *mg, const double *f, double *phi, double rtol, double atol, int max_iter,
                cg_out *out) {
   mg_level *L = &mg->lev[0];
-  int n = L->n, nz = L->nz, nx = L->nx;
+  int nz = L->nz, nx = L->nx;
   double *r = mg->cg_r, *z = mg->cg_z, *p = mg->cg_p, *q = mg->cg_q;
-  double fnorm = sqrt(dot(mg, f, f));
-  level_residual(L, phi, f, r);
-  double rnorm = sqrt(dot(mg, r, r));
+  /* r = f - A phi, f . f and r . r in one pass (row sums, added in row order) */
+  MG_FOR
+  for (int j = 0; j < nz; j++) {
+    const double *fr = f + (size_t)j * nx;
+    double *rr = r + (size_t)j * nx;
+    apply_row(L, phi, j, fr, rr);
+    mg->rowsum[j] = row_dot(fr, fr, nx);
+    mg->rowsum2[j] = row_dot(rr, rr, nx);
+  }
+  sync_wait(&mg->sync);
+  double fnorm = sqrt(sum_rows(mg->rowsum, nz)), rnorm = sqrt(sum_rows(mg->rowsum2, nz));
   cg_out o = {0, 0, rtol * fnorm + atol, {0, rnorm, rnorm, fnorm}};
   if (!isfinite(rnorm)) {
     o.status = 2;
   } else if (rnorm > o.tol) {
-    vcycle(mg, 0, r, z);
-    /* r . z before the copy: the copy's barrier keeps a thread from writing
-       the row sums of p . q below while another still adds up these */
-    double rz = dot(mg, r, z);
-    MG_FOR
-    for (int k = 0; k < n; k++) p[k] = z[k];
-    sync_wait(&mg->sync);
+    /* three row-sum buffers, each written again only after a barrier that
+       follows every thread's reading of it: r . z (rowsum, taken by the
+       preconditioner's last sweep), p . q (rowsum3), r . r (rowsum2) */
+    vcycle(mg, 0, r, z, mg->rowsum);
+    double rz = sum_rows(mg->rowsum, nz), beta = 0;
     o.status = 1;
     for (int it = 1; it <= max_iter; it++) {
-      /* q = A p and p . q in one pass over the rows (the same row sums, in
-         the same order, as dot()) */
-      MG_FOR
-      for (int j = 0; j < nz; j++) {
-        apply_row(L, p, j, NULL, q + j * nx);
-        mg->rowsum[j] = row_dot(p + j * nx, q + j * nx, nx);
-      }
-      sync_wait(&mg->sync);
-      double pq = sum_rows(mg->rowsum, nz);
+      /* p = z + beta p, q = A p and p . q in one pass over the rows */
+      direction_apply(mg, z, beta, it == 1, p, q, mg->rowsum3);
+      double pq = sum_rows(mg->rowsum3, nz);
       if (!(pq > 0)) {
         o.status = 4, o.pq = pq;
         break;
       }
       double alpha = rz / pq;
-      /* the update and r . r in one pass; the second row-sum buffer, since a
-         thread may get here while another still adds up p . q */
+      /* the update and r . r in one pass */
       MG_FOR
       for (int j = 0; j < nz; j++) {
         double *restrict phr = phi + j * nx, *restrict rr = r + j * nx;
@@ -717,13 +898,10 @@ static void cg(vfb_mg *mg, const double *f, double *phi, double rtol, double ato
         o.status = 0;
         break;
       }
-      vcycle(mg, 0, r, z);
-      double rz_new = dot(mg, r, z);
-      double beta = rz_new / rz;
+      vcycle(mg, 0, r, z, mg->rowsum);
+      double rz_new = sum_rows(mg->rowsum, nz);
+      beta = rz_new / rz;
       rz = rz_new;
-      MG_FOR
-      for (int k = 0; k < n; k++) p[k] = z[k] + beta * p[k];
-      sync_wait(&mg->sync);
     }
   }
   if (omp_get_thread_num() == 0) *out = o;

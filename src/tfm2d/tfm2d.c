@@ -196,8 +196,8 @@ vfb_tfm2d *vfb_tfm2d_create(const vfb_tfm2d_params *P) {
     *f = vfb_grid2d_alloc(&S->g, FIELDS[k].kind);
     if (!*f) goto oom;
   }
-  S->save_n = 0;
-  for (int k = 0; k < NSTATE_ALL; k++) {
+  S->save_n = 0; /* eps and p are saved in eps_n and p_start (copy_state) */
+  for (int k = 2; k < NSTATE_ALL; k++) {
     vfb_field_kind kind;
     state_field(S, k, &kind);
     S->save_n += vfb_grid2d_size(&S->g, kind);
@@ -233,27 +233,29 @@ oom:
   return NULL;
 }
 
-/* Copy the state fields to (save = true) or back from S->save. The fields
- * are shared out among the threads (8 or 9 fields of the same size: 2 MB a
- * step at 1 mm, which one thread copied while the other waited). */
+/* Copy the state fields to (save = true) or back from their copies: eps and
+ * p to or from eps_n and p_start, the copies of eps^n and p^n that a try
+ * reads (and never writes), the others to or from S->save. The fields are
+ * shared out among the threads (8 or 9 fields of the same size: 2 MB a step
+ * at 1 mm, which one thread copied while the other waited). */
 static void copy_state(vfb_tfm2d *S, bool save) {
   size_t off[16], o = 0;
-  double *field[16];
+  double *field[16], *copy[16];
   int nf = NSTATE_ALL;
   for (int k = 0; k < nf; k++) {
     vfb_field_kind kind;
     field[k] = *state_field(S, k, &kind);
-    off[k] = o;
-    o += vfb_grid2d_size(&S->g, kind);
+    off[k] = vfb_grid2d_size(&S->g, kind);
+    copy[k] = k == 0 ? S->eps_n : k == 1 ? S->p_start : S->save + o;
+    if (k > 1) o += off[k];
   }
-  off[nf] = o;
 #pragma omp parallel for schedule(static) if (o > 8 * VFB_OMP_MIN_WORK)
   for (int k = 0; k < nf; k++) {
-    size_t bytes = (off[k + 1] - off[k]) * sizeof(double);
+    size_t bytes = off[k] * sizeof(double);
     if (save)
-      memcpy(S->save + off[k], field[k], bytes);
+      memcpy(copy[k], field[k], bytes);
     else
-      memcpy(field[k], S->save + off[k], bytes);
+      memcpy(field[k], copy[k], bytes);
   }
 }
 
@@ -1534,16 +1536,7 @@ static int step_try(vfb_tfm2d *S, double dt, step_ctx *C) {
   C->U = vfb_flow_u(&P->flow, S->t + dt);
   C->fail_var = NULL;
   S->mg_iterations = 0;
-  {
-    size_t bytes = sizeof(double) * vfb_grid2d_size(&S->g, VFB_FIELD_CELL);
-#pragma omp parallel sections if (P->nx * P->nz > VFB_OMP_MIN_WORK)
-    {
-#pragma omp section
-      memcpy(S->eps_n, S->eps, bytes);
-#pragma omp section
-      memcpy(S->p_start, S->p, bytes);
-    }
-  }
+  /* eps_n and p_start hold eps^n and p^n (save_state, restore_state) */
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->eps, VFB_HALO_EVEN, VFB_HALO_EVEN);
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->eps_n, VFB_HALO_EVEN, VFB_HALO_EVEN);
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->p, VFB_HALO_EVEN, VFB_HALO_ODD);
@@ -1754,15 +1747,33 @@ double vfb_tfm2d_compaction_dt(const vfb_tfm2d *S, double dt) {
   bool strain_part = critical_state_model(P);
   double gap_time = INFINITY; /* min over the counted cells of gap / rate */
   bool team = nz * nx > VFB_OMP_MIN_WORK;
+  const double cap = P->eps_s_cap;
+  /* in blocks of a row: each cell's gap / rate (a vector loop) and the
+     minimum over the cells known to count (p_f/p_c stored and under 1/2);
+     then, only where the ratio was not stored (NaN: p_c = 0 at eps^n) and
+     the cell would lower the minimum, the friction test of fr_ratio_at */
 #pragma omp parallel for schedule(static) reduction(min : gap_time) if (team)
-  for (int j = 0; j < nz; j++)
-    for (int i = 0; i < nx; i++) {
-      double e = AT(S->eps, i, j), rate = (e - AT(S->eps_n, i, j)) / dt;
-      if (!(rate > 0)) continue;
-      /* the friction test last: only a cell that would lower the minimum */
-      double t_gap = vfb_max(P->eps_s_cap - e, 0.0) / rate;
-      if (t_gap < gap_time && unsupported(S, strain_part, i, j)) gap_time = t_gap;
+  for (int j = 0; j < nz; j++) {
+    const size_t k = vfb_grid2d_at(&S->g, 0, j);
+    const double *eps = S->eps + k, *eps_n = S->eps_n + k, *fr = S->fr_ratio + k;
+    for (int i0 = 0; i0 < nx; i0 += DRAG_BLOCK) {
+      int m = nx - i0 < DRAG_BLOCK ? nx - i0 : DRAG_BLOCK;
+      double t_gap[DRAG_BLOCK], known = gap_time;
+#pragma omp simd reduction(min : known)
+      for (int b = 0; b < m; b++) {
+        double e = eps[i0 + b], rate = (e - eps_n[i0 + b]) / dt;
+        double t = rate > 0 ? vfb_max(cap - e, 0.0) / rate : INFINITY;
+        t_gap[b] = t;
+        bool counts = !strain_part || fr[i0 + b] < 0.5; /* NaN: not known here */
+        if (counts && t < known) known = t;
+      }
+      if (strain_part)
+        for (int b = 0; b < m; b++)
+          if (t_gap[b] < known && isnan(fr[i0 + b]) && unsupported(S, true, i0 + b, j))
+            known = t_gap[b];
+      gap_time = known;
     }
+  }
   return vfb_max(P->dt_compaction * gap_time, 0.25 * dt);
 }
 
@@ -1790,7 +1801,7 @@ int vfb_tfm2d_step(vfb_tfm2d *S, double t_stop) {
       S->phase_s[7] += vfb_wall_time() - t_check;
       S->t = last ? t_stop : S->t + dt;
       /* p^n and dt of this step: the next step's pressure extrapolation
-         (p_start is refilled at the start of every try: the two swap) */
+         (p_start is refilled by save_state at the start of every step: the two swap) */
       double *p_n = S->p_start;
       S->p_start = S->p_prev;
       S->p_prev = p_n;
