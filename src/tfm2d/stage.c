@@ -162,9 +162,10 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
       X.dp_sum += dp * dtt;
       X.dp_w += dtt;
     }
-    double me = vfb_tfm2d_max_eps(S, NULL, NULL);
+    double me, vol;
+    vfb_tfm2d_volume_max(S, &vol, &me);
     if (me > X.max_eps) X.max_eps = me;
-    double drift = fabs(vfb_tfm2d_solids_volume(S) - S->solids_volume0) / S->solids_volume0;
+    double drift = fabs(vol - S->solids_volume0) / S->solids_volume0;
     if (drift > X.max_drift) X.max_drift = drift;
     if (S->t >= X.next_series - 1e-12) {
       series_row(ts, S);

@@ -135,6 +135,7 @@ void vfb_tfm2d_free(vfb_tfm2d *S) {
   free(S->buf_x);
   free(S->buf_f2);
   free(S->row_scratch);
+  free(S->row_sum);
   free(S->row_check);
   free(S->buf_x2);
   free(S);
@@ -214,10 +215,11 @@ vfb_tfm2d *vfb_tfm2d_create(const vfb_tfm2d_params *P) {
   S->buf_x = calloc(n, sizeof(double));
   S->buf_f2 = calloc(n, sizeof(double));
   S->row_scratch = calloc(3 * (size_t)P->nz, sizeof(double));
+  S->row_sum = calloc((size_t)P->nz, sizeof(double));
   S->row_check = calloc((size_t)P->nz + 1, sizeof *S->row_check);
   S->buf_x2 = calloc(n, sizeof(double));
   if (!S->save || !S->mg_p || !S->mg_phi || !S->mg_u || !S->mg_w || !S->buf_f || !S->buf_x ||
-      !S->buf_f2 || !S->buf_x2 || !S->row_scratch || !S->row_check)
+      !S->buf_f2 || !S->buf_x2 || !S->row_scratch || !S->row_sum || !S->row_check)
     goto oom;
   /* the gas pressure needs 8-9 V-cycles per step (rtol 1e-8, 4 mm): a W-cycle
      saves a third to a half of them; the predictor and the Newton need one or
@@ -1851,6 +1853,30 @@ double vfb_tfm2d_solids_volume(const vfb_tfm2d *S) {
   for (int j = 0; j < S->P.nz; j++)
     for (int i = 0; i < S->P.nx; i++) s += AT(S->eps, i, j);
   return s * S->P.h * S->P.h;
+}
+
+/* The run's per-step diagnostics in one pass over the rows in parallel:
+ * the solids volume (row sums added in row order: the same on any number of
+ * threads, though not to the last bit the serial sum of
+ * vfb_tfm2d_solids_volume) and the largest eps_s. */
+void vfb_tfm2d_volume_max(const vfb_tfm2d *S, double *volume, double *max_eps) {
+  int nx = S->P.nx, nz = S->P.nz;
+  double m = -1, *row = S->row_sum;
+#pragma omp parallel for schedule(static) reduction(max : m) if (nz * nx > VFB_OMP_MIN_WORK)
+  for (int j = 0; j < nz; j++) {
+    const double *e = S->eps + vfb_grid2d_at(&S->g, 0, j);
+    double sum = 0, top = -1;
+    for (int i = 0; i < nx; i++) {
+      sum += e[i];
+      top = e[i] > top ? e[i] : top;
+    }
+    row[j] = sum;
+    m = top > m ? top : m;
+  }
+  double v = 0;
+  for (int j = 0; j < nz; j++) v += row[j];
+  *volume = v * S->P.h * S->P.h;
+  *max_eps = m;
 }
 
 double vfb_tfm2d_max_eps(const vfb_tfm2d *S, int *ci, int *cj) {

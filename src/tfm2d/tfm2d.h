@@ -161,6 +161,7 @@ typedef struct {
   double *buf_f, *buf_x;          /* packed rhs / solution */
   double *buf_f2, *buf_x2;        /* the second pair (the z-momentum predictor, solved beside x) */
   double *row_scratch;            /* 3 per row: per-row reductions in a fixed order */
+  double *row_sum;                /* 1 per row: vfb_tfm2d_volume_max's sums */
   vfb_tfm2d_row_check *row_check; /* nz + 1 rows: the checks after a try */
   double v_s_max, v_g_max;        /* largest |u_s| (where eps_s > 1e-6), |u_g| of the last check */
   double *p_prev,
@@ -219,6 +220,9 @@ int vfb_tfm2d_advance(vfb_tfm2d *S, double t_end);
 /* Diagnostics. */
 double vfb_tfm2d_solids_volume(const vfb_tfm2d *S); /* sum eps h^2 [m^2 per m depth] */
 double vfb_tfm2d_max_eps(const vfb_tfm2d *S, int *ci, int *cj);
+/* both in one pass in parallel (the run loop's diagnostics; the volume's
+ * sum in another order than vfb_tfm2d_solids_volume's: not to the last bit) */
+void vfb_tfm2d_volume_max(const vfb_tfm2d *S, double *volume, double *max_eps);
 double vfb_tfm2d_min_eps(const vfb_tfm2d *S);
 double vfb_tfm2d_max_us(const vfb_tfm2d *S); /* max |u_s| over solid-laden faces [m/s] */
 /* Gas pressure drop from the plate to the outlet minus the gas column
