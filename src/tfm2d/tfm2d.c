@@ -1178,13 +1178,50 @@ static inline VFB_ALWAYS_INLINE void newton_update_row_rdf(vfb_tfm2d *S, double 
   double row_worst = 0, row_de = 0;
   int row_wi = 0;
   const bool cs_model = critical_state_model(P);
+  const double *fr = S->fr_ratio + k;
   for (int i0 = 0; i0 < nx; i0 += DRAG_BLOCK) {
     int m = nx - i0 < DRAG_BLOCK ? nx - i0 : DRAG_BLOCK;
     double pc_b[DRAG_BLOCK], dpc_b[DRAG_BLOCK];
-    if (cs_model)
+    if (cs_model) {
+      /* the critical-state models' cell_friction as vector loops over the
+         block: the stored p_f/p_c (where p_c > 0; a ratio not stored, NaN,
+         from fr_ratio_at), p_s and its slope, the mismatch; then the row's
+         worst cell in cell order as the loop below finds it (a scan only
+         where the block can change it) */
+      double r_b[DRAG_BLOCK], mis_b[DRAG_BLOCK];
       row_critical_pressure(S, j, i0, m, eps + i0, pc_b, dpc_b);
-    else
-      for (int b = 0; b < m; b++) pc_b[b] = dpc_b[b] = 0.0; /* unused */
+      bool unstored = false;
+      VFB_SIMD
+      for (int b = 0; b < m; b++) {
+        double r = pc_b[b] > 0 ? fr[i0 + b] : 0.0;
+        unstored |= r != r;
+        r_b[b] = r;
+      }
+      if (unstored)
+        for (int b = 0; b < m; b++)
+          if (isnan(r_b[b])) r_b[b] = fr_ratio_at(S, i0 + b, j);
+      double top = 0, de_top = row_de;
+      bool unordered = false;
+#pragma omp simd reduction(max : top, de_top) reduction(| : unordered)
+      for (int b = 0; b < m; b++) {
+        int i = i0 + b;
+        double psn = ps[i] + pc_b[b] * r_b[b];
+        double cn = vfb_max(cps[i] + dpc_b[b] * r_b[b], C_FLOOR);
+        ps[i] = psn;
+        cps[i] = cn;
+        double mis = fabs(psn - ps_n[i] - phi[i]);
+        mis_b[b] = mis;
+        unordered |= mis != mis;
+        top = mis > top ? mis : top;
+        de_top = de_row[i] > de_top ? de_row[i] : de_top;
+      }
+      row_de = de_top;
+      if (unordered || top > row_worst)
+        for (int b = 0; b < m; b++)
+          if (!(mis_b[b] <= row_worst)) row_worst = mis_b[b], row_wi = i0 + b;
+      continue;
+    }
+    for (int b = 0; b < m; b++) pc_b[b] = dpc_b[b] = 0.0; /* unused */
     for (int b = 0; b < m; b++) {
       int i = i0 + b;
       double psn, cn;
