@@ -622,7 +622,11 @@ static inline void aggregate_row(const double *f, int fx, int rx, int rz, int J,
  * each fine row of a coarse cell (half the work of the whole residual, and
  * no array of it); other aggregations take the whole residual into L->r,
  * row by row. Either way each coarse row is made from its own fine rows, so
- * no barrier stands between the residual and the restriction. */
+ * no barrier stands between the residual and the restriction.
+ * -DMG_FULL_RESIDUAL takes the whole residual everywhere (here and in the
+ * W-cycle's second visit): the arithmetic of the code before session 14,
+ * to the bit, for checking that the other changes of that session are
+ * byte-equal (src/tfm2d/README.md, "Fewer passes in the multigrid"). */
 static void restrict_residual(const mg_level *L, mg_level *C, const double *x, const double *b,
                               int colour) {
   int fx = L->nx, fz = L->nz, rx = L->rx, rz = L->rz, nc = C->nx;

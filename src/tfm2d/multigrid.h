@@ -17,7 +17,9 @@
  * Method: conjugate gradients preconditioned by one symmetric V(2,2) cycle
  * (or W(2,2), vfb_mg_set_cycle):
  * red-black Gauss-Seidel smoothing (red-black forward before the coarse
- * correction, black-red after, so the preconditioner is symmetric), cell
+ * correction, black-red after, so the preconditioner is symmetric; the
+ * first sweep from zero without zeroing, the residual after a sweep taken
+ * only at the other colour's cells, where it is not zero by construction), cell
  * aggregation of 2 x 2 cells (2 x 1 or 1 x 2 when one dimension is odd:
  * semi-coarsening; coarse conductance = mean of the fine faces on the coarse
  * face times its length over the coarse distance, coarse diag = sum),
