@@ -411,46 +411,68 @@ static inline void gs_row_from_zero(const mg_level *L, double *x, const double *
             nx - 2, 0);
 }
 
-/* A colour `first` sweep followed by a sweep of the other colour, as one
- * pass over the rows: the second colour one row behind the first. That gives
- * exactly the values of two separate sweeps, since a row's second-colour
- * cells need the first colour of the rows j-1, j, j+1 only; it halves the
- * memory traffic. In a team each thread takes a block of rows and makes that
- * pass over it, leaving the second colour of its first and last rows (whose
+/* A pass over the rows in two stages, the second one row behind the first:
+ * a row's second stage may need the first stage of the rows j-1, j, j+1
+ * only. In a team each thread takes a block of rows and makes that pass
+ * over it, leaving the second stage of its first and last rows (whose
  * neighbours in the next blocks are another thread's) until the team has
- * done its first colour (a barrier).
- * `from_zero`: x is taken as 0 on entry (not read; gs_row_from_zero makes
- * the first colour). `rowsum`, where not NULL: the dot product of each
- * finished row of x with that of b, as row_dot would take it (the CG's
- * r . z without a pass of its own). */
-static void gs_pair(const mg_level *L, double *x, const double *b, int first, bool from_zero,
-                    double *rowsum) {
-  int nz = L->nz, nx = L->nx, nt = omp_get_num_threads();
-#define GS_FIRST(j) (from_zero ? gs_row_from_zero(L, x, b, j, first) : gs_row(L, x, b, j, first))
-#define GS_SECOND(j)                                                                               \
-  do {                                                                                             \
-    gs_row(L, x, b, j, 1 - first);                                                                 \
-    if (rowsum) rowsum[j] = row_dot(x + (size_t)(j)*nx, b + (size_t)(j)*nx, nx);                   \
-  } while (0)
+ * done its first stages (a barrier); a barrier at the end. Inlined into
+ * each caller, so that the stages are direct calls. */
+typedef void (*row_stage)(void *ctx, int j);
+static inline VFB_ALWAYS_INLINE void row_pipeline(int nz, mg_sync *sync, row_stage first,
+                                                  row_stage second, void *ctx) {
+  int nt = omp_get_num_threads();
   if (nt == 1) {
     for (int j = 0; j <= nz; j++) {
-      if (j < nz) GS_FIRST(j);
-      if (j > 0) GS_SECOND(j - 1);
+      if (j < nz) first(ctx, j);
+      if (j > 0) second(ctx, j - 1);
     }
     return;
   }
   int t = omp_get_thread_num(), per = (nz + nt - 1) / nt;
   int j0 = t * per < nz ? t * per : nz, j1 = j0 + per < nz ? j0 + per : nz;
   for (int j = j0; j < j1; j++) {
-    GS_FIRST(j);
-    if (j - 1 > j0) GS_SECOND(j - 1); /* rows j0+1 .. j1-2 */
+    first(ctx, j);
+    if (j - 1 > j0) second(ctx, j - 1); /* rows j0+1 .. j1-2 */
   }
-  sync_wait(L->sync);
-  if (j1 > j0) GS_SECOND(j0);
-  if (j1 - 1 > j0) GS_SECOND(j1 - 1);
-  sync_wait(L->sync);
-#undef GS_FIRST
-#undef GS_SECOND
+  sync_wait(sync);
+  if (j1 > j0) second(ctx, j0);
+  if (j1 - 1 > j0) second(ctx, j1 - 1);
+  sync_wait(sync);
+}
+
+/* A colour `first` sweep followed by a sweep of the other colour, as one
+ * pass over the rows (row_pipeline): that gives exactly the values of two
+ * separate sweeps, since a row's second-colour cells need the first colour
+ * of the rows j-1, j, j+1 only; it halves the memory traffic.
+ * `from_zero`: x is taken as 0 on entry (not read; gs_row_from_zero makes
+ * the first colour). `rowsum`, where not NULL: the dot product of each
+ * finished row of x with that of b, as row_dot would take it (the CG's
+ * r . z without a pass of its own). */
+typedef struct {
+  const mg_level *L;
+  double *x, *rowsum;
+  const double *b;
+  int first;
+  bool from_zero;
+} gs_pass;
+static void gs_first_stage(void *ctx, int j) {
+  const gs_pass *g = ctx;
+  if (g->from_zero)
+    gs_row_from_zero(g->L, g->x, g->b, j, g->first);
+  else
+    gs_row(g->L, g->x, g->b, j, g->first);
+}
+static void gs_second_stage(void *ctx, int j) {
+  const gs_pass *g = ctx;
+  size_t r0 = (size_t)j * (size_t)g->L->nx;
+  gs_row(g->L, g->x, g->b, j, 1 - g->first);
+  if (g->rowsum) g->rowsum[j] = row_dot(g->x + r0, g->b + r0, g->L->nx);
+}
+static void gs_pair(const mg_level *L, double *x, const double *b, int first, bool from_zero,
+                    double *rowsum) {
+  gs_pass g = {L, x, rowsum, b, first, from_zero};
+  row_pipeline(L->nz, L->sync, gs_first_stage, gs_second_stage, &g);
 }
 
 /* Coarse operator by aggregation of rx x rz fine cells: diag summed; a
@@ -790,49 +812,35 @@ void vfb_mg_residual(vfb_mg *mg, const double *f, const double *phi, double *r) 
 }
 
 /* The CG's search direction and its image: p = z + beta p (p = z where
- * `copy`), q = A p and the row sums of p . q, in one pass over the rows,
- * the product one row behind the update (a row of q needs the rows j-1 .. j+1
- * of p). In a team each thread takes a block of rows and leaves the product
- * of its first and last rows, which need another thread's rows of p, until
- * the team has updated p (a barrier); as gs_pair. Each value is that of the
- * separate loops, in the same order. */
+ * `copy`), q = A p and the row sums of p . q, in one pass over the rows
+ * (row_pipeline: a row of q needs the rows j-1 .. j+1 of p). Each value is
+ * that of the separate loops, in the same order. */
+typedef struct {
+  const mg_level *L;
+  const double *z;
+  double *p, *q, *rowsum, beta;
+  bool copy;
+} direction_pass;
+static void direction_update_stage(void *ctx, int j) {
+  const direction_pass *d = ctx;
+  int nx = d->L->nx;
+  double *restrict pr = d->p + (size_t)j * nx;
+  const double *restrict zr = d->z + (size_t)j * nx;
+  if (d->copy)
+    memcpy(pr, zr, sizeof(double) * (size_t)nx);
+  else
+    for (int i = 0; i < nx; i++) pr[i] = zr[i] + d->beta * pr[i];
+}
+static void direction_apply_stage(void *ctx, int j) {
+  const direction_pass *d = ctx;
+  size_t r0 = (size_t)j * (size_t)d->L->nx;
+  apply_row(d->L, d->p, j, NULL, d->q + r0);
+  d->rowsum[j] = row_dot(d->p + r0, d->q + r0, d->L->nx);
+}
 static void direction_apply(vfb_mg *mg, const double *z, double beta, bool copy, double *p,
                             double *q, double *rowsum) {
-  const mg_level *L = &mg->lev[0];
-  int nz = L->nz, nx = L->nx, nt = omp_get_num_threads();
-#define UPDATE(j)                                                                                  \
-  do {                                                                                             \
-    double *restrict pr = p + (size_t)(j)*nx;                                                      \
-    const double *restrict zr = z + (size_t)(j)*nx;                                                \
-    if (copy)                                                                                      \
-      memcpy(pr, zr, sizeof(double) * (size_t)nx);                                                 \
-    else                                                                                           \
-      for (int i = 0; i < nx; i++) pr[i] = zr[i] + beta * pr[i];                                   \
-  } while (0)
-#define APPLY(j)                                                                                   \
-  do {                                                                                             \
-    apply_row(L, p, j, NULL, q + (size_t)(j)*nx);                                                  \
-    rowsum[j] = row_dot(p + (size_t)(j)*nx, q + (size_t)(j)*nx, nx);                               \
-  } while (0)
-  if (nt == 1) {
-    for (int j = 0; j <= nz; j++) {
-      if (j < nz) UPDATE(j);
-      if (j > 0) APPLY(j - 1);
-    }
-    return;
-  }
-  int t = omp_get_thread_num(), per = (nz + nt - 1) / nt;
-  int j0 = t * per < nz ? t * per : nz, j1 = j0 + per < nz ? j0 + per : nz;
-  for (int j = j0; j < j1; j++) {
-    UPDATE(j);
-    if (j - 1 > j0) APPLY(j - 1); /* rows j0+1 .. j1-2 */
-  }
-  sync_wait(&mg->sync);
-  if (j1 > j0) APPLY(j0);
-  if (j1 - 1 > j0) APPLY(j1 - 1);
-  sync_wait(&mg->sync);
-#undef UPDATE
-#undef APPLY
+  direction_pass d = {&mg->lev[0], z, p, q, rowsum, beta, copy};
+  row_pipeline(mg->lev[0].nz, &mg->sync, direction_update_stage, direction_apply_stage, &d);
 }
 
 /* The outcome of the CG of one team (written by thread 0). */
