@@ -241,19 +241,19 @@ oom:
  * shared out among the threads (8 or 9 fields of the same size: 2 MB a step
  * at 1 mm, which one thread copied while the other waited). */
 static void copy_state(vfb_tfm2d *S, bool save) {
-  size_t off[16], o = 0;
+  size_t size[16], o = 0; /* o: the doubles kept in S->save */
   double *field[16], *copy[16];
   int nf = NSTATE_ALL;
   for (int k = 0; k < nf; k++) {
     vfb_field_kind kind;
     field[k] = *state_field(S, k, &kind);
-    off[k] = vfb_grid2d_size(&S->g, kind);
+    size[k] = vfb_grid2d_size(&S->g, kind);
     copy[k] = k == 0 ? S->eps_n : k == 1 ? S->p_start : S->save + o;
-    if (k > 1) o += off[k];
+    if (k > 1) o += size[k];
   }
 #pragma omp parallel for schedule(static) if (o > 8 * VFB_OMP_MIN_WORK)
   for (int k = 0; k < nf; k++) {
-    size_t bytes = off[k] * sizeof(double);
+    size_t bytes = size[k] * sizeof(double);
     if (save)
       memcpy(copy[k], field[k], bytes);
     else
