@@ -4,9 +4,11 @@
 #include "core/status.h"
 
 #include <errno.h>
+#include <float.h>
 #include <limits.h>
-#include <omp.h>
+#include <math.h>
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/wait.h>
@@ -133,8 +135,92 @@ int vfb_gnuplot(const char *dir, const char *script) {
 /* ---------------------------------------------------------------------- */
 /* VTK                                                                     */
 
-/* room for one "%.9g" number and its separator: -1.23456789e-308 and ' ' */
-#define VTK_NUMBER_BYTES 24
+/* "%.9g" (see output.h). The powers 10^0 .. 10^27 are exact in long double
+ * (5^27 < 2^64), so v 10^k is one rounding of the exact product. */
+int vfb_format_g9(char *buf, double v) {
+#if LDBL_MANT_DIG >= 64
+  static const long double ten_to[28] = {1e0L,  1e1L,  1e2L,  1e3L,  1e4L,  1e5L,  1e6L,
+                                         1e7L,  1e8L,  1e9L,  1e10L, 1e11L, 1e12L, 1e13L,
+                                         1e14L, 1e15L, 1e16L, 1e17L, 1e18L, 1e19L, 1e20L,
+                                         1e21L, 1e22L, 1e23L, 1e24L, 1e25L, 1e26L, 1e27L};
+  if (v == 0) { /* zeros are common (walls, the freeboard): "0" or "-0" */
+    char *o = buf;
+    if (signbit(v)) *o++ = '-';
+    *o++ = '0';
+    *o = 0;
+    return (int)(o - buf);
+  }
+  double a = fabs(v);
+  if (a >= 1e-19 && a < 1e35) { /* false for inf and NaN */
+    uint64_t bits;
+    memcpy(&bits, &a, sizeof bits);
+    int binary_exponent = (int)(bits >> 52) - 1023; /* a = m 2^b, 1 <= m < 2 (a is normal) */
+    /* the decimal exponent floor(log10 a), or one below it */
+    int e = (int)floor(binary_exponent * 0.30102999566398120);
+    long double s = 0;
+    bool scaled = false;
+    for (int fix = 0; fix < 3; fix++) {
+      int k = 8 - e;
+      if (k < -27 || k > 27) break;
+      s = k >= 0 ? (long double)a * ten_to[k] : (long double)a / ten_to[-k];
+      if (s >= 1e9L)
+        e++;
+      else if (s < 1e8L)
+        e--;
+      else {
+        scaled = true;
+        break;
+      }
+    }
+    unsigned long digits = scaled ? (unsigned long)s : 0;
+    long double frac = s - (long double)digits;
+    if (scaled && fabsl(frac - 0.5L) >= 1e-6L) {
+      if (frac > 0.5L) digits++;
+      if (digits == 1000000000UL) {
+        digits = 100000000UL;
+        e++;
+      }
+      char d[9];
+      for (int q = 8; q >= 0; q--, digits /= 10) d[q] = (char)('0' + digits % 10);
+      int last = 8; /* the last digit kept: %g drops trailing zeros */
+      while (last > 0 && d[last] == '0') last--;
+      char *o = buf;
+      if (v < 0) *o++ = '-';
+      if (e < -4 || e >= 9) { /* d.ddddddddde+XX */
+        *o++ = d[0];
+        if (last > 0) {
+          *o++ = '.';
+          memcpy(o, d + 1, (size_t)last);
+          o += last;
+        }
+        *o++ = 'e';
+        *o++ = e < 0 ? '-' : '+';
+        int ae = abs(e);
+        if (ae >= 100) *o++ = (char)('0' + ae / 100);
+        *o++ = (char)('0' + ae / 10 % 10);
+        *o++ = (char)('0' + ae % 10);
+      } else if (e >= 0) { /* ddd.dddddd */
+        memcpy(o, d, (size_t)e + 1);
+        o += e + 1;
+        if (last > e) {
+          *o++ = '.';
+          memcpy(o, d + e + 1, (size_t)(last - e));
+          o += last - e;
+        }
+      } else { /* 0.000ddddddddd */
+        *o++ = '0';
+        *o++ = '.';
+        for (int z = 0; z < -e - 1; z++) *o++ = '0';
+        memcpy(o, d, (size_t)last + 1);
+        o += last + 1;
+      }
+      *o = 0;
+      return (int)(o - buf);
+    }
+  }
+#endif
+  return snprintf(buf, VFB_G9_BYTES, "%.9g", v);
+}
 
 int vfb_vtk_write(const char *path, const vfb_field2d *f, const char *title) {
   FILE *fp = fopen(path, "w");
@@ -148,56 +234,36 @@ int vfb_vtk_write(const char *path, const vfb_field2d *f, const char *title) {
   fprintf(fp, "ORIGIN %.17g %.17g 0\n", f->x0, f->z0);
   size_t n = (size_t)f->nx * (size_t)f->nz;
   fprintf(fp, "CELL_DATA %zu\n", n);
-  /* the numbers of a field are formatted into memory, each thread a block
-     of rows through a stream of its own (a 1 mm snapshot of 8 fields is
-     256,000 numbers: 48 ms on one thread), then written in row order: the
-     same bytes on any number of threads */
+  /* the numbers of a field are formatted into memory, rows in parallel
+     (vfb_format_g9: a 1 mm snapshot of 8 fields is 256,000 numbers), then
+     written in row order: the same bytes on any number of threads */
   int nx = f->nx, nz = f->nz;
-  size_t row_bytes = (size_t)nx * VTK_NUMBER_BYTES + 1;
+  size_t row_bytes = (size_t)nx * (VFB_G9_BYTES + 1) + 1;
   char *text = malloc(row_bytes * (size_t)(nz > 0 ? nz : 1));
-  if (!text) {
+  size_t *row_len = malloc(sizeof *row_len * (size_t)(nz > 0 ? nz : 1));
+  if (!text || !row_len) {
+    free(text);
+    free(row_len);
     fclose(fp);
     VFB_ERROR(VFB_ENOMEM, "out of memory writing '%s'", path);
   }
-  enum { MAX_BLOCKS = 64 };
-  size_t used[MAX_BLOCKS];
-  int ok = 1;
-  for (int k = 0; k < f->nfields && ok; k++) {
+  for (int k = 0; k < f->nfields; k++) {
     fprintf(fp, "SCALARS %s double 1\nLOOKUP_TABLE default\n", f->names[k]);
     const double *d = f->data[k];
-    int blocks = n > 20000 ? omp_get_max_threads() : 1;
-    if (blocks > MAX_BLOCKS) blocks = MAX_BLOCKS;
-    int per = (nz + blocks - 1) / blocks;
-#pragma omp parallel for schedule(static) num_threads(blocks) if (blocks > 1)
-    for (int b = 0; b < blocks; b++) {
-      int j0 = b * per < nz ? b * per : nz, j1 = j0 + per < nz ? j0 + per : nz;
-      used[b] = 0;
-      if (j1 <= j0) continue;
-      FILE *ms = fmemopen(text + (size_t)j0 * row_bytes, (size_t)(j1 - j0) * row_bytes, "w");
-      if (!ms) {
-        used[b] = (size_t)-1;
-        continue;
+#pragma omp parallel for schedule(static) if (n > 20000)
+    for (int j = 0; j < nz; j++) {
+      char *row = text + (size_t)j * row_bytes, *o = row;
+      const double *dj = d + (size_t)j * nx;
+      for (int i = 0; i < nx; i++) {
+        o += vfb_format_g9(o, dj[i]);
+        *o++ = i + 1 < nx ? ' ' : '\n';
       }
-      setvbuf(ms, NULL, _IOFBF, 1 << 16);
-      for (int j = j0; j < j1; j++)
-        for (int i = 0; i < nx; i++)
-          fprintf(ms, "%.9g%c", d[(size_t)j * nx + i], i + 1 < nx ? ' ' : '\n');
-      long len = ftell(ms);
-      fclose(ms);
-      used[b] = len < 0 ? (size_t)-1 : (size_t)len;
+      row_len[j] = (size_t)(o - row);
     }
-    for (int b = 0; b < blocks && ok; b++) {
-      if (used[b] == (size_t)-1)
-        ok = 0;
-      else
-        fwrite(text + (size_t)(b * per) * row_bytes, 1, used[b], fp);
-    }
+    for (int j = 0; j < nz; j++) fwrite(text + (size_t)j * row_bytes, 1, row_len[j], fp);
   }
   free(text);
-  if (!ok) {
-    fclose(fp);
-    VFB_ERROR(VFB_EIO, "cannot format '%s' in memory", path);
-  }
+  free(row_len);
   if (fclose(fp) != 0) VFB_ERROR(VFB_EIO, "cannot write '%s': %s", path, strerror(errno));
   return VFB_SUCCESS;
 }

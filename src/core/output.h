@@ -73,6 +73,16 @@ typedef struct {
                         when writing, by the struct after vfb_vtk_read) */
 } vfb_field2d;
 
+/* The characters snprintf(buf, n, "%.9g", v) writes (round to nearest, the
+ * C library's default), without the C library's multi-precision conversion:
+ * the nine digits are those of v 10^k in long double, where the product is
+ * within 1e-10 of a unit of the last digit, so the rounding is printf's
+ * wherever v 10^k is not within 1e-6 of a half-way point. There, and for
+ * |v| outside [1e-19, 1e35), infinities and NaN, it calls snprintf.
+ * buf holds at least VFB_G9_BYTES; returns the length (no terminating 0
+ * counted). The VTK snapshots use it: a 1 mm snapshot is 256,000 numbers. */
+#define VFB_G9_BYTES 24
+int vfb_format_g9(char *buf, double v);
 int vfb_vtk_write(const char *path, const vfb_field2d *f, const char *title);
 /* Read a file written by vfb_vtk_write (or any legacy ASCII structured-points
  * file with cell scalars). Errors are `FILE:LINE: ...`, VFB_EINVAL. */
