@@ -122,11 +122,36 @@ static double **state_field(vfb_tfm2d *S, int k, vfb_field_kind *kind) {
 }
 /* the number of state fields: theta is state only when it has its own equation */
 #define NSTATE_ALL (S->P.theta_pde ? 9 : 8)
+/* state fields 2 .. 7: the velocities and fluxes, double-buffered (vel_other) */
+#define NVEL 6
+
+/* Exchange the velocities and fluxes with their other buffers. */
+static void swap_velocities(vfb_tfm2d *S) {
+  for (int k = 0; k < NVEL; k++) {
+    vfb_field_kind kind;
+    double **f = state_field(S, 2 + k, &kind), *t = *f;
+    *f = S->vel_other[k];
+    S->vel_other[k] = t;
+  }
+}
+
+/* The other buffers as copies of the state's (at creation and after a
+ * checkpoint is read): halo cells that no pass writes stay the same in
+ * both. */
+static void copy_velocities_to_other(vfb_tfm2d *S) {
+  for (int k = 0; k < NVEL; k++) {
+    vfb_field_kind kind;
+    double *f = *state_field(S, 2 + k, &kind);
+    memcpy(S->vel_other[k], f, sizeof(double) * vfb_grid2d_size(&S->g, kind));
+  }
+  S->vel_swapped = false;
+}
 
 void vfb_tfm2d_free(vfb_tfm2d *S) {
   if (!S) return;
   for (size_t k = 0; k < NFIELDS; k++) free(*(double **)((char *)S + FIELDS[k].off));
   free(S->save);
+  for (int k = 0; k < NVEL; k++) free(S->vel_other[k]);
   vfb_mg_free(S->mg_p);
   vfb_mg_free(S->mg_phi);
   vfb_mg_free(S->mg_u);
@@ -197,13 +222,21 @@ vfb_tfm2d *vfb_tfm2d_create(const vfb_tfm2d_params *P) {
     *f = vfb_grid2d_alloc(&S->g, FIELDS[k].kind);
     if (!*f) goto oom;
   }
-  S->save_n = 0; /* eps and p are saved in eps_n and p_start (copy_state) */
-  for (int k = 2; k < NSTATE_ALL; k++) {
+  /* eps and p are saved in eps_n and p_start, the velocities and fluxes
+     swapped with vel_other (copy_state); S->save holds the rest */
+  S->save_n = 0;
+  for (int k = 2 + NVEL; k < NSTATE_ALL; k++) {
     vfb_field_kind kind;
     state_field(S, k, &kind);
     S->save_n += vfb_grid2d_size(&S->g, kind);
   }
-  S->save = malloc(sizeof(double) * S->save_n);
+  S->save = malloc(sizeof(double) * (S->save_n > 0 ? S->save_n : 1));
+  for (int k = 0; k < NVEL; k++) {
+    vfb_field_kind kind;
+    state_field(S, 2 + k, &kind);
+    S->vel_other[k] = vfb_grid2d_alloc(&S->g, kind);
+    if (!S->vel_other[k]) goto oom;
+  }
   S->mg_p = vfb_mg_create(P->nx, P->nz);
   S->mg_phi = vfb_mg_create(P->nx, P->nz);
   S->mg_u = vfb_mg_create(P->nx, P->nz);
@@ -227,6 +260,7 @@ vfb_tfm2d *vfb_tfm2d_create(const vfb_tfm2d_params *P) {
   vfb_mg_set_cycle(S->mg_p, P->mg_cycle);
   vfb_mg_set_w_depth(S->mg_p, P->mg_w_depth);
   initial_state(S);
+  copy_velocities_to_other(S);
   S->dt = P->dt_init;
   S->solids_volume0 = vfb_tfm2d_solids_volume(S);
   return S;
@@ -235,23 +269,27 @@ oom:
   return NULL;
 }
 
-/* Copy the state fields to (save = true) or back from their copies: eps and
- * p to or from eps_n and p_start, the copies of eps^n and p^n that a try
- * reads (and never writes), the others to or from S->save. The fields are
- * shared out among the threads (8 or 9 fields of the same size: 2 MB a step
- * at 1 mm, which one thread copied while the other waited). */
+/* Save the state (save = true) or go back to it: eps and p to or from
+ * eps_n and p_start, the copies of eps^n and p^n that a try reads (and never
+ * writes); theta, where it is state, to or from S->save; the velocities and
+ * fluxes are not copied: a try that wrote them (velocities) swapped in their
+ * other buffers, and going back swaps again. The copies are shared out among
+ * the threads. */
 static void copy_state(vfb_tfm2d *S, bool save) {
-  size_t size[16], o = 0; /* o: the doubles kept in S->save */
-  double *field[16], *copy[16];
-  int nf = NSTATE_ALL;
-  for (int k = 0; k < nf; k++) {
+  if (!save && S->vel_swapped) swap_velocities(S);
+  S->vel_swapped = false;
+  size_t size[3], total = 0;
+  double *field[3], *copy[3];
+  int nf = 0;
+  for (int k = 0; k < NSTATE_ALL; k++) {
+    if (k >= 2 && k < 2 + NVEL) continue;
     vfb_field_kind kind;
-    field[k] = *state_field(S, k, &kind);
-    size[k] = vfb_grid2d_size(&S->g, kind);
-    copy[k] = k == 0 ? S->eps_n : k == 1 ? S->p_start : S->save + o;
-    if (k > 1) o += size[k];
+    field[nf] = *state_field(S, k, &kind);
+    size[nf] = vfb_grid2d_size(&S->g, kind);
+    copy[nf] = k == 0 ? S->eps_n : k == 1 ? S->p_start : S->save;
+    total += size[nf++];
   }
-#pragma omp parallel for schedule(static) if (o > 8 * VFB_OMP_MIN_WORK)
+#pragma omp parallel for schedule(static) if (total > 2 * VFB_OMP_MIN_WORK)
   for (int k = 0; k < nf; k++) {
     size_t bytes = size[k] * sizeof(double);
     if (save)
@@ -1395,6 +1433,12 @@ static void velocities(vfb_tfm2d *S, const step_ctx *C) {
   int nx = P->nx, nz = P->nz;
   double h = P->h;
   const ptrdiff_t s = S->g.stride;
+  /* the first call of a try writes into the other buffers, leaving those of
+     u^n for a retry (copy_state); a later outer pass writes over its own */
+  if (!S->vel_swapped) {
+    swap_velocities(S);
+    S->vel_swapped = true;
+  }
   /* row pointers (k: the row's first face), so that the loops vectorize */
 #pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
   for (int j = 0; j < nz; j++) {
@@ -1598,6 +1642,10 @@ static int step_try(vfb_tfm2d *S, double dt, step_ctx *C) {
     phase_end(S, 4, &t0, &it0);
     if (st) return st;
     velocities(S, C);
+    /* the halos of the buffers just written (else they would hold those of
+       two steps before until the next try fills them; a checkpoint holds
+       them) */
+    fill_velocity_halos(S);
     vfb_grid2d_fill_halo(&S->g, VFB_FIELD_XFACE, S->jx, VFB_HALO_EVEN, VFB_HALO_EVEN);
     vfb_grid2d_fill_halo(&S->g, VFB_FIELD_XFACE, S->xF, VFB_HALO_EVEN, VFB_HALO_EVEN);
     phase_end(S, 5, &t0, &it0);
@@ -1997,29 +2045,28 @@ double vfb_tfm2d_bed_height(const vfb_tfm2d *S) {
 
 int vfb_tfm2d_cell_field(const vfb_tfm2d *S, const char *name, double *out) {
   int nx = S->P.nx, nz = S->P.nz;
+  /* a cell field is stored as it is; a velocity is the mean of the cell's
+     two faces (x periodic: the east face of the last cell is face 0) */
+  enum { CELL, FACES_X, FACES_Z } how = CELL;
+  const double *f = !strcmp(name, "eps_s")   ? S->eps
+                    : !strcmp(name, "p_s")   ? S->ps
+                    : !strcmp(name, "theta") ? S->theta
+                    : !strcmp(name, "p_g")   ? S->p
+                                             : NULL;
+  if (!f) {
+    how = !strcmp(name, "u_s_x") || !strcmp(name, "u_g_x") ? FACES_X : FACES_Z;
+    f = !strcmp(name, "u_s_x")   ? S->us
+        : !strcmp(name, "u_g_x") ? S->ug
+        : !strcmp(name, "u_s_z") ? S->ws
+        : !strcmp(name, "u_g_z") ? S->wg
+                                 : NULL;
+  }
+  if (!f) return -1;
   for (int j = 0; j < nz; j++)
-    for (int i = 0; i < nx; i++) {
-      double v;
-      if (!strcmp(name, "eps_s"))
-        v = AT(S->eps, i, j);
-      else if (!strcmp(name, "p_s"))
-        v = AT(S->ps, i, j);
-      else if (!strcmp(name, "theta"))
-        v = AT(S->theta, i, j);
-      else if (!strcmp(name, "p_g"))
-        v = AT(S->p, i, j);
-      else if (!strcmp(name, "u_s_x"))
-        v = 0.5 * (AT(S->us, i, j) + AT(S->us, (i + 1) % nx, j));
-      else if (!strcmp(name, "u_g_x"))
-        v = 0.5 * (AT(S->ug, i, j) + AT(S->ug, (i + 1) % nx, j));
-      else if (!strcmp(name, "u_s_z"))
-        v = 0.5 * (AT(S->ws, i, j) + AT(S->ws, i, j + 1));
-      else if (!strcmp(name, "u_g_z"))
-        v = 0.5 * (AT(S->wg, i, j) + AT(S->wg, i, j + 1));
-      else
-        return -1;
-      out[j * nx + i] = v;
-    }
+    for (int i = 0; i < nx; i++)
+      out[j * nx + i] = how == CELL      ? AT(f, i, j)
+                        : how == FACES_X ? 0.5 * (AT(f, i, j) + AT(f, (i + 1) % nx, j))
+                                         : 0.5 * (AT(f, i, j) + AT(f, i, j + 1));
   return 0;
 }
 
@@ -2102,5 +2149,6 @@ int vfb_tfm2d_checkpoint_read(vfb_tfm2d *S, const char *path, void *extra, size_
   bool body = ckpt_body(S, f, false, extra, extra_n, v1);
   fclose(f);
   if (!body) VFB_ERROR(VFB_EINVAL, "%s: truncated checkpoint", path);
+  copy_velocities_to_other(S);
   return VFB_SUCCESS;
 }

@@ -154,9 +154,16 @@ typedef struct {
   /* z-face fields */
   double *ws, *wg, *ws_star, *jz, *ez;
   double *zs_hat, *zg_hat, *zGs, *zGg, *zHs, *zHg, *zJhat, *zK, *zL, *zF;
-  /* saved state for a retried step */
+  /* saved state for a retried step (theta, where it has its own equation;
+     eps and p are kept in eps_n and p_start) */
   double *save;
   size_t save_n;
+  /* the other buffers of the state's velocities and fluxes (us, ug, jx, ws,
+     wg, jz in that order): a try's velocities() swaps them in and writes the
+     new values there, so that a rejected try swaps back instead of every
+     step copying the old ones (copy_state) */
+  double *vel_other[6];
+  bool vel_swapped; /* this try has swapped them */
   vfb_mg *mg_p, *mg_phi, *mg_u, *mg_w;
   double *buf_f, *buf_x;          /* packed rhs / solution */
   double *buf_f2, *buf_x2;        /* the second pair (the z-momentum predictor, solved beside x) */
