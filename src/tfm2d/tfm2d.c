@@ -278,15 +278,16 @@ oom:
 static void copy_state(vfb_tfm2d *S, bool save) {
   if (!save && S->vel_swapped) swap_velocities(S);
   S->vel_swapped = false;
-  size_t size[3], total = 0;
-  double *field[3], *copy[3];
+  size_t size[16], total = 0, o = 0; /* o: the doubles kept in S->save so far */
+  double *field[16], *copy[16];
   int nf = 0;
   for (int k = 0; k < NSTATE_ALL; k++) {
     if (k >= 2 && k < 2 + NVEL) continue;
     vfb_field_kind kind;
     field[nf] = *state_field(S, k, &kind);
     size[nf] = vfb_grid2d_size(&S->g, kind);
-    copy[nf] = k == 0 ? S->eps_n : k == 1 ? S->p_start : S->save;
+    copy[nf] = k == 0 ? S->eps_n : k == 1 ? S->p_start : S->save + o;
+    if (k > 1) o += size[nf];
     total += size[nf++];
   }
 #pragma omp parallel for schedule(static) if (total > 2 * VFB_OMP_MIN_WORK)
