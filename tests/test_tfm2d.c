@@ -131,6 +131,83 @@ static void test_multigrid_w_cycle_and_threads(void **state) {
   vfb_mg_free(mg);
 }
 
+/* |f - A x| / |f| from the operator as multigrid.h defines it, written out
+ * here from the caller's (natural-layout) coefficients: independent of the
+ * solver's own layout and residual. */
+static double operator_residual(vfb_mg *mg, int nx, int nz, const double *f, const double *x) {
+  const double *tx = vfb_mg_tx(mg), *tz = vfb_mg_tz(mg), *dg = vfb_mg_diag(mg);
+  double rn = 0, fn = 0;
+  for (int j = 0; j < nz; j++)
+    for (int i = 0; i < nx; i++) {
+      int p = j * nx + i, w = j * nx + (i + nx - 1) % nx, e = j * nx + (i + 1) % nx;
+      double xp = x[p], a = dg[p] * xp;
+      if (nx > 1) a += tx[p] * (xp - x[w]) + tx[e] * (xp - x[e]);
+      a += tz[p] * (xp - (j > 0 ? x[p - nx] : 0.0));
+      a += tz[p + nx] * (xp - (j < nz - 1 ? x[p + nx] : 0.0));
+      rn += (f[p] - a) * (f[p] - a);
+      fn += f[p] * f[p];
+    }
+  return sqrt(rn / fn);
+}
+
+/* Grids of every kind of level: even rows (the parity-split layout of
+ * multigrid.c) and odd ones (natural), 2 x 2, 2 x 1, 1 x 2, 3 and 5
+ * aggregation, a single column and a single row, with and without a
+ * diagonal: each solves to 1e-8; its residual, computed here from the
+ * operator multigrid.h defines, is the solver's own (vfb_mg_residual) and
+ * below 5e-8 of |f| (the CG recursion's 1e-8 plus the round-off of
+ * coefficients over 4 decades: 1.9e-8 at 200 x 160); 1 and 2 threads give
+ * the same bits. */
+static void test_multigrid_grid_shapes(void **state) {
+  (void)state;
+  static const int shape[][2] = {{200, 160}, {50, 40}, {64, 45}, {45, 64}, {30, 18}, {100, 5},
+                                 {12, 7},    {7, 12},  {4, 4},   {2, 9},   {1, 10},  {10, 1}};
+  int threads0 = omp_get_max_threads();
+  for (size_t s = 0; s < sizeof shape / sizeof shape[0]; s++) {
+    int nx = shape[s][0], nz = shape[s][1], n = nx * nz;
+    for (int with_diag = 0; with_diag < 2; with_diag++) {
+      vfb_mg *mg = vfb_mg_create(nx, nz);
+      assert_non_null(mg);
+      double *f = calloc((size_t)n, sizeof(double)), *x[2];
+      contrast_problem(mg, nx, nz, f);
+      double *dg = vfb_mg_diag(mg), *tz = vfb_mg_tz(mg);
+      if (with_diag)
+        for (int k = 0; k < n; k++) dg[k] = 1e-3 * (1 + k % 5);
+      else
+        for (int i = 0; i < nx; i++) tz[nz * nx + i] = 1.0; /* Dirichlet at the top */
+      vfb_mg_set_cycle(mg, 1 + with_diag);
+      vfb_mg_set_w_depth(mg, with_diag);
+      int its[2];
+      for (int th = 0; th < 2; th++) {
+        omp_set_num_threads(th + 1);
+        x[th] = calloc((size_t)n, sizeof(double));
+        vfb_mg_report rep;
+        assert_int_equal(vfb_mg_setup(mg), VFB_SUCCESS);
+        if (vfb_mg_solve(mg, f, x[th], 1e-8, 0, 200, &rep))
+          fail_msg("%d x %d (diag %d): %s", nx, nz, with_diag, vfb_last_error());
+        its[th] = rep.iterations;
+        double rel = operator_residual(mg, nx, nz, f, x[th]);
+        double own = true_residual(mg, f, x[th], n);
+        if (!(fabs(own - rel) <= 1e-6 * rel + 1e-15))
+          fail_msg("%d x %d (diag %d): the solver's A x differs from multigrid.h's operator "
+                   "(residual %g against %g)",
+                   nx, nz, with_diag, own, rel);
+        if (!(rel <= 5e-8))
+          fail_msg("%d x %d (diag %d), %d thread(s): residual %g of |f| after %d iterations", nx,
+                   nz, with_diag, th + 1, rel, rep.iterations);
+      }
+      if (memcmp(x[0], x[1], sizeof(double) * (size_t)n))
+        fail_msg("%d x %d (diag %d): 1 and 2 threads differ", nx, nz, with_diag);
+      assert_int_equal(its[0], its[1]);
+      free(x[0]);
+      free(x[1]);
+      free(f);
+      vfb_mg_free(mg);
+    }
+  }
+  omp_set_num_threads(threads0);
+}
+
 /* vfb_mg_setup_diag after a change of the diagonal alone: the operator of a
  * full setup, bit for bit (the same iterates), on 1 and 2 threads. */
 static void test_multigrid_setup_diag(void **state) {
@@ -643,6 +720,7 @@ int main(void) {
       cmocka_unit_test(test_multigrid_residual),
       cmocka_unit_test(test_multigrid_w_cycle_and_threads),
       cmocka_unit_test(test_multigrid_setup_diag),
+      cmocka_unit_test(test_multigrid_grid_shapes),
       cmocka_unit_test(test_gas2d_darcy),
       cmocka_unit_test(test_settled_bed_at_rest),
       cmocka_unit_test(test_fluidized_dp_equals_weight),

@@ -79,10 +79,27 @@ static void sync_wait(mg_sync *s) {
 #include <stdlib.h>
 #include <string.h>
 
+/* The layout of a level's vectors. In the natural layout cell (i, j) is at
+ * j nx + i. A level with an even nx of at least 4 cells (not the coarsest)
+ * is split by the parity of i: row j holds its even cells first (i = 2k at
+ * j nx + k), then its odd ones (i = 2k + 1 at j nx + nh + k, nh = nx / 2).
+ * One colour of a row is then one half, read and written with unit stride
+ * (the Gauss-Seidel sweeps vectorize: 1.5 -> 1.0 ns per cell here), and
+ * its neighbours in x are the other half at k - 1 + h and k + h (h the
+ * parity of its cells). The conductances and the diagonal are kept in both
+ * layouts: the natural ones (the caller's, and those coarsen() makes) for
+ * the aggregation and the coarsest factor, the level's own (wtx, wtz, wdiag)
+ * for the smoother and A x. Every value is computed with the same operands
+ * in the same order as in the natural layout, dot products included (in
+ * the order of i): the results are the same to the bit. */
 typedef struct {
   int nx, nz, n;
-  int rx, rz; /* coarsening factors (1 or 2) from this level to the next */
-  double *tx, *tz, *diag;
+  int rx, rz;                /* coarsening factors (1 or 2) from this level to the next */
+  bool split;                /* parity-split layout (above) */
+  int nh;                    /* nx / 2 where split */
+  double *tx, *tz, *diag;    /* natural layout */
+  double *wtx, *wtz, *wdiag; /* the level's layout (the natural arrays where not split) */
+  double *nat;               /* split levels: a natural-layout scratch of n values */
   double *inv_dsum;  /* 1 / (diag + all conductances), the GS denominator (0 where that is 0) */
   double *x, *b, *r; /* work vectors of this level */
   double *w, *e;     /* W-cycle: second residual and correction (coarse levels) */
@@ -107,6 +124,7 @@ struct vfb_mg {
   double *rowsum2; /* the second and third buffers: the dot products fused into */
   double *rowsum3; /* the loops of cg (which buffer takes which: cg) */
   double *cg_r, *cg_z, *cg_p, *cg_q;
+  double *cg_f, *cg_x; /* f and phi in the finest level's layout (where split) */
   mg_sync sync;
 };
 
@@ -126,13 +144,36 @@ static int level_alloc(mg_level *L, int nx, int nz, bool coarse) {
   L->w = coarse ? calloc(n, sizeof(double)) : NULL;
   L->e = coarse ? calloc(n, sizeof(double)) : NULL;
   L->zero_row = calloc((size_t)nx, sizeof(double));
+  L->split = false;
+  L->wtx = L->tx;
+  L->wtz = L->tz;
+  L->wdiag = L->diag;
+  L->nat = NULL;
   return (L->tx && L->tz && L->diag && L->inv_dsum && L->x && L->b && L->r && L->zero_row &&
           (!coarse || (L->w && L->e)))
              ? 0
              : -1;
 }
 
+/* Give a level the parity-split layout (its own coefficient arrays). */
+static int level_make_split(mg_level *L) {
+  size_t n = (size_t)L->n, nf = (size_t)L->nx * (size_t)(L->nz + 1);
+  L->split = true;
+  L->nh = L->nx / 2;
+  L->wtx = calloc(n, sizeof(double));
+  L->wtz = calloc(nf, sizeof(double));
+  L->wdiag = calloc(n, sizeof(double));
+  L->nat = calloc(n, sizeof(double));
+  return (L->wtx && L->wtz && L->wdiag && L->nat) ? 0 : -1;
+}
+
 static void level_free(mg_level *L) {
+  if (L->split) {
+    free(L->wtx);
+    free(L->wtz);
+    free(L->wdiag);
+    free(L->nat);
+  }
   free(L->tx);
   free(L->tz);
   free(L->diag);
@@ -182,7 +223,16 @@ vfb_mg *vfb_mg_create(int nx, int nz) {
   }
   atomic_init(&mg->sync.arrived, 0u);
   atomic_init(&mg->sync.generation, 0u);
-  for (int l = 0; l < mg->nlev; l++) mg->lev[l].sync = &mg->sync;
+  for (int l = 0; l < mg->nlev; l++) {
+    mg_level *L = &mg->lev[l];
+    L->sync = &mg->sync;
+#ifndef MG_NO_SPLIT
+    if (l + 1 < mg->nlev && L->nx % 2 == 0 && L->nx >= 4 && level_make_split(L)) {
+      vfb_mg_free(mg);
+      return NULL;
+    }
+#endif
+  }
   mg_level *C = &mg->lev[mg->nlev - 1];
   mg->bw = C->nx;
   mg->chol = calloc((size_t)C->n * (size_t)(mg->bw + 1), sizeof(double));
@@ -194,8 +244,12 @@ vfb_mg *vfb_mg_create(int nx, int nz) {
   mg->cg_z = calloc(n, sizeof(double));
   mg->cg_p = calloc(n, sizeof(double));
   mg->cg_q = calloc(n, sizeof(double));
+  if (mg->lev[0].split) {
+    mg->cg_f = calloc(n, sizeof(double));
+    mg->cg_x = calloc(n, sizeof(double));
+  }
   if (!mg->chol || !mg->rowsum || !mg->rowsum2 || !mg->rowsum3 || !mg->cg_r || !mg->cg_z ||
-      !mg->cg_p || !mg->cg_q) {
+      !mg->cg_p || !mg->cg_q || (mg->lev[0].split && (!mg->cg_f || !mg->cg_x))) {
     vfb_mg_free(mg);
     return NULL;
   }
@@ -213,6 +267,8 @@ void vfb_mg_free(vfb_mg *mg) {
   free(mg->cg_z);
   free(mg->cg_p);
   free(mg->cg_q);
+  free(mg->cg_f);
+  free(mg->cg_x);
   free(mg);
 }
 
@@ -226,10 +282,157 @@ void vfb_mg_set_w_depth(vfb_mg *mg, int depth) { mg->w_depth = depth < 0 ? 0 : d
 static inline int wrap_w(int i, int nx) { return i == 0 ? nx - 1 : i - 1; }
 static inline int wrap_e(int i, int nx) { return i == nx - 1 ? 0 : i + 1; }
 
+/* The parity-split layout (mg_level). A natural row into a split one and
+ * back (nx even). */
+static inline void split_row(const double *restrict nat, double *restrict spl, int nx) {
+  int nh = nx / 2;
+  for (int k = 0; k < nh; k++) {
+    spl[k] = nat[2 * k];
+    spl[nh + k] = nat[2 * k + 1];
+  }
+}
+static inline void unsplit_row(const double *restrict spl, double *restrict nat, int nx) {
+  int nh = nx / 2;
+  for (int k = 0; k < nh; k++) {
+    nat[2 * k] = spl[k];
+    nat[2 * k + 1] = spl[nh + k];
+  }
+}
+/* The position of cell (i, j) in a level's layout. */
+static inline size_t level_at(const mg_level *L, int i, int j) {
+  size_t r0 = (size_t)j * (size_t)L->nx;
+  return L->split ? r0 + (size_t)((i & 1) * L->nh + (i >> 1)) : r0 + (size_t)i;
+}
+
+/* A x (or b - A x) at cell k of the half whose cells have x-parity h: `xh`
+ * that half of the row, `xo` the other, whose cells wi and ei are the
+ * west and east neighbours (the east face's conductance at txo[ei]); the
+ * same operands, in the same order, as apply_cell. */
+static inline double split_apply_cell(const double *restrict xh, const double *restrict xo,
+                                      const double *restrict xs, const double *restrict xn,
+                                      const double *restrict txh, const double *restrict txo,
+                                      const double *restrict ts, const double *restrict tn,
+                                      const double *restrict dg, int k, int wi, int ei) {
+  double xp = xh[k];
+  double a = dg[k] * xp + txh[k] * (xp - xo[wi]) + txo[ei] * (xp - xo[ei]);
+  a += ts[k] * (xp - xs[k]);
+  a += tn[k] * (xp - xn[k]);
+  return a;
+}
+
+/* The row pointers of half h of row j of a split level (vector x). */
+typedef struct {
+  double *xh;
+  const double *xo, *xs, *xn, *txh, *txo, *ts, *tn, *dg, *inv;
+  size_t off; /* the half's offset in the level's arrays */
+} half_rows;
+static inline half_rows half_rows_at(const mg_level *L, double *x, int j, int h) {
+  int nx = L->nx, nh = L->nh;
+  size_t r0 = (size_t)j * (size_t)nx, oh = r0 + (size_t)(h * nh), oo = r0 + (size_t)((1 - h) * nh);
+  half_rows R;
+  R.off = oh;
+  R.xh = x + oh;
+  R.xo = x + oo;
+  R.xs = (j > 0 ? x + r0 - nx : L->zero_row) + h * nh;
+  R.xn = (j < L->nz - 1 ? x + r0 + nx : L->zero_row) + h * nh;
+  R.txh = L->wtx + oh;
+  R.txo = L->wtx + oo;
+  R.ts = L->wtz + oh;
+  R.tn = L->wtz + oh + nx;
+  R.dg = L->wdiag + oh;
+  R.inv = L->inv_dsum + oh;
+  return R;
+}
+
+/* out = b - A x (b may be NULL: out = A x) on half h of row j of a split
+ * level; `b` and `out` point at that half. For h = 0 the west neighbour of
+ * cell k is k - 1 of the other half (k = 0: its last cell, the periodic
+ * wrap), the east one k; for h = 1 the west one k, the east one k + 1 (the
+ * last: cell 0). */
+static inline void split_apply_half(const mg_level *L, const double *x, int j, int h,
+                                    const double *restrict b, double *restrict out) {
+  half_rows R = half_rows_at(L, (double *)x, j, h);
+  int nh = L->nh;
+  const double *xh = R.xh;
+#define SPLIT_A(k, wi, ei)                                                                         \
+  split_apply_cell(xh, R.xo, R.xs, R.xn, R.txh, R.txo, R.ts, R.tn, R.dg, k, wi, ei)
+  if (h == 0) {
+    out[0] = b ? b[0] - SPLIT_A(0, nh - 1, 0) : SPLIT_A(0, nh - 1, 0);
+    if (b) {
+      VFB_SIMD
+      for (int k = 1; k < nh; k++) out[k] = b[k] - SPLIT_A(k, k - 1, k);
+    } else {
+      VFB_SIMD
+      for (int k = 1; k < nh; k++) out[k] = SPLIT_A(k, k - 1, k);
+    }
+  } else {
+    if (b) {
+      VFB_SIMD
+      for (int k = 0; k < nh - 1; k++) out[k] = b[k] - SPLIT_A(k, k, k + 1);
+    } else {
+      VFB_SIMD
+      for (int k = 0; k < nh - 1; k++) out[k] = SPLIT_A(k, k, k + 1);
+    }
+    out[nh - 1] = b ? b[nh - 1] - SPLIT_A(nh - 1, nh - 1, 0) : SPLIT_A(nh - 1, nh - 1, 0);
+  }
+#undef SPLIT_A
+}
+
+/* Gauss-Seidel at the cells of half h of row j of a split level: the cells
+ * of one colour, whose neighbours are all of the other (read only). The
+ * arithmetic of gs_cell. */
+static inline void split_gs_cell(double *restrict xh, const double *restrict xo,
+                                 const double *restrict xs, const double *restrict xn,
+                                 const double *restrict br, const double *restrict txh,
+                                 const double *restrict txo, const double *restrict ts,
+                                 const double *restrict tn, const double *restrict inv, int k,
+                                 int wi, int ei) {
+  double s = (br[k] + txh[k] * xo[wi]) + (txo[ei] * xo[ei] + (ts[k] * xs[k] + tn[k] * xn[k]));
+  xh[k] = inv[k] > 0 ? s * inv[k] : xh[k];
+}
+static inline void split_gs_half(const mg_level *L, double *x, const double *b, int j, int h) {
+  half_rows R = half_rows_at(L, x, j, h);
+  int nh = L->nh;
+  double *restrict xh = R.xh;
+  const double *restrict br = b + R.off;
+#define SPLIT_GS(k, wi, ei)                                                                        \
+  split_gs_cell(xh, R.xo, R.xs, R.xn, br, R.txh, R.txo, R.ts, R.tn, R.inv, k, wi, ei)
+  if (h == 0) {
+    SPLIT_GS(0, nh - 1, 0);
+    VFB_SIMD
+    for (int k = 1; k < nh; k++) SPLIT_GS(k, k - 1, k);
+  } else {
+    VFB_SIMD
+    for (int k = 0; k < nh - 1; k++) SPLIT_GS(k, k, k + 1);
+    SPLIT_GS(nh - 1, nh - 1, 0);
+  }
+#undef SPLIT_GS
+}
+
+/* The smoother's denominators on row j of a split level (level_dsum_row's
+ * arithmetic). */
+static inline void split_dsum_row(mg_level *L, int j) {
+  int nh = L->nh;
+  for (int h = 0; h < 2; h++) {
+    half_rows R = half_rows_at(L, L->x, j, h);
+    double *restrict inv = L->inv_dsum + R.off;
+    for (int k = 0; k < nh; k++) {
+      int ei = h == 0 ? k : (k + 1 < nh ? k + 1 : 0);
+      double s = R.dg[k] + R.ts[k] + R.tn[k];
+      s += R.txh[k] + R.txo[ei];
+      inv[k] = s > 0 ? 1.0 / (s > 0 ? s : 1.0) : 0.0;
+    }
+  }
+}
+
 /* The smoother's 1 / (diag + all conductances) on row j (0 where that sum
  * is 0: a cell without coupling); the east face of the last cell is face 0
  * (periodic). */
 static inline void level_dsum_row(mg_level *L, int j) {
+  if (L->split) {
+    split_dsum_row(L, j);
+    return;
+  }
   int nx = L->nx;
   const double *dg = L->diag + j * nx, *ts = L->tz + j * nx, *tn = ts + nx;
   const double *tx = L->tx + j * nx;
@@ -284,6 +487,11 @@ static inline double apply_cell(const double *restrict xr, const double *restric
 static inline void apply_row(const mg_level *L, const double *x, int j, const double *restrict b,
                              double *restrict out) {
   int nx = L->nx, nz = L->nz, r0 = j * nx;
+  if (L->split) {
+    split_apply_half(L, x, j, 0, b, out);
+    split_apply_half(L, x, j, 1, b ? b + L->nh : NULL, out + L->nh);
+    return;
+  }
   if (nx < 3) {
     for (int i = 0; i < nx; i++) out[i] = b ? b[i] - apply_at(L, x, i, j) : apply_at(L, x, i, j);
     return;
@@ -315,6 +523,18 @@ static inline double row_dot(const double *restrict a, const double *restrict b,
   for (int i = 0; i < nx; i++) s += a[i] * b[i];
   return s;
 }
+/* The same for a row of a level, in the order of i whatever its layout. */
+static inline double level_row_dot(const mg_level *L, const double *restrict a,
+                                   const double *restrict b) {
+  if (!L->split) return row_dot(a, b, L->nx);
+  int nh = L->nh;
+  double s = 0;
+  for (int k = 0; k < nh; k++) {
+    s += a[k] * b[k];
+    s += a[nh + k] * b[nh + k];
+  }
+  return s;
+}
 static double sum_rows(const double *rowsum, int nz) {
   double s = 0;
   for (int j = 0; j < nz; j++) s += rowsum[j];
@@ -332,6 +552,18 @@ static void level_residual(const mg_level *L, const double *x, const double *b, 
 static void level_residual_colour(const mg_level *L, const double *x, const double *b, double *r,
                                   int colour) {
   int nx = L->nx;
+  if (L->split) {
+    int nh = L->nh;
+    MG_FOR
+    for (int j = 0; j < L->nz; j++) {
+      int h = (j + colour) % 2;
+      size_t r0 = (size_t)j * nx;
+      split_apply_half(L, x, j, h, b + r0 + h * nh, r + r0 + h * nh);
+      memset(r + r0 + (1 - h) * nh, 0, sizeof(double) * (size_t)nh);
+    }
+    sync_wait(L->sync);
+    return;
+  }
   MG_FOR
   for (int j = 0; j < L->nz; j++) {
     double *restrict rr = r + (size_t)j * nx;
@@ -458,6 +690,20 @@ typedef struct {
 } gs_pass;
 static void gs_first_stage(void *ctx, int j) {
   const gs_pass *g = ctx;
+  if (g->L->split) {
+    int h = (j + g->first) % 2, nh = g->L->nh;
+    size_t r0 = (size_t)j * (size_t)g->L->nx;
+    if (g->from_zero) { /* gs_row_from_zero's values */
+      double *restrict xh = g->x + r0 + h * nh;
+      const double *restrict bh = g->b + r0 + h * nh, *restrict inv = g->L->inv_dsum + r0 + h * nh;
+      VFB_SIMD
+      for (int k = 0; k < nh; k++) xh[k] = inv[k] > 0 ? bh[k] * inv[k] : 0.0;
+      memset(g->x + r0 + (1 - h) * nh, 0, sizeof(double) * (size_t)nh);
+    } else {
+      split_gs_half(g->L, g->x, g->b, j, h);
+    }
+    return;
+  }
   if (g->from_zero)
     gs_row_from_zero(g->L, g->x, g->b, j, g->first);
   else
@@ -466,8 +712,11 @@ static void gs_first_stage(void *ctx, int j) {
 static void gs_second_stage(void *ctx, int j) {
   const gs_pass *g = ctx;
   size_t r0 = (size_t)j * (size_t)g->L->nx;
-  gs_row(g->L, g->x, g->b, j, 1 - g->first);
-  if (g->rowsum) g->rowsum[j] = row_dot(g->x + r0, g->b + r0, g->L->nx);
+  if (g->L->split)
+    split_gs_half(g->L, g->x, g->b, j, (j + 1 - g->first) % 2);
+  else
+    gs_row(g->L, g->x, g->b, j, 1 - g->first);
+  if (g->rowsum) g->rowsum[j] = level_row_dot(g->L, g->x + r0, g->b + r0);
 }
 static void gs_pair(const mg_level *L, double *x, const double *b, int first, bool from_zero,
                     double *rowsum) {
@@ -499,6 +748,10 @@ static void coarsen(mg_level *F, mg_level *C) {
         cd[I] = d;
         ct[I] = sx * t / 2;
       }
+      if (C->split) {
+        split_row(cd, C->wdiag + J * nx, nx);
+        split_row(ct, C->wtx + J * nx, nx);
+      }
       level_dsum_row(F, 2 * J);
       level_dsum_row(F, 2 * J + 1);
     }
@@ -514,6 +767,10 @@ static void coarsen(mg_level *F, mg_level *C) {
         }
         C->diag[p] = d;
         C->tx[p] = sx * t / rz;
+      }
+      if (C->split) {
+        split_row(C->diag + J * nx, C->wdiag + J * nx, nx);
+        split_row(C->tx + J * nx, C->wtx + J * nx, nx);
       }
       for (int b = 0; b < rz; b++) level_dsum_row(F, rz * J + b);
     }
@@ -537,8 +794,26 @@ static void coarsen(mg_level *F, mg_level *C) {
         tc[I] = sz * t / rx;
       }
     }
+    if (C->split) split_row(tc, C->wtz + J * nx, nx);
   }
   sync_wait(F->sync); /* the two loops above are independent: one barrier */
+}
+
+/* A split level's own copies of its natural coefficients (the finest
+ * level's, which the caller fills; coarsen() writes those of the coarse
+ * levels); `diag_only` after a change of the diagonal alone. */
+static void level_split_coefficients(mg_level *L, bool diag_only) {
+  if (!L->split) return;
+  int nx = L->nx;
+  MG_FOR
+  for (int j = 0; j <= L->nz; j++) {
+    size_t r0 = (size_t)j * (size_t)nx;
+    if (!diag_only) split_row(L->tz + r0, L->wtz + r0, nx);
+    if (j == L->nz) continue;
+    split_row(L->diag + r0, L->wdiag + r0, nx);
+    if (!diag_only) split_row(L->tx + r0, L->wtx + r0, nx);
+  }
+  sync_wait(L->sync);
 }
 
 /* Banded Cholesky of the coarsest operator: L(p, q) at chol[p*(bw+1) + (q - p + bw)]. */
@@ -636,36 +911,12 @@ static inline void aggregate_row(const double *f, int fx, int rx, int rz, int J,
   }
 }
 
-/* The residual b - A x of level L restricted onto C->b (the aggregation's
- * sums), after a smoothing pass whose last sweep was of the other colour
- * than `colour`: each cell of that colour was just solved for its
- * neighbours, all of `colour`, so its residual is zero but for rounding.
- * With 2 x 2 aggregation only the cells of `colour` are evaluated, one in
- * each fine row of a coarse cell (half the work of the whole residual, and
- * no array of it); other aggregations take the whole residual into L->r,
- * row by row. Either way each coarse row is made from its own fine rows, so
- * no barrier stands between the residual and the restriction.
- * -DMG_FULL_RESIDUAL takes the whole residual everywhere (here and in the
- * W-cycle's second visit): the arithmetic of the code before session 14,
- * to the bit, for checking that the other changes of that session are
- * byte-equal (src/tfm2d/README.md, "Fewer passes in the multigrid"). */
-static void restrict_residual(const mg_level *L, mg_level *C, const double *x, const double *b,
-                              int colour) {
-  int fx = L->nx, fz = L->nz, rx = L->rx, rz = L->rz, nc = C->nx;
-  MG_FOR
-  for (int J = 0; J < C->nz; J++) {
-    double *restrict cb = C->b + (size_t)J * nc;
-#ifdef MG_FULL_RESIDUAL
-    if (1) {
-#else
-    if (!(rx == 2 && rz == 2 && fx >= 4)) {
-#endif
-      for (int k = 0; k < rz; k++)
-        apply_row(L, x, rz * J + k, b + (size_t)(rz * J + k) * fx,
-                  L->r + (size_t)(rz * J + k) * fx);
-      aggregate_row(L->r, fx, rx, rz, J, nc, cb);
-      continue;
-    }
+/* The 2 x 2 restriction of the residual of `colour` onto coarse row J (a
+ * natural fine level). */
+static inline void restrict_pair_natural(const mg_level *L, const double *x, const double *b, int J,
+                                         int colour, int nc, double *restrict cb) {
+  int fx = L->nx, fz = L->nz;
+  {
     /* row ja = 2J (even): the cells of `colour` at i = 2I + colour; row jb = 2J + 1 at
        i = 2I + 1 - colour */
     int ja = 2 * J, jb = ja + 1, ca = colour, cbo = 1 - colour;
@@ -698,6 +949,78 @@ static void restrict_residual(const mg_level *L, mg_level *C, const double *x, c
 #undef RES_A
 #undef RES_B
   }
+}
+
+/* aggregate_row for a level of any layout (the coarse row natural). */
+static inline void aggregate_level_row(const mg_level *L, const double *f, int J, int nc,
+                                       double *restrict out) {
+  if (!L->split) {
+    aggregate_row(f, L->nx, L->rx, L->rz, J, nc, out);
+    return;
+  }
+  for (int I = 0; I < nc; I++) {
+    double s = 0;
+    for (int b = 0; b < L->rz; b++)
+      for (int a = 0; a < L->rx; a++) s += f[level_at(L, L->rx * I + a, L->rz * J + b)];
+    out[I] = s;
+  }
+}
+
+/* The residual b - A x of level L restricted onto C->b (the aggregation's
+ * sums), after a smoothing pass whose last sweep was of the other colour
+ * than `colour`: each cell of that colour was just solved for its
+ * neighbours, all of `colour`, so its residual is zero but for rounding.
+ * With 2 x 2 aggregation only the cells of `colour` are evaluated, one in
+ * each fine row of a coarse cell (half the work of the whole residual, and
+ * no array of it); other aggregations take the whole residual into L->r,
+ * row by row. Either way each coarse row is made from its own fine rows, so
+ * no barrier stands between the residual and the restriction.
+ * -DMG_FULL_RESIDUAL takes the whole residual everywhere (here and in the
+ * W-cycle's second visit): the arithmetic of the code before session 14,
+ * to the bit, for checking that the other changes of that session are
+ * byte-equal (src/tfm2d/README.md, "Fewer passes in the multigrid"). */
+static void restrict_residual(const mg_level *L, mg_level *C, const double *x, const double *b,
+                              int colour) {
+  int fx = L->nx, rx = L->rx, rz = L->rz, nc = C->nx;
+  MG_FOR
+  for (int J = 0; J < C->nz; J++) {
+    /* a split coarse level: the natural row first, then split */
+    double *restrict cb = (C->split ? C->nat : C->b) + (size_t)J * nc;
+#ifdef MG_FULL_RESIDUAL
+    if (1) {
+#else
+    if (!(rx == 2 && rz == 2 && fx >= 4)) {
+#endif
+      for (int k = 0; k < rz; k++)
+        apply_row(L, x, rz * J + k, b + (size_t)(rz * J + k) * fx,
+                  L->r + (size_t)(rz * J + k) * fx);
+      aggregate_level_row(L, L->r, J, nc, cb);
+    } else if (L->split) {
+      /* row 2J: the cells of `colour` are the half of parity `colour`; row
+         2J + 1: the other half; coarse cell I takes cell I of each */
+      int ha = colour, hb = 1 - colour, nh = L->nh;
+      half_rows A = half_rows_at(L, (double *)x, 2 * J, ha),
+                B = half_rows_at(L, (double *)x, 2 * J + 1, hb);
+      const double *restrict ba = b + A.off, *restrict bb = b + B.off;
+#define RES_SA(k, wi, ei)                                                                          \
+  (ba[k] - split_apply_cell(A.xh, A.xo, A.xs, A.xn, A.txh, A.txo, A.ts, A.tn, A.dg, k, wi, ei))
+#define RES_SB(k, wi, ei)                                                                          \
+  (bb[k] - split_apply_cell(B.xh, B.xo, B.xs, B.xn, B.txh, B.txo, B.ts, B.tn, B.dg, k, wi, ei))
+      cb[0] = RES_SA(0, ha == 0 ? nh - 1 : 0, ha) + RES_SB(0, hb == 0 ? nh - 1 : 0, hb);
+      VFB_SIMD
+      for (int I = 1; I < nh - 1; I++)
+        cb[I] = RES_SA(I, I - 1 + ha, I + ha) + RES_SB(I, I - 1 + hb, I + hb);
+      {
+        int I = nh - 1;
+        cb[I] = RES_SA(I, I - 1 + ha, ha == 1 ? 0 : I) + RES_SB(I, I - 1 + hb, hb == 1 ? 0 : I);
+      }
+#undef RES_SA
+#undef RES_SB
+    } else {
+      restrict_pair_natural(L, x, b, J, colour, nc, cb);
+    }
+    if (C->split) split_row(cb, C->b + (size_t)J * nc, nc);
+  }
   sync_wait(L->sync);
 }
 
@@ -707,6 +1030,7 @@ static void coarsen_diag(mg_level *F, mg_level *C) {
   MG_FOR
   for (int J = 0; J < C->nz; J++) {
     aggregate_row(F->diag, F->nx, F->rx, F->rz, J, C->nx, C->diag + J * C->nx);
+    if (C->split) split_row(C->diag + J * C->nx, C->wdiag + J * C->nx, C->nx);
     for (int b = 0; b < F->rz; b++) level_dsum_row(F, F->rz * J + b);
   }
   sync_wait(F->sync);
@@ -715,6 +1039,7 @@ static void coarsen_diag(mg_level *F, mg_level *C) {
 int vfb_mg_setup_diag(vfb_mg *mg) {
 #pragma omp parallel if (mg->lev[0].n >= VFB_MG_PAR_MIN_CELLS)
   {
+    level_split_coefficients(&mg->lev[0], true);
     for (int l = 0; l + 1 < mg->nlev; l++) coarsen_diag(&mg->lev[l], &mg->lev[l + 1]);
     level_dsum(&mg->lev[mg->nlev - 1]);
   }
@@ -728,10 +1053,47 @@ int vfb_mg_setup(vfb_mg *mg) {
   {
     /* each level's smoother denominators in the pass that coarsens it; the
        coarsest's after (the region's end joins the team) */
+    level_split_coefficients(&mg->lev[0], false);
     for (int l = 0; l + 1 < mg->nlev; l++) coarsen(&mg->lev[l], &mg->lev[l + 1]);
     level_dsum(&mg->lev[mg->nlev - 1]);
   }
   return factor_coarsest(mg);
+}
+
+/* The prolongation onto a row of a split level: cell i takes coarse cell
+ * i / rx (+ the W-cycle's second correction), as the natural loop adds it;
+ * `cx`, `cxe`: coarse row J in the coarse level's layout. */
+static inline void prolong_split_row(const mg_level *L, const mg_level *C, double *restrict xr,
+                                     const double *restrict cx, const double *restrict cxe, int J) {
+  int nh = L->nh;
+  if (L->rx == 2 && !C->split) { /* both halves' cell k: coarse cell k */
+    for (int h = 0; h < 2; h++) {
+      double *restrict xh = xr + h * nh;
+      if (cxe) {
+        VFB_SIMD
+        for (int k = 0; k < nh; k++) xh[k] += cx[k] + cxe[k];
+      } else {
+        VFB_SIMD
+        for (int k = 0; k < nh; k++) xh[k] += cx[k];
+      }
+    }
+  } else if (L->rx == 2) { /* coarse cell k: its half k % 2, at k / 2 */
+    int ch = C->nh;
+    for (int h = 0; h < 2; h++) {
+      double *restrict xh = xr + h * nh;
+      for (int m = 0; m < ch; m++) {
+        xh[2 * m] += cxe ? cx[m] + cxe[m] : cx[m];
+        xh[2 * m + 1] += cxe ? cx[ch + m] + cxe[ch + m] : cx[ch + m];
+      }
+    }
+  } else {
+    const double *c0 = cx - (size_t)J * (size_t)C->nx, *e0 = cxe ? cxe - (size_t)J * C->nx : NULL;
+    int j = 0; /* any fine row of coarse row J: level_at's row offset is taken from xr */
+    for (int i = 0; i < L->nx; i++) {
+      size_t pc = level_at(C, i / L->rx, J), pf = level_at(L, i, j);
+      xr[pf] += e0 ? c0[pc] + e0[pc] : c0[pc];
+    }
+  }
 }
 
 /* x = V- or W-cycle(b) from x = 0 on level l (x not read); called by every
@@ -792,7 +1154,9 @@ static void vcycle(vfb_mg *mg, int l, const double *b, double *x, double *rowsum
     double *restrict xr = x + j * fx;
     const double *restrict cx = C->x + (j / rz) * C->nx;
     const double *restrict cxe = ce ? ce + (j / rz) * C->nx : NULL;
-    if (rx == 2 && cxe) {
+    if (L->split) {
+      prolong_split_row(L, C, xr, cx, cxe, j / rz);
+    } else if (rx == 2 && cxe) {
       VFB_SIMD
       for (int i = 0; i < L->nx; i++) xr[i] += cx[i / 2] + cxe[i / 2];
     } else if (rx == 2) {
@@ -808,7 +1172,21 @@ static void vcycle(vfb_mg *mg, int l, const double *b, double *x, double *rowsum
 }
 
 void vfb_mg_residual(vfb_mg *mg, const double *f, const double *phi, double *r) {
-  level_residual(&mg->lev[0], phi, f, r);
+  mg_level *L = &mg->lev[0];
+  if (!L->split) {
+    level_residual(L, phi, f, r);
+    return;
+  }
+  for (int j = 0; j < L->nz; j++) {
+    size_t r0 = (size_t)j * (size_t)L->nx;
+    split_row(f + r0, mg->cg_f + r0, L->nx);
+    split_row(phi + r0, mg->cg_x + r0, L->nx);
+  }
+  level_residual(L, mg->cg_x, mg->cg_f, mg->cg_r);
+  for (int j = 0; j < L->nz; j++) {
+    size_t r0 = (size_t)j * (size_t)L->nx;
+    unsplit_row(mg->cg_r + r0, r + r0, L->nx);
+  }
 }
 
 /* The CG's search direction and its image: p = z + beta p (p = z where
@@ -835,7 +1213,7 @@ static void direction_apply_stage(void *ctx, int j) {
   const direction_pass *d = ctx;
   size_t r0 = (size_t)j * (size_t)d->L->nx;
   apply_row(d->L, d->p, j, NULL, d->q + r0);
-  d->rowsum[j] = row_dot(d->p + r0, d->q + r0, d->L->nx);
+  d->rowsum[j] = level_row_dot(d->L, d->p + r0, d->q + r0);
 }
 static void direction_apply(vfb_mg *mg, const double *z, double beta, bool copy, double *p,
                             double *q, double *rowsum) {
@@ -852,19 +1230,33 @@ typedef struct {
 
 /* Preconditioned CG, run by every thread of the team: each computes the same
  * scalars and takes the same branches. */
-static void cg(vfb_mg *mg, const double *f, double *phi, double rtol, double atol, int max_iter,
-               cg_out *out) {
+static void cg(vfb_mg *mg, const double *f_in, double *phi_out, double rtol, double atol,
+               int max_iter, cg_out *out) {
   mg_level *L = &mg->lev[0];
   int nz = L->nz, nx = L->nx;
   double *r = mg->cg_r, *z = mg->cg_z, *p = mg->cg_p, *q = mg->cg_q;
+  /* a split finest level: f and phi in its layout (phi back at the end) */
+  const double *f = f_in;
+  double *phi = phi_out;
+  if (L->split) {
+    MG_FOR
+    for (int j = 0; j < nz; j++) {
+      size_t r0 = (size_t)j * (size_t)nx;
+      split_row(f_in + r0, mg->cg_f + r0, nx);
+      split_row(phi_out + r0, mg->cg_x + r0, nx);
+    }
+    sync_wait(&mg->sync);
+    f = mg->cg_f;
+    phi = mg->cg_x;
+  }
   /* r = f - A phi, f . f and r . r in one pass (row sums, added in row order) */
   MG_FOR
   for (int j = 0; j < nz; j++) {
     const double *fr = f + (size_t)j * nx;
     double *rr = r + (size_t)j * nx;
     apply_row(L, phi, j, fr, rr);
-    mg->rowsum[j] = row_dot(fr, fr, nx);
-    mg->rowsum2[j] = row_dot(rr, rr, nx);
+    mg->rowsum[j] = level_row_dot(L, fr, fr);
+    mg->rowsum2[j] = level_row_dot(L, rr, rr);
   }
   sync_wait(&mg->sync);
   double fnorm = sqrt(sum_rows(mg->rowsum, nz)), rnorm = sqrt(sum_rows(mg->rowsum2, nz));
@@ -896,7 +1288,7 @@ static void cg(vfb_mg *mg, const double *f, double *phi, double rtol, double ato
           phr[i] += alpha * pr[i];
           rr[i] -= alpha * qr[i];
         }
-        mg->rowsum2[j] = row_dot(rr, rr, nx);
+        mg->rowsum2[j] = level_row_dot(L, rr, rr);
       }
       sync_wait(&mg->sync);
       rnorm = sqrt(sum_rows(mg->rowsum2, nz));
@@ -914,6 +1306,13 @@ static void cg(vfb_mg *mg, const double *f, double *phi, double rtol, double ato
       double rz_new = sum_rows(mg->rowsum, nz);
       beta = rz_new / rz;
       rz = rz_new;
+    }
+  }
+  if (L->split) { /* each row of phi written by the thread that takes it here: no barrier */
+    MG_FOR
+    for (int j = 0; j < nz; j++) {
+      size_t r0 = (size_t)j * (size_t)nx;
+      unsplit_row(phi + r0, phi_out + r0, nx);
     }
   }
   if (omp_get_thread_num() == 0) *out = o;
