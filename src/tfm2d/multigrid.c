@@ -517,23 +517,43 @@ static inline void apply_row(const mg_level *L, const double *x, int j, const do
 
 /* The dot product of one row, and the sum of the row sums in row order:
  * every dot product is taken this way, so the result is the same on any
- * number of threads. */
+ * number of threads. A row's sum has eight partial sums, over the cells as
+ * stored, combined as a tree: one chain of dependent additions costs 4
+ * cycles a cell, as much as a Gauss-Seidel pair (a 200 x 160 W-cycle CG
+ * solve: 0.74 against 0.80 of session 15's time, both threads). The values
+ * depend on the layout, which is fixed by the grid. -DMG_SERIAL_DOT takes
+ * the one chain in the order of i (the arithmetic of session 15, to the
+ * bit, for checking the layout's byte-equality). */
 static inline double row_dot(const double *restrict a, const double *restrict b, int nx) {
+#ifdef MG_SERIAL_DOT
   double s = 0;
   for (int i = 0; i < nx; i++) s += a[i] * b[i];
   return s;
+#else
+  double s[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  int i = 0;
+  for (; i + 8 <= nx; i += 8)
+    for (int k = 0; k < 8; k++) s[k] += a[i + k] * b[i + k];
+  for (int k = 0; i < nx; i++, k++) s[k] += a[i] * b[i];
+  return ((s[0] + s[4]) + (s[2] + s[6])) + ((s[1] + s[5]) + (s[3] + s[7]));
+#endif
 }
-/* The same for a row of a level, in the order of i whatever its layout. */
+/* The same for a row of a level (MG_SERIAL_DOT: in the order of i whatever
+ * its layout). */
 static inline double level_row_dot(const mg_level *L, const double *restrict a,
                                    const double *restrict b) {
-  if (!L->split) return row_dot(a, b, L->nx);
-  int nh = L->nh;
-  double s = 0;
-  for (int k = 0; k < nh; k++) {
-    s += a[k] * b[k];
-    s += a[nh + k] * b[nh + k];
+#ifdef MG_SERIAL_DOT
+  if (L->split) {
+    int nh = L->nh;
+    double s = 0;
+    for (int k = 0; k < nh; k++) {
+      s += a[k] * b[k];
+      s += a[nh + k] * b[nh + k];
+    }
+    return s;
   }
-  return s;
+#endif
+  return row_dot(a, b, L->nx);
 }
 static double sum_rows(const double *rowsum, int nz) {
   double s = 0;
