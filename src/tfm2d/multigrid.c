@@ -79,32 +79,57 @@ static void sync_wait(mg_sync *s) {
 #include <stdlib.h>
 #include <string.h>
 
+/* The preconditioner's precision. The CG (its vectors, A p, the dot
+ * products, the finest operator) is in double; the multigrid cycle that
+ * preconditions it (the smoother, the transfers, the levels' coefficients
+ * and vectors) in mg_real, float by default: half the bytes and twice the
+ * vector lanes (a red-black Gauss-Seidel pair on 200 x 160 cells, split
+ * layout, AVX-512: 0.43 ns per cell in float, 0.81 in double). The
+ * preconditioner need only be a fixed symmetric approximation of A^-1:
+ * rounding it to float changes the iterates, not what they converge to
+ * (the solves keep their tolerances; tests/test_tfm2d.c solves to 1e-10).
+ * -DMG_DOUBLE_PRECONDITIONER makes it double: then, with -DMG_SERIAL_DOT,
+ * the arithmetic of session 15 to the bit. The coarsest level is factored
+ * and solved in double. */
+#ifdef MG_DOUBLE_PRECONDITIONER
+typedef double mg_real;
+#else
+typedef float mg_real;
+#endif
+
+#define MG_T   double
+#define MG_SUF d
+#include "tfm2d/multigrid_apply.h"
+#define MG_T   mg_real
+#define MG_SUF r
+#include "tfm2d/multigrid_apply.h"
+
 /* The layout of a level's vectors. In the natural layout cell (i, j) is at
  * j nx + i. A level with an even nx of at least 4 cells (not the coarsest)
  * is split by the parity of i: row j holds its even cells first (i = 2k at
  * j nx + k), then its odd ones (i = 2k + 1 at j nx + nh + k, nh = nx / 2).
  * One colour of a row is then one half, read and written with unit stride
- * (the Gauss-Seidel sweeps vectorize: 1.5 -> 1.0 ns per cell here), and
- * its neighbours in x are the other half at k - 1 + h and k + h (h the
- * parity of its cells). The conductances and the diagonal are kept in both
- * layouts: the natural ones (the caller's, and those coarsen() makes) for
- * the aggregation and the coarsest factor, the level's own (wtx, wtz, wdiag)
- * for the smoother and A x. Every value is computed with the same operands
- * in the same order as in the natural layout, dot products included (in
- * the order of i): the results are the same to the bit. */
+ * (the Gauss-Seidel sweeps vectorize: 1.5 -> 1.0 ns per cell here in
+ * double), and its neighbours in x are the other half at k - 1 + h and
+ * k + h (h the parity of its cells). The conductances and the diagonal are
+ * kept twice: natural and in double (the caller's, and those coarsen()
+ * makes) for the aggregation and the coarsest factor, in the level's layout
+ * and in mg_real (wtx, wtz, wdiag) for the cycle; the finest level also in
+ * its layout in double (vfb_mg: dtx, dtz, ddiag) for the CG's A p. */
 typedef struct {
   int nx, nz, n;
-  int rx, rz;                /* coarsening factors (1 or 2) from this level to the next */
-  bool split;                /* parity-split layout (above) */
-  int nh;                    /* nx / 2 where split */
-  double *tx, *tz, *diag;    /* natural layout */
-  double *wtx, *wtz, *wdiag; /* the level's layout (the natural arrays where not split) */
-  double *nat;               /* split levels: a natural-layout scratch of n values */
-  double *inv_dsum;  /* 1 / (diag + all conductances), the GS denominator (0 where that is 0) */
-  double *x, *b, *r; /* work vectors of this level */
-  double *w, *e;     /* W-cycle: second residual and correction (coarse levels) */
-  double *zero_row;  /* nx zeros: the value beyond a Dirichlet boundary */
-  mg_sync *sync;     /* the solver's team barrier (shared by the levels) */
+  int rx, rz;                 /* coarsening factors (1 or 2) from this level to the next */
+  bool split;                 /* parity-split layout (above) */
+  int nh;                     /* nx / 2 where split */
+  double *tx, *tz, *diag;     /* natural layout, double */
+  mg_real *wtx, *wtz, *wdiag; /* the level's layout, mg_real */
+  mg_real *nat;               /* split levels: a natural-layout scratch of n values */
+  mg_real *inv_dsum;  /* 1 / (diag + all conductances), the GS denominator (0 where that is 0) */
+  mg_real *x, *b, *r; /* work vectors of this level */
+  mg_real *w, *e;     /* W-cycle: second residual and correction (coarse levels) */
+  mg_real *zero_row;  /* nx zeros: the value beyond a Dirichlet boundary */
+  mg_op_r op;         /* wtx, wtz, wdiag as an operator */
+  mg_sync *sync;      /* the solver's team barrier (shared by the levels) */
 } mg_level;
 
 #define MG_MAX_LEVELS     16
@@ -120,63 +145,57 @@ struct vfb_mg {
   mg_level lev[MG_MAX_LEVELS];
   double *chol; /* coarsest: lower band, n x (bw+1), row p holds L(p, p-bw .. p) */
   int bw;
-  double *rowsum;  /* per-row partial sums (deterministic dot products) */
-  double *rowsum2; /* the second and third buffers: the dot products fused into */
-  double *rowsum3; /* the loops of cg (which buffer takes which: cg) */
+  double *coarse_b, *coarse_x; /* the coarsest solve's vectors in double */
+  double *dtx, *dtz, *ddiag;   /* the finest operator in its layout, double (the natural
+                                  arrays where it is not split) */
+  double *zero_d;              /* nx zeros */
+  mg_op_d op0;                 /* dtx, dtz, ddiag as an operator */
+  double *rowsum;              /* per-row partial sums (deterministic dot products) */
+  double *rowsum2;             /* the second and third buffers: the dot products fused into */
+  double *rowsum3;             /* the loops of cg (which buffer takes which: cg) */
   double *cg_r, *cg_z, *cg_p, *cg_q;
   double *cg_f, *cg_x; /* f and phi in the finest level's layout (where split) */
   mg_sync sync;
 };
 
-/* w and e only on the coarse levels (the W-cycle's second visit). */
-static int level_alloc(mg_level *L, int nx, int nz, bool coarse) {
+/* w and e only on the coarse levels (the W-cycle's second visit); the
+ * split layout where `split` (then nx is even). */
+static int level_alloc(mg_level *L, int nx, int nz, bool coarse, bool split) {
   L->nx = nx;
   L->nz = nz;
   L->n = nx * nz;
-  size_t n = (size_t)L->n, nf = (size_t)nx * (size_t)(nz + 1);
+  L->split = split;
+  L->nh = split ? nx / 2 : 0;
+  size_t n = (size_t)L->n, nf = (size_t)nx * (size_t)(nz + 1), sr = sizeof(mg_real);
   L->tx = calloc(n, sizeof(double));
   L->tz = calloc(nf, sizeof(double));
   L->diag = calloc(n, sizeof(double));
-  L->inv_dsum = calloc(n, sizeof(double));
-  L->x = calloc(n, sizeof(double));
-  L->b = calloc(n, sizeof(double));
-  L->r = calloc(n, sizeof(double));
-  L->w = coarse ? calloc(n, sizeof(double)) : NULL;
-  L->e = coarse ? calloc(n, sizeof(double)) : NULL;
-  L->zero_row = calloc((size_t)nx, sizeof(double));
-  L->split = false;
-  L->wtx = L->tx;
-  L->wtz = L->tz;
-  L->wdiag = L->diag;
-  L->nat = NULL;
-  return (L->tx && L->tz && L->diag && L->inv_dsum && L->x && L->b && L->r && L->zero_row &&
-          (!coarse || (L->w && L->e)))
+  L->wtx = calloc(n, sr);
+  L->wtz = calloc(nf, sr);
+  L->wdiag = calloc(n, sr);
+  L->nat = split ? calloc(n, sr) : NULL;
+  L->inv_dsum = calloc(n, sr);
+  L->x = calloc(n, sr);
+  L->b = calloc(n, sr);
+  L->r = calloc(n, sr);
+  L->w = coarse ? calloc(n, sr) : NULL;
+  L->e = coarse ? calloc(n, sr) : NULL;
+  L->zero_row = calloc((size_t)nx, sr);
+  L->op = (mg_op_r){nx, nz, L->nh, split, L->wtx, L->wtz, L->wdiag, L->zero_row};
+  return (L->tx && L->tz && L->diag && L->wtx && L->wtz && L->wdiag && (!split || L->nat) &&
+          L->inv_dsum && L->x && L->b && L->r && L->zero_row && (!coarse || (L->w && L->e)))
              ? 0
              : -1;
 }
 
-/* Give a level the parity-split layout (its own coefficient arrays). */
-static int level_make_split(mg_level *L) {
-  size_t n = (size_t)L->n, nf = (size_t)L->nx * (size_t)(L->nz + 1);
-  L->split = true;
-  L->nh = L->nx / 2;
-  L->wtx = calloc(n, sizeof(double));
-  L->wtz = calloc(nf, sizeof(double));
-  L->wdiag = calloc(n, sizeof(double));
-  L->nat = calloc(n, sizeof(double));
-  return (L->wtx && L->wtz && L->wdiag && L->nat) ? 0 : -1;
-}
-
 static void level_free(mg_level *L) {
-  if (L->split) {
-    free(L->wtx);
-    free(L->wtz);
-    free(L->wdiag);
-    free(L->nat);
-  }
   free(L->tx);
   free(L->tz);
   free(L->diag);
+  free(L->wtx);
+  free(L->wtz);
+  free(L->wdiag);
+  free(L->nat);
   free(L->inv_dsum);
   free(L->x);
   free(L->b);
@@ -199,57 +218,79 @@ static int coarsening_factor(int n) {
   return 1;
 }
 
+/* The level sizes, finest first, and which are split (every level but the
+ * coarsest with an even nx of at least 4). */
+static int plan_levels(int nx, int nz, int dims[MG_MAX_LEVELS][4]) {
+  int cx = nx, cz = nz, nlev = 0;
+  for (;;) {
+    dims[nlev][0] = cx;
+    dims[nlev][1] = cz;
+    dims[nlev][2] = dims[nlev][3] = 1;
+    nlev++;
+    /* halve each even dimension (semi-coarsening when the other is odd) */
+    int rx = coarsening_factor(cx), rz = coarsening_factor(cz);
+    if (nlev == MG_MAX_LEVELS || (rx == 1 && rz == 1) || cx * cz <= MG_COARSEST_CELLS) break;
+    dims[nlev - 1][2] = rx;
+    dims[nlev - 1][3] = rz;
+    cx /= rx;
+    cz /= rz;
+  }
+  return nlev;
+}
+
 vfb_mg *vfb_mg_create(int nx, int nz) {
   if (nx < 1 || nz < 1) return NULL;
   vfb_mg *mg = calloc(1, sizeof *mg);
   if (!mg) return NULL;
-  int cx = nx, cz = nz;
-  mg->nlev = 0;
+  int dims[MG_MAX_LEVELS][4];
+  int nlev = plan_levels(nx, nz, dims);
   mg->gamma = 1;
-  for (;;) {
-    if (level_alloc(&mg->lev[mg->nlev], cx, cz, mg->nlev > 0)) {
-      mg->nlev++;
-      vfb_mg_free(mg);
-      return NULL;
-    }
-    mg->nlev++;
-    /* halve each even dimension (semi-coarsening when the other is odd) */
-    int rx = coarsening_factor(cx), rz = coarsening_factor(cz);
-    if (mg->nlev == MG_MAX_LEVELS || (rx == 1 && rz == 1) || cx * cz <= MG_COARSEST_CELLS) break;
-    mg->lev[mg->nlev - 1].rx = rx;
-    mg->lev[mg->nlev - 1].rz = rz;
-    cx /= rx;
-    cz /= rz;
-  }
   atomic_init(&mg->sync.arrived, 0u);
   atomic_init(&mg->sync.generation, 0u);
-  for (int l = 0; l < mg->nlev; l++) {
+  for (int l = 0; l < nlev; l++) {
+    bool split = l + 1 < nlev && dims[l][0] % 2 == 0 && dims[l][0] >= 4;
+#ifdef MG_NO_SPLIT
+    split = false;
+#endif
     mg_level *L = &mg->lev[l];
-    L->sync = &mg->sync;
-#ifndef MG_NO_SPLIT
-    if (l + 1 < mg->nlev && L->nx % 2 == 0 && L->nx >= 4 && level_make_split(L)) {
+    mg->nlev = l + 1;
+    if (level_alloc(L, dims[l][0], dims[l][1], l > 0, split)) {
       vfb_mg_free(mg);
       return NULL;
     }
-#endif
+    L->rx = dims[l][2];
+    L->rz = dims[l][3];
+    L->sync = &mg->sync;
   }
-  mg_level *C = &mg->lev[mg->nlev - 1];
+  mg_level *C = &mg->lev[mg->nlev - 1], *L0 = &mg->lev[0];
   mg->bw = C->nx;
   mg->chol = calloc((size_t)C->n * (size_t)(mg->bw + 1), sizeof(double));
+  mg->coarse_b = calloc((size_t)C->n, sizeof(double));
+  mg->coarse_x = calloc((size_t)C->n, sizeof(double));
   mg->rowsum = calloc((size_t)nz + 1, sizeof(double));
   mg->rowsum2 = calloc((size_t)nz + 1, sizeof(double));
   mg->rowsum3 = calloc((size_t)nz + 1, sizeof(double));
-  size_t n = (size_t)nx * (size_t)nz;
+  mg->zero_d = calloc((size_t)nx, sizeof(double));
+  size_t n = (size_t)nx * (size_t)nz, nf = (size_t)nx * (size_t)(nz + 1);
   mg->cg_r = calloc(n, sizeof(double));
   mg->cg_z = calloc(n, sizeof(double));
   mg->cg_p = calloc(n, sizeof(double));
   mg->cg_q = calloc(n, sizeof(double));
-  if (mg->lev[0].split) {
+  if (L0->split) {
     mg->cg_f = calloc(n, sizeof(double));
     mg->cg_x = calloc(n, sizeof(double));
+    mg->dtx = calloc(n, sizeof(double));
+    mg->dtz = calloc(nf, sizeof(double));
+    mg->ddiag = calloc(n, sizeof(double));
+  } else {
+    mg->dtx = L0->tx;
+    mg->dtz = L0->tz;
+    mg->ddiag = L0->diag;
   }
-  if (!mg->chol || !mg->rowsum || !mg->rowsum2 || !mg->rowsum3 || !mg->cg_r || !mg->cg_z ||
-      !mg->cg_p || !mg->cg_q || (mg->lev[0].split && (!mg->cg_f || !mg->cg_x))) {
+  mg->op0 = (mg_op_d){nx, nz, L0->nh, L0->split, mg->dtx, mg->dtz, mg->ddiag, mg->zero_d};
+  if (!mg->chol || !mg->coarse_b || !mg->coarse_x || !mg->rowsum || !mg->rowsum2 || !mg->rowsum3 ||
+      !mg->zero_d || !mg->cg_r || !mg->cg_z || !mg->cg_p || !mg->cg_q || !mg->dtx || !mg->dtz ||
+      !mg->ddiag || (L0->split && (!mg->cg_f || !mg->cg_x))) {
     vfb_mg_free(mg);
     return NULL;
   }
@@ -258,11 +299,19 @@ vfb_mg *vfb_mg_create(int nx, int nz) {
 
 void vfb_mg_free(vfb_mg *mg) {
   if (!mg) return;
+  if (mg->nlev > 0 && mg->lev[0].split) {
+    free(mg->dtx);
+    free(mg->dtz);
+    free(mg->ddiag);
+  }
   for (int l = 0; l < mg->nlev; l++) level_free(&mg->lev[l]);
   free(mg->chol);
+  free(mg->coarse_b);
+  free(mg->coarse_x);
   free(mg->rowsum);
   free(mg->rowsum2);
   free(mg->rowsum3);
+  free(mg->zero_d);
   free(mg->cg_r);
   free(mg->cg_z);
   free(mg->cg_p);
@@ -280,10 +329,9 @@ void vfb_mg_set_cycle(vfb_mg *mg, int gamma) { mg->gamma = gamma < 1 ? 1 : gamma
 void vfb_mg_set_w_depth(vfb_mg *mg, int depth) { mg->w_depth = depth < 0 ? 0 : depth; }
 
 static inline int wrap_w(int i, int nx) { return i == 0 ? nx - 1 : i - 1; }
-static inline int wrap_e(int i, int nx) { return i == nx - 1 ? 0 : i + 1; }
 
-/* The parity-split layout (mg_level). A natural row into a split one and
- * back (nx even). */
+/* Rows between layouts: a natural row split (nx even), back, and a natural
+ * double row into a level's layout in mg_real. */
 static inline void split_row(const double *restrict nat, double *restrict spl, int nx) {
   int nh = nx / 2;
   for (int k = 0; k < nh; k++) {
@@ -298,150 +346,60 @@ static inline void unsplit_row(const double *restrict spl, double *restrict nat,
     nat[2 * k + 1] = spl[nh + k];
   }
 }
+static inline void level_row_from(const mg_level *L, const double *restrict nat,
+                                  mg_real *restrict out) {
+  int nx = L->nx;
+  if (L->split) {
+    int nh = L->nh;
+    for (int k = 0; k < nh; k++) {
+      out[k] = (mg_real)nat[2 * k];
+      out[nh + k] = (mg_real)nat[2 * k + 1];
+    }
+  } else {
+    for (int i = 0; i < nx; i++) out[i] = (mg_real)nat[i];
+  }
+}
+/* A natural mg_real row into a split one. */
+static inline void split_row_r(const mg_real *restrict nat, mg_real *restrict spl, int nx) {
+  int nh = nx / 2;
+  for (int k = 0; k < nh; k++) {
+    spl[k] = nat[2 * k];
+    spl[nh + k] = nat[2 * k + 1];
+  }
+}
 /* The position of cell (i, j) in a level's layout. */
 static inline size_t level_at(const mg_level *L, int i, int j) {
   size_t r0 = (size_t)j * (size_t)L->nx;
   return L->split ? r0 + (size_t)((i & 1) * L->nh + (i >> 1)) : r0 + (size_t)i;
 }
 
-/* A x (or b - A x) at cell k of the half whose cells have x-parity h: `xh`
- * that half of the row, `xo` the other, whose cells wi and ei are the
- * west and east neighbours (the east face's conductance at txo[ei]); the
- * same operands, in the same order, as apply_cell. */
-static inline double split_apply_cell(const double *restrict xh, const double *restrict xo,
-                                      const double *restrict xs, const double *restrict xn,
-                                      const double *restrict txh, const double *restrict txo,
-                                      const double *restrict ts, const double *restrict tn,
-                                      const double *restrict dg, int k, int wi, int ei) {
-  double xp = xh[k];
-  double a = dg[k] * xp + txh[k] * (xp - xo[wi]) + txo[ei] * (xp - xo[ei]);
-  a += ts[k] * (xp - xs[k]);
-  a += tn[k] * (xp - xn[k]);
-  return a;
-}
-
-/* The row pointers of half h of row j of a split level (vector x). */
-typedef struct {
-  double *xh;
-  const double *xo, *xs, *xn, *txh, *txo, *ts, *tn, *dg, *inv;
-  size_t off; /* the half's offset in the level's arrays */
-} half_rows;
-static inline half_rows half_rows_at(const mg_level *L, double *x, int j, int h) {
-  int nx = L->nx, nh = L->nh;
-  size_t r0 = (size_t)j * (size_t)nx, oh = r0 + (size_t)(h * nh), oo = r0 + (size_t)((1 - h) * nh);
-  half_rows R;
-  R.off = oh;
-  R.xh = x + oh;
-  R.xo = x + oo;
-  R.xs = (j > 0 ? x + r0 - nx : L->zero_row) + h * nh;
-  R.xn = (j < L->nz - 1 ? x + r0 + nx : L->zero_row) + h * nh;
-  R.txh = L->wtx + oh;
-  R.txo = L->wtx + oo;
-  R.ts = L->wtz + oh;
-  R.tn = L->wtz + oh + nx;
-  R.dg = L->wdiag + oh;
-  R.inv = L->inv_dsum + oh;
-  return R;
-}
-
-/* out = b - A x (b may be NULL: out = A x) on half h of row j of a split
- * level; `b` and `out` point at that half. For h = 0 the west neighbour of
- * cell k is k - 1 of the other half (k = 0: its last cell, the periodic
- * wrap), the east one k; for h = 1 the west one k, the east one k + 1 (the
- * last: cell 0). */
-static inline void split_apply_half(const mg_level *L, const double *x, int j, int h,
-                                    const double *restrict b, double *restrict out) {
-  half_rows R = half_rows_at(L, (double *)x, j, h);
-  int nh = L->nh;
-  const double *xh = R.xh;
-#define SPLIT_A(k, wi, ei)                                                                         \
-  split_apply_cell(xh, R.xo, R.xs, R.xn, R.txh, R.txo, R.ts, R.tn, R.dg, k, wi, ei)
-  if (h == 0) {
-    out[0] = b ? b[0] - SPLIT_A(0, nh - 1, 0) : SPLIT_A(0, nh - 1, 0);
-    if (b) {
-      VFB_SIMD
-      for (int k = 1; k < nh; k++) out[k] = b[k] - SPLIT_A(k, k - 1, k);
-    } else {
-      VFB_SIMD
-      for (int k = 1; k < nh; k++) out[k] = SPLIT_A(k, k - 1, k);
-    }
-  } else {
-    if (b) {
-      VFB_SIMD
-      for (int k = 0; k < nh - 1; k++) out[k] = b[k] - SPLIT_A(k, k, k + 1);
-    } else {
-      VFB_SIMD
-      for (int k = 0; k < nh - 1; k++) out[k] = SPLIT_A(k, k, k + 1);
-    }
-    out[nh - 1] = b ? b[nh - 1] - SPLIT_A(nh - 1, nh - 1, 0) : SPLIT_A(nh - 1, nh - 1, 0);
-  }
-#undef SPLIT_A
-}
-
-/* Gauss-Seidel at the cells of half h of row j of a split level: the cells
- * of one colour, whose neighbours are all of the other (read only). The
- * arithmetic of gs_cell. */
-static inline void split_gs_cell(double *restrict xh, const double *restrict xo,
-                                 const double *restrict xs, const double *restrict xn,
-                                 const double *restrict br, const double *restrict txh,
-                                 const double *restrict txo, const double *restrict ts,
-                                 const double *restrict tn, const double *restrict inv, int k,
-                                 int wi, int ei) {
-  double s = (br[k] + txh[k] * xo[wi]) + (txo[ei] * xo[ei] + (ts[k] * xs[k] + tn[k] * xn[k]));
-  xh[k] = inv[k] > 0 ? s * inv[k] : xh[k];
-}
-static inline void split_gs_half(const mg_level *L, double *x, const double *b, int j, int h) {
-  half_rows R = half_rows_at(L, x, j, h);
-  int nh = L->nh;
-  double *restrict xh = R.xh;
-  const double *restrict br = b + R.off;
-#define SPLIT_GS(k, wi, ei)                                                                        \
-  split_gs_cell(xh, R.xo, R.xs, R.xn, br, R.txh, R.txo, R.ts, R.tn, R.inv, k, wi, ei)
-  if (h == 0) {
-    SPLIT_GS(0, nh - 1, 0);
-    VFB_SIMD
-    for (int k = 1; k < nh; k++) SPLIT_GS(k, k - 1, k);
-  } else {
-    VFB_SIMD
-    for (int k = 0; k < nh - 1; k++) SPLIT_GS(k, k, k + 1);
-    SPLIT_GS(nh - 1, nh - 1, 0);
-  }
-#undef SPLIT_GS
-}
-
-/* The smoother's denominators on row j of a split level (level_dsum_row's
- * arithmetic). */
-static inline void split_dsum_row(mg_level *L, int j) {
-  int nh = L->nh;
-  for (int h = 0; h < 2; h++) {
-    half_rows R = half_rows_at(L, L->x, j, h);
-    double *restrict inv = L->inv_dsum + R.off;
-    for (int k = 0; k < nh; k++) {
-      int ei = h == 0 ? k : (k + 1 < nh ? k + 1 : 0);
-      double s = R.dg[k] + R.ts[k] + R.tn[k];
-      s += R.txh[k] + R.txo[ei];
-      inv[k] = s > 0 ? 1.0 / (s > 0 ? s : 1.0) : 0.0;
-    }
-  }
-}
-
 /* The smoother's 1 / (diag + all conductances) on row j (0 where that sum
- * is 0: a cell without coupling); the east face of the last cell is face 0
+ * is 0: a cell without coupling), summed in double from the level's
+ * mg_real coefficients; the east face of the last cell is face 0
  * (periodic). */
 static inline void level_dsum_row(mg_level *L, int j) {
+  int nx = L->nx;
+  size_t r0 = (size_t)j * (size_t)nx;
+  const mg_real *dg = L->wdiag + r0, *ts = L->wtz + r0, *tn = ts + nx, *tx = L->wtx + r0;
+  mg_real *inv = L->inv_dsum + r0;
   if (L->split) {
-    split_dsum_row(L, j);
+    int nh = L->nh;
+    for (int h = 0; h < 2; h++) {
+      size_t oh = (size_t)h * (size_t)nh, oo = (size_t)(1 - h) * (size_t)nh;
+      for (int k = 0; k < nh; k++) {
+        int ei = h == 0 ? k : (k + 1 < nh ? k + 1 : 0);
+        double s = (double)dg[oh + k] + ts[oh + k] + tn[oh + k];
+        s += (double)tx[oh + k] + tx[oo + ei];
+        inv[oh + k] = (mg_real)(s > 0 ? 1.0 / (s > 0 ? s : 1.0) : 0.0);
+      }
+    }
     return;
   }
-  int nx = L->nx;
-  const double *dg = L->diag + j * nx, *ts = L->tz + j * nx, *tn = ts + nx;
-  const double *tx = L->tx + j * nx;
-  double *inv = L->inv_dsum + j * nx;
   VFB_SIMD
   for (int i = 0; i < nx; i++) {
-    double s = dg[i] + ts[i] + tn[i];
-    if (nx > 1) s += tx[i] + tx[i + 1 < nx ? i + 1 : 0];
-    inv[i] = s > 0 ? 1.0 / (s > 0 ? s : 1.0) : 0.0;
+    double s = (double)dg[i] + ts[i] + tn[i];
+    if (nx > 1) s += (double)tx[i] + tx[i + 1 < nx ? i + 1 : 0];
+    inv[i] = (mg_real)(s > 0 ? 1.0 / (s > 0 ? s : 1.0) : 0.0);
   }
 }
 
@@ -452,69 +410,6 @@ static void level_dsum(mg_level *L) {
   for (int j = 0; j < L->nz; j++) level_dsum_row(L, j);
 }
 
-/* A x at cell p (level L): the generic form (any nx, the periodic wrap). */
-static inline double apply_at(const mg_level *L, const double *x, int i, int j) {
-  int nx = L->nx, p = j * nx + i;
-  double xp = x[p];
-  double a = L->diag[p] * xp;
-  if (nx > 1) {
-    a += L->tx[p] * (xp - x[j * nx + wrap_w(i, nx)]);
-    int e = wrap_e(i, nx);
-    a += L->tx[j * nx + e] * (xp - x[j * nx + e]);
-  }
-  a += L->tz[p] * (j > 0 ? xp - x[p - nx] : xp);
-  a += L->tz[p + nx] * (j < L->nz - 1 ? xp - x[p + nx] : xp);
-  return a;
-}
-
-/* A x at cell i of a row: row pointers (xs, xn: the rows below and above, or
- * the zero row beyond a Dirichlet boundary, where xp - 0 = xp exactly). */
-static inline double apply_cell(const double *restrict xr, const double *restrict xs,
-                                const double *restrict xn, const double *restrict tx,
-                                const double *restrict ts, const double *restrict tn,
-                                const double *restrict dg, int i, int w, int e) {
-  double xp = xr[i];
-  double a = dg[i] * xp + tx[i] * (xp - xr[w]) + tx[e] * (xp - xr[e]);
-  a += ts[i] * (xp - xs[i]);
-  a += tn[i] * (xp - xn[i]);
-  return a;
-}
-
-/* out = A x on row j, or out = b - A x where b (that row of b) is given
- * (nx >= 3: the periodic ends apart, the interior without the wrap test,
- * which the compiler vectorizes; the same arithmetic as apply_at). A missing
- * neighbour row is Dirichlet 0. */
-static inline void apply_row(const mg_level *L, const double *x, int j, const double *restrict b,
-                             double *restrict out) {
-  int nx = L->nx, nz = L->nz, r0 = j * nx;
-  if (L->split) {
-    split_apply_half(L, x, j, 0, b, out);
-    split_apply_half(L, x, j, 1, b ? b + L->nh : NULL, out + L->nh);
-    return;
-  }
-  if (nx < 3) {
-    for (int i = 0; i < nx; i++) out[i] = b ? b[i] - apply_at(L, x, i, j) : apply_at(L, x, i, j);
-    return;
-  }
-  const double *tx = L->tx + r0, *ts = L->tz + r0, *tn = L->tz + r0 + nx, *dg = L->diag + r0;
-  const double *xr = x + r0;
-  const double *xs = j > 0 ? x + r0 - nx : L->zero_row,
-               *xn = j < nz - 1 ? x + r0 + nx : L->zero_row;
-  double a0 = apply_cell(xr, xs, xn, tx, ts, tn, dg, 0, nx - 1, 1);
-  double a1 = apply_cell(xr, xs, xn, tx, ts, tn, dg, nx - 1, nx - 2, 0);
-  if (b) {
-    out[0] = b[0] - a0;
-    for (int i = 1; i < nx - 1; i++)
-      out[i] = b[i] - apply_cell(xr, xs, xn, tx, ts, tn, dg, i, i - 1, i + 1);
-    out[nx - 1] = b[nx - 1] - a1;
-  } else {
-    out[0] = a0;
-    for (int i = 1; i < nx - 1; i++)
-      out[i] = apply_cell(xr, xs, xn, tx, ts, tn, dg, i, i - 1, i + 1);
-    out[nx - 1] = a1;
-  }
-}
-
 /* The dot product of one row, and the sum of the row sums in row order:
  * every dot product is taken this way, so the result is the same on any
  * number of threads. A row's sum has eight partial sums, over the cells as
@@ -522,8 +417,8 @@ static inline void apply_row(const mg_level *L, const double *x, int j, const do
  * cycles a cell, as much as a Gauss-Seidel pair (a 200 x 160 W-cycle CG
  * solve: 0.74 against 0.80 of session 15's time, both threads). The values
  * depend on the layout, which is fixed by the grid. -DMG_SERIAL_DOT takes
- * the one chain in the order of i (the arithmetic of session 15, to the
- * bit, for checking the layout's byte-equality). */
+ * the one chain in the order of i (with -DMG_DOUBLE_PRECONDITIONER the
+ * arithmetic of session 15, to the bit). */
 static inline double row_dot(const double *restrict a, const double *restrict b, int nx) {
 #ifdef MG_SERIAL_DOT
   double s = 0;
@@ -538,8 +433,8 @@ static inline double row_dot(const double *restrict a, const double *restrict b,
   return ((s[0] + s[4]) + (s[2] + s[6])) + ((s[1] + s[5]) + (s[3] + s[7]));
 #endif
 }
-/* The same for a row of a level (MG_SERIAL_DOT: in the order of i whatever
- * its layout). */
+/* The same for a row of the finest level (MG_SERIAL_DOT: in the order of i
+ * whatever its layout). */
 static inline double level_row_dot(const mg_level *L, const double *restrict a,
                                    const double *restrict b) {
 #ifdef MG_SERIAL_DOT
@@ -560,16 +455,18 @@ static double sum_rows(const double *rowsum, int nz) {
   for (int j = 0; j < nz; j++) s += rowsum[j];
   return s;
 }
-static void level_residual(const mg_level *L, const double *x, const double *b, double *r) {
+
+/* r = b - A x on a level (its mg_real operator). */
+static void level_residual(const mg_level *L, const mg_real *x, const mg_real *b, mg_real *r) {
   MG_FOR
-  for (int j = 0; j < L->nz; j++) apply_row(L, x, j, b + j * L->nx, r + j * L->nx);
+  for (int j = 0; j < L->nz; j++) apply_row_r(&L->op, x, j, b + j * L->nx, r + j * L->nx);
   sync_wait(L->sync);
 }
 
 /* r = b - A x at the cells of `colour` ((i + j) % 2), 0 at the others:
  * the residual after a sweep of the other colour, whose cells were just
  * solved for their neighbours (their residuals zero but for rounding). */
-static void level_residual_colour(const mg_level *L, const double *x, const double *b, double *r,
+static void level_residual_colour(const mg_level *L, const mg_real *x, const mg_real *b, mg_real *r,
                                   int colour) {
   int nx = L->nx;
   if (L->split) {
@@ -578,58 +475,59 @@ static void level_residual_colour(const mg_level *L, const double *x, const doub
     for (int j = 0; j < L->nz; j++) {
       int h = (j + colour) % 2;
       size_t r0 = (size_t)j * nx;
-      split_apply_half(L, x, j, h, b + r0 + h * nh, r + r0 + h * nh);
-      memset(r + r0 + (1 - h) * nh, 0, sizeof(double) * (size_t)nh);
+      split_apply_half_r(&L->op, x, j, h, b + r0 + h * nh, r + r0 + h * nh);
+      memset(r + r0 + (1 - h) * nh, 0, sizeof(mg_real) * (size_t)nh);
     }
     sync_wait(L->sync);
     return;
   }
   MG_FOR
   for (int j = 0; j < L->nz; j++) {
-    double *restrict rr = r + (size_t)j * nx;
+    mg_real *restrict rr = r + (size_t)j * nx;
     int i0 = (j + colour) % 2;
-    for (int i = 1 - i0; i < nx; i += 2) rr[i] = 0.0;
+    for (int i = 1 - i0; i < nx; i += 2) rr[i] = 0;
     if (nx < 3) {
-      for (int i = i0; i < nx; i += 2) rr[i] = b[(size_t)j * nx + i] - apply_at(L, x, i, j);
+      for (int i = i0; i < nx; i += 2) rr[i] = b[(size_t)j * nx + i] - apply_at_r(&L->op, x, i, j);
       continue;
     }
     size_t r0 = (size_t)j * nx;
-    const double *tx = L->tx + r0, *ts = L->tz + r0, *tn = ts + nx, *dg = L->diag + r0;
-    const double *br = b + r0, *xr = x + r0;
-    const double *xs = j > 0 ? xr - nx : L->zero_row, *xn = j < L->nz - 1 ? xr + nx : L->zero_row;
+    const mg_real *tx = L->wtx + r0, *ts = L->wtz + r0, *tn = ts + nx, *dg = L->wdiag + r0;
+    const mg_real *br = b + r0, *xr = x + r0;
+    const mg_real *xs = j > 0 ? xr - nx : L->zero_row, *xn = j < L->nz - 1 ? xr + nx : L->zero_row;
     for (int i = i0; i < nx; i += 2)
-      rr[i] = br[i] - apply_cell(xr, xs, xn, tx, ts, tn, dg, i, i == 0 ? nx - 1 : i - 1,
-                                 i == nx - 1 ? 0 : i + 1);
+      rr[i] = br[i] - apply_cell_r(xr, xs, xn, tx, ts, tn, dg, i, i == 0 ? nx - 1 : i - 1,
+                                   i == nx - 1 ? 0 : i + 1);
   }
   sync_wait(L->sync);
 }
 
-/* Gauss-Seidel update of cell i of a row (row pointers as in gs_row). A
- * cell without coupling (inv_dsum = 0) keeps its value. */
-static inline void gs_cell(double *restrict xr, const double *restrict xs,
-                           const double *restrict xn, const double *restrict br,
-                           const double *restrict tx, const double *restrict ts,
-                           const double *restrict tn, const double *restrict inv, int i, int w,
+/* Gauss-Seidel update of cell i of a natural row (row pointers as in
+ * gs_row). A cell without coupling (inv_dsum = 0) keeps its value. */
+static inline void gs_cell(mg_real *restrict xr, const mg_real *restrict xs,
+                           const mg_real *restrict xn, const mg_real *restrict br,
+                           const mg_real *restrict tx, const mg_real *restrict ts,
+                           const mg_real *restrict tn, const mg_real *restrict inv, int i, int w,
                            int e) {
   /* summed as a tree: a shorter chain of dependent additions */
-  double s = (br[i] + tx[i] * xr[w]) + (tx[e] * xr[e] + (ts[i] * xs[i] + tn[i] * xn[i]));
+  mg_real s = (br[i] + tx[i] * xr[w]) + (tx[e] * xr[e] + (ts[i] * xs[i] + tn[i] * xn[i]));
   xr[i] = inv[i] > 0 ? s * inv[i] : xr[i];
 }
 
-/* One colour of Gauss-Seidel on row j: cells with (i + j) % 2 == colour.
- * Beyond the bottom and top rows the zero row (Dirichlet 0, or a zero
- * conductance); the periodic ends of a row are done apart from its interior. */
-static inline void gs_row(const mg_level *L, double *x, const double *b, int j, int colour) {
+/* One colour of Gauss-Seidel on natural row j: cells with (i + j) % 2 ==
+ * colour. Beyond the bottom and top rows the zero row (Dirichlet 0, or a
+ * zero conductance); the periodic ends of a row are done apart from its
+ * interior. */
+static inline void gs_row(const mg_level *L, mg_real *x, const mg_real *b, int j, int colour) {
   int nx = L->nx, nz = L->nz;
   int r0 = j * nx, i0 = (j + colour) % 2;
-  const double *tx = L->tx + r0, *ts = L->tz + r0, *tn = L->tz + r0 + nx;
-  const double *inv = L->inv_dsum + r0, *br = b + r0;
-  double *xr = x + r0;
-  const double *xs = j > 0 ? x + r0 - nx : L->zero_row,
-               *xn = j < nz - 1 ? x + r0 + nx : L->zero_row;
+  const mg_real *tx = L->wtx + r0, *ts = L->wtz + r0, *tn = L->wtz + r0 + nx;
+  const mg_real *inv = L->inv_dsum + r0, *br = b + r0;
+  mg_real *xr = x + r0;
+  const mg_real *xs = j > 0 ? x + r0 - nx : L->zero_row,
+                *xn = j < nz - 1 ? x + r0 + nx : L->zero_row;
   if (nx < 3) { /* one or two cells: the generic neighbours (one cell: no x coupling) */
     for (int i = i0; i < nx; i += 2) {
-      double s = br[i] + ts[i] * xs[i] + tn[i] * xn[i];
+      mg_real s = br[i] + ts[i] * xs[i] + tn[i] * xn[i];
       if (nx == 2) s += tx[i] * xr[1 - i] + tx[1 - i] * xr[1 - i];
       xr[i] = inv[i] > 0 ? s * inv[i] : xr[i];
     }
@@ -644,23 +542,55 @@ static inline void gs_row(const mg_level *L, double *x, const double *b, int j, 
   if (i == nx - 1) gs_cell(xr, xs, xn, br, tx, ts, tn, inv, nx - 1, nx - 2, 0);
 }
 
-/* The first colour of row j from x = 0 (the first sweep of a cycle): that
- * colour's cells b / dsum (a cell without coupling 0), the other colour's
- * 0. The values gs_row gives on a zero row, where its sum is b + 0 (only a
- * zero b may differ, in the sign of the zero), without the pass that zeroes
- * x first. On a row of odd length the periodic wrap joins cells 0 and nx-1,
- * both even: gs_row updates nx-1 from the new value at 0 (its neighbours in
- * the rows above and below are of the other colour, still 0: the zero row). */
-static inline void gs_row_from_zero(const mg_level *L, double *x, const double *b, int j,
+/* The first colour of natural row j from x = 0 (the first sweep of a
+ * cycle): that colour's cells b / dsum (a cell without coupling 0), the
+ * other colour's 0. The values gs_row gives on a zero row, where its sum is
+ * b + 0 (only a zero b may differ, in the sign of the zero), without the
+ * pass that zeroes x first. On a row of odd length the periodic wrap joins
+ * cells 0 and nx-1, both even: gs_row updates nx-1 from the new value at 0
+ * (its neighbours in the rows above and below are of the other colour,
+ * still 0: the zero row). */
+static inline void gs_row_from_zero(const mg_level *L, mg_real *x, const mg_real *b, int j,
                                     int colour) {
   int nx = L->nx, r0 = j * nx, i0 = (j + colour) % 2;
-  const double *restrict inv = L->inv_dsum + r0, *restrict br = b + r0;
-  double *restrict xr = x + r0;
+  const mg_real *restrict inv = L->inv_dsum + r0, *restrict br = b + r0;
+  mg_real *restrict xr = x + r0;
   VFB_SIMD
-  for (int i = 0; i < nx; i++) xr[i] = ((i & 1) == i0 && inv[i] > 0) ? br[i] * inv[i] : 0.0;
+  for (int i = 0; i < nx; i++) xr[i] = ((i & 1) == i0 && inv[i] > 0) ? br[i] * inv[i] : 0;
   if (nx >= 3 && (nx & 1) && i0 == 0)
-    gs_cell(xr, L->zero_row, L->zero_row, br, L->tx + r0, L->tz + r0, L->tz + r0 + nx, inv, nx - 1,
-            nx - 2, 0);
+    gs_cell(xr, L->zero_row, L->zero_row, br, L->wtx + r0, L->wtz + r0, L->wtz + r0 + nx, inv,
+            nx - 1, nx - 2, 0);
+}
+
+/* Gauss-Seidel at the cells of half h of row j of a split level: the cells
+ * of one colour, whose neighbours are all of the other (read only). The
+ * arithmetic of gs_cell. */
+static inline void split_gs_cell(mg_real *restrict xh, const mg_real *restrict xo,
+                                 const mg_real *restrict xs, const mg_real *restrict xn,
+                                 const mg_real *restrict br, const mg_real *restrict txh,
+                                 const mg_real *restrict txo, const mg_real *restrict ts,
+                                 const mg_real *restrict tn, const mg_real *restrict inv, int k,
+                                 int wi, int ei) {
+  mg_real s = (br[k] + txh[k] * xo[wi]) + (txo[ei] * xo[ei] + (ts[k] * xs[k] + tn[k] * xn[k]));
+  xh[k] = inv[k] > 0 ? s * inv[k] : xh[k];
+}
+static inline void split_gs_half(const mg_level *L, mg_real *x, const mg_real *b, int j, int h) {
+  half_rows_r R = half_rows_at_r(&L->op, x, j, h);
+  int nh = L->nh;
+  mg_real *restrict xh = R.xh;
+  const mg_real *restrict br = b + R.off, *restrict inv = L->inv_dsum + R.off;
+#define SPLIT_GS(k, wi, ei)                                                                        \
+  split_gs_cell(xh, R.xo, R.xs, R.xn, br, R.txh, R.txo, R.ts, R.tn, inv, k, wi, ei)
+  if (h == 0) {
+    SPLIT_GS(0, nh - 1, 0);
+    VFB_SIMD
+    for (int k = 1; k < nh; k++) SPLIT_GS(k, k - 1, k);
+  } else {
+    VFB_SIMD
+    for (int k = 0; k < nh - 1; k++) SPLIT_GS(k, k, k + 1);
+    SPLIT_GS(nh - 1, nh - 1, 0);
+  }
+#undef SPLIT_GS
 }
 
 /* A pass over the rows in two stages, the second one row behind the first:
@@ -697,56 +627,69 @@ static inline VFB_ALWAYS_INLINE void row_pipeline(int nz, mg_sync *sync, row_sta
  * pass over the rows (row_pipeline): that gives exactly the values of two
  * separate sweeps, since a row's second-colour cells need the first colour
  * of the rows j-1, j, j+1 only; it halves the memory traffic.
- * `from_zero`: x is taken as 0 on entry (not read; gs_row_from_zero makes
- * the first colour). `rowsum`, where not NULL: the dot product of each
- * finished row of x with that of b, as row_dot would take it (the CG's
- * r . z without a pass of its own). */
+ * `from_zero`: x is taken as 0 on entry (not read; the first colour is
+ * b / dsum). `z`, where not NULL (the finest level's last sweep of a
+ * preconditioning): each finished row of x also into z in double, and its
+ * dot product with that of `r` into `rowsum` (the CG's z and r . z without
+ * a pass of their own). */
 typedef struct {
   const mg_level *L;
-  double *x, *rowsum;
-  const double *b;
+  mg_real *x;
+  const mg_real *b;
+  double *z, *rowsum;
+  const double *r;
   int first;
   bool from_zero;
 } gs_pass;
 static void gs_first_stage(void *ctx, int j) {
   const gs_pass *g = ctx;
-  if (g->L->split) {
-    int h = (j + g->first) % 2, nh = g->L->nh;
-    size_t r0 = (size_t)j * (size_t)g->L->nx;
-    if (g->from_zero) { /* gs_row_from_zero's values */
-      double *restrict xh = g->x + r0 + h * nh;
-      const double *restrict bh = g->b + r0 + h * nh, *restrict inv = g->L->inv_dsum + r0 + h * nh;
-      VFB_SIMD
-      for (int k = 0; k < nh; k++) xh[k] = inv[k] > 0 ? bh[k] * inv[k] : 0.0;
-      memset(g->x + r0 + (1 - h) * nh, 0, sizeof(double) * (size_t)nh);
-    } else {
-      split_gs_half(g->L, g->x, g->b, j, h);
-    }
+  if (!g->L->split) {
+    if (g->from_zero)
+      gs_row_from_zero(g->L, g->x, g->b, j, g->first);
+    else
+      gs_row(g->L, g->x, g->b, j, g->first);
     return;
   }
-  if (g->from_zero)
-    gs_row_from_zero(g->L, g->x, g->b, j, g->first);
-  else
-    gs_row(g->L, g->x, g->b, j, g->first);
+  int h = (j + g->first) % 2, nh = g->L->nh;
+  size_t r0 = (size_t)j * (size_t)g->L->nx;
+  if (g->from_zero) { /* gs_row_from_zero's values */
+    mg_real *restrict xh = g->x + r0 + h * nh;
+    const mg_real *restrict bh = g->b + r0 + h * nh, *restrict inv = g->L->inv_dsum + r0 + h * nh;
+    VFB_SIMD
+    for (int k = 0; k < nh; k++) xh[k] = inv[k] > 0 ? bh[k] * inv[k] : 0;
+    memset(g->x + r0 + (1 - h) * nh, 0, sizeof(mg_real) * (size_t)nh);
+  } else {
+    split_gs_half(g->L, g->x, g->b, j, h);
+  }
 }
 static void gs_second_stage(void *ctx, int j) {
   const gs_pass *g = ctx;
-  size_t r0 = (size_t)j * (size_t)g->L->nx;
+  int nx = g->L->nx;
+  size_t r0 = (size_t)j * (size_t)nx;
   if (g->L->split)
     split_gs_half(g->L, g->x, g->b, j, (j + 1 - g->first) % 2);
   else
     gs_row(g->L, g->x, g->b, j, 1 - g->first);
-  if (g->rowsum) g->rowsum[j] = level_row_dot(g->L, g->x + r0, g->b + r0);
+  if (g->z) {
+    const mg_real *restrict xr = g->x + r0;
+    double *restrict zr = g->z + r0;
+    VFB_SIMD
+    for (int i = 0; i < nx; i++) zr[i] = (double)xr[i];
+    g->rowsum[j] = level_row_dot(g->L, zr, g->r + r0);
+  }
 }
-static void gs_pair(const mg_level *L, double *x, const double *b, int first, bool from_zero,
-                    double *rowsum) {
-  gs_pass g = {L, x, rowsum, b, first, from_zero};
+static void gs_pair(const mg_level *L, mg_real *x, const mg_real *b, int first, bool from_zero,
+                    const double *r, double *z, double *rowsum) {
+  gs_pass g = {L, x, b, z, rowsum, r, first, from_zero};
   row_pipeline(L->nz, L->sync, gs_first_stage, gs_second_stage, &g);
 }
 
 /* Coarse operator by aggregation of rx x rz fine cells: diag summed; a
  * coarse face conductance is the mean of the fine faces on it, times the
- * ratio of the coarse face length to the coarse distance (rx, rz = 1 or 2). */
+ * ratio of the coarse face length to the coarse distance (rx, rz = 1 or 2);
+ * in double, on the natural arrays, each coarse row then copied into the
+ * coarse level's own (mg_real, its layout). The fine level's smoother
+ * denominators in the same pass. */
 static void coarsen(mg_level *F, mg_level *C) {
   int nx = C->nx, nz = C->nz, fx = F->nx, rx = F->rx, rz = F->rz;
   double sx = (double)rz / rx, sz = (double)rx / rz; /* face length / distance */
@@ -768,10 +711,8 @@ static void coarsen(mg_level *F, mg_level *C) {
         cd[I] = d;
         ct[I] = sx * t / 2;
       }
-      if (C->split) {
-        split_row(cd, C->wdiag + J * nx, nx);
-        split_row(ct, C->wtx + J * nx, nx);
-      }
+      level_row_from(C, cd, C->wdiag + J * nx);
+      level_row_from(C, ct, C->wtx + J * nx);
       level_dsum_row(F, 2 * J);
       level_dsum_row(F, 2 * J + 1);
     }
@@ -788,10 +729,8 @@ static void coarsen(mg_level *F, mg_level *C) {
         C->diag[p] = d;
         C->tx[p] = sx * t / rz;
       }
-      if (C->split) {
-        split_row(C->diag + J * nx, C->wdiag + J * nx, nx);
-        split_row(C->tx + J * nx, C->wtx + J * nx, nx);
-      }
+      level_row_from(C, C->diag + J * nx, C->wdiag + J * nx);
+      level_row_from(C, C->tx + J * nx, C->wtx + J * nx);
       for (int b = 0; b < rz; b++) level_dsum_row(F, rz * J + b);
     }
   }
@@ -814,29 +753,35 @@ static void coarsen(mg_level *F, mg_level *C) {
         tc[I] = sz * t / rx;
       }
     }
-    if (C->split) split_row(tc, C->wtz + J * nx, nx);
+    level_row_from(C, tc, C->wtz + J * nx);
   }
   sync_wait(F->sync); /* the two loops above are independent: one barrier */
 }
 
-/* A split level's own copies of its natural coefficients (the finest
- * level's, which the caller fills; coarsen() writes those of the coarse
- * levels); `diag_only` after a change of the diagonal alone. */
-static void level_split_coefficients(mg_level *L, bool diag_only) {
-  if (!L->split) return;
+/* The finest level's own coefficients from the caller's natural arrays:
+ * in mg_real for the cycle and, where it is split, in double for the CG
+ * (mg->dtx, ...); `diag_only` after a change of the diagonal alone. */
+static void level0_coefficients(vfb_mg *mg, bool diag_only) {
+  mg_level *L = &mg->lev[0];
   int nx = L->nx;
   MG_FOR
   for (int j = 0; j <= L->nz; j++) {
     size_t r0 = (size_t)j * (size_t)nx;
-    if (!diag_only) split_row(L->tz + r0, L->wtz + r0, nx);
+    if (!diag_only) {
+      level_row_from(L, L->tz + r0, L->wtz + r0);
+      if (L->split) split_row(L->tz + r0, mg->dtz + r0, nx);
+    }
     if (j == L->nz) continue;
-    split_row(L->diag + r0, L->wdiag + r0, nx);
-    if (!diag_only) split_row(L->tx + r0, L->wtx + r0, nx);
+    level_row_from(L, L->diag + r0, L->wdiag + r0);
+    if (L->split) split_row(L->diag + r0, mg->ddiag + r0, nx);
+    if (!diag_only) {
+      level_row_from(L, L->tx + r0, L->wtx + r0);
+      if (L->split) split_row(L->tx + r0, mg->dtx + r0, nx);
+    }
   }
   sync_wait(L->sync);
 }
 
-/* Banded Cholesky of the coarsest operator: L(p, q) at chol[p*(bw+1) + (q - p + bw)]. */
 static int factor_coarsest(vfb_mg *mg) {
   mg_level *C = &mg->lev[mg->nlev - 1];
   int n = C->n, nx = C->nx, bw = mg->bw, w1 = bw + 1;
@@ -884,10 +829,14 @@ static int factor_coarsest(vfb_mg *mg) {
   return VFB_SUCCESS;
 }
 
-static void solve_coarsest(vfb_mg *mg, double *x, const double *b) {
+/* x = the coarsest level's exact solution for b (mg_real), in double. */
+static void solve_coarsest(vfb_mg *mg, mg_real *xr, const mg_real *br) {
   mg_level *C = &mg->lev[mg->nlev - 1];
   int n = C->n, bw = mg->bw, w1 = bw + 1;
   const double *A = mg->chol;
+  double *x = mg->coarse_x;
+  for (int p = 0; p < n; p++) mg->coarse_b[p] = (double)br[p];
+  const double *b = mg->coarse_b;
 #define BAND(p, q) A[(size_t)(p)*w1 + (size_t)((q) - (p) + bw)]
   for (int p = 0; p < n; p++) {
     double s = b[p];
@@ -902,12 +851,13 @@ static void solve_coarsest(vfb_mg *mg, double *x, const double *b) {
     x[p] = s / BAND(p, p);
   }
 #undef BAND
+  for (int p = 0; p < n; p++) xr[p] = (mg_real)x[p];
 }
 
-/* Row J of a coarse level's sums of rx x rz fine values (the fine array f
- * of row length fx; the coarse row has nx values): the restriction of the
- * residual and the coarse diagonal. The 2 x 2 case unrolled: it vectorizes;
- * the same sums in the same order as the general loop. */
+/* Row J of a coarse level's sums of rx x rz fine values (the fine array f,
+ * natural, of row length fx; the coarse row has nx values): the coarse
+ * diagonal. The 2 x 2 case unrolled: it vectorizes; the same sums in the
+ * same order as the general loop. */
 static inline void aggregate_row(const double *f, int fx, int rx, int rz, int J, int nx,
                                  double *restrict out) {
   if (rx == 2 && rz == 2) {
@@ -931,59 +881,90 @@ static inline void aggregate_row(const double *f, int fx, int rx, int rz, int J,
   }
 }
 
-/* The 2 x 2 restriction of the residual of `colour` onto coarse row J (a
- * natural fine level). */
-static inline void restrict_pair_natural(const mg_level *L, const double *x, const double *b, int J,
-                                         int colour, int nc, double *restrict cb) {
-  int fx = L->nx, fz = L->nz;
-  {
-    /* row ja = 2J (even): the cells of `colour` at i = 2I + colour; row jb = 2J + 1 at
-       i = 2I + 1 - colour */
-    int ja = 2 * J, jb = ja + 1, ca = colour, cbo = 1 - colour;
-    const double *restrict xa = x + (size_t)ja * fx, *restrict xb = xa + fx;
-    const double *restrict xs = ja > 0 ? xa - fx : L->zero_row;
-    const double *restrict xn = jb < fz - 1 ? xb + fx : L->zero_row;
-    const double *restrict ba = b + (size_t)ja * fx, *restrict bb = ba + fx;
-    const double *restrict txa = L->tx + (size_t)ja * fx, *restrict txb = txa + fx;
-    const double *restrict tza = L->tz + (size_t)ja * fx, *restrict tzb = tza + fx,
-                           *restrict tzc = tzb + fx;
-    const double *restrict dga = L->diag + (size_t)ja * fx, *restrict dgb = dga + fx;
-#define RES_A(i, w, e) (ba[i] - apply_cell(xa, xs, xb, txa, tza, tzb, dga, i, w, e))
-#define RES_B(i, w, e) (bb[i] - apply_cell(xb, xa, xn, txb, tzb, tzc, dgb, i, w, e))
-    /* the periodic ends: cell 0 of row ja (colour 0) or cell fx-1 (colour 1) */
-    {
-      int i = ca, ib = cbo;
-      cb[0] =
-          RES_A(i, i == 0 ? fx - 1 : i - 1, i + 1) + RES_B(ib, ib == 0 ? fx - 1 : ib - 1, ib + 1);
-    }
+/* The same for an mg_real vector of a level of either layout (the coarse
+ * row natural): the restriction of a residual. */
+static inline void aggregate_level_row(const mg_level *L, const mg_real *f, int J, int nc,
+                                       mg_real *restrict out) {
+  int fx = L->nx, rx = L->rx, rz = L->rz;
+  if (!L->split && rx == 2 && rz == 2) {
+    const mg_real *r0 = f + 2 * J * fx, *r1 = r0 + fx;
     VFB_SIMD
-    for (int I = 1; I < nc - 1; I++) {
-      int i = 2 * I + ca, ib = 2 * I + cbo;
-      cb[I] = RES_A(i, i - 1, i + 1) + RES_B(ib, ib - 1, ib + 1);
+    for (int I = 0; I < nc; I++) {
+      mg_real s = 0;
+      s += r0[2 * I];
+      s += r0[2 * I + 1];
+      s += r1[2 * I];
+      s += r1[2 * I + 1];
+      out[I] = s;
     }
-    {
-      int I = nc - 1, i = 2 * I + ca, ib = 2 * I + cbo;
-      cb[I] =
-          RES_A(i, i - 1, i == fx - 1 ? 0 : i + 1) + RES_B(ib, ib - 1, ib == fx - 1 ? 0 : ib + 1);
-    }
-#undef RES_A
-#undef RES_B
-  }
-}
-
-/* aggregate_row for a level of any layout (the coarse row natural). */
-static inline void aggregate_level_row(const mg_level *L, const double *f, int J, int nc,
-                                       double *restrict out) {
-  if (!L->split) {
-    aggregate_row(f, L->nx, L->rx, L->rz, J, nc, out);
     return;
   }
   for (int I = 0; I < nc; I++) {
-    double s = 0;
-    for (int b = 0; b < L->rz; b++)
-      for (int a = 0; a < L->rx; a++) s += f[level_at(L, L->rx * I + a, L->rz * J + b)];
+    mg_real s = 0;
+    for (int b = 0; b < rz; b++)
+      for (int a = 0; a < rx; a++) s += f[level_at(L, rx * I + a, rz * J + b)];
     out[I] = s;
   }
+}
+
+/* The 2 x 2 restriction of the residual of `colour` onto coarse row J (a
+ * natural fine level): row ja = 2J (even) has the cells of `colour` at
+ * i = 2I + colour, row jb = 2J + 1 at i = 2I + 1 - colour. */
+static inline void restrict_pair_natural(const mg_level *L, const mg_real *x, const mg_real *b,
+                                         int J, int colour, int nc, mg_real *restrict cb) {
+  int fx = L->nx, fz = L->nz;
+  int ja = 2 * J, jb = ja + 1, ca = colour, cbo = 1 - colour;
+  const mg_real *restrict xa = x + (size_t)ja * fx, *restrict xb = xa + fx;
+  const mg_real *restrict xs = ja > 0 ? xa - fx : L->zero_row;
+  const mg_real *restrict xn = jb < fz - 1 ? xb + fx : L->zero_row;
+  const mg_real *restrict ba = b + (size_t)ja * fx, *restrict bb = ba + fx;
+  const mg_real *restrict txa = L->wtx + (size_t)ja * fx, *restrict txb = txa + fx;
+  const mg_real *restrict tza = L->wtz + (size_t)ja * fx, *restrict tzb = tza + fx,
+                          *restrict tzc = tzb + fx;
+  const mg_real *restrict dga = L->wdiag + (size_t)ja * fx, *restrict dgb = dga + fx;
+#define RES_A(i, w, e) (ba[i] - apply_cell_r(xa, xs, xb, txa, tza, tzb, dga, i, w, e))
+#define RES_B(i, w, e) (bb[i] - apply_cell_r(xb, xa, xn, txb, tzb, tzc, dgb, i, w, e))
+  /* the periodic ends: cell 0 of row ja (colour 0) or cell fx-1 (colour 1) */
+  {
+    int i = ca, ib = cbo;
+    cb[0] = RES_A(i, i == 0 ? fx - 1 : i - 1, i + 1) + RES_B(ib, ib == 0 ? fx - 1 : ib - 1, ib + 1);
+  }
+  VFB_SIMD
+  for (int I = 1; I < nc - 1; I++) {
+    int i = 2 * I + ca, ib = 2 * I + cbo;
+    cb[I] = RES_A(i, i - 1, i + 1) + RES_B(ib, ib - 1, ib + 1);
+  }
+  {
+    int I = nc - 1, i = 2 * I + ca, ib = 2 * I + cbo;
+    cb[I] = RES_A(i, i - 1, i == fx - 1 ? 0 : i + 1) + RES_B(ib, ib - 1, ib == fx - 1 ? 0 : ib + 1);
+  }
+#undef RES_A
+#undef RES_B
+}
+
+/* The same for a split fine level: row 2J's cells of `colour` are its half
+ * of parity `colour`, row 2J + 1's the other half; coarse cell I takes cell
+ * I of each. */
+static inline void restrict_pair_split(const mg_level *L, const mg_real *x, const mg_real *b, int J,
+                                       int colour, mg_real *restrict cb) {
+  int ha = colour, hb = 1 - colour, nh = L->nh;
+  half_rows_r A = half_rows_at_r(&L->op, (mg_real *)x, 2 * J, ha),
+              B = half_rows_at_r(&L->op, (mg_real *)x, 2 * J + 1, hb);
+  const mg_real *restrict ba = b + A.off, *restrict bb = b + B.off;
+#define RES_SA(k, wi, ei)                                                                          \
+  (ba[k] - split_apply_cell_r(A.xh, A.xo, A.xs, A.xn, A.txh, A.txo, A.ts, A.tn, A.dg, k, wi, ei))
+#define RES_SB(k, wi, ei)                                                                          \
+  (bb[k] - split_apply_cell_r(B.xh, B.xo, B.xs, B.xn, B.txh, B.txo, B.ts, B.tn, B.dg, k, wi, ei))
+  cb[0] = RES_SA(0, ha == 0 ? nh - 1 : 0, ha) + RES_SB(0, hb == 0 ? nh - 1 : 0, hb);
+  VFB_SIMD
+  for (int I = 1; I < nh - 1; I++)
+    cb[I] = RES_SA(I, I - 1 + ha, I + ha) + RES_SB(I, I - 1 + hb, I + hb);
+  {
+    int I = nh - 1;
+    cb[I] = RES_SA(I, I - 1 + ha, ha == 1 ? 0 : I) + RES_SB(I, I - 1 + hb, hb == 1 ? 0 : I);
+  }
+#undef RES_SA
+#undef RES_SB
 }
 
 /* The residual b - A x of level L restricted onto C->b (the aggregation's
@@ -994,52 +975,33 @@ static inline void aggregate_level_row(const mg_level *L, const double *f, int J
  * each fine row of a coarse cell (half the work of the whole residual, and
  * no array of it); other aggregations take the whole residual into L->r,
  * row by row. Either way each coarse row is made from its own fine rows, so
- * no barrier stands between the residual and the restriction.
+ * no barrier stands between the residual and the restriction; a split
+ * coarse level gets each row natural first, then split.
  * -DMG_FULL_RESIDUAL takes the whole residual everywhere (here and in the
  * W-cycle's second visit): the arithmetic of the code before session 14,
  * to the bit, for checking that the other changes of that session are
  * byte-equal (src/tfm2d/README.md, "Fewer passes in the multigrid"). */
-static void restrict_residual(const mg_level *L, mg_level *C, const double *x, const double *b,
+static void restrict_residual(const mg_level *L, mg_level *C, const mg_real *x, const mg_real *b,
                               int colour) {
   int fx = L->nx, rx = L->rx, rz = L->rz, nc = C->nx;
   MG_FOR
   for (int J = 0; J < C->nz; J++) {
-    /* a split coarse level: the natural row first, then split */
-    double *restrict cb = (C->split ? C->nat : C->b) + (size_t)J * nc;
+    mg_real *restrict cb = (C->split ? C->nat : C->b) + (size_t)J * nc;
 #ifdef MG_FULL_RESIDUAL
     if (1) {
 #else
     if (!(rx == 2 && rz == 2 && fx >= 4)) {
 #endif
       for (int k = 0; k < rz; k++)
-        apply_row(L, x, rz * J + k, b + (size_t)(rz * J + k) * fx,
-                  L->r + (size_t)(rz * J + k) * fx);
+        apply_row_r(&L->op, x, rz * J + k, b + (size_t)(rz * J + k) * fx,
+                    L->r + (size_t)(rz * J + k) * fx);
       aggregate_level_row(L, L->r, J, nc, cb);
     } else if (L->split) {
-      /* row 2J: the cells of `colour` are the half of parity `colour`; row
-         2J + 1: the other half; coarse cell I takes cell I of each */
-      int ha = colour, hb = 1 - colour, nh = L->nh;
-      half_rows A = half_rows_at(L, (double *)x, 2 * J, ha),
-                B = half_rows_at(L, (double *)x, 2 * J + 1, hb);
-      const double *restrict ba = b + A.off, *restrict bb = b + B.off;
-#define RES_SA(k, wi, ei)                                                                          \
-  (ba[k] - split_apply_cell(A.xh, A.xo, A.xs, A.xn, A.txh, A.txo, A.ts, A.tn, A.dg, k, wi, ei))
-#define RES_SB(k, wi, ei)                                                                          \
-  (bb[k] - split_apply_cell(B.xh, B.xo, B.xs, B.xn, B.txh, B.txo, B.ts, B.tn, B.dg, k, wi, ei))
-      cb[0] = RES_SA(0, ha == 0 ? nh - 1 : 0, ha) + RES_SB(0, hb == 0 ? nh - 1 : 0, hb);
-      VFB_SIMD
-      for (int I = 1; I < nh - 1; I++)
-        cb[I] = RES_SA(I, I - 1 + ha, I + ha) + RES_SB(I, I - 1 + hb, I + hb);
-      {
-        int I = nh - 1;
-        cb[I] = RES_SA(I, I - 1 + ha, ha == 1 ? 0 : I) + RES_SB(I, I - 1 + hb, hb == 1 ? 0 : I);
-      }
-#undef RES_SA
-#undef RES_SB
+      restrict_pair_split(L, x, b, J, colour, cb);
     } else {
       restrict_pair_natural(L, x, b, J, colour, nc, cb);
     }
-    if (C->split) split_row(cb, C->b + (size_t)J * nc, nc);
+    if (C->split) split_row_r(cb, C->b + (size_t)J * nc, nc);
   }
   sync_wait(L->sync);
 }
@@ -1050,7 +1012,7 @@ static void coarsen_diag(mg_level *F, mg_level *C) {
   MG_FOR
   for (int J = 0; J < C->nz; J++) {
     aggregate_row(F->diag, F->nx, F->rx, F->rz, J, C->nx, C->diag + J * C->nx);
-    if (C->split) split_row(C->diag + J * C->nx, C->wdiag + J * C->nx, C->nx);
+    level_row_from(C, C->diag + J * C->nx, C->wdiag + J * C->nx);
     for (int b = 0; b < F->rz; b++) level_dsum_row(F, F->rz * J + b);
   }
   sync_wait(F->sync);
@@ -1059,7 +1021,7 @@ static void coarsen_diag(mg_level *F, mg_level *C) {
 int vfb_mg_setup_diag(vfb_mg *mg) {
 #pragma omp parallel if (mg->lev[0].n >= VFB_MG_PAR_MIN_CELLS)
   {
-    level_split_coefficients(&mg->lev[0], true);
+    level0_coefficients(mg, true);
     for (int l = 0; l + 1 < mg->nlev; l++) coarsen_diag(&mg->lev[l], &mg->lev[l + 1]);
     level_dsum(&mg->lev[mg->nlev - 1]);
   }
@@ -1073,22 +1035,26 @@ int vfb_mg_setup(vfb_mg *mg) {
   {
     /* each level's smoother denominators in the pass that coarsens it; the
        coarsest's after (the region's end joins the team) */
-    level_split_coefficients(&mg->lev[0], false);
+    level0_coefficients(mg, false);
     for (int l = 0; l + 1 < mg->nlev; l++) coarsen(&mg->lev[l], &mg->lev[l + 1]);
     level_dsum(&mg->lev[mg->nlev - 1]);
   }
   return factor_coarsest(mg);
 }
 
-/* The prolongation onto a row of a split level: cell i takes coarse cell
- * i / rx (+ the W-cycle's second correction), as the natural loop adds it;
- * `cx`, `cxe`: coarse row J in the coarse level's layout. */
-static inline void prolong_split_row(const mg_level *L, const mg_level *C, double *restrict xr,
-                                     const double *restrict cx, const double *restrict cxe, int J) {
-  int nh = L->nh;
-  if (L->rx == 2 && !C->split) { /* both halves' cell k: coarse cell k */
+/* The prolongation (piecewise constant) onto row j of level L: cell i takes
+ * coarse cell i / rx of coarse row j / rz (+ the W-cycle's second
+ * correction, where `ce`); either level of either layout. */
+static inline void prolong_row(const mg_level *L, const mg_level *C, mg_real *x, const mg_real *ce,
+                               int j) {
+  int fx = L->nx, rx = L->rx, J = j / L->rz;
+  mg_real *restrict xr = x + (size_t)j * fx;
+  const mg_real *restrict cx = C->x + (size_t)J * C->nx;
+  const mg_real *restrict cxe = ce ? ce + (size_t)J * C->nx : NULL;
+  if (L->split && rx == 2 && !C->split) { /* both halves' cell k: coarse cell k */
+    int nh = L->nh;
     for (int h = 0; h < 2; h++) {
-      double *restrict xh = xr + h * nh;
+      mg_real *restrict xh = xr + h * nh;
       if (cxe) {
         VFB_SIMD
         for (int k = 0; k < nh; k++) xh[k] += cx[k] + cxe[k];
@@ -1097,38 +1063,58 @@ static inline void prolong_split_row(const mg_level *L, const mg_level *C, doubl
         for (int k = 0; k < nh; k++) xh[k] += cx[k];
       }
     }
-  } else if (L->rx == 2) { /* coarse cell k: its half k % 2, at k / 2 */
-    int ch = C->nh;
+  } else if (L->split && rx == 2) { /* coarse cell k: its half k % 2, at k / 2 */
+    int nh = L->nh, ch = C->nh;
     for (int h = 0; h < 2; h++) {
-      double *restrict xh = xr + h * nh;
-      for (int m = 0; m < ch; m++) {
-        xh[2 * m] += cxe ? cx[m] + cxe[m] : cx[m];
-        xh[2 * m + 1] += cxe ? cx[ch + m] + cxe[ch + m] : cx[ch + m];
+      mg_real *restrict xh = xr + h * nh;
+      if (cxe) {
+        for (int m = 0; m < ch; m++) {
+          xh[2 * m] += cx[m] + cxe[m];
+          xh[2 * m + 1] += cx[ch + m] + cxe[ch + m];
+        }
+      } else {
+        for (int m = 0; m < ch; m++) {
+          xh[2 * m] += cx[m];
+          xh[2 * m + 1] += cx[ch + m];
+        }
       }
     }
+  } else if (!L->split && !C->split && rx == 2) {
+    if (cxe) {
+      VFB_SIMD
+      for (int i = 0; i < fx; i++) xr[i] += cx[i / 2] + cxe[i / 2];
+    } else {
+      VFB_SIMD
+      for (int i = 0; i < fx; i++) xr[i] += cx[i / 2];
+    }
   } else {
-    const double *c0 = cx - (size_t)J * (size_t)C->nx, *e0 = cxe ? cxe - (size_t)J * C->nx : NULL;
-    int j = 0; /* any fine row of coarse row J: level_at's row offset is taken from xr */
-    for (int i = 0; i < L->nx; i++) {
-      size_t pc = level_at(C, i / L->rx, J), pf = level_at(L, i, j);
-      xr[pf] += e0 ? c0[pc] + e0[pc] : c0[pc];
+    for (int i = 0; i < fx; i++) {
+      size_t pc = level_at(C, i / rx, J) - (size_t)J * C->nx,
+             pf = level_at(L, i, j) - (size_t)j * fx;
+      xr[pf] += cxe ? cx[pc] + cxe[pc] : cx[pc];
     }
   }
 }
 
 /* x = V- or W-cycle(b) from x = 0 on level l (x not read); called by every
- * thread of the team (or by one). `rowsum`, where not NULL: the row sums of
- * b . x at the end (the CG's r . z; gs_pair). */
+ * thread of the team (or by one). `z`, where not NULL (the finest level):
+ * x also into z in double, and the row sums of r . z into `rowsum` (the
+ * CG's r . z; gs_pair). */
 #if MG_SWEEPS < 1
 #error "MG_SWEEPS must be at least 1 (the first sweep starts from x = 0)"
 #endif
-static void vcycle(vfb_mg *mg, int l, const double *b, double *x, double *rowsum) {
+static void vcycle(vfb_mg *mg, int l, const mg_real *b, mg_real *x, const double *r, double *z,
+                   double *rowsum) {
   mg_level *L = &mg->lev[l];
   if (l == mg->nlev - 1) {
     if (omp_get_thread_num() == 0) {
       solve_coarsest(mg, x, b);
-      if (rowsum)
-        for (int j = 0; j < L->nz; j++) rowsum[j] = row_dot(x + j * L->nx, b + j * L->nx, L->nx);
+      if (z)
+        for (int j = 0; j < L->nz; j++) {
+          size_t r0 = (size_t)j * (size_t)L->nx;
+          for (int i = 0; i < L->nx; i++) z[r0 + i] = (double)x[r0 + i];
+          rowsum[j] = row_dot(z + r0, r + r0, L->nx);
+        }
     }
     sync_wait(&mg->sync);
     return;
@@ -1138,22 +1124,21 @@ static void vcycle(vfb_mg *mg, int l, const double *b, double *x, double *rowsum
        of one thread, to which the orphaned loops bind */
     if (omp_get_thread_num() == 0) {
 #pragma omp parallel num_threads(1)
-      vcycle(mg, l, b, x, rowsum);
+      vcycle(mg, l, b, x, r, z, rowsum);
     }
     sync_wait(&mg->sync);
     return;
   }
-  int fx = L->nx, rx = L->rx, rz = L->rz;
   /* pre-smoothing, red then black, the first sweep from x = 0 */
-  for (int s = 0; s < MG_SWEEPS; s++) gs_pair(L, x, b, 0, s == 0, NULL);
+  for (int s = 0; s < MG_SWEEPS; s++) gs_pair(L, x, b, 0, s == 0, NULL, NULL, NULL);
   mg_level *C = &mg->lev[l + 1];
   restrict_residual(L, C, x, b, 0); /* the last sweep was black: red residuals only */
-  vcycle(mg, l + 1, C->b, C->x, NULL);
+  vcycle(mg, l + 1, C->b, C->x, NULL, NULL, NULL);
   /* W-cycle (gamma = 2): a second cycle on the coarse level's own residual
      (not on the coarsest, solved exactly; with a w_depth only on the coarse
      levels 1 .. w_depth, a V-cycle below them) */
   int visits = mg->w_depth > 0 && l + 1 > mg->w_depth ? 1 : mg->gamma; /* gamma <= 2 */
-  const double *ce = NULL; /* the second visit's correction, added in the prolongation */
+  const mg_real *ce = NULL; /* the second visit's correction, added in the prolongation */
   if (visits > 1 && l + 2 < mg->nlev) {
 #ifdef MG_FULL_RESIDUAL
     level_residual(C, C->x, C->b, C->w);
@@ -1165,48 +1150,41 @@ static void vcycle(vfb_mg *mg, int l, const double *b, double *x, double *rowsum
     else
       level_residual(C, C->x, C->b, C->w);
 #endif
-    vcycle(mg, l + 1, C->w, C->e, NULL);
+    vcycle(mg, l + 1, C->w, C->e, NULL, NULL, NULL);
     ce = C->e;
   }
-  /* the prolongation (piecewise constant) of C->x (+ C->e) */
   MG_FOR
-  for (int j = 0; j < L->nz; j++) {
-    double *restrict xr = x + j * fx;
-    const double *restrict cx = C->x + (j / rz) * C->nx;
-    const double *restrict cxe = ce ? ce + (j / rz) * C->nx : NULL;
-    if (L->split) {
-      prolong_split_row(L, C, xr, cx, cxe, j / rz);
-    } else if (rx == 2 && cxe) {
-      VFB_SIMD
-      for (int i = 0; i < L->nx; i++) xr[i] += cx[i / 2] + cxe[i / 2];
-    } else if (rx == 2) {
-      VFB_SIMD
-      for (int i = 0; i < L->nx; i++) xr[i] += cx[i / 2];
-    } else {
-      for (int i = 0; i < L->nx; i++) xr[i] += cxe ? cx[i / rx] + cxe[i / rx] : cx[i / rx];
-    }
-  }
+  for (int j = 0; j < L->nz; j++) prolong_row(L, C, x, ce, j);
   sync_wait(&mg->sync);
-  for (int s = 0; s < MG_SWEEPS; s++)
-    gs_pair(L, x, b, 1, false, s == MG_SWEEPS - 1 ? rowsum : NULL);
+  for (int s = 0; s < MG_SWEEPS; s++) {
+    bool last = s == MG_SWEEPS - 1;
+    gs_pair(L, x, b, 1, false, last ? r : NULL, last ? z : NULL, last ? rowsum : NULL);
+  }
 }
 
 void vfb_mg_residual(vfb_mg *mg, const double *f, const double *phi, double *r) {
   mg_level *L = &mg->lev[0];
-  if (!L->split) {
-    level_residual(L, phi, f, r);
-    return;
+  const double *fl = f, *xl = phi;
+  double *rl = r;
+  if (L->split) {
+    for (int j = 0; j < L->nz; j++) {
+      size_t r0 = (size_t)j * (size_t)L->nx;
+      split_row(f + r0, mg->cg_f + r0, L->nx);
+      split_row(phi + r0, mg->cg_x + r0, L->nx);
+    }
+    fl = mg->cg_f;
+    xl = mg->cg_x;
+    rl = mg->cg_r;
   }
   for (int j = 0; j < L->nz; j++) {
     size_t r0 = (size_t)j * (size_t)L->nx;
-    split_row(f + r0, mg->cg_f + r0, L->nx);
-    split_row(phi + r0, mg->cg_x + r0, L->nx);
+    apply_row_d(&mg->op0, xl, j, fl + r0, rl + r0);
   }
-  level_residual(L, mg->cg_x, mg->cg_f, mg->cg_r);
-  for (int j = 0; j < L->nz; j++) {
-    size_t r0 = (size_t)j * (size_t)L->nx;
-    unsplit_row(mg->cg_r + r0, r + r0, L->nx);
-  }
+  if (L->split)
+    for (int j = 0; j < L->nz; j++) {
+      size_t r0 = (size_t)j * (size_t)L->nx;
+      unsplit_row(mg->cg_r + r0, r + r0, L->nx);
+    }
 }
 
 /* The CG's search direction and its image: p = z + beta p (p = z where
@@ -1214,14 +1192,14 @@ void vfb_mg_residual(vfb_mg *mg, const double *f, const double *phi, double *r) 
  * (row_pipeline: a row of q needs the rows j-1 .. j+1 of p). Each value is
  * that of the separate loops, in the same order. */
 typedef struct {
-  const mg_level *L;
+  const vfb_mg *mg;
   const double *z;
   double *p, *q, *rowsum, beta;
   bool copy;
 } direction_pass;
 static void direction_update_stage(void *ctx, int j) {
   const direction_pass *d = ctx;
-  int nx = d->L->nx;
+  int nx = d->mg->lev[0].nx;
   double *restrict pr = d->p + (size_t)j * nx;
   const double *restrict zr = d->z + (size_t)j * nx;
   if (d->copy)
@@ -1231,13 +1209,13 @@ static void direction_update_stage(void *ctx, int j) {
 }
 static void direction_apply_stage(void *ctx, int j) {
   const direction_pass *d = ctx;
-  size_t r0 = (size_t)j * (size_t)d->L->nx;
-  apply_row(d->L, d->p, j, NULL, d->q + r0);
-  d->rowsum[j] = level_row_dot(d->L, d->p + r0, d->q + r0);
+  size_t r0 = (size_t)j * (size_t)d->mg->lev[0].nx;
+  apply_row_d(&d->mg->op0, d->p, j, NULL, d->q + r0);
+  d->rowsum[j] = level_row_dot(&d->mg->lev[0], d->p + r0, d->q + r0);
 }
 static void direction_apply(vfb_mg *mg, const double *z, double beta, bool copy, double *p,
                             double *q, double *rowsum) {
-  direction_pass d = {&mg->lev[0], z, p, q, rowsum, beta, copy};
+  direction_pass d = {mg, z, p, q, rowsum, beta, copy};
   row_pipeline(mg->lev[0].nz, &mg->sync, direction_update_stage, direction_apply_stage, &d);
 }
 
@@ -1249,12 +1227,14 @@ typedef struct {
 } cg_out;
 
 /* Preconditioned CG, run by every thread of the team: each computes the same
- * scalars and takes the same branches. */
+ * scalars and takes the same branches. The preconditioner's right-hand
+ * side is r in mg_real (L->b), written where r is. */
 static void cg(vfb_mg *mg, const double *f_in, double *phi_out, double rtol, double atol,
                int max_iter, cg_out *out) {
   mg_level *L = &mg->lev[0];
   int nz = L->nz, nx = L->nx;
   double *r = mg->cg_r, *z = mg->cg_z, *p = mg->cg_p, *q = mg->cg_q;
+  mg_real *br = L->b;
   /* a split finest level: f and phi in its layout (phi back at the end) */
   const double *f = f_in;
   double *phi = phi_out;
@@ -1272,11 +1252,13 @@ static void cg(vfb_mg *mg, const double *f_in, double *phi_out, double rtol, dou
   /* r = f - A phi, f . f and r . r in one pass (row sums, added in row order) */
   MG_FOR
   for (int j = 0; j < nz; j++) {
-    const double *fr = f + (size_t)j * nx;
-    double *rr = r + (size_t)j * nx;
-    apply_row(L, phi, j, fr, rr);
+    size_t r0 = (size_t)j * (size_t)nx;
+    const double *fr = f + r0;
+    double *rr = r + r0;
+    apply_row_d(&mg->op0, phi, j, fr, rr);
     mg->rowsum[j] = level_row_dot(L, fr, fr);
     mg->rowsum2[j] = level_row_dot(L, rr, rr);
+    for (int i = 0; i < nx; i++) br[r0 + i] = (mg_real)rr[i];
   }
   sync_wait(&mg->sync);
   double fnorm = sqrt(sum_rows(mg->rowsum, nz)), rnorm = sqrt(sum_rows(mg->rowsum2, nz));
@@ -1287,7 +1269,7 @@ static void cg(vfb_mg *mg, const double *f_in, double *phi_out, double rtol, dou
     /* three row-sum buffers, each written again only after a barrier that
        follows every thread's reading of it: r . z (rowsum, taken by the
        preconditioner's last sweep), p . q (rowsum3), r . r (rowsum2) */
-    vcycle(mg, 0, r, z, mg->rowsum);
+    vcycle(mg, 0, br, L->x, r, z, mg->rowsum);
     double rz = sum_rows(mg->rowsum, nz), beta = 0;
     o.status = 1;
     for (int it = 1; it <= max_iter; it++) {
@@ -1304,9 +1286,11 @@ static void cg(vfb_mg *mg, const double *f_in, double *phi_out, double rtol, dou
       for (int j = 0; j < nz; j++) {
         double *restrict phr = phi + j * nx, *restrict rr = r + j * nx;
         const double *restrict pr = p + j * nx, *restrict qr = q + j * nx;
+        mg_real *restrict bj = br + j * nx;
         for (int i = 0; i < nx; i++) {
           phr[i] += alpha * pr[i];
           rr[i] -= alpha * qr[i];
+          bj[i] = (mg_real)rr[i];
         }
         mg->rowsum2[j] = level_row_dot(L, rr, rr);
       }
@@ -1322,7 +1306,7 @@ static void cg(vfb_mg *mg, const double *f_in, double *phi_out, double rtol, dou
         o.status = 0;
         break;
       }
-      vcycle(mg, 0, r, z, mg->rowsum);
+      vcycle(mg, 0, br, L->x, r, z, mg->rowsum);
       double rz_new = sum_rows(mg->rowsum, nz);
       beta = rz_new / rz;
       rz = rz_new;
