@@ -114,8 +114,10 @@ typedef float mg_real;
  * k + h (h the parity of its cells). The conductances and the diagonal are
  * kept twice: natural and in double (the caller's, and those coarsen()
  * makes) for the aggregation and the coarsest factor, in the level's layout
- * and in mg_real (wtx, wtz, wdiag) for the cycle; the finest level also in
- * its layout in double (vfb_mg: dtx, dtz, ddiag) for the CG's A p. */
+ * and in mg_real (wtx, wtz, wdiag) for the cycle. The CG works on the
+ * finest level's natural arrays in double; its residual enters the cycle,
+ * and the cycle's answer leaves it, in the passes that write them
+ * (level_row_from, level_row_to). */
 typedef struct {
   int nx, nz, n;
   int rx, rz;                 /* coarsening factors (1 or 2) from this level to the next */
@@ -145,16 +147,13 @@ struct vfb_mg {
   mg_level lev[MG_MAX_LEVELS];
   double *chol; /* coarsest: lower band, n x (bw+1), row p holds L(p, p-bw .. p) */
   int bw;
-  double *coarse_b, *coarse_x; /* the coarsest solve's vectors in double */
-  double *dtx, *dtz, *ddiag;   /* the finest operator in its layout, double (the natural
-                                  arrays where it is not split) */
-  double *zero_d;              /* nx zeros */
-  mg_op_d op0;                 /* dtx, dtz, ddiag as an operator */
-  double *rowsum;              /* per-row partial sums (deterministic dot products) */
-  double *rowsum2;             /* the second and third buffers: the dot products fused into */
-  double *rowsum3;             /* the loops of cg (which buffer takes which: cg) */
-  double *cg_r, *cg_z, *cg_p, *cg_q;
-  double *cg_f, *cg_x; /* f and phi in the finest level's layout (where split) */
+  double *coarse_b, *coarse_x;       /* the coarsest solve's vectors in double */
+  double *zero_d;                    /* nx zeros */
+  mg_op_d op0;                       /* the finest operator, natural and double (the caller's) */
+  double *rowsum;                    /* per-row partial sums (deterministic dot products) */
+  double *rowsum2;                   /* the second and third buffers: the dot products fused into */
+  double *rowsum3;                   /* the loops of cg (which buffer takes which: cg) */
+  double *cg_r, *cg_z, *cg_p, *cg_q; /* natural layout */
   mg_sync sync;
 };
 
@@ -271,26 +270,14 @@ vfb_mg *vfb_mg_create(int nx, int nz) {
   mg->rowsum2 = calloc((size_t)nz + 1, sizeof(double));
   mg->rowsum3 = calloc((size_t)nz + 1, sizeof(double));
   mg->zero_d = calloc((size_t)nx, sizeof(double));
-  size_t n = (size_t)nx * (size_t)nz, nf = (size_t)nx * (size_t)(nz + 1);
+  size_t n = (size_t)nx * (size_t)nz;
   mg->cg_r = calloc(n, sizeof(double));
   mg->cg_z = calloc(n, sizeof(double));
   mg->cg_p = calloc(n, sizeof(double));
   mg->cg_q = calloc(n, sizeof(double));
-  if (L0->split) {
-    mg->cg_f = calloc(n, sizeof(double));
-    mg->cg_x = calloc(n, sizeof(double));
-    mg->dtx = calloc(n, sizeof(double));
-    mg->dtz = calloc(nf, sizeof(double));
-    mg->ddiag = calloc(n, sizeof(double));
-  } else {
-    mg->dtx = L0->tx;
-    mg->dtz = L0->tz;
-    mg->ddiag = L0->diag;
-  }
-  mg->op0 = (mg_op_d){nx, nz, L0->nh, L0->split, mg->dtx, mg->dtz, mg->ddiag, mg->zero_d};
+  mg->op0 = (mg_op_d){nx, nz, 0, false, L0->tx, L0->tz, L0->diag, mg->zero_d};
   if (!mg->chol || !mg->coarse_b || !mg->coarse_x || !mg->rowsum || !mg->rowsum2 || !mg->rowsum3 ||
-      !mg->zero_d || !mg->cg_r || !mg->cg_z || !mg->cg_p || !mg->cg_q || !mg->dtx || !mg->dtz ||
-      !mg->ddiag || (L0->split && (!mg->cg_f || !mg->cg_x))) {
+      !mg->zero_d || !mg->cg_r || !mg->cg_z || !mg->cg_p || !mg->cg_q) {
     vfb_mg_free(mg);
     return NULL;
   }
@@ -299,11 +286,6 @@ vfb_mg *vfb_mg_create(int nx, int nz) {
 
 void vfb_mg_free(vfb_mg *mg) {
   if (!mg) return;
-  if (mg->nlev > 0 && mg->lev[0].split) {
-    free(mg->dtx);
-    free(mg->dtz);
-    free(mg->ddiag);
-  }
   for (int l = 0; l < mg->nlev; l++) level_free(&mg->lev[l]);
   free(mg->chol);
   free(mg->coarse_b);
@@ -316,8 +298,6 @@ void vfb_mg_free(vfb_mg *mg) {
   free(mg->cg_z);
   free(mg->cg_p);
   free(mg->cg_q);
-  free(mg->cg_f);
-  free(mg->cg_x);
   free(mg);
 }
 
@@ -330,20 +310,19 @@ void vfb_mg_set_w_depth(vfb_mg *mg, int depth) { mg->w_depth = depth < 0 ? 0 : d
 
 static inline int wrap_w(int i, int nx) { return i == 0 ? nx - 1 : i - 1; }
 
-/* Rows between layouts: a natural row split (nx even), back, and a natural
- * double row into a level's layout in mg_real. */
-static inline void split_row(const double *restrict nat, double *restrict spl, int nx) {
-  int nh = nx / 2;
-  for (int k = 0; k < nh; k++) {
-    spl[k] = nat[2 * k];
-    spl[nh + k] = nat[2 * k + 1];
-  }
-}
-static inline void unsplit_row(const double *restrict spl, double *restrict nat, int nx) {
-  int nh = nx / 2;
-  for (int k = 0; k < nh; k++) {
-    nat[2 * k] = spl[k];
-    nat[2 * k + 1] = spl[nh + k];
+/* Rows between layouts: a natural double row into a level's layout in
+ * mg_real (level_row_from), and back (level_row_to). */
+static inline void level_row_to(const mg_level *L, const mg_real *restrict in,
+                                double *restrict nat) {
+  int nx = L->nx;
+  if (L->split) {
+    int nh = L->nh;
+    for (int k = 0; k < nh; k++) {
+      nat[2 * k] = (double)in[k];
+      nat[2 * k + 1] = (double)in[nh + k];
+    }
+  } else {
+    for (int i = 0; i < nx; i++) nat[i] = (double)in[i];
   }
 }
 static inline void level_row_from(const mg_level *L, const double *restrict nat,
@@ -432,23 +411,6 @@ static inline double row_dot(const double *restrict a, const double *restrict b,
   for (int k = 0; i < nx; i++, k++) s[k] += a[i] * b[i];
   return ((s[0] + s[4]) + (s[2] + s[6])) + ((s[1] + s[5]) + (s[3] + s[7]));
 #endif
-}
-/* The same for a row of the finest level (MG_SERIAL_DOT: in the order of i
- * whatever its layout). */
-static inline double level_row_dot(const mg_level *L, const double *restrict a,
-                                   const double *restrict b) {
-#ifdef MG_SERIAL_DOT
-  if (L->split) {
-    int nh = L->nh;
-    double s = 0;
-    for (int k = 0; k < nh; k++) {
-      s += a[k] * b[k];
-      s += a[nh + k] * b[nh + k];
-    }
-    return s;
-  }
-#endif
-  return row_dot(a, b, L->nx);
 }
 static double sum_rows(const double *rowsum, int nz) {
   double s = 0;
@@ -671,11 +633,8 @@ static void gs_second_stage(void *ctx, int j) {
   else
     gs_row(g->L, g->x, g->b, j, 1 - g->first);
   if (g->z) {
-    const mg_real *restrict xr = g->x + r0;
-    double *restrict zr = g->z + r0;
-    VFB_SIMD
-    for (int i = 0; i < nx; i++) zr[i] = (double)xr[i];
-    g->rowsum[j] = level_row_dot(g->L, zr, g->r + r0);
+    level_row_to(g->L, g->x + r0, g->z + r0);
+    g->rowsum[j] = row_dot(g->z + r0, g->r + r0, nx);
   }
 }
 static void gs_pair(const mg_level *L, mg_real *x, const mg_real *b, int first, bool from_zero,
@@ -758,26 +717,19 @@ static void coarsen(mg_level *F, mg_level *C) {
   sync_wait(F->sync); /* the two loops above are independent: one barrier */
 }
 
-/* The finest level's own coefficients from the caller's natural arrays:
- * in mg_real for the cycle and, where it is split, in double for the CG
- * (mg->dtx, ...); `diag_only` after a change of the diagonal alone. */
+/* The finest level's own coefficients (mg_real, its layout) from the
+ * caller's natural arrays; `diag_only` after a change of the diagonal
+ * alone. */
 static void level0_coefficients(vfb_mg *mg, bool diag_only) {
   mg_level *L = &mg->lev[0];
   int nx = L->nx;
   MG_FOR
   for (int j = 0; j <= L->nz; j++) {
     size_t r0 = (size_t)j * (size_t)nx;
-    if (!diag_only) {
-      level_row_from(L, L->tz + r0, L->wtz + r0);
-      if (L->split) split_row(L->tz + r0, mg->dtz + r0, nx);
-    }
+    if (!diag_only) level_row_from(L, L->tz + r0, L->wtz + r0);
     if (j == L->nz) continue;
     level_row_from(L, L->diag + r0, L->wdiag + r0);
-    if (L->split) split_row(L->diag + r0, mg->ddiag + r0, nx);
-    if (!diag_only) {
-      level_row_from(L, L->tx + r0, L->wtx + r0);
-      if (L->split) split_row(L->tx + r0, mg->dtx + r0, nx);
-    }
+    if (!diag_only) level_row_from(L, L->tx + r0, L->wtx + r0);
   }
   sync_wait(L->sync);
 }
@@ -1164,27 +1116,10 @@ static void vcycle(vfb_mg *mg, int l, const mg_real *b, mg_real *x, const double
 
 void vfb_mg_residual(vfb_mg *mg, const double *f, const double *phi, double *r) {
   mg_level *L = &mg->lev[0];
-  const double *fl = f, *xl = phi;
-  double *rl = r;
-  if (L->split) {
-    for (int j = 0; j < L->nz; j++) {
-      size_t r0 = (size_t)j * (size_t)L->nx;
-      split_row(f + r0, mg->cg_f + r0, L->nx);
-      split_row(phi + r0, mg->cg_x + r0, L->nx);
-    }
-    fl = mg->cg_f;
-    xl = mg->cg_x;
-    rl = mg->cg_r;
-  }
   for (int j = 0; j < L->nz; j++) {
     size_t r0 = (size_t)j * (size_t)L->nx;
-    apply_row_d(&mg->op0, xl, j, fl + r0, rl + r0);
+    apply_row_d(&mg->op0, phi, j, f + r0, r + r0);
   }
-  if (L->split)
-    for (int j = 0; j < L->nz; j++) {
-      size_t r0 = (size_t)j * (size_t)L->nx;
-      unsplit_row(mg->cg_r + r0, r + r0, L->nx);
-    }
 }
 
 /* The CG's search direction and its image: p = z + beta p (p = z where
@@ -1211,7 +1146,7 @@ static void direction_apply_stage(void *ctx, int j) {
   const direction_pass *d = ctx;
   size_t r0 = (size_t)j * (size_t)d->mg->lev[0].nx;
   apply_row_d(&d->mg->op0, d->p, j, NULL, d->q + r0);
-  d->rowsum[j] = level_row_dot(&d->mg->lev[0], d->p + r0, d->q + r0);
+  d->rowsum[j] = row_dot(d->p + r0, d->q + r0, d->mg->lev[0].nx);
 }
 static void direction_apply(vfb_mg *mg, const double *z, double beta, bool copy, double *p,
                             double *q, double *rowsum) {
@@ -1229,26 +1164,12 @@ typedef struct {
 /* Preconditioned CG, run by every thread of the team: each computes the same
  * scalars and takes the same branches. The preconditioner's right-hand
  * side is r in mg_real (L->b), written where r is. */
-static void cg(vfb_mg *mg, const double *f_in, double *phi_out, double rtol, double atol,
-               int max_iter, cg_out *out) {
+static void cg(vfb_mg *mg, const double *f, double *phi, double rtol, double atol, int max_iter,
+               cg_out *out) {
   mg_level *L = &mg->lev[0];
   int nz = L->nz, nx = L->nx;
   double *r = mg->cg_r, *z = mg->cg_z, *p = mg->cg_p, *q = mg->cg_q;
   mg_real *br = L->b;
-  /* a split finest level: f and phi in its layout (phi back at the end) */
-  const double *f = f_in;
-  double *phi = phi_out;
-  if (L->split) {
-    MG_FOR
-    for (int j = 0; j < nz; j++) {
-      size_t r0 = (size_t)j * (size_t)nx;
-      split_row(f_in + r0, mg->cg_f + r0, nx);
-      split_row(phi_out + r0, mg->cg_x + r0, nx);
-    }
-    sync_wait(&mg->sync);
-    f = mg->cg_f;
-    phi = mg->cg_x;
-  }
   /* r = f - A phi, f . f and r . r in one pass (row sums, added in row order) */
   MG_FOR
   for (int j = 0; j < nz; j++) {
@@ -1256,9 +1177,9 @@ static void cg(vfb_mg *mg, const double *f_in, double *phi_out, double rtol, dou
     const double *fr = f + r0;
     double *rr = r + r0;
     apply_row_d(&mg->op0, phi, j, fr, rr);
-    mg->rowsum[j] = level_row_dot(L, fr, fr);
-    mg->rowsum2[j] = level_row_dot(L, rr, rr);
-    for (int i = 0; i < nx; i++) br[r0 + i] = (mg_real)rr[i];
+    mg->rowsum[j] = row_dot(fr, fr, nx);
+    mg->rowsum2[j] = row_dot(rr, rr, nx);
+    level_row_from(L, rr, br + r0);
   }
   sync_wait(&mg->sync);
   double fnorm = sqrt(sum_rows(mg->rowsum, nz)), rnorm = sqrt(sum_rows(mg->rowsum2, nz));
@@ -1286,13 +1207,12 @@ static void cg(vfb_mg *mg, const double *f_in, double *phi_out, double rtol, dou
       for (int j = 0; j < nz; j++) {
         double *restrict phr = phi + j * nx, *restrict rr = r + j * nx;
         const double *restrict pr = p + j * nx, *restrict qr = q + j * nx;
-        mg_real *restrict bj = br + j * nx;
         for (int i = 0; i < nx; i++) {
           phr[i] += alpha * pr[i];
           rr[i] -= alpha * qr[i];
-          bj[i] = (mg_real)rr[i];
         }
-        mg->rowsum2[j] = level_row_dot(L, rr, rr);
+        level_row_from(L, rr, br + j * nx);
+        mg->rowsum2[j] = row_dot(rr, rr, nx);
       }
       sync_wait(&mg->sync);
       rnorm = sqrt(sum_rows(mg->rowsum2, nz));
@@ -1310,13 +1230,6 @@ static void cg(vfb_mg *mg, const double *f_in, double *phi_out, double rtol, dou
       double rz_new = sum_rows(mg->rowsum, nz);
       beta = rz_new / rz;
       rz = rz_new;
-    }
-  }
-  if (L->split) { /* each row of phi written by the thread that takes it here: no barrier */
-    MG_FOR
-    for (int j = 0; j < nz; j++) {
-      size_t r0 = (size_t)j * (size_t)nx;
-      unsplit_row(phi + r0, phi_out + r0, nx);
     }
   }
   if (omp_get_thread_num() == 0) *out = o;
