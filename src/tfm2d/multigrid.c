@@ -361,15 +361,25 @@ static inline void level_dsum_row(mg_level *L, int j) {
   size_t r0 = (size_t)j * (size_t)nx;
   const mg_real *dg = L->wdiag + r0, *ts = L->wtz + r0, *tn = ts + nx, *tx = L->wtx + r0;
   mg_real *inv = L->inv_dsum + r0;
-  if (L->split) {
+  if (L->split) { /* cell k of half h: its east face is txo[k] (h = 0) or txo[k + 1] (h = 1) */
     int nh = L->nh;
     for (int h = 0; h < 2; h++) {
       size_t oh = (size_t)h * (size_t)nh, oo = (size_t)(1 - h) * (size_t)nh;
-      for (int k = 0; k < nh; k++) {
-        int ei = h == 0 ? k : (k + 1 < nh ? k + 1 : 0);
-        double s = (double)dg[oh + k] + ts[oh + k] + tn[oh + k];
-        s += (double)tx[oh + k] + tx[oo + ei];
-        inv[oh + k] = (mg_real)(s > 0 ? 1.0 / (s > 0 ? s : 1.0) : 0.0);
+      const mg_real *restrict dgh = dg + oh, *restrict tsh = ts + oh, *restrict tnh = tn + oh,
+                              *restrict txh = tx + oh, *restrict txe = tx + oo + h;
+      mg_real *restrict invh = inv + oh;
+      int kn = h == 0 ? nh : nh - 1; /* h = 1: the last cell's east face is face 0 */
+      VFB_SIMD
+      for (int k = 0; k < kn; k++) {
+        double s = (double)dgh[k] + tsh[k] + tnh[k];
+        s += (double)txh[k] + txe[k];
+        invh[k] = (mg_real)(s > 0 ? 1.0 / (s > 0 ? s : 1.0) : 0.0);
+      }
+      if (h == 1) {
+        int k = nh - 1;
+        double s = (double)dgh[k] + tsh[k] + tnh[k];
+        s += (double)txh[k] + tx[0];
+        invh[k] = (mg_real)(s > 0 ? 1.0 / (s > 0 ? s : 1.0) : 0.0);
       }
     }
     return;

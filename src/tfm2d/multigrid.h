@@ -26,10 +26,11 @@
  * piecewise-constant transfer, and a banded Cholesky factorization on the
  * coarsest grid (half-bandwidth nx, the periodic wrap included). Coarsening
  * goes on while a dimension is even and the grid has more than 64 cells, so
- * grids of 2^k times a small number are fastest. Levels with an even row
- * length keep their vectors split by the parity of i (each colour of a row
- * one contiguous half: the sweeps vectorize), with the same arithmetic, to
- * the bit, as the natural layout; the caller's arrays stay natural. Work per cycle is O(N); with the CG acceleration the iterations are
+ * grids of 2^k times a small number are fastest. The CG (its vectors, A p,
+ * the dot products) is in double on the caller's arrays; the cycle that
+ * preconditions it in float, its levels with an even row length split by
+ * the parity of i (each colour of a row one contiguous half: the sweeps
+ * vectorize); the coarsest factored in double (multigrid.c). Work per cycle is O(N); with the CG acceleration the iterations are
  * nearly independent of N (tests/test_tfm2d.c bounds them). OpenMP over rows,
  * one parallel region per setup and per solve (grids of 3000 cells and more),
  * synchronized by a spinning barrier of our own (libgomp's costs 5 times
