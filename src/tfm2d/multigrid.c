@@ -117,7 +117,8 @@ typedef float mg_real;
  * and in mg_real (wtx, wtz, wdiag) for the cycle. The CG works on the
  * finest level's natural arrays in double; its residual enters the cycle,
  * and the cycle's answer leaves it, in the passes that write them
- * (level_row_from, level_row_to). */
+ * (level_row_from, level_row_to). -DMG_NO_SPLIT keeps every level natural
+ * (the same values: a check of the split code). */
 typedef struct {
   int nx, nz, n;
   int rx, rz;                 /* coarsening factors (1 or 2) from this level to the next */
@@ -401,13 +402,13 @@ static void level_dsum(mg_level *L) {
 
 /* The dot product of one row, and the sum of the row sums in row order:
  * every dot product is taken this way, so the result is the same on any
- * number of threads. A row's sum has eight partial sums, over the cells as
- * stored, combined as a tree: one chain of dependent additions costs 4
- * cycles a cell, as much as a Gauss-Seidel pair (a 200 x 160 W-cycle CG
- * solve: 0.74 against 0.80 of session 15's time, both threads). The values
- * depend on the layout, which is fixed by the grid. -DMG_SERIAL_DOT takes
- * the one chain in the order of i (with -DMG_DOUBLE_PRECONDITIONER the
- * arithmetic of session 15, to the bit). */
+ * number of threads. A row's sum has eight partial sums (the cells i mod
+ * 8), combined as a tree: one chain of dependent additions costs 4 cycles a
+ * cell, as much as a Gauss-Seidel pair (a 200 x 160 W-cycle CG solve, both
+ * threads: 0.70-0.74 of session 15's time with them, 0.79-0.81 without,
+ * src/tfm2d/README.md). The CG's dot products are all taken on natural
+ * rows. -DMG_SERIAL_DOT takes the one chain in the order of i (with
+ * -DMG_DOUBLE_PRECONDITIONER the arithmetic of session 15, to the bit). */
 static inline double row_dot(const double *restrict a, const double *restrict b, int nx) {
 #ifdef MG_SERIAL_DOT
   double s = 0;
