@@ -845,23 +845,12 @@ static inline void aggregate_row(const double *f, int fx, int rx, int rz, int J,
 }
 
 /* The same for an mg_real vector of a level of either layout (the coarse
- * row natural): the restriction of a residual. */
+ * row natural): the restriction of a whole residual, which only levels
+ * aggregated other than 2 x 2 take (and -DMG_FULL_RESIDUAL); the sums in
+ * aggregate_row's order. */
 static inline void aggregate_level_row(const mg_level *L, const mg_real *f, int J, int nc,
                                        mg_real *restrict out) {
-  int fx = L->nx, rx = L->rx, rz = L->rz;
-  if (!L->split && rx == 2 && rz == 2) {
-    const mg_real *r0 = f + 2 * J * fx, *r1 = r0 + fx;
-    VFB_SIMD
-    for (int I = 0; I < nc; I++) {
-      mg_real s = 0;
-      s += r0[2 * I];
-      s += r0[2 * I + 1];
-      s += r1[2 * I];
-      s += r1[2 * I + 1];
-      out[I] = s;
-    }
-    return;
-  }
+  int rx = L->rx, rz = L->rz;
   for (int I = 0; I < nc; I++) {
     mg_real s = 0;
     for (int b = 0; b < rz; b++)
@@ -951,6 +940,7 @@ static void restrict_residual(const mg_level *L, mg_level *C, const mg_real *x, 
   for (int J = 0; J < C->nz; J++) {
     mg_real *restrict cb = (C->split ? C->nat : C->b) + (size_t)J * nc;
 #ifdef MG_FULL_RESIDUAL
+    (void)rx;
     if (1) {
 #else
     if (!(rx == 2 && rz == 2 && fx >= 4)) {
