@@ -6,6 +6,13 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* Row loops over a field run on the threads' static blocks of rows, the
+ * blocks of the solver's own row loops (schedule(static) over j): each
+ * thread writes the rows it reads next, and no row's cache lines move
+ * between cores (measured at 1 mm: src/tfm2d/README.md, "Rows stay on
+ * their thread"). Below this many cells, one thread. */
+#define GRID2D_OMP_MIN_CELLS 1024
+
 size_t vfb_grid2d_size(const vfb_grid2d *g, vfb_field_kind k) {
   return (size_t)g->stride * (size_t)(vfb_grid2d_rows(g, k) + 2 * VFB_HALO);
 }
@@ -17,7 +24,8 @@ double *vfb_grid2d_alloc(const vfb_grid2d *g, vfb_field_kind k) {
 void vfb_grid2d_fill_halo(const vfb_grid2d *g, vfb_field_kind k, double *f, vfb_halo_bc bottom,
                           vfb_halo_bc top) {
   int nx = g->nx, rows = vfb_grid2d_rows(g, k);
-  /* periodic in x, interior rows */
+  /* periodic in x, interior rows (one thread: a parallel region here costs
+     more than the two cache lines per row it would keep local) */
   for (int j = 0; j < rows; j++) {
     double *r = f + vfb_grid2d_at(g, 0, j);
     for (int q = 1; q <= VFB_HALO; q++) {
@@ -65,12 +73,23 @@ void vfb_grid2d_fill_halo(const vfb_grid2d *g, vfb_field_kind k, double *f, vfb_
 
 void vfb_grid2d_pack(const vfb_grid2d *g, vfb_field_kind k, const double *f, double *out) {
   int rows = vfb_grid2d_rows(g, k);
+#pragma omp parallel for schedule(static) if (rows * g->nx > GRID2D_OMP_MIN_CELLS)
   for (int j = 0; j < rows; j++)
     memcpy(out + (size_t)j * g->nx, f + vfb_grid2d_at(g, 0, j), sizeof(double) * g->nx);
 }
 
 void vfb_grid2d_unpack(const vfb_grid2d *g, vfb_field_kind k, const double *in, double *f) {
   int rows = vfb_grid2d_rows(g, k);
+#pragma omp parallel for schedule(static) if (rows * g->nx > GRID2D_OMP_MIN_CELLS)
   for (int j = 0; j < rows; j++)
     memcpy(f + vfb_grid2d_at(g, 0, j), in + (size_t)j * g->nx, sizeof(double) * g->nx);
+}
+
+void vfb_grid2d_zero(const vfb_grid2d *g, vfb_field_kind k, double *f) {
+  int rows = vfb_grid2d_rows(g, k), w = g->stride;
+  /* the interior rows (x ghosts included) on their threads, then the ghost rows */
+#pragma omp parallel for schedule(static) if (rows * g->nx > GRID2D_OMP_MIN_CELLS)
+  for (int j = 0; j < rows; j++) memset(f + vfb_grid2d_at(g, -VFB_HALO, j), 0, sizeof(double) * w);
+  memset(f, 0, sizeof(double) * (size_t)(VFB_HALO * w));
+  memset(f + (size_t)(rows + VFB_HALO) * (size_t)w, 0, sizeof(double) * (size_t)(VFB_HALO * w));
 }

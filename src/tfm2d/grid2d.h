@@ -64,5 +64,7 @@ void vfb_grid2d_fill_halo(const vfb_grid2d *g, vfb_field_kind k, double *f, vfb_
 /* Copy the interior of f (nx * rows values, x fastest) into out / from in. */
 void vfb_grid2d_pack(const vfb_grid2d *g, vfb_field_kind k, const double *f, double *out);
 void vfb_grid2d_unpack(const vfb_grid2d *g, vfb_field_kind k, const double *in, double *f);
+/* f = 0 everywhere, halo included. */
+void vfb_grid2d_zero(const vfb_grid2d *g, vfb_field_kind k, double *f);
 
 #endif

@@ -290,13 +290,16 @@ static void copy_state(vfb_tfm2d *S, bool save) {
     if (k > 1) o += size[nf];
     total += size[nf++];
   }
-#pragma omp parallel for schedule(static) if (total > 2 * VFB_OMP_MIN_WORK)
+  /* each field by rows (ghost rows included), every thread on its static
+     block: the rows stay on the thread that reads them next (grid2d.c) */
+  const size_t w = (size_t)S->g.stride;
+#pragma omp parallel if (total > 2 * VFB_OMP_MIN_WORK)
   for (int k = 0; k < nf; k++) {
-    size_t bytes = size[k] * sizeof(double);
-    if (save)
-      memcpy(copy[k], field[k], bytes);
-    else
-      memcpy(field[k], copy[k], bytes);
+    const double *from = save ? field[k] : copy[k];
+    double *to = save ? copy[k] : field[k];
+    long rows = (long)(size[k] / w);
+#pragma omp for schedule(static) nowait
+    for (long r = 0; r < rows; r++) memcpy(to + r * w, from + r * w, w * sizeof(double));
   }
 }
 
@@ -889,6 +892,7 @@ static int predictor(vfb_tfm2d *S, const step_ctx *C) {
   if (st_x) VFB_ERROR(st_x, "%s", msg_x);
   if (st_z) VFB_ERROR(st_z, "%s", msg_z);
   vfb_grid2d_unpack(&S->g, VFB_FIELD_XFACE, S->buf_x, S->us_star);
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
   for (int j = 1; j < nz; j++)
     for (int i = 0; i < nx; i++) AT(S->ws_star, i, j) = S->buf_x2[(j - 1) * nx + i];
   for (int i = 0; i < nx; i++) AT(S->ws_star, i, 0) = AT(S->ws_star, i, nz) = 0.0;
@@ -1172,7 +1176,7 @@ static void update_eps(vfb_tfm2d *S, double dt) {
       double e = AT(S->eps_n, i, j) - dt * out / h;
       AT(S->eps, i, j) = e;
     }
-  for (size_t k = 0; k < vfb_grid2d_size(&S->g, VFB_FIELD_CELL); k++) S->phi[k] = 0;
+  vfb_grid2d_zero(&S->g, VFB_FIELD_CELL, S->phi);
 }
 
 /* The Newton's iterate on row j: eps_s from the fluxes of phi (conservative
@@ -1293,7 +1297,7 @@ static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
   int nx = P->nx, nz = P->nz;
   double h = P->h, h2 = h * h, dt = C->dt;
   if (!P->implicit_solids_pressure) {
-    for (size_t k = 0; k < vfb_grid2d_size(&S->g, VFB_FIELD_CELL); k++) S->phi[k] = 0;
+    vfb_grid2d_zero(&S->g, VFB_FIELD_CELL, S->phi);
     return VFB_SUCCESS;
   }
   double *tx = vfb_mg_tx(S->mg_phi), *tz = vfb_mg_tz(S->mg_phi), *dg = vfb_mg_diag(S->mg_phi);
@@ -1632,7 +1636,7 @@ static int step_try(vfb_tfm2d *S, double dt, step_ctx *C) {
   if (st) return st;
   face_systems(S, C);
   phase_end(S, 2, &t0, &it0);
-  for (size_t k = 0; k < vfb_grid2d_size(&S->g, VFB_FIELD_CELL); k++) S->phi[k] = 0;
+  vfb_grid2d_zero(&S->g, VFB_FIELD_CELL, S->phi);
   /* eps holds eps^n here; later outer iterations go on from the Newton
      iterate (ps and cps hold p_s and dp_s/deps_s there) */
   for (int outer = 0; outer < P->outer_iterations; outer++) {
