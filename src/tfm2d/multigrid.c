@@ -1138,10 +1138,11 @@ static void direction_update_stage(void *ctx, int j) {
   int nx = d->mg->lev[0].nx;
   double *restrict pr = d->p + (size_t)j * nx;
   const double *restrict zr = d->z + (size_t)j * nx;
+  const double beta = d->beta; /* a local: else the loop reloads it and stays scalar */
   if (d->copy)
     memcpy(pr, zr, sizeof(double) * (size_t)nx);
   else
-    for (int i = 0; i < nx; i++) pr[i] = zr[i] + d->beta * pr[i];
+    for (int i = 0; i < nx; i++) pr[i] = zr[i] + beta * pr[i];
 }
 static void direction_apply_stage(void *ctx, int j) {
   const direction_pass *d = ctx;

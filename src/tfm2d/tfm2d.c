@@ -1233,8 +1233,8 @@ static inline VFB_ALWAYS_INLINE void newton_update_row_rdf(vfb_tfm2d *S, double 
          where the block can change it) */
       double r_b[DRAG_BLOCK], mis_b[DRAG_BLOCK];
       row_critical_pressure(S, j, i0, m, eps + i0, pc_b, dpc_b);
-      bool unstored = false;
-      VFB_SIMD
+      int unstored = 0;
+#pragma omp simd reduction(| : unstored)
       for (int b = 0; b < m; b++) {
         double r = pc_b[b] > 0 ? fr[i0 + b] : 0.0;
         unstored |= r != r;
@@ -1244,7 +1244,7 @@ static inline VFB_ALWAYS_INLINE void newton_update_row_rdf(vfb_tfm2d *S, double 
         for (int b = 0; b < m; b++)
           if (isnan(r_b[b])) r_b[b] = fr_ratio_at(S, i0 + b, j);
       double top = 0, de_top = row_de;
-      bool unordered = false;
+      int unordered = 0;
 #pragma omp simd reduction(max : top, de_top) reduction(| : unordered)
       for (int b = 0; b < m; b++) {
         int i = i0 + b;
