@@ -10,6 +10,7 @@
 #include "closures/closures.h"
 
 #include "core/constants.h"
+#include "core/vectorize.h"
 #include "core/vmath.h"
 
 #include <math.h>
@@ -99,27 +100,40 @@ void vfb_drag_beta_n(vfb_drag_model model, const vfb_drag_params *p, int n, cons
     return;
   }
   enum { BLOCK = 64 };
-  const double d2 = p->d_p * p->d_p;
+  const double d2 = p->d_p * p->d_p, d_p = p->d_p, mu_g = p->mu_g, rho_g = p->rho_g;
   for (int i0 = 0; i0 < n; i0 += BLOCK) {
     int m = n - i0 < BLOCK ? n - i0 : BLOCK;
     /* Ergun where eps_g <= 0.8 (the switch on eps_g as given, as
        vfb_drag_gidaspow); the others gathered for the powers */
     double eg[BLOCK], re[BLOCK], re_pow[BLOCK], eg_pow[BLOCK];
+    double e_b[BLOCK], re_b[BLOCK];
+    double is_dilute[BLOCK];
     int dilute[BLOCK] = {0}, nd = 0;
+    /* every cell's Ergun value and Reynolds number in a vector loop (the
+       divisions), then the dilute cells gathered: the same numbers as cell
+       by cell */
+    VFB_SIMD
     for (int b = 0; b < m; b++) {
-      double e = clamp_eps_g(eps_g[i0 + b]), eps_s = 1.0 - e, s = fabs(slip[i0 + b]);
-      if (eps_s <= 0) {
-        beta[i0 + b] = 0.0;
-      } else if (eps_g[i0 + b] <= 0.8) {
-        beta[i0 + b] = 150.0 * eps_s * eps_s * p->mu_g / (e * p->d_p * p->d_p) +
-                       1.75 * eps_s * p->rho_g * s / p->d_p;
-      } else {
+      double x = eps_g[i0 + b];
+      double e = x > VFB_EPS_G_FLOOR ? x : VFB_EPS_G_FLOOR; /* clamp_eps_g as selects */
+      e = e > 1.0 ? 1.0 : e;
+      double eps_s = 1.0 - e, s = fabs(slip[i0 + b]);
+      double ergun =
+          150.0 * eps_s * eps_s * mu_g / (e * d_p * d_p) + 1.75 * eps_s * rho_g * s / d_p;
+      /* the flags as doubles (as ints or bools, gcc left the loop scalar) */
+      double solids = eps_s > 0 ? 1.0 : 0.0, dense = x <= 0.8 ? 1.0 : 0.0;
+      beta[i0 + b] = solids * dense > 0 ? ergun : 0.0;
+      is_dilute[b] = solids * (1.0 - dense);
+      e_b[b] = e;
+      re_b[b] = d_p * s * rho_g * e / mu_g;
+    }
+    for (int b = 0; b < m; b++)
+      if (is_dilute[b] > 0) {
         dilute[nd] = i0 + b;
-        eg[nd] = e;
-        re[nd] = p->d_p * s * p->rho_g * e / p->mu_g;
+        eg[nd] = e_b[b];
+        re[nd] = re_b[b];
         nd++;
       }
-    }
     vfb_vpow1(nd, re, 0.687, re_pow);
     vfb_vpow1(nd, eg, -2.65, eg_pow);
     for (int d = 0; d < nd; d++) {

@@ -19,6 +19,7 @@
 #include "closures/closures.h"
 
 #include "core/constants.h"
+#include "core/vectorize.h"
 #include "core/vmath.h"
 
 #include <gsl/gsl_errno.h>
@@ -95,19 +96,43 @@ void vfb_critical_state_strain_n(const vfb_friction_params *p, int n, const doub
                                  const double *div_u_s, const double *theta, vfb_cs_strain *out) {
   enum { BLOCK = 64 };
   double sin_phi = sin_phi_of(p);
+  const double d2 = p->d_p * p->d_p, zeta_min = p->zeta_min;
+  const double n_dilate = sqrt(3.0) / (2.0 * sin_phi), n_compact = p->n_compaction;
   for (int i0 = 0; i0 < n; i0 += BLOCK) {
     int m = n - i0 < BLOCK ? n - i0 : BLOCK;
-    double base[BLOCK], expo[BLOCK], power[BLOCK];
-    bool need[BLOCK];
+    double base[BLOCK], expo[BLOCK], power[BLOCK], zeta[BLOCK], n_b[BLOCK], x_b[BLOCK];
+    double need[BLOCK];
+    /* cs_strain_base's arithmetic in a vector loop (its square root and
+       division; flags as doubles, which gcc vectorizes), then the structs */
+    VFB_SIMD
+    for (int b = 0; b < m; b++) {
+      double sd = sds[i0 + b], th = theta[i0 + b]; /* fmax(., 0) as selects (NaN: 0) */
+      double z = sqrt((sd > 0 ? sd : 0.0) + (th > 0 ? th : 0.0) / d2);
+      z = z < zeta_min ? zeta_min : z;
+      double div = div_u_s[i0 + b];
+      double nn = div >= 0 ? n_dilate : n_compact;
+      double x = 1.0 - div / (nn * M_SQRT2 * sin_phi * z);
+      x = div == 0 ? 1.0 : x;
+      double ok = div != 0 ? 1.0 : 0.0;
+      ok = x < 0 ? 0.0 : ok;
+      zeta[b] = z, n_b[b] = nn, x_b[b] = x, need[b] = ok;
+      base[b] = ok > 0 ? x : 1.0;
+      expo[b] = ok > 0 ? nn - 1.0 : 1.0;
+    }
     for (int b = 0; b < m; b++) {
       vfb_cs_strain *c = out + i0 + b;
-      need[b] = cs_strain_base(p, sin_phi, sds[i0 + b], div_u_s[i0 + b], theta[i0 + b], c);
-      base[b] = need[b] ? c->x : 1.0;
-      expo[b] = need[b] ? c->n - 1.0 : 1.0;
+      vfb_cs_strain z0 = {0};
+      *c = z0;
+      c->sin_phi = sin_phi;
+      c->zeta = zeta[b];
+      c->n = n_b[b];
+      c->x = x_b[b];
+      /* the ratio where no power is taken: 1 at div u_s = 0, 0 in strong dilation */
+      c->ratio = div_u_s[i0 + b] == 0 ? 1.0 : 0.0;
     }
     vfb_vpow(m, base, expo, power);
     for (int b = 0; b < m; b++)
-      if (need[b]) cs_strain_cap(out + i0 + b, power[b]);
+      if (need[b] > 0) cs_strain_cap(out + i0 + b, power[b]);
   }
 }
 

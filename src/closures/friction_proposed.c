@@ -20,6 +20,7 @@
  */
 #include "closures/closures.h"
 
+#include "core/vectorize.h"
 #include "core/vmath.h"
 
 #include <math.h>
@@ -62,26 +63,73 @@ double vfb_p_c_proposed(const vfb_friction_params *p, double eps_s, double gamma
 
 /* The same for n cells (the two-fluid solver's rows): the arctangents of
  * the shear branch gathered and taken by vfb_vatan (libmvec, within 1 ulp
- * of atan, core/vmath.h); the other branches as above, to the bit. */
+ * of atan, core/vmath.h); the other branches as above, to the bit. Where
+ * n_pc - 1 is a whole number (Table S3: 9), K and the packing branch are
+ * computed for every cell of a block in vector loops, the power by the
+ * squarings of vfb_pow_whole taken bit by bit over the block (the same
+ * products in the same order), and each cell then takes its branch's
+ * value: the same numbers as cell by cell. */
 void vfb_p_c_proposed_n(const vfb_friction_params *p, int n, const double *eps_s,
                         const double *gamma_dot, double *pc, double *dp) {
   enum { BLOCK = 64 };
+  const double y = p->n_pc - 1.0;
+  const bool whole = y >= 0 && y <= 64 && y == (double)(int)y;
+  const double minf = p->eps_s_minf, onset = p->eps_s_max - p->delta;
   for (int i0 = 0; i0 < n; i0 += BLOCK) {
     int m = n - i0 < BLOCK ? n - i0 : BLOCK;
     int at[BLOCK] = {0}, ns = 0;
     double u[BLOCK], k[BLOCK], atan_u[BLOCK];
-    for (int b = 0; b < m; b++) {
-      int i = i0 + b;
-      double e = eps_s[i];
-      if (!(e >= p->eps_s_minf)) {
-        pc[i] = dp[i] = 0.0;
-      } else if (e > p->eps_s_max - p->delta) {
-        pc[i] = pc_packing(p, e, pc_k(p, gamma_dot[i]), &dp[i]);
-      } else {
-        at[ns] = i;
-        k[ns] = pc_k(p, gamma_dot[i]);
-        u[ns] = p->t1_sharpness * (e - p->eps_s_minf);
-        ns++;
+    if (whole) {
+      double kb[BLOCK], xb[BLOCK], r[BLOCK], sq[BLOCK];
+      const double span0 = p->eps_s_max - p->eps_s_minf, d_p = p->d_p, rho_p = p->rho_p;
+      VFB_SIMD
+      for (int b = 0; b < m; b++) {
+        double span = span0 * gamma_dot[i0 + b] * d_p; /* pc_k */
+        kb[b] = rho_p * span * span;
+        xb[b] = eps_s[i0 + b] - onset;
+        r[b] = 1.0;
+        sq[b] = xb[b];
+      }
+      for (unsigned e = (unsigned)y; e; e >>= 1) { /* vfb_pow_whole(x, n_pc - 1) */
+        if (e & 1u) {
+          VFB_SIMD
+          for (int b = 0; b < m; b++) r[b] *= sq[b];
+        }
+        VFB_SIMD
+        for (int b = 0; b < m; b++) sq[b] *= sq[b];
+      }
+      const double dd = p->delta * p->delta, a = p->a_pc, an = p->a_pc * p->n_pc;
+      VFB_SIMD
+      for (int b = 0; b < m; b++) { /* pc_packing; the other cells overwritten below */
+        pc[i0 + b] = kb[b] / dd + a * r[b] * xb[b];
+        dp[i0 + b] = an * r[b];
+      }
+      for (int b = 0; b < m; b++) {
+        int i = i0 + b;
+        double e = eps_s[i];
+        if (!(e >= minf)) {
+          pc[i] = dp[i] = 0.0;
+        } else if (!(e > onset)) {
+          at[ns] = i;
+          k[ns] = kb[b];
+          u[ns] = p->t1_sharpness * (e - minf);
+          ns++;
+        }
+      }
+    } else {
+      for (int b = 0; b < m; b++) {
+        int i = i0 + b;
+        double e = eps_s[i];
+        if (!(e >= minf)) {
+          pc[i] = dp[i] = 0.0;
+        } else if (e > onset) {
+          pc[i] = pc_packing(p, e, pc_k(p, gamma_dot[i]), &dp[i]);
+        } else {
+          at[ns] = i;
+          k[ns] = pc_k(p, gamma_dot[i]);
+          u[ns] = p->t1_sharpness * (e - minf);
+          ns++;
+        }
       }
     }
     vfb_vatan(ns, u, atan_u);

@@ -353,6 +353,15 @@ static inline size_t level_at(const mg_level *L, int i, int j) {
   return L->split ? r0 + (size_t)((i & 1) * L->nh + (i >> 1)) : r0 + (size_t)i;
 }
 
+/* 1 / s, or 0 where s <= 0 (s finite), as mg_real: the division taken
+ * unconditionally, of 1 where s <= 0, and masked by products. A select
+ * (s > 0 ? s : 1) next to the conversion to float is control flow to gcc
+ * (trapping math), which left the loops below scalar. The same values. */
+static inline mg_real inv_or_zero(double s) {
+  double m = (double)(s > 0);
+  return (mg_real)(m / (s * m + (1.0 - m)));
+}
+
 /* The smoother's 1 / (diag + all conductances) on row j (0 where that sum
  * is 0: a cell without coupling), summed in double from the level's
  * mg_real coefficients; the east face of the last cell is face 0
@@ -374,13 +383,13 @@ static inline void level_dsum_row(mg_level *L, int j) {
       for (int k = 0; k < kn; k++) {
         double s = (double)dgh[k] + tsh[k] + tnh[k];
         s += (double)txh[k] + txe[k];
-        invh[k] = (mg_real)(s > 0 ? 1.0 / (s > 0 ? s : 1.0) : 0.0);
+        invh[k] = inv_or_zero(s);
       }
       if (h == 1) {
         int k = nh - 1;
         double s = (double)dgh[k] + tsh[k] + tnh[k];
         s += (double)txh[k] + tx[0];
-        invh[k] = (mg_real)(s > 0 ? 1.0 / (s > 0 ? s : 1.0) : 0.0);
+        invh[k] = inv_or_zero(s);
       }
     }
     return;
@@ -389,7 +398,7 @@ static inline void level_dsum_row(mg_level *L, int j) {
   for (int i = 0; i < nx; i++) {
     double s = (double)dg[i] + ts[i] + tn[i];
     if (nx > 1) s += (double)tx[i] + tx[i + 1 < nx ? i + 1 : 0];
-    inv[i] = (mg_real)(s > 0 ? 1.0 / (s > 0 ? s : 1.0) : 0.0);
+    inv[i] = inv_or_zero(s);
   }
 }
 
