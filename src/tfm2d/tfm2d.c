@@ -498,14 +498,14 @@ static inline VFB_ALWAYS_INLINE void closures_row_rdf(vfb_tfm2d *S, int j, bool 
     for (int b = 0; b < m; b++) eg[b] = face_eps_g(eps[i0 + b]);
     vfb_drag_beta_n(P->drag, &P->dragp, m, eg, slip_beta + i0, beta_b);
     if (cs_model) {
-      /* the loop below for the critical-state models, in vector loops: the
-         strain part of each counted cell gathered into arrays (a zero
-         strain elsewhere, as cstr = {0} below, where p_c = 0), then
-         cell_friction and vfb_friction_critical_state_at's mu_f as selects
-         and masks: the same numbers */
+      /* cell_friction and vfb_friction_critical_state_at for the
+         critical-state models, in vector loops: the strain part of each
+         counted cell gathered into arrays (a zero strain elsewhere), then
+         p_s, its slope and mu_f as selects and masks: the same numbers.
+         A cell not counted has eps_s^n <= eps_s,minf, where both models'
+         p_c is 0 (p_f = 0, mu_f = 0): its zero strain is never used. */
       double x_b[DRAG_BLOCK], ratio_b[DRAG_BLOCK], n_b[DRAG_BLOCK], zeta_b[DRAG_BLOCK];
       double sin_b[DRAG_BLOCK], open_b[DRAG_BLOCK], counted_b[DRAG_BLOCK];
-      double pk_b[DRAG_BLOCK], dpk_b[DRAG_BLOCK], uncounted_pc = 0;
       for (int b = 0; b < m; b++) {
         bool counted = eps[i0 + b] > P->fric.eps_s_minf || pde;
         vfb_cs_strain c0 = {0}, c = counted ? cstr_b[at[b]] : c0;
@@ -514,15 +514,14 @@ static inline VFB_ALWAYS_INLINE void closures_row_rdf(vfb_tfm2d *S, int j, bool 
         counted_b[b] = counted ? 1.0 : 0.0;
       }
       double *fr_row = S->fr_ratio + k, *ps_n = S->ps_n + k, *beta_c = S->beta_c + k;
-#pragma omp simd reduction(+ : uncounted_pc)
+      VFB_SIMD
       for (int b = 0; b < m; b++) {
         int i = i0 + b;
         double e = eps[i], th = theta[i], x = x_b[b];
         double stored = x >= 0 ? ratio_b[b] : 0.0;
         fr_row[i] = counted_b[b] > 0 ? stored : NAN; /* NaN: fr_ratio_at if needed */
         double p_c = pc_b[b], dp_c = dpc_b[b];
-        double r = p_c > 0 ? stored : 0.0;  /* p_f = 0 where p_c = 0 */
-        pk_b[b] = ps[i], dpk_b[b] = cps[i]; /* the kinetic parts */
+        double r = p_c > 0 ? stored : 0.0; /* p_f = 0 where p_c = 0 */
         double p_s = ps[i] + p_c * r;
         double c = vfb_max(cps[i] + dp_c * r, C_FLOOR);
         /* mu_f where p_c > 0 and X >= 0, not capped (else 0); the
@@ -541,22 +540,7 @@ static inline VFB_ALWAYS_INLINE void closures_row_rdf(vfb_tfm2d *S, int j, bool 
         double beta = drag ? beta_b[b] : 0.0;
         if (pde) beta_c[i] = beta; /* the cell drag coefficient for the damping of Theta */
         slip_beta[i] = beta;
-        uncounted_pc += p_c > 0 ? 1.0 - counted_b[b] : 0.0;
       }
-      /* p_c > 0 in a cell not counted (p_c vanishes at eps_s,minf: not
-         expected): its p_s and mu_f as the cell-by-cell code takes them */
-      if (uncounted_pc > 0)
-        for (int b = 0; b < m; b++)
-          if (pc_b[b] > 0 && !(counted_b[b] > 0)) {
-            int i = i0 + b;
-            vfb_cs_strain c0 = {0};
-            double p_s, c, mu_f;
-            cell_friction(S, i, j, eps[i], &c0, pc_b[b], dpc_b[b], pk_b[b], dpk_b[b], &p_s, &c,
-                          &mu_f);
-            ps[i] = ps_n[i] = p_s;
-            cps[i] = c;
-            mu[i] = mu_f;
-          }
       continue;
     }
     /* the other models (Schaeffer), cell by cell */
