@@ -13,6 +13,7 @@
 
 #include <gsl/gsl_rng.h>
 #include <math.h>
+#include <omp.h>
 
 /* loops over fewer cells than this run on one thread (the fork costs more);
    the physics loops do some 100 flops per cell, so they pay from about a
@@ -870,57 +871,68 @@ static inline VFB_ALWAYS_INLINE void pred_z_row(vfb_tfm2d *S, const step_ctx *C,
       call(false, true);                                                                           \
   } while (0)
 
-/* Predictor u_s*, w_s* (implicit viscous, implicit drag to u_g^n). */
-static int predictor(vfb_tfm2d *S, const step_ctx *C) {
+/* The x-momentum system of the predictor: its rows, then the top row's
+   tz (no face above). */
+static void predictor_x_system(vfb_tfm2d *S, const step_ctx *C) {
   const vfb_tfm2d_params *P = &S->P;
   int nx = P->nx, nz = P->nz;
   bool implicit = P->implicit_viscous, wall = P->wall_friction;
-  /* x-faces, then the interior z-faces */
-#pragma omp parallel for schedule(static, ROWS_CHUNK) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
   for (int j = 0; j < nz; j++) {
 #define PRED_X(a, b) pred_x_row(S, C, j, a, b)
     VFB_FLAG_DISPATCH(PRED_X, implicit, wall);
 #undef PRED_X
   }
-  {
-    double *tz = vfb_mg_tz(S->mg_u);
-    for (int i = 0; i < nx; i++) tz[nz * nx + i] = 0.0;
-  }
-#pragma omp parallel for schedule(static, ROWS_CHUNK) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+  double *tz = vfb_mg_tz(S->mg_u);
+  for (int i = 0; i < nx; i++) tz[nz * nx + i] = 0.0;
+}
+
+/* The z-momentum system of the predictor: the interior z-faces' rows, then
+   the top wall (w = 0 at face nz), a Dirichlet neighbour of the last
+   interior row: its conductance goes on that row's diagonal; the dummy row
+   nz - 1 is decoupled (x = 0 exactly). */
+static void predictor_z_system(vfb_tfm2d *S, const step_ctx *C) {
+  const vfb_tfm2d_params *P = &S->P;
+  int nx = P->nx, nz = P->nz;
+  bool implicit = P->implicit_viscous, wall = P->wall_friction;
   for (int j = 1; j < nz; j++) {
 #define PRED_Z(a, b) pred_z_row(S, C, j, a, b)
     VFB_FLAG_DISPATCH(PRED_Z, implicit, wall);
 #undef PRED_Z
   }
-  {
-    double *tz = vfb_mg_tz(S->mg_w), *dg = vfb_mg_diag(S->mg_w);
-    /* the top wall (w = 0 at face nz) is a Dirichlet neighbour of the last
-       interior row: its conductance goes on that row's diagonal; the dummy
-       row nz - 1 is decoupled (x = 0 exactly) */
-    for (int i = 0; i < nx; i++) {
-      dg[(nz - 2) * nx + i] += implicit ? k_normal(S, i, nz - 1) : 0.0;
-      tz[(nz - 1) * nx + i] = 0.0;
-      tz[nz * nx + i] = 0.0;
-      dg[(nz - 1) * nx + i] = 1.0;
-      S->buf_f2[(nz - 1) * nx + i] = 0.0;
-      S->buf_x2[(nz - 1) * nx + i] = 0.0;
-    }
+  double *tz = vfb_mg_tz(S->mg_w), *dg = vfb_mg_diag(S->mg_w);
+  for (int i = 0; i < nx; i++) {
+    dg[(nz - 2) * nx + i] += implicit ? k_normal(S, i, nz - 1) : 0.0;
+    tz[(nz - 1) * nx + i] = 0.0;
+    tz[nz * nx + i] = 0.0;
+    dg[(nz - 1) * nx + i] = 1.0;
+    S->buf_f2[(nz - 1) * nx + i] = 0.0;
+    S->buf_x2[(nz - 1) * nx + i] = 0.0;
   }
-  /* the two solves are independent: on two threads each takes one (each
-     solve then runs on one thread, with its Gauss-Seidel colours in one pass) */
+}
+
+/* Predictor u_s*, w_s* (implicit viscous, implicit drag to u_g^n). The x
+ * and z systems are independent: on two threads each thread assembles one
+ * and solves it (the solve then runs on that thread, its Gauss-Seidel
+ * colours in one pass), so that a solve reads the rows its own thread just
+ * wrote, with no barrier between the assembly and the solve; on one thread
+ * the two in turn. The arithmetic is the same either way. */
+static int predictor(vfb_tfm2d *S, const step_ctx *C) {
+  const vfb_tfm2d_params *P = &S->P;
+  int nx = P->nx, nz = P->nz;
   int st_x = 0, st_z = 0;
   long it_x = 0, it_z = 0;
   char msg_x[320] = "", msg_z[320] = "";
-#pragma omp parallel sections if (nx * nz > VFB_OMP_MIN_WORK)
+#pragma omp parallel num_threads(2) if (nx * nz > VFB_OMP_MIN_WORK)
   {
-#pragma omp section
-    {
+    int id = omp_get_thread_num(), nt = omp_get_num_threads();
+    if (id == 0) {
+      predictor_x_system(S, C);
       st_x = mg_solve_f(S, S->mg_u, "solids x-momentum", S->buf_f, S->buf_x, P->mg_rtol_inner,
                         &it_x, NULL);
       if (st_x) snprintf(msg_x, sizeof msg_x, "%s", vfb_last_error());
     }
-#pragma omp section
-    {
+    if (id == 1 || nt == 1) {
+      predictor_z_system(S, C);
       st_z = mg_solve_f(S, S->mg_w, "solids z-momentum", S->buf_f2, S->buf_x2, P->mg_rtol_inner,
                         &it_z, NULL);
       if (st_z) snprintf(msg_z, sizeof msg_z, "%s", vfb_last_error());
@@ -1217,6 +1229,28 @@ static void update_eps(vfb_tfm2d *S, double dt) {
   vfb_grid2d_zero(&S->g, VFB_FIELD_CELL, S->phi);
 }
 
+/* Row j of the Newton's linear system at the iterate in eps, ps (p_s) and
+ * cps (dp_s/deps_s): the diagonal h^2 / (c dt) and the right-hand side
+ * -h div F0 + h^2 delta / dt, delta the change of eps_s that the
+ * linearized p_s asks for beyond the iterate's. */
+static inline VFB_ALWAYS_INLINE void newton_system_row(vfb_tfm2d *S, double dt, int j) {
+  const int nx = S->P.nx;
+  const ptrdiff_t s = S->g.stride;
+  const size_t k = vfb_grid2d_at(&S->g, 0, j), q = (size_t)j * (size_t)nx;
+  const double h = S->P.h, h2 = h * h;
+  const double *F0x = S->xF + k, *F0z = S->zF + k, *eps = S->eps + k, *eps_n = S->eps_n + k;
+  const double *ps = S->ps + k, *cps = S->cps + k, *ps_n = S->ps_n + k;
+  double *dg = vfb_mg_diag(S->mg_phi) + q, *bf = S->buf_f + q;
+  VFB_SIMD
+  for (int i = 0; i < nx; i++) {
+    double ck = cps[i];
+    double delta = (ps[i] - ps_n[i]) / ck - (eps[i] - eps_n[i]);
+    double div0 = F0x[i + 1] - F0x[i] + F0z[i + s] - F0z[i];
+    dg[i] = h2 / (ck * dt);
+    bf[i] = -h * div0 + h2 * delta / dt;
+  }
+}
+
 /* The Newton's iterate on row j: eps_s from the fluxes of phi (conservative
  * for any phi), then p_s, dp_s/deps_s and the mismatch |p_s - p_s^n - phi|
  * there; the row's worst cell and largest eps_s change go to row_scratch.
@@ -1317,6 +1351,9 @@ static inline VFB_ALWAYS_INLINE void newton_update_row_rdf(vfb_tfm2d *S, double 
   S->row_scratch[3 * j] = row_worst;
   S->row_scratch[3 * j + 1] = row_de;
   S->row_scratch[3 * j + 2] = row_wi;
+  /* the next iteration's system at this iterate (newton_system_row's
+     numbers), while the row is at hand; unused where this one converged */
+  newton_system_row(S, dt, j);
 }
 
 static void newton_update_row(vfb_tfm2d *S, double dt, int j) {
@@ -1333,12 +1370,12 @@ static void newton_update_row(vfb_tfm2d *S, double dt, int j) {
 static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
   const vfb_tfm2d_params *P = &S->P;
   int nx = P->nx, nz = P->nz;
-  double h = P->h, h2 = h * h, dt = C->dt;
+  double dt = C->dt;
   if (!P->implicit_solids_pressure) {
     vfb_grid2d_zero(&S->g, VFB_FIELD_CELL, S->phi);
     return VFB_SUCCESS;
   }
-  double *tx = vfb_mg_tx(S->mg_phi), *tz = vfb_mg_tz(S->mg_phi), *dg = vfb_mg_diag(S->mg_phi);
+  double *tx = vfb_mg_tx(S->mg_phi), *tz = vfb_mg_tz(S->mg_phi);
   /* face mobilities and Schur fluxes (independent of the Newton iterate) */
   double *F0x = S->xF, *F0z = S->zF;
 #pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
@@ -1362,19 +1399,17 @@ static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
      p_s^n + phi within tfm2d.newton_tol W (or eps_s stalls, below, with a tight solve) */
   double tol_p = P->newton_tol * P->weight_per_area, lin_rtol = P->newton_linear_rtol;
   for (int it = 0;; it++) {
+    /* the system at the iterate (p_s and its slope: eps^n's at first, then
+       those of the mismatch check below, which also wrote the next system
+       in the same pass); the first guess phi, which later iterations find
+       in buf_x, the last solution */
+    if (it == 0) {
 #pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
-    for (int j = 0; j < nz; j++) VFB_SIMD
-    for (int i = 0; i < nx; i++) {
-      int q = j * nx + i;
-      double ek = AT(S->eps, i, j), en = AT(S->eps_n, i, j);
-      /* p_s and its slope at the iterate: eps^n's at first, then those the
-           mismatch check below computed (kept in ps and cps) */
-      double psk = AT(S->ps, i, j), ck = AT(S->cps, i, j);
-      double delta = (psk - AT(S->ps_n, i, j)) / ck - (ek - en);
-      double div0 = AT(F0x, i + 1, j) - AT(F0x, i, j) + AT(F0z, i, j + 1) - AT(F0z, i, j);
-      dg[q] = h2 / (ck * dt);
-      S->buf_f[q] = -h * div0 + h2 * delta / dt;
-      S->buf_x[q] = AT(S->phi, i, j);
+      for (int j = 0; j < nz; j++) {
+        newton_system_row(S, dt, j);
+        VFB_SIMD
+        for (int i = 0; i < nx; i++) S->buf_x[j * nx + i] = AT(S->phi, i, j);
+      }
     }
     /* the face conductances are those of the first iteration: only the
        diagonal is new (vfb_mg_setup_diag) */
