@@ -12,6 +12,7 @@
 #include "core/vectorize.h"
 
 #include <gsl/gsl_rng.h>
+#include <float.h>
 #include <math.h>
 #include <omp.h>
 
@@ -161,6 +162,7 @@ void vfb_tfm2d_free(vfb_tfm2d *S) {
   free(S->buf_x);
   free(S->buf_f2);
   free(S->row_scratch);
+  free(S->row_pad);
   free(S->row_sum);
   free(S->row_check);
   free(S->buf_x2);
@@ -249,11 +251,12 @@ vfb_tfm2d *vfb_tfm2d_create(const vfb_tfm2d_params *P) {
   S->buf_x = calloc(n, sizeof(double));
   S->buf_f2 = calloc(n, sizeof(double));
   S->row_scratch = calloc(3 * (size_t)P->nz, sizeof(double));
+  S->row_pad = calloc((size_t)P->nz * (size_t)(P->nx + 2), sizeof(double));
   S->row_sum = calloc((size_t)P->nz, sizeof(double));
   S->row_check = calloc((size_t)P->nz + 1, sizeof *S->row_check);
   S->buf_x2 = calloc(n, sizeof(double));
   if (!S->save || !S->mg_p || !S->mg_phi || !S->mg_u || !S->mg_w || !S->buf_f || !S->buf_x ||
-      !S->buf_f2 || !S->buf_x2 || !S->row_scratch || !S->row_sum || !S->row_check)
+      !S->buf_f2 || !S->buf_x2 || !S->row_scratch || !S->row_pad || !S->row_sum || !S->row_check)
     goto oom;
   /* the gas pressure needs 8-9 V-cycles per step (rtol 1e-8, 4 mm): a W-cycle
      saves a third to a half of them; the predictor and the Newton need one or
@@ -1268,19 +1271,28 @@ static inline VFB_ALWAYS_INLINE void newton_update_row_rdf(vfb_tfm2d *S, double 
   const ptrdiff_t s = S->g.stride;
   const size_t k = vfb_grid2d_at(&S->g, 0, j), q = (size_t)j * (size_t)nx;
   const double h = P->h;
-  const double *F0x = S->xF + k, *F0z = S->zF + k, *phi = S->phi + k, *eps_n = S->eps_n + k;
+  const double *F0x = S->xF + k, *F0z = S->zF + k, *eps_n = S->eps_n + k;
   const double *theta = S->theta + k, *ps_n = S->ps_n + k;
   const double *tx = vfb_mg_tx(S->mg_phi) + q, *tz = vfb_mg_tz(S->mg_phi) + q;
   double *eps = S->eps + k, *ps = S->ps + k, *cps = S->cps + k;
   double *de_row = S->buf_f2 + q;
   const bool bottom = j == 0, top = j + 1 == nz;
+  /* phi from the solve's packed solution (buf_x): row j with its periodic
+     x ghosts in row_pad, the rows above and below as they are (their own
+     row where there is none: the wall's flux is 0 either way) */
+  const double *phi_sol = S->buf_x + q;
+  double *phi = S->row_pad + (size_t)j * (size_t)(nx + 2) + 1;
+  memcpy(phi, phi_sol, sizeof(double) * (size_t)nx);
+  phi[-1] = phi_sol[nx - 1];
+  phi[nx] = phi_sol[0];
+  const double *phi_n = top ? phi : phi_sol + nx, *phi_s = bottom ? phi : phi_sol - nx;
   VFB_SIMD
   for (int i = 0; i < nx; i++) {
     /* the face i of the cell is face i; face nx is face 0 (periodic) */
     double fw = F0x[i] - tx[i] * (phi[i] - phi[i - 1]) / h;
     double fe = F0x[i + 1] - tx[i + 1 < nx ? i + 1 : 0] * (phi[i + 1] - phi[i]) / h;
-    double fn = top ? 0.0 : F0z[i + s] - tz[i + nx] * (phi[i + s] - phi[i]) / h;
-    double fs = bottom ? 0.0 : F0z[i] - tz[i] * (phi[i] - phi[i - s]) / h;
+    double fn = top ? 0.0 : F0z[i + s] - tz[i + nx] * (phi_n[i] - phi[i]) / h;
+    double fs = bottom ? 0.0 : F0z[i] - tz[i] * (phi[i] - phi_s[i]) / h;
     double enew = eps_n[i] - dt * (fe - fw + fn - fs) / h;
     de_row[i] = fabs(enew - eps[i]);
     eps[i] = enew;
@@ -1415,8 +1427,6 @@ static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
        diagonal is new (vfb_mg_setup_diag) */
     VFB_TRY(mg_solve_setup(S, S->mg_phi, "solids pressure (eps_s)", S->buf_f, S->buf_x, lin_rtol,
                            &S->mg_iterations, NULL, it > 0));
-    vfb_grid2d_unpack(&S->g, VFB_FIELD_CELL, S->buf_x, S->phi);
-    vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->phi, VFB_HALO_EVEN, VFB_HALO_EVEN);
     /* the iterate: conservative eps from these fluxes; the mismatch of p_s */
     double worst = 0, worst_de = 0;
     int wi = 0, wj = 0;
@@ -1445,6 +1455,9 @@ static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
                 "at cell (%d, %d), eps_s %.6f)",
                 P->newton_iterations, worst, wi, wj, AT(S->eps, wi, wj));
   }
+  /* phi of the last solve, for the velocities */
+  vfb_grid2d_unpack(&S->g, VFB_FIELD_CELL, S->buf_x, S->phi);
+  vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->phi, VFB_HALO_EVEN, VFB_HALO_EVEN);
   return VFB_SUCCESS;
 }
 
@@ -1792,10 +1805,26 @@ static int check_state(vfb_tfm2d *S, const step_ctx *C, char *why, size_t n, int
   bool strain_part = critical_state_model(P);
   *ci = *cj = -1;
   *var = NULL;
+  const double cap = P->eps_s_cap, reject = P->compaction_reject;
 #pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
   for (int j = 0; j <= nz; j++) {
-    vfb_tfm2d_row_check r = {CHK_OK, -1, CHK_OK, -1, 0.0, -1, 0.0};
-    if (j < nz)
+    vfb_tfm2d_row_check r = {CHK_OK, -1, CHK_OK, -1, 0.0, 0.0};
+    const size_t k = vfb_grid2d_at(&S->g, 0, j);
+    /* a vector pass first: a row with no cell that can fail (not finite,
+       out of bounds, or compacting past compaction_reject of its gap, the
+       friction test aside) skips the cell-by-cell scan below */
+    int suspect = 0;
+    if (j < nz) {
+      const double *eps = S->eps + k, *eps_n = S->eps_n + k, *p = S->p + k;
+#pragma omp simd reduction(| : suspect)
+      for (int i = 0; i < nx; i++) {
+        double e = eps[i], en = eps_n[i], gap = cap - en;
+        int bad = !isfinite(e) | !isfinite(p[i]) | (e > cap) | (e < -EPS_NEG_TOL) |
+                  ((reject > 0) & (e > en) & (gap > 0) & (e - en > reject * gap));
+        suspect |= bad;
+      }
+    }
+    if (suspect)
       for (int i = 0; i < nx && r.cell == CHK_OK; i++) {
         double e = AT(S->eps, i, j), p = AT(S->p, i, j);
         r.cell = !isfinite(e)                                  ? CHK_EPS_NAN
@@ -1806,23 +1835,48 @@ static int check_state(vfb_tfm2d *S, const step_ctx *C, char *why, size_t n, int
                                                                : CHK_OK;
         r.cell_i = i;
       }
-    for (int i = 0; i < nx && r.face == CHK_OK; i++) {
-      double w = AT(S->ws, i, j), wg = AT(S->wg, i, j);
-      r.face_i = i;
-      if (!isfinite(w) || !isfinite(wg)) {
-        r.face = !isfinite(w) ? CHK_W_NAN : CHK_WG_NAN;
-        break;
+    /* the faces: the largest speeds in a vector pass (the cell of the
+       largest solids speed is found only if the CFL test fails, by
+       cfl_cell), the scan face by face only where a value is not finite */
+    {
+      const double *ws = S->ws + k, *wg = S->wg + k, *ez = S->ez + k;
+      const double *us = S->us + k, *ug = S->ug + k, *ex = S->ex + k;
+      const bool cells = j < nz;
+      double v_s = 0.0, v_g = 0.0;
+      int nonfinite = 0;
+#pragma omp simd reduction(max : v_s, v_g) reduction(| : nonfinite)
+      for (int i = 0; i < nx; i++) {
+        double aw = fabs(ws[i]), awg = fabs(wg[i]);
+        double au = cells ? fabs(us[i]) : 0.0, aug = cells ? fabs(ug[i]) : 0.0;
+        nonfinite |= !isfinite(aw) | !isfinite(awg) | !isfinite(au) | !isfinite(aug);
+        double sw = ez[i] > 1e-6 ? aw : 0.0, su = cells && ex[i] > 1e-6 ? au : 0.0;
+        double sg = awg > aug ? awg : aug, sm = sw > su ? sw : su;
+        v_s = sm > v_s ? sm : v_s;
+        v_g = sg > v_g ? sg : v_g;
       }
-      if (AT(S->ez, i, j) > 1e-6 && fabs(w) > r.v_s) r.v_s = fabs(w), r.v_s_i = i;
-      if (fabs(wg) > r.v_g) r.v_g = fabs(wg);
-      if (j < nz) {
-        double u = AT(S->us, i, j), ug = AT(S->ug, i, j);
-        if (!isfinite(u) || !isfinite(ug)) {
-          r.face = !isfinite(u) ? CHK_U_NAN : CHK_UG_NAN;
-          break;
+      r.v_s = v_s;
+      r.v_g = v_g;
+      if (nonfinite) {
+        r.v_s = r.v_g = 0.0;
+        for (int i = 0; i < nx && r.face == CHK_OK; i++) {
+          double w = AT(S->ws, i, j), wgv = AT(S->wg, i, j);
+          r.face_i = i;
+          if (!isfinite(w) || !isfinite(wgv)) {
+            r.face = !isfinite(w) ? CHK_W_NAN : CHK_WG_NAN;
+            break;
+          }
+          if (AT(S->ez, i, j) > 1e-6 && fabs(w) > r.v_s) r.v_s = fabs(w);
+          if (fabs(wgv) > r.v_g) r.v_g = fabs(wgv);
+          if (cells) {
+            double u = AT(S->us, i, j), ugv = AT(S->ug, i, j);
+            if (!isfinite(u) || !isfinite(ugv)) {
+              r.face = !isfinite(u) ? CHK_U_NAN : CHK_UG_NAN;
+              break;
+            }
+            if (AT(S->ex, i, j) > 1e-6 && fabs(u) > r.v_s) r.v_s = fabs(u);
+            if (fabs(ugv) > r.v_g) r.v_g = fabs(ugv);
+          }
         }
-        if (AT(S->ex, i, j) > 1e-6 && fabs(u) > r.v_s) r.v_s = fabs(u), r.v_s_i = i;
-        if (fabs(ug) > r.v_g) r.v_g = fabs(ug);
       }
     }
     rc[j] = r;
@@ -1853,8 +1907,7 @@ static int check_state(vfb_tfm2d *S, const step_ctx *C, char *why, size_t n, int
   int wi = 0, wj = 0;
   for (int j = 0; j <= nz; j++) {
     const vfb_tfm2d_row_check *r = &rc[j];
-    /* the faces of this row before its failure count, as in a serial scan */
-    if (r->v_s > v_s) v_s = r->v_s, wi = r->v_s_i, wj = j;
+    if (r->v_s > v_s) v_s = r->v_s, wj = j;
     if (r->v_g > v_g) v_g = r->v_g;
     if (r->face == CHK_OK) continue;
     static const char *const names[] = {[CHK_W_NAN] = "u_s_z",
@@ -1869,6 +1922,18 @@ static int check_state(vfb_tfm2d *S, const step_ctx *C, char *why, size_t n, int
   S->v_g_max = v_g;
   double cfl_s = v_s * C->dt / h, cfl_g = v_g * C->dt / h;
   if (cfl_s > 1.5 * P->cfl) {
+    /* the first face of row wj, in the order z-face then x-face of each i,
+       whose speed is the largest (the one a serial scan reports) */
+    for (int i = 0; i < nx; i++) {
+      if (AT(S->ez, i, wj) > 1e-6 && fabs(AT(S->ws, i, wj)) == v_s) {
+        wi = i;
+        break;
+      }
+      if (wj < nz && AT(S->ex, i, wj) > 1e-6 && fabs(AT(S->us, i, wj)) == v_s) {
+        wi = i;
+        break;
+      }
+    }
     *ci = wi, *cj = wj, *var = "u_s";
     snprintf(why, n, "solids CFL %.3f above %.3f", cfl_s, 1.5 * P->cfl);
     return 1;

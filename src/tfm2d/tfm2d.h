@@ -132,9 +132,7 @@ typedef struct {
  * failing cell and face (codes, 0 none) and its largest speeds. */
 typedef struct {
   int cell, cell_i, face, face_i;
-  double v_s;
-  int v_s_i;
-  double v_g;
+  double v_s, v_g;
 } vfb_tfm2d_row_check;
 
 typedef struct {
@@ -168,6 +166,7 @@ typedef struct {
   double *buf_f, *buf_x;          /* packed rhs / solution */
   double *buf_f2, *buf_x2;        /* the second pair (the z-momentum predictor, solved beside x) */
   double *row_scratch;            /* 3 per row: per-row reductions in a fixed order */
+  double *row_pad;                /* nx + 2 per row: a row of a packed field with its x ghosts */
   double *row_sum;                /* 1 per row: vfb_tfm2d_volume_max's sums */
   vfb_tfm2d_row_check *row_check; /* nz + 1 rows: the checks after a try */
   double v_s_max, v_g_max;        /* largest |u_s| (where eps_s > 1e-6), |u_g| of the last check */
