@@ -1468,47 +1468,48 @@ static int pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
   double h = P->h;
   double *tx = vfb_mg_tx(S->mg_p), *tz = vfb_mg_tz(S->mg_p), *dg = vfb_mg_diag(S->mg_p);
   double w = S->dt_prev > 0 ? C->dt / S->dt_prev : 0.0;
-  /* x-face and z-face known fluxes J0 = Jhat - L grad phi, kept in xF/zF */
+  /* one pass over the rows: the conductances K of the x-faces of row j and
+     of its lower z-face (the outlet's with row nz), and the right-hand
+     side -h div J0 of row j, J0 = Jhat - L grad phi the known fluxes: those
+     of its x-faces in row_pad (face nx is face 0), those of its z-faces
+     (the upper one also computed, with the same numbers, by row j + 1) */
   const ptrdiff_t s = S->g.stride;
-#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
-  for (int j = 0; j < nz; j++) {
-    size_t k = vfb_grid2d_at(&S->g, 0, j);
-    const double *xK = S->xK + k, *xJhat = S->xJhat + k, *xL = S->xL + k, *phi = S->phi + k;
-    double *xF = S->xF + k, *txr = tx + (size_t)j * nx;
-    VFB_SIMD
-    for (int i = 0; i < nx; i++) {
-      txr[i] = xK[i];
-      xF[i] = xJhat[i] - xL[i] * (phi[i] - phi[i - 1]) / h;
-    }
-  }
 #pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
   for (int j = 0; j <= nz; j++) {
     size_t k = vfb_grid2d_at(&S->g, 0, j);
     const double *zK = S->zK + k, *zJhat = S->zJhat + k, *zL = S->zL + k, *phi = S->phi + k;
-    double *zF = S->zF + k, *tzr = tz + (size_t)j * nx;
+    double *tzr = tz + (size_t)j * nx;
     if (j == 0) { /* the distributor: the inflow U */
-      for (int i = 0; i < nx; i++) tzr[i] = 0, zF[i] = C->U;
+      for (int i = 0; i < nx; i++) tzr[i] = 0;
     } else if (j == nz) { /* the outlet: p = 0 half a cell above */
-      for (int i = 0; i < nx; i++) tzr[i] = 2.0 * zK[i], zF[i] = zJhat[i];
+      for (int i = 0; i < nx; i++) tzr[i] = 2.0 * zK[i];
+      continue;
     } else {
       VFB_SIMD
-      for (int i = 0; i < nx; i++) {
-        tzr[i] = zK[i];
-        zF[i] = zJhat[i] - zL[i] * (phi[i] - phi[i - s]) / h;
-      }
+      for (int i = 0; i < nx; i++) tzr[i] = zK[i];
     }
-  }
-  vfb_grid2d_fill_halo(&S->g, VFB_FIELD_XFACE, S->xF, VFB_HALO_EVEN, VFB_HALO_EVEN);
-#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
-  for (int j = 0; j < nz; j++) VFB_SIMD
-  for (int i = 0; i < nx; i++) {
-    int q = j * nx + i;
-    dg[q] = 0;
-    double out = AT(S->xF, i + 1, j) - AT(S->xF, i, j) + AT(S->zF, i, j + 1) - AT(S->zF, i, j);
-    S->buf_f[q] = -h * out;
-    /* first guess: p extrapolated linearly in time from the last two steps
+    const double *xK = S->xK + k, *xJhat = S->xJhat + k, *xL = S->xL + k, *p = S->p + k;
+    const double *p_prev = S->p_prev + k;
+    const size_t q = (size_t)j * (size_t)nx;
+    double *txr = tx + q, *fx = S->row_pad + (size_t)j * (size_t)(nx + 2);
+    VFB_SIMD
+    for (int i = 0; i < nx; i++) {
+      txr[i] = xK[i];
+      fx[i] = xJhat[i] - xL[i] * (phi[i] - phi[i - 1]) / h;
+    }
+    fx[nx] = fx[0];
+    const bool bottom = j == 0, top = j + 1 == nz;
+    VFB_SIMD
+    for (int i = 0; i < nx; i++) {
+      double fs = bottom ? C->U : zJhat[i] - zL[i] * (phi[i] - phi[i - s]) / h;
+      double fn = top ? zJhat[i + s] : zJhat[i + s] - zL[i + s] * (phi[i + s] - phi[i]) / h;
+      double out = fx[i + 1] - fx[i] + fn - fs;
+      dg[q + i] = 0;
+      S->buf_f[q + i] = -h * out;
+      /* first guess: p extrapolated linearly in time from the last two steps
          (measured: a quarter fewer CG iterations at 1 mm than p^n) */
-    S->buf_x[q] = AT(S->p, i, j) + w * (AT(S->p, i, j) - AT(S->p_prev, i, j));
+      S->buf_x[q + i] = p[i] + w * (p[i] - p_prev[i]);
+    }
   }
   /* ||f|| as the solver measured it: the tolerance's scale (vfb_tfm2d_mixture_imbalance) */
   VFB_TRY(mg_solve_f(S, S->mg_p, "gas pressure", S->buf_f, S->buf_x, P->mg_rtol, &S->mg_iterations,
@@ -1674,11 +1675,16 @@ static bool flux_inconsistent(vfb_tfm2d *S, double dt, double tol) {
   double h = S->P.h, cap = S->P.eps_s_cap;
 #pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
   for (int j = 0; j < nz; j++) {
-    double bad = 0;
+    const size_t k = vfb_grid2d_at(&S->g, 0, j);
+    const ptrdiff_t s = S->g.stride;
+    const double *xF = S->xF + k, *zF = S->zF + k, *eps_n = S->eps_n + k, *eps = S->eps + k;
+    const double *cps = S->cps + k;
+    int bad = 0;
+#pragma omp simd reduction(| : bad)
     for (int i = 0; i < nx; i++) {
-      double out = AT(S->xF, i + 1, j) - AT(S->xF, i, j) + AT(S->zF, i, j + 1) - AT(S->zF, i, j);
-      double ef = AT(S->eps_n, i, j) - dt * out / h;
-      if (ef > cap || !(AT(S->cps, i, j) * fabs(ef - AT(S->eps, i, j)) <= tol)) bad = 1;
+      double out = xF[i + 1] - xF[i] + zF[i + s] - zF[i];
+      double ef = eps_n[i] - dt * out / h;
+      bad |= (ef > cap) | !(cps[i] * fabs(ef - eps[i]) <= tol);
     }
     S->row_scratch[3 * j] = bad;
   }
