@@ -31,14 +31,6 @@
 #define EPS_NEG_TOL 1e-9 /* most negative eps_s accepted [-] */
 #define GAS_CFL     0.3  /* target max |u_g| dt / h (explicit gas advection; rejected above 1.5x) */
 #define EPS_DILUTE  1e-5 /* faces with less solids on both sides carry no solids momentum */
-/* Rows dealt to the threads in chunks of ROWS_CHUNK (round robin) in the loops
- * whose cost per cell depends on the flow: Wen-Yu's powers in the dilute
- * region, which lies in the upper rows of the bed and the splash above it.
- * In contiguous halves the upper-rows thread took the longer share: at 1 mm
- * the predictor's assembly 0.77 ms against 0.59 ms (static, 4), the closures
- * about 6 % (src/tfm2d/README.md). The rows are independent, so the results
- * do not depend on the split. */
-#define ROWS_CHUNK 4
 
 /* ------------------------------------------------------------ helpers */
 #define AT(f, i, j) (f)[vfb_grid2d_at(&S->g, (i), (j))]
@@ -584,7 +576,12 @@ static void closures_row(vfb_tfm2d *S, int j) {
 static void closures(vfb_tfm2d *S) {
   const vfb_tfm2d_params *P = &S->P;
   int nz = P->nz;
-#pragma omp parallel for schedule(static, ROWS_CHUNK) if (nz * P->nx > VFB_OMP_MIN_WORK)
+  /* contiguous halves, as the loops that wrote the velocities: in chunks
+     of 4 rows (round robin), which balanced the dilute rows' powers, half
+     of each thread's rows came from the other core's cache: at 1 mm the
+     closures took 0.70-1.07 s against 0.66-0.79 s in halves over the same
+     677 tries (four interleaved pairs, session 18; src/tfm2d/README.md) */
+#pragma omp parallel for schedule(static) if (nz * P->nx > VFB_OMP_MIN_WORK)
   for (int j = 0; j < nz; j++) closures_row(S, j);
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->ps, VFB_HALO_EVEN, VFB_HALO_EVEN);
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->ps_n, VFB_HALO_EVEN, VFB_HALO_EVEN);
