@@ -922,7 +922,7 @@ static int predictor(vfb_tfm2d *S, const step_ctx *C) {
   int st_x = 0, st_z = 0;
   long it_x = 0, it_z = 0;
   char msg_x[320] = "", msg_z[320] = "";
-#pragma omp parallel num_threads(2) if (nx * nz > VFB_OMP_MIN_WORK)
+#pragma omp parallel if (nx * nz > VFB_OMP_MIN_WORK)
   {
     int id = omp_get_thread_num(), nt = omp_get_num_threads();
     if (id == 0) {
