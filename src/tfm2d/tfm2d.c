@@ -1360,9 +1360,6 @@ static inline VFB_ALWAYS_INLINE void newton_update_row_rdf(vfb_tfm2d *S, double 
   S->row_scratch[3 * j] = row_worst;
   S->row_scratch[3 * j + 1] = row_de;
   S->row_scratch[3 * j + 2] = row_wi;
-  /* the next iteration's system at this iterate (newton_system_row's
-     numbers), while the row is at hand; unused where this one converged */
-  newton_system_row(S, dt, j);
 }
 
 static void newton_update_row(vfb_tfm2d *S, double dt, int j) {
@@ -1409,13 +1406,14 @@ static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
   double tol_p = P->newton_tol * P->weight_per_area, lin_rtol = P->newton_linear_rtol;
   for (int it = 0;; it++) {
     /* the system at the iterate (p_s and its slope: eps^n's at first, then
-       those of the mismatch check below, which also wrote the next system
-       in the same pass); the first guess phi, which later iterations find
-       in buf_x, the last solution */
-    if (it == 0) {
+       those of the mismatch check below); the first guess phi, which later
+       iterations find in buf_x, the last solution (written in the update
+       pass instead, the system cost 3-4 % more on one thread: the pass also
+       built the system of the iteration after the last; src/tfm2d/README.md) */
 #pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
-      for (int j = 0; j < nz; j++) {
-        newton_system_row(S, dt, j);
+    for (int j = 0; j < nz; j++) {
+      newton_system_row(S, dt, j);
+      if (it == 0) {
         VFB_SIMD
         for (int i = 0; i < nx; i++) S->buf_x[j * nx + i] = AT(S->phi, i, j);
       }
@@ -1465,48 +1463,47 @@ static int pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
   double h = P->h;
   double *tx = vfb_mg_tx(S->mg_p), *tz = vfb_mg_tz(S->mg_p), *dg = vfb_mg_diag(S->mg_p);
   double w = S->dt_prev > 0 ? C->dt / S->dt_prev : 0.0;
-  /* one pass over the rows: the conductances K of the x-faces of row j and
-     of its lower z-face (the outlet's with row nz), and the right-hand
-     side -h div J0 of row j, J0 = Jhat - L grad phi the known fluxes: those
-     of its x-faces in row_pad (face nx is face 0), those of its z-faces
-     (the upper one also computed, with the same numbers, by row j + 1) */
+  /* x-face and z-face known fluxes J0 = Jhat - L grad phi, kept in xF/zF */
   const ptrdiff_t s = S->g.stride;
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+  for (int j = 0; j < nz; j++) {
+    size_t k = vfb_grid2d_at(&S->g, 0, j);
+    const double *xK = S->xK + k, *xJhat = S->xJhat + k, *xL = S->xL + k, *phi = S->phi + k;
+    double *xF = S->xF + k, *txr = tx + (size_t)j * nx;
+    VFB_SIMD
+    for (int i = 0; i < nx; i++) {
+      txr[i] = xK[i];
+      xF[i] = xJhat[i] - xL[i] * (phi[i] - phi[i - 1]) / h;
+    }
+  }
 #pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
   for (int j = 0; j <= nz; j++) {
     size_t k = vfb_grid2d_at(&S->g, 0, j);
     const double *zK = S->zK + k, *zJhat = S->zJhat + k, *zL = S->zL + k, *phi = S->phi + k;
-    double *tzr = tz + (size_t)j * nx;
+    double *zF = S->zF + k, *tzr = tz + (size_t)j * nx;
     if (j == 0) { /* the distributor: the inflow U */
-      for (int i = 0; i < nx; i++) tzr[i] = 0;
+      for (int i = 0; i < nx; i++) tzr[i] = 0, zF[i] = C->U;
     } else if (j == nz) { /* the outlet: p = 0 half a cell above */
-      for (int i = 0; i < nx; i++) tzr[i] = 2.0 * zK[i];
-      continue;
+      for (int i = 0; i < nx; i++) tzr[i] = 2.0 * zK[i], zF[i] = zJhat[i];
     } else {
       VFB_SIMD
-      for (int i = 0; i < nx; i++) tzr[i] = zK[i];
+      for (int i = 0; i < nx; i++) {
+        tzr[i] = zK[i];
+        zF[i] = zJhat[i] - zL[i] * (phi[i] - phi[i - s]) / h;
+      }
     }
-    const double *xK = S->xK + k, *xJhat = S->xJhat + k, *xL = S->xL + k, *p = S->p + k;
-    const double *p_prev = S->p_prev + k;
-    const size_t q = (size_t)j * (size_t)nx;
-    double *txr = tx + q, *fx = S->row_pad + (size_t)j * (size_t)(nx + 2);
-    VFB_SIMD
-    for (int i = 0; i < nx; i++) {
-      txr[i] = xK[i];
-      fx[i] = xJhat[i] - xL[i] * (phi[i] - phi[i - 1]) / h;
-    }
-    fx[nx] = fx[0];
-    const bool bottom = j == 0, top = j + 1 == nz;
-    VFB_SIMD
-    for (int i = 0; i < nx; i++) {
-      double fs = bottom ? C->U : zJhat[i] - zL[i] * (phi[i] - phi[i - s]) / h;
-      double fn = top ? zJhat[i + s] : zJhat[i + s] - zL[i + s] * (phi[i + s] - phi[i]) / h;
-      double out = fx[i + 1] - fx[i] + fn - fs;
-      dg[q + i] = 0;
-      S->buf_f[q + i] = -h * out;
-      /* first guess: p extrapolated linearly in time from the last two steps
+  }
+  vfb_grid2d_fill_halo(&S->g, VFB_FIELD_XFACE, S->xF, VFB_HALO_EVEN, VFB_HALO_EVEN);
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+  for (int j = 0; j < nz; j++) VFB_SIMD
+  for (int i = 0; i < nx; i++) {
+    int q = j * nx + i;
+    dg[q] = 0;
+    double out = AT(S->xF, i + 1, j) - AT(S->xF, i, j) + AT(S->zF, i, j + 1) - AT(S->zF, i, j);
+    S->buf_f[q] = -h * out;
+    /* first guess: p extrapolated linearly in time from the last two steps
          (measured: a quarter fewer CG iterations at 1 mm than p^n) */
-      S->buf_x[q + i] = p[i] + w * (p[i] - p_prev[i]);
-    }
+    S->buf_x[q] = AT(S->p, i, j) + w * (AT(S->p, i, j) - AT(S->p_prev, i, j));
   }
   /* ||f|| as the solver measured it: the tolerance's scale (vfb_tfm2d_mixture_imbalance) */
   VFB_TRY(mg_solve_f(S, S->mg_p, "gas pressure", S->buf_f, S->buf_x, P->mg_rtol, &S->mg_iterations,
@@ -1672,16 +1669,11 @@ static bool flux_inconsistent(vfb_tfm2d *S, double dt, double tol) {
   double h = S->P.h, cap = S->P.eps_s_cap;
 #pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
   for (int j = 0; j < nz; j++) {
-    const size_t k = vfb_grid2d_at(&S->g, 0, j);
-    const ptrdiff_t s = S->g.stride;
-    const double *xF = S->xF + k, *zF = S->zF + k, *eps_n = S->eps_n + k, *eps = S->eps + k;
-    const double *cps = S->cps + k;
-    int bad = 0;
-#pragma omp simd reduction(| : bad)
+    double bad = 0;
     for (int i = 0; i < nx; i++) {
-      double out = xF[i + 1] - xF[i] + zF[i + s] - zF[i];
-      double ef = eps_n[i] - dt * out / h;
-      bad |= (ef > cap) | !(cps[i] * fabs(ef - eps[i]) <= tol);
+      double out = AT(S->xF, i + 1, j) - AT(S->xF, i, j) + AT(S->zF, i, j + 1) - AT(S->zF, i, j);
+      double ef = AT(S->eps_n, i, j) - dt * out / h;
+      if (ef > cap || !(AT(S->cps, i, j) * fabs(ef - AT(S->eps, i, j)) <= tol)) bad = 1;
     }
     S->row_scratch[3 * j] = bad;
   }
