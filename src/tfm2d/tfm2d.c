@@ -12,7 +12,6 @@
 #include "core/vectorize.h"
 
 #include <gsl/gsl_rng.h>
-#include <float.h>
 #include <math.h>
 #include <omp.h>
 
