@@ -1969,35 +1969,62 @@ double vfb_tfm2d_compaction_dt(const vfb_tfm2d *S, double dt) {
   int nx = P->nx, nz = P->nz;
   if (!(P->dt_compaction > 0)) return INFINITY;
   bool strain_part = critical_state_model(P);
-  double gap_time = INFINITY; /* min over the counted cells of gap / rate */
+  /* min over the counted cells of gap / rate: first over the cells known to
+     count (p_f/p_c stored and under 1/2, or no critical-state strain part),
+     each cell's gap / rate kept in row j of buf_f2 (free after a step);
+     then, where the ratio was not stored (NaN: p_c = 0 at eps^n), the
+     friction test of fr_ratio_at for the cells that would lower the first
+     minimum, their ratios in one call per block (cell by cell, a thousand
+     calls per step at 1 mm took 3 % of a run: src/tfm2d/README.md). The
+     same minimum as a test of every cell. */
+  double known = INFINITY, gap_time = INFINITY;
   bool team = nz * nx > VFB_OMP_MIN_WORK;
   const double cap = P->eps_s_cap;
-  /* in blocks of a row: each cell's gap / rate (a vector loop) and the
-     minimum over the cells known to count (p_f/p_c stored and under 1/2);
-     then, only where the ratio was not stored (NaN: p_c = 0 at eps^n) and
-     the cell would lower the minimum, the friction test of fr_ratio_at */
-#pragma omp parallel for schedule(static) reduction(min : gap_time) if (team)
-  for (int j = 0; j < nz; j++) {
-    const size_t k = vfb_grid2d_at(&S->g, 0, j);
-    const double *eps = S->eps + k, *eps_n = S->eps_n + k, *fr = S->fr_ratio + k;
-    for (int i0 = 0; i0 < nx; i0 += DRAG_BLOCK) {
-      int m = nx - i0 < DRAG_BLOCK ? nx - i0 : DRAG_BLOCK;
-      double t_gap[DRAG_BLOCK], known = gap_time;
-#pragma omp simd reduction(min : known)
-      for (int b = 0; b < m; b++) {
-        double e = eps[i0 + b], rate = (e - eps_n[i0 + b]) / dt;
+  double *t_gap_all = S->buf_f2;
+#pragma omp parallel if (team)
+  {
+#pragma omp for schedule(static) reduction(min : known)
+    for (int j = 0; j < nz; j++) {
+      const size_t k = vfb_grid2d_at(&S->g, 0, j);
+      const double *eps = S->eps + k, *eps_n = S->eps_n + k, *fr = S->fr_ratio + k;
+      double *t_gap = t_gap_all + (size_t)j * (size_t)nx, row_known = known;
+#pragma omp simd reduction(min : row_known)
+      for (int i = 0; i < nx; i++) {
+        double e = eps[i], rate = (e - eps_n[i]) / dt;
         double t = rate > 0 ? vfb_max(cap - e, 0.0) / rate : INFINITY;
-        t_gap[b] = t;
-        bool counts = !strain_part || fr[i0 + b] < 0.5; /* NaN: not known here */
-        if (counts && t < known) known = t;
+        t_gap[i] = t;
+        bool counts = !strain_part || fr[i] < 0.5; /* NaN: not known here */
+        if (counts && t < row_known) row_known = t;
       }
-      if (strain_part)
-        for (int b = 0; b < m; b++)
-          if (t_gap[b] < known && isnan(fr[i0 + b]) && unsupported(S, true, i0 + b, j))
-            known = t_gap[b];
-      gap_time = known;
+      known = row_known;
+    }
+    /* the implied barrier: every thread has the first minimum */
+    if (strain_part) {
+#pragma omp for schedule(static) reduction(min : gap_time)
+      for (int j = 0; j < nz; j++) {
+        const size_t k = vfb_grid2d_at(&S->g, 0, j);
+        const double *fr = S->fr_ratio + k, *t_gap = t_gap_all + (size_t)j * (size_t)nx;
+        for (int i0 = 0; i0 < nx; i0 += DRAG_BLOCK) {
+          int m = nx - i0 < DRAG_BLOCK ? nx - i0 : DRAG_BLOCK;
+          int cand[DRAG_BLOCK], nc = 0;
+          for (int b = 0; b < m; b++)
+            if (t_gap[i0 + b] < known && isnan(fr[i0 + b])) cand[nc++] = i0 + b;
+          if (nc == 0) continue;
+          double sds_c[DRAG_BLOCK], div_c[DRAG_BLOCK], th_c[DRAG_BLOCK];
+          vfb_cs_strain cs[DRAG_BLOCK];
+          for (int c = 0; c < nc; c++)
+            sds_c[c] = S->sds[k + cand[c]], div_c[c] = S->divu[k + cand[c]],
+            th_c[c] = S->theta[k + cand[c]];
+          vfb_critical_state_strain_n(&P->fric, nc, sds_c, div_c, th_c, cs);
+          for (int c = 0; c < nc; c++) {
+            double ratio = cs[c].x >= 0 ? cs[c].ratio : 0.0; /* fr_ratio_at's */
+            if (ratio < 0.5 && t_gap[cand[c]] < gap_time) gap_time = t_gap[cand[c]];
+          }
+        }
+      }
     }
   }
+  gap_time = vfb_min(gap_time, known);
   return vfb_max(P->dt_compaction * gap_time, 0.25 * dt);
 }
 

@@ -213,7 +213,7 @@ int vfb_tfm2d_step(vfb_tfm2d *S, double t_stop);
 int vfb_tfm2d_theta_solve(vfb_tfm2d *S, double dt);
 /* The predictive dt limit by compaction after an accepted step of size dt
  * (tfm2d.dt_compaction; INFINITY when off): eps holds the new state, eps_n
- * the old one. */
+ * the old one. Uses the scratch buffer buf_f2 (free between steps). */
 double vfb_tfm2d_compaction_dt(const vfb_tfm2d *S, double dt);
 /* tfm2d.compaction_reject: did cell (i, j), without frictional support in
  * the try just made, close more than that fraction of its gap eps_s_cap -
