@@ -520,7 +520,10 @@ static inline void gs_row(const mg_level *L, mg_real *x, const mg_real *b, int j
     gs_cell(xr, xs, xn, br, tx, ts, tn, inv, 0, nx - 1, 1);
     i = 2;
   }
-  for (; i < nx - 1; i += 2) gs_cell(xr, xs, xn, br, tx, ts, tn, inv, i, i - 1, i + 1);
+  /* the cells of one colour, whose neighbours are all of the other: independent */
+  VFB_SIMD
+  for (int c = i; c < nx - 1; c += 2) gs_cell(xr, xs, xn, br, tx, ts, tn, inv, c, c - 1, c + 1);
+  i += (nx - 1 - i + 1) / 2 * 2;
   if (i == nx - 1) gs_cell(xr, xs, xn, br, tx, ts, tn, inv, nx - 1, nx - 2, 0);
 }
 
