@@ -90,11 +90,35 @@ static void test_serial_in_order(void **state) {
   free(W);
 }
 
+/* rows beyond 16 bits: the static blocks, each row once */
+static void test_wide_rows(void **state) {
+  (void)state;
+  vfb_steal *W = steal_new();
+  enum { N = 70000 };
+  static unsigned char seen[N];
+  memset(seen, 0, sizeof seen);
+  int twice = 0;
+#pragma omp parallel num_threads(3)
+  VFB_STEAL_FOR(W, j, 0, N) {
+    int was;
+#pragma omp atomic capture
+    was = seen[j]++;
+    if (was) {
+#pragma omp atomic
+      twice++;
+    }
+  }
+  assert_int_equal(twice, 0);
+  for (int j = 0; j < N; j++) assert_int_equal(seen[j], 1);
+  free(W);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_rows_once),
       cmocka_unit_test(test_rows_once_skewed),
       cmocka_unit_test(test_serial_in_order),
+      cmocka_unit_test(test_wide_rows),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -31,7 +31,7 @@
  * loop between two barriers of the team. Outside a parallel region (one
  * thread) the loop takes the rows in order and touches nothing shared. A
  * vfb_steal is zeroed and 64-byte aligned (aligned_alloc) before its first
- * use; rows must fit 16 bits.
+ * use. Rows beyond 16 bits (j1 > 65535) fall back to the static blocks.
  */
 #ifndef VFB_CORE_ROWSTEAL_H
 #define VFB_CORE_ROWSTEAL_H
@@ -50,6 +50,7 @@ typedef struct {
 typedef struct {              /* the owner's own (one cache line each) */
   _Alignas(64) uint32_t gen;  /* loops begun */
   int j0, j1, cur, stop, dir; /* this loop's rows; the chunk in hand: cur, cur + dir .. != stop */
+  int fixed;                  /* rows beyond 16 bits: the static block alone, no stealing */
 } vfb_steal_own;
 
 typedef struct {
@@ -104,6 +105,7 @@ static inline int vfb_steal_next(vfb_steal *W, int j) {
   if (nt > VFB_STEAL_MAX_THREADS) nt = VFB_STEAL_MAX_THREADS;
   if (t >= nt) return -1;
   vfb_steal_own *o = &W->own[t];
+  if (o->fixed) return j + 1 < o->stop ? j + 1 : -1;
   if (o->cur != o->stop) { /* the chunk in hand */
     int row = o->cur;
     o->cur += o->dir;
@@ -134,6 +136,13 @@ static inline int vfb_steal_first(vfb_steal *W, int j0, int j1) {
   int t = omp_get_thread_num();
   if (t >= VFB_STEAL_MAX_THREADS) return -1;
   vfb_steal_own *o = &W->own[t];
+  o->fixed = j1 > 0xffff;
+  if (o->fixed) { /* schedule(static)'s block (nt capped as in vfb_steal_next) */
+    int first;
+    vfb_steal_block(t, nt < VFB_STEAL_MAX_THREADS ? nt : VFB_STEAL_MAX_THREADS, j0, j1, &first,
+                    &o->stop);
+    return first < o->stop ? first : -1;
+  }
   o->gen++;
   o->j0 = j0, o->j1 = j1;
   o->cur = o->stop = 0;
