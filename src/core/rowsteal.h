@@ -151,6 +151,6 @@ static inline int vfb_steal_first(vfb_steal *W, int j0, int j1) {
 
 /* for (int j = ...): the rows j0 .. j1-1 of the calling thread */
 #define VFB_STEAL_FOR(W, j, j0, j1)                                                                \
-  for (int j = vfb_steal_first((W), (j0), (j1)); j >= 0; j = vfb_steal_next((W), j))
+  for (int(j) = vfb_steal_first((W), (j0), (j1)); (j) >= 0; (j) = vfb_steal_next((W), (j)))
 
 #endif

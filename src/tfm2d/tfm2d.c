@@ -956,11 +956,12 @@ static int predictor_component(vfb_tfm2d *S, const step_ctx *C, int comp, long *
  * below runs this with the face systems in one region.) */
 static int predictor(vfb_tfm2d *S, const step_ctx *C) {
   const vfb_tfm2d_params *P = &S->P;
-  int nx = P->nx, nz = P->nz;
+  const bool team = P->nx * P->nz > VFB_OMP_MIN_WORK;
+  (void)team; /* read by the OpenMP if clause (clang-tidy parses without OpenMP) */
   int st[2] = {0, 0};
   long it[2] = {0, 0};
   char msg[2][320] = {"", ""};
-#pragma omp parallel if (nx * nz > VFB_OMP_MIN_WORK)
+#pragma omp parallel if (team)
   {
     int id = omp_get_thread_num(), nt = omp_get_num_threads();
     if (id == 0) st[0] = predictor_component(S, C, 0, &it[0], msg[0], sizeof msg[0]);
@@ -1190,11 +1191,12 @@ static void face_z_ends(vfb_tfm2d *S, const step_ctx *C) {
 }
 
 static void face_systems(vfb_tfm2d *S, const step_ctx *C) {
-  const vfb_tfm2d_params *P = &S->P;
-  int nx = P->nx, nz = P->nz;
-#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+  const int nz = S->P.nz;
+  const bool team = S->P.nx * nz > VFB_OMP_MIN_WORK;
+  (void)team; /* read by the OpenMP if clauses (clang-tidy parses without OpenMP) */
+#pragma omp parallel for schedule(static) if (team)
   for (int j = 0; j < nz; j++) face_x_row_of(S, C, j);
-#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+#pragma omp parallel for schedule(static) if (team)
   for (int j = 1; j < nz; j++) face_z_row_of(S, C, j);
   face_z_ends(S, C);
 }
@@ -1231,8 +1233,9 @@ static inline int face_claim(face_queue *q, bool lowest) {
  * of predictor() and face_systems(). The predictor's phase is charged the
  * time to the later of the two u*, the face systems the rest. */
 static int predictor_faces(vfb_tfm2d *S, const step_ctx *C, double *t_ready) {
-  const vfb_tfm2d_params *P = &S->P;
-  int nx = P->nx, nz = P->nz;
+  const int nz = S->P.nz;
+  const bool team = S->P.nx * nz > VFB_OMP_MIN_WORK;
+  (void)team; /* read by the OpenMP if clauses (clang-tidy parses without OpenMP) */
   int st[2] = {0, 0};
   long it[2] = {0, 0};
   char msg[2][320] = {"", ""};
@@ -1242,7 +1245,7 @@ static int predictor_faces(vfb_tfm2d *S, const step_ctx *C, double *t_ready) {
   atomic_init(&q[1].rows, (uint64_t)(1 + 1) | (uint64_t)(nz + 1) << 32); /* z-faces 1 .. nz-1 */
   atomic_init(&q[0].ready, 0);
   atomic_init(&q[1].ready, 0);
-#pragma omp parallel if (nx * nz > VFB_OMP_MIN_WORK)
+#pragma omp parallel if (team)
   {
     int id = omp_get_thread_num(), nt = omp_get_num_threads();
     if (nt == 1) {
@@ -2134,7 +2137,7 @@ double vfb_tfm2d_compaction_dt(const vfb_tfm2d *S, double dt) {
         const double *fr = S->fr_ratio + k, *t_gap = t_gap_all + (size_t)j * (size_t)nx;
         for (int i0 = 0; i0 < nx; i0 += DRAG_BLOCK) {
           int m = nx - i0 < DRAG_BLOCK ? nx - i0 : DRAG_BLOCK;
-          int cand[DRAG_BLOCK], nc = 0;
+          int cand[DRAG_BLOCK] = {0}, nc = 0;
           for (int b = 0; b < m; b++)
             if (t_gap[i0 + b] < known && isnan(fr[i0 + b])) cand[nc++] = i0 + b;
           if (nc == 0) continue;
