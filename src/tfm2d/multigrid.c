@@ -18,9 +18,8 @@
  * own (sync_wait, below) where a later loop needs its results: in the
  * region the team shares it, outside it (or in an inactive, nested region:
  * the predictor's two solves in parallel sections) one thread runs it.
- * Solves of grids of fewer than VFB_MG_PAR_MIN_CELLS cells, and levels of
- * fewer than VFB_MG_LEVEL_PAR_MIN_CELLS within a parallel solve, run on one
- * thread: there the barriers cost more than the work.
+ * Levels of fewer than VFB_MG_PAR_MIN_CELLS cells, and solves of grids that
+ * small, run on one thread: there the barriers cost more than the work.
  * Measured on this 2-core machine (session 8, libgomp's barriers), W-cycle
  * CG to 1e-8, min of 5 interleaved runs per iteration: 200 x 160 cells, 2
  * threads 585-603 us with this region (any threshold 1000-8000), 717 us with
@@ -28,18 +27,10 @@
  * 59-60 us in parallel, 48-53 us on one thread (hence a threshold above
  * 2000). Session 13: the levels of 2000 cells in parallel (a threshold of
  * 1000 or 400 within a solve) made the 1 mm gas pressure 4-10 % slower with
- * libgomp's barriers and changed nothing measurable with ours. Session 19,
- * after the 25 x 20 level's sweeps were vectorized: within a parallel solve
- * the 2000-cell level on both threads (VFB_MG_LEVEL_PAR_MIN_CELLS 1000, the
- * 500-cell one still on one) took 3-5 % less gas-pressure time and 1-1.5 %
- * less solids-pressure time (alternating tries in one process, 3 x 863
- * tries at 1 mm); 500 cells on both threads as well (400) gained nothing
- * more. Every sum is taken in the same order on any number of threads. */
+ * libgomp's barriers and changed nothing measurable with ours. Every sum is
+ * taken in the same order on any number of threads. */
 #ifndef VFB_MG_PAR_MIN_CELLS
-#define VFB_MG_PAR_MIN_CELLS 3000 /* a whole solve in parallel */
-#endif
-#ifndef VFB_MG_LEVEL_PAR_MIN_CELLS
-#define VFB_MG_LEVEL_PAR_MIN_CELLS 1000 /* a level of a parallel solve on both threads */
+#define VFB_MG_PAR_MIN_CELLS 3000
 #endif
 #define MG_FOR _Pragma("omp for schedule(static) nowait")
 
@@ -1093,7 +1084,7 @@ static void vcycle(vfb_mg *mg, int l, const mg_real *b, mg_real *x, const double
     sync_wait(&mg->sync);
     return;
   }
-  if (omp_get_num_threads() > 1 && L->n < VFB_MG_LEVEL_PAR_MIN_CELLS) {
+  if (omp_get_num_threads() > 1 && L->n < VFB_MG_PAR_MIN_CELLS) {
     /* this level and those below on one thread: an inactive nested region
        of one thread, to which the orphaned loops bind */
     if (omp_get_thread_num() == 0) {

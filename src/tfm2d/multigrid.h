@@ -84,7 +84,7 @@ void vfb_mg_set_cycle(vfb_mg *mg, int gamma);
 /* Truncate the W-cycle: only the coarse levels 1 .. depth (level 0 the
  * finest) are visited twice per visit of the level above them; below, the
  * cycle is a V (depth 0, the default: the whole W). On two threads the
- * levels under VFB_MG_LEVEL_PAR_MIN_CELLS run on one thread while the other waits,
+ * levels under VFB_MG_PAR_MIN_CELLS run on one thread while the other waits,
  * and the full W visits them 2^l times: at 1 mm (200 x 160) depth 1 takes
  * 14 % more gas-pressure iterations than the full W but 9 % less time on 2
  * threads, the same on one (src/tfm2d/README.md). */

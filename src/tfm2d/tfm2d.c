@@ -22,8 +22,6 @@
 #ifndef VFB_OMP_MIN_WORK
 #define VFB_OMP_MIN_WORK 1024
 #endif
-#include <sched.h>
-#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -158,7 +156,6 @@ void vfb_tfm2d_free(vfb_tfm2d *S) {
   free(S->row_pad);
   free(S->row_sum);
   free(S->row_check);
-  free(S->steal);
   free(S->buf_x2);
   free(S);
 }
@@ -248,12 +245,9 @@ vfb_tfm2d *vfb_tfm2d_create(const vfb_tfm2d_params *P) {
   S->row_pad = calloc((size_t)P->nz * (size_t)(P->nx + 2), sizeof(double));
   S->row_sum = calloc((size_t)P->nz, sizeof(double));
   S->row_check = calloc((size_t)P->nz + 1, sizeof *S->row_check);
-  S->steal = aligned_alloc(64, sizeof *S->steal);
-  if (S->steal) memset(S->steal, 0, sizeof *S->steal);
   S->buf_x2 = calloc(n, sizeof(double));
   if (!S->save || !S->mg_p || !S->mg_phi || !S->mg_u || !S->mg_w || !S->buf_f || !S->buf_x ||
-      !S->buf_f2 || !S->buf_x2 || !S->row_scratch || !S->row_pad || !S->row_sum || !S->row_check ||
-      !S->steal)
+      !S->buf_f2 || !S->buf_x2 || !S->row_scratch || !S->row_pad || !S->row_sum || !S->row_check)
     goto oom;
   /* the gas pressure needs 8-9 V-cycles per step (rtol 1e-8, 4 mm): a W-cycle
      saves a third to a half of them; the predictor and the Newton need one or
@@ -581,13 +575,13 @@ static void closures_row(vfb_tfm2d *S, int j) {
 static void closures(vfb_tfm2d *S) {
   const vfb_tfm2d_params *P = &S->P;
   int nz = P->nz;
-  /* contiguous blocks, as the loops that wrote the velocities (in chunks
-     of 4 rows, round robin, half of each thread's rows came from the other
-     core's cache: at 1 mm the closures took 0.70-1.07 s against 0.66-0.79 s
-     in halves over the same 677 tries, session 18), a thread done with its
-     block taking the last rows of the other's (core/rowsteal.h) */
-#pragma omp parallel if (nz * P->nx > VFB_OMP_MIN_WORK)
-  VFB_STEAL_FOR(S->steal, j, 0, nz) closures_row(S, j);
+  /* contiguous halves, as the loops that wrote the velocities: in chunks
+     of 4 rows (round robin), which balanced the dilute rows' powers, half
+     of each thread's rows came from the other core's cache: at 1 mm the
+     closures took 0.70-1.07 s against 0.66-0.79 s in halves over the same
+     677 tries (four interleaved pairs, session 18; src/tfm2d/README.md) */
+#pragma omp parallel for schedule(static) if (nz * P->nx > VFB_OMP_MIN_WORK)
+  for (int j = 0; j < nz; j++) closures_row(S, j);
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->ps, VFB_HALO_EVEN, VFB_HALO_EVEN);
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->ps_n, VFB_HALO_EVEN, VFB_HALO_EVEN);
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->cps, VFB_HALO_EVEN, VFB_HALO_EVEN);
@@ -915,61 +909,44 @@ static void predictor_z_system(vfb_tfm2d *S, const step_ctx *C) {
   }
 }
 
-/* One component of the predictor u_s*, w_s* (implicit viscous, implicit
- * drag to u_g^n): its system, its solve (on the calling thread) and its
- * field u_s* (comp 0) or w_s* (comp 1) with halos. VFB_SUCCESS, or the
- * solve's status with its message in msg. */
-static int predictor_component(vfb_tfm2d *S, const step_ctx *C, int comp, long *iterations,
-                               char *msg, size_t msg_n) {
-  const vfb_tfm2d_params *P = &S->P;
-  int nx = P->nx, nz = P->nz, st;
-  if (comp == 0) {
-    predictor_x_system(S, C);
-    st = mg_solve_f(S, S->mg_u, "solids x-momentum", S->buf_f, S->buf_x, P->mg_rtol_inner,
-                    iterations, NULL);
-    if (!st) {
-      vfb_grid2d_unpack(&S->g, VFB_FIELD_XFACE, S->buf_x, S->us_star);
-      vfb_grid2d_fill_halo(&S->g, VFB_FIELD_XFACE, S->us_star, VFB_HALO_EVEN, VFB_HALO_EVEN);
-    }
-  } else {
-    predictor_z_system(S, C);
-    st = mg_solve_f(S, S->mg_w, "solids z-momentum", S->buf_f2, S->buf_x2, P->mg_rtol_inner,
-                    iterations, NULL);
-    if (!st) {
-      for (int j = 1; j < nz; j++)
-        memcpy(&AT(S->ws_star, 0, j), S->buf_x2 + (size_t)(j - 1) * (size_t)nx,
-               sizeof(double) * (size_t)nx);
-      for (int i = 0; i < nx; i++) AT(S->ws_star, i, 0) = AT(S->ws_star, i, nz) = 0.0;
-      vfb_grid2d_fill_halo(&S->g, VFB_FIELD_ZFACE, S->ws_star, VFB_HALO_WALL, VFB_HALO_WALL);
-    }
-  }
-  if (st) snprintf(msg, msg_n, "%s", vfb_last_error());
-  return st;
-}
-
-/* Predictor u_s*, w_s*. The x and z systems are independent: on two
- * threads each thread assembles one and solves it (the solve then runs on
- * that thread, its Gauss-Seidel colours in one pass), so that a solve reads
- * the rows its own thread just wrote, with no barrier between the assembly
- * and the solve; on one thread the two in turn. The arithmetic is the same
- * either way. (With implicit viscous terms, the default, predictor_faces
- * below runs this with the face systems in one region.) */
+/* Predictor u_s*, w_s* (implicit viscous, implicit drag to u_g^n). The x
+ * and z systems are independent: on two threads each thread assembles one
+ * and solves it (the solve then runs on that thread, its Gauss-Seidel
+ * colours in one pass), so that a solve reads the rows its own thread just
+ * wrote, with no barrier between the assembly and the solve; on one thread
+ * the two in turn. The arithmetic is the same either way. */
 static int predictor(vfb_tfm2d *S, const step_ctx *C) {
   const vfb_tfm2d_params *P = &S->P;
-  const bool team = P->nx * P->nz > VFB_OMP_MIN_WORK;
-  (void)team; /* read by the OpenMP if clause (clang-tidy parses without OpenMP) */
-  int st[2] = {0, 0};
-  long it[2] = {0, 0};
-  char msg[2][320] = {"", ""};
-#pragma omp parallel if (team)
+  int nx = P->nx, nz = P->nz;
+  int st_x = 0, st_z = 0;
+  long it_x = 0, it_z = 0;
+  char msg_x[320] = "", msg_z[320] = "";
+#pragma omp parallel if (nx * nz > VFB_OMP_MIN_WORK)
   {
     int id = omp_get_thread_num(), nt = omp_get_num_threads();
-    if (id == 0) st[0] = predictor_component(S, C, 0, &it[0], msg[0], sizeof msg[0]);
-    if (id == 1 || nt == 1) st[1] = predictor_component(S, C, 1, &it[1], msg[1], sizeof msg[1]);
+    if (id == 0) {
+      predictor_x_system(S, C);
+      st_x = mg_solve_f(S, S->mg_u, "solids x-momentum", S->buf_f, S->buf_x, P->mg_rtol_inner,
+                        &it_x, NULL);
+      if (st_x) snprintf(msg_x, sizeof msg_x, "%s", vfb_last_error());
+    }
+    if (id == 1 || nt == 1) {
+      predictor_z_system(S, C);
+      st_z = mg_solve_f(S, S->mg_w, "solids z-momentum", S->buf_f2, S->buf_x2, P->mg_rtol_inner,
+                        &it_z, NULL);
+      if (st_z) snprintf(msg_z, sizeof msg_z, "%s", vfb_last_error());
+    }
   }
-  S->mg_iterations += it[0] + it[1];
-  if (st[0]) VFB_ERROR(st[0], "%s", msg[0]);
-  if (st[1]) VFB_ERROR(st[1], "%s", msg[1]);
+  S->mg_iterations += it_x + it_z;
+  if (st_x) VFB_ERROR(st_x, "%s", msg_x);
+  if (st_z) VFB_ERROR(st_z, "%s", msg_z);
+  vfb_grid2d_unpack(&S->g, VFB_FIELD_XFACE, S->buf_x, S->us_star);
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+  for (int j = 1; j < nz; j++)
+    for (int i = 0; i < nx; i++) AT(S->ws_star, i, j) = S->buf_x2[(j - 1) * nx + i];
+  for (int i = 0; i < nx; i++) AT(S->ws_star, i, 0) = AT(S->ws_star, i, nz) = 0.0;
+  vfb_grid2d_fill_halo(&S->g, VFB_FIELD_XFACE, S->us_star, VFB_HALO_EVEN, VFB_HALO_EVEN);
+  vfb_grid2d_fill_halo(&S->g, VFB_FIELD_ZFACE, S->ws_star, VFB_HALO_WALL, VFB_HALO_WALL);
   return VFB_SUCCESS;
 }
 
@@ -1128,158 +1105,65 @@ static inline VFB_ALWAYS_INLINE void face_z_row(vfb_tfm2d *S, const step_ctx *C,
     }                                                                                              \
   } while (0)
 
-/* x-face row j, z-face row j (1 .. nz-1) of the face systems */
-static void face_x_row_of(vfb_tfm2d *S, const step_ctx *C, int j) {
+static void face_systems(vfb_tfm2d *S, const step_ctx *C) {
   const vfb_tfm2d_params *P = &S->P;
+  int nx = P->nx, nz = P->nz;
+  double h = P->h, dt = C->dt;
   vfb_limiter lim = P->limiter;
   bool implicit = P->implicit_viscous, wall = P->wall_friction;
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+  for (int j = 0; j < nz; j++) {
 #define FACE_X_UPWIND(a, b)   face_x_row(S, C, j, VFB_LIMITER_UPWIND, a, b)
 #define FACE_X_VAN_LEER(a, b) face_x_row(S, C, j, VFB_LIMITER_VAN_LEER, a, b)
 #define FACE_X_SUPERBEE(a, b) face_x_row(S, C, j, VFB_LIMITER_SUPERBEE, a, b)
-  VFB_LIMITER_DISPATCH(FACE_X, lim, implicit, wall);
-#undef FACE_X_UPWIND
-#undef FACE_X_VAN_LEER
-#undef FACE_X_SUPERBEE
-}
-static void face_z_row_of(vfb_tfm2d *S, const step_ctx *C, int j) {
-  const vfb_tfm2d_params *P = &S->P;
-  vfb_limiter lim = P->limiter;
-  bool implicit = P->implicit_viscous, wall = P->wall_friction;
+    VFB_LIMITER_DISPATCH(FACE_X, lim, implicit, wall);
+  }
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+  for (int j = 1; j < nz; j++) {
 #define FACE_Z_UPWIND(a, b)   face_z_row(S, C, j, VFB_LIMITER_UPWIND, a, b)
 #define FACE_Z_VAN_LEER(a, b) face_z_row(S, C, j, VFB_LIMITER_VAN_LEER, a, b)
 #define FACE_Z_SUPERBEE(a, b) face_z_row(S, C, j, VFB_LIMITER_SUPERBEE, a, b)
-  VFB_LIMITER_DISPATCH(FACE_Z, lim, implicit, wall);
+    VFB_LIMITER_DISPATCH(FACE_Z, lim, implicit, wall);
+  }
+  {
+    int j = nz;
+    for (int i = 0; i < nx; i++) {
+      /* outlet: gas only, solids wall */
+      double es = AT(S->eps, i, nz - 1), eg = 1.0 - es;
+      double a_g = eg * P->rho_g / dt;
+      double beta = face_beta(S, es, fabs(AT(S->wg, i, j)));
+      if (P->wall_friction) beta += wall_coef_gas(P, eg);
+      /* backflow (tfm2d.outlet_backflow = total_pressure): gas that enters
+         through the outlet comes from rest at p_atm, so the face pressure
+         is p_atm - rho_g w^2 / 2 (OpenFOAM's totalPressure); its force
+         -eg (p_face - p)/(h/2) is, linearized about w^n < 0, the implicit
+         resistance eg rho_g |w^n| / h */
+      if (P->outlet_total_pressure && AT(S->wg, i, j) < 0)
+        beta += eg * P->rho_g * -AT(S->wg, i, j) / h;
+      double bg = a_g * AT(S->wg, i, j) - eg * P->rho_g * C->g;
+      double Gg = eg / (a_g + beta);
+      AT(S->ez, i, j) = es;
+      AT(S->zs_hat, i, j) = 0;
+      AT(S->zg_hat, i, j) = bg / (a_g + beta);
+      AT(S->zGs, i, j) = 0;
+      AT(S->zGg, i, j) = Gg;
+      AT(S->zHs, i, j) = 0;
+      AT(S->zHg, i, j) = 0;
+      AT(S->zJhat, i, j) = eg * bg / (a_g + beta);
+      AT(S->zK, i, j) = eg * Gg;
+      AT(S->zL, i, j) = 0;
+    }
+  }
+#undef FACE_X_UPWIND
+#undef FACE_X_VAN_LEER
+#undef FACE_X_SUPERBEE
 #undef FACE_Z_UPWIND
 #undef FACE_Z_VAN_LEER
 #undef FACE_Z_SUPERBEE
-}
-
-/* the outlet's z-faces (gas only, solids wall) and the distributor's */
-static void face_z_ends(vfb_tfm2d *S, const step_ctx *C) {
-  const vfb_tfm2d_params *P = &S->P;
-  int nx = P->nx, nz = P->nz, j = nz;
-  double h = P->h, dt = C->dt;
-  for (int i = 0; i < nx; i++) {
-    double es = AT(S->eps, i, nz - 1), eg = 1.0 - es;
-    double a_g = eg * P->rho_g / dt;
-    double beta = face_beta(S, es, fabs(AT(S->wg, i, j)));
-    if (P->wall_friction) beta += wall_coef_gas(P, eg);
-    /* backflow (tfm2d.outlet_backflow = total_pressure): gas that enters
-       through the outlet comes from rest at p_atm, so the face pressure
-       is p_atm - rho_g w^2 / 2 (OpenFOAM's totalPressure); its force
-       -eg (p_face - p)/(h/2) is, linearized about w^n < 0, the implicit
-       resistance eg rho_g |w^n| / h */
-    if (P->outlet_total_pressure && AT(S->wg, i, j) < 0)
-      beta += eg * P->rho_g * -AT(S->wg, i, j) / h;
-    double bg = a_g * AT(S->wg, i, j) - eg * P->rho_g * C->g;
-    double Gg = eg / (a_g + beta);
-    AT(S->ez, i, j) = es;
-    AT(S->zs_hat, i, j) = 0;
-    AT(S->zg_hat, i, j) = bg / (a_g + beta);
-    AT(S->zGs, i, j) = 0;
-    AT(S->zGg, i, j) = Gg;
-    AT(S->zHs, i, j) = 0;
-    AT(S->zHg, i, j) = 0;
-    AT(S->zJhat, i, j) = eg * bg / (a_g + beta);
-    AT(S->zK, i, j) = eg * Gg;
-    AT(S->zL, i, j) = 0;
-  }
   for (int i = 0; i < nx; i++) {
     AT(S->ez, i, 0) = AT(S->eps, i, 0);
     AT(S->zK, i, 0) = 0;
   }
-}
-
-static void face_systems(vfb_tfm2d *S, const step_ctx *C) {
-  const int nz = S->P.nz;
-  const bool team = S->P.nx * nz > VFB_OMP_MIN_WORK;
-  (void)team; /* read by the OpenMP if clauses (clang-tidy parses without OpenMP) */
-#pragma omp parallel for schedule(static) if (team)
-  for (int j = 0; j < nz; j++) face_x_row_of(S, C, j);
-#pragma omp parallel for schedule(static) if (team)
-  for (int j = 1; j < nz; j++) face_z_row_of(S, C, j);
-  face_z_ends(S, C);
-}
-
-/* The face rows of a component left to do, (first + 1) | (end + 1) << 32
- * (biased by one, so that the one claim past the last row of each thread
- * cannot wrap), and whether its u* is ready (0 not yet, 1 ready, 2 its solve
- * failed): one cache line each. */
-typedef struct {
-  _Alignas(64) _Atomic uint64_t rows;
-  _Atomic int ready;
-} face_queue;
-
-/* A row of the queue: the lowest left (its own thread), or the highest (the
-   other thread); -1 when none is left. Each row is handed out once: a claim
-   counts only while first < end at its atomic moment. */
-static inline int face_claim(face_queue *q, bool lowest) {
-  uint64_t r = lowest
-                   ? atomic_fetch_add_explicit(&q->rows, 1u, memory_order_relaxed)
-                   : atomic_fetch_sub_explicit(&q->rows, (uint64_t)1 << 32, memory_order_relaxed);
-  int first = (int)(uint32_t)r - 1, end = (int)(r >> 32) - 1;
-  if (first >= end) return -1;
-  return lowest ? first : end - 1;
-}
-
-/* The predictor and the face systems in one region (with implicit viscous
- * terms, where an x-face row of the face systems needs u_s* and the
- * predictor's x-face values only, a z-face row w_s* and the z-face ones).
- * On two threads each thread solves its component (predictor_component),
- * then does that component's face rows from the bottom up, then, once the
- * other component's u* is ready, takes the other's rows left from the top
- * down: a thread done first fills the time it would wait with face rows,
- * and the face rows read what their own thread wrote. The values are those
- * of predictor() and face_systems(). The predictor's phase is charged the
- * time to the later of the two u*, the face systems the rest. */
-static int predictor_faces(vfb_tfm2d *S, const step_ctx *C, double *t_ready) {
-  const int nz = S->P.nz;
-  const bool team = S->P.nx * nz > VFB_OMP_MIN_WORK;
-  (void)team; /* read by the OpenMP if clauses (clang-tidy parses without OpenMP) */
-  int st[2] = {0, 0};
-  long it[2] = {0, 0};
-  char msg[2][320] = {"", ""};
-  double ready_at[2] = {0, 0};
-  face_queue q[2];
-  atomic_init(&q[0].rows, (uint64_t)(0 + 1) | (uint64_t)(nz + 1) << 32); /* x-faces 0 .. nz-1 */
-  atomic_init(&q[1].rows, (uint64_t)(1 + 1) | (uint64_t)(nz + 1) << 32); /* z-faces 1 .. nz-1 */
-  atomic_init(&q[0].ready, 0);
-  atomic_init(&q[1].ready, 0);
-#pragma omp parallel if (team)
-  {
-    int id = omp_get_thread_num(), nt = omp_get_num_threads();
-    if (nt == 1) {
-      for (int c = 0; c < 2; c++) {
-        st[c] = predictor_component(S, C, c, &it[c], msg[c], sizeof msg[c]);
-        ready_at[c] = vfb_wall_time();
-      }
-      if (!st[0] && !st[1]) {
-        for (int j = 0; j < nz; j++) face_x_row_of(S, C, j);
-        for (int j = 1; j < nz; j++) face_z_row_of(S, C, j);
-      }
-    } else if (id < 2) {
-      int c = id, o = 1 - id, j;
-      st[c] = predictor_component(S, C, c, &it[c], msg[c], sizeof msg[c]);
-      ready_at[c] = vfb_wall_time();
-      atomic_store_explicit(&q[c].ready, st[c] ? 2 : 1, memory_order_release);
-      if (!st[c])
-        while ((j = face_claim(&q[c], true)) >= 0)
-          c == 0 ? face_x_row_of(S, C, j) : face_z_row_of(S, C, j);
-      int ready;
-      unsigned spins = 0;
-      while ((ready = atomic_load_explicit(&q[o].ready, memory_order_acquire)) == 0)
-        if (++spins > 20000u) sched_yield();
-      if (ready == 1)
-        while ((j = face_claim(&q[o], false)) >= 0)
-          o == 0 ? face_x_row_of(S, C, j) : face_z_row_of(S, C, j);
-    }
-  }
-  S->mg_iterations += it[0] + it[1];
-  *t_ready = vfb_max(ready_at[0], ready_at[1]);
-  if (st[0]) VFB_ERROR(st[0], "%s", msg[0]);
-  if (st[1]) VFB_ERROR(st[1], "%s", msg[1]);
-  face_z_ends(S, C);
-  return VFB_SUCCESS;
 }
 
 /* Schur flux F0 and mobility E at an x-face / z-face (fixed mixture flux J*). */
@@ -1542,8 +1426,8 @@ static int solids_pressure_solve(vfb_tfm2d *S, const step_ctx *C) {
     int wi = 0, wj = 0;
     /* rows in parallel, each row's worst kept, reduced in row order below
        (the same answer on any number of threads) */
-#pragma omp parallel if ((nz) * (nx) > VFB_OMP_MIN_WORK)
-    VFB_STEAL_FOR(S->steal, j, 0, nz) newton_update_row(S, dt, j);
+#pragma omp parallel for schedule(static) if ((nz) * (nx) > VFB_OMP_MIN_WORK)
+    for (int j = 0; j < nz; j++) newton_update_row(S, dt, j);
     for (int j = 0; j < nz; j++) {
       double mis = S->row_scratch[3 * j];
       if (!(mis <= worst)) worst = mis, wi = (int)S->row_scratch[3 * j + 2], wj = j;
@@ -1827,26 +1711,11 @@ static int step_try(vfb_tfm2d *S, double dt, step_ctx *C) {
   fill_velocity_halos(S);
   closures(S);
   phase_end(S, 0, &t0, &it0);
-  int st;
-  if (P->implicit_viscous) {
-    /* one region (predictor_faces): the predictor's phase to the later u*,
-       the face systems' the rest */
-    double t_ready = t0;
-    st = predictor_faces(S, C, &t_ready);
-    t_ready = vfb_max(t_ready, t0);
-    S->phase_s[1] += t_ready - t0;
-    S->cg_by_phase[1] += S->mg_iterations - it0;
-    it0 = S->mg_iterations;
-    t0 = t_ready;
-    if (st) return st;
-    phase_end(S, 2, &t0, &it0);
-  } else {
-    st = predictor(S, C);
-    phase_end(S, 1, &t0, &it0);
-    if (st) return st;
-    face_systems(S, C);
-    phase_end(S, 2, &t0, &it0);
-  }
+  int st = predictor(S, C);
+  phase_end(S, 1, &t0, &it0);
+  if (st) return st;
+  face_systems(S, C);
+  phase_end(S, 2, &t0, &it0);
   vfb_grid2d_zero(&S->g, VFB_FIELD_CELL, S->phi);
   /* eps holds eps^n here; later outer iterations go on from the Newton
      iterate (ps and cps hold p_s and dp_s/deps_s there) */

@@ -71,7 +71,6 @@
 #include "closures/closures.h"
 #include "closures/flow.h"
 #include "core/scene.h"
-#include "core/rowsteal.h"
 #include "tfm2d/grid2d.h"
 #include "tfm2d/multigrid.h"
 
@@ -170,7 +169,6 @@ typedef struct {
   double *row_pad;                /* nx + 2 per row: a row of a packed field with its x ghosts */
   double *row_sum;                /* 1 per row: vfb_tfm2d_volume_max's sums */
   vfb_tfm2d_row_check *row_check; /* nz + 1 rows: the checks after a try */
-  vfb_steal *steal;               /* the row loops' blocks (core/rowsteal.h) */
   double v_s_max, v_g_max;        /* largest |u_s| (where eps_s > 1e-6), |u_g| of the last check */
   double *p_prev,
       *p_start; /* p of the step before the last (state: checkpointed) and at this try's start */
