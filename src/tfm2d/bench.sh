@@ -4,8 +4,10 @@
 #     200 x 160 cells, the first 0.03 s), on 1 and on 2 threads;
 #  2. the 4 mm classroom scene (figS5-proposed, 50 x 40 cells) for 10 s, on 1
 #     and on 2 threads;
-#  3. with TFM2D_BENCH_FULL=1 also the full figS5-proposed scene (1 mm, 10 s)
-#     once on 2 threads (about half an hour).
+#  3. the full figS5-proposed scene (1 mm, 10 s, fields every 0.02 s as the
+#     scene writes them) on 2 threads, TFM2D_BENCH_FULL times (default 3: the
+#     median of 3; 9-16 min each on this machine, depending on its load);
+#     TFM2D_BENCH_FULL=0 skips it.
 # VFB is build-pgo/vfb under make bench (the profile-guided build: the same
 # numbers as build/vfb; TFM2D_VFB=build/vfb to time the release build).
 # Writes BENCH_DIR/tfm2d.txt. OpenMP waits as its default (spin, then sleep):
@@ -46,11 +48,17 @@ run_case() {
     echo "$out" | sed '$d'
     echo "4mm_10s_wall_s_median_threads$th = $(echo "$out" | tail -n 1)   # target <= 30 s; runs: $(cat "$OUT/.runs")"
   done
-  if [ "${TFM2D_BENCH_FULL:-0}" = 1 ]; then
-    d="$OUT/tfm2d-1mm-full"
-    rm -rf "$d"
-    OMP_NUM_THREADS=2 "$VFB" run models/tfm2d/figS5-proposed.scene --set output.interval=0.02 --out "$d" --quiet \
-      >/dev/null 2>&1
-    echo "1mm_10s_wall_s = $(key "$d" wall_s)   # target <= 900 s; status $(key "$d" status), $(key "$d" steps) steps"
+  nfull=${TFM2D_BENCH_FULL:-3}
+  if [ "$nfull" -gt 0 ] 2>/dev/null; then
+    walls=()
+    for r in $(seq 1 "$nfull"); do
+      d="$OUT/tfm2d-1mm-full-$r"
+      rm -rf "$d"
+      echo "bench: full 1 mm scene, run $r of $nfull ($(date -u +%T) UTC)" >&2
+      OMP_NUM_THREADS=2 "$VFB" run models/tfm2d/figS5-proposed.scene --out "$d" --quiet >/dev/null 2>&1
+      echo "# 1 mm 10 s run $r, 2 threads: status $(key "$d" status), wall $(key "$d" wall_s) s, $(key "$d" steps) steps + $(key "$d" rejected_steps) retries, max_eps_s $(key "$d" max_eps_s), dp_over_weight $(key "$d" dp_over_weight)"
+      walls+=("$(key "$d" wall_s)")
+    done
+    echo "1mm_10s_wall_s_median = $(printf '%s\n' "${walls[@]}" | median)   # target <= 900 s; runs: ${walls[*]}"
   fi
 } | tee "$res"

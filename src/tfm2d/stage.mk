@@ -3,7 +3,8 @@
 #                  six runs, two at a time: a few minutes on 2 cores)
 #   make bench   : cell-updates/s on the 1 mm Table S4 grid and the 4 mm
 #                  classroom scene for 10 s, 1 and 2 threads (medians of 3
-#                  runs; TFM2D_BENCH_FULL=1 adds the full 1 mm scene)
+#                  runs), and the full 1 mm scene for 10 s on 2 threads (median
+#                  of TFM2D_BENCH_FULL = 3 runs, 9-16 min each; 0 skips them)
 #   make paper   : the Table S4 runs at 1 mm for 10 s and their figures (hours)
 TFM2D_SCENES := figS5-proposed figS5-schaeffer figS5-srivastava figS6-proposed figS6-schaeffer figS6-srivastava
 TFM2D_FIG    := $(BUILD)/tfm2d-figures
