@@ -341,6 +341,10 @@ static inline bool critical_state_model(const vfb_tfm2d_params *P) {
   return P->friction == VFB_FRICTION_SRIVASTAVA || P->friction == VFB_FRICTION_PROPOSED;
 }
 
+/* p_f/p_c of a strain part: 0 where the strain dilates past the critical
+ * state (X < 0 in Eq. S2) */
+static inline double cs_fr_ratio(const vfb_cs_strain *cs) { return cs->x >= 0 ? cs->ratio : 0.0; }
+
 /* p_f/p_c of cell (i, j) for the strain closures() stored. closures()
  * computes it (a power of X, Eq. S2) only where p_c can be positive, eps_s^n
  * > eps_s,minf (below, p_c = 0 for both critical-state models), and leaves
@@ -355,7 +359,7 @@ static inline double fr_ratio_at(const vfb_tfm2d *S, int i, int j) {
   vfb_cs_strain cs;
   vfb_critical_state_strain_n(&S->P.fric, 1, &AT(S->sds, i, j), &AT(S->divu, i, j),
                               &AT(S->theta, i, j), &cs);
-  return cs.x >= 0 ? cs.ratio : 0.0;
+  return cs_fr_ratio(&cs);
 }
 
 /* The frictional part of p_s and dp_s/deps_s of cell (i, j) at a packing
@@ -2017,7 +2021,7 @@ double vfb_tfm2d_compaction_dt(const vfb_tfm2d *S, double dt) {
             th_c[c] = S->theta[k + cand[c]];
           vfb_critical_state_strain_n(&P->fric, nc, sds_c, div_c, th_c, cs);
           for (int c = 0; c < nc; c++) {
-            double ratio = cs[c].x >= 0 ? cs[c].ratio : 0.0; /* fr_ratio_at's */
+            double ratio = cs_fr_ratio(&cs[c]);
             if (ratio < 0.5 && t_gap[cand[c]] < gap_time) gap_time = t_gap[cand[c]];
           }
         }
