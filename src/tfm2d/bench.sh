@@ -16,6 +16,12 @@
 # core cost up to 10x, measured; src/tfm2d/README.md).
 set -u
 VFB=$1; OUT=$2
+nfull=${TFM2D_BENCH_FULL:-3}
+case $nfull in
+  '' | *[!0-9]*)
+    echo "bench: TFM2D_BENCH_FULL = '$nfull'; allowed: a count of full 1 mm runs (0 skips them)" >&2
+    exit 2 ;;
+esac
 mkdir -p "$OUT"
 res="$OUT/tfm2d.txt"
 median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
@@ -48,8 +54,7 @@ run_case() {
     echo "$out" | sed '$d'
     echo "4mm_10s_wall_s_median_threads$th = $(echo "$out" | tail -n 1)   # target <= 30 s; runs: $(cat "$OUT/.runs")"
   done
-  nfull=${TFM2D_BENCH_FULL:-3}
-  if [ "$nfull" -gt 0 ] 2>/dev/null; then
+  if [ "$nfull" -gt 0 ]; then
     walls=()
     for r in $(seq 1 "$nfull"); do
       d="$OUT/tfm2d-1mm-full-$r"
