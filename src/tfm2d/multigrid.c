@@ -27,8 +27,10 @@
  * 59-60 us in parallel, 48-53 us on one thread (hence a threshold above
  * 2000). Session 13: the levels of 2000 cells in parallel (a threshold of
  * 1000 or 400 within a solve) made the 1 mm gas pressure 4-10 % slower with
- * libgomp's barriers and changed nothing measurable with ours. Every sum is
- * taken in the same order on any number of threads. */
+ * libgomp's barriers and changed nothing measurable with ours; session 19's
+ * threshold of 1000 within a solve was faster in alternating tries but not
+ * over whole 1 mm runs, and was reverted (src/tfm2d/README.md, session 20).
+ * Every sum is taken in the same order on any number of threads. */
 #ifndef VFB_MG_PAR_MIN_CELLS
 #define VFB_MG_PAR_MIN_CELLS 3000
 #endif
