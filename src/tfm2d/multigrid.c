@@ -447,44 +447,6 @@ static void level_residual(const mg_level *L, const mg_real *x, const mg_real *b
   sync_wait(L->sync);
 }
 
-/* r = b - A x at the cells of `colour` ((i + j) % 2), 0 at the others:
- * the residual after a sweep of the other colour, whose cells were just
- * solved for their neighbours (their residuals zero but for rounding). */
-static void level_residual_colour(const mg_level *L, const mg_real *x, const mg_real *b, mg_real *r,
-                                  int colour) {
-  int nx = L->nx;
-  if (L->split) {
-    int nh = L->nh;
-    MG_FOR
-    for (int j = 0; j < L->nz; j++) {
-      int h = (j + colour) % 2;
-      size_t r0 = (size_t)j * nx;
-      split_apply_half_r(&L->op, x, j, h, b + r0 + h * nh, r + r0 + h * nh);
-      memset(r + r0 + (1 - h) * nh, 0, sizeof(mg_real) * (size_t)nh);
-    }
-    sync_wait(L->sync);
-    return;
-  }
-  MG_FOR
-  for (int j = 0; j < L->nz; j++) {
-    mg_real *restrict rr = r + (size_t)j * nx;
-    int i0 = (j + colour) % 2;
-    for (int i = 1 - i0; i < nx; i += 2) rr[i] = 0;
-    if (nx < 3) {
-      for (int i = i0; i < nx; i += 2) rr[i] = b[(size_t)j * nx + i] - apply_at_r(&L->op, x, i, j);
-      continue;
-    }
-    size_t r0 = (size_t)j * nx;
-    const mg_real *tx = L->wtx + r0, *ts = L->wtz + r0, *tn = ts + nx, *dg = L->wdiag + r0;
-    const mg_real *br = b + r0, *xr = x + r0;
-    const mg_real *xs = j > 0 ? xr - nx : L->zero_row, *xn = j < L->nz - 1 ? xr + nx : L->zero_row;
-    for (int i = i0; i < nx; i += 2)
-      rr[i] = br[i] - apply_cell_r(xr, xs, xn, tx, ts, tn, dg, i, i == 0 ? nx - 1 : i - 1,
-                                   i == nx - 1 ? 0 : i + 1);
-  }
-  sync_wait(L->sync);
-}
-
 /* Gauss-Seidel update of cell i of a natural row (row pointers as in
  * gs_row). A cell without coupling (inv_dsum = 0) keeps its value. */
 static inline void gs_cell(mg_real *restrict xr, const mg_real *restrict xs,
@@ -500,8 +462,13 @@ static inline void gs_cell(mg_real *restrict xr, const mg_real *restrict xs,
 /* One colour of Gauss-Seidel on natural row j: cells with (i + j) % 2 ==
  * colour. Beyond the bottom and top rows the zero row (Dirichlet 0, or a
  * zero conductance); the periodic ends of a row are done apart from its
- * interior. */
-static inline void gs_row(const mg_level *L, mg_real *x, const mg_real *b, int j, int colour) {
+ * interior. On a row of odd length the wrap joins cells 0 and nx-1, both of
+ * the colour with i0 = 0, so their order matters: 0 first in the sweeps
+ * before the coarse correction, nx-1 first (`reverse`) in those after it,
+ * the adjoint order, without which the cycle is not symmetric and the CG it
+ * preconditions stalls (tests/test_multigrid.c). */
+static inline void gs_row(const mg_level *L, mg_real *x, const mg_real *b, int j, int colour,
+                          bool reverse) {
   int nx = L->nx, nz = L->nz;
   int r0 = j * nx, i0 = (j + colour) % 2;
   const mg_real *tx = L->wtx + r0, *ts = L->wtz + r0, *tn = L->wtz + r0 + nx;
@@ -518,6 +485,13 @@ static inline void gs_row(const mg_level *L, mg_real *x, const mg_real *b, int j
     return;
   }
   int i = i0;
+  if (reverse && i == 0 && (nx & 1)) { /* the interior, then nx-1, then 0 */
+    VFB_SIMD
+    for (int c = 2; c < nx - 1; c += 2) gs_cell(xr, xs, xn, br, tx, ts, tn, inv, c, c - 1, c + 1);
+    gs_cell(xr, xs, xn, br, tx, ts, tn, inv, nx - 1, nx - 2, 0);
+    gs_cell(xr, xs, xn, br, tx, ts, tn, inv, 0, nx - 1, 1);
+    return;
+  }
   if (i == 0) {
     gs_cell(xr, xs, xn, br, tx, ts, tn, inv, 0, nx - 1, 1);
     i = 2;
@@ -634,7 +608,7 @@ static void gs_first_stage(void *ctx, int j) {
     if (g->from_zero)
       gs_row_from_zero(g->L, g->x, g->b, j, g->first);
     else
-      gs_row(g->L, g->x, g->b, j, g->first);
+      gs_row(g->L, g->x, g->b, j, g->first, g->first == 1);
     return;
   }
   int h = (j + g->first) % 2, nh = g->L->nh;
@@ -656,7 +630,7 @@ static void gs_second_stage(void *ctx, int j) {
   if (g->L->split)
     split_gs_half(g->L, g->x, g->b, j, (j + 1 - g->first) % 2);
   else
-    gs_row(g->L, g->x, g->b, j, 1 - g->first);
+    gs_row(g->L, g->x, g->b, j, 1 - g->first, g->first == 1);
   if (g->z) {
     level_row_to(g->L, g->x + r0, g->z + r0);
     g->rowsum[j] = row_dot(g->z + r0, g->r + r0, nx);
@@ -1107,16 +1081,12 @@ static void vcycle(vfb_mg *mg, int l, const mg_real *b, mg_real *x, const double
   int visits = mg->w_depth > 0 && l + 1 > mg->w_depth ? 1 : mg->gamma; /* gamma <= 2 */
   const mg_real *ce = NULL; /* the second visit's correction, added in the prolongation */
   if (visits > 1 && l + 2 < mg->nlev) {
-#ifdef MG_FULL_RESIDUAL
+    /* the whole residual: the red residuals the first visit's last sweep
+       left are zero only to the float arithmetic's rounding, and near
+       convergence that rounding is as large as the black residuals; taking
+       the black ones alone made the preconditioner inconsistent enough to
+       stall the CG of the gas pressure at 1e-5 (tests/test_multigrid.c) */
     level_residual(C, C->x, C->b, C->w);
-#else
-    /* the last sweep was red: black residuals only, where the colours
-       alternate around the periodic rows (an even nx) */
-    if (C->nx % 2 == 0)
-      level_residual_colour(C, C->x, C->b, C->w, 1);
-    else
-      level_residual(C, C->x, C->b, C->w);
-#endif
     vcycle(mg, l + 1, C->w, C->e, NULL, NULL, NULL);
     ce = C->e;
   }
@@ -1180,6 +1150,9 @@ typedef struct {
 /* Preconditioned CG, run by every thread of the team: each computes the same
  * scalars and takes the same branches. The preconditioner's right-hand
  * side is r in mg_real (L->b), written where r is. */
+#ifndef MG_CG_RESTART
+#define MG_CG_RESTART 8
+#endif
 static void cg(vfb_mg *mg, const double *f, double *phi, double rtol, double atol, int max_iter,
                cg_out *out) {
   mg_level *L = &mg->lev[0];
@@ -1207,11 +1180,11 @@ static void cg(vfb_mg *mg, const double *f, double *phi, double rtol, double ato
        follows every thread's reading of it: r . z (rowsum, taken by the
        preconditioner's last sweep), p . q (rowsum3), r . r (rowsum2) */
     vcycle(mg, 0, br, L->x, r, z, mg->rowsum);
-    double rz = sum_rows(mg->rowsum, nz), beta = 0;
+    double rz = sum_rows(mg->rowsum, nz), beta = 0, r_check = rnorm;
     o.status = 1;
     for (int it = 1; it <= max_iter; it++) {
       /* p = z + beta p, q = A p and p . q in one pass over the rows */
-      direction_apply(mg, z, beta, it == 1, p, q, mg->rowsum3);
+      direction_apply(mg, z, beta, beta == 0.0, p, q, mg->rowsum3);
       double pq = sum_rows(mg->rowsum3, nz);
       if (!(pq > 0)) {
         o.status = 4, o.pq = pq;
@@ -1242,9 +1215,28 @@ static void cg(vfb_mg *mg, const double *f, double *phi, double rtol, double ato
         o.status = 0;
         break;
       }
+      /* a stall (the float cycle is symmetric only to its rounding, which
+         can cost the directions their conjugacy: the gas pressure's CG
+         stalled at 1e-5 in a bubbling bed, tests/test_multigrid.c): where
+         MG_CG_RESTART iterations have not gained a factor 10, a restart from
+         the true residual f - A phi */
+      bool restart = false;
+      if (it % MG_CG_RESTART == 0) {
+        restart = rnorm > 0.1 * r_check;
+        r_check = rnorm;
+      }
+      if (restart) {
+        MG_FOR
+        for (int j = 0; j < nz; j++) {
+          size_t r0 = (size_t)j * (size_t)nx;
+          apply_row_d(&mg->op0, phi, j, f + r0, r + r0);
+          level_row_from(L, r + r0, br + r0);
+        }
+        sync_wait(&mg->sync);
+      }
       vcycle(mg, 0, br, L->x, r, z, mg->rowsum);
       double rz_new = sum_rows(mg->rowsum, nz);
-      beta = rz_new / rz;
+      beta = restart ? 0.0 : rz_new / rz;
       rz = rz_new;
     }
   }
