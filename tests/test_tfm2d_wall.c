@@ -5,7 +5,13 @@
  * walls together carry the bed's weight, and the walls carry no more than
  * the fully mobilized Coulomb (Janssen) limit allows; a bed sliding
  * sideways decelerates at the Coulomb rate 2 tan(phi_w) int p_s / (D int
- * eps_s rho_s) and stops without reversing; off, nothing changes.
+ * eps_s rho_s) and stops without reversing; off, nothing changes. With
+ * the Johnson-Jackson wall (tfm2d.wall_friction = johnson_jackson): a bed
+ * at rest keeps its wall share (its frictional part, the critical-state
+ * p_c, holds the bed as Coulomb's p_s does); specularity 0 and a
+ * frictionless wall exert no shear on a sliding, agitated bed; the
+ * collisional part alone decelerates it at 2 int F2 u_s / (D int eps_s
+ * rho_s), F2 = (pi sqrt3 / 6) phi' rho_s (eps_s / eps_s,max) g0 sqrt(Theta).
  */
 #include "tfm2d_fixture.h"
 #include "vfb_test.h"
@@ -103,10 +109,96 @@ static void test_sliding_bed_coulomb_deceleration(void **state) {
   vfb_tfm2d_free(S);
 }
 
+/* A bed at rest between Johnson-Jackson walls: at rest Theta -> 0, so the
+ * collisional part vanishes and the frictional part carries the wall share
+ * (sigma_f = p_c, which in a bed at rest is its p_s): the same bounds as
+ * Coulomb's. */
+static void test_jj_bed_at_rest_keeps_wall_share(void **state) {
+  (void)state;
+  vfb_tfm2d *S = make("flow.u=0;tfm2d.wall_friction=johnson_jackson;domain.depth=0.002", NULL);
+  if (vfb_tfm2d_advance(S, 0.5)) fail_msg("%s", vfb_last_error());
+  double W = vfb_tfm2d_weight(S), plate = vfb_tfm2d_plate_stress(S), wall = vfb_tfm2d_wall_force(S);
+  double H = vfb_tfm2d_bed_height(S), L = S->P.depth / (2.0 * S->P.tan_phi_w);
+  double janssen = L / H * (1.0 - exp(-H / L));
+  print_message("JJ bed at rest, D = 2 mm: plate %.4f W, walls %.4f W, sum %.4f W; Janssen plate "
+                ">= %.4f W\n",
+                plate / W, wall / W, (plate + wall) / W, janssen);
+  assert_true(wall > 0.1 * W);
+  assert_rel(plate + wall, W, 0.01);
+  assert_true(plate >= (janssen - 0.01) * W);
+  vfb_tfm2d_free(S);
+}
+
+/* the x-momentum the walls take in the step just made, per m of depth:
+ * sum over the x-faces of k_w u_s^{n+1} h^2 dt (k_w implicit, xW) */
+static double wall_x_impulse(const vfb_tfm2d *S, double dt) {
+  double s = 0;
+  for (int j = 0; j < S->P.nz; j++)
+    for (int i = 0; i < S->P.nx; i++) {
+      size_t k = vfb_grid2d_at(&S->g, i, j);
+      s += S->xW[k] * S->us[k];
+    }
+  return s * S->P.h * S->P.h * dt;
+}
+
+/* An agitated bed (bubbling at 2 U_mf, Theta from its equation) set sliding
+ * at 0.2 m/s between frictionless walls (phi_w = 0). The collisional
+ * coefficient of a cell is (pi sqrt3 / 6) phi' rho_s (eps_s / eps_s,max) g0
+ * sqrt(Theta) (the densest cell's, against that formula to 1e-9); with
+ * specularity 0 the walls take no momentum (it changes by less than 1 %
+ * over 20 ms, through the drag to the gas); with specularity 0.3 the
+ * momentum lost is the impulse of the collisional wall force 2 F2 u_s / D,
+ * step by step (within 2 %). */
+static void test_jj_specularity_limits(void **state) {
+  (void)state;
+  const char *base = "tfm2d.wall_friction=johnson_jackson;domain.depth=0.002;"
+                     "material.phi_w_deg=0;kinetic.theta=pde;flow.u_over_umf=2";
+  for (int c = 0; c < 2; c++) {
+    char sets[512];
+    snprintf(sets, sizeof sets, "%s;tfm2d.wall_specularity=%s", base, c == 0 ? "0" : "0.3");
+    vfb_tfm2d *S = make(sets, NULL);
+    if (vfb_tfm2d_advance(S, 0.3)) fail_msg("%s", vfb_last_error());
+    size_t nxf = vfb_grid2d_size(&S->g, VFB_FIELD_XFACE);
+    for (size_t k = 0; k < nxf; k++) S->us[k] += 0.2, S->ug[k] += 0.2;
+    double mass, pint, umin;
+    double p0 = solids_x_momentum(S, &mass, &pint, &umin), t0 = S->t, impulse = 0;
+    int ci = 0, cj = 0;
+    double e = 0, th = 0;
+    while (S->t < t0 + 0.02 - 1e-12) {
+      double t_prev = S->t;
+      /* the densest cell's eps_s^n and Theta^n, from which the step takes F2 */
+      e = vfb_tfm2d_max_eps(S, &ci, &cj), th = S->theta[vfb_grid2d_at(&S->g, ci, cj)];
+      assert_int_equal(vfb_tfm2d_step(S, t0 + 0.02), VFB_SUCCESS);
+      impulse += wall_x_impulse(S, S->t - t_prev);
+    }
+    double p1 = solids_x_momentum(S, &mass, &pint, &umin);
+    /* F2 of that cell in the last step against the formula */
+    double g0 = vfb_g0(S->P.kin.rdf, e);
+    double f2 = M_PI * sqrt(3.0) / 6.0 * S->P.specularity * S->P.rho_s * e /
+                S->P.fric.eps_s_max * g0 * sqrt(th);
+    print_message("JJ, specularity %.1f, phi_w = 0: momentum %.4g -> %.4g kg m/s per m, the "
+                  "walls' impulse %.4g; F2 of cell (%d, %d) %.4g kg/(m^2 s), formula %.4g\n",
+                  S->P.specularity, p0, p1, impulse, ci, cj,
+                  S->wall_kc[vfb_grid2d_at(&S->g, ci, cj)], f2);
+    if (c == 0) {
+      assert_true(impulse == 0.0);
+      assert_true(fabs(p1 - p0) < 0.01 * p0);
+    } else {
+      assert_true(th > 0);
+      assert_rel(S->wall_kc[vfb_grid2d_at(&S->g, ci, cj)], f2, 1e-9);
+      assert_true(impulse > 0.2 * p0); /* the walls brake it */
+      assert_rel(p0 - p1, impulse, 0.02);
+    }
+    vfb_tfm2d_free(S);
+  }
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_bed_at_rest_walls_share),
       cmocka_unit_test(test_sliding_bed_coulomb_deceleration),
+      cmocka_unit_test(test_jj_bed_at_rest_keeps_wall_share),
+      cmocka_unit_test(test_jj_specularity_limits),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

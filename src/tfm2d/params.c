@@ -91,12 +91,20 @@ static const vfb_param_def tfm2d_defs[] = {
         "simulated time between rows of timeseries.dat"),
     NUM("tfm2d", "average_from", "auto", 0, 0, VFB_P_NOMAX | VFB_P_AUTO, "s",
         "start of the time averages of summary.txt; auto = min(1 s, t_end / 2)"),
-    CHOICE("tfm2d", "wall_friction", "none", "none|coulomb",
-           "front/back walls domain.depth apart, depth-averaged: coulomb = their Coulomb stress "
-           "tan(material.phi_w_deg) p_s on the solids (implicit); none = free slip (default)"),
+    CHOICE("tfm2d", "wall_friction", "none", "none|coulomb|johnson_jackson",
+           "front/back walls domain.depth apart, depth-averaged (the solids stress on two walls "
+           "as a force 2 tau_w / D per volume): coulomb = tan(material.phi_w_deg) p_s; "
+           "johnson_jackson = partial slip, (pi sqrt3/6) phi' rho_s (eps_s/eps_s,max) g0 "
+           "sqrt(Theta) u_s + tan(phi_w) sigma_f, sigma_f the frictional model's p_c (p_f for "
+           "Schaeffer), with the wall's slip work and dissipation in the Theta equation (MFiX "
+           "bc_jj_ps = 1); none = free slip (default)"),
     BOOL("tfm2d", "wall_gas_friction", "false",
-         "with wall_friction = coulomb, also the gas wall stress of plane Poiseuille flow, "
-         "eps_g 12 mu_g u_g / D^2"),
+         "with the walls, also the gas wall stress of plane Poiseuille flow, "
+         "eps_g 12 mu_g u_g / D^2 (gas no-slip at the walls)"),
+    NUM("tfm2d", "wall_specularity", "0.3", 0, 1, 0, "-",
+        "Johnson-Jackson specularity coefficient phi' (the authors' MFiX case: 0.3)"),
+    NUM("tfm2d", "wall_restitution", "0.6", 0, 1, 0, "-",
+        "Johnson-Jackson particle-wall restitution e_w (the authors' MFiX case: 0.6)"),
     NUM("tfm2d", "wall_slip_velocity", "1e-3", 0, 0, VFB_P_MIN_OPEN | VFB_P_NOMAX, "m/s",
         "regularization of the Coulomb wall stress: below this slip it is proportional to the "
         "slip"),
@@ -122,7 +130,8 @@ static int tfm2d_validate(const vfb_scene *sc) {
       vfb_scene_is(sc, "tfm2d.wall_friction", "none"))
     return vfb_scene_fail(
         sc, "tfm2d.wall_gas_friction",
-        "the gas wall term needs the walls; allowed: tfm2d.wall_friction = coulomb, "
+        "the gas wall term needs the walls; allowed: tfm2d.wall_friction = coulomb or "
+        "johnson_jackson, "
         "or wall_gas_friction = false");
   if (!vfb_scene_is_auto(sc, "tfm2d.dt_max") &&
       vfb_scene_num(sc, "tfm2d.dt_max") < vfb_scene_num(sc, "tfm2d.dt_min"))

@@ -94,6 +94,7 @@ static const struct {
     F(zg_hat, VFB_FIELD_ZFACE), F(zGs, VFB_FIELD_ZFACE),   F(zGg, VFB_FIELD_ZFACE),
     F(zHs, VFB_FIELD_ZFACE),    F(zHg, VFB_FIELD_ZFACE),   F(zJhat, VFB_FIELD_ZFACE),
     F(zK, VFB_FIELD_ZFACE),     F(zL, VFB_FIELD_ZFACE),    F(zF, VFB_FIELD_ZFACE),
+    F(wall_sn, VFB_FIELD_CELL), F(wall_kc, VFB_FIELD_CELL),
 #undef F
     // clang-format on
 };
@@ -576,6 +577,47 @@ static void closures_row(vfb_tfm2d *S, int j) {
     cs ? closures_row_rdf(S, j, true, false) : closures_row_rdf(S, j, false, false);
 }
 
+/* The Johnson-Jackson wall of row j (tfm2d.wall_friction = johnson_jackson,
+ * MFiX bc_jj_ps = 1 as calc_grbdry.f applies it, docs/closures.md section
+ * 5b): per cell the frictional normal stress on the walls, sigma_f = p_c of
+ * the critical-state models at the cell's strain (the authors' MFiX put the
+ * proposed p_c there), Schaeffer's p_f, 0 without friction; and the
+ * collisional coefficient F2 = (pi sqrt3 / 6) phi' rho_s (eps_s /
+ * eps_s,max) g0 sqrt(Theta), whose wall shear stress is F2 u_s. */
+static void jj_wall_row(vfb_tfm2d *S, int j) {
+  const vfb_tfm2d_params *P = &S->P;
+  int nx = P->nx;
+  const size_t k = vfb_grid2d_at(&S->g, 0, j);
+  const double *eps = S->eps + k, *theta = S->theta + k;
+  double *sn = S->wall_sn + k, *kc = S->wall_kc + k;
+  const double c2 = M_PI * sqrt(3.0) / 6.0 * P->specularity * P->rho_s / P->fric.eps_s_max;
+  for (int i0 = 0; i0 < nx; i0 += DRAG_BLOCK) {
+    int m = nx - i0 < DRAG_BLOCK ? nx - i0 : DRAG_BLOCK;
+    double e_b[DRAG_BLOCK], pc_b[DRAG_BLOCK], dpc_b[DRAG_BLOCK];
+    for (int b = 0; b < m; b++) e_b[b] = vfb_min(vfb_max(eps[i0 + b], 0.0), 1.0);
+    if (critical_state_model(P)) {
+      row_critical_pressure(S, j, i0, m, e_b, pc_b, dpc_b);
+    } else {
+      for (int b = 0; b < m; b++) {
+        int i = i0 + b;
+        vfb_strain st = {AT(S->sds, i, j), AT(S->divu, i, j), theta[i]};
+        pc_b[b] = P->friction == VFB_FRICTION_NONE
+                      ? 0.0
+                      : vfb_friction(P->friction, &P->fric, e_b[b], &st).p_f;
+      }
+    }
+    for (int b = 0; b < m; b++) {
+      int i = i0 + b;
+      double e = e_b[b];
+      sn[i] = vfb_max(pc_b[b], 0.0);
+      kc[i] = e > VFB_EPS_S_TINY
+                  ? c2 * e * vfb_g0(P->kin.rdf, vfb_min(e, P->fric.eps_s_max - 1e-6)) *
+                        sqrt(vfb_max(theta[i], 0.0))
+                  : 0.0;
+    }
+  }
+}
+
 static void closures(vfb_tfm2d *S) {
   const vfb_tfm2d_params *P = &S->P;
   int nz = P->nz;
@@ -586,6 +628,12 @@ static void closures(vfb_tfm2d *S) {
      677 tries (four interleaved pairs, session 18; src/tfm2d/README.md) */
 #pragma omp parallel for schedule(static) if (nz * P->nx > VFB_OMP_MIN_WORK)
   for (int j = 0; j < nz; j++) closures_row(S, j);
+  if (P->wall_jj) {
+#pragma omp parallel for schedule(static) if (nz * P->nx > VFB_OMP_MIN_WORK)
+    for (int j = 0; j < nz; j++) jj_wall_row(S, j);
+    vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->wall_sn, VFB_HALO_EVEN, VFB_HALO_EVEN);
+    vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->wall_kc, VFB_HALO_EVEN, VFB_HALO_EVEN);
+  }
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->ps, VFB_HALO_EVEN, VFB_HALO_EVEN);
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->ps_n, VFB_HALO_EVEN, VFB_HALO_EVEN);
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->cps, VFB_HALO_EVEN, VFB_HALO_EVEN);
@@ -663,6 +711,12 @@ static double face_beta(const vfb_tfm2d *S, double eps_f, double slip) {
 static inline double wall_coef(const vfb_tfm2d_params *P, double ps_face, double speed) {
   return 2.0 * P->tan_phi_w * vfb_max(ps_face, 0.0) / (P->depth * vfb_max(speed, P->wall_slip));
 }
+/* Johnson-Jackson's (jj_wall_row): 2 (F2 + tan(phi_w) sigma_f / max(|u_s|,
+ * u_reg)) / D, with F2 and sigma_f the means of the face's two cells */
+static inline double wall_coef_jj(const vfb_tfm2d_params *P, double kc_face, double sn_face,
+                                  double speed) {
+  return wall_coef(P, sn_face, speed) + 2.0 * kc_face / P->depth;
+}
 /* the gas's: plane Poiseuille flow in a gap D, eps_g 12 mu_g / D^2 */
 static inline double wall_coef_gas(const vfb_tfm2d_params *P, double eps_g) {
   return P->wall_gas_friction ? eps_g * 12.0 * P->mu_g / (P->depth * P->depth) : 0.0;
@@ -727,6 +781,8 @@ static inline VFB_ALWAYS_INLINE void pred_x_row(vfb_tfm2d *S, const step_ctx *C,
   const double *wg_ = S->wg + k, *p = S->p + k, *ps = S->ps + k, *mu = S->mu + k;
   const double *lam = S->lam + k;
   double *xB = S->xB + k, *xA = S->xA + k, *xVc = S->xVc + k, *xW = S->xW + k;
+  const bool jj = P->wall_jj;
+  const double *sn = S->wall_sn + k, *kc = S->wall_kc + k;
   double *bf = S->buf_f + q, *bx = S->buf_x + q;
   double *tx = vfb_mg_tx(S->mg_u) + q, *tz = vfb_mg_tz(S->mg_u) + q;
   double *dg = vfb_mg_diag(S->mg_u) + q;
@@ -778,7 +834,9 @@ static inline VFB_ALWAYS_INLINE void pred_x_row(vfb_tfm2d *S, const step_ctx *C,
     }
     dg[i] = (a_s + beta) * h2;
     if (wall) {
-      double kw = wall_coef(P, 0.5 * (ps[i - 1] + ps[i]), fast_hypot(us, wv));
+      double kw = jj ? wall_coef_jj(P, 0.5 * (kc[i - 1] + kc[i]), 0.5 * (sn[i - 1] + sn[i]),
+                                    fast_hypot(us, wv))
+                     : wall_coef(P, 0.5 * (ps[i - 1] + ps[i]), fast_hypot(us, wv));
       xW[i] = kw;
       dg[i] += kw * h2;
     }
@@ -800,6 +858,8 @@ static inline VFB_ALWAYS_INLINE void pred_z_row(vfb_tfm2d *S, const step_ctx *C,
   const double *wg_ = S->wg + k, *p = S->p + k, *ps = S->ps + k, *mu = S->mu + k;
   const double *lam = S->lam + k;
   double *zB = S->zB + k, *zA = S->zA + k, *zVc = S->zVc + k, *zW = S->zW + k;
+  const bool jj = P->wall_jj;
+  const double *sn = S->wall_sn + k, *kc = S->wall_kc + k;
   double *bf = S->buf_f2 + q, *bx = S->buf_x2 + q;
   double *tx = vfb_mg_tx(S->mg_w) + q, *tz = vfb_mg_tz(S->mg_w) + q;
   double *dg = vfb_mg_diag(S->mg_w) + q;
@@ -851,7 +911,9 @@ static inline VFB_ALWAYS_INLINE void pred_z_row(vfb_tfm2d *S, const step_ctx *C,
     }
     dg[i] = (a_s + beta) * h2;
     if (wall) {
-      double kw = wall_coef(P, 0.5 * (ps[i - s] + ps[i]), fast_hypot(ws, uv));
+      double kw = jj ? wall_coef_jj(P, 0.5 * (kc[i - s] + kc[i]), 0.5 * (sn[i - s] + sn[i]),
+                                    fast_hypot(ws, uv))
+                     : wall_coef(P, 0.5 * (ps[i - s] + ps[i]), fast_hypot(ws, uv));
       zW[i] = kw;
       dg[i] += kw * h2;
     }
@@ -1626,6 +1688,21 @@ int vfb_tfm2d_theta_solve(vfb_tfm2d *S, double dt) {
         double prod = 2.0 * mu_k * sds + lam_b * tr * tr;
         rhs += h2 * (prod + pk * th0 * vfb_max(-tr, 0.0) + 0.5 * gam * th0);
         diag += h2 * (pk * vfb_max(tr, 0.0) + 1.5 * gam + 3.0 * beta);
+        if (P->wall_jj) {
+          /* the two walls' flux (2 / D) q_w: the slip work F2 |u_s|^2
+             (explicit, >= 0) and the dissipation (sqrt3 pi / 4) (1 - e_w^2)
+             rho_s (eps_s / eps_s,max) g0 Theta^(3/2), implicit as a
+             coefficient of Theta from Theta^n */
+          double uc = 0.5 * (AT(S->us, i, j) + AT(S->us, i + 1, j)),
+                 wc = 0.5 * (AT(S->ws, i, j) + AT(S->ws, i, j + 1));
+          double ec = vfb_min(e1, P->fric.eps_s_max - 1e-6);
+          double kc = M_PI * sqrt(3.0) / 6.0 * P->specularity * P->rho_s * e1 /
+                      P->fric.eps_s_max * vfb_g0(P->kin.rdf, ec) * sqrt(the);
+          double dw = sqrt(3.0) * M_PI / 4.0 * (1.0 - P->e_wall * P->e_wall) * P->rho_s * e1 /
+                      P->fric.eps_s_max * vfb_g0(P->kin.rdf, ec) * sqrt(the);
+          rhs += h2 * 2.0 / P->depth * kc * (uc * uc + wc * wc);
+          diag += h2 * 2.0 / P->depth * dw;
+        }
         if (e1 > EPS_DILUTE) k = vfb_lun_conductivity(&P->kin, e1, the, beta);
       }
       AT(S->k_theta, i, j) = k;

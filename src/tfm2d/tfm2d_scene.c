@@ -61,7 +61,10 @@ int vfb_tfm2d_params_from_scene(const vfb_scene *sc, vfb_tfm2d_params *P) {
                                       vfb_scene_num(sc, "tfm2d.eps_cap_factor"));
   P->theta_pde = vfb_scene_is(sc, "kinetic.theta", "pde");
   P->theta_init = vfb_scene_num(sc, "kinetic.theta_init");
-  P->wall_friction = vfb_scene_is(sc, "tfm2d.wall_friction", "coulomb");
+  P->wall_friction = !vfb_scene_is(sc, "tfm2d.wall_friction", "none");
+  P->wall_jj = vfb_scene_is(sc, "tfm2d.wall_friction", "johnson_jackson");
+  P->specularity = vfb_scene_num(sc, "tfm2d.wall_specularity");
+  P->e_wall = vfb_scene_num(sc, "tfm2d.wall_restitution");
   P->wall_gas_friction = P->wall_friction && vfb_scene_bool(sc, "tfm2d.wall_gas_friction");
   P->tan_phi_w = tan(vfb_scene_num(sc, "material.phi_w_deg") * M_PI / 180.0);
   P->depth = vfb_scene_num(sc, "domain.depth");
