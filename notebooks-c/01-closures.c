@@ -173,7 +173,7 @@ int main(void) {
 
   /** ## See also
   - `src/closures/` — each model with its equation and source;
-  - `../shared/reference/closures.md` — the sources and their disagreements;
+  - `docs/closures.md` — the sources and their disagreements;
   - Lesson 2 (`02-vibrated-column.c`) — what these pressures do in a vibrated column.
   */
   return 0;

@@ -69,7 +69,7 @@ static void test_drag_values(void **state) {
 
 static void test_drag_blend_continuity(void **state) {
   (void)state;
-  /* The plain law jumps 2-12 % at 0.8 (closures.md Sec. 6): measure it ... */
+  /* The plain law jumps 2-12 % at 0.8 (docs/closures.md Sec. 6): measure it ... */
   double below = vfb_drag_gidaspow(&drag, 0.8, 0.01),
          above = vfb_drag_gidaspow(&drag, 0.8 + 1e-12, 0.01);
   assert_true(below / above > 1.10 && below / above < 1.14); /* 1.12 at |slip| 0.01 m/s */
@@ -117,7 +117,7 @@ static void test_lun(void **state) {
     assert_rel(vfb_lun_conductivity(&kin, x, th, b), ref_lun[i][6], RTOL);
     assert_rel(vfb_lun_dissipation(&kin, x, th), ref_lun[i][7], RTOL);
   }
-  /* closures.md Sec. 5 quotes, at 0.55 and Theta 1e-4: P_kin 2.51 Pa, mu_b 0.0215 Pa s
+  /* docs/closures.md Sec. 5 quotes, at 0.55 and Theta 1e-4: P_kin 2.51 Pa, mu_b 0.0215 Pa s
      (eta mu_b = (1+e)/2 * 0.0215 = 0.02118) */
   assert_rel(vfb_lun_pressure(&kin, 0.55, 1e-4), 2.51, 2e-3);
   assert_rel(vfb_lun_bulk_viscosity(&kin, 0.55, 1e-4), 0.5 * 1.97 * 0.0215, 3e-3);
@@ -211,7 +211,7 @@ static void test_proposed(void **state) {
 
 static void test_fig6g_reference_numbers(void **state) {
   (void)state;
-  /* closures.md Sec. 1.3 table (3 significant digits), p_f = 1.00626 p_c */
+  /* docs/closures.md Sec. 1.3 table (3 significant digits), p_f = 1.00626 p_c */
   vfb_friction_params p = table_s3();
   vfb_strain s = strain(65, -10, 1e-4);
   const double rows[][3] = {{0.51, 0.201, 0.698},   {0.55, 38.1, 1.58},   {0.58, 1.02e3, 4.04},
@@ -301,7 +301,7 @@ static void test_umf(void **state) {
   double beta = vfb_drag_ergun(&drag, eg, U / eg);
   /* (gas: -eps_g dp/dz = beta slip + eps_g rho_g g; solids: -eps_s dp/dz + beta slip = eps_s rho_p g) */
   assert_rel(beta * U / (eg * eg), es * (2500 - 1.2) * 9.81, 1e-12);
-  /* tau_p = 0.44 s and terminal velocity 1.74 m/s (closures.md Secs. 8, 9) */
+  /* tau_p = 0.44 s and terminal velocity 1.74 m/s (docs/closures.md Secs. 8, 9) */
   assert_rel(vfb_particle_relaxation_time(&u), 0.437068, 1e-5);
   assert_rel(vfb_terminal_velocity(&u), 1.74, 5e-3);
 }
@@ -309,7 +309,7 @@ static void test_umf(void **state) {
 static void test_flow_and_gravity(void **state) {
   (void)state;
   vfb_vibration v = {5, 4.5e-3};
-  assert_rel(vfb_vibration_gamma(&v), 0.453, 2e-3); /* closures.md: Gamma = 0.453 */
+  assert_rel(vfb_vibration_gamma(&v), 0.453, 2e-3); /* docs/closures.md: Gamma = 0.453 */
   assert_rel(vfb_gravity(&v, 0.05), 9.81 + pow(2 * M_PI * 5, 2) * 4.5e-3, 1e-12); /* sin = 1 */
   vfb_vibration off = {5, 0};
   assert_rel(vfb_gravity(&off, 0.05), 9.81, 0);

@@ -134,7 +134,7 @@ static void test_restitution(void **state) {
 }
 
 /* Contact duration at e = 0.97 against Hertz: t_H = 2.87 (m*^2/(R* Y*^2 v))^(1/5)
- * (Johnson 1985 Eq. 11.24; closures.md section 9 table: 8.19e-5 s at 0.25 m/s). */
+ * (Johnson 1985 Eq. 11.24; docs/closures.md section 9 table: 8.19e-5 s at 0.25 m/s). */
 static void test_contact_time(void **state) {
   (void)state;
   vfb_dem_law law = table_s2(0.97, 0.35);
@@ -150,7 +150,7 @@ static void test_contact_time(void **state) {
   }
 }
 
-/* Rayleigh time of Table S2: 3.20e-5 s (closures.md section 9). */
+/* Rayleigh time of Table S2: 3.20e-5 s (docs/closures.md section 9). */
 static void test_rayleigh(void **state) {
   (void)state;
   assert_rel(vfb_dem_rayleigh_time(119e-6, 2500, 1e6, 0.22), 3.20e-5, 0.005);

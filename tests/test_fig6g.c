@@ -82,7 +82,7 @@ static void test_fig6g_table(void **state) {
   assert_true(header);
   assert_true(rows >= 400);
   printf("fig6g.dat: %d rows, worst relative difference %.2e (limit 1e-9)\n", rows, worst);
-  /* p_f / p_c = 1.00626 at these inputs (closures.md Sec. 1.3) */
+  /* p_f / p_c = 1.00626 at these inputs (docs/closures.md Sec. 1.3) */
   assert_rel(r, 1.00626, 1e-5);
   snprintf(line, sizeof line, "rm -rf '%s'", dir);
   assert_int_equal(system(line), 0);

@@ -72,7 +72,7 @@ static void test_haff_cooling(void **state) {
  * closures: mu_kin = mu(1) sqrt(Theta) (no drag), gamma = gamma(1) Theta^1.5,
  * so Theta = 2 mu(1) D:D / gamma(1) with D:D = rate^2 / 2. Asserted to 1 %.
  * MFiX's algebraic Theta (vfb_theta_algebraic: Syamlal's K1..K4,
- * closures.md 5.1) is printed for comparison, not asserted: its viscosity
+ * docs/closures.md 5.1) is printed for comparison, not asserted: its viscosity
  * K3 eps sqrt(Theta) is not Lun's mu_kin (no (2+alpha)/3 factor, other
  * density dependence), so at eps_s = 0.55 the two local equilibria differ by
  * about 20 % whatever the numerics. */

@@ -2,7 +2,7 @@
  * # Hertz-Mindlin contact, LIGGGHTS form
  *
  * LIGGGHTS 3.x `model hertz tangential history` (normal_model_hertz.h,
- * tangential_model_history.h; reference: closures.md section 9). For a pair
+ * tangential_model_history.h; reference: docs/closures.md section 9). For a pair
  * with effective radius R*, mass m*, overlap delta and normal n:
  *
  * $$S_n = 2 Y^* \sqrt{R^*\delta},\quad S_t = 8 G^* \sqrt{R^*\delta},\quad

@@ -2,7 +2,7 @@
  * # A compact soft-sphere DEM
  *
  * Spheres with Hertz-Mindlin contacts in the LIGGGHTS form (`pair gran model
- * hertz tangential history`, ../shared/reference/closures.md section 9),
+ * hertz tangential history`, docs/closures.md section 9),
  * integrated by velocity Verlet (kick-drift-kick, as LIGGGHTS' `fix
  * nve/sphere`: the contact forces see the half-step velocities).
  *

@@ -49,7 +49,7 @@
  * 7. Only with kinetic.theta = pde: the granular-temperature equation
  *      (3/2)[d(eps_s rho_s Theta)/dt + div(eps_s rho_s u_s Theta)]
  *        = (-p_kin I + tau_kin):grad u_s + div(k_s grad Theta) - gamma - 3 beta Theta
- *    (Lun et al. as MFiX LUN_1984, closures.md section 5; friction produces
+ *    (Lun et al. as MFiX LUN_1984, docs/closures.md section 5; friction produces
  *    nothing; no slip production) with eps_s^{n+1}, u_s^{n+1} and the step's
  *    fluxes: upwind advection with the outflow implicit and the inflow of
  *    Theta^n explicit (conservative and positive), conduction implicit

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Independent reference values for tests/test_closures.c, at 30 digits (mpmath).
 
-Written from the formulas of the sources (shared/reference/closures.md: MFiX forms),
+Written from the formulas of the sources (docs/closures.md: MFiX forms),
 not from the C code. Regenerate tests/closures_ref.h with:
     python3 tests/reference/closures_ref.py > tests/closures_ref.h
 """
