@@ -34,7 +34,7 @@ else
 # closures (src/closures) inline into the solvers' cell and face loops. The
 # same numbers as without (IEEE arithmetic as written: -std=c11 contracts no
 # a * b + c into an FMA), 5-6 % less time per 1 mm tfm2d step; either alone
-# gains less than the noise (src/tfm2d/README.md, "The release build").
+# gains less than the noise (src/tfm2d/README.md, "Design decisions").
 # STRICT=1 builds without them into build-strict/; ARCH= for a portable binary.
 # PGO=generate / PGO=use are the two stages of scripts/build-pgo (make pgo).
 # The archive of LTO objects needs the compiler's ar: gcc-ar (CC=clang: AR=llvm-ar).

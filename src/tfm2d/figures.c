@@ -214,7 +214,7 @@ static int figure_main(int argc, char **argv) {
  * every grid: an equivalent diameter of at least min_d. A minimum in cells
  * (the analysis default, 3 cells across) would be 3 mm at 1 mm and 12 mm at
  * 4 mm, and counting groups of cells of any size counts the 1-2 mm voids
- * that only the fine grid has (session 6: that count moved by 41 % between
+ * that only the fine grid has (measured: that count moved by 41 % between
  * two 1 mm runs whose bubbles of D >= 6 mm differ by 6 %). */
 typedef struct {
   double threshold; /* gas where eps_g > threshold (0.6: eps_s < 0.4) */

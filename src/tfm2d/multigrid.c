@@ -20,16 +20,16 @@
  * the predictor's two solves in parallel sections) one thread runs it.
  * Levels of fewer than VFB_MG_PAR_MIN_CELLS cells, and solves of grids that
  * small, run on one thread: there the barriers cost more than the work.
- * Measured on this 2-core machine (session 8, libgomp's barriers), W-cycle
+ * Measured on this 2-core machine (with libgomp's barriers), W-cycle
  * CG to 1e-8, min of 5 interleaved runs per iteration: 200 x 160 cells, 2
  * threads 585-603 us with this region (any threshold 1000-8000), 717 us with
  * a fork and join per loop, 876 us on one thread; 50 x 40 cells, 2 threads
  * 59-60 us in parallel, 48-53 us on one thread (hence a threshold above
- * 2000). Session 13: the levels of 2000 cells in parallel (a threshold of
+ * 2000). The levels of 2000 cells in parallel (a threshold of
  * 1000 or 400 within a solve) made the 1 mm gas pressure 4-10 % slower with
- * libgomp's barriers and changed nothing measurable with ours; session 19's
+ * libgomp's barriers and changed nothing measurable with ours; a later
  * threshold of 1000 within a solve was faster in alternating tries but not
- * over whole 1 mm runs, and was reverted (src/tfm2d/README.md, session 20).
+ * over whole 1 mm runs, and was reverted (src/tfm2d/README.md).
  * Every sum is taken in the same order on any number of threads. */
 #ifndef VFB_MG_PAR_MIN_CELLS
 #define VFB_MG_PAR_MIN_CELLS 3000
@@ -37,7 +37,7 @@
 #define MG_FOR _Pragma("omp for schedule(static) nowait")
 
 /* The team's barrier. libgomp's costs 1.6-1.8 us on this machine (measured
- * 2026-12-15, 2 threads, 200,000 barriers; 0.35 us in session 8 on another
+ * 2026-12-15, 2 threads, 200,000 barriers; 0.35 us once on another
  * host), this spinning one 0.27-0.32 us; a multigrid-CG iteration on the 1
  * mm grid has some 40. A W-cycle CG solve of 200 x 160 cells to 1e-6 (7
  * iterations, 2 threads, best of 200): 3,050-3,270 us with libgomp's
@@ -91,7 +91,7 @@ static void sync_wait(mg_sync *s) {
  * rounding it to float changes the iterates, not what they converge to
  * (the solves keep their tolerances; tests/test_tfm2d.c solves to 1e-10).
  * -DMG_DOUBLE_PRECONDITIONER makes it double: then, with -DMG_SERIAL_DOT,
- * the arithmetic of session 15 to the bit. The coarsest level is factored
+ * the earlier all-double arithmetic to the bit. The coarsest level is factored
  * and solved in double. */
 #ifdef MG_DOUBLE_PRECONDITIONER
 typedef double mg_real;
@@ -416,10 +416,10 @@ static void level_dsum(mg_level *L) {
  * number of threads. A row's sum has eight partial sums (the cells i mod
  * 8), combined as a tree: one chain of dependent additions costs 4 cycles a
  * cell, as much as a Gauss-Seidel pair (a 200 x 160 W-cycle CG solve, both
- * threads: 0.70-0.74 of session 15's time with them, 0.79-0.81 without,
+ * threads: 0.70-0.74 of the earlier code's time with them, 0.79-0.81 without,
  * src/tfm2d/README.md). The CG's dot products are all taken on natural
  * rows. -DMG_SERIAL_DOT takes the one chain in the order of i (with
- * -DMG_DOUBLE_PRECONDITIONER the arithmetic of session 15, to the bit). */
+ * -DMG_DOUBLE_PRECONDITIONER the earlier all-double arithmetic, to the bit). */
 static inline double row_dot(const double *restrict a, const double *restrict b, int nx) {
 #ifdef MG_SERIAL_DOT
   double s = 0;
@@ -944,9 +944,9 @@ static inline void restrict_pair_split(const mg_level *L, const mg_real *x, cons
  * no barrier stands between the residual and the restriction; a split
  * coarse level gets each row natural first, then split.
  * -DMG_FULL_RESIDUAL takes the whole residual everywhere (here and in the
- * W-cycle's second visit): the arithmetic of the code before session 14,
- * to the bit, for checking that the other changes of that session are
- * byte-equal (src/tfm2d/README.md, "Fewer passes in the multigrid"). */
+ * W-cycle's second visit): the arithmetic of the earlier code,
+ * to the bit, for checking that the other changes of that rewrite are
+ * byte-equal (the measurements are in git log). */
 static void restrict_residual(const mg_level *L, mg_level *C, const mg_real *x, const mg_real *b,
                               int colour) {
   int fx = L->nx, rx = L->rx, rz = L->rz, nc = C->nx;

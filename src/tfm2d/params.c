@@ -55,7 +55,7 @@ static const vfb_param_def tfm2d_defs[] = {
         "relative residual of the linear solve in each Newton iteration of the solids pressure (an "
         "inexact Newton: convergence is judged on the p_s mismatch, tfm2d.newton_iterations)"),
     NUM("tfm2d", "mg_rtol_inner", "1e-4", 0, 1, VFB_P_MIN_OPEN | VFB_P_MAX_OPEN, "-",
-        "relative residual of the two momentum-predictor solves (1e-4 since session 10, 1e-6 "
+        "relative residual of the two momentum-predictor solves (1e-4 where 1e-6 was used "
         "before: one CG iteration each at 1 mm instead of 1.5, the bed's w_s 70 times closer to "
         "the converged solve than the time step's error; src/tfm2d/README.md)"),
     CHOICE("tfm2d", "gas_cycle", "W", "W|V",

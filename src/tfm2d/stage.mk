@@ -45,8 +45,8 @@ paper-tfm2d: $(TFM2D_VFB)
 	$(VFB) tfm2d-figure --out figures --name figS6-1mm --t0 9.2 --period 0.2 \
 	  $(BUILD)/tfm2d-paper/figS6-schaeffer $(BUILD)/tfm2d-paper/figS6-srivastava $(BUILD)/tfm2d-paper/figS6-proposed
 
-# The 4/2/1 mm trade-off (figS5-proposed, 10 s each; 18.3 min on 2 cores with build-pgo/vfb, 16.3 of them the
-# 1 mm run, session 12; 23 min in session 11, 30 and 27.4 min with the release build of session 10):
+# The 4/2/1 mm trade-off (figS5-proposed, 10 s each; about 11 min on 2 cores with build-pgo/vfb, 9.4 of them the
+# 1 mm run; docs/performance.md):
 # figures/tfm2d-tradeoff.{dat,gp,png}. TFM2D_TRADE_T shortens it.
 TFM2D_TRADE_T ?= 10
 PAPER_TARGETS += tradeoff-tfm2d

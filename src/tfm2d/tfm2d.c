@@ -425,7 +425,7 @@ static inline VFB_ALWAYS_INLINE double face_eps_g(double eps_f) {
  * (a power) they call the library. Scratch: p_kin and its slope in ps and
  * cps, mu_f in mu, the slip and then beta in row j of buf_f2 (free until
  * the predictor). Each value is the one the per-cell code computed before
- * (src/tfm2d/README.md, "Vectorized loops"). */
+ * (src/tfm2d/README.md, "Design decisions"). */
 static inline VFB_ALWAYS_INLINE void closures_row_rdf(vfb_tfm2d *S, int j, bool cs, bool pde) {
   const vfb_tfm2d_params *P = &S->P;
   const vfb_kinetic_params *kin = &P->kin;
@@ -583,7 +583,7 @@ static void closures(vfb_tfm2d *S) {
      of 4 rows (round robin), which balanced the dilute rows' powers, half
      of each thread's rows came from the other core's cache: at 1 mm the
      closures took 0.70-1.07 s against 0.66-0.79 s in halves over the same
-     677 tries (four interleaved pairs, session 18; src/tfm2d/README.md) */
+     677 tries (four interleaved pairs; src/tfm2d/README.md) */
 #pragma omp parallel for schedule(static) if (nz * P->nx > VFB_OMP_MIN_WORK)
   for (int j = 0; j < nz; j++) closures_row(S, j);
   vfb_grid2d_fill_halo(&S->g, VFB_FIELD_CELL, S->ps, VFB_HALO_EVEN, VFB_HALO_EVEN);
@@ -715,7 +715,7 @@ static int mg_solve(vfb_tfm2d *S, vfb_mg *mg, const char *what, double *x, doubl
  * instance. The drag takes a pass of its own over the row first, in blocks
  * (vfb_drag_beta_n: Wen-Yu's powers through libmvec). Each other value is
  * the one the per-face code computed before (src/tfm2d/README.md,
- * "Vectorized loops"). */
+ * "Design decisions"). */
 static inline VFB_ALWAYS_INLINE void pred_x_row(vfb_tfm2d *S, const step_ctx *C, int j,
                                                 bool implicit, bool wall) {
   const vfb_tfm2d_params *P = &S->P;
@@ -1260,8 +1260,8 @@ static inline VFB_ALWAYS_INLINE void newton_system_row(vfb_tfm2d *S, double dt, 
  * Two passes, as the closures: the fluxes, the update and the kinetic
  * pressure (vectorized with Carnahan-Starling's g0), then the friction
  * (p_c of a block through row_critical_pressure) and the mismatch
- * (src/tfm2d/README.md, "Vectorized loops" and "Vector powers and a cheaper
- * barrier"). Scratch: p_kin
+ * (src/tfm2d/README.md, "Design decisions": vectorized row kernels, vector
+ * powers). Scratch: p_kin
  * and its slope in ps and cps, |delta eps_s| in row j of buf_f2. */
 static inline VFB_ALWAYS_INLINE void newton_update_row_rdf(vfb_tfm2d *S, double dt, int j,
                                                            bool cs) {
@@ -1965,7 +1965,7 @@ bool vfb_tfm2d_compacted_unsupported(const vfb_tfm2d *S, int i, int j) {
  * whose p_f has no strain part, every compacting cell): with the lagged
  * strain such a cell has nothing to stop it during the next step but its
  * own compaction rate, and on the 1 mm grid it is what packs past the cap
- * (src/tfm2d/README.md, "Overpacking at 1 mm"). A cell held by friction is
+ * (src/tfm2d/README.md, "Design decisions"). A cell held by friction is
  * held by the implicit p_s, and limiting dt there only costs steps (all
  * compacting cells: +53 % steps at 4 mm, measured). */
 double vfb_tfm2d_compaction_dt(const vfb_tfm2d *S, double dt) {
