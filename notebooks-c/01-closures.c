@@ -16,6 +16,7 @@ We use vfb's closure library: pure functions of scalars in SI units.
 #include "core/output.h"
 #include "core/scene.h"
 #include "core/status.h"
+#include "notebook.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -66,6 +67,7 @@ int main(void) {
   double gamma_dot = vfb_scene_num(sc, "closures.gamma_dot");
   vfb_strain strain = {0.5 * gamma_dot * gamma_dot, vfb_scene_num(sc, "closures.div_u_s"),
                        vfb_scene_num(sc, "closures.theta")};
+  NOTEBOOK_OUTPUT();
 
   /** In simple shear $du/dz = G$ the deviatoric $\mathbf S:\mathbf S = G^2/2$ and
   $\dot\gamma = \sqrt{2\,\mathbf S:\mathbf S} = G$: that is why the strain state
@@ -84,6 +86,7 @@ int main(void) {
       printf(" %14.4g", vfb_friction(models[m], &fp, eps[i], &strain).p_f);
     printf("\n");
   }
+  NOTEBOOK_OUTPUT();
 
   /** Three things stand out. Schaeffer gives nothing at all below 0.63: the
   bed is frictionless until it is overpacked. S&S rises steeply from 0.5 and
@@ -111,6 +114,7 @@ int main(void) {
     printf("%10.4g %14.6g %14.6g\n", g, vfb_friction(VFB_FRICTION_SRIVASTAVA, &fp, 0.6, &s).p_c,
            vfb_friction(VFB_FRICTION_PROPOSED, &fp, 0.6, &s).p_c);
   }
+  NOTEBOOK_OUTPUT();
 
   /** A bed at rest ($\dot\gamma = 0$) therefore has *no* frictional pressure in the
   proposed model below $\varepsilon_{s,max} - \delta = 0.62$: a settled bed
@@ -122,6 +126,7 @@ int main(void) {
   for (int m = 0; m < 3; m++)
     printf("  %-11s %.5f\n", vfb_friction_name(models[m]),
            vfb_friction_eps_s_cap(models[m], &fp, w, 10.0));
+  NOTEBOOK_OUTPUT();
 
   /** ## Fig. 6G
   `vfb closures` writes the table and the gnuplot script; here we call the
@@ -135,14 +140,24 @@ int main(void) {
     return 1;
   }
   printf("\nwrote fig6g.dat, fig6g.gp, fig6g.png\n");
+  NOTEBOOK_OUTPUT();
 
   /** ## Exercise 1: change δ
   δ sets where the proposed model hands over from the critical-state branch
   to the packing term, and the S&S extension point. Run
   `vfb closures models/closures/fig6g.scene --set friction.delta=0.02 --out d02`
   and compare. We print what δ does to the pressure at 0.615 and to the cap.
-  Which model is more sensitive, and why? (Hint: the S&S branch is
-  $\propto (\varepsilon_{s,max} - \varepsilon_s)^{-5}$.) */
+  Which model is more sensitive, and why?
+
+  *Hint:* δ moves the point ε_s,max − δ where S&S hands its
+  $(\varepsilon_{s,max} - \varepsilon_s)^{-5}$ branch over to a tangent line,
+  and where the proposed model hands over to its packing term.
+
+  *What you should observe:* at 0.615 both pressures change by less than a
+  factor of 2 between δ = 0.005 and 0.02 (S&S the more). The proposed
+  model's cap, where a bed at rest stops compacting, moves down one for one
+  with δ (about 0.635, 0.630, 0.620): in that model δ sets the packing of a
+  settled bed. */
   printf("\nExercise 1: delta\n%7s %14s %14s %12s\n", "delta", "S&S(0.615)", "prop.(0.615)",
          "cap prop.");
   for (double d = 0.005; d < 0.03; d *= 2) {
@@ -153,6 +168,7 @@ int main(void) {
            vfb_friction(VFB_FRICTION_PROPOSED, &q, 0.615, &strain).p_f,
            vfb_friction_eps_s_cap(VFB_FRICTION_PROPOSED, &q, w, 10.0));
   }
+  NOTEBOOK_OUTPUT();
 
   /** ## Exercise 2: change γ̇
   Run `vfb closures` with `--set closures.gamma_dot=6.5` and `=650`. By what
@@ -160,7 +176,14 @@ int main(void) {
   For a sweep over several values at once:
   `vfb sweep models/closures/fig6g.scene --vary closures.gamma_dot=6.5,20,65,200,650`
   tabulates each run's summary (p_f of each model at the scene's ε_s) in
-  `sweep.dat` and plots it. */
+  `sweep.dat` and plots it.
+
+  *Hint:* in the proposed p_c, γ̇ enters squared; S&S's p_c has no γ̇, which
+  enters only through ζ in the correction X of Eq. S2.
+
+  *What you should observe:* the proposed p_f grows a hundredfold for each
+  tenfold γ̇; the S&S p_f moves by less than 1 %, since X tends to 1 as ζ
+  grows. */
   printf("\nExercise 2: p_f at eps_s = 0.58 against gamma_dot\n");
   for (double g = 6.5; g < 1000; g *= 10) {
     vfb_strain s = strain;
@@ -170,10 +193,12 @@ int main(void) {
            vfb_friction(VFB_FRICTION_PROPOSED, &fp, 0.58, &s).p_f);
   }
   vfb_scene_free(sc);
+  NOTEBOOK_OUTPUT();
 
   /** ## See also
   - `src/closures/` — each model with its equation and source;
-  - `docs/closures.md` — the sources and their disagreements;
+  - [docs/closures.md](../docs/closures.md) — the equations, the sources and
+    their disagreements;
   - Lesson 2 (`02-vibrated-column.c`) — what these pressures do in a vibrated column.
   */
   return 0;

@@ -39,6 +39,7 @@ five diagonals.
 #include "core/scene.h"
 #include "core/stage.h"
 #include "core/status.h"
+#include "notebook.h"
 
 #include <gsl/gsl_eigen.h>
 #include <gsl/gsl_errno.h>
@@ -317,6 +318,7 @@ int main(void) {
                    "--out",    ".",
                    NULL};
   if (vfb_column1d_commands[0].main(10, targs) != 0) return 1;
+  NOTEBOOK_OUTPUT();
   return 0;
 }
 
@@ -373,16 +375,41 @@ CVODE's error below it.
 
 1. In the porous piston, set $U = 0$ and then $U = 2U_{mf}$: how does the
    largest gap change, and why does $\varepsilon_s = 0.63$ lift higher than
-   0.62 at $U = U_{mf}$ (compare $U$ with Ergun's $U_{mf}$ at 0.63)?
-2. Halve `friction.zeta_min` (1 → 0.1 → 0.01 1/s) in the vibrated proposed
-   scene and watch `cvode_nonlin_fails` and the wall time. Why does a small
-   floor hurt Newton's method? (Hint: in 1D, $X = 0$ for any dilation.)
+   0.62 at $U = U_{mf}$?
+   *Hint:* compare $U$ with Ergun's $U_{mf}$ at 0.63 (4.1 cm/s) and at 0.62
+   (4.5 cm/s), docs/closures.md section 8.
+   *What you should observe:* the gap grows with $U$ (at $U = 0$ the gap
+   can only fill with gas drawn down through the bed); the same $U$ is a
+   larger share of the denser plug's $U_{mf}$, so the gas carries more of its
+   weight while the gap opens.
+2. Lower `friction.zeta_min` (1 → 0.1 → 0.01 1/s) in the vibrated proposed
+   scene and watch `cvode_steps`, `cvode_nonlin_fails` and the wall time in
+   summary.txt. Why does a small floor hurt Newton's method?
+   *Hint:* in 1D, $X = 0$ for any dilation, so p_f switches off within
+   $|dw/dz| \sim \zeta_{min}$.
+   *What you should observe:* the steps and the nonlinear failures grow as
+   the floor falls (10–20 times the steps at 1e-3), while the time-mean
+   Δp/W and surface hardly move (1e-5 between 0.1 and 1).
 3. Raise `column1d.nu_n_max` from 100 to $10^4$ Pa s. Which eigenvalues move,
    and does BDF care?
+   *Hint:* a viscous eigenvalue scales as $\nu_n/(\rho_s\varepsilon_s\,\Delta z^2)$.
+   *What you should observe:* in `cvode_steps` and the wall time a change
+   far smaller than the hundredfold in the eigenvalues: an implicit method
+   is not limited by them for stability, only the Newton iterations feel it.
 4. Run the pulsed scenes (`pulsed-*.scene`): where does the bed lift off the
    plate, and what does the plate pressure do while a gas gap is open?
+   *Hint:* look at the space–time map `column1d.png` and the columns Δp/W
+   and plate solids stress of series.dat.
+   *What you should observe:* while a gap is open the plate carries none of
+   the bed (the solids stress on it is zero) and the gas pressure alone
+   holds it.
 5. Switch off the vibration and set $U = 1.1\,U_{mf}$: does the bed stay
    homogeneous? Compare S&S with the proposed model.
+   *Hint:* which model has a solids pressure below ε_s,max − δ to damp a
+   disturbance (Lesson 1)?
+   *What you should observe:* the proposed bed develops gas layers from
+   round-off that rise through it (voidage waves); S&S damps them and stays
+   nearly homogeneous.
 
 ## See also
 

@@ -21,6 +21,7 @@ It knows the particle and the gas but not how the bed is packed.
 #include "core/output.h"
 #include "core/scene.h"
 #include "core/status.h"
+#include "notebook.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -127,6 +128,7 @@ int main(void) {
       fprintf(stderr, "gnuplot failed\n");
   }
   vfb_scene_free(base);
+  NOTEBOOK_OUTPUT();
   return 0;
 }
 
@@ -157,12 +159,27 @@ of models in Lesson 2 is at the same *excess* gas velocity, as in the paper.
 ## Exercises
 
 1. Ramp faster (5 s, 2 s): when does the measured $U_{mf}$ start to depend
-   on the ramp? Which model needs the slowest ramp, and why (look at the bed
-   collapse after defluidization)?
+   on the ramp? Which model needs the slowest ramp, and why?
+   *Hint:* look at the bed collapse after defluidization: the knee is read
+   from $\Delta p(U)$ while the bed is still compacting.
+   *What you should observe:* $U_{mf}$ shifts once the ramp is as short as
+   the bed's settling; S&S, whose bed keeps compacting as U falls (it has no
+   sharp knee), needs the slowest ramp.
 2. Use `friction.eps_s_max = 0.60` with the proposed model: predict the new
    $U_{mf}$ from the Ergun table, then measure it.
+   *Hint:* a proposed bed at rest settles near
+   $\varepsilon_{s,max} - \delta + (W/A_{pc})^{1/10} \approx 0.598$ here;
+   read Ergun's $U_{mf}$ there (docs/closures.md section 8).
+   *What you should observe:* a measured $U_{mf}$ well above the 4.25 cm/s
+   of the default, near Ergun's 5.5 cm/s at the packing the run reports
+   (`eps_s_mf`).
 3. Why does the fluidized branch of S&S sit at $\Delta p/W \approx 0.99$
    rather than 1?
+   *Hint:* at rest Δp/W plus the plate's solids stress over W is 1; compare
+   the two in series.dat.
+   *What you should observe:* the plate still carries about 1 % of the bed
+   through S&S's frictional pressure, which is finite from
+   $\varepsilon_{s,minf} = 0.5$ on (Lesson 1).
 
 ## See also
 

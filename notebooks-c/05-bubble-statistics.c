@@ -23,6 +23,7 @@ for a folder of camera frames.
 #include "core/run.h"
 #include "core/stage.h"
 #include "core/status.h"
+#include "notebook.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -72,6 +73,7 @@ int main(void) {
          "u = %g m/s, lambda_V = u/f = %g mm\n",
          frames, bed.nx, bed.nz, 1e3 * bed.diameter, 1e3 * bed.lambda_h, bed.u_rise,
          1e3 * bed.u_rise / bed.frequency);
+  NOTEBOOK_OUTPUT();
 
   /** ## One frame, step by step
 
@@ -83,6 +85,7 @@ int main(void) {
   check(vfb_source_open_run("lattice", &src));
   vfb_frame f = {0};
   check(vfb_source_read(src, 7, &f));
+  NOTEBOOK_OUTPUT();
 
   /** **Threshold.** A cell is gas where $\varepsilon_g > 0.8$ (an emulsion
   at minimum fluidization has $\varepsilon_g \approx 0.45$, a bubble close to
@@ -118,6 +121,7 @@ int main(void) {
     printf("               %8.2f %8.2f %7d %8.3f\n", 1e3 * l.b[k].x, 1e3 * l.b[k].z, l.b[k].ncells,
            1e3 * l.b[k].d_eq);
   printf("  D_b = %.3f mm (true 8), sigma_Db/D_b = %.3f\n", 1e3 * d_b, sd_d_b / d_b);
+  NOTEBOOK_OUTPUT();
 
   /** The measured $D_b$ is 8.14 mm, 1.7 % above the true 8 mm: a disc of
   16 cells across drawn on a grid (a cell counts when its centre is inside)
@@ -135,6 +139,7 @@ int main(void) {
   vfb_bubbles_spacing(&l, f.nx * f.dx, o.periodic_x, &lambda_h, &lambda_v);
   printf("  lambda_H = %.2f mm (true 20), lambda_V = %.2f mm (true 20)\n", 1e3 * lambda_h,
          1e3 * lambda_v);
+  NOTEBOOK_OUTPUT();
 
   /** **Rise velocity.** We match each bubble of a frame to the next frame's
   by mutual nearest neighbours, within a largest jump (by default the
@@ -154,6 +159,7 @@ int main(void) {
     if (isfinite(l.b[k].u_rise)) u_sum += l.b[k].u_rise;
   printf("  frames 7 -> 8: %d of %d bubbles matched, u_b = %.4f m/s (true 0.1)\n", matched, l.n,
          u_sum / matched);
+  NOTEBOOK_OUTPUT();
 
   /** ## The correlation coefficient
 
@@ -189,6 +195,7 @@ int main(void) {
     if (lag % 5 == 0) printf("  lag %2d frames: r = %+.3f\n", lag, s / nuse);
   }
   fclose(cg);
+  NOTEBOOK_OUTPUT();
 
   /** At one period (10 frames) the rows are at the same heights but half a
   spacing aside: $r \approx -0.1$. At two periods (20 frames) the lattice is
@@ -211,6 +218,7 @@ int main(void) {
   if (vfb_gnuplot_available()) check(vfb_gnuplot(".", "correlogram.gp"));
   for (int k = 0; k < frames; k++) free(maps[k]);
   free(maps);
+  NOTEBOOK_OUTPUT();
 
   /** ![Correlogram: r against the lag](05-bubble-statistics/correlogram.png)
 
@@ -244,6 +252,7 @@ int main(void) {
   while (md && fgets(line, sizeof line, md))
     if (line[0] == '|') printf("  %s", line);
   if (md) fclose(md);
+  NOTEBOOK_OUTPUT();
 
   /** ![Frame 7 with the counted bubbles outlined and numbered; the green
   line is the bed surface found column by column](05-bubble-statistics/bubbles_frame.png)
@@ -263,6 +272,7 @@ int main(void) {
   printf("\nrandom placement: D_b = %.3f mm, u_b = %.4f m/s, correlation = %.3f (lattice: "
          "near 1)\n",
          1e3 * sum.d_b.mean, sum.u_b.mean, sum.r.mean);
+  NOTEBOOK_OUTPUT();
 
   /** ## On a two-fluid run
 
@@ -327,6 +337,7 @@ int main(void) {
     }
     copy_file("tfm2d-figS5-proposed/bubbles_frame.png", "tfm2d-figS5-proposed-frame.png");
   }
+  NOTEBOOK_OUTPUT();
 
   /** ![One snapshot of the two-fluid bed (proposed model, 4 mm) with its
   bubbles outlined](05-bubble-statistics/tfm2d-figS5-proposed-frame.png)
@@ -363,9 +374,22 @@ int main(void) {
   ## Exercises
   1. Halve the resolution (`bed.dx = 1e-3`, `bed.nx = 100`, `bed.nz = 120`)
      and watch the pixelation error of $D_b$ grow.
-  2. Raise the threshold to 0.99 and to 0.3: which statistic breaks first,
+     *Hint:* an 8 mm void is then 8 cells across instead of 16.
+     *What you should observe:* $D_b$ moves further from 8 mm than the
+     +1.7 % of 16 cells across; λ_H and λ_V, measured between centroids,
+     barely change.
+  2. Set the threshold to 0.99 and to 0.3: which statistic breaks first,
      and why?
+     *Hint:* the synthetic voids are empty (ε_g = 1) and the emulsion around
+     them is at ε_g = 0.45.
+     *What you should observe:* at 0.99 nothing changes (the voids have
+     sharp edges; a simulation's smooth bubbles would shrink); at 0.3 the
+     emulsion itself is "gas", everything joins the freeboard, no bubble is
+     left and every statistic is `nan`.
   3. Give the lattice a lag of 15 frames: what does $r$ say?
+     *Hint:* 15 frames are 1.5 vibration periods.
+     *What you should observe:* $r$ near zero or below: after a period and a
+     half each row sits half a row spacing from where it was.
 
   ## See also
   `src/analysis/README.md` (the command, its options and outputs),

@@ -24,6 +24,7 @@ made by `make figures-dem-figS3`.
 #include "core/stage.h"
 #include "core/status.h"
 #include "dem/dem.h"
+#include "notebook.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -158,6 +159,7 @@ int main(void) {
   printf("e = 0.50: measured %.4f, contact %.3g s\n", e50, t50);
   check(fabs(e97 - 0.97) < 0.005 && fabs(e50 - 0.5) < 0.005, "restitution within 0.005 of e");
   check(fabs(t97 / t_h - 1) < 0.05, "contact time within 5 % of Hertz");
+  NOTEBOOK_OUTPUT();
 
   /** The loop in the force-overlap plane is the energy the dashpot takes: a
   thin loop at e = 0.97, a fat one at e = 0.5. The overlap reaches ~3 % of
@@ -173,8 +175,9 @@ int main(void) {
     fclose(gp);
   }
   if (vfb_gnuplot_available()) check(vfb_gnuplot(".", "collision.gp") == 0, "collision.png");
+  NOTEBOOK_OUTPUT();
 
-  /** ![Force against overlap during a head-on collision](collision.png)
+  /** ![Force against overlap during a head-on collision](06-dem/collision.png)
 
   ## 2. The time step
 
@@ -199,6 +202,7 @@ int main(void) {
   }
   check(fabs(e_first - 0.97) < 0.002, "fine step: e = 0.97");
   printf("at 0.4 t_R the restitution is off by %.3f\n", e_last - 0.97);
+  NOTEBOOK_OUTPUT();
 
   /** A binary collision is forgiving: even at 0.4 t_R (about 6 steps a
   contact) the restitution is off by only ~0.001, and the duration by a few
@@ -209,7 +213,10 @@ int main(void) {
   the stiffness: $t_R \propto E^{-1/2}$, so a softer bead allows a larger
   step, at the price of larger overlaps ($\delta \propto E^{-2/5}$ at a
   given impact speed) and slower elastic waves. `make figures-dem-tradeoff`
-  measures it on a vibrated slab (figures/dem-tradeoff.png).
+  measures it on a vibrated slab:
+
+  ![The DEM trade-off: the error in bed height and in contact forces against
+  dt and stiffness](../figures/dem-tradeoff.png)
 
   ## 3. Coupling with the gas
 
@@ -255,6 +262,7 @@ int main(void) {
     check(fabs(-s.v[2] / vt - 1) < 0.02, "terminal velocity within 2 %");
     vfb_dem_free(&s);
   }
+  NOTEBOOK_OUTPUT();
 
   /** ## 4. A settled slab on its walls
 
@@ -286,6 +294,7 @@ int main(void) {
     check(fabs((bottom + walls) / tw / w - 1) < 0.02, "floor + walls carry the weight");
     vfb_dem_free(&s);
   }
+  NOTEBOOK_OUTPUT();
 
   /** ## 5. Fig. S3
 
@@ -296,6 +305,9 @@ int main(void) {
   (`make figures-dem-figS3`, figures/figS3.png): the force chains that carry
   the bed light up while the plate pushes it and fade when the bed is thrown
   up.
+
+  ![Fig. S3: the beads coloured by their contact force over their weight at
+  eight phases of two cycles](../figures/figS3.png)
 
   ## 6. The DEM beside the two-fluid model, on the same bed
 
@@ -367,6 +379,7 @@ int main(void) {
              v[3], ms);
     }
   }
+  NOTEBOOK_OUTPUT();
 
   /** ![eps_s of the same bed, DEM (left) and two-fluid (right), at the end
   of the run](06-dem/eps-maps.png)
@@ -389,9 +402,20 @@ int main(void) {
   ## Exercises
   1. Run `models/dem/umf.scene` with `--set dem.umf_levels=20` and compare
      the knee with Ergun at the packing the run reports.
+     *Hint:* with 10 levels only two steps lie on the fixed-bed line; the
+     knee is where that line meets the plateau.
+     *What you should observe:* more steps on the fixed-bed line and a knee
+     near the 6.0 cm/s of 10 levels, below Ergun's 7.4 cm/s at the measured
+     packing (the fixed bed's drag is above Ergun's: src/dem/README.md).
   2. Set U to 1.39 of the *measured* DEM U_mf (`flow.u_mf_model = value`,
      `flow.u_mf_value = 0.06`) and run section 6 again: does the DEM bed
      bubble now?
+     *Hint:* with Wen–Yu's 4.6 cm/s, U = 1.39 U_mf is only about 1.07 of the
+     DEM bed's own U_mf.
+     *What you should observe:* the excess gas velocity U − U_mf that feeds
+     bubbles is about six times that of the Wen–Yu run (2.3 against
+     0.4 cm/s): look for it in the voids below the surface of the ε_s maps
+     and in `bubbles_per_frame`.
   */
   printf("\n%d check(s) failed\n", failures);
   return failures ? 1 : 0;

@@ -1,6 +1,9 @@
 # Literate C to Markdown (the Basilisk convention): a line that starts, after
 # blanks, with /** opens prose, */ closes it; everything else is C code, put in
 # ```c fences. A leading " * " or the block's indentation is stripped from prose.
+# A code line `NOTEBOOK_OUTPUT();` (notebooks-c/notebook.h) ends its chunk and
+# leaves the line @@NOTEBOOK-OUTPUT@@, where scripts/notebook puts what the
+# program printed up to that mark.
 function flush_code() {
   if (ncode > 0) {
     # drop leading and trailing blank lines of the chunk
@@ -31,6 +34,7 @@ BEGIN { prose = 0; ncode = 0 }
     if (closing) { print ""; prose = 0 }
     next
   }
+  if (line ~ /^[ \t]*NOTEBOOK_OUTPUT\(\);[ \t]*$/) { flush_code(); print "@@NOTEBOOK-OUTPUT@@"; print ""; next }
   code[++ncode] = line
 }
 END { flush_code() }
