@@ -16,6 +16,7 @@
 #include <stdio.h>
 
 #define VFB_NOTEBOOK_MARK "<!-- vfb-notebook: end of a chunk's output -->"
-#define NOTEBOOK_OUTPUT() ((void)fflush(stdout), printf("\n" VFB_NOTEBOOK_MARK "\n"), (void)fflush(stdout))
+#define NOTEBOOK_OUTPUT()                                                                          \
+  ((void)fflush(stdout), printf("\n" VFB_NOTEBOOK_MARK "\n"), (void)fflush(stdout))
 
 #endif
