@@ -43,6 +43,8 @@ Why implicit? Three time scales are far below the step $\Delta t = 10^{-4}$ s
 - the viscous time $\Delta x^2\rho_s\varepsilon_s/\mu_s$ with frictional
   viscosities of 100 Pa s: some $10^{-5}$ s at 1 mm.
 */
+#include "notebook.h"
+
 #include "core/output.h"
 #include "core/scene.h"
 #include "core/status.h"
@@ -185,6 +187,114 @@ static void figure(const char *name, const char *forcing, double t0, double t_en
   if (vfb_gnuplot_available()) vfb_gnuplot(".", gp);
 }
 
+/** ## Experiment 3: why the front and back walls change the answer
+The paper's beds were slabs: the simulations 2 mm deep between a front and a
+back wall, the experiments 10 mm. A 2D solver sees no walls at all unless we
+put their stress in, depth-averaged: on the solids the Johnson-Jackson wall
+(partial slip: a collisional shear $F_2 u_s$ with $F_2 \propto \varphi'
+\rho_s \varepsilon_s g_0 \sqrt\Theta$, and a frictional one
+$\tan\varphi_w\,p_c$), on the gas the no-slip of a narrow gap, $12\mu_g
+u_g/D^2$; both act as $2\tau_w/D$ per volume, so at $D$ = 2 mm they are
+large: the walls carry a fifth to a third of a bed at rest, and they drain
+the granular temperature, which the paper's setup transports
+(`kinetic.theta = pde`). Below, the proposed model's Fig. S5 bed at 4 mm for
+3 s, first purely 2D (`figS5-proposed-2d.scene`: no walls, the algebraic
+Theta) and then as the paper ran it (`figS5-proposed.scene`). For each we
+print what the plate and the walls carry and how rough the bed surface is
+(the sd across x of the height where eps_s first exceeds 0.3 from the top),
+and draw the last two vibration periods.
+*/
+static vfb_tfm2d *load(const char *scene, const char *sets) {
+  char path[512];
+  snprintf(path, sizeof path, VFB_ROOT "/models/tfm2d/%s.scene", scene);
+  vfb_scene *sc = NULL;
+  if (vfb_scene_load(path, NULL, 0, &sc)) {
+    fprintf(stderr, "%s\n", vfb_last_error());
+    exit(2);
+  }
+  char buf[512];
+  snprintf(buf, sizeof buf, "%s", sets);
+  int k = 1;
+  for (char *tok = strtok(buf, ";"); tok; tok = strtok(NULL, ";"))
+    if (vfb_scene_set(sc, tok, k++)) {
+      fprintf(stderr, "%s\n", vfb_last_error());
+      exit(2);
+    }
+  vfb_tfm2d_params P;
+  if (vfb_tfm2d_params_from_scene(sc, &P)) {
+    fprintf(stderr, "%s\n", vfb_last_error());
+    exit(2);
+  }
+  vfb_scene_free(sc);
+  return vfb_tfm2d_create(&P);
+}
+
+/* sd across x of the surface height (first eps_s > 0.3 from the top) [m] */
+static double surface_roughness(const vfb_tfm2d *S) {
+  int nx = S->P.nx, nz = S->P.nz;
+  double sum = 0, sum2 = 0;
+  for (int i = 0; i < nx; i++) {
+    double z = 0;
+    for (int j = nz - 1; j >= 0; j--)
+      if (S->eps[vfb_grid2d_at(&S->g, i, j)] > 0.3) {
+        z = (j + 1) * S->P.h;
+        break;
+      }
+    sum += z, sum2 += z * z;
+  }
+  double m = sum / nx;
+  return sqrt(fmax(sum2 / nx - m * m, 0.0));
+}
+
+static void walls_experiment(double t_end) {
+  const char *scenes[2] = {"figS5-proposed-2d", "figS5-proposed"};
+  const char *label[2] = {"2D, no walls", "quasi-2D, walls"};
+  FILE *g = vfb_gp_open(".", "walls", 1600, 460, "font ',10'",
+                        "the proposed Fig. S5 bed at 4 mm, without and with walls (notebook 04)");
+  if (g)
+    fprintf(g, "set multiplot layout 2,8 title 'figS5-proposed at 4 mm: top purely 2D, bottom "
+               "quasi-2D (walls, Theta PDE)'\nset cbrange [0:0.65]\n"
+               "set palette defined (0 'white', 0.3 '#9ecae1', 0.5 '#3182bd', 0.65 '#08306b')\n"
+               "unset xtics\nunset ytics\nunset colorbox\nset size ratio 0.8\n");
+  for (int r = 0; r < 2; r++) {
+    vfb_tfm2d *S = load(scenes[r], "grid.dx=0.004");
+    double rough = 0, dpw = 0, wall = 0;
+    int n = 0;
+    for (int c = 0; c < 8; c++) {
+      double t = t_end - 0.4 + (c + 1) * 0.05;
+      if (vfb_tfm2d_advance(S, t)) {
+        printf("%s: %s\n", label[r], vfb_last_error());
+        break;
+      }
+      double W = vfb_tfm2d_weight(S);
+      rough += surface_roughness(S), dpw += vfb_tfm2d_plate_dp(S) / W;
+      wall += vfb_tfm2d_wall_force(S) / W, n++;
+      char dat[64];
+      snprintf(dat, sizeof dat, "walls-%d-%d.dat", r, c);
+      FILE *o = fopen(dat, "w");
+      for (int j = 0; o && j < S->P.nz; j++) {
+        for (int i = 0; i < S->P.nx; i++)
+          fprintf(o, "%d %d %.4f\n", i, j, S->eps[vfb_grid2d_at(&S->g, i, j)]);
+        fputc('\n', o);
+      }
+      if (o) fclose(o);
+      if (g)
+        fprintf(g, "set title '%s %d/4 T'\nplot '%s' using 1:2:3 with image notitle\n",
+                r ? "walls" : "2D", c, dat);
+    }
+    if (n)
+      printf("%-16s t = %.1f-%.1f s: gas dp/W %.3f, walls carry %.3f W, surface roughness "
+             "%.2f mm\n",
+             label[r], t_end - 0.35, t_end, dpw / n, wall / n, 1e3 * rough / n);
+    vfb_tfm2d_free(S);
+  }
+  if (g) {
+    fprintf(g, "unset multiplot\n");
+    fclose(g);
+    if (vfb_gnuplot_available()) vfb_gnuplot(".", "walls.gp");
+  }
+}
+
 int main(void) {
   int quick = getenv("VFB_NOTEBOOK_TEST") != NULL;
   const char *narrow = "grid.dx=0.004;domain.width=0.032";
@@ -212,6 +322,20 @@ int main(void) {
   (`flow.u_mf_model = auto`) sets U. Fig. S5: vibration at 5 Hz, 4.5 mm,
   U = 1.37 U_mf; Fig. S6: no vibration, the gas pulsed at 5 Hz,
   U = (1.54 - 1.25 sin 2 pi f t) U_mf. */
+  NOTEBOOK_OUTPUT();
+  /** Now the two Fig. S5 beds, without and with the walls: */
+  walls_experiment(quick ? 0.4 : 3.0);
+  NOTEBOOK_OUTPUT();
+  /** ![The proposed model's Fig. S5 bed at 4 mm, purely 2D (top) and between
+  walls (bottom), over the last two vibration periods](04-two-fluid/walls.png)
+
+  With the walls the plate carries less than the bed's weight (the walls
+  take the rest), and the bed bubbles in more and smaller bubbles, its
+  surface flatter. At this resolution both beds still bubble; on the paper's
+  2 mm and 1 mm grids the difference is the whole story: without walls the
+  bed heaps into a standing wave whose crest reaches the top of the domain,
+  with them it bubbles in a lattice of small bubbles under a flat surface
+  (src/tfm2d/README.md, "Fidelity and the grid study"). */
   if (!quick) {
     figure("figS5",
            "flow.u_mf_model=auto;flow.u_over_umf=1.37;vibration.frequency=5;vibration.amplitude=4."
@@ -222,14 +346,35 @@ int main(void) {
            "flow.frequency=5",
            1.6, 2.0);
   }
-  /** ## Exercises
-  1. Change the vibration amplitude (`vibration.amplitude`, Γ = (2πf)²A/g) and
-     the frequency: when do the layers of voids appear, and how fast do they
-     rise?
-  2. Change δ (`friction.delta`) of the proposed model: the packing where
-     friction holds a bed at rest is ε_max − δ. What happens to eps_s_cap?
-  3. Run `vfb run models/tfm2d/figS6-proposed.scene --set grid.dx=0.004` and
-     compare the pulsed-gas bubbles with the vibrated ones.
+  NOTEBOOK_OUTPUT();
+  /** ![Fig. S5 at 4 mm, purely 2D: the three models over two vibration
+  periods](04-two-fluid/figS5.png)
+
+  ![Fig. S6 at 4 mm, purely 2D: the three models over two periods of the
+  gas pulsation](04-two-fluid/figS6.png)
+
+  ## Exercises
+  1. Change the vibration amplitude of Fig. S5 (Γ = (2πf)²A/g).
+     *Hint:* `vfb run models/tfm2d/figS5-proposed.scene --set grid.dx=0.004
+     --set vibration.amplitude=2e-3` (then 8e-3), and `vfb tfm2d-figure` on
+     the run. *Observe:* below Γ ≈ 0.2 the bed bubbles as without vibration,
+     irregularly; the rows of voids, one per period, need the plate's
+     downstroke to open them.
+  2. Change δ (`friction.delta`) of the proposed model. *Hint:* the packing
+     where friction holds a bed at rest is ε_max − δ; `vfb check` prints
+     eps_s_cap. *Observe:* eps_s_cap and the bed's resting packing move with
+     ε_max − δ; a larger δ gives a softer bed that compacts further under
+     its weight.
+  3. The walls. *Hint:* run `figS5-proposed.scene` at 4 mm with `--set
+     tfm2d.wall_friction=coulomb`, then with `--set domain.depth=0.01` (the
+     experiments' depth). *Observe:* Coulomb's wall stress uses the whole
+     p_s and no granular temperature, so the walls carry a share as
+     Johnson-Jackson's frictional part does at rest; at 10 mm the walls
+     carry a fifth as much, and the bubbles grow larger and fewer.
+  4. Run `vfb run models/tfm2d/figS6-proposed.scene --set grid.dx=0.004`.
+     *Hint:* the gas is pulsed, the plate still. *Observe:* the voids form
+     at the plate once per pulsation period and rise; compare their spacing
+     with the vibrated bed's.
   */
   return 0;
 }

@@ -6,7 +6,6 @@
 #                  runs), and the full 1 mm scene for 10 s on 2 threads (median
 #                  of TFM2D_BENCH_FULL = 3 runs, 9-16 min each; 0 skips them)
 #   make paper   : the Table S4 runs at 1 mm for 10 s and their figures (hours)
-TFM2D_SCENES := figS5-proposed figS5-schaeffer figS5-srivastava figS6-proposed figS6-schaeffer figS6-srivastava
 TFM2D_FIG    := $(BUILD)/tfm2d-figures
 # OpenMP environment of the runs: the figures run two scenes at a time on one
 # thread each; the paper runs one at a time on both cores, with OpenMP's
@@ -24,26 +23,37 @@ BENCH_TARGETS  += bench-tfm2d
 PAPER_TARGETS  += paper-tfm2d
 .PHONY: figures-tfm2d bench-tfm2d paper-tfm2d
 
+# make figures: the six paper scenes at 4 mm for 10 s (two at a time, one
+# thread each; a few minutes), analysed (figures/tfm2d-fidelity-4mm.*), and
+# Figs. S5 and S6 drawn over the last two periods
 figures-tfm2d: $(VFB)
 	@mkdir -p figures $(TFM2D_FIG)
-	@printf '%s\n' $(TFM2D_SCENES) | xargs -P 2 -I{} env $(TFM2D_ENV) OMP_NUM_THREADS=1 $(VFB) run models/tfm2d/{}.scene \
-	  --set grid.dx=0.004 --set run.t_end=5 --set output.interval=0.025 --out $(TFM2D_FIG)/{} --quiet
-	$(VFB) tfm2d-figure --out figures --name figS5 --t0 4.6 --period 0.2 \
-	  $(TFM2D_FIG)/figS5-schaeffer $(TFM2D_FIG)/figS5-srivastava $(TFM2D_FIG)/figS5-proposed
-	$(VFB) tfm2d-figure --out figures --name figS6 --t0 4.6 --period 0.2 \
-	  $(TFM2D_FIG)/figS6-schaeffer $(TFM2D_FIG)/figS6-srivastava $(TFM2D_FIG)/figS6-proposed
+	@bash src/tfm2d/fidelity.sh $(VFB) $(TFM2D_FIG) figures "0.004" "" 10 tfm2d-fidelity-4mm
+	$(VFB) tfm2d-figure --out figures --name figS5 --t0 9.6 --period 0.2 \
+	  $(TFM2D_FIG)/figS5-schaeffer-4mm-D2 $(TFM2D_FIG)/figS5-srivastava-4mm-D2 $(TFM2D_FIG)/figS5-proposed-4mm-D2
+	$(VFB) tfm2d-figure --out figures --name figS6 --t0 9.6 --period 0.2 \
+	  $(TFM2D_FIG)/figS6-schaeffer-4mm-D2 $(TFM2D_FIG)/figS6-srivastava-4mm-D2 $(TFM2D_FIG)/figS6-proposed-4mm-D2
 
 bench-tfm2d: $(TFM2D_VFB)
 	@bash src/tfm2d/bench.sh $(TFM2D_VFB) $(BUILD)/bench
 
+# make paper: the grid study (src/tfm2d/fidelity.sh: the six paper scenes on
+# 4, 2 and 1 mm cells and the proposed Fig. S5 at 5 and 10 mm depth on the 2
+# mm grid, 10 s each, two runs at a time on one thread each; about 5 hours on
+# 2 cores, resumable), figures/tfm2d-fidelity.*, and Figs. S5 and S6 at 2 and
+# 1 mm; then the authors' MFiX case over its first vibration cycle
 paper-tfm2d: $(TFM2D_VFB)
 	@mkdir -p figures $(BUILD)/tfm2d-paper
-	@printf '%s\n' $(TFM2D_SCENES) | xargs -P 1 -I{} env $(TFM2D_ENV) $(TFM2D_VFB) run models/tfm2d/{}.scene \
-	  --set output.interval=0.025 --out $(BUILD)/tfm2d-paper/{}
-	$(VFB) tfm2d-figure --out figures --name figS5-1mm --t0 9.2 --period 0.2 \
-	  $(BUILD)/tfm2d-paper/figS5-schaeffer $(BUILD)/tfm2d-paper/figS5-srivastava $(BUILD)/tfm2d-paper/figS5-proposed
-	$(VFB) tfm2d-figure --out figures --name figS6-1mm --t0 9.2 --period 0.2 \
-	  $(BUILD)/tfm2d-paper/figS6-schaeffer $(BUILD)/tfm2d-paper/figS6-srivastava $(BUILD)/tfm2d-paper/figS6-proposed
+	@bash src/tfm2d/fidelity.sh $(TFM2D_VFB) $(BUILD)/tfm2d-paper figures "0.004 0.002 0.001" "0.005 0.01" 10 tfm2d-fidelity
+	@for g in 2mm 1mm; do for f in S5 S6; do \
+	  $(VFB) tfm2d-figure --out figures --name fig$$f-$$g --t0 9.6 --period 0.2 \
+	    $(BUILD)/tfm2d-paper/fig$$f-schaeffer-$$g-D2 $(BUILD)/tfm2d-paper/fig$$f-srivastava-$$g-D2 \
+	    $(BUILD)/tfm2d-paper/fig$$f-proposed-$$g-D2 || exit 1; done; done
+	$(TFM2D_ENV) $(TFM2D_VFB) run models/tfm2d/mfix-authors.scene --set run.t_end=0.2 \
+	  --set tfm2d.series_interval=0.001 --set output.fields=false --out $(BUILD)/tfm2d-paper/mfix-authors --quiet
+	@awk '!/^#/ && NF { print $$1, $$2, $$3 }' $(BUILD)/tfm2d-paper/mfix-authors/timeseries.dat \
+	  > figures/mfix-authors-dp.dat
+	@echo "wrote figures/mfix-authors-dp.dat (t, plate dp [Pa], dp/W over the first cycle)"
 
 # The 4/2/1 mm trade-off (figS5-proposed, 10 s each; about 11 min on 2 cores with build-pgo/vfb, 9.4 of them the
 # 1 mm run; docs/performance.md):
