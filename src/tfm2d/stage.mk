@@ -1,11 +1,13 @@
 # Rules of the tfm2d stage (included at the end of the Makefile).
-#   make figures : Figs. S5 and S6 at classroom resolution (4 mm, 5 s per run,
-#                  six runs, two at a time: a few minutes on 2 cores)
+#   make figures : Figs. S5 and S6 at classroom resolution (the paper's setup
+#                  at 4 mm, 10 s per run, six runs, two at a time) and the 4 mm
+#                  part of the grid study (figures/tfm2d-fidelity-4mm.*)
 #   make bench   : cell-updates/s on the 1 mm Table S4 grid and the 4 mm
 #                  classroom scene for 10 s, 1 and 2 threads (medians of 3
 #                  runs), and the full 1 mm scene for 10 s on 2 threads (median
-#                  of TFM2D_BENCH_FULL = 3 runs, 9-16 min each; 0 skips them)
-#   make paper   : the Table S4 runs at 1 mm for 10 s and their figures (hours)
+#                  of TFM2D_BENCH_FULL = 3 runs; 0 skips them)
+#   make paper   : the grid study on 4, 2, 1 mm and the depth axis, its
+#                  figures, and the authors' MFiX case (hours)
 TFM2D_FIG    := $(BUILD)/tfm2d-figures
 # OpenMP environment of the runs: the figures run two scenes at a time on one
 # thread each; the paper runs one at a time on both cores, with OpenMP's
