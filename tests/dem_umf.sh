@@ -1,16 +1,18 @@
 #!/usr/bin/env bash
-# U_mf of a DEM bed by decreasing U (dem.protocol = umf, coupled gas): the
-# tiny form of models/dem/umf.scene (600 beads, 2.5 x 2 mm, 10 steps of 15 ms,
-# ~5 s on one core). Checks: a table of 10 steps; the fluidized plateau
-# carries the bed (dp/W = 1 within 15 %); the fixed-bed steps rise with U and
-# the slowest one matches Ergun at the bed's measured packing within 40 %
-# (measured 1.33 here, 1.12 in the 2,000-bead scene: a 7-bead-deep bed still
-# compacting); the knee U_mf lies within 0.5 .. 1.5 x Ergun's at that packing
-# (measured 0.67; Wen-Yu, packing-blind, is printed beside it); bad scenes exit 2.
+# U_mf of a DEM bed by decreasing U (dem.protocol = umf, coupled gas): a
+# small form of models/dem/umf.scene (1,200 beads, 2.5 x 2 mm, a bed some 14
+# beads deep, 10 steps of 15 ms, ~10 s on one core). Checks: a table of 10
+# steps; the fluidized plateau carries the bed (dp/W = 1 within 15 %); the
+# fixed-bed steps rise with U and the slowest one matches Ergun at the bed's
+# measured packing within 40 % (measured 1.05-1.14 over seeds 1-3; with 600
+# beads, 7 deep, the bed was still compacting at the slowest step and one
+# realization gave 1.23-1.56 by seed and by the last bits of the gas solve);
+# the knee U_mf lies within 0.5 .. 1.5 x Ergun's at that packing (Wen-Yu,
+# packing-blind, is printed beside it); bad scenes exit 2.
 source "$(dirname "$0")/lib.sh"
 S=models/dem
 expect_exit 0 "U_mf protocol, tiny slab" $VFB run $S/umf.scene --out "$TMP/umf" --quiet --set dem.threads=1 \
-  --set dem.particles=600 --set domain.width=0.0025 --set run.t_end=0.15
+  --set dem.particles=1200 --set domain.width=0.0025 --set run.t_end=0.15
 t="$TMP/umf/umf.dat"; sum="$TMP/umf/summary.txt"
 n=$(grep -vc '^#' "$t")
 [ "$n" = 10 ] && ok "umf.dat: 10 steps" || bad "umf.dat" "$n rows"
