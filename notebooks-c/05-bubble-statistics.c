@@ -263,7 +263,7 @@ int main(void) {
   mere presence of bubbles, we keep the bubbles (same size, number and
   speed) but place them at random at the start of every period. $D_b$ and
   $u_b$ hardly change; the correlation at the pattern period falls near 0. */
-  bed.random = true;
+  bed.pattern = VFB_PATTERN_RANDOM;
   check(vfb_synthetic_run(&bed, frames, "random"));
   check(vfb_source_open_run("random", &src));
   vfb_analysis_output out_r = {"random", "random/summary.txt", -1, false, 5, "random bubbles"};

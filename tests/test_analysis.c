@@ -260,7 +260,7 @@ static void test_random_placement(void **state) {
   (void)state;
   vfb_synthetic_bed b;
   lattice_bed(&b);
-  b.random = true;
+  b.pattern = VFB_PATTERN_RANDOM;
   const char *dir = tmp_path("random-run");
   assert_int_equal(vfb_synthetic_run(&b, 80, dir), VFB_SUCCESS);
   vfb_frame_source *src;

@@ -3,7 +3,8 @@
  *
  *     vfb analyze RUN_DIR [options]
  *     vfb analyze --frames DIR --fps 50 --px 1e-4 --frequency 5 [options]
- *     vfb analyze --make-synthetic DIR [--pattern lattice|random] [--count N]
+ *     vfb analyze --make-synthetic DIR [--pattern lattice|columns|layers|random]
+ *                 [--dx M] [--count N]
  *
  * A run folder gives its snapshots (fields/index.txt), its vibration
  * frequency and whether x is periodic (scene.resolved); the outputs go into
@@ -31,9 +32,11 @@
 static const char usage_analyze[] =
     "usage: vfb analyze RUN_DIR [options]\n"
     "       vfb analyze --frames DIR --fps 50 --px 1e-4 --frequency 5 [options]\n"
-    "       vfb analyze --make-synthetic DIR [--pattern lattice|random] [--count N]\n"
+    "       vfb analyze --make-synthetic DIR [--pattern lattice|columns|layers|random]\n"
+    "                   [--dx M] [--count N]\n"
     "  Bubble statistics as the experiments measure them (D_b, sigma_Db, u_b, lambda_H,\n"
-    "  lambda_V, correlation coefficient), per frame and as mean +- sd of segment averages.\n"
+    "  lambda_V, correlation coefficient), the structure (lattice, columns, layers,\n"
+    "  irregular) and the surface roughness, per frame and as mean +- sd of segment averages.\n"
     "  Writes bubbles.dat, tracks.dat, bubbles.md, bubbles_frame.png (+ .gp, .dat) into\n"
     "  RUN_DIR (or --out) and adds the keys to summary.txt.\n"
     "options:\n"
@@ -41,9 +44,10 @@ static const char usage_analyze[] =
     "  --fps F, --px M        frames: frame rate [1/s], pixel size [m] (required)\n"
     "  --frequency HZ         vibration frequency (run: from scene.resolved)\n"
     "  --bubbles light|dark   frames: which side is bubble (light)\n"
-    "  --threshold V          gas where eps_g (or normalized intensity) > V (0.8; frames 0.5)\n"
+    "  --threshold V          gas where eps_g (or normalized intensity) > V (0.55; frames 0.5)\n"
     "  --connectivity 8|4     neighbours of a cell (8)\n"
-    "  --min-area CELLS       smallest bubble in cells (7.07: a circle 3 cells across)\n"
+    "  --min-diameter M       smallest bubble, equivalent diameter [m] (0.003)\n"
+    "  --min-area CELLS       smallest bubble in gas cells instead (overrides --min-diameter)\n"
     "  --periodic on|off      x wraps (run: from the scene, default on; frames: off)\n"
     "  --surface on|off       cut the freeboard above the bed surface, column by column (on)\n"
     "  --region X0,X1,Z0,Z1   bed region [m] (whole frame)\n"
@@ -54,7 +58,14 @@ static const char usage_analyze[] =
     "  --max-jump M           largest centroid move between frames [m] (the bubble's D)\n"
     "  --figure-frame K       frame drawn in bubbles_frame.png (the middle one)\n"
     "  --from T               skip the frames before T seconds (the start-up transient)\n"
-    "  --no-figure            no figure\n";
+    "  --no-figure            no figure\n"
+    "synthetic beds:\n"
+    "  --pattern P            lattice (rows alternate, repeat 2T), columns (aligned, repeat\n"
+    "                         T), layers (flat lens-shaped voids in rows), random (lattice)\n"
+    "  --dx M                 the grid-study bed (100 x 120 mm, D 6 mm, lambda_H 16.7 mm,\n"
+    "                         smooth voids of eps_s 0.05 in 0.58) area-averaged onto cells\n"
+    "                         of M (a divisor of 0.1 m); without it: sharp 8 mm voids, 0.5 mm\n"
+    "  --count N              frames (100)\n";
 
 static int usage_error(const char *fmt, const char *a, const char *b) {
   fprintf(stderr, "vfb analyze: ");
@@ -163,7 +174,9 @@ static int cmd_analyze(int argc, char **argv) {
   const char *run_dir = NULL, *frames = NULL, *out_dir = NULL, *synth = NULL;
   double fps = NAN, px = NAN, frequency = NAN;
   bool bubble_light = true, periodic = true, periodic_given = false, threshold_given = false;
-  bool random_pattern = false, figure = true;
+  bool figure = true, min_area_given = false;
+  vfb_pattern pattern = VFB_PATTERN_LATTICE;
+  double synth_dx = NAN;
   int synth_count = 100, figure_frame = -1;
   double t_from = 0;
   vfb_bubble_opts o;
@@ -203,9 +216,21 @@ static int cmd_analyze(int argc, char **argv) {
     else if (!strcmp(name, "--make-synthetic"))
       synth = v;
     else if (!strcmp(name, "--pattern")) {
-      bool lat = true; /* parse_onoff leaves it unset on a bad value */
-      st = parse_onoff(name, v, "lattice", "random", &lat);
-      random_pattern = !lat;
+      int p = 0;
+      while (p < 4 && strcmp(v, vfb_pattern_name((vfb_pattern)p))) p++;
+      if (p == 4) {
+        fprintf(stderr, "vfb analyze: --pattern %s: allowed: lattice, columns, layers or random\n",
+                v);
+        st = EXIT_USAGE;
+      }
+      pattern = (vfb_pattern)p;
+    } else if (!strcmp(name, "--dx")) {
+      st = parse_num(name, v, 0, 0.1, true, "a cell size > 0 [m], a divisor of 0.1 m", &synth_dx);
+      if (!st && fabs(0.1 / synth_dx - lround(0.1 / synth_dx)) > 1e-6) {
+        fprintf(stderr, "vfb analyze: --dx %s: allowed: a divisor of 0.1 m (0.004, 0.002, ...)\n",
+                v);
+        st = EXIT_USAGE;
+      }
     } else if (!strcmp(name, "--count"))
       st = parse_int(name, v, 1, 100000, "an integer from 1 to 100000", &synth_count);
     else if (!strcmp(name, "--fps"))
@@ -225,8 +250,11 @@ static int cmd_analyze(int argc, char **argv) {
         fprintf(stderr, "vfb analyze: --connectivity %s: allowed: 8 or 4\n", v);
         st = EXIT_USAGE;
       }
-    } else if (!strcmp(name, "--min-area"))
+    } else if (!strcmp(name, "--min-area")) {
       st = parse_num(name, v, 0, 1e12, false, "a number of cells >= 0", &o.min_area);
+      min_area_given = true;
+    } else if (!strcmp(name, "--min-diameter"))
+      st = parse_num(name, v, 0, 1, false, "a diameter >= 0 [m]", &o.min_diameter);
     else if (!strcmp(name, "--periodic")) {
       st = parse_onoff(name, v, "on", "off", &periodic);
       periodic_given = true;
@@ -268,10 +296,12 @@ static int cmd_analyze(int argc, char **argv) {
     if (st) return st;
   }
 
+  if (min_area_given) o.min_diameter = 0; /* the explicit count replaces the diameter */
   if (synth) {
     vfb_synthetic_bed sb;
     vfb_synthetic_default(&sb);
-    sb.random = random_pattern;
+    if (isfinite(synth_dx)) vfb_synthetic_grid(&sb, synth_dx, pattern);
+    sb.pattern = pattern;
     if (isfinite(frequency)) sb.frequency = frequency;
     if (isfinite(fps)) sb.fps = fps;
     int st = vfb_synthetic_run(&sb, synth_count, synth);
@@ -279,9 +309,9 @@ static int cmd_analyze(int argc, char **argv) {
       vfb_error_print();
       return st == VFB_EINVAL ? EXIT_USAGE : 1;
     }
-    printf("wrote %d snapshots of a synthetic %s bed into %s/fields (D = %g mm, lambda_H = %g "
-           "mm, u_b = %g m/s, lambda_V = %g mm)\n",
-           synth_count, random_pattern ? "random" : "lattice", synth, 1e3 * sb.diameter,
+    printf("wrote %d snapshots of a synthetic %s bed into %s/fields (%g mm cells, D = %g mm, "
+           "lambda_H = %g mm, u_b = %g m/s, lambda_V = %g mm)\n",
+           synth_count, vfb_pattern_name(pattern), synth, 1e3 * sb.dx, 1e3 * sb.diameter,
            1e3 * sb.lambda_h, sb.u_rise, 1e3 * sb.u_rise / sb.frequency);
     return 0;
   }
@@ -384,6 +414,10 @@ static int cmd_analyze(int argc, char **argv) {
          1e3 * sum.lambda_v.mean);
   printf("correlation %.3f at %d frames, %.3f at %d frames\n", sum.r.mean, o.lag, sum.r_1t.mean,
          o.lag_1t);
+  printf("structure %s: compact bubbles r2c %.3f, r1c %.3f, lattice index %.3f, compact "
+         "fraction %.3f; surface roughness %.3g mm\n",
+         vfb_structure_classify(&sum), sum.r_c.mean, sum.r_1t_c.mean, sum.lattice_index.mean,
+         sum.compact_fraction.mean, 1e3 * sum.surface_sd.mean);
   printf("wrote %s/bubbles.dat, tracks.dat, bubbles.md%s; keys in %s\n", out_dir,
          figure ? ", bubbles_frame.png" : "", summary);
   return 0;

@@ -5,25 +5,33 @@
  * the connected gas cells with a union-find forest (Hoshen-Kopelman style:
  * each cell is joined to its already visited neighbours, and across the
  * periodic x boundary the last column is joined to the first), drop the
- * components smaller than `min_area` cells, and measure area and centroid.
- * A component that wraps across x has its centroid taken with the cells
- * unwrapped about the component's circular mean, so a bubble cut in two by
- * the boundary is one bubble with its true area and centre.
+ * components smaller than `min_diameter` (or `min_area` cells), and measure
+ * area, centroid and second moments with each cell's void weight
+ * w = (g - g_e) / (1 - g_e) (g_e: the median of the dense cells), over the
+ * component and the ring of dense cells around it: area averaging onto a
+ * coarser grid keeps the sum of w, so these are the same on every grid.
+ * A component that wraps across x has its cells unwrapped about the
+ * component's circular mean, so a bubble cut in two by the boundary is one
+ * bubble with its true area and centre. The bed surface height of a column
+ * is refined within its top cells by the solids they hold.
  */
 #include "analysis/bubbles.h"
 
 #include "core/constants.h"
 #include "core/status.h"
 
+#include <gsl/gsl_sort.h>
+#include <gsl/gsl_statistics_double.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 void vfb_bubble_opts_default(vfb_bubble_opts *o) {
   memset(o, 0, sizeof *o);
-  o->threshold = 0.8;
+  o->threshold = VFB_GAS_THRESHOLD;
   o->connectivity = 8;
-  o->min_area = M_PI * 1.5 * 1.5; /* a circle 3 cells across */
+  o->min_diameter = VFB_MIN_DIAMETER;
+  o->min_area = 0;
   o->periodic_x = true;
   o->find_surface = true;
   o->region_set = false;
@@ -45,6 +53,7 @@ void vfb_bubble_work_free(vfb_bubble_work *w) {
   free(w->parent);
   free(w->mask);
   free(w->surface);
+  free(w->vals);
   memset(w, 0, sizeof *w);
 }
 
@@ -56,13 +65,21 @@ static int work_resize(vfb_bubble_work *w, int nx, int nz) {
   w->parent = malloc(n * sizeof *w->parent);
   w->mask = malloc(n);
   w->surface = malloc((size_t)nx * sizeof *w->surface);
-  if (!w->label || !w->parent || !w->mask || !w->surface) {
+  w->vals = malloc(n * sizeof *w->vals);
+  if (!w->label || !w->parent || !w->mask || !w->surface || !w->vals) {
     vfb_bubble_work_free(w);
     VFB_ERROR(VFB_ENOMEM, "out of memory for a %d x %d frame", nx, nz);
   }
   w->nx = nx;
   w->nz = nz;
   return VFB_SUCCESS;
+}
+
+double vfb_elongation(double ixx, double izz, double ixz) {
+  double m = 0.5 * (ixx + izz), d = sqrt(0.25 * (ixx - izz) * (ixx - izz) + ixz * ixz);
+  double lo = m - d, hi = m + d;
+  if (!(lo > 0)) return INFINITY;
+  return sqrt(hi / lo);
 }
 
 /* Union-find with path halving. */
@@ -99,11 +116,11 @@ static int list_push(vfb_bubble_list *l, const vfb_bubble *b) {
 /* Per-component accumulators. */
 typedef struct {
   int ncells;
-  double sum_cos, sum_sin, sum_z; /* circular mean of x, mean of z (cell units) */
-  double sum_x;                   /* unwrapped x (second pass) */
-  int out;                        /* index in the output list, -1 if dropped */
-  int freeboard;                  /* holds a freeboard cell */
-  int ncols, last_col;            /* columns it occupies; last counted + 1 */
+  double sum_cos, sum_sin;         /* circular mean of x (cell units) */
+  double w, wx, wz, wxx, wzz, wxz; /* void-weighted sums (cells and ring, unwrapped) */
+  int out;                         /* index in the output list, -1 if dropped */
+  int freeboard;                   /* holds a freeboard cell */
+  int ncols, last_col;             /* columns it occupies; last counted + 1 */
 } comp_acc;
 
 int vfb_bubble_region(const vfb_frame *f, const vfb_bubble_opts *o, vfb_region *rg) {
@@ -160,6 +177,45 @@ int vfb_bubbles_detect(const vfb_frame *f, const vfb_bubble_opts *o, vfb_bubble_
     w->surface[i] = j + 1;
   }
 
+  /* The emulsion level: the median of the dense cells of the region. */
+  size_t nd = 0;
+  for (int j = rg.j0; j < rg.j1; j++)
+    for (int i = rg.i0; i < rg.i1; i++)
+      if (!w->mask[(size_t)i + (size_t)nx * j]) w->vals[nd++] = f->gas[(size_t)i + (size_t)nx * j];
+  double ge = 0;
+  if (nd > 0) {
+    gsl_sort(w->vals, 1, nd);
+    ge = gsl_stats_median_from_sorted_data(w->vals, 1, nd);
+  }
+  if (!(ge < 1) || !(ge >= 0)) ge = 0;
+  out->emulsion = ge;
+  const double inv_void = 1 / (1 - ge);
+#define VOID_W(c) fmin(1.0, fmax(0.0, (f->gas[c] - ge) * inv_void))
+
+  /* The bed surface height: the top dense cell and the first freeboard cell
+   * hold the fraction phi = (1 - g) / (1 - g_e) of solids; sd over x. */
+  out->surface_sd = NAN;
+  if (o->find_surface) {
+    double sh = 0;
+    int ncol = 0, nfree = 0;
+    for (int i = rg.i0; i < rg.i1; i++) {
+      int s = w->surface[i];
+      if (s < rg.j1) nfree++;
+      double h = s > rg.j0 ? s - 1 : s;
+      for (int j = s > rg.j0 ? s - 1 : s; j <= s && j < rg.j1; j++)
+        h += fmin(1.0, fmax(0.0, (1 - f->gas[(size_t)i + (size_t)nx * j]) * inv_void));
+      h *= f->dz;
+      sh += h;
+      ncol++;
+      w->vals[i] = h;
+    }
+    if (nfree > 0 && ncol > 0) {
+      double mean = sh / ncol, var = 0;
+      for (int i = rg.i0; i < rg.i1; i++) var += (w->vals[i] - mean) * (w->vals[i] - mean);
+      out->surface_sd = sqrt(var / ncol);
+    }
+  }
+
   /* 3. Union-find over the gas cells: join each cell to its visited
    * neighbours (left, below, below-left, below-right), then across x. */
   for (int j = 0; j < nz; j++)
@@ -200,13 +256,11 @@ int vfb_bubbles_detect(const vfb_frame *f, const vfb_bubble_opts *o, vfb_bubble_
     if (!w->mask[c]) continue;
     int k = w->label[uf_find(w->parent, c)];
     w->label[c] = k;
-    const int col = c % nx, row = c / nx; /* integer division: the row index */
-    double i = col + 0.5, j = row + 0.5;
+    double i = c % nx + 0.5;
     acc[k].ncells++;
     if (w->mask[c] == 2) acc[k].freeboard = 1;
     acc[k].sum_cos += cos(two_pi_over_nx * i);
     acc[k].sum_sin += sin(two_pi_over_nx * i);
-    acc[k].sum_z += j;
   }
   /* A component occupying every column of the region is a band of gas
    * across the bed (a slug, or a voidage wave of a 2D model), not a bubble. */
@@ -234,32 +288,82 @@ int vfb_bubbles_detect(const vfb_frame *f, const vfb_bubble_opts *o, vfb_bubble_
   for (int c = 0; c < nx * nz; c++) {
     if (!w->mask[c]) continue;
     int k = w->label[c];
-    double i = c % nx + 0.5;
+    double i = c % nx + 0.5, j = c / nx + 0.5, wt = VOID_W(c);
     if (wrap) {
       while (i - centre[k] > 0.5 * nx) i -= nx;
       while (i - centre[k] < -0.5 * nx) i += nx;
     }
-    acc[k].sum_x += i;
+    acc[k].w += wt;
+    acc[k].wx += wt * i;
+    acc[k].wz += wt * j;
+    acc[k].wxx += wt * i * i;
+    acc[k].wzz += wt * j * j;
+    acc[k].wxz += wt * i * j;
   }
+  /* The ring: each dense cell of the region adds its weight to every
+   * component among its 8 neighbours (a bubble's smeared edge). */
+  for (int jj = rg.j0; jj < rg.j1; jj++)
+    for (int ii = rg.i0; ii < rg.i1; ii++) {
+      int c = ii + nx * jj;
+      if (w->mask[c]) continue;
+      double wt = VOID_W(c);
+      if (!(wt > 0)) continue;
+      int seen[8], nseen = 0;
+      for (int dj = -1; dj <= 1; dj++)
+        for (int di = -1; di <= 1; di++) {
+          int ni = ii + di, nj = jj + dj;
+          if (nj < 0 || nj >= nz) continue;
+          if (ni < 0 || ni >= nx) {
+            if (!wrap) continue;
+            ni = (ni + nx) % nx;
+          }
+          int nc = ni + nx * nj;
+          if (w->mask[nc] != 1) continue;
+          int k = w->label[nc];
+          bool dup = false;
+          for (int q = 0; q < nseen; q++) dup |= seen[q] == k;
+          if (dup) continue;
+          seen[nseen++] = k;
+          double i = ii + 0.5, j = jj + 0.5;
+          if (wrap) {
+            while (i - centre[k] > 0.5 * nx) i -= nx;
+            while (i - centre[k] < -0.5 * nx) i += nx;
+          }
+          acc[k].w += wt;
+          acc[k].wx += wt * i;
+          acc[k].wz += wt * j;
+          acc[k].wxx += wt * i * i;
+          acc[k].wzz += wt * j * j;
+          acc[k].wxz += wt * i * j;
+        }
+    }
+#undef VOID_W
   /* 6. Keep the components of at least min_area cells that are neither
    * freeboard nor bands (bands are counted apart). */
   int st = VFB_SUCCESS;
   out->bands = 0;
+  out->band_area = 0;
   for (int k = 0; k < ncomp && st == VFB_SUCCESS; k++) {
     acc[k].out = -1;
-    if (acc[k].freeboard || acc[k].ncells < o->min_area) continue;
+    const double area = acc[k].w * f->dx * f->dz, d_eq = sqrt(4 * area / M_PI);
+    if (acc[k].freeboard || acc[k].ncells < o->min_area || d_eq < o->min_diameter) continue;
     if (acc[k].ncols >= rg.i1 - rg.i0 && rg.i1 - rg.i0 > 1) {
       out->bands++;
+      out->band_area += area;
       continue;
     }
     vfb_bubble b;
     b.ncells = acc[k].ncells;
-    double xc = acc[k].sum_x / b.ncells;
+    double xc = acc[k].wx / acc[k].w, zc = acc[k].wz / acc[k].w;
+    double ixx = (acc[k].wxx / acc[k].w - xc * xc + 1.0 / 12) * f->dx * f->dx;
+    double izz = (acc[k].wzz / acc[k].w - zc * zc + 1.0 / 12) * f->dz * f->dz;
+    double ixz = (acc[k].wxz / acc[k].w - xc * zc) * f->dx * f->dz;
+    b.elongation = vfb_elongation(ixx, izz, ixz);
     if (wrap) xc = fmod(fmod(xc, nx) + nx, nx);
     b.x = f->x0 + xc * f->dx;
-    b.z = f->z0 + acc[k].sum_z / b.ncells * f->dz;
-    b.area = b.ncells * f->dx * f->dz;
-    b.d_eq = sqrt(4 * b.area / M_PI);
+    b.z = f->z0 + zc * f->dz;
+    b.area = area;
+    b.d_eq = d_eq;
     b.label = out->n + 1;
     b.track = -1;
     b.u_rise = NAN;

@@ -1,17 +1,27 @@
 /**
  * # A synthetic bed with known bubbles
  *
- * An emulsion of solids fraction eps_s_bed up to a flat surface at
- * bed_height, empty above (the freeboard), with circular voids (eps_s = 0) of
- * diameter D. Structured state: one row of bubbles leaves z_release every
- * vibration period T = 1/f and rises at u_rise; a row holds
- * n = round(L / lambda_H) bubbles at x = (k + 1/4 + (m mod 2)/2) lambda_H for
- * row m, so successive rows alternate (a triangular lattice) and the pattern
- * repeats every 2T. Row spacing: lambda_V = u_rise / f. Bubbles vanish when
- * their centre passes z_vanish. Random state: the same bubbles (as many as
- * the lattice holds at the start of the period) are placed at random, without
- * overlap, at the start of every period, and rise at u_rise for that period.
- * A cell is void when its centre lies inside a circle (x periodic).
+ * An emulsion of solids fraction eps_s_bed up to the bed surface (flat at
+ * bed_height, or a sinusoid of amplitude surface_amplitude across the
+ * width), empty above (the freeboard), with voids of solids fraction
+ * eps_s_void. One row of voids leaves z_release every vibration period
+ * T = 1/f and rises at u_rise; voids vanish when their centre passes
+ * z_vanish. The patterns:
+ * - lattice: a row holds n = round(L / lambda_H) discs of diameter D at
+ *   x = (k + 1/4 + (m mod 2)/2) lambda_H for row m, so successive rows
+ *   alternate (a triangular lattice) and the pattern repeats every 2T;
+ * - columns: every row at x = (k + 1/4) lambda_H (aligned columns, repeat T);
+ * - layers: rows of layer_per_row elliptic lenses, layer_width wide and
+ *   layer_width / layer_aspect tall, alternating by half their spacing
+ *   (flat voids in horizontal layers, repeat 2T);
+ * - random: the lattice's discs (as many as it holds at the start of the
+ *   period) placed at random, without overlap, at the start of every period.
+ * Row spacing: lambda_V = u_rise / f. A point is void (weight 1) inside the
+ * ellipse and emulsion outside; with an edge width the weight falls along
+ * a cosine ramp centred on the ellipse over that width (measured along the
+ * ray from the centre). A cell holds the mean of subsamples^2 point values
+ * (area averaging, as a coarse grid sees a fine field); with one subsample
+ * it is the value at its centre (x periodic everywhere).
  */
 #include "analysis/bubbles.h"
 
@@ -39,29 +49,65 @@ void vfb_synthetic_default(vfb_synthetic_bed *s) {
   s->z_release = 10e-3;
   s->z_vanish = 80e-3;
   s->fps = 50;
-  s->random = false;
+  s->pattern = VFB_PATTERN_LATTICE;
   s->seed = 1;
+  s->layer_width = 20e-3;
+  s->layer_aspect = 4;
+  s->layer_per_row = 3;
+  s->eps_s_void = 0;
+  s->edge = 0;
+  s->subsamples = 1;
+  s->surface_amplitude = 0;
+}
+
+void vfb_synthetic_grid(vfb_synthetic_bed *s, double dx, vfb_pattern pattern) {
+  vfb_synthetic_default(s);
+  s->dx = dx;
+  s->nx = (int)lround(0.1 / dx);
+  s->nz = (int)lround(0.12 / dx);
+  s->eps_s_bed = 0.58;
+  s->diameter = 6e-3;
+  s->lambda_h = 0.1 / 6;
+  s->pattern = pattern;
+  s->eps_s_void = 0.05;
+  s->edge = 1e-3;
+  s->subsamples = (int)ceil(dx / 0.125e-3 - 1e-9);
+  if (s->subsamples < 1) s->subsamples = 1;
+}
+
+const char *vfb_pattern_name(vfb_pattern p) {
+  switch (p) {
+  case VFB_PATTERN_LATTICE: return "lattice";
+  case VFB_PATTERN_COLUMNS: return "columns";
+  case VFB_PATTERN_LAYERS: return "layers";
+  case VFB_PATTERN_RANDOM: return "random";
+  }
+  return "?";
 }
 
 typedef struct {
-  double x, z;
+  double x, z, a, b; /* centre, horizontal and vertical semi-axes [m] */
 } centre;
 
-/* Bubble centres at time t; returns their number (at most cap). */
+/* Void centres at time t; returns their number (at most cap). */
 static int synthetic_centres(const vfb_synthetic_bed *s, double t, centre *c, int cap) {
   const double L = s->nx * s->dx, T = 1.0 / s->frequency;
-  const int per_row = (int)lround(L / s->lambda_h);
+  const bool layers = s->pattern == VFB_PATTERN_LAYERS;
+  const int per_row = layers ? s->layer_per_row : (int)lround(L / s->lambda_h);
+  const double spacing = layers ? L / s->layer_per_row : s->lambda_h;
+  const double a = layers ? 0.5 * s->layer_width : 0.5 * s->diameter;
+  const double b = layers ? 0.5 * s->layer_width / s->layer_aspect : 0.5 * s->diameter;
   const double rise_time = (s->z_vanish - s->z_release) / s->u_rise;
   int n = 0;
-  if (!s->random) {
+  if (s->pattern != VFB_PATTERN_RANDOM) {
     long m_hi = (long)floor(t * s->frequency + 1e-9);
     long m_lo = (long)ceil((t - rise_time) * s->frequency - 1e-9);
     for (long m = m_lo; m <= m_hi; m++) {
       double z = s->z_release + s->u_rise * (t - m * T);
       if (z < s->z_release - 1e-12 || z >= s->z_vanish) continue;
-      int parity = (int)(((m % 2) + 2) % 2);
+      int parity = s->pattern == VFB_PATTERN_COLUMNS ? 0 : (int)(((m % 2) + 2) % 2);
       for (int k = 0; k < per_row && n < cap; k++)
-        c[n++] = (centre){(k + 0.25 + 0.5 * parity) * s->lambda_h, z};
+        c[n++] = (centre){(k + 0.25 + 0.5 * parity) * spacing, z, a, b};
     }
     return n;
   }
@@ -70,11 +116,13 @@ static int synthetic_centres(const vfb_synthetic_bed *s, double t, centre *c, in
   long p = (long)floor(t * s->frequency + 1e-9);
   int count = synthetic_centres(&(vfb_synthetic_bed){.nx = s->nx,
                                                      .dx = s->dx,
+                                                     .diameter = s->diameter,
                                                      .lambda_h = s->lambda_h,
                                                      .u_rise = s->u_rise,
                                                      .frequency = s->frequency,
                                                      .z_release = s->z_release,
-                                                     .z_vanish = s->z_vanish},
+                                                     .z_vanish = s->z_vanish,
+                                                     .pattern = VFB_PATTERN_LATTICE},
                                 p * T, c, cap);
   gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
   if (!rng) return 0;
@@ -91,7 +139,7 @@ static int synthetic_centres(const vfb_synthetic_bed *s, double t, centre *c, in
         if (hypot(dx, z - c[q].z) < 1.5 * s->diameter) clear = false;
       }
       if (clear) {
-        c[n++] = (centre){x, z};
+        c[n++] = (centre){x, z, a, b};
         break;
       }
     }
@@ -101,22 +149,69 @@ static int synthetic_centres(const vfb_synthetic_bed *s, double t, centre *c, in
   return n;
 }
 
+/* Void weight of a point (dx, dz) from the centre of void c: 1 inside, 0
+ * outside, a cosine ramp over the edge width. */
+static double void_weight(const centre *c, double dx, double dz, double edge) {
+  double q = (dx / c->a) * (dx / c->a) + (dz / c->b) * (dz / c->b);
+  if (!(edge > 0)) return q < 1 ? 1.0 : 0.0;
+  double rho = sqrt(q);
+  if (rho == 0) return 1.0;
+  double d = hypot(dx, dz) * (1 - 1 / rho); /* distance past the edge along the ray */
+  if (d <= -0.5 * edge) return 1.0;
+  if (d >= 0.5 * edge) return 0.0;
+  return 0.5 * (1 - sin(M_PI * d / edge));
+}
+
 void vfb_synthetic_eps_s(const vfb_synthetic_bed *s, double t, double *eps_s) {
   enum { CAP = 4096 };
   static _Thread_local centre c[CAP];
   int n = synthetic_centres(s, t, c, CAP);
-  const double L = s->nx * s->dx, r2 = 0.25 * s->diameter * s->diameter;
-  for (int j = 0; j < s->nz; j++)
-    for (int i = 0; i < s->nx; i++) {
-      double x = (i + 0.5) * s->dx, z = (j + 0.5) * s->dx;
-      double v = z < s->bed_height ? s->eps_s_bed : 0.0;
-      for (int k = 0; k < n && v > 0; k++) {
-        double dx = x - c[k].x;
-        dx -= L * round(dx / L);
-        if (dx * dx + (z - c[k].z) * (z - c[k].z) < r2) v = 0.0;
+  const int nx = s->nx, nz = s->nz, ns = s->subsamples > 0 ? s->subsamples : 1;
+  const double L = nx * s->dx, h = s->dx / ns, inv = 1.0 / ((double)ns * ns);
+  const double two_pi_over_L = 2 * M_PI / L;
+  /* The emulsion below the surface, area averaged. */
+  for (int i = 0; i < nx; i++)
+    for (int j = 0; j < nz; j++) {
+      double sum = 0;
+      for (int p = 0; p < ns; p++) {
+        double x = i * s->dx + (p + 0.5) * h;
+        double top = s->bed_height + s->surface_amplitude * sin(two_pi_over_L * x);
+        for (int q = 0; q < ns; q++) {
+          double z = j * s->dx + (q + 0.5) * h;
+          if (z < top) sum += 1;
+        }
       }
-      eps_s[i + (size_t)s->nx * j] = v;
+      eps_s[i + (size_t)nx * j] = s->eps_s_bed * sum * inv;
     }
+  /* Each void takes its share off the cells of its bounding box (the voids
+   * do not overlap). */
+  for (int k = 0; k < n; k++) {
+    double ext_x = c[k].a + s->edge, ext_z = c[k].b + s->edge;
+    int i_lo = (int)floor((c[k].x - ext_x) / s->dx), i_hi = (int)floor((c[k].x + ext_x) / s->dx);
+    int j_lo = (int)floor((c[k].z - ext_z) / s->dx), j_hi = (int)floor((c[k].z + ext_z) / s->dx);
+    if (i_hi - i_lo >= nx) i_hi = i_lo + nx - 1;
+    if (j_lo < 0) j_lo = 0;
+    if (j_hi > nz - 1) j_hi = nz - 1;
+    for (int ii = i_lo; ii <= i_hi; ii++) {
+      int i = ((ii % nx) + nx) % nx;
+      for (int j = j_lo; j <= j_hi; j++) {
+        double sum = 0;
+        for (int p = 0; p < ns; p++) {
+          double x = ii * s->dx + (p + 0.5) * h; /* unwrapped, beside the centre */
+          double top = s->bed_height + s->surface_amplitude * sin(two_pi_over_L * x);
+          double ddx = x - c[k].x;
+          ddx -= L * round(ddx / L);
+          for (int q = 0; q < ns; q++) {
+            double z = j * s->dx + (q + 0.5) * h;
+            if (z < top) sum += void_weight(&c[k], ddx, z - c[k].z, s->edge);
+          }
+        }
+        double *v = &eps_s[i + (size_t)nx * j];
+        *v -= (s->eps_s_bed - s->eps_s_void) * sum * inv;
+        if (*v < 0) *v = 0;
+      }
+    }
+  }
 }
 
 int vfb_synthetic_run(const vfb_synthetic_bed *s, int frames, const char *run_dir) {
@@ -141,7 +236,9 @@ int vfb_synthetic_run(const vfb_synthetic_bed *s, int frames, const char *run_di
   for (int k = 0; k < frames && st == VFB_SUCCESS; k++) {
     f.time = k / s->fps;
     vfb_synthetic_eps_s(s, f.time, f.data[0]);
-    st = vfb_series_write(&ser, &f, s->random ? "synthetic random bed" : "synthetic lattice bed");
+    char title[64];
+    snprintf(title, sizeof title, "synthetic %s bed", vfb_pattern_name(s->pattern));
+    st = vfb_series_write(&ser, &f, title);
   }
   vfb_series_close(&ser);
   free(f.data[0]);
@@ -152,9 +249,10 @@ int vfb_synthetic_run(const vfb_synthetic_bed *s, int frames, const char *run_di
   if (!sc) VFB_ERROR(VFB_EIO, "cannot write '%s'", path);
   fprintf(sc,
           "# synthetic %s bed (vfb analyze --make-synthetic): D = %g m, lambda_H = %g m, "
-          "u_b = %g m/s, lambda_V = %g m\n[vibration]\nfrequency = %g\namplitude = 0.0045\n",
-          s->random ? "random" : "lattice", s->diameter, s->lambda_h, s->u_rise,
-          s->u_rise / s->frequency, s->frequency);
+          "u_b = %g m/s, lambda_V = %g m, %g m cells\n[vibration]\nfrequency = %g\n"
+          "amplitude = 0.0045\n",
+          vfb_pattern_name(s->pattern), s->diameter, s->lambda_h, s->u_rise,
+          s->u_rise / s->frequency, s->dx, s->frequency);
   fclose(sc);
   snprintf(path, sizeof path, "%s/summary.txt", run_dir);
   FILE *su = fopen(path, "w");
