@@ -9,7 +9,9 @@ printf 'status = ok\nmy_key = 42\n' > "$run/summary.txt"
 expect_exit 0 "analyze the run folder" "$VFB" analyze "$run" --segment 20 --no-figure
 expect_stdout "correlation (0\.9[5-9][0-9]|1\.000) at 20 frames" "lattice repeats at two periods (stdout)"
 for k in d_b_mm sd_d_b_mm u_b_m_s lambda_h_mm lambda_v_mm correlation correlation_1t \
-         bubbles_per_frame frames segments; do
+         bubbles_per_frame frames segments r2_compact r2_compact_sd r1_compact r1_compact_sd \
+         lattice_index lattice_index_sd compact_fraction structure surface_roughness_mm \
+         surface_roughness_mm_sd analysis_note; do
   v=$(summary_value "$run/summary.txt" "$k")
   if [ -n "$v" ]; then ok "summary has $k"; else bad "summary has $k" "missing"; fi
 done
@@ -28,6 +30,33 @@ grep -q '| D_b (mm) | u_b (m/s) | λ_H (mm) | λ_V (mm) | Correlation coefficien
   && ok "bubbles.md in Table 1 layout" || bad "bubbles.md in Table 1 layout" "header missing"
 [ "$(grep -c '^d_b_mm = ' "$run/summary.txt")" -eq 1 ] && ok "keys replaced, not repeated" \
   || bad "keys replaced, not repeated" "d_b_mm appears twice"
+
+# The grid-study beds at 4 mm: each pattern named by `structure`, and the
+# 4 mm lattice gives numbers (no nan) with the default definitions.
+for p in lattice:lattice columns:columns layers:layers random:irregular; do
+  pat=${p%%:*} want=${p##*:}
+  "$VFB" analyze --make-synthetic "$TMP/g-$pat" --pattern "$pat" --dx 0.004 --count 60 > /dev/null
+  expect_exit 0 "analyze the 4 mm $pat bed" "$VFB" analyze "$TMP/g-$pat" --no-figure
+  got=$(summary_value "$TMP/g-$pat/summary.txt" structure)
+  [ "$got" = "$want" ] && ok "4 mm $pat -> $want" || bad "4 mm $pat -> $want" "structure = $got"
+done
+for k in d_b_mm u_b_m_s lambda_h_mm lambda_v_mm correlation r2_compact lattice_index \
+         surface_roughness_mm; do
+  v=$(summary_value "$TMP/g-lattice/summary.txt" "$k")
+  [ -n "$v" ] && [ "$v" != nan ] && ok "4 mm lattice: $k = $v" || bad "4 mm lattice: $k" "$v"
+done
+grep -q '^analysis_note = .*r2_compact.*no compact bubble in any frame' "$TMP/g-layers/summary.txt" \
+  && ok "layers: the note says why r2_compact is nan" \
+  || bad "layers: the note says why r2_compact is nan" "$(grep analysis_note "$TMP/g-layers/summary.txt")"
+grep -q '– (no compact bubble in any frame)' "$TMP/g-layers/bubbles.md" \
+  && ok "layers: bubbles.md says why" || bad "layers: bubbles.md says why" "no reason printed"
+expect_exit 2 "--pattern stripes" "$VFB" analyze --make-synthetic "$TMP/bad-pat" --pattern stripes
+expect_stderr "allowed: lattice, columns, layers or random" "pattern: allowed values named"
+expect_exit 2 "--dx 0.003 (no divisor of 0.1 m)" "$VFB" analyze --make-synthetic "$TMP/bad-dx" --dx 0.003
+expect_exit 0 "--min-area overrides --min-diameter" "$VFB" analyze "$run" --out "$TMP/o5" \
+  --no-figure --min-area 2 --min-diameter 0.05
+awk -v v="$(summary_value "$TMP/o5/summary.txt" bubbles_per_frame)" 'BEGIN { exit !(v > 10) }' \
+  && ok "--min-area: the 50 mm diameter bound is gone" || bad "--min-area overrides" "no bubbles"
 
 # With --out, the figure (when gnuplot is here) and a fresh summary.txt.
 expect_exit 0 "analyze into --out with a figure" "$VFB" analyze "$run" --out "$TMP/o2" --figure-frame 3

@@ -364,15 +364,19 @@ static void test_connectivity_and_min_area(void **state) {
   o.connectivity = 4;
   assert_int_equal(vfb_bubbles_detect(&f, &o, &w, &l), VFB_SUCCESS);
   assert_int_equal(l.n, 2);
-  o.min_area = 0;
+  o.min_diameter = 0; /* the speck is D = 2.76 mm, below the 3 mm default */
   assert_int_equal(vfb_bubbles_detect(&f, &o, &w, &l), VFB_SUCCESS);
   assert_int_equal(l.n, 3);
+  o.min_diameter = VFB_MIN_DIAMETER;
+  o.min_area = 17; /* and a count bound: the 16-cell squares go */
+  assert_int_equal(vfb_bubbles_detect(&f, &o, &w, &l), VFB_SUCCESS);
+  assert_int_equal(l.n, 0);
+  o.min_area = 0;
   /* A band of gas across the whole periodic width is a slug, not a bubble;
    * with the wrap off it still spans every column. */
   for (int i = 0; i < 40; i++)
     for (int j = 20; j < 23; j++) f.gas[i + 40 * j] = 1;
   o.connectivity = 8;
-  o.min_area = M_PI * 1.5 * 1.5;
   assert_int_equal(vfb_bubbles_detect(&f, &o, &w, &l), VFB_SUCCESS);
   assert_int_equal(l.n, 1);
   assert_int_equal(l.bands, 1);
@@ -437,7 +441,7 @@ static void test_freeboard_and_region(void **state) {
 
 static void test_tracking_split_and_merge(void **state) {
   (void)state;
-  vfb_bubble b0 = {0.01, 0.02, 0, 0.004, 10, 1, -1, NAN};
+  vfb_bubble b0 = {0.01, 0.02, 0, 0.004, 10, 1, -1, NAN, 1};
   vfb_bubble_list prev = {0}, next = {0};
   prev.b = calloc(4, sizeof *prev.b);
   next.b = calloc(4, sizeof *next.b);
@@ -552,7 +556,24 @@ static void test_degenerate_frames(void **state) {
   assert_summary_nan("empty", "correlation");
   snprintf(path, sizeof path, "%s/empty/bubbles.dat", tmp_root);
   assert_int_equal(dat_rows(path, rows, 16), 4);
-  assert_string_equal(rows[0], "0 0 nan nan nan nan nan nan nan 0\n");
+  assert_string_equal(rows[0], "0 0 nan nan nan nan nan nan nan 0 nan nan nan nan\n");
+  /* ... and summary.txt says why. */
+  snprintf(path, sizeof path, "%s/empty/summary.txt", tmp_root);
+  char note[512];
+  assert_int_equal(vfb_summary_read(path, "analysis_note", note, sizeof note), 0);
+  assert_non_null(strstr(note, "d_b_mm"));
+  assert_non_null(strstr(note, "no bubble or band in any frame"));
+  assert_int_equal(vfb_summary_read(path, "structure", note, sizeof note), 0);
+  assert_string_equal(note, "none");
+  snprintf(path, sizeof path, "%s/empty/bubbles.md", tmp_root);
+  FILE *md = fopen(path, "r");
+  assert_non_null(md);
+  char line[2048];
+  bool said = false;
+  while (fgets(line, sizeof line, md))
+    said |= strstr(line, "– (no bubble or band in any frame)") != NULL;
+  fclose(md);
+  assert_true(said);
   /* All gas: the whole frame is freeboard, nothing counted. */
   degenerate_run("allgas", 0.0, 1.0, 0, 3, &s);
   assert_abs(s.count.mean, 0, 0);
@@ -683,6 +704,212 @@ static void test_segments(void **state) {
   assert_true(isnan(vfb_map_correlation(a, c, 4)));
 }
 
+/* ---- The same bed on every grid (the frozen definitions) ---- */
+
+static const double grid_dx[3] = {0.004, 0.002, 0.001};
+
+/* Analyse a grid-study bed of `pattern` at cell size dx with the defaults. */
+static void grid_run(vfb_pattern pattern, double dx, vfb_bubble_summary *s) {
+  vfb_synthetic_bed b;
+  vfb_synthetic_grid(&b, dx, pattern);
+  char name[64];
+  snprintf(name, sizeof name, "grid-%s-%g", vfb_pattern_name(pattern), dx);
+  const char *dir = tmp_path(name);
+  assert_int_equal(vfb_synthetic_run(&b, 60, dir), VFB_SUCCESS);
+  vfb_frame_source *src;
+  assert_int_equal(vfb_source_open_run(dir, &src), VFB_SUCCESS);
+  vfb_bubble_opts o;
+  vfb_bubble_opts_default(&o);
+  o.lag = 20;
+  o.lag_1t = 10;
+  assert_int_equal(vfb_analyze(src, &o, NULL, s), VFB_SUCCESS);
+  vfb_source_close(src);
+}
+
+static double spread(const double v[3]) {
+  double lo = fmin(v[0], fmin(v[1], v[2])), hi = fmax(v[0], fmax(v[1], v[2]));
+  return hi / lo - 1;
+}
+
+/* The lattice (D 6 mm, lambda_H 16.7 mm, lambda_V 20 mm) area-averaged onto
+ * 4, 2 and 1 mm cells: every bubble found on each grid, D_b, lambda_H,
+ * lambda_V and u_b within 5 % of each other. */
+static void test_grid_sampling_agreement(void **state) {
+  (void)state;
+  double d[3], lh[3], lv[3], ub[3], n[3];
+  for (int g = 0; g < 3; g++) {
+    vfb_bubble_summary s;
+    grid_run(VFB_PATTERN_LATTICE, grid_dx[g], &s);
+    d[g] = s.d_b.mean;
+    lh[g] = s.lambda_h.mean;
+    lv[g] = s.lambda_v.mean;
+    ub[g] = s.u_b.mean;
+    n[g] = s.count.mean;
+    print_message("lattice at %g mm: %.2f bubbles/frame, D_b %.3f mm, lambda_H %.2f mm, "
+                  "lambda_V %.2f mm, u_b %.4f m/s\n",
+                  1e3 * grid_dx[g], n[g], 1e3 * d[g], 1e3 * lh[g], 1e3 * lv[g], ub[g]);
+  }
+  print_message("spread over 4, 2, 1 mm: D_b %.2f %%, lambda_H %.2f %%, lambda_V %.2f %%, u_b "
+                "%.2f %%, count %.2f %%\n",
+                100 * spread(d), 100 * spread(lh), 100 * spread(lv), 100 * spread(ub),
+                100 * spread(n));
+  for (int g = 0; g < 3; g++) assert_true(n[g] > 10);
+  assert_true(spread(n) < 0.05);
+  assert_true(spread(d) < 0.05);
+  assert_true(spread(lh) < 0.05);
+  assert_true(spread(lv) < 0.05);
+  assert_true(spread(ub) < 0.05);
+  /* The void-equivalent D of a void of eps_s 0.05 in an emulsion of 0.58:
+   * 6 mm * sqrt(0.53 / 0.58). */
+  assert_rel(d[0], 6e-3 * sqrt(0.53 / 0.58), 0.02);
+  assert_rel(lh[2], 0.1 / 6, 0.02);
+  assert_rel(lv[2], 0.02, 0.02);
+  /* The former definitions in cells (eps_g > 0.8, 7.07 cells) find nothing
+   * at 4 mm. */
+  vfb_synthetic_bed b;
+  vfb_synthetic_grid(&b, 0.004, VFB_PATTERN_LATTICE);
+  vfb_frame f = {b.nx, b.nz, b.dx, b.dx, 0, 0, 0, malloc((size_t)b.nx * b.nz * sizeof(double))};
+  assert_non_null(f.gas);
+  vfb_synthetic_eps_s(&b, 0.3, f.gas);
+  for (int c = 0; c < b.nx * b.nz; c++) f.gas[c] = 1 - f.gas[c];
+  vfb_bubble_opts o;
+  vfb_bubble_opts_default(&o);
+  vfb_bubble_work w = {0};
+  vfb_bubble_list l = {0};
+  assert_int_equal(vfb_bubbles_detect(&f, &o, &w, &l), VFB_SUCCESS);
+  assert_true(l.n > 10);
+  o.threshold = 0.8;
+  o.min_diameter = 0;
+  o.min_area = M_PI * 1.5 * 1.5;
+  assert_int_equal(vfb_bubbles_detect(&f, &o, &w, &l), VFB_SUCCESS);
+  assert_int_equal(l.n, 0);
+  vfb_bubble_list_free(&l);
+  vfb_bubble_work_free(&w);
+  vfb_frame_free(&f);
+}
+
+/* lattice -> lattice, columns -> columns, layers -> layers, random ->
+ * irregular, on each of the three grids. */
+static void test_structure_classification(void **state) {
+  (void)state;
+  const vfb_pattern pat[4] = {VFB_PATTERN_LATTICE, VFB_PATTERN_COLUMNS, VFB_PATTERN_LAYERS,
+                              VFB_PATTERN_RANDOM};
+  const char *expect[4] = {"lattice", "columns", "layers", "irregular"};
+  for (int p = 0; p < 4; p++)
+    for (int g = 0; g < 3; g++) {
+      vfb_bubble_summary s;
+      grid_run(pat[p], grid_dx[g], &s);
+      const char *got = vfb_structure_classify(&s);
+      print_message("%-8s at %g mm: r2c %+.3f r1c %+.3f index %+.3f compact %.3f -> %s\n",
+                    vfb_pattern_name(pat[p]), 1e3 * grid_dx[g], s.r_c.mean, s.r_1t_c.mean,
+                    s.lattice_index.mean, s.compact_fraction.mean, got);
+      if (strcmp(got, expect[p]))
+        fail_msg("%s bed at %g mm classified %s, expected %s", vfb_pattern_name(pat[p]), grid_dx[g],
+                 got, expect[p]);
+    }
+}
+
+/* A frame of the grid-study bed at time t (gas = 1 - eps_s). */
+static vfb_frame grid_frame(const vfb_synthetic_bed *b, double t) {
+  vfb_frame f = {b->nx, b->nz, b->dx, b->dx,
+                 0,     0,     t,     malloc((size_t)b->nx * b->nz * sizeof(double))};
+  assert_non_null(f.gas);
+  vfb_synthetic_eps_s(b, t, f.gas);
+  for (int c = 0; c < b->nx * b->nz; c++) f.gas[c] = 1 - f.gas[c];
+  return f;
+}
+
+/* Discs are round and lenses (4 : 1) elongated past the compact bound on
+ * every grid. */
+static void test_compactness_disc_and_lens(void **state) {
+  (void)state;
+  for (int g = 0; g < 3; g++) {
+    double e_max[2] = {0, 0}, e_min[2] = {INFINITY, INFINITY};
+    for (int p = 0; p < 2; p++) {
+      vfb_synthetic_bed b;
+      vfb_synthetic_grid(&b, grid_dx[g], p ? VFB_PATTERN_LAYERS : VFB_PATTERN_LATTICE);
+      vfb_bubble_opts o;
+      vfb_bubble_opts_default(&o);
+      vfb_bubble_work w = {0};
+      vfb_bubble_list l = {0};
+      for (int k = 0; k < 10; k++) {
+        vfb_frame f = grid_frame(&b, 0.3 + 0.02 * k);
+        assert_int_equal(vfb_bubbles_detect(&f, &o, &w, &l), VFB_SUCCESS);
+        assert_true(l.n > 0);
+        for (int i = 0; i < l.n; i++) {
+          e_max[p] = fmax(e_max[p], l.b[i].elongation);
+          e_min[p] = fmin(e_min[p], l.b[i].elongation);
+        }
+        vfb_frame_free(&f);
+      }
+      vfb_bubble_list_free(&l);
+      vfb_bubble_work_free(&w);
+    }
+    print_message("%g mm: disc elongation %.3f..%.3f, lens %.3f..%.3f (true 1 and 4)\n",
+                  1e3 * grid_dx[g], e_min[0], e_max[0], e_min[1], e_max[1]);
+    assert_true(e_max[0] < 1.5);
+    assert_true(e_min[1] > VFB_COMPACT_ELONGATION); /* 4 mm: a 5 mm lens 1-2 cells tall */
+    assert_true(e_max[1] < 5);
+    if (grid_dx[g] <= 0.001) assert_true(e_min[1] > 3.5);
+  }
+  /* A single cell is round: its own moment dx^2/12 each way. */
+  vfb_frame f = make_frame(20, 20, 1e-3, 0.4);
+  for (int j = 10; j < 12; j++) f.gas[10 + 20 * j] = 1; /* but 1 x 2 cells: elongation 2 */
+  f.gas[5 + 20 * 5] = 1;
+  vfb_bubble_opts o;
+  vfb_bubble_opts_default(&o);
+  o.min_diameter = 0;
+  vfb_bubble_work w = {0};
+  vfb_bubble_list l = {0};
+  assert_int_equal(vfb_bubbles_detect(&f, &o, &w, &l), VFB_SUCCESS);
+  assert_int_equal(l.n, 2);
+  assert_abs(l.b[0].elongation, 1, 1e-9);
+  assert_abs(l.b[1].elongation, 2, 1e-9);
+  vfb_bubble_list_free(&l);
+  vfb_bubble_work_free(&w);
+  vfb_frame_free(&f);
+}
+
+/* The sd across x of a flat surface is 0; of a sinusoid of amplitude A, the
+ * column averages' A sinc(pi dx / L) / sqrt(2). */
+static void test_surface_roughness(void **state) {
+  (void)state;
+  for (int g = 0; g < 3; g++)
+    for (int p = 0; p < 2; p++) {
+      vfb_synthetic_bed b;
+      vfb_synthetic_grid(&b, grid_dx[g], VFB_PATTERN_LATTICE);
+      b.surface_amplitude = p ? 5e-3 : 0;
+      vfb_frame f = grid_frame(&b, 0.3);
+      vfb_bubble_opts o;
+      vfb_bubble_opts_default(&o);
+      vfb_bubble_work w = {0};
+      vfb_bubble_list l = {0};
+      assert_int_equal(vfb_bubbles_detect(&f, &o, &w, &l), VFB_SUCCESS);
+      double L = b.nx * b.dx, q = M_PI * b.dx / L;
+      double expect = b.surface_amplitude * sin(q) / q / sqrt(2);
+      print_message("%g mm, A = %g mm: roughness %.4f mm, analytic %.4f mm\n", 1e3 * b.dx,
+                    1e3 * b.surface_amplitude, 1e3 * l.surface_sd, 1e3 * expect);
+      if (p)
+        assert_rel(l.surface_sd, expect, 0.02);
+      else
+        assert_abs(l.surface_sd, 0, 1e-6);
+      vfb_bubble_list_free(&l);
+      vfb_bubble_work_free(&w);
+      vfb_frame_free(&f);
+    }
+  /* No surface (the bed fills the frame) or the cut off: nan. */
+  vfb_frame f = make_frame(20, 20, 1e-3, 0.4);
+  vfb_bubble_opts o;
+  vfb_bubble_opts_default(&o);
+  vfb_bubble_work w = {0};
+  vfb_bubble_list l = {0};
+  assert_int_equal(vfb_bubbles_detect(&f, &o, &w, &l), VFB_SUCCESS);
+  assert_true(isnan(l.surface_sd));
+  vfb_bubble_list_free(&l);
+  vfb_bubble_work_free(&w);
+  vfb_frame_free(&f);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_lattice_run_folder),
@@ -696,6 +923,10 @@ int main(void) {
       cmocka_unit_test(test_degenerate_frames),
       cmocka_unit_test(test_bad_inputs),
       cmocka_unit_test(test_segments),
+      cmocka_unit_test(test_grid_sampling_agreement),
+      cmocka_unit_test(test_structure_classification),
+      cmocka_unit_test(test_compactness_disc_and_lens),
+      cmocka_unit_test(test_surface_roughness),
   };
   return cmocka_run_group_tests(tests, setup_all, teardown_all);
 }

@@ -207,10 +207,10 @@ static int write_bubbles_dat(const char *dir, const vfb_frame_stats *st,
   snprintf(comment, sizeof comment,
            "bubble statistics per frame (vfb analyze), SI units, nan = undefined\n"
            "source: %s\n"
-           "threshold %g, %d-connected, min diameter %g m, min area %g cells, periodic x %s, "
-           "freeboard cut %s, lag %d frames (r), %d frames (r_1t), %s maps; r_c, r_1t_c: "
-           "maps of compact bubbles (elongation <= %g); compact_fraction: void area in them; "
-           "surface_sd_m: sd across x of the bed surface height",
+           "threshold %g, %d-connected, min diameter %g m, min area %g cells, periodic x %s,\n"
+           "freeboard cut %s, lag %d frames (r), %d frames (r_1t), %s maps;\n"
+           "r_c, r_1t_c: maps of compact bubbles (elongation <= %g); compact_fraction: void\n"
+           "area in them; surface_sd_m: sd across x of the bed surface height",
            desc, o->threshold, o->connectivity, o->min_diameter, o->min_area,
            o->periodic_x ? "on" : "off", o->find_surface ? "on" : "off", o->lag, o->lag_1t,
            o->grayscale_map ? "grayscale" : "binary", VFB_COMPACT_ELONGATION);
