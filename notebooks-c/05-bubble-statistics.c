@@ -87,9 +87,11 @@ int main(void) {
   check(vfb_source_read(src, 7, &f));
   NOTEBOOK_OUTPUT();
 
-  /** **Threshold.** A cell is gas where $\varepsilon_g > 0.8$ (an emulsion
-  at minimum fluidization has $\varepsilon_g \approx 0.45$, a bubble close to
-  1).
+  /** **Threshold.** A cell is gas where $\varepsilon_g > 0.55$ (an emulsion
+  at minimum fluidization has $\varepsilon_g \approx 0.42$–$0.45$, a bubble
+  close to 1). The value was fixed on synthetic beds sampled at 4, 2 and 1 mm
+  (src/analysis/README.md): low enough that a 6 mm bubble smeared over 4 mm
+  cells still crosses it, well above the emulsion.
 
   **Freeboard.** Above the bed surface everything is gas too, and it is
   not a bubble. We find the surface column by column: scanning a column
@@ -102,11 +104,15 @@ int main(void) {
   each cell is joined to its already visited neighbours, and, because the
   simulated bed is periodic in $x$, the last column is joined to the first,
   so a bubble cut by the boundary counts once, with its whole area.
-  Regions smaller than a circle three cells across ($\pi\,1.5^2 \approx 7$
-  cells) are noise and dropped.
-
-  **Size.** Each bubble's area $A$ gives its equivalent-circle diameter
-  $D = \sqrt{4A/\pi}$; the frame's $D_b$ is the number average. */
+  **Size.** Each cell holds the void weight
+  $w = (\varepsilon_g - \varepsilon_{g,e})/(1 - \varepsilon_{g,e})$ (clipped to
+  0..1, $\varepsilon_{g,e}$ the emulsion level, the median of the dense
+  cells): the fraction of the cell an empty void with the same excess gas
+  would fill. A bubble's area $A$ is $\sum w\,\Delta x\,\Delta z$ over its
+  cells and the ring of cells around it (its smeared edge): averaging a fine
+  field onto coarser cells keeps that sum, so $A$ means the same on every
+  grid. Its equivalent diameter is $D = \sqrt{4A/\pi}$; the frame's $D_b$ is
+  the number average. Regions with $D$ below 3 mm are noise and dropped. */
   vfb_bubble_opts o;
   vfb_bubble_opts_default(&o);
   vfb_bubble_work w = {0};
@@ -300,11 +306,11 @@ int main(void) {
     check(vfb_run_close(run));
     vfb_scene_free(sc);
     check(st);
-    /* The definitions matter at 4 mm, where a bubble is two or three cells
-       across: we measure with three settings and print each. */
+    /* The former definitions in cells, the frozen defaults, and a higher
+       threshold: we measure with each and print them. */
     const char *variants[3][4] = {{"--min-area", "7.07", "--threshold", "0.8"},
-                                  {"--min-area", "2", "--threshold", "0.7"},
-                                  {"--min-area", "1", "--threshold", "0.6"}};
+                                  {"--min-diameter", "0.003", "--threshold", "0.55"},
+                                  {"--min-diameter", "0.003", "--threshold", "0.7"}};
     const char *outs[3] = {"tfm2d-a", "tfm2d-figS5-proposed", "tfm2d-c"};
     for (int k = 0; k < 3; k++) {
       char *args[] = {"analyze",
@@ -323,17 +329,21 @@ int main(void) {
       if (vfb_analysis_commands[0].main(k == 1 ? 12 : 11, args) != 0) return 1;
     }
     printf("\ntfm2d figS5-proposed at 4 mm, t = 2..5 s (151 frames, one segment):\n");
-    printf("%9s %9s %8s %8s %9s %9s %9s %7s %7s\n", "min-area", "eps_g >", "count", "D_b mm",
-           "u_b m/s", "l_H mm", "l_V mm", "r(2T)", "r(T)");
+    printf("%-16s %7s %6s %6s %7s %6s %6s %6s %6s %6s %9s %6s\n", "min size", "eps_g >", "count",
+           "D_b mm", "u_b m/s", "l_H mm", "l_V mm", "r(2T)", "r2c", "r1c", "structure", "rough");
     for (int k = 0; k < 3; k++) {
-      const char *keys[7] = {"bubbles_per_frame", "d_b_mm",      "u_b_m_s",       "lambda_h_mm",
-                             "lambda_v_mm",       "correlation", "correlation_1t"};
-      char path[128], v[7][32];
+      const char *keys[11] = {"bubbles_per_frame",    "d_b_mm",       "u_b_m_s",
+                              "lambda_h_mm",          "lambda_v_mm",  "correlation",
+                              "r2_compact",           "r1_compact",   "structure",
+                              "surface_roughness_mm", "analysis_note"};
+      char path[128], v[11][256], size[32];
       snprintf(path, sizeof path, "%s/summary.txt", outs[k]);
-      for (int j = 0; j < 7; j++)
+      for (int j = 0; j < 11; j++)
         if (vfb_summary_read(path, keys[j], v[j], sizeof v[j])) snprintf(v[j], sizeof v[j], "-");
-      printf("%9s %9s %8.5s %8.5s %9.5s %9.5s %9.5s %7.5s %7.5s\n", variants[k][1], variants[k][3],
-             v[0], v[1], v[2], v[3], v[4], v[5], v[6]);
+      snprintf(size, sizeof size, "%s %s", k ? "D >=" : "cells >=", k ? "3 mm" : variants[k][1]);
+      printf("%-16s %7s %6.5s %6.5s %7.5s %6.5s %6.5s %6.5s %6.5s %6.5s %9s %6.4s\n", size,
+             variants[k][3], v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8], v[9]);
+      if (strcmp(v[10], "all quantities measured")) printf("    note: %s\n", v[10]);
     }
     copy_file("tfm2d-figS5-proposed/bubbles_frame.png", "tfm2d-figS5-proposed-frame.png");
   }
