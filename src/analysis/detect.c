@@ -288,7 +288,8 @@ int vfb_bubbles_detect(const vfb_frame *f, const vfb_bubble_opts *o, vfb_bubble_
   for (int c = 0; c < nx * nz; c++) {
     if (!w->mask[c]) continue;
     int k = w->label[c];
-    double i = c % nx + 0.5, j = c / nx + 0.5, wt = VOID_W(c);
+    const int row = c / nx; /* integer division: the row index */
+    double i = c % nx + 0.5, j = row + 0.5, wt = VOID_W(c);
     if (wrap) {
       while (i - centre[k] > 0.5 * nx) i -= nx;
       while (i - centre[k] < -0.5 * nx) i += nx;
