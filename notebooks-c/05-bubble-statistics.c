@@ -352,15 +352,19 @@ int main(void) {
   /** ![One snapshot of the two-fluid bed (proposed model, 4 mm) with its
   bubbles outlined](05-bubble-statistics/tfm2d-figS5-proposed-frame.png)
 
-  With the default definitions (a bubble at least a circle of three cells
-  across, $\varepsilon_g > 0.8$) the 4 mm bed has almost no bubbles: they are
-  only two or three cells across, and their cores rarely pass 0.8. With a
-  smaller minimum area and a lower threshold they appear, and then compare
-  $\lambda_V$ with $u_b/f$: one row of bubbles leaves the plate per cycle
-  when the two agree. The spread between the rows of the table is the
-  uncertainty of the definitions at this resolution: report it beside the
-  numbers, and use a finer grid (`grid.dx = 0.002` or 0.001) when the
-  numbers matter.
+  With the former definitions in cells (a circle of three cells across,
+  $\varepsilon_g > 0.8$) the 4 mm bed has no bubble at all: they are only two
+  or three cells across, and their cores rarely pass 0.8; the note under the
+  row says so instead of printing bare `nan`. The defaults (a void-weighted
+  diameter of at least 3 mm, $\varepsilon_g > 0.55$) were fixed on
+  synthetic beds sampled at 4, 2 and 1 mm, where they give the same $D_b$,
+  $\lambda_H$ and $\lambda_V$ on each grid; here they find about five
+  bubbles per frame. Compare $\lambda_V$ with $u_b/f$: one row of bubbles
+  leaves the plate per cycle when the two agree. The `structure` column reads
+  the maps of compact (round) bubbles: at this resolution they repeat after
+  one period ($r_{1c} \ge r_{2c}$), aligned columns rather than the paper's
+  triangular lattice. Use a finer grid (`grid.dx = 0.002` or 0.001) before
+  setting these numbers beside the experiment.
 
   ## On camera frames
 
