@@ -73,7 +73,7 @@ PKG_LIBS   := $(shell pkg-config --libs gsl inih 2>/dev/null)
 SUNDIALS_LIBS := -lsundials_cvode -lsundials_nvecserial -lsundials_sunmatrixband \
                  -lsundials_sunlinsolband -lsundials_sunmatrixdense -lsundials_sunlinsoldense
 CFLAGS     := -std=c11 -D_GNU_SOURCE $(OPTFLAGS) $(WARN) -fopenmp -Isrc $(PKG_CFLAGS) $(EXTRA_CFLAGS)
-LDLIBS     := $(SUNDIALS_LIBS) $(PKG_LIBS) -lpng -lm -fopenmp
+LDLIBS     := $(SUNDIALS_LIBS) $(PKG_LIBS) -lpng -lz -lm -fopenmp
 TEST_LIBS  := $(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka)
 
 MAIN_SRC   := src/core/main.c

@@ -22,7 +22,7 @@ done
 # -- a small settled slab: bottom + walls carry the weight within 1 %
 expect_exit 0 "settle small slab" $VFB run $S/settle.scene --out "$TMP/settle" \
   --set dem.particles=600 --set domain.width=0.0025 --set run.t_end=0.08 --set dem.average_window=0.02 \
-  --set output.interval=0.04 --set dem.threads=1
+  --set output.interval=0.04 --set dem.threads=1 --set output.format=vtk-legacy
 sum="$TMP/settle/summary.txt"
 sw=$(summary_value "$sum" support_over_weight); ws=$(summary_value "$sum" wall_share); es=$(summary_value "$sum" eps_s_bulk)
 if awk -v a="$sw" 'BEGIN{exit !(a>0.99 && a<1.01)}'; then ok "support/weight = $sw (wall share $ws)"; else bad "support/weight" "$sw"; fi

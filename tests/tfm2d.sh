@@ -6,9 +6,9 @@ source tests/lib.sh
 SC=models/tfm2d/settled.scene
 SMALL=(--set grid.dx=0.004 --set domain.width=0.032 --set flow.u_over_umf=1.5 --set tfm2d.average_from=0.05)
 
-# a short run: outputs and summary keys
+# a short run: outputs and summary keys (legacy snapshots; the .vti ones: tests/vtk_xml.sh)
 expect_exit 0 "tfm2d run (8 x 40, 0.1 s)" "$VFB" run "$SC" "${SMALL[@]}" --set run.t_end=0.1 \
-  --set output.interval=0.05 --out "$TMP/a" --quiet
+  --set output.interval=0.05 --set output.format=vtk-legacy --out "$TMP/a" --quiet
 for k in wall_s steps cells cell_updates_per_s solids_mass_rel_drift max_eps_s eps_s_cap dp_over_weight; do
   v=$(summary_value "$TMP/a/summary.txt" "$k")
   if [ -n "$v" ]; then ok "summary has $k"; else bad "summary has $k" "missing"; fi

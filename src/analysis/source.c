@@ -2,7 +2,8 @@
  * # Frame sources: a run folder's eps_s snapshots, a folder of PNG frames
  *
  * A run folder lists its snapshots in fields/index.txt (`file time` per line,
- * written by vfb_series_*); we read eps_s from each file with vfb_vtk_read
+ * written by vfb_series_*); we read eps_s from each file with vfb_vtk_read (a
+ * legacy .vtk, or a .vti by its name)
  * and turn it into eps_g = 1 - eps_s. A frame folder holds grayscale PNGs (8
  * or 16 bit; palette, RGB and alpha are converted to gray), read with libpng
  * in name order; row 0 of a PNG is the top of the picture, so we flip it to
@@ -152,12 +153,16 @@ int vfb_source_open_run(const char *run_dir, vfb_frame_source **out) {
     }
     fclose(idx);
   } else {
-    /* No index: every fields/ *.vtk in name order, times from the files. */
+    /* No index: every fields/ *.vtk (else *.vti) in name order, times from the files. */
     char dir[4600];
     snprintf(dir, sizeof dir, "%s/fields", run_dir);
     char **names;
     int n;
     st = list_dir(dir, ".vtk", &names, &n);
+    if (!st && n == 0) {
+      free_names(names, n);
+      st = list_dir(dir, ".vti", &names, &n);
+    }
     if (st) {
       vfb_error_set("%s: no fields/index.txt and no fields/ folder; allowed: a run folder "
                     "written by `vfb run` with output.fields = true",
@@ -172,8 +177,9 @@ int vfb_source_open_run(const char *run_dir, vfb_frame_source **out) {
     if (!st) free_names(names, n);
   }
   if (st == VFB_SUCCESS && s->n == 0) {
-    vfb_error_set("%s: the run folder has no snapshots; allowed: a run folder with fields/*.vtk",
-                  run_dir);
+    vfb_error_set(
+        "%s: the run folder has no snapshots; allowed: a run folder with fields/*.vtk or *.vti",
+        run_dir);
     st = VFB_EINVAL;
   }
   if (st) {

@@ -2,6 +2,7 @@
 
 #include "core/run.h"
 #include "core/status.h"
+#include "core/vtk_xml.h"
 
 #include <errno.h>
 #include <float.h>
@@ -311,6 +312,7 @@ static char *vtk_line(vtk_reader *r) {
   } while (0)
 
 int vfb_vtk_read(const char *path, vfb_field2d *f) {
+  if (vfb_path_is_vti(path)) return vfb_vti_read(path, f);
   memset(f, 0, sizeof *f);
   vtk_reader r = {0};
   r.path = path;
@@ -422,6 +424,7 @@ int vfb_series_open(vfb_series *s, const char *dir, bool append) {
 }
 
 int vfb_series_write(vfb_series *s, const vfb_field2d *f, const char *title) {
+  if (s->xml) return vfb_series_write_xml(s, f, title);
   char name[64], path[4200];
   snprintf(name, sizeof name, "%05d.vtk", s->count);
   snprintf(path, sizeof path, "%s/%s", s->dir, name);
@@ -435,6 +438,8 @@ int vfb_series_write(vfb_series *s, const vfb_field2d *f, const char *title) {
 void vfb_series_close(vfb_series *s) {
   if (s->index) fclose(s->index);
   s->index = NULL;
+  if (s->pvd) vfb_pvd_close(s->pvd);
+  s->pvd = NULL;
 }
 
 /* ---------------------------------------------------------------------- */

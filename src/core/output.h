@@ -13,6 +13,9 @@
  * `gnuplot NAME.gp`.
  *
  * ## Field snapshots (one format for every stage)
+ * The default is VTK XML ImageData (.vti, zlib-compressed, with a fields.pvd
+ * collection: src/core/vtk_xml.h, `output.format = vti`). The legacy format,
+ * `output.format = vtk-legacy`, for reading by eye:
  * Legacy VTK, ASCII, `DATASET STRUCTURED_POINTS`, with the cells of an
  * nx-by-nz grid stored as CELL_DATA: `DIMENSIONS nx+1 nz+1 1`,
  * `SPACING dx dz 1`, `ORIGIN x0 z0 0`; x is horizontal (periodic where the
@@ -85,17 +88,24 @@ typedef struct {
 int vfb_format_g9(char *buf, double v);
 int vfb_vtk_write(const char *path, const vfb_field2d *f, const char *title);
 /* Read a file written by vfb_vtk_write (or any legacy ASCII structured-points
- * file with cell scalars). Errors are `FILE:LINE: ...`, VFB_EINVAL. */
+ * file with cell scalars); a path ending in .vti is read by vfb_vti_read
+ * (src/core/vtk_xml.h). Errors are `FILE:LINE: ...`, VFB_EINVAL. */
 int vfb_vtk_read(const char *path, vfb_field2d *f);
 void vfb_vtk_free(vfb_field2d *f);
 /* Index of a field by name, -1 if absent. */
 int vfb_field_index(const vfb_field2d *f, const char *name);
 
-/* ---- Snapshot series: fields/NNNNN.vtk + fields/index.txt ---- */
+/* ---- Snapshot series: fields/NNNNN.vtk + fields/index.txt ----
+ * vfb_series_open writes legacy files; vfb_series_open_format
+ * (src/core/vtk_xml.h) the scene's output.format (.vti and fields.pvd). */
 typedef struct {
   char dir[4096];
   int count;
   FILE *index;
+  /* VTK XML snapshots (src/core/vtk_xml.h, vfb_series_open_format) */
+  bool xml, float32;
+  int level;
+  FILE *pvd; /* fields.pvd */
 } vfb_series;
 
 int vfb_series_open(vfb_series *s, const char *dir, bool append);

@@ -133,6 +133,13 @@ static const vfb_param_def core_defs[] = {
     NUM("output", "interval", "0.02", 0, 0, POS, "s",
         "simulated time between snapshots (50 per second, the paper's camera rate)"),
     BOOL("output", "fields", "true", "write field snapshots (VTK) where a stage has fields"),
+    CHOICE("output", "format", "vti", "vti|vtk-legacy",
+           "snapshots as VTK XML (.vti fields, .vtp particles: binary, zlib, with a .pvd "
+           "collection of their times) or legacy ASCII VTK (.vtk, readable by eye)"),
+    CHOICE("output", "precision", "float64", "float64|float32",
+           "output.format = vti: values as Float64 (read back to the bit) or Float32 (half)"),
+    INT("output", "compression", "1", 0, 9, 0, "-",
+        "output.format = vti: zlib level of the snapshots (1 fastest, 9 smallest; 0 = none)"),
 
     /* [closures] : the closure table of `vfb closures` (Fig. 6G inputs) */
     NUM("closures", "gamma_dot", "65", 0, 0, NONNEG, "1/s", "shear rate (Fig. 6G: 65 1/s)"),

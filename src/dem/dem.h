@@ -43,6 +43,8 @@
 #ifndef VFB_DEM_H
 #define VFB_DEM_H
 
+#include "core/vtk_xml.h"
+
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdio.h>
@@ -256,7 +258,11 @@ int vfb_dem_read_csv(const char *path, double **rows, int *n);
 int vfb_dem_write_csv(const vfb_dem *s, const char *path);
 /* Legacy VTK polydata: points with velocity, radius, contact force over weight. */
 int vfb_dem_write_vtk(const vfb_dem *s, const char *path);
-/* Read one back: 4 values a particle (x, z, radius, force_over_weight). */
+/* The same as VTK XML polydata (.vtp, src/core/vtk_xml.h; fmt: a
+ * vfb_out_format): Points, PointData velocity, radius, force_over_weight. */
+int vfb_dem_write_vtp(const vfb_dem *s, const char *path, const vfb_out_format *fmt);
+/* Read one back (legacy .vtk, or .vtp by its name): 4 values a particle
+ * (x, z, radius, force_over_weight). */
 int vfb_dem_read_vtk(const char *path, double **xzrf, int *n, double *time);
 
 #endif

@@ -10,11 +10,13 @@
  * POINT_DATA `velocity` (vector), `radius`, `force_over_weight` (the sum of
  * the contact-force magnitudes on the particle over its weight m g), and a
  * TIME field, so that ParaView shows the force chains of SI Fig. S3 with a
- * Glyph filter scaled by radius.
+ * Glyph filter scaled by radius. The same arrays as VTK XML polydata (.vtp,
+ * the default output.format) in full precision, compressed.
  */
 #include "dem/dem.h"
 
 #include "core/status.h"
+#include "core/vtk_xml.h"
 
 #include <errno.h>
 #include <math.h>
@@ -142,7 +144,62 @@ int vfb_dem_write_vtk(const vfb_dem *s, const char *path) {
   return VFB_SUCCESS;
 }
 
+int vfb_dem_write_vtp(const vfb_dem *s, const char *path, const vfb_out_format *fmt) {
+  size_t n = (size_t)s->n;
+  double *fow = malloc(n * sizeof *fow + 1);
+  if (!fow) VFB_ERROR(VFB_ENOMEM, "%s: out of memory", path);
+  double g = s->g > 0 ? s->g : 9.81;
+  for (size_t i = 0; i < n; i++) fow[i] = s->fc_sum[i] / (s->m[i] * g);
+  vfb_vtp_data d;
+  memset(&d, 0, sizeof d);
+  d.time = s->time;
+  d.n = s->n;
+  d.points = s->x;
+  d.narrays = 3;
+  const char *names[3] = {"velocity", "radius", "force_over_weight"};
+  const int ncomp[3] = {3, 1, 1};
+  double *data[3] = {s->v, s->r, fow};
+  for (int k = 0; k < 3; k++) {
+    snprintf(d.names[k], sizeof d.names[k], "%s", names[k]);
+    d.ncomp[k] = ncomp[k];
+    d.data[k] = data[k];
+  }
+  int st = vfb_vtp_write(path, &d, fmt);
+  free(fow);
+  return st;
+}
+
+static int read_vtp(const char *path, double **xzrf, int *n, double *time) {
+  vfb_vtp_data d;
+  VFB_TRY(vfb_vtp_read(path, &d));
+  int ir = vfb_vtp_index(&d, "radius"), iw = vfb_vtp_index(&d, "force_over_weight");
+  if (ir < 0 || iw < 0 || d.ncomp[ir] != 1 || d.ncomp[iw] != 1) {
+    vfb_vtp_free(&d);
+    VFB_ERROR(VFB_EINVAL,
+              "%s: not a vfb dem particle snapshot; allowed: PointData radius and "
+              "force_over_weight",
+              path);
+  }
+  double *buf = malloc((size_t)(d.n > 0 ? d.n : 1) * 4 * sizeof(double));
+  if (!buf) {
+    vfb_vtp_free(&d);
+    VFB_ERROR(VFB_ENOMEM, "%s: out of memory", path);
+  }
+  for (int i = 0; i < d.n; i++) {
+    buf[4 * i] = d.points[3 * i];
+    buf[4 * i + 1] = d.points[3 * i + 2];
+    buf[4 * i + 2] = d.data[ir][i];
+    buf[4 * i + 3] = d.data[iw][i];
+  }
+  *xzrf = buf;
+  *n = d.n;
+  *time = d.time;
+  vfb_vtp_free(&d);
+  return VFB_SUCCESS;
+}
+
 int vfb_dem_read_vtk(const char *path, double **xzrf, int *n, double *time) {
+  if (vfb_path_is_vtp(path)) return read_vtp(path, xzrf, n, time);
   FILE *f = fopen(path, "r");
   if (!f) VFB_ERROR(VFB_EIO, "%s: cannot open: %s", path, strerror(errno));
   char line[512];

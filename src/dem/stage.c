@@ -6,7 +6,8 @@
  * the run folder:
  *
  *     series.dat          t, kinetic energy, bed height, forces on the walls
- *     particles/NNNNN.vtk particle snapshots (polydata) + particles/index.txt
+ *     particles/NNNNN.vtp particle snapshots (polydata; .vtk with output.format =
+ *                         vtk-legacy) + particles/index.txt + particles/particles.pvd
  *     fields/NNNNN.vtk    eps_s on the grid.dx grid (cell-volume method), the
  *                         same format as tfm2d, so `vfb analyze` reads it
  *     particles.csv       the final state (reads back with dem.setup = file)
@@ -22,6 +23,7 @@
 #include "core/constants.h"
 #include "core/output.h"
 #include "core/status.h"
+#include "core/vtk_xml.h"
 #include "dem/cfd.h"
 #include "dem/dem.h"
 #include "dem/dem_scene.h"
@@ -167,13 +169,19 @@ static int write_fields(const vfb_dem *s, vfb_series *series, double dx) {
   return st;
 }
 
-static int write_particles(const vfb_dem *s, vfb_run *run, int *count, FILE *index) {
+static int write_particles(const vfb_dem *s, vfb_run *run, int *count, FILE *index,
+                           const vfb_out_format *fmt, FILE *pvd) {
   char name[64], path[4200];
-  snprintf(name, sizeof name, "particles/%05d.vtk", *count);
+  const char *ext = fmt->xml ? "vtp" : "vtk";
+  snprintf(name, sizeof name, "particles/%05d.%s", *count, ext);
   vfb_run_path(run, name, path, sizeof path);
-  VFB_TRY(vfb_dem_write_vtk(s, path));
-  fprintf(index, "%05d.vtk %.9g\n", *count, s->time);
-  fflush(index);
+  VFB_TRY(fmt->xml ? vfb_dem_write_vtp(s, path, fmt) : vfb_dem_write_vtk(s, path));
+  if (fprintf(index, "%05d.%s %.9g\n", *count, ext, s->time) < 0 || fflush(index) != 0)
+    VFB_ERROR(VFB_EIO, "cannot write particles/index.txt");
+  if (pvd) {
+    snprintf(name, sizeof name, "%05d.%s", *count, ext);
+    VFB_TRY(vfb_pvd_add(pvd, name, s->time));
+  }
   (*count)++;
   return VFB_SUCCESS;
 }
@@ -418,7 +426,9 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
   memset(&prog, 0, sizeof prog);
   vfb_series fields;
   memset(&fields, 0, sizeof fields);
-  FILE *pindex = NULL;
+  FILE *pindex = NULL, *ppvd = NULL;
+  vfb_out_format fmt;
+  vfb_out_format_from_scene(sc, &fmt);
   FILE *series_dat = NULL;
   stage_state X;
   memset(&X, 0, sizeof X);
@@ -456,7 +466,7 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
       FILE *fi = vfb_table_truncate(idx, t_keep, 1, NULL);
       if (fi) fclose(fi);
     }
-    if ((st = vfb_series_open(&fields, path, opt && opt->restart))) goto fail;
+    if ((st = vfb_series_open_format(&fields, path, opt && opt->restart, &fmt))) goto fail;
   }
   if (want_particles) {
     vfb_run_path(run, "particles", path, sizeof path);
@@ -467,6 +477,15 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
     } else {
       pindex = fopen(path, "w");
       if (pindex) fprintf(pindex, "# file time\n");
+    }
+    if (pindex && fmt.xml) {
+      char pvd[4200];
+      fflush(pindex);
+      vfb_run_path(run, "particles/particles.pvd", pvd, sizeof pvd);
+      if (!(ppvd = vfb_pvd_open(pvd, path, ".vtp"))) {
+        st = VFB_EIO;
+        goto fail;
+      }
     }
   }
 
@@ -573,7 +592,7 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
     }
     if (k % out_every == 0 || k == n_steps) {
       if (want_fields && (st = write_fields(&s, &fields, vfb_scene_num(sc, "grid.dx")))) goto fail;
-      if (pindex && (st = write_particles(&s, run, &X.pcount, pindex))) goto fail;
+      if (pindex && (st = write_particles(&s, run, &X.pcount, pindex, &fmt, ppvd))) goto fail;
       char extra[96];
       snprintf(extra, sizeof extra, "%d particles, KE %.3g J", s.n, vfb_dem_kinetic_energy(&s));
       vfb_progress_update(&prog, s.time, extra);
@@ -674,6 +693,7 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
   if (series_dat) fclose(series_dat);
   if (want_fields) vfb_series_close(&fields);
   if (pindex) fclose(pindex);
+  if (ppvd) vfb_pvd_close(ppvd);
   free(gas.eps_s);
   free(gas.u_gz);
   free(gas.dpdz);
@@ -688,6 +708,7 @@ fail:
   if (series_dat) fclose(series_dat);
   if (fields.index) vfb_series_close(&fields);
   if (pindex) fclose(pindex);
+  if (ppvd) vfb_pvd_close(ppvd);
   vfb_run_fail(run, vfb_last_error());
   vfb_run_path(run, "particles.csv", path, sizeof path);
   vfb_dem_write_csv(&s, path); /* keep the last state */

@@ -11,6 +11,7 @@
 #include "core/output.h"
 #include "core/stage.h"
 #include "core/status.h"
+#include "core/vtk_xml.h"
 #include "tfm2d/tfm2d.h"
 
 #include <math.h>
@@ -119,7 +120,9 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
     return VFB_EIO;
   }
   if (fields) {
-    if ((st = vfb_series_open(&ser, fdir, opt && opt->restart))) {
+    vfb_out_format fmt;
+    vfb_out_format_from_scene(sc, &fmt);
+    if ((st = vfb_series_open_format(&ser, fdir, opt && opt->restart, &fmt))) {
       vfb_run_fail(run, vfb_last_error());
       fclose(ts);
       vfb_tfm2d_free(S);
