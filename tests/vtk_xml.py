@@ -9,6 +9,7 @@ library only (xml.etree, zlib, struct). Used by tests/vtk_xml.sh.
                                            collection fields.pvd, index.txt
     vtk_xml.py particles RUN               the last particles/*.vtp against
                                            RUN/particles.csv, particles.pvd
+    vtk_xml.py same-points A.vtp B.vtp     the two hold the same points (any order)
     vtk_xml.py tovti LEGACY_RUN            rewrite LEGACY_RUN/fields/*.vtk as .vti
                                            (a writer that is not vfb's: UInt32
                                            headers, 4096-byte zlib blocks) and
@@ -203,6 +204,13 @@ if __name__ == "__main__":
         check_fields(sys.argv[2], sys.argv[3])
     elif sys.argv[1] == "particles":
         check_particles(sys.argv[2])
+    elif sys.argv[1] == "same-points":
+        pts = []
+        for path in sys.argv[2:4]:
+            root, decode = load(path)
+            p = decode(root.find("PolyData/Piece/Points/DataArray"))
+            pts.append(sorted(zip(p[0::3], p[1::3], p[2::3])))
+        check(len(pts[0]) > 0 and pts[0] == pts[1], "%d points, the same in both" % len(pts[0]))
     elif sys.argv[1] == "tovti":
         to_vti(sys.argv[2])
     else:

@@ -7,7 +7,7 @@
 # rebuilds the collection; vfb analyze and vfb tfm2d-figure read both formats
 # alike (bubble statistics of a synthetic bed rewritten as .vti by the Python
 # writer equal those of its legacy files);
-# alike; a dem run writes particles/NNNNN.vtp with particles.pvd that hold the
+# a dem run writes particles/NNNNN.vtp with particles.pvd that hold the
 # final particles to the bit; a bad output key is refused.
 source "$(dirname "$0")/lib.sh"
 

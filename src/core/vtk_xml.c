@@ -91,58 +91,84 @@ static int out_close(xml_out *o) {
 
 static void put_u64(unsigned char *p, uint64_t v) { memcpy(p, &v, sizeof v); }
 
-/* Encode a->raw into a->enc: the VTK binary header and the zlib blocks
- * (level > 0) or the byte count and the raw bytes (level 0). */
-static int encode_array(xml_array *a, int level) {
+/* Level 0: the byte count and the raw bytes. */
+static int encode_raw(xml_array *a) {
+  a->enc_len = 8 + a->nbytes;
+  a->enc = malloc(a->enc_len);
+  if (!a->enc) return VFB_ENOMEM;
+  put_u64(a->enc, a->nbytes);
+  if (a->nbytes) memcpy(a->enc + 8, a->raw, a->nbytes);
+  return VFB_SUCCESS;
+}
+
+/* Every array of a file into its VTK binary form: the header and the zlib
+ * blocks (level > 0), or the byte count and the raw bytes (level 0). The
+ * blocks of all the arrays are compressed in one loop, in parallel when the
+ * file holds more than VFB_XML_PARALLEL_BYTES (on a loaded machine the
+ * threads of small files wait on each other longer than they work); each
+ * block is its own zlib stream, so the bytes do not depend on the threads. */
+#define VFB_XML_PARALLEL_BYTES (1u << 20)
+static int encode_blocks(xml_array *a, int n, int level) {
   if (level <= 0) {
-    a->enc_len = 8 + a->nbytes;
-    a->enc = malloc(a->enc_len);
-    if (!a->enc) return VFB_ENOMEM;
-    put_u64(a->enc, a->nbytes);
-    if (a->nbytes) memcpy(a->enc + 8, a->raw, a->nbytes);
+    for (int k = 0; k < n; k++)
+      if (encode_raw(&a[k])) return VFB_ENOMEM;
     return VFB_SUCCESS;
   }
-  size_t nb = (a->nbytes + BLOCK_BYTES - 1) / BLOCK_BYTES;
-  size_t last = a->nbytes % BLOCK_BYTES;
-  size_t bound = compressBound(BLOCK_BYTES);
-  unsigned char *tmp = malloc(nb * bound + 1);
-  uLongf *clen = malloc((nb + 1) * sizeof *clen);
-  if (!tmp || !clen) {
+  size_t bound = compressBound(BLOCK_BYTES), nblocks = 0, raw = 0;
+  size_t first[MAX_ARRAYS + 1];
+  for (int k = 0; k < n; k++) {
+    first[k] = nblocks;
+    nblocks += (a[k].nbytes + BLOCK_BYTES - 1) / BLOCK_BYTES;
+    raw += a[k].nbytes;
+  }
+  first[n] = nblocks;
+  unsigned char *tmp = malloc(nblocks * bound + 1);
+  uLongf *clen = malloc((nblocks + 1) * sizeof *clen);
+  int *owner = malloc((nblocks + 1) * sizeof *owner);
+  if (!tmp || !clen || !owner) {
     free(tmp);
     free(clen);
+    free(owner);
     return VFB_ENOMEM;
   }
+  for (int k = 0; k < n; k++)
+    for (size_t b = first[k]; b < first[k + 1]; b++) owner[b] = k;
   int failed = 0;
-  long nbl = (long)nb;
-#pragma omp parallel for schedule(dynamic, 1) if (nb > 1) reduction(| : failed)
+  long nbl = (long)nblocks;
+#pragma omp parallel for schedule(dynamic, 1) if (raw > VFB_XML_PARALLEL_BYTES)                    \
+    reduction(|                                                                                    \
+              : failed)
   for (long b = 0; b < nbl; b++) {
-    size_t len = (size_t)b + 1 < nb || !last ? BLOCK_BYTES : last;
+    const xml_array *x = &a[owner[b]];
+    size_t off = ((size_t)b - first[owner[b]]) * BLOCK_BYTES;
+    size_t len = x->nbytes - off < BLOCK_BYTES ? x->nbytes - off : BLOCK_BYTES;
     clen[b] = (uLongf)bound;
-    if (compress2(tmp + (size_t)b * bound, &clen[b], a->raw + (size_t)b * BLOCK_BYTES, (uLong)len,
-                  level) != Z_OK)
+    if (compress2(tmp + (size_t)b * bound, &clen[b], x->raw + off, (uLong)len, level) != Z_OK)
       failed = 1;
   }
-  size_t total = 8 * (3 + nb);
-  for (size_t b = 0; b < nb && !failed; b++) total += clen[b];
-  a->enc = failed ? NULL : malloc(total);
-  if (!a->enc) {
-    free(tmp);
-    free(clen);
-    return failed ? VFB_EIO : VFB_ENOMEM;
+  for (int k = 0; k < n && !failed; k++) {
+    size_t nb = first[k + 1] - first[k], total = 8 * (3 + nb);
+    for (size_t b = first[k]; b < first[k + 1]; b++) total += clen[b];
+    unsigned char *e = a[k].enc = malloc(total);
+    if (!e) {
+      failed = 2;
+      break;
+    }
+    put_u64(e, nb);
+    put_u64(e + 8, BLOCK_BYTES);
+    put_u64(e + 16, a[k].nbytes % BLOCK_BYTES);
+    unsigned char *o = e + 8 * (3 + nb);
+    for (size_t b = first[k]; b < first[k + 1]; b++) {
+      put_u64(e + 8 * (3 + (b - first[k])), clen[b]);
+      memcpy(o, tmp + b * bound, clen[b]);
+      o += clen[b];
+    }
+    a[k].enc_len = total;
   }
-  put_u64(a->enc, nb);
-  put_u64(a->enc + 8, BLOCK_BYTES);
-  put_u64(a->enc + 16, last);
-  unsigned char *o = a->enc + 8 * (3 + nb);
-  for (size_t b = 0; b < nb; b++) {
-    put_u64(a->enc + 8 * (3 + b), clen[b]);
-    memcpy(o, tmp + b * bound, clen[b]);
-    o += clen[b];
-  }
-  a->enc_len = total;
   free(tmp);
   free(clen);
-  return VFB_SUCCESS;
+  free(owner);
+  return failed == 2 ? VFB_ENOMEM : failed ? VFB_EIO : VFB_SUCCESS;
 }
 
 /* Values of n doubles as the file stores them: a copy in Float32, or the
@@ -167,11 +193,11 @@ static int set_values(xml_array *a, const double *v, size_t n, bool f32, unsigne
 
 /* Encode every array and lay out their offsets. */
 static int encode_all(xml_array *a, int n, int level, const char *path) {
+  int st = encode_blocks(a, n, level);
+  if (st == VFB_ENOMEM) VFB_ERROR(VFB_ENOMEM, "out of memory writing '%s'", path);
+  if (st) VFB_ERROR(VFB_EIO, "cannot write '%s': zlib failed", path);
   size_t off = 0;
   for (int k = 0; k < n; k++) {
-    int st = encode_array(&a[k], level);
-    if (st == VFB_ENOMEM) VFB_ERROR(VFB_ENOMEM, "out of memory writing '%s'", path);
-    if (st) VFB_ERROR(VFB_EIO, "cannot write '%s': zlib failed", path);
     a[k].offset = off;
     off += a[k].enc_len;
   }

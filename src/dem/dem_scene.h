@@ -15,5 +15,15 @@ void vfb_dem_law_from_scene(const vfb_scene *sc, vfb_dem_law *law);
 long vfb_dem_particle_count(const vfb_scene *sc);
 /* The particle file's path (as given, else beside the scene). */
 const char *vfb_dem_particle_path(const vfb_scene *sc, char *buf, size_t n);
+/* The scene's initial particles (dem.setup pour, lattice, file or pair) added
+ * to s (made by vfb_dem_init for the scene's box), as `vfb run` places them. */
+int vfb_dem_setup_from_scene(const vfb_scene *sc, vfb_dem *s);
+/* Bed height (below it 99 % of the particle volume) and the bulk solids
+ * fraction between 1.5 d above the floor and 1.5 d below that height, as the
+ * dem stage's summary and series.dat give them. */
+void vfb_dem_bed_stats(const vfb_dem *s, double *h_bed, double *eps_bulk);
+/* `vfb export liggghts` and `vfb import liggghts` (src/dem/liggghts.c). */
+int vfb_dem_export_main(int argc, char **argv);
+int vfb_dem_import_main(int argc, char **argv);
 
 #endif

@@ -16,6 +16,7 @@
 #include "core/stage.h"
 #include "core/status.h"
 #include "dem/dem.h"
+#include "dem/dem_scene.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -198,5 +199,9 @@ static int dem_figure_main(int argc, char **argv) {
 const vfb_command vfb_dem_commands[] = {
     {"dem-figure", "SI Fig. S3 (particles by contact force / weight) from a dem run",
      dem_figure_main},
+    {"export", "a dem scene as a LIGGGHTS input for MPI runs (vfb export liggghts SCENE --out DIR)",
+     vfb_dem_export_main},
+    {"import", "a LIGGGHTS run of an exported scene as a dem run folder (vfb import liggghts DIR)",
+     vfb_dem_import_main},
     {NULL, NULL, NULL},
 };

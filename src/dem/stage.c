@@ -186,6 +186,12 @@ static int write_particles(const vfb_dem *s, vfb_run *run, int *count, FILE *ind
   return VFB_SUCCESS;
 }
 
+/* the log line of the setup (none when run is NULL: vfb export liggghts) */
+#define SETUP_LOG(run, ...)                                                                        \
+  do {                                                                                             \
+    if (run) vfb_run_log(run, __VA_ARGS__);                                                        \
+  } while (0)
+
 static int setup_particles(const vfb_scene *sc, vfb_dem *s, vfb_run *run) {
   double d = vfb_scene_num(sc, "material.d_p");
   if (vfb_scene_is(sc, "dem.setup", "pair")) {
@@ -206,14 +212,14 @@ static int setup_particles(const vfb_scene *sc, vfb_dem *s, vfb_run *run) {
     VFB_TRY(vfb_dem_read_csv(path, &rows, &n));
     for (int i = 0; i < n; i++) vfb_dem_add(s, rows + 7 * i, rows + 7 * i + 3, rows[7 * i + 6]);
     free(rows);
-    vfb_run_log(run, "read %d particles from %s", n, path);
+    SETUP_LOG(run, "read %d particles from %s", n, path);
     return VFB_SUCCESS;
   }
   long n = vfb_dem_particle_count(sc);
   if (vfb_scene_is(sc, "dem.setup", "lattice")) {
     int got = vfb_dem_insert_lattice(s, (int)n, d, vfb_scene_num(sc, "dem.d_spread"),
                                      (unsigned long)vfb_scene_int(sc, "run.seed"), 0.02);
-    vfb_run_log(run, "placed %d particles on a jittered cubic lattice", got);
+    SETUP_LOG(run, "placed %d particles on a jittered cubic lattice", got);
     if (got < n)
       VFB_ERROR(VFB_EINVAL, "%s: only %d of %ld particles fit below the lid; allowed: fewer",
                 vfb_scene_path(sc), got, n);
@@ -226,8 +232,8 @@ static int setup_particles(const vfb_scene *sc, vfb_dem *s, vfb_run *run) {
                : n * M_PI / 6 * d * d * d / (s->lx * s->ly * vfb_scene_num(sc, "dem.insert_eps_s"));
   int got = vfb_dem_insert_random(s, (int)n, d, vfb_scene_num(sc, "dem.d_spread"), 0, h,
                                   (unsigned long)vfb_scene_int(sc, "run.seed"), 0.02 * d);
-  vfb_run_log(run, "poured %d particles into 0 < z < %.4g m (insertion eps_s %.2f)", got, h,
-              vfb_scene_num(sc, "dem.insert_eps_s"));
+  SETUP_LOG(run, "poured %d particles into 0 < z < %.4g m (insertion eps_s %.2f)", got, h,
+            vfb_scene_num(sc, "dem.insert_eps_s"));
   if (got < n)
     VFB_ERROR(VFB_EINVAL,
               "%s: only %d of %ld particles fit into the insertion region; allowed: "
@@ -729,6 +735,14 @@ static void dem_check(const vfb_scene *sc, FILE *out) {
   double m = law.rho_p * M_PI / 6 * d * d * d;
   fprintf(out, "  %-34s %12.6g  %s\n", "Hertz contact time at 0.25 m/s",
           vfb_dem_hertz_time(0.5 * m, 0.25 * d, law.y_star, 0.25), "s");
+}
+
+int vfb_dem_setup_from_scene(const vfb_scene *sc, vfb_dem *s) {
+  return setup_particles(sc, s, NULL);
+}
+
+void vfb_dem_bed_stats(const vfb_dem *s, double *h_bed, double *eps_bulk) {
+  bed_stats(s, h_bed, eps_bulk);
 }
 
 const vfb_stage vfb_stage_dem = {"dem", dem_run, dem_check};

@@ -32,7 +32,9 @@ typedef struct {
 static const char *FIELD_NAMES[] = {"eps_s", "p_s",   "theta", "u_s_x",
                                     "u_s_z", "u_g_x", "u_g_z", "p_g"};
 
-static int write_fields(vfb_tfm2d *S, vfb_series *ser, double *buf) {
+/* one snapshot; its wall time is added to *write_s */
+static int write_fields(vfb_tfm2d *S, vfb_series *ser, double *buf, double *write_s) {
+  double w0 = vfb_wall_time();
   vfb_field2d f;
   memset(&f, 0, sizeof f);
   f.nx = S->P.nx;
@@ -45,7 +47,9 @@ static int write_fields(vfb_tfm2d *S, vfb_series *ser, double *buf) {
     f.data[k] = buf + (size_t)k * S->P.nx * S->P.nz;
     vfb_tfm2d_cell_field(S, FIELD_NAMES[k], f.data[k]);
   }
-  return vfb_series_write(ser, &f, "vfb tfm2d");
+  int st = vfb_series_write(ser, &f, "vfb tfm2d");
+  *write_s += vfb_wall_time() - w0;
+  return st;
 }
 
 static void series_row(FILE *ts, vfb_tfm2d *S) {
@@ -143,11 +147,11 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
   double t_start = S->t; /* 0, or where a restart resumed */
   vfb_progress_start(&prog, S->t, t_end, show);
   vfb_interrupt_install(); /* SIGINT/SIGTERM: checkpoint, summary, stop after this step */
-  double wall0 = vfb_wall_time();
+  double wall0 = vfb_wall_time(), write_s = 0;
   long steps0 = S->steps;
   if (S->t == 0) {
     series_row(ts, S);
-    if (fields) write_fields(S, &ser, buf);
+    if (fields) write_fields(S, &ser, buf, &write_s);
     X.next_field = out_dt;
     X.next_series = ser_dt;
   }
@@ -176,7 +180,7 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
       X.next_series += ser_dt;
     }
     if (fields && S->t >= X.next_field - 1e-12) {
-      if ((st = write_fields(S, &ser, buf))) break;
+      if ((st = write_fields(S, &ser, buf, &write_s))) break;
       X.next_field += out_dt;
     }
     if (S->t >= X.next_ckpt - 1e-12) {
@@ -206,6 +210,10 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
   vfb_run_summary_num(run, "rejected_steps", (double)S->rejected);
   vfb_run_summary_num(run, "cells", cells);
   vfb_run_summary_num(run, "solver_wall_s", wall);
+  if (fields) { /* the part of solver_wall_s spent writing snapshots */
+    vfb_run_summary_num(run, "fields_write_s", write_s);
+    vfb_run_summary_num(run, "fields_snapshots", ser.count);
+  }
   vfb_run_summary_num(run, "cell_updates_per_s", wall > 0 ? cells * steps / wall : 0);
   vfb_run_summary_num(run, "cg_iterations_per_step",
                       S->steps ? (double)S->mg_iterations_all / S->steps : 0);
