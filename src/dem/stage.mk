@@ -6,6 +6,12 @@ bench-dem: $(VFB) ## dem: particle-steps/s, 50,000 particles, 1 and 2 threads (m
 	@mkdir -p $(BUILD)/bench/dem
 	bash src/dem/bench.sh $(VFB) $(BUILD)/bench/dem
 
+BENCH_TARGETS += bench-dem-liggghts
+.PHONY: bench-dem-liggghts
+bench-dem-liggghts: $(VFB) ## dem: vfb beside LIGGGHTS (vfb export liggghts), particle-steps/s per core on 1 and 2 cores
+	@mkdir -p $(BUILD)/bench/dem-liggghts
+	bash src/dem/liggghts-bench.sh $(VFB) $(BUILD)/bench/dem-liggghts
+
 FIGURE_TARGETS += figures-dem
 .PHONY: figures-dem figures-dem-tradeoff figures-dem-figS3
 figures-dem: $(VFB) ## dem: figures/figS3.png and figures/dem-tradeoff.png (~15 min on 2 cores)
