@@ -24,7 +24,10 @@ expect_exit 2 "export refuses the 2D mode" "$VFB" export liggghts $S/settle.scen
 expect_stderr "dem.plane.*discs" "the reason names the 2D mode"
 expect_exit 2 "export refuses a tfm2d scene" "$VFB" export liggghts models/tfm2d/settled.scene --out "$TMP/no4"
 expect_exit 2 "a bad --set is refused" "$VFB" export liggghts $S/settle.scene --set dem.dt=-1 --out "$TMP/no5"
-expect_exit 2 "import of a folder without dumps" "$VFB" import liggghts "$TMP"
+expect_exit 2 "import of a folder that is not an export" "$VFB" import liggghts "$TMP"
+expect_exit 0 "export collision (not run)" "$VFB" export liggghts $S/collision.scene --out "$TMP/nd"
+expect_exit 2 "import of an export that LIGGGHTS did not run" "$VFB" import liggghts "$TMP/nd"
+expect_stderr "no particles.*dump files" "the reason: no dumps"
 # --dry: the gas scene without its gas, said in the input and on stdout
 expect_exit 0 "export --dry of the coupled Fig. S3 scene" "$VFB" export liggghts $S/figS3.scene --dry --out "$TMP/dry"
 grep -q "^# --dry: the scene's gas (dem.gas = coupled) is left out" "$TMP/dry/in.vfb" && expect_stdout "the gas is left out" "--dry says so" \

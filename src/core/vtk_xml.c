@@ -43,7 +43,7 @@ static bool little_endian(void) {
 /* One array of the appended block: its values as they go into the file. */
 typedef struct {
   const char *type; /* "Float64", "Float32", "Int64" */
-  unsigned char *raw;
+  const unsigned char *raw;
   size_t nbytes;
   unsigned char *enc; /* header + (compressed) data */
   size_t enc_len;
@@ -123,7 +123,7 @@ static int encode_blocks(xml_array *a, int n, int level) {
   }
   first[n] = nblocks;
   unsigned char *tmp = malloc(nblocks * bound + 1);
-  uLongf *clen = malloc((nblocks + 1) * sizeof *clen);
+  uLongf *clen = calloc(nblocks + 1, sizeof *clen);
   int *owner = malloc((nblocks + 1) * sizeof *owner);
   if (!tmp || !clen || !owner) {
     free(tmp);
@@ -177,7 +177,7 @@ static int set_values(xml_array *a, const double *v, size_t n, bool f32, unsigne
   *owned = NULL;
   if (!f32) {
     a->type = "Float64";
-    a->raw = (unsigned char *)(uintptr_t)v; /* read only */
+    a->raw = (const unsigned char *)v;
     a->nbytes = n * sizeof(double);
     return VFB_SUCCESS;
   }
@@ -185,9 +185,9 @@ static int set_values(xml_array *a, const double *v, size_t n, bool f32, unsigne
   if (!f) return VFB_ENOMEM;
   for (size_t i = 0; i < n; i++) f[i] = (float)v[i];
   a->type = "Float32";
-  a->raw = (unsigned char *)f;
+  a->raw = (const unsigned char *)f;
   a->nbytes = n * sizeof *f;
-  *owned = a->raw;
+  *owned = (unsigned char *)f;
   return VFB_SUCCESS;
 }
 
@@ -252,7 +252,7 @@ int vfb_vti_write(const char *path, const vfb_field2d *f, const char *title,
   unsigned char *owned[9] = {0};
   memset(a, 0, sizeof a);
   a[0].type = "Float64"; /* TimeValue: always the exact double */
-  a[0].raw = (unsigned char *)(uintptr_t)&f->time;
+  a[0].raw = (const unsigned char *)&f->time;
   a[0].nbytes = sizeof f->time;
   int na = 1, st = VFB_SUCCESS;
   for (int k = 0; k < f->nfields && !st; k++, na++)
@@ -302,7 +302,7 @@ int vfb_vtp_write(const char *path, const vfb_vtp_data *d, const vfb_out_format 
   unsigned char *owned[NA] = {0};
   memset(a, 0, sizeof a);
   a[0].type = "Float64";
-  a[0].raw = (unsigned char *)(uintptr_t)&d->time;
+  a[0].raw = (const unsigned char *)&d->time;
   a[0].nbytes = sizeof d->time;
   int st = set_values(&a[1], d->points, 3 * n, fmt->float32, &owned[1]);
   int na = 2;
@@ -321,10 +321,10 @@ int vfb_vtp_write(const char *path, const vfb_vtp_data *d, const vfb_out_format 
   }
   int ic = na;
   a[na].type = "Int64";
-  a[na].raw = (unsigned char *)conn;
+  a[na].raw = (const unsigned char *)conn;
   a[na++].nbytes = n * sizeof *conn;
   a[na].type = "Int64";
-  a[na].raw = (unsigned char *)(conn + n);
+  a[na].raw = (const unsigned char *)(conn + n);
   a[na++].nbytes = n * sizeof *conn;
   st = encode_all(a, na, fmt->level, path);
   if (!st) {

@@ -340,30 +340,40 @@ static int list_dumps(const char *dir, dump_name **out, int *n) {
               path, strerror(errno));
   int cap = 64;
   *n = 0;
-  *out = malloc((size_t)cap * sizeof **out);
+  dump_name *list = malloc((size_t)cap * sizeof *list);
+  if (!list) {
+    closedir(d);
+    VFB_ERROR(VFB_ENOMEM, "out of memory");
+  }
   struct dirent *e;
-  while (*out && (e = readdir(d))) {
+  bool full = false;
+  while (!full && (e = readdir(d))) {
     long step;
     char tail[8];
     if (sscanf(e->d_name, "particles.%ld.%7s", &step, tail) != 2 || strcmp(tail, "dump")) continue;
     if (*n == cap) {
+      dump_name *p = realloc(list, (size_t)cap * 2 * sizeof *p);
+      if (!p) {
+        full = true;
+        break;
+      }
+      list = p;
       cap *= 2;
-      dump_name *p = realloc(*out, (size_t)cap * sizeof *p);
-      if (!p) break;
-      *out = p;
     }
-    (*out)[*n].step = step;
-    snprintf((*out)[*n].name, sizeof(*out)[*n].name, "%s", e->d_name);
+    list[*n].step = step;
+    snprintf(list[*n].name, sizeof list[*n].name, "%s", e->d_name);
     (*n)++;
   }
   closedir(d);
-  if (!*out) VFB_ERROR(VFB_ENOMEM, "out of memory");
-  qsort(*out, (size_t)*n, sizeof **out, cmp_dump);
-  if (*n == 0) {
-    free(*out);
+  if (full || *n == 0) {
+    free(list);
+    *out = NULL;
+    if (full) VFB_ERROR(VFB_ENOMEM, "out of memory");
     VFB_ERROR(VFB_EINVAL, "%s: no particles.*.dump files; allowed: the folder after LIGGGHTS ran",
               path);
   }
+  qsort(list, (size_t)*n, sizeof *list, cmp_dump);
+  *out = list;
   return VFB_SUCCESS;
 }
 
