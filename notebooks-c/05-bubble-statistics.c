@@ -60,8 +60,8 @@ and the pattern repeats after *two* periods (after one, the rows have
 swapped positions). With 50 frames per second a period is $N_T = 10$ frames
 and the pattern period $N_P = 20$ frames. The cells are 0.5 mm, like a fine
 two-fluid grid or a coarse camera. We write the snapshots as a run folder,
-in the VTK format that every vfb stage writes (`fields/NNNNN.vtk` and
-`fields/index.txt`). */
+as legacy VTK (`fields/NNNNN.vtk` and `fields/index.txt`; the stages write
+VTK XML, `fields/NNNNN.vti`, by default, and `vfb analyze` reads either). */
 int main(void) {
   const int quick = getenv("VFB_NOTEBOOK_TEST") != NULL;
   const int frames = quick ? 40 : 200;

@@ -300,7 +300,7 @@ int main(void) {
   ## 6. The DEM beside the two-fluid model, on the same bed
 
   Both stages write $\varepsilon_s$ snapshots in the same format
-  (`fields/NNNNN.vtk`; the DEM by the cell-volume method on `grid.dx`
+  (`fields/NNNNN.vti`; the DEM by the cell-volume method on `grid.dx`
   cells), so `vfb analyze` measures both the same way. We run the same bed
   twice: the figS3 slab (8 mm wide, 7 mm of beads, 1 mm cells, f = 5 Hz,
   A = 8 mm, U = 1.39 U_mf of Wen-Yu) as 10,000 beads and as the two-fluid

@@ -3,7 +3,7 @@
  *
  * A .vti holds every field to the bit (Float64), whatever the bits: signed
  * zeros, subnormals, infinities, NaN payloads, random patterns; on one and on
- * two threads the same bytes; with zlib level 0, 1 and 9; arrays that end on
+ * two threads the same bytes; uncompressed, deflate's RLE and its default; arrays that end on
  * a block boundary and arrays of many blocks. Float32 holds (float)v. A .vtp
  * holds points and point arrays to the bit. A series writes fields.pvd with
  * the times of index.txt and, appended after a restart, rebuilds it. Failures
@@ -116,10 +116,10 @@ static void test_vti_bits(void **state) {
   for (int d = 0; d < 3; d++) {
     vfb_field2d f;
     make_field(&f, dims[d][0], dims[d][1]);
-    for (int level = 0; level <= 9; level += level == 0 ? 1 : 8) {
+    for (int z = VFB_Z_NONE; z <= VFB_Z_ZLIB; z++) {
       char path[400];
-      snprintf(path, sizeof path, "%s/f%d-%d.vti", tmpdir, d, level);
-      vfb_out_format fmt = {true, false, level};
+      snprintf(path, sizeof path, "%s/f%d-%d.vti", tmpdir, d, z);
+      vfb_out_format fmt = {true, false, z};
       assert_int_equal(vfb_vti_write(path, &f, "round -- trip <test>", &fmt), VFB_SUCCESS);
       vfb_field2d g;
       assert_int_equal(vfb_vti_read(path, &g), VFB_SUCCESS);
@@ -143,7 +143,7 @@ static void test_vti_threads_same_bytes(void **state) {
   char p1[400], p2[400];
   snprintf(p1, sizeof p1, "%s/t1.vti", tmpdir);
   snprintf(p2, sizeof p2, "%s/t2.vti", tmpdir);
-  vfb_out_format fmt = {true, false, 1};
+  vfb_out_format fmt = {true, false, VFB_Z_RLE};
   int nt = omp_get_max_threads();
   omp_set_num_threads(1);
   assert_int_equal(vfb_vti_write(p1, &f, "t", &fmt), VFB_SUCCESS);
@@ -165,7 +165,7 @@ static void test_vti_float32(void **state) {
   char p[400], p64[400];
   snprintf(p, sizeof p, "%s/f32.vti", tmpdir);
   snprintf(p64, sizeof p64, "%s/f64.vti", tmpdir);
-  vfb_out_format f32 = {true, true, 0}, f64 = {true, false, 0};
+  vfb_out_format f32 = {true, true, VFB_Z_NONE}, f64 = {true, false, VFB_Z_NONE};
   assert_int_equal(vfb_vti_write(p, &f, NULL, &f32), VFB_SUCCESS);
   assert_int_equal(vfb_vti_write(p64, &f, NULL, &f64), VFB_SUCCESS);
   vfb_field2d g;
@@ -210,7 +210,7 @@ static void test_vtp_bits(void **state) {
   d.data[1] = r;
   char p[400];
   snprintf(p, sizeof p, "%s/p.vtp", tmpdir);
-  vfb_out_format fmt = {true, false, 1};
+  vfb_out_format fmt = {true, false, VFB_Z_RLE};
   assert_int_equal(vfb_vtp_write(p, &d, &fmt), VFB_SUCCESS);
   vfb_vtp_data e;
   assert_int_equal(vfb_vtp_read(p, &e), VFB_SUCCESS);
@@ -260,7 +260,7 @@ static void test_series_collection(void **state) {
   snprintf(pvd, sizeof pvd, "%s/fields.pvd", dir);
   vfb_field2d f;
   make_field(&f, 4, 3);
-  vfb_out_format fmt = {true, false, 1};
+  vfb_out_format fmt = {true, false, VFB_Z_RLE};
   vfb_series s;
   assert_int_equal(vfb_series_open_format(&s, dir, false, &fmt), VFB_SUCCESS);
   const double times[3] = {0, 0.02, 0.1 + 0.2};
@@ -304,7 +304,7 @@ static void test_failures_reported(void **state) {
   (void)state;
   vfb_field2d f;
   make_field(&f, 20, 10);
-  vfb_out_format fmt = {true, false, 1};
+  vfb_out_format fmt = {true, false, VFB_Z_RLE};
   if (access("/dev/full", W_OK) == 0) { /* every write fails with ENOSPC */
     assert_int_equal(vfb_vti_write("/dev/full", &f, NULL, &fmt), VFB_EIO);
     assert_non_null(strstr(vfb_last_error(), "/dev/full"));

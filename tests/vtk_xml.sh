@@ -18,8 +18,10 @@ SMALL=(--set grid.dx=0.004 --set domain.width=0.032 --set flow.u_over_umf=1.5
 expect_exit 0 "tfm2d run, default format" "$VFB" run "$SC" "${SMALL[@]}" --out "$TMP/x" --quiet
 expect_exit 0 "tfm2d run, vtk-legacy" "$VFB" run "$SC" "${SMALL[@]}" --set output.format=vtk-legacy \
   --out "$TMP/l" --quiet
-expect_exit 0 "tfm2d run, vti uncompressed" "$VFB" run "$SC" "${SMALL[@]}" --set output.compression=0 \
+expect_exit 0 "tfm2d run, vti uncompressed" "$VFB" run "$SC" "${SMALL[@]}" --set output.compression=none \
   --out "$TMP/u" --quiet
+expect_exit 0 "tfm2d run, vti zlib" "$VFB" run "$SC" "${SMALL[@]}" --set output.compression=zlib \
+  --out "$TMP/z" --quiet
 expect_exit 0 "tfm2d run, vti float32" "$VFB" run "$SC" "${SMALL[@]}" --set output.precision=float32 \
   --out "$TMP/f" --quiet
 [ -f "$TMP/x/fields/00004.vti" ] && [ -f "$TMP/x/fields/fields.pvd" ] && ok "five .vti and fields.pvd" \
@@ -38,7 +40,7 @@ if [ "$bf" -lt "$bx" ]; then ok "float32 $bf < float64 $bx bytes"; else bad "flo
 
 # a reader that is not ours
 if command -v python3 > /dev/null; then
-  for r in x u; do
+  for r in x u z; do
     if python3 tests/vtk_xml.py fields "$TMP/$r" "$TMP/l" > "$TMP/py.out" 2>&1; then
       ok "Python stdlib reads run $r: $(grep -c '^ok' "$TMP/py.out") checks"
     else bad "Python stdlib reads run $r" "$(grep -v '^ok' "$TMP/py.out" | head -5)"; fi
@@ -110,6 +112,6 @@ expect_exit 0 "dem-figure reads .vtp" "$VFB" dem-figure "$TMP/d" --out "$TMP/df"
 # bad keys: exit 2, one line
 expect_exit 2 "output.format = hdf5 refused" "$VFB" run "$SC" "${SMALL[@]}" --set output.format=hdf5 --out "$TMP/bad"
 expect_stderr "output.format.*allowed: vti\|vtk-legacy|--set:.*allowed" "the message names the choices"
-expect_exit 2 "output.compression = 10 refused" "$VFB" run "$SC" "${SMALL[@]}" --set output.compression=10 --out "$TMP/bad"
+expect_exit 2 "output.compression = lzma refused" "$VFB" run "$SC" "${SMALL[@]}" --set output.compression=lzma --out "$TMP/bad"
 [ ! -e "$TMP/bad" ] && ok "nothing written" || bad "nothing written" "$(ls "$TMP/bad")"
 finish

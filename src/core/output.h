@@ -104,7 +104,7 @@ typedef struct {
   FILE *index;
   /* VTK XML snapshots (src/core/vtk_xml.h, vfb_series_open_format) */
   bool xml, float32;
-  int level;
+  int compression;
   FILE *pvd; /* fields.pvd */
 } vfb_series;
 

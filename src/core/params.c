@@ -138,8 +138,9 @@ static const vfb_param_def core_defs[] = {
            "collection of their times) or legacy ASCII VTK (.vtk, readable by eye)"),
     CHOICE("output", "precision", "float64", "float64|float32",
            "output.format = vti: values as Float64 (read back to the bit) or Float32 (half)"),
-    INT("output", "compression", "1", 0, 9, 0, "-",
-        "output.format = vti: zlib level of the snapshots (1 fastest, 9 smallest; 0 = none)"),
+    CHOICE("output", "compression", "rle", "rle|zlib|none",
+           "output.format = vti: deflate's run-length strategy (fast), deflate's default "
+           "(level 6: 3 % smaller, 2-3x slower), or none"),
 
     /* [closures] : the closure table of `vfb closures` (Fig. 6G inputs) */
     NUM("closures", "gamma_dot", "65", 0, 0, NONNEG, "1/s", "shear rate (Fig. 6G: 65 1/s)"),

@@ -11,6 +11,7 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#define ZLIB_CONST
 #include <zlib.h>
 
 #define BLOCK_BYTES 32768u /* VTK's default block size */
@@ -19,7 +20,9 @@
 void vfb_out_format_from_scene(const struct vfb_scene *sc, vfb_out_format *fmt) {
   fmt->xml = vfb_scene_is(sc, "output.format", "vti");
   fmt->float32 = vfb_scene_is(sc, "output.precision", "float32");
-  fmt->level = (int)vfb_scene_int(sc, "output.compression");
+  fmt->compression = vfb_scene_is(sc, "output.compression", "none")   ? VFB_Z_NONE
+                     : vfb_scene_is(sc, "output.compression", "zlib") ? VFB_Z_ZLIB
+                                                                      : VFB_Z_RLE;
 }
 
 static bool ends_with(const char *s, const char *suffix) {
@@ -102,14 +105,14 @@ static int encode_raw(xml_array *a) {
 }
 
 /* Every array of a file into its VTK binary form: the header and the zlib
- * blocks (level > 0), or the byte count and the raw bytes (level 0). The
+ * blocks (rle, zlib), or the byte count and the raw bytes (none). The
  * blocks of all the arrays are compressed in one loop, in parallel when the
  * file holds more than VFB_XML_PARALLEL_BYTES (on a loaded machine the
  * threads of small files wait on each other longer than they work); each
  * block is its own zlib stream, so the bytes do not depend on the threads. */
 #define VFB_XML_PARALLEL_BYTES (1u << 20)
-static int encode_blocks(xml_array *a, int n, int level) {
-  if (level <= 0) {
+static int encode_blocks(xml_array *a, int n, int compression) {
+  if (compression == VFB_Z_NONE) {
     for (int k = 0; k < n; k++)
       if (encode_raw(&a[k])) return VFB_ENOMEM;
     return VFB_SUCCESS;
@@ -135,16 +138,34 @@ static int encode_blocks(xml_array *a, int n, int level) {
     for (size_t b = first[k]; b < first[k + 1]; b++) owner[b] = k;
   int failed = 0;
   long nbl = (long)nblocks;
-#pragma omp parallel for schedule(dynamic, 1) if (raw > VFB_XML_PARALLEL_BYTES)                    \
-    reduction(|                                                                                    \
-              : failed)
-  for (long b = 0; b < nbl; b++) {
-    const xml_array *x = &a[owner[b]];
-    size_t off = ((size_t)b - first[owner[b]]) * BLOCK_BYTES;
-    size_t len = x->nbytes - off < BLOCK_BYTES ? x->nbytes - off : BLOCK_BYTES;
-    clen[b] = (uLongf)bound;
-    if (compress2(tmp + (size_t)b * bound, &clen[b], x->raw + off, (uLong)len, level) != Z_OK)
-      failed = 1;
+  int level = compression == VFB_Z_RLE ? 1 : Z_DEFAULT_COMPRESSION;
+  int strategy = compression == VFB_Z_RLE ? Z_RLE : Z_DEFAULT_STRATEGY;
+  /* one deflate stream a thread, reset for each block */
+#pragma omp parallel if (raw > VFB_XML_PARALLEL_BYTES) reduction(| : failed)
+  {
+    z_stream z;
+    memset(&z, 0, sizeof z);
+    bool ok = deflateInit2(&z, level, Z_DEFLATED, 15, 8, strategy) == Z_OK;
+    if (!ok) failed = 1;
+#pragma omp for schedule(dynamic, 1)
+    for (long b = 0; b < nbl; b++) {
+      const xml_array *x = &a[owner[b]];
+      size_t off = ((size_t)b - first[owner[b]]) * BLOCK_BYTES;
+      size_t len = x->nbytes - off < BLOCK_BYTES ? x->nbytes - off : BLOCK_BYTES;
+      if (!ok || deflateReset(&z) != Z_OK) {
+        failed = 1;
+        continue;
+      }
+      z.next_in = x->raw + off;
+      z.avail_in = (uInt)len;
+      z.next_out = tmp + (size_t)b * bound;
+      z.avail_out = (uInt)bound;
+      if (deflate(&z, Z_FINISH) != Z_STREAM_END)
+        failed = 1;
+      else
+        clen[b] = (uLongf)(bound - z.avail_out);
+    }
+    if (ok) deflateEnd(&z);
   }
   for (int k = 0; k < n && !failed; k++) {
     size_t nb = first[k + 1] - first[k], total = 8 * (3 + nb);
@@ -192,8 +213,8 @@ static int set_values(xml_array *a, const double *v, size_t n, bool f32, unsigne
 }
 
 /* Encode every array and lay out their offsets. */
-static int encode_all(xml_array *a, int n, int level, const char *path) {
-  int st = encode_blocks(a, n, level);
+static int encode_all(xml_array *a, int n, int compression, const char *path) {
+  int st = encode_blocks(a, n, compression);
   if (st == VFB_ENOMEM) VFB_ERROR(VFB_ENOMEM, "out of memory writing '%s'", path);
   if (st) VFB_ERROR(VFB_EIO, "cannot write '%s': zlib failed", path);
   size_t off = 0;
@@ -216,7 +237,7 @@ static void header_open(xml_out *o, const char *type, const vfb_out_format *fmt)
              "<?xml version=\"1.0\"?>\n<VTKFile type=\"%s\" version=\"1.0\" byte_order=\"%s\" "
              "header_type=\"UInt64\"%s>\n",
              type, little_endian() ? "LittleEndian" : "BigEndian",
-             fmt->level > 0 ? " compressor=\"vtkZLibDataCompressor\"" : "");
+             fmt->compression != VFB_Z_NONE ? " compressor=\"vtkZLibDataCompressor\"" : "");
 }
 
 /* The XML comment with the title ("--" is not allowed inside one). */
@@ -261,7 +282,7 @@ int vfb_vti_write(const char *path, const vfb_field2d *f, const char *title,
     free_arrays(a, na, owned);
     VFB_ERROR(VFB_ENOMEM, "out of memory writing '%s'", path);
   }
-  if ((st = encode_all(a, na, fmt->level, path))) {
+  if ((st = encode_all(a, na, fmt->compression, path))) {
     free_arrays(a, na, owned);
     return st;
   }
@@ -326,7 +347,7 @@ int vfb_vtp_write(const char *path, const vfb_vtp_data *d, const vfb_out_format 
   a[na].type = "Int64";
   a[na].raw = (const unsigned char *)(conn + n);
   a[na++].nbytes = n * sizeof *conn;
-  st = encode_all(a, na, fmt->level, path);
+  st = encode_all(a, na, fmt->compression, path);
   if (!st) {
     xml_out o = {fopen(path, "wb"), path, false, 0};
     if (!o.fp) {
@@ -821,7 +842,7 @@ int vfb_series_open_format(vfb_series *s, const char *dir, bool append, const vf
   if (!fmt || !fmt->xml) return VFB_SUCCESS;
   s->xml = true;
   s->float32 = fmt->float32;
-  s->level = fmt->level;
+  s->compression = fmt->compression;
   char pvd[4200], idx[4200];
   snprintf(pvd, sizeof pvd, "%s/fields.pvd", dir);
   snprintf(idx, sizeof idx, "%s/index.txt", dir);
@@ -838,7 +859,7 @@ int vfb_series_write_xml(vfb_series *s, const vfb_field2d *f, const char *title)
   char name[64], path[4200];
   snprintf(name, sizeof name, "%05d.vti", s->count);
   snprintf(path, sizeof path, "%s/%s", s->dir, name);
-  vfb_out_format fmt = {true, s->float32, s->level};
+  vfb_out_format fmt = {true, s->float32, s->compression};
   VFB_TRY(vfb_vti_write(path, f, title, &fmt));
   if (fprintf(s->index, "%s %.9g\n", name, f->time) < 0 || fflush(s->index) != 0)
     VFB_ERROR(VFB_EIO, "cannot write '%s/index.txt': %s", s->dir, strerror(errno));

@@ -7,14 +7,18 @@
  * the host, `header_type="UInt64"`, every array `format="appended"` in one
  * `<AppendedData encoding="raw">` block after the XML text:
  *
- * - compressed (`output.compression` = zlib level 1-9, default 1):
+ * - compressed (`output.compression = rle`, the default, or `zlib`):
  *   `compressor="vtkZLibDataCompressor"`; an array is cut into blocks of
  *   32768 bytes, each a separate zlib stream, preceded by the UInt64 header
  *   [number of blocks, block size, size of the last block if it is partial
- *   (else 0), compressed size of each block]; the blocks are compressed in
- *   parallel (OpenMP), the bytes do not depend on the number of threads;
- * - `output.compression = 0`: no compressor; a UInt64 byte count, then the
- *   raw values.
+ *   (else 0), compressed size of each block]; the blocks of a large file
+ *   are compressed in parallel (OpenMP), the bytes do not depend on the
+ *   number of threads. `rle` is deflate's run-length strategy (zlib's
+ *   Z_RLE, level 1): on a figS5 snapshot 3 % larger than `zlib` (deflate's
+ *   default strategy and level 6) at a third to a half of its time, since
+ *   LZ77 finds few matches in doubles; any zlib inflate reads either;
+ * - `output.compression = none`: no compressor; a UInt64 byte count, then
+ *   the raw values.
  *
  * Values are Float64 (`output.precision = float64`, the default: a snapshot
  * reads back to the bit) or Float32 (`float32`: half the bytes, 7 digits).
@@ -43,12 +47,15 @@
 
 struct vfb_scene;
 
+/* output.compression */
+enum { VFB_Z_NONE = 0, VFB_Z_RLE = 1, VFB_Z_ZLIB = 2 };
+
 /* How a stage writes its snapshots (keys output.format, output.precision,
  * output.compression). */
 typedef struct {
-  bool xml;     /* true: .vti / .vtp + .pvd; false: legacy ASCII .vtk */
-  bool float32; /* Float32 instead of Float64 values */
-  int level;    /* zlib level 1-9; 0 = stored uncompressed */
+  bool xml;        /* true: .vti / .vtp + .pvd; false: legacy ASCII .vtk */
+  bool float32;    /* Float32 instead of Float64 values */
+  int compression; /* VFB_Z_RLE, VFB_Z_ZLIB, VFB_Z_NONE */
 } vfb_out_format;
 
 /* The scene's output.format, output.precision and output.compression. */
