@@ -49,6 +49,30 @@ else
   echo "skip - python3 is not installed: the stdlib reader of tests/vtk_xml.py did not run"
 fi
 
+# VTK's own XML readers (ParaView's), where python3-vtk9 is installed (not a dependency)
+VPY=$(for p in python3 /usr/bin/python3; do "$p" -c "import vtkmodules.vtkIOXML" 2> /dev/null && { echo "$p"; break; }; done)
+if [ -n "$VPY" ]; then
+  if "$VPY" - "$TMP/x/fields/00004.vti" "$TMP/l/fields/00004.vtk" > "$TMP/vtk.out" 2>&1 <<'EOP'
+import sys
+from vtkmodules.vtkIOXML import vtkXMLImageDataReader
+from vtkmodules.vtkIOLegacy import vtkStructuredPointsReader
+r = vtkXMLImageDataReader(); r.SetFileName(sys.argv[1]); r.Update(); a = r.GetOutput()
+l = vtkStructuredPointsReader(); l.ReadAllScalarsOn(); l.SetFileName(sys.argv[2]); l.Update(); b = l.GetOutput()
+assert a.GetDimensions() == b.GetDimensions() and a.GetNumberOfCells() == 320, a.GetDimensions()
+assert abs(a.GetFieldData().GetArray("TimeValue").GetValue(0) - 0.1) < 1e-12
+n = a.GetCellData().GetNumberOfArrays()
+assert n == 8, n
+for k in range(n):
+    x = a.GetCellData().GetArray(k); y = b.GetCellData().GetArray(x.GetName())
+    for i in range(x.GetNumberOfTuples()):
+        assert abs(x.GetValue(i) - y.GetValue(i)) <= 5e-9 * abs(y.GetValue(i)), (x.GetName(), i)
+print("ok", n, "fields")
+EOP
+  then ok "VTK's XML reader reads the .vti as the legacy file"; else bad "VTK's XML reader" "$(tail -3 "$TMP/vtk.out")"; fi
+else
+  echo "skip - python3-vtk9 is not installed: VTK's own reader did not run (tests/vtk_xml.py did)"
+fi
+
 # restart: the collection is rebuilt from the kept snapshots and goes on
 expect_exit 0 "run to 0.05 s" "$VFB" run "$SC" "${SMALL[@]}" --set run.t_end=0.05 \
   --set run.checkpoint_interval=0.05 --out "$TMP/r" --quiet
@@ -106,6 +130,16 @@ if command -v python3 > /dev/null; then
   if python3 tests/vtk_xml.py particles "$TMP/d" > "$TMP/py.out" 2>&1; then
     ok "Python stdlib reads the particles: $(grep -c '^ok' "$TMP/py.out") checks"
   else bad "Python stdlib reads the particles" "$(grep -v '^ok' "$TMP/py.out" | head -5)"; fi
+fi
+if [ -n "$VPY" ]; then
+  if "$VPY" -c "
+import sys
+from vtkmodules.vtkIOXML import vtkXMLPolyDataReader
+r = vtkXMLPolyDataReader(); r.SetFileName(sys.argv[1]); r.Update(); p = r.GetOutput()
+assert p.GetNumberOfPoints() == 300 and p.GetNumberOfVerts() == 300, p.GetNumberOfPoints()
+assert p.GetPointData().GetArray('force_over_weight') and p.GetPointData().GetArray('velocity').GetNumberOfComponents() == 3
+" "$TMP/d/particles/00004.vtp" > "$TMP/vtk.out" 2>&1; then ok "VTK's XML reader reads the .vtp (300 beads)"
+  else bad "VTK's .vtp reader" "$(tail -3 "$TMP/vtk.out")"; fi
 fi
 expect_exit 0 "dem-figure reads .vtp" "$VFB" dem-figure "$TMP/d" --out "$TMP/df"
 
