@@ -48,8 +48,10 @@ int main(int argc, char **argv) {
     const char *name;
     bool xml, f32;
     int z;
-  } fmts[] = {{"vtk-legacy", false, false, 0},     {"vti rle float64", true, false, VFB_Z_RLE},
-              {"vti zlib float64", true, false, VFB_Z_ZLIB}, {"vti none float64", true, false, VFB_Z_NONE},
+  } fmts[] = {{"vtk-legacy", false, false, 0},
+              {"vti rle float64", true, false, VFB_Z_RLE},
+              {"vti zlib float64", true, false, VFB_Z_ZLIB},
+              {"vti none float64", true, false, VFB_Z_NONE},
               {"vti rle float32", true, true, VFB_Z_RLE}};
   double *cpu = malloc((size_t)reps * sizeof *cpu), *wall = malloc((size_t)reps * sizeof *wall);
   printf("# %s: %d x %d cells, %d fields; one thread, %d writes each (medians)\n", argv[1], f.nx,
@@ -61,7 +63,8 @@ int main(int argc, char **argv) {
     vfb_out_format fmt = {fmts[k].xml, fmts[k].f32, fmts[k].z};
     for (int r = 0; r < reps; r++) {
       double c0 = cpu_now(), w0 = vfb_wall_time();
-      int st = fmts[k].xml ? vfb_vti_write(path, &f, "bench", &fmt) : vfb_vtk_write(path, &f, "bench");
+      int st =
+          fmts[k].xml ? vfb_vti_write(path, &f, "bench", &fmt) : vfb_vtk_write(path, &f, "bench");
       cpu[r] = cpu_now() - c0;
       wall[r] = vfb_wall_time() - w0;
       if (st) {
