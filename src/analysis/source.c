@@ -3,9 +3,9 @@
  *
  * A run folder lists its snapshots in fields/index.txt (`file time` per line,
  * written by vfb_series_*); we read eps_s from each file with vfb_vtk_read (a
- * legacy .vtk, or a .vti by its name)
- * and turn it into eps_g = 1 - eps_s. A frame folder holds grayscale PNGs (8
- * or 16 bit; palette, RGB and alpha are converted to gray), read with libpng
+ * legacy .vtk, or a .vti by its name) and turn it into eps_g = 1 - eps_s. A
+ * frame folder holds grayscale PNGs (8 or 16 bit; palette, RGB and alpha
+ * are converted to gray), read with libpng
  * in name order; row 0 of a PNG is the top of the picture, so we flip it to
  * put j = 0 at the bottom. The intensity is normalized by the full scale of
  * the bit depth (255 or 65535); for dark bubbles the value is 1 - I/I_max,

@@ -8,7 +8,7 @@
  *     series.dat          t, kinetic energy, bed height, forces on the walls
  *     particles/NNNNN.vtp particle snapshots (polydata; .vtk with output.format =
  *                         vtk-legacy) + particles/index.txt + particles/particles.pvd
- *     fields/NNNNN.vtk    eps_s on the grid.dx grid (cell-volume method), the
+ *     fields/NNNNN.vti    eps_s on the grid.dx grid (cell-volume method), the
  *                         same format as tfm2d, so `vfb analyze` reads it
  *     particles.csv       the final state (reads back with dem.setup = file)
  *     summary.txt         particles, steps, wall_s, particle_steps_per_s, and
