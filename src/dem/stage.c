@@ -6,8 +6,9 @@
  * the run folder:
  *
  *     series.dat          t, kinetic energy, bed height, forces on the walls
- *     particles/NNNNN.vtk particle snapshots (polydata) + particles/index.txt
- *     fields/NNNNN.vtk    eps_s on the grid.dx grid (cell-volume method), the
+ *     particles/NNNNN.vtp particle snapshots (polydata; .vtk with output.format =
+ *                         vtk-legacy) + particles/index.txt + particles/particles.pvd
+ *     fields/NNNNN.vti    eps_s on the grid.dx grid (cell-volume method), the
  *                         same format as tfm2d, so `vfb analyze` reads it
  *     particles.csv       the final state (reads back with dem.setup = file)
  *     summary.txt         particles, steps, wall_s, particle_steps_per_s, and
@@ -22,6 +23,7 @@
 #include "core/constants.h"
 #include "core/output.h"
 #include "core/status.h"
+#include "core/vtk_xml.h"
 #include "dem/cfd.h"
 #include "dem/dem.h"
 #include "dem/dem_scene.h"
@@ -167,16 +169,28 @@ static int write_fields(const vfb_dem *s, vfb_series *series, double dx) {
   return st;
 }
 
-static int write_particles(const vfb_dem *s, vfb_run *run, int *count, FILE *index) {
+static int write_particles(const vfb_dem *s, vfb_run *run, int *count, FILE *index,
+                           const vfb_out_format *fmt, FILE *pvd) {
   char name[64], path[4200];
-  snprintf(name, sizeof name, "particles/%05d.vtk", *count);
+  const char *ext = fmt->xml ? "vtp" : "vtk";
+  snprintf(name, sizeof name, "particles/%05d.%s", *count, ext);
   vfb_run_path(run, name, path, sizeof path);
-  VFB_TRY(vfb_dem_write_vtk(s, path));
-  fprintf(index, "%05d.vtk %.9g\n", *count, s->time);
-  fflush(index);
+  VFB_TRY(fmt->xml ? vfb_dem_write_vtp(s, path, fmt) : vfb_dem_write_vtk(s, path));
+  if (fprintf(index, "%05d.%s %.9g\n", *count, ext, s->time) < 0 || fflush(index) != 0)
+    VFB_ERROR(VFB_EIO, "cannot write particles/index.txt");
+  if (pvd) {
+    snprintf(name, sizeof name, "%05d.%s", *count, ext);
+    VFB_TRY(vfb_pvd_add(pvd, name, s->time));
+  }
   (*count)++;
   return VFB_SUCCESS;
 }
+
+/* the log line of the setup (none when run is NULL: vfb export liggghts) */
+#define SETUP_LOG(run, ...)                                                                        \
+  do {                                                                                             \
+    if (run) vfb_run_log(run, __VA_ARGS__);                                                        \
+  } while (0)
 
 static int setup_particles(const vfb_scene *sc, vfb_dem *s, vfb_run *run) {
   double d = vfb_scene_num(sc, "material.d_p");
@@ -198,14 +212,14 @@ static int setup_particles(const vfb_scene *sc, vfb_dem *s, vfb_run *run) {
     VFB_TRY(vfb_dem_read_csv(path, &rows, &n));
     for (int i = 0; i < n; i++) vfb_dem_add(s, rows + 7 * i, rows + 7 * i + 3, rows[7 * i + 6]);
     free(rows);
-    vfb_run_log(run, "read %d particles from %s", n, path);
+    SETUP_LOG(run, "read %d particles from %s", n, path);
     return VFB_SUCCESS;
   }
   long n = vfb_dem_particle_count(sc);
   if (vfb_scene_is(sc, "dem.setup", "lattice")) {
     int got = vfb_dem_insert_lattice(s, (int)n, d, vfb_scene_num(sc, "dem.d_spread"),
                                      (unsigned long)vfb_scene_int(sc, "run.seed"), 0.02);
-    vfb_run_log(run, "placed %d particles on a jittered cubic lattice", got);
+    SETUP_LOG(run, "placed %d particles on a jittered cubic lattice", got);
     if (got < n)
       VFB_ERROR(VFB_EINVAL, "%s: only %d of %ld particles fit below the lid; allowed: fewer",
                 vfb_scene_path(sc), got, n);
@@ -218,8 +232,8 @@ static int setup_particles(const vfb_scene *sc, vfb_dem *s, vfb_run *run) {
                : n * M_PI / 6 * d * d * d / (s->lx * s->ly * vfb_scene_num(sc, "dem.insert_eps_s"));
   int got = vfb_dem_insert_random(s, (int)n, d, vfb_scene_num(sc, "dem.d_spread"), 0, h,
                                   (unsigned long)vfb_scene_int(sc, "run.seed"), 0.02 * d);
-  vfb_run_log(run, "poured %d particles into 0 < z < %.4g m (insertion eps_s %.2f)", got, h,
-              vfb_scene_num(sc, "dem.insert_eps_s"));
+  SETUP_LOG(run, "poured %d particles into 0 < z < %.4g m (insertion eps_s %.2f)", got, h,
+            vfb_scene_num(sc, "dem.insert_eps_s"));
   if (got < n)
     VFB_ERROR(VFB_EINVAL,
               "%s: only %d of %ld particles fit into the insertion region; allowed: "
@@ -418,7 +432,9 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
   memset(&prog, 0, sizeof prog);
   vfb_series fields;
   memset(&fields, 0, sizeof fields);
-  FILE *pindex = NULL;
+  FILE *pindex = NULL, *ppvd = NULL;
+  vfb_out_format fmt;
+  vfb_out_format_from_scene(sc, &fmt);
   FILE *series_dat = NULL;
   stage_state X;
   memset(&X, 0, sizeof X);
@@ -456,7 +472,7 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
       FILE *fi = vfb_table_truncate(idx, t_keep, 1, NULL);
       if (fi) fclose(fi);
     }
-    if ((st = vfb_series_open(&fields, path, opt && opt->restart))) goto fail;
+    if ((st = vfb_series_open_format(&fields, path, opt && opt->restart, &fmt))) goto fail;
   }
   if (want_particles) {
     vfb_run_path(run, "particles", path, sizeof path);
@@ -467,6 +483,15 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
     } else {
       pindex = fopen(path, "w");
       if (pindex) fprintf(pindex, "# file time\n");
+    }
+    if (pindex && fmt.xml) {
+      char pvd[4200];
+      fflush(pindex);
+      vfb_run_path(run, "particles/particles.pvd", pvd, sizeof pvd);
+      if (!(ppvd = vfb_pvd_open(pvd, path, ".vtp"))) {
+        st = VFB_EIO;
+        goto fail;
+      }
     }
   }
 
@@ -573,7 +598,7 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
     }
     if (k % out_every == 0 || k == n_steps) {
       if (want_fields && (st = write_fields(&s, &fields, vfb_scene_num(sc, "grid.dx")))) goto fail;
-      if (pindex && (st = write_particles(&s, run, &X.pcount, pindex))) goto fail;
+      if (pindex && (st = write_particles(&s, run, &X.pcount, pindex, &fmt, ppvd))) goto fail;
       char extra[96];
       snprintf(extra, sizeof extra, "%d particles, KE %.3g J", s.n, vfb_dem_kinetic_energy(&s));
       vfb_progress_update(&prog, s.time, extra);
@@ -674,6 +699,7 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
   if (series_dat) fclose(series_dat);
   if (want_fields) vfb_series_close(&fields);
   if (pindex) fclose(pindex);
+  if (ppvd) vfb_pvd_close(ppvd);
   free(gas.eps_s);
   free(gas.u_gz);
   free(gas.dpdz);
@@ -688,6 +714,7 @@ fail:
   if (series_dat) fclose(series_dat);
   if (fields.index) vfb_series_close(&fields);
   if (pindex) fclose(pindex);
+  if (ppvd) vfb_pvd_close(ppvd);
   vfb_run_fail(run, vfb_last_error());
   vfb_run_path(run, "particles.csv", path, sizeof path);
   vfb_dem_write_csv(&s, path); /* keep the last state */
@@ -708,6 +735,14 @@ static void dem_check(const vfb_scene *sc, FILE *out) {
   double m = law.rho_p * M_PI / 6 * d * d * d;
   fprintf(out, "  %-34s %12.6g  %s\n", "Hertz contact time at 0.25 m/s",
           vfb_dem_hertz_time(0.5 * m, 0.25 * d, law.y_star, 0.25), "s");
+}
+
+int vfb_dem_setup_from_scene(const vfb_scene *sc, vfb_dem *s) {
+  return setup_particles(sc, s, NULL);
+}
+
+void vfb_dem_bed_stats(const vfb_dem *s, double *h_bed, double *eps_bulk) {
+  bed_stats(s, h_bed, eps_bulk);
 }
 
 const vfb_stage vfb_stage_dem = {"dem", dem_run, dem_check};
