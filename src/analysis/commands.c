@@ -332,6 +332,12 @@ static int cmd_analyze(int argc, char **argv) {
   }
   /* Lags from the frame rate and the frequency. */
   int n = vfb_source_count(src);
+  if (figure && figure_frame >= n) {
+    vfb_source_close(src);
+    fprintf(stderr, "vfb analyze: --figure-frame %d: there are %d frames; allowed: 0 to %d\n",
+            figure_frame, n, n - 1);
+    return EXIT_USAGE;
+  }
   if (!isfinite(fps) && n >= 2) {
     /* The frame rate of a run: the median spacing of the first snapshot
      * times (from the index; from the files when it has none). */

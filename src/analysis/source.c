@@ -228,6 +228,18 @@ static int read_vtk(vfb_frame_source *s, int k, vfb_frame *f) {
               s->paths[k]);
   }
   size_t n = (size_t)fld.nx * (size_t)fld.nz;
+  /* a run that blew up (NaN, inf) or overpacked is not a bed without bubbles */
+  for (size_t c = 0; c < n; c++) {
+    double e = fld.data[ie][c];
+    if (!isfinite(e) || e < -1e-6 || e > 1) {
+      int ci = (int)(c % (size_t)fld.nx), cj = (int)(c / (size_t)fld.nx);
+      vfb_vtk_free(&fld);
+      VFB_ERROR(VFB_EINVAL,
+                "%s: eps_s = %g in cell (%d, %d) (the first bad one, x fastest) is %s; allowed: "
+                "snapshots with 0 <= eps_s <= 1",
+                s->paths[k], e, ci, cj, isfinite(e) ? "out of range" : "not finite");
+    }
+  }
   double *g = realloc(f->gas, n * sizeof *g);
   if (!g) {
     vfb_vtk_free(&fld);

@@ -194,4 +194,4 @@ static int closures_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options
   return VFB_SUCCESS;
 }
 
-const vfb_stage vfb_stage_closures = {"closures", closures_run, NULL};
+const vfb_stage vfb_stage_closures = {"closures", closures_run, NULL, NULL, NULL};

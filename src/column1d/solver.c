@@ -144,6 +144,11 @@ int vfb_column_integrate(const vfb_column *c, const vfb_column_integration *in, 
     vfb_column_diagnose(c, t, yv, &d);
     if (CVodeGetNumSteps(mem, &d.steps) != CV_SUCCESS) d.steps = -1;
     if (in->sample && in->sample(in->user, t, yv, &d)) break;
+    if (vfb_interrupted() && k < nsample) { /* SIGINT/SIGTERM: stop at this sample */
+      vfb_error_set("column1d: interrupted by a signal at t = %.9g s", t);
+      status = VFB_EINTR;
+      goto cleanup;
+    }
   }
 
 cleanup:

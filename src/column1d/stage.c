@@ -41,6 +41,7 @@ typedef struct {
   vfb_progress prog;
   int have_mass0;
   double t_skip;               /* restart: samples up to here are already written */
+  double t_last;               /* the last sample's time */
   double ck_interval, next_ck; /* checkpoints */
   char ck_path[4096];
   /* ramp samples */
@@ -187,6 +188,7 @@ static int keep_rows(const char *src_dir, vfb_run *run, const char *name, FILE *
 static int sample_cb(void *user, double t, const double *y, const vfb_column_diag *d) {
   run_ctx *r = user;
   const vfb_column *c = r->col;
+  r->t_last = t;
   if (!r->have_mass0) {
     r->mass0 = d->mass;
     r->have_mass0 = 1;
@@ -408,18 +410,30 @@ static int column1d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options
       fclose(f);
     }
   }
-  free(y_end);
-  free(y0);
   if (st == VFB_SUCCESS && r.ramp) st = umf_report(sc, run, &col, &r);
   if (vfb_scene_bool(sc, "column1d.figures") && vfb_gnuplot_available() &&
       vfb_column1d_figures(&col, vfb_run_dir(run), t_end, period))
     vfb_run_log(run, "column1d.gp: gnuplot failed (the data are in column.dat, series.dat)");
+  if (st == VFB_EINTR && y_end) { /* SIGINT/SIGTERM: the state of the last sample */
+    char why[4400];
+    if (checkpoint_write(&r, r.t_last, y_end) == 0)
+      snprintf(why, sizeof why,
+               "interrupted by a signal at t = %.9g s (checkpoint written); resume with vfb run "
+               "SCENE --restart %s",
+               r.t_last, vfb_run_dir(run));
+    else
+      snprintf(why, sizeof why, "interrupted by a signal at t = %.9g s (no checkpoint: %s)",
+               r.t_last, vfb_last_error());
+    vfb_run_interrupted(run, why);
+  }
+  free(y_end);
+  free(y0);
   free(r.ru);
   free(r.rdp);
   free(r.reps);
   free(r.rspeed);
   if (st) {
-    vfb_run_log(run, "%s", vfb_last_error());
+    if (st != VFB_EINTR) vfb_run_log(run, "%s", vfb_last_error());
     return st;
   }
   return VFB_SUCCESS;
@@ -438,4 +452,33 @@ static void column1d_check(const vfb_scene *sc, FILE *out) {
           vfb_friction_eps_s_cap(m, &p, w, vfb_scene_num(sc, "column1d.cap_factor")));
 }
 
-const vfb_stage vfb_stage_column1d = {"column1d", column1d_run, column1d_check};
+/* --restart DIR: DIR's checkpoint has this column's unknowns, all finite, at
+ * a time before run.t_end (before anything is written). */
+static int column1d_restart_check(const vfb_scene *sc, const char *dir) {
+  vfb_column col;
+  memset(&col, 0, sizeof col);
+  col.n_cells = (int)vfb_scene_int(sc, "column1d.cells");
+  run_ctx r;
+  memset(&r, 0, sizeof r);
+  r.col = &col;
+  double t0 = 0, *y = malloc(sizeof(double) * (size_t)vfb_column_size(&col));
+  if (!y) VFB_ERROR(VFB_ENOMEM, "column1d: out of memory");
+  int st = checkpoint_read(dir, &r, &t0, y);
+  for (int k = 0; !st && k < vfb_column_size(&col); k++)
+    if (!isfinite(y[k])) {
+      vfb_error_set("%s/checkpoint.txt: unknown %d is not finite; allowed: a checkpoint of a "
+                    "healthy run",
+                    dir, k);
+      st = VFB_EINVAL;
+    }
+  free(y);
+  if (!st && !(t0 < vfb_scene_num(sc, "run.t_end")))
+    st = vfb_scene_fail(sc, "run.t_end",
+                        "the checkpoint is at t = %g s, the run ends at %g s; allowed: t_end > "
+                        "the checkpoint's time",
+                        t0, vfb_scene_num(sc, "run.t_end"));
+  return st;
+}
+
+const vfb_stage vfb_stage_column1d = {"column1d", column1d_run, column1d_check,
+                                      column1d_restart_check, NULL};

@@ -22,7 +22,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <dirent.h>
+#include <ftw.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -44,6 +47,7 @@ typedef struct {
   int nvary;
   int jobs;
   int quiet;
+  int force;
   int help;
 } cli_opts;
 
@@ -66,7 +70,7 @@ static int is_opt(const char *arg, const char *name) {
 }
 
 /* Parse the options that a command accepts (a string of flags: o=out,
- * s=set, v=vary, j=jobs, r=restart, q=quiet). */
+ * s=set, v=vary, j=jobs, r=restart, q=quiet, f=force). */
 static int parse_opts(int argc, char **argv, const char *accept, cli_opts *o, const char *usage) {
   memset(o, 0, sizeof *o);
   for (int i = 1; i < argc; i++) {
@@ -78,6 +82,10 @@ static int parse_opts(int argc, char **argv, const char *accept, cli_opts *o, co
     }
     if (strchr(accept, 'o') && is_opt(a, "--out")) {
       if (!(v = opt_value(argc, argv, &i, "--out"))) goto missing;
+      if (!v[0]) {
+        fprintf(stderr, "vfb: --out needs a folder name; allowed: --out DIR\n%s", usage);
+        return EXIT_USAGE;
+      }
       o->out = v;
     } else if (strchr(accept, 's') && is_opt(a, "--set")) {
       if (!(v = opt_value(argc, argv, &i, "--set"))) goto missing;
@@ -98,9 +106,15 @@ static int parse_opts(int argc, char **argv, const char *accept, cli_opts *o, co
       o->jobs = (int)j;
     } else if (strchr(accept, 'r') && is_opt(a, "--restart")) {
       if (!(v = opt_value(argc, argv, &i, "--restart"))) goto missing;
+      if (!v[0]) {
+        fprintf(stderr, "vfb: --restart needs a run folder; allowed: --restart DIR\n%s", usage);
+        return EXIT_USAGE;
+      }
       o->restart = v;
     } else if (strchr(accept, 'q') && !strcmp(a, "--quiet")) {
       o->quiet = 1;
+    } else if (strchr(accept, 'f') && !strcmp(a, "--force")) {
+      o->force = 1;
     } else if (a[0] == '-' && a[1]) {
       fprintf(stderr, "vfb: unknown option '%s'\n%s", a, usage);
       return EXIT_USAGE;
@@ -132,6 +146,114 @@ static int load_scene(const cli_opts *o, vfb_scene **sc) {
   if (st) {
     fprintf(stderr, "%s\n", vfb_last_error());
     return st == VFB_EINVAL ? EXIT_USAGE : 1;
+  }
+  return 0;
+}
+
+/* ------------------------------------------------------------------ */
+/* Run folders                                                         */
+
+/* -1 not a folder, 0 absent, 1 an empty folder, 2 a folder with entries. */
+static int dir_state(const char *dir) {
+  struct stat sb;
+  if (stat(dir, &sb) != 0) return errno == ENOENT ? 0 : -1;
+  if (!S_ISDIR(sb.st_mode)) return -1;
+  DIR *d = opendir(dir);
+  if (!d) return -1;
+  int st = 1;
+  const struct dirent *e;
+  while ((e = readdir(d)))
+    if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..")) {
+      st = 2;
+      break;
+    }
+  closedir(d);
+  return st;
+}
+
+/* The same folder (after symbolic links, ./ and a trailing /)? */
+static bool same_dir(const char *a, const char *b) {
+  char ra[PATH_MAX], rb[PATH_MAX];
+  if (realpath(a, ra) && realpath(b, rb)) return !strcmp(ra, rb);
+  return !strcmp(a, b);
+}
+
+/* A folder that vfb run wrote (scene.resolved, summary.txt or log.txt). */
+static bool is_run_folder(const char *dir) {
+  static const char *const marks[] = {"scene.resolved", "summary.txt", "log.txt"};
+  for (int k = 0; k < 3; k++) {
+    char p[PATH_MAX + 32];
+    snprintf(p, sizeof p, "%s/%s", dir, marks[k]);
+    if (access(p, F_OK) == 0) return true;
+  }
+  return false;
+}
+
+static int remove_entry(const char *path, const struct stat *sb, int flag, struct FTW *ftw) {
+  (void)sb;
+  (void)flag;
+  if (ftw->level == 0) return 0; /* the folder itself stays */
+  if (remove(path) != 0) {
+    vfb_error_set("cannot remove '%s': %s", path, strerror(errno));
+    return -1;
+  }
+  return 0;
+}
+
+/* Empty a run folder (--force): its old outputs go before the new run writes. */
+static int clear_run_folder(const char *dir) {
+  if (nftw(dir, remove_entry, 16, FTW_DEPTH | FTW_PHYS) != 0) {
+    if (!vfb_last_error()[0]) vfb_error_set("cannot clear '%s': %s", dir, strerror(errno));
+    return VFB_EIO;
+  }
+  return VFB_SUCCESS;
+}
+
+/* Bytes free for an unprivileged user where dir is (or would be created). */
+static double disk_free(const char *dir) {
+  char p[PATH_MAX];
+  snprintf(p, sizeof p, "%s", dir);
+  for (;;) {
+    struct statvfs sv;
+    if (statvfs(p[0] ? p : ".", &sv) == 0) return (double)sv.f_bavail * (double)sv.f_frsize;
+    char *slash = strrchr(p, '/');
+    if (!slash) {
+      if (!p[0]) return INFINITY;
+      p[0] = 0;
+    } else if (slash == p) {
+      p[1] = 0;
+      if (statvfs(p, &sv) == 0) return (double)sv.f_bavail * (double)sv.f_frsize;
+      return INFINITY;
+    } else {
+      *slash = 0;
+    }
+  }
+}
+
+/* The folder a command writes into: refused (exit 2, nothing written) when it
+ * is a file, or holds an earlier run and --force is not given; with --force
+ * the old run is cleared (call only after every other check has passed). */
+static int check_out_folder(const char *dir, int force, const char *what) {
+  int ds = dir_state(dir);
+  if (ds < 0) {
+    fprintf(stderr, "vfb: %s '%s' is not a folder that can be written; allowed: a folder\n", what,
+            dir);
+    return EXIT_USAGE;
+  }
+  if (ds == 2 && !force) {
+    fprintf(stderr,
+            "vfb: %s '%s' is not empty (an earlier run?); allowed: another folder, or --force to "
+            "clear it and run again\n",
+            what, dir);
+    return EXIT_USAGE;
+  }
+  if (ds == 2 && !is_run_folder(dir)) {
+    fprintf(stderr,
+            "vfb: %s '%s' is not empty and not a vfb run folder (no scene.resolved, "
+            "summary.txt or log.txt); allowed: an empty or new folder (--force clears only run "
+            "folders)\n",
+            what, dir);
+    return EXIT_USAGE;
   }
   return 0;
 }
@@ -263,15 +385,20 @@ static int cmd_closures(int argc, char **argv) {
 /* vfb run                                                             */
 
 static const char usage_run[] =
-    "usage: vfb run SCENE [--set section.key=value]... [--out DIR] [--restart DIR] [--quiet]\n"
+    "usage: vfb run SCENE [--set section.key=value]... [--out DIR] [--restart DIR] [--force]\n"
+    "               [--quiet]\n"
     "  Run a scene with the solver its [run] stage names (closures, column1d, tfm2d, dem).\n"
     "  Writes DIR (default runs/<scene name>/): scene.resolved, log.txt, tables, figures\n"
     "  and summary.txt (status, wall_s and the stage's headline numbers).\n"
-    "  --restart DIR resumes from the last checkpoint in DIR (stages with checkpoints).\n";
+    "  A DIR that is not empty is refused unless --force, which clears the old run first.\n"
+    "  --restart DIR resumes from the last checkpoint in DIR (stages with checkpoints),\n"
+    "  into DIR itself unless --out names another folder.\n"
+    "  Every check (the scene, the stage's, the checkpoint, the disk space) passes before\n"
+    "  anything is written. SIGINT/SIGTERM stop with status = interrupted (exit 130/143).\n";
 
 static int cmd_run(int argc, char **argv) {
   cli_opts o;
-  int st = parse_opts(argc, argv, "sorq", &o, usage_run);
+  int st = parse_opts(argc, argv, "sorqf", &o, usage_run);
   if (st) return st;
   if (o.help) {
     fputs(usage_run, stdout);
@@ -286,6 +413,30 @@ static int cmd_run(int argc, char **argv) {
     vfb_scene_free(sc);
     return EXIT_USAGE;
   }
+  if (o.restart) {
+    /* the checkpoint is checked before any folder is touched */
+    if (dir_state(o.restart) < 1) {
+      fprintf(stderr,
+              "vfb: --restart '%s': no such run folder; allowed: the folder of an earlier run "
+              "with a checkpoint\n",
+              o.restart);
+      vfb_scene_free(sc);
+      return EXIT_USAGE;
+    }
+    if (!stage->restart_check) {
+      fprintf(stderr,
+              "vfb: --restart: the %s stage has no checkpoints; allowed: --restart with the "
+              "column1d, tfm2d or dem stage\n",
+              stage->name);
+      vfb_scene_free(sc);
+      return EXIT_USAGE;
+    }
+    if ((st = stage->restart_check(sc, o.restart))) {
+      fprintf(stderr, "%s\n", vfb_last_error());
+      vfb_scene_free(sc);
+      return st == VFB_EINVAL ? EXIT_USAGE : 1;
+    }
+  }
   char dir[PATH_MAX];
   if (o.out)
     snprintf(dir, sizeof dir, "%s", o.out);
@@ -293,8 +444,27 @@ static int cmd_run(int argc, char **argv) {
     snprintf(dir, sizeof dir, "%s", o.restart);
   else
     snprintf(dir, sizeof dir, "runs/%s", vfb_scene_name(sc));
+  bool resume_here = o.restart && same_dir(dir, o.restart);
+  if (!resume_here && (st = check_out_folder(dir, o.force, "output folder"))) {
+    vfb_scene_free(sc);
+    return st;
+  }
+  double need = stage->output_bytes ? stage->output_bytes(sc) : 0, avail = disk_free(dir);
+  if (need > avail) {
+    fprintf(stderr,
+            "vfb: the run would write about %.3g GB into '%s', where %.3g GB are free; "
+            "allowed: fewer snapshots (a longer output.interval, output.fields = false), a "
+            "shorter run.t_end or another --out\n",
+            need / 1e9, dir, avail / 1e9);
+    vfb_scene_free(sc);
+    return EXIT_USAGE;
+  }
+  if (!resume_here && o.force && dir_state(dir) == 2 && clear_run_folder(dir)) {
+    vfb_error_print();
+    vfb_scene_free(sc);
+    return 1;
+  }
   vfb_run *run;
-  bool resume_here = o.restart && !strcmp(dir, o.restart);
   if ((resume_here ? vfb_run_open_resume(dir, sc, &run) : vfb_run_open(dir, sc, &run)) !=
       VFB_SUCCESS) {
     vfb_error_print();
@@ -302,12 +472,22 @@ static int cmd_run(int argc, char **argv) {
     return 1;
   }
   vfb_run_set_quiet(run, o.quiet);
+  vfb_interrupt_install(); /* every stage stops at SIGINT/SIGTERM with a record */
   vfb_run_log(run, "vfb run %s: stage %s, output in %s", vfb_scene_path(sc), stage->name, dir);
   vfb_run_options ro = {o.restart, o.quiet};
   st = stage->run(sc, run, &ro);
+  if (st != VFB_EINTR && vfb_interrupted()) {
+    /* a stage that stopped for the signal without its own record */
+    vfb_run_interrupted(run, "interrupted by a signal");
+    st = VFB_EINTR;
+  }
   vfb_run_summary_str(run, "stage", stage->name);
   if (st && st != VFB_EINTR)
     vfb_run_fail(run, vfb_last_error()[0] ? vfb_last_error() : "the solver failed");
+  if (!st && vfb_run_write_failed(run)) { /* a write that failed fails the run */
+    vfb_run_fail(run, vfb_run_write_failed(run));
+    st = VFB_EIO;
+  }
   vfb_run_log(run, "%s in %.3g s wall; summary in %s/summary.txt",
               st == VFB_EINTR ? "interrupted"
               : st            ? "failed"
@@ -316,7 +496,7 @@ static int cmd_run(int argc, char **argv) {
   int cst = vfb_run_close(run);
   vfb_scene_free(sc);
   if (cst) vfb_error_print();
-  if (st == VFB_EINTR) return 130; /* as a shell reports SIGINT */
+  if (st == VFB_EINTR) return 128 + vfb_interrupt_signal(); /* as a shell reports the signal */
   return st ? (st == VFB_EINVAL ? EXIT_USAGE : 1) : (cst ? 1 : 0);
 }
 

@@ -58,8 +58,12 @@ FILE *vfb_table_truncate(const char *path, double t, int time_col, int *kept) {
     }
   }
   fclose(f);
-  fclose(o);
-  rename(tmp, path);
+  int werr = ferror(o);
+  if (fclose(o) != 0 || werr || rename(tmp, path) != 0) {
+    vfb_error_set("cannot write '%s': %s", tmp, strerror(errno ? errno : EIO));
+    remove(tmp);
+    return NULL;
+  }
   if (kept) *kept = n;
   return fopen(path, "a");
 }
@@ -264,7 +268,9 @@ int vfb_vtk_write(const char *path, const vfb_field2d *f, const char *title) {
   }
   free(text);
   free(row_len);
-  if (fclose(fp) != 0) VFB_ERROR(VFB_EIO, "cannot write '%s': %s", path, strerror(errno));
+  int werr = ferror(fp) ? (errno ? errno : EIO) : 0;
+  if (fclose(fp) != 0 && !werr) werr = errno ? errno : EIO;
+  if (werr) VFB_ERROR(VFB_EIO, "cannot write '%s': %s", path, strerror(werr));
   return VFB_SUCCESS;
 }
 
@@ -426,8 +432,8 @@ int vfb_series_write(vfb_series *s, const vfb_field2d *f, const char *title) {
   snprintf(name, sizeof name, "%05d.vtk", s->count);
   snprintf(path, sizeof path, "%s/%s", s->dir, name);
   VFB_TRY(vfb_vtk_write(path, f, title));
-  fprintf(s->index, "%s %.9g\n", name, f->time);
-  fflush(s->index);
+  if (fprintf(s->index, "%s %.9g\n", name, f->time) < 0 || fflush(s->index) != 0)
+    VFB_ERROR(VFB_EIO, "cannot write '%s/index.txt': %s", s->dir, strerror(errno ? errno : EIO));
   s->count++;
   return VFB_SUCCESS;
 }

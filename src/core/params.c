@@ -155,6 +155,21 @@ static const vfb_param_def core_defs[] = {
 
 /* Cross-key checks of the core table. */
 static int core_validate(const vfb_scene *sc) {
+  /* run.name names the folder runs/<name>/: one plain file name */
+  const char *nm = vfb_scene_str(sc, "run.name");
+  if (nm[0] && (nm[0] == '.' || nm[strspn(nm, "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                              "0123456789._+-")] != 0))
+    return vfb_scene_fail(sc, "run.name",
+                          "run.name '%s' is not a plain folder name; allowed: letters, digits and "
+                          "._+- (not starting with a dot)",
+                          nm);
+  if (!vfb_scene_is(sc, "run.stage", "closures") &&
+      !(vfb_scene_num(sc, "bed.eps_s_init") < vfb_scene_num(sc, "friction.eps_s_max")))
+    return vfb_scene_fail(sc, "bed.eps_s_init",
+                          "eps_s_init = %g is not below eps_s_max = %g (the random close "
+                          "packing); allowed: eps_s_init < friction.eps_s_max",
+                          vfb_scene_num(sc, "bed.eps_s_init"),
+                          vfb_scene_num(sc, "friction.eps_s_max"));
   double eps_max = vfb_scene_num(sc, "friction.eps_s_max");
   double eps_minf = vfb_scene_num(sc, "friction.eps_s_minf");
   double delta = vfb_scene_num(sc, "friction.delta");

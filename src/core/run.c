@@ -12,6 +12,7 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <time.h>
+#include <unistd.h>
 
 #define VFB_SUMMARY_MAX 128
 
@@ -22,6 +23,7 @@ struct vfb_run {
   double t0;
   int failed; /* 1 failed, 2 interrupted */
   char reason[1024];
+  char write_err[PATH_MAX + 128]; /* the first failed write: "path: errno text" */
   int n;
   char keys[VFB_SUMMARY_MAX][64];
   char vals[VFB_SUMMARY_MAX][128];
@@ -31,6 +33,11 @@ double vfb_wall_time(void) {
   struct timespec ts;
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+double vfb_physical_memory(void) {
+  long pages = sysconf(_SC_PHYS_PAGES), size = sysconf(_SC_PAGESIZE);
+  return pages > 0 && size > 0 ? (double)pages * (double)size : 1e12;
 }
 
 int vfb_mkdir_p(const char *dir) {
@@ -74,7 +81,12 @@ static int run_open(const char *dir, const vfb_scene *sc, const char *log_mode, 
       VFB_ERROR(VFB_EIO, "cannot write '%s': %s", path, strerror(errno));
     }
     vfb_scene_write(sc, f, NULL);
-    fclose(f);
+    int bad = ferror(f) ? (errno ? errno : EIO) : 0;
+    if (fclose(f) != 0 && !bad) bad = errno;
+    if (bad) {
+      free(run);
+      VFB_ERROR(VFB_EIO, "cannot write '%s': %s", path, strerror(bad ? bad : EIO));
+    }
   }
   vfb_run_path(run, "log.txt", path, sizeof path);
   run->log = fopen(path, log_mode);
@@ -101,9 +113,9 @@ void vfb_run_log(vfb_run *run, const char *fmt, ...) {
   va_start(ap, fmt);
   vsnprintf(line, sizeof line, fmt, ap);
   va_end(ap);
-  if (run->log) {
-    fprintf(run->log, "%s\n", line);
-    fflush(run->log);
+  if (run->log && (fprintf(run->log, "%s\n", line) < 0 || fflush(run->log) != 0)) {
+    char path[PATH_MAX + 64];
+    vfb_run_write_error(run, vfb_run_path(run, "log.txt", path, sizeof path), errno);
   }
   if (!run->quiet) fprintf(stderr, "%s\n", line);
 }
@@ -133,7 +145,27 @@ void vfb_run_summary_str(vfb_run *run, const char *key, const char *value) {
   summary_put(run, key, value);
 }
 
+void vfb_run_write_error(vfb_run *run, const char *path, int err) {
+  if (run->write_err[0]) return;
+  snprintf(run->write_err, sizeof run->write_err, "cannot write '%s': %s", path,
+           strerror(err ? err : EIO));
+}
+
+const char *vfb_run_write_failed(const vfb_run *run) {
+  return run->write_err[0] ? run->write_err : NULL;
+}
+
+int vfb_run_check_close(vfb_run *run, FILE *f, const char *path) {
+  if (!f) return VFB_SUCCESS;
+  int err = ferror(f) ? (errno ? errno : EIO) : 0;
+  if (fclose(f) != 0 && !err) err = errno ? errno : EIO;
+  if (!err) return VFB_SUCCESS;
+  if (run) vfb_run_write_error(run, path, err);
+  VFB_ERROR(VFB_EIO, "cannot write '%s': %s", path, strerror(err));
+}
+
 void vfb_run_fail(vfb_run *run, const char *reason) {
+  if (run->failed && !strcmp(run->reason, reason)) return; /* said already */
   if (!run->failed) {
     snprintf(run->reason, sizeof run->reason, "%s", reason);
     run->failed = 1;
@@ -142,7 +174,7 @@ void vfb_run_fail(vfb_run *run, const char *reason) {
 }
 
 void vfb_run_interrupted(vfb_run *run, const char *reason) {
-  if (!run->failed) {
+  if (run->failed != 2) { /* a failure that the signal caused is the interruption */
     snprintf(run->reason, sizeof run->reason, "%s", reason);
     run->failed = 2;
   }
@@ -157,8 +189,10 @@ static void on_interrupt(int sig) {
     raise(sig);
     return;
   }
-  interrupt_flag = 1;
+  interrupt_flag = sig;
 }
+
+int vfb_interrupt_signal(void) { return interrupt_flag ? (int)interrupt_flag : SIGINT; }
 
 void vfb_interrupt_install(void) {
   struct sigaction sa;
@@ -174,10 +208,23 @@ int vfb_interrupted(void) { return interrupt_flag != 0; }
 
 int vfb_run_close(vfb_run *run) {
   if (!run) return VFB_SUCCESS;
-  char path[PATH_MAX + 64];
+  char path[PATH_MAX + 64], tmp[PATH_MAX + 80];
   vfb_run_path(run, "summary.txt", path, sizeof path);
+  snprintf(tmp, sizeof tmp, "%s.tmp", path);
+  if (run->log && fflush(run->log) != 0) {
+    char lp[PATH_MAX + 64];
+    vfb_run_write_error(run, vfb_run_path(run, "log.txt", lp, sizeof lp), errno);
+  }
+  /* a failed write fails the run: the summary says which file and why */
+  if (run->write_err[0] && run->failed != 1) {
+    snprintf(run->reason, sizeof run->reason, "%.1000s", run->write_err);
+    run->failed = 1;
+  }
   int st = VFB_SUCCESS;
-  FILE *f = fopen(path, "w");
+  /* the summary goes to a temporary renamed when complete: a full disk leaves
+     the previous summary (or none), never a truncated one */
+  FILE *f = fopen(tmp, "w");
+  int err = 0;
   if (f) {
     fprintf(f, "status = %s\n", run->failed == 2 ? "interrupted" : run->failed ? "failed" : "ok");
     if (run->failed) {
@@ -187,9 +234,18 @@ int vfb_run_close(vfb_run *run) {
     }
     fprintf(f, "wall_s = %.6g\n", vfb_run_elapsed(run));
     for (int i = 0; i < run->n; i++) fprintf(f, "%s = %s\n", run->keys[i], run->vals[i]);
-    fclose(f);
+    if (ferror(f)) err = errno ? errno : EIO;
+    if (fclose(f) != 0 && !err) err = errno ? errno : EIO;
+    if (!err && rename(tmp, path) != 0) err = errno ? errno : EIO;
+    if (err) remove(tmp);
   } else {
-    vfb_error_set("cannot write '%s': %s", path, strerror(errno));
+    err = errno ? errno : EIO;
+  }
+  if (err) {
+    vfb_error_set("cannot write '%s': %s", path, strerror(err));
+    st = VFB_EIO;
+  } else if (run->write_err[0]) {
+    vfb_error_set("%s", run->write_err);
     st = VFB_EIO;
   }
   if (run->log) fclose(run->log);

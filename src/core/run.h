@@ -44,7 +44,17 @@ void vfb_run_summary_str(vfb_run *run, const char *key, const char *value);
 void vfb_run_fail(vfb_run *run, const char *reason);
 /* Mark the run as interrupted (a signal; it can be resumed), with a reason. */
 void vfb_run_interrupted(vfb_run *run, const char *reason);
-/* Write summary.txt (status, reason, wall_s and the entries) and free. */
+/* Record a failed write of `path` (errno `err`): the first one makes the run
+ * `status = failed` with the path and the reason when it closes. */
+void vfb_run_write_error(vfb_run *run, const char *path, int err);
+/* The first failed write as "cannot write 'PATH': reason", or NULL. */
+const char *vfb_run_write_failed(const vfb_run *run);
+/* fclose(f) with ferror: a failed write is recorded (when run is not NULL)
+ * and VFB_EIO returned with the path and errno as the last error. */
+int vfb_run_check_close(vfb_run *run, FILE *f, const char *path);
+/* Write summary.txt (status, reason, wall_s and the entries; through a
+ * temporary renamed when complete) and free. VFB_EIO when it or any
+ * recorded write failed (the run's summary then says `status = failed`). */
 int vfb_run_close(vfb_run *run);
 /* Seconds since vfb_run_open. */
 double vfb_run_elapsed(const vfb_run *run);
@@ -53,12 +63,18 @@ double vfb_run_elapsed(const vfb_run *run);
  * one kills it): long runs test vfb_interrupted() after each step, write a
  * checkpoint and their summary, and stop with status `interrupted` (the
  * stage returns VFB_EINTR; `vfb run` exits with 130). A stage that checks
- * the flag installs the handler (tfm2d); the others keep the default. */
+ * the flag installs the handler; `vfb run` installs it for every stage, and
+ * each stage's loops test the flag (column1d's, the U_mf column's, dem's,
+ * tfm2d's). */
 void vfb_interrupt_install(void);
 int vfb_interrupted(void);
+/* The signal that set the flag (SIGINT when none): `vfb run` exits 128 + it. */
+int vfb_interrupt_signal(void);
 
 /* Wall clock [s] (monotonic). */
 double vfb_wall_time(void);
+/* The machine's physical memory [bytes]. */
+double vfb_physical_memory(void);
 /* mkdir -p. */
 int vfb_mkdir_p(const char *dir);
 

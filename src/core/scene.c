@@ -19,8 +19,13 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <fcntl.h>
+#include <unistd.h>
 
 #define VFB_SCENE_MAX_DEPTH 16
+/* the largest scene file read (the paper's scenes are 1-3 kB) */
+#define VFB_SCENE_MAX_BYTES (1L << 20)
 #define VFB_TEXT_MAX        512
 
 typedef struct {
@@ -178,15 +183,22 @@ static int convert(const vfb_param_def *d, const char *text, vfb_value *v, char 
     char *end = NULL;
     errno = 0;
     double x;
+    /* decimal notation only: strtod also reads hex (0x10), inf and nan */
+    bool decimal = text[strspn(text, "0123456789+-.eE")] == 0;
     if (d->type == VFB_P_INT) {
       long l = strtol(text, &end, 10);
       x = (double)l;
     } else {
       x = strtod(text, &end);
+      /* an underflow (1e-320, a subnormal, or 1e-400, zero) is a finite number */
+      if (errno == ERANGE && fabs(x) < 1.0) errno = 0;
     }
-    if (!text[0] || end == text || *end || errno == ERANGE || !isfinite(x)) {
+    if (!text[0] || !decimal || end == text || *end || errno == ERANGE || !isfinite(x)) {
       snprintf(why, n, "%s.%s = '%s' is not %s; allowed: %s", d->section, d->key, text,
-               d->type == VFB_P_INT ? "an integer" : "a finite number", allowed);
+               d->type == VFB_P_INT    ? "an integer"
+               : strpbrk(text, "xXpP") ? "a number in decimal notation"
+                                       : "a finite number",
+               allowed);
       return -1;
     }
     bool bad = false;
@@ -309,6 +321,11 @@ static char *check_header(parse_ctx *c, char *line) {
   if (*p != '[') return line;
   const char *end = strchr(p, ']');
   if (!end) return line; /* inih reports the syntax error */
+  if (end[1 + strspn(end + 1, " \t\r\n")] != 0) {
+    ctx_fail(c, "text after the section header [%.*s]; allowed: [section] alone on its line",
+             (int)(end - p - 1), p + 1);
+    return NULL;
+  }
   char name[128];
   size_t len = (size_t)(end - p - 1);
   if (len >= sizeof name) len = sizeof name - 1;
@@ -351,11 +368,23 @@ static char *reader_file(char *str, int num, void *stream) {
   parse_ctx *c = stream;
   char *line = NULL;
   size_t cap = 0;
-  if (getline(&line, &cap, c->fp) < 0) {
+  errno = 0;
+  ssize_t got = getline(&line, &cap, c->fp);
+  if (got < 0) {
     free(line);
+    if (!feof(c->fp)) { /* an allocation or read failure is not the end of the file */
+      c->line++;
+      ctx_fail(c, "cannot read this line: %s; allowed: a readable scene file",
+               strerror(errno ? errno : EIO));
+    }
     return NULL;
   }
   c->line++;
+  if (strlen(line) != (size_t)got) {
+    free(line);
+    ctx_fail(c, "a NUL byte in this line; allowed: text");
+    return NULL;
+  }
   char *r = hand_over(c, line, str, num);
   free(line);
   return r;
@@ -474,13 +503,34 @@ static int parse_file(vfb_scene *sc, const char *path, const char *from, int dep
   if (depth >= VFB_SCENE_MAX_DEPTH)
     VFB_ERROR(VFB_EINVAL, "%s: includes nested deeper than %d; allowed: a shallower chain", where,
               VFB_SCENE_MAX_DEPTH);
-  FILE *fp = fopen(path, "r");
-  if (!fp) {
+  /* O_NONBLOCK: a FIFO must not block the open; only regular files are read */
+  int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
     if (from)
       VFB_ERROR(VFB_EINVAL, "%s: cannot open included file '%s': %s; allowed: a readable file",
                 from, path, strerror(errno));
     VFB_ERROR(VFB_EINVAL, "%s: cannot open scene: %s; allowed: a readable scene file", path,
               strerror(errno));
+  }
+  struct stat sb;
+  if (fstat(fd, &sb) != 0 || !S_ISREG(sb.st_mode) || sb.st_size > VFB_SCENE_MAX_BYTES) {
+    bool reg = S_ISREG(sb.st_mode);
+    close(fd);
+    const char *what = !reg && S_ISDIR(sb.st_mode) ? "a folder"
+                       : reg                       ? "too large"
+                                                   : "not a regular file";
+    if (from)
+      VFB_ERROR(VFB_EINVAL,
+                "%s: included file '%s' is %s; allowed: a regular file of at most %ld bytes", from,
+                path, what, VFB_SCENE_MAX_BYTES);
+    VFB_ERROR(VFB_EINVAL, "%s: the scene is %s; allowed: a regular file of at most %ld bytes", path,
+              what, VFB_SCENE_MAX_BYTES);
+  }
+  fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+  FILE *fp = fdopen(fd, "r");
+  if (!fp) {
+    close(fd);
+    VFB_ERROR(VFB_ENOMEM, "%s: out of memory opening the scene", where);
   }
   if (!realpath(path, real)) snprintf(real, sizeof real, "%s", path);
   for (int i = 0; i < depth; i++)
@@ -548,7 +598,15 @@ int vfb_scene_set(vfb_scene *sc, const char *assignment, int index) {
   /* trim spaces around key and value */
   while (kl && key[kl - 1] == ' ') key[--kl] = 0;
   const char *value = eq + 1;
-  while (*value == ' ') value++;
+  while (*value == ' ' || *value == '\t') value++;
+  /* a file's value has its trailing blanks cut: so has an override's */
+  char vbuf[VFB_TEXT_MAX + 1];
+  size_t vl = strlen(value);
+  while (vl && (value[vl - 1] == ' ' || value[vl - 1] == '\t')) vl--;
+  if (vl > VFB_TEXT_MAX) vl = VFB_TEXT_MAX; /* assign() reports the length */
+  memcpy(vbuf, value, vl);
+  vbuf[vl] = 0;
+  value = vbuf;
   if (!section_known(section)) {
     char list[2048];
     section_list(list, sizeof list);
@@ -694,5 +752,104 @@ void vfb_scene_print(const vfb_scene *sc, FILE *f) {
     }
     fprintf(f, "  %-22s = %-16s %-8s %s%s\n", v->def->key, v->text[0] ? v->text : "\"\"",
             v->def->unit, v->origin[0] ? "" : "(default) ", v->def->doc);
+  }
+}
+
+/* ---------------------------------------------------------------------- */
+/* Identity (checkpoints)                                                  */
+
+/* Keys that a restart may change: the length of the run, its name, what
+ * and how often it writes, the threads. Everything else is the physics. */
+static bool identity_skips(const vfb_param_def *d) {
+  static const char *const sections[] = {"output", "closures", "analysis"};
+  static const char *const keys[] = {"run.t_end",
+                                     "run.name",
+                                     "run.checkpoint_interval",
+                                     "run.progress",
+                                     "tfm2d.series_interval",
+                                     "tfm2d.average_from",
+                                     "column1d.sample_interval",
+                                     "column1d.average_from",
+                                     "column1d.figures",
+                                     "dem.threads",
+                                     "dem.stats_interval",
+                                     "dem.average_window",
+                                     "dem.particle_snapshots"};
+  for (size_t i = 0; i < sizeof sections / sizeof sections[0]; i++)
+    if (!strcmp(d->section, sections[i])) return true;
+  char skey[160];
+  snprintf(skey, sizeof skey, "%s.%s", d->section, d->key);
+  for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++)
+    if (!strcmp(skey, keys[i])) return true;
+  return false;
+}
+
+char *vfb_scene_identity(const vfb_scene *sc) {
+  size_t cap = 4096, len = 0;
+  char *buf = malloc(cap);
+  if (!buf) return NULL;
+  buf[0] = 0;
+  for (size_t i = 0; i < sc->n; i++) {
+    const vfb_value *v = &sc->vals[i];
+    if (identity_skips(v->def)) continue;
+    char line[VFB_TEXT_MAX + 200];
+    bool numeric =
+        (v->def->type == VFB_P_NUM || v->def->type == VFB_P_INT || v->def->type == VFB_P_BOOL) &&
+        !v->is_auto;
+    /* the shortest of %.15g .. %.17g that reads back as the same double */
+    char num[40];
+    for (int prec = 15; numeric && prec <= 17; prec++) {
+      snprintf(num, sizeof num, "%.*g", prec, v->num);
+      if (strtod(num, NULL) == v->num) break;
+    }
+    int k = numeric ? snprintf(line, sizeof line, "%s.%s = %s\n", v->def->section, v->def->key, num)
+                    : snprintf(line, sizeof line, "%s.%s = %s\n", v->def->section, v->def->key,
+                               v->text);
+    if (k < 0) continue;
+    size_t kl = strlen(line);
+    if (len + kl + 1 > cap) {
+      char *nb = realloc(buf, 2 * cap + kl);
+      if (!nb) {
+        free(buf);
+        return NULL;
+      }
+      buf = nb;
+      cap = 2 * cap + kl;
+    }
+    memcpy(buf + len, line, kl + 1);
+    len += kl;
+  }
+  return buf;
+}
+
+uint64_t vfb_hash64(const void *data, size_t n, uint64_t h) {
+  const unsigned char *p = data;
+  for (size_t i = 0; i < n; i++) {
+    h ^= p[i];
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
+void vfb_identity_diff(const char *a, const char *b, char *out, size_t n) {
+  /* the first key whose line differs, in either text */
+  const char *pa = a ? a : "", *pb = b ? b : "";
+  snprintf(out, n, "the scene differs");
+  while (*pa || *pb) {
+    size_t la = strcspn(pa, "\n"), lb = strcspn(pb, "\n");
+    if (la != lb || strncmp(pa, pb, la)) {
+      size_t ka = strcspn(pa, "="), kb = strcspn(pb, "=");
+      if (ka > la) ka = la;
+      if (kb > lb) kb = lb;
+      if (ka == kb && !strncmp(pa, pb, ka) && ka > 1)
+        snprintf(out, n, "%.*s: the checkpoint's%.*s, this scene's%.*s", (int)(ka - 1), pa,
+                 (int)(la - ka - 1), pa + ka + 1, (int)(lb - kb - 1), pb + kb + 1);
+      else
+        snprintf(out, n, "the checkpoint has '%.*s' where this scene has '%.*s'", (int)la, pa,
+                 (int)lb, pb);
+      return;
+    }
+    pa += la + (pa[la] == '\n');
+    pb += lb + (pb[lb] == '\n');
   }
 }

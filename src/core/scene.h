@@ -29,6 +29,7 @@
 
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
 #include <stdio.h>
 
 typedef enum {
@@ -113,6 +114,19 @@ int vfb_scene_fail(const vfb_scene *sc, const char *skey, const char *fmt, ...)
 void vfb_scene_write(const vfb_scene *sc, FILE *f, const char *only_section);
 /* Print the parameters a human wants to see (aligned, with units). */
 void vfb_scene_print(const vfb_scene *sc, FILE *f);
+
+/* The scene's identity for checkpoints: "section.key = value" lines (numbers
+ * to all digits) of every key that decides the physics, i.e. all but what a
+ * restart may change (run.t_end, run.name, run.checkpoint_interval,
+ * run.progress, [output], the series, averaging and thread keys). malloc'd;
+ * NULL when out of memory. */
+char *vfb_scene_identity(const vfb_scene *sc);
+/* FNV-1a, 64 bits, continuing from h (start with VFB_HASH64_INIT). */
+#define VFB_HASH64_INIT 0xcbf29ce484222325ULL
+uint64_t vfb_hash64(const void *data, size_t n, uint64_t h);
+/* "key: the checkpoint's A, this scene's B" for the first line in which two
+ * identities differ. */
+void vfb_identity_diff(const char *checkpoint, const char *scene, char *out, size_t n);
 
 /* Lookup of a declaration (NULL if none). */
 const vfb_param_def *vfb_param_find(const char *section, const char *key);

@@ -28,6 +28,12 @@ typedef struct {
   int (*run)(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt);
   /* Extra lines for `vfb check` (may be NULL). */
   void (*check)(const vfb_scene *sc, FILE *out);
+  /* --restart DIR: check DIR's checkpoint against the scene (grid, identity,
+   * size, checksum, fields, its time below run.t_end) before anything is
+   * written; VFB_EINVAL with what differs. NULL: the stage has no checkpoints. */
+  int (*restart_check)(const vfb_scene *sc, const char *dir);
+  /* The bytes a run of the scene writes, estimated (NULL or 0: small). */
+  double (*output_bytes)(const vfb_scene *sc);
 } vfb_stage;
 
 typedef struct {

@@ -126,6 +126,16 @@ static int check_dt(const vfb_scene *sc, double d_min, const char *what) {
 
 static int dem_validate(const vfb_scene *sc) {
   if (!vfb_scene_is(sc, "run.stage", "dem")) return VFB_SUCCESS;
+  /* outputs at step ends: none more often than every step */
+  static const char *const every[] = {"output.interval", "dem.stats_interval",
+                                      "run.checkpoint_interval"};
+  for (int k = 0; k < 3; k++)
+    if (vfb_scene_num(sc, every[k]) < vfb_scene_num(sc, "dem.dt"))
+      return vfb_scene_fail(sc, every[k],
+                            "%s = %g s is below the time step dem.dt = %g s; allowed: "
+                            "%s >= dem.dt",
+                            every[k], vfb_scene_num(sc, every[k]), vfb_scene_num(sc, "dem.dt"),
+                            every[k]);
   if (vfb_scene_bool(sc, "dem.plane") && !vfb_scene_is(sc, "dem.gas", "none"))
     return vfb_scene_fail(sc, "dem.plane",
                           "the 2D (plane) mode has no gas coupling (its eps_s is an area "

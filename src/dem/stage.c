@@ -15,6 +15,7 @@
  *
  * A scene without gas (dem.gas = none) never touches the gas code.
  */
+#include "core/run.h"
 #include "core/stage.h"
 
 #include "closures/closures.h"
@@ -581,6 +582,18 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
     if (k > 0 && k < n_steps && k % ck_every == 0 &&
         (st = write_checkpoint(run, &s, &cfd, &gas, coupled_gas, column_gas, any_gas, &X, umf)))
       goto fail;
+    if (vfb_interrupted() && k < n_steps) { /* SIGINT/SIGTERM: keep the state, say how to go on */
+      if ((st = write_checkpoint(run, &s, &cfd, &gas, coupled_gas, column_gas, any_gas, &X, umf)))
+        goto fail;
+      char why[4400];
+      snprintf(why, sizeof why,
+               "interrupted by a signal at t = %.9g s (checkpoint written); resume with vfb run "
+               "SCENE --restart %s",
+               s.time, vfb_run_dir(run));
+      vfb_run_interrupted(run, why);
+      st = VFB_EINTR;
+      goto fail;
+    }
   }
   vfb_progress_end(&prog);
   double wall = vfb_wall_time() - wall0;
@@ -688,7 +701,7 @@ fail:
   if (series_dat) fclose(series_dat);
   if (fields.index) vfb_series_close(&fields);
   if (pindex) fclose(pindex);
-  vfb_run_fail(run, vfb_last_error());
+  if (st != VFB_EINTR) vfb_run_fail(run, vfb_last_error());
   vfb_run_path(run, "particles.csv", path, sizeof path);
   vfb_dem_write_csv(&s, path); /* keep the last state */
   free(gas.eps_s);
@@ -710,4 +723,24 @@ static void dem_check(const vfb_scene *sc, FILE *out) {
           vfb_dem_hertz_time(0.5 * m, 0.25 * d, law.y_star, 0.25), "s");
 }
 
-const vfb_stage vfb_stage_dem = {"dem", dem_run, dem_check};
+/* --restart DIR: DIR holds a dem checkpoint (a regular file with the
+ * format's magic and a particle count), checked before anything is written. */
+static int dem_restart_check(const vfb_scene *sc, const char *dir) {
+  (void)sc;
+  char ckp[4200];
+  snprintf(ckp, sizeof ckp, "%s/checkpoint.bin", dir);
+  FILE *ck = fopen(ckp, "rb");
+  char magic[8];
+  int n_ck = 0;
+  bool ok = ck && fread(magic, 1, 8, ck) == 8 && !memcmp(magic, CK_MAGIC, 8) &&
+            fread(&n_ck, sizeof n_ck, 1, ck) == 1 && n_ck >= 0;
+  if (ck) fclose(ck);
+  if (!ok)
+    VFB_ERROR(VFB_EINVAL,
+              "%s: no dem checkpoint to restart from; allowed: the folder of a dem run (it "
+              "writes checkpoint.bin at run.checkpoint_interval and at the end)",
+              ckp);
+  return VFB_SUCCESS;
+}
+
+const vfb_stage vfb_stage_dem = {"dem", dem_run, dem_check, dem_restart_check, NULL};

@@ -5,11 +5,13 @@
  * bed, domain, grid, vibration, flow, output, run) are in src/core/params.c.
  */
 #include "core/params_def.h"
+#include "core/run.h"
 #include "core/scene.h"
 
 #include "core/status.h"
 
 #include <math.h>
+#include <string.h>
 #include <stddef.h>
 
 static const vfb_param_def tfm2d_defs[] = {
@@ -103,11 +105,33 @@ static const vfb_param_def tfm2d_defs[] = {
     {NULL, NULL, 0, NULL, 0, 0, 0, NULL, NULL, NULL},
 };
 
+/* Bytes of memory a cell of the solver takes (fields, multigrid levels,
+ * the snapshot buffer: 0.92 kB measured at 80 x 100 and 200 x 160 cells). */
+#define TFM2D_BYTES_PER_CELL 1000.0
+
+/* The key of the grid to blame: an override before a file's line. */
+static const char *grid_key(const vfb_scene *sc) {
+  static const char *const keys[] = {"grid.dx", "domain.width", "domain.height"};
+  char o[64];
+  for (int k = 0; k < 3; k++)
+    if (!strncmp(vfb_scene_origin(sc, keys[k], o, sizeof o), "--set", 5)) return keys[k];
+  return "grid.dx";
+}
+
 static int tfm2d_validate(const vfb_scene *sc) {
   if (!vfb_scene_is(sc, "run.stage", "tfm2d")) return VFB_SUCCESS;
   double dx = vfb_scene_num(sc, "grid.dx");
   double w = vfb_scene_num(sc, "domain.width"), hgt = vfb_scene_num(sc, "domain.height");
   double nx = w / dx, nz = hgt / dx;
+  /* the sizes in floating point first: a grid that an int cannot count, or
+     that does not fit the machine's memory, is refused before any int is made */
+  double mem = vfb_physical_memory();
+  double bytes = nx * nz * TFM2D_BYTES_PER_CELL;
+  if (!(nx < 1e8 && nz < 1e8) || !(bytes <= mem))
+    return vfb_scene_fail(sc, grid_key(sc),
+                          "a grid of %.4g x %.4g cells needs about %.3g GB of memory, the machine "
+                          "has %.3g GB; allowed: a coarser grid.dx or a smaller domain",
+                          nx, nz, bytes / 1e9, mem / 1e9);
   if (fabs(nx - round(nx)) > 1e-6 * nx || round(nx) < 2)
     return vfb_scene_fail(sc, "grid.dx",
                           "domain.width / grid.dx = %g is not a whole number of at least 2 cells; "
@@ -124,9 +148,32 @@ static int tfm2d_validate(const vfb_scene *sc) {
         sc, "tfm2d.wall_gas_friction",
         "the gas wall term needs the walls; allowed: tfm2d.wall_friction = coulomb, "
         "or wall_gas_friction = false");
-  if (!vfb_scene_is_auto(sc, "tfm2d.dt_max") &&
-      vfb_scene_num(sc, "tfm2d.dt_max") < vfb_scene_num(sc, "tfm2d.dt_min"))
+  double dt_min = vfb_scene_num(sc, "tfm2d.dt_min");
+  if (!vfb_scene_is_auto(sc, "tfm2d.dt_max") && vfb_scene_num(sc, "tfm2d.dt_max") < dt_min)
     return vfb_scene_fail(sc, "tfm2d.dt_max", "dt_max is below dt_min; allowed: dt_min <= dt_max");
+  /* the automatic dt_max: 1e-4 s at 1 mm cells, in proportion (tfm2d_scene.c) */
+  if (vfb_scene_is_auto(sc, "tfm2d.dt_max") && 1e-4 * dx / 1e-3 < dt_min)
+    return vfb_scene_fail(sc, "tfm2d.dt_min",
+                          "dt_min = %g s is above the automatic dt_max = %g s of %g m cells; "
+                          "allowed: dt_min <= dt_max",
+                          dt_min, 1e-4 * dx / 1e-3, dx);
+  /* outputs are written at step ends: an interval shorter than the smallest
+     step would force steps below it */
+  if (vfb_scene_num(sc, "tfm2d.series_interval") < dt_min)
+    return vfb_scene_fail(sc, "tfm2d.series_interval",
+                          "series_interval = %g s is below dt_min = %g s; allowed: "
+                          "series_interval >= tfm2d.dt_min",
+                          vfb_scene_num(sc, "tfm2d.series_interval"), dt_min);
+  if (vfb_scene_bool(sc, "output.fields") && vfb_scene_num(sc, "output.interval") < dt_min)
+    return vfb_scene_fail(sc, "output.interval",
+                          "output.interval = %g s is below tfm2d.dt_min = %g s; allowed: "
+                          "interval >= dt_min",
+                          vfb_scene_num(sc, "output.interval"), dt_min);
+  if (vfb_scene_num(sc, "run.checkpoint_interval") < dt_min)
+    return vfb_scene_fail(sc, "run.checkpoint_interval",
+                          "checkpoint_interval = %g s is below tfm2d.dt_min = %g s; allowed: "
+                          "checkpoint_interval >= dt_min",
+                          vfb_scene_num(sc, "run.checkpoint_interval"), dt_min);
   return VFB_SUCCESS;
 }
 

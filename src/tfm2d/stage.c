@@ -13,6 +13,7 @@
 #include "core/status.h"
 #include "tfm2d/tfm2d.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -58,6 +59,53 @@ static void series_row(FILE *ts, vfb_tfm2d *S) {
 /* each back-off of the solver into the run's log (and on the terminal) */
 static void log_note(void *run, const char *text) { vfb_run_log(run, "tfm2d: %s", text); }
 
+/* The stage's bytes of a checkpoint: finite, the clocks not behind the run. */
+static int extra_check(const char *path, const run_extra *X) {
+  const double *v = (const double *)(const void *)X;
+  for (size_t k = 0; k < sizeof *X / sizeof(double); k++)
+    if (!isfinite(v[k]))
+      VFB_ERROR(VFB_EINVAL,
+                "%s: the checkpoint's run sums are not finite; allowed: a checkpoint "
+                "of a healthy run",
+                path);
+  return VFB_SUCCESS;
+}
+
+/* --restart DIR: the checkpoint of DIR fits the scene (before anything is written). */
+static int tfm2d_restart_check(const vfb_scene *sc, const char *dir) {
+  char path[4200];
+  snprintf(path, sizeof path, "%s/checkpoint.bin", dir);
+  double h = vfb_scene_num(sc, "grid.dx");
+  int nx = (int)lround(vfb_scene_num(sc, "domain.width") / h);
+  int nz = (int)lround(vfb_scene_num(sc, "domain.height") / h);
+  char *id = vfb_scene_identity(sc);
+  if (!id) VFB_ERROR(VFB_ENOMEM, "out of memory");
+  double t = 0;
+  int st = vfb_tfm2d_checkpoint_verify(path, nx, nz, vfb_scene_is(sc, "kinetic.theta", "pde"), id,
+                                       sizeof(run_extra), &t);
+  free(id);
+  if (st) return st;
+  double t_end = vfb_scene_num(sc, "run.t_end");
+  if (t > t_end * (1 + 1e-12))
+    return vfb_scene_fail(sc, "run.t_end",
+                          "the checkpoint %s is at t = %.9g s, after run.t_end = %g s; allowed: "
+                          "run.t_end >= %.9g",
+                          path, t, t_end, t);
+  return VFB_SUCCESS;
+}
+
+/* What a run writes: the snapshots, the time series and the checkpoint. */
+static double tfm2d_output_bytes(const vfb_scene *sc) {
+  double h = vfb_scene_num(sc, "grid.dx");
+  double cells =
+      round(vfb_scene_num(sc, "domain.width") / h) * round(vfb_scene_num(sc, "domain.height") / h);
+  double t_end = vfb_scene_num(sc, "run.t_end");
+  double bytes = 12.0 * 8 * cells + 150.0 * (t_end / vfb_scene_num(sc, "tfm2d.series_interval"));
+  if (vfb_scene_bool(sc, "output.fields")) /* 8 fields of %.9g numbers (about 14 bytes each) */
+    bytes += (floor(t_end / vfb_scene_num(sc, "output.interval")) + 1) * (8 * 14 * cells + 400);
+  return bytes;
+}
+
 static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt) {
   vfb_tfm2d_params P;
   int st = vfb_tfm2d_params_from_scene(sc, &P);
@@ -65,11 +113,14 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
     vfb_run_fail(run, vfb_last_error());
     return st;
   }
-  vfb_tfm2d *S = vfb_tfm2d_create(&P);
+  char *identity = vfb_scene_identity(sc);
+  vfb_tfm2d *S = identity ? vfb_tfm2d_create(&P) : NULL;
   if (!S) {
+    free(identity);
     vfb_run_fail(run, "out of memory");
     return VFB_ENOMEM;
   }
+  S->identity = identity;
   S->note = log_note;
   S->note_ctx = run;
   double t_end = vfb_scene_num(sc, "run.t_end");
@@ -92,9 +143,10 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
   if (opt && opt->restart) {
     char rp[4200];
     snprintf(rp, sizeof rp, "%s/checkpoint.bin", opt->restart);
-    if ((st = vfb_tfm2d_checkpoint_read(S, rp, &X, sizeof X))) {
+    if ((st = vfb_tfm2d_checkpoint_read(S, rp, &X, sizeof X)) || (st = extra_check(rp, &X))) {
       vfb_run_fail(run, vfb_last_error());
       vfb_tfm2d_free(S);
+      free(identity);
       return st;
     }
     char idx[4300];
@@ -114,8 +166,9 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
         "solids_volume_m2 max_eps_s dt_s cg_iterations U_m_s g_m_s2");
   }
   if (!ts) {
-    vfb_run_fail(run, "cannot write timeseries.dat");
+    vfb_run_fail(run, vfb_last_error()[0] ? vfb_last_error() : "cannot write timeseries.dat");
     vfb_tfm2d_free(S);
+    free(identity);
     return VFB_EIO;
   }
   if (fields) {
@@ -123,6 +176,7 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
       vfb_run_fail(run, vfb_last_error());
       fclose(ts);
       vfb_tfm2d_free(S);
+      free(identity);
       return st;
     }
     ser_open = true;
@@ -134,7 +188,7 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
       P.nx, P.nz, P.h * 1e3, vfb_friction_name(P.friction), P.flow.u_mf, P.flow.u_mf_how, P.flow.u,
       P.vib.amplitude * 1e3, P.vib.frequency, vfb_vibration_gamma(&P.vib), P.eps_s_cap, P.dt_max,
       vfb_scene_str(sc, "tfm2d.limiter"));
-  double *buf = malloc(sizeof(double) * 8 * (size_t)P.nx * P.nz);
+  double *buf = malloc(sizeof(double) * 8 * (size_t)P.nx * (size_t)P.nz);
   vfb_progress prog;
   bool show = !(opt && opt->quiet) && vfb_scene_bool(sc, "run.progress") && isatty(2);
   double t_start = S->t; /* 0, or where a restart resumed */
@@ -169,7 +223,11 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
     if (drift > X.max_drift) X.max_drift = drift;
     if (S->t >= X.next_series - 1e-12) {
       series_row(ts, S);
-      fflush(ts);
+      if (fflush(ts) != 0 || ferror(ts)) {
+        vfb_error_set("cannot write '%s': %s", path, strerror(errno ? errno : EIO));
+        st = VFB_EIO;
+        break;
+      }
       X.next_series += ser_dt;
     }
     if (fields && S->t >= X.next_field - 1e-12) {
@@ -237,15 +295,17 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
   vfb_run_summary_num(run, "plate_stress_over_weight", vfb_tfm2d_plate_stress(S) / W);
   vfb_run_summary_num(run, "max_u_s_m_s", vfb_tfm2d_max_us(S));
   vfb_run_summary_str(run, "friction", vfb_friction_name(P.friction));
+  if (!st) {
+    st = vfb_tfm2d_checkpoint_write(S, ckpath, &X, sizeof X);
+    if (st) vfb_run_log(run, "tfm2d: %s", vfb_last_error());
+  }
   if (st == VFB_EINTR) {
     /* the reason and the checkpoint are in place */
   } else if (st) {
     vfb_run_log(run, "tfm2d: %s", vfb_last_error());
     vfb_run_fail(run, vfb_last_error());
-    st = VFB_ESOLVER;
+    if (st != VFB_EIO && st != VFB_ENOMEM) st = VFB_ESOLVER;
   } else {
-    int cst = vfb_tfm2d_checkpoint_write(S, ckpath, &X, sizeof X);
-    if (cst) vfb_run_log(run, "tfm2d: %s", vfb_last_error());
     vfb_run_log(run,
                 "tfm2d: done, t = %.4f s, %ld steps (%ld rejected), %.3g cell-updates/s, max eps_s "
                 "%.5f (cap %.5f)",
@@ -253,9 +313,10 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
                 P.eps_s_cap);
   }
   if (ser_open) vfb_series_close(&ser);
-  fclose(ts);
+  if (vfb_run_check_close(run, ts, path) && !st) st = VFB_EIO;
   free(buf);
   vfb_tfm2d_free(S);
+  free(identity);
   return st;
 }
 
@@ -267,10 +328,11 @@ static void tfm2d_check(const vfb_scene *sc, FILE *out) {
   }
   fprintf(
       out,
-      "tfm2d: grid %d x %d = %d cells of %.3g mm; dt_max %.3g s; U_mf %.4g m/s (%s); U %.4g m/s; "
+      "tfm2d: grid %d x %d = %ld cells of %.3g mm; dt_max %.3g s; U_mf %.4g m/s (%s); U %.4g m/s; "
       "eps_s_cap %.5f; Gamma %.3f\n",
-      P.nx, P.nz, P.nx * P.nz, P.h * 1e3, P.dt_max, P.flow.u_mf, P.flow.u_mf_how, P.flow.u,
+      P.nx, P.nz, (long)P.nx * P.nz, P.h * 1e3, P.dt_max, P.flow.u_mf, P.flow.u_mf_how, P.flow.u,
       P.eps_s_cap, vfb_vibration_gamma(&P.vib));
 }
 
-const vfb_stage vfb_stage_tfm2d = {"tfm2d", tfm2d_run, tfm2d_check};
+const vfb_stage vfb_stage_tfm2d = {"tfm2d", tfm2d_run, tfm2d_check, tfm2d_restart_check,
+                                   tfm2d_output_bytes};

@@ -193,6 +193,9 @@ typedef struct {
   /* called with each back-off as it happens, e.g. two in one step (may be NULL) */
   void (*note)(void *note_ctx, const char *text);
   void *note_ctx;
+  /* the scene identity a checkpoint carries and must match on reading
+     (vfb_scene_identity; the caller's, NULL for none) */
+  const char *identity;
 } vfb_tfm2d;
 
 /* Parameters from a scene (VFB_EINVAL with a message when something does not fit). */
@@ -251,9 +254,19 @@ double vfb_tfm2d_bed_height(const vfb_tfm2d *S);
  * p_s, theta, u_s_x, u_s_z, u_g_x, u_g_z, p_g. 0 on success. */
 int vfb_tfm2d_cell_field(const vfb_tfm2d *S, const char *name, double *out);
 
-/* Checkpoints: the whole state, bit for bit. */
+/* Checkpoints: the whole state, bit for bit, with the format version, the
+ * scene identity (S->identity, and its hash), the file size and a checksum;
+ * written to PATH.tmp and renamed when complete. Reading checks them all,
+ * then every state field (finite; eps_s and the face fractions in [0, 1],
+ * Theta >= 0) and the clock: VFB_EINVAL with what differs, S unchanged
+ * until everything has passed. */
 int vfb_tfm2d_checkpoint_write(const vfb_tfm2d *S, const char *path, const void *extra,
                                size_t extra_n);
 int vfb_tfm2d_checkpoint_read(vfb_tfm2d *S, const char *path, void *extra, size_t extra_n);
+/* The checks of reading without a solver (before a run folder is touched):
+ * the grid, Theta's equation, the identity and the caller's extra bytes;
+ * *t (may be NULL) the checkpoint's time. */
+int vfb_tfm2d_checkpoint_verify(const char *path, int nx, int nz, bool theta_pde,
+                                const char *identity, size_t extra_n, double *t);
 
 #endif
