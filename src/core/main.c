@@ -178,10 +178,11 @@ static bool same_dir(const char *a, const char *b) {
   return !strcmp(a, b);
 }
 
-/* A folder that vfb run wrote (scene.resolved, summary.txt or log.txt). */
+/* A folder that vfb run or sweep wrote (scene.resolved, summary.txt,
+ * log.txt or sweep.dat). */
 static bool is_run_folder(const char *dir) {
-  static const char *const marks[] = {"scene.resolved", "summary.txt", "log.txt"};
-  for (int k = 0; k < 3; k++) {
+  static const char *const marks[] = {"scene.resolved", "summary.txt", "log.txt", "sweep.dat"};
+  for (int k = 0; k < 4; k++) {
     char p[PATH_MAX + 32];
     snprintf(p, sizeof p, "%s/%s", dir, marks[k]);
     if (access(p, F_OK) == 0) return true;
@@ -248,11 +249,12 @@ static int check_out_folder(const char *dir, int force, const char *what) {
     return EXIT_USAGE;
   }
   if (ds == 2 && !is_run_folder(dir)) {
-    fprintf(stderr,
-            "vfb: %s '%s' is not empty and not a vfb run folder (no scene.resolved, "
-            "summary.txt or log.txt); allowed: an empty or new folder (--force clears only run "
-            "folders)\n",
-            what, dir);
+    fprintf(
+        stderr,
+        "vfb: %s '%s' is not empty and not a vfb run folder (no scene.resolved, "
+        "summary.txt, log.txt or sweep.dat); allowed: an empty or new folder (--force clears only "
+        "run folders)\n",
+        what, dir);
     return EXIT_USAGE;
   }
   return 0;
@@ -505,12 +507,13 @@ static int cmd_run(int argc, char **argv) {
 
 static const char usage_sweep[] =
     "usage: vfb sweep SCENE --vary section.key=v1,v2,... [--vary ...] [--set k=v]...\n"
-    "                 [--jobs N] [--out DIR]\n"
+    "                 [--jobs N] [--out DIR] [--force]\n"
     "  Run every combination of the varied values (N at a time, default: the number of\n"
     "  cores) as `vfb run`, each into DIR/run-NNN/, and tabulate each run's summary keys\n"
     "  against the varied values in DIR/sweep.dat, with DIR/sweep.gp and sweep.png.\n"
     "  With N > 1 each run gets OMP_NUM_THREADS=1 unless the environment sets it.\n"
-    "  DIR defaults to runs/<scene name>-sweep/.\n";
+    "  DIR defaults to runs/<scene name>-sweep/. Every combination is validated (the stage\n"
+    "  checks included) before the first run; a DIR that is not empty needs --force.\n";
 
 typedef struct {
   char key[128];
@@ -539,7 +542,7 @@ static int split_vary(const char *spec, vary_axis *ax) {
 
 static int cmd_sweep(int argc, char **argv) {
   cli_opts o;
-  int st = parse_opts(argc, argv, "sovj", &o, usage_sweep);
+  int st = parse_opts(argc, argv, "sovjf", &o, usage_sweep);
   if (st) return st;
   if (o.help) {
     fputs(usage_sweep, stdout);
@@ -564,6 +567,13 @@ static int cmd_sweep(int argc, char **argv) {
       rc = EXIT_USAGE;
       goto done;
     }
+    for (int b = 0; b < a; b++)
+      if (!strcmp(ax[b].key, ax[a].key)) {
+        fprintf(stderr, "vfb: --vary %s is given twice; allowed: each key in one --vary\n",
+                ax[a].key);
+        rc = EXIT_USAGE;
+        goto done;
+      }
     ncombo *= ax[a].n;
     if (ncombo > 10000) {
       fprintf(stderr, "vfb: sweep of more than 10000 runs refused; allowed: fewer combinations\n");
@@ -598,7 +608,10 @@ static int cmd_sweep(int argc, char **argv) {
     vfb_scene *sc;
     st = vfb_scene_load(o.scene, sets, ns, &sc);
     if (st) {
-      fprintf(stderr, "%s\n", vfb_last_error());
+      fprintf(stderr, "vfb sweep: combination %ld (", c);
+      for (int a = 0; a < o.nvary; a++)
+        fprintf(stderr, "%s%s", a ? ", " : "", combo_sets[c * o.nvary + a]);
+      fprintf(stderr, "): %s\n", vfb_last_error());
       rc = st == VFB_EINVAL ? EXIT_USAGE : 1;
       goto done;
     }
@@ -612,6 +625,12 @@ static int cmd_sweep(int argc, char **argv) {
     snprintf(dir, sizeof dir, "%s", o.out);
   else
     snprintf(dir, sizeof dir, "runs/%s-sweep", vfb_scene_name(base));
+  if ((rc = check_out_folder(dir, o.force, "sweep folder"))) goto done;
+  if (o.force && dir_state(dir) == 2 && clear_run_folder(dir)) {
+    vfb_error_print();
+    rc = 1;
+    goto done;
+  }
   if (vfb_mkdir_p(dir)) {
     vfb_error_print();
     rc = 1;

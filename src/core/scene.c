@@ -195,9 +195,9 @@ static int convert(const vfb_param_def *d, const char *text, vfb_value *v, char 
     }
     if (!text[0] || !decimal || end == text || *end || errno == ERANGE || !isfinite(x)) {
       snprintf(why, n, "%s.%s = '%s' is not %s; allowed: %s", d->section, d->key, text,
-               d->type == VFB_P_INT    ? "an integer"
-               : strpbrk(text, "xXpP") ? "a number in decimal notation"
-                                       : "a finite number",
+               d->type == VFB_P_INT                       ? "an integer"
+               : strstr(text, "0x") || strstr(text, "0X") ? "a number in decimal notation"
+                                                          : "a finite number",
                allowed);
       return -1;
     }

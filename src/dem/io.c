@@ -21,12 +21,27 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 int vfb_dem_read_csv(const char *path, double **rows, int *n) {
-  FILE *f = fopen(path, "r");
-  if (!f)
+  /* regular files only: a FIFO would block the open, /dev/zero never end */
+  int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0)
     VFB_ERROR(VFB_EINVAL, "%s: cannot open particle file: %s; allowed: a readable CSV file", path,
               strerror(errno));
+  struct stat sb;
+  if (fstat(fd, &sb) != 0 || !S_ISREG(sb.st_mode)) {
+    close(fd);
+    VFB_ERROR(VFB_EINVAL, "%s: the particle file is not a regular file; allowed: a CSV file", path);
+  }
+  fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+  FILE *f = fdopen(fd, "r");
+  if (!f) {
+    close(fd);
+    VFB_ERROR(VFB_ENOMEM, "dem: out of memory reading %s", path);
+  }
   char line[1024];
   int cap = 1024, cnt = 0, lineno = 0, header = 0;
   double *buf = malloc((size_t)cap * 7 * sizeof(double));
