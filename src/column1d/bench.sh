@@ -12,7 +12,7 @@ mkdir -p "$OUT"
 walls=(); ints=()
 for i in 1 2 3 4 5; do
   d="$OUT/column1d-run$i"
-  "$VFB" run models/column1d/vibrated-proposed.scene --set column1d.cells=200 \
+  "$VFB" run --force models/column1d/vibrated-proposed.scene --set column1d.cells=200 \
     --set column1d.rtol=1e-6 --set run.t_end=0.4 --set column1d.figures=false \
     --out "$d" --quiet || { echo "column1d bench: run $i failed"; exit 1; }
   walls+=("$(sed -n 's/^wall_s = //p' "$d/summary.txt")")

@@ -16,11 +16,11 @@ figures-column1d: $(VFB)
 	@mkdir -p figures $(C1D_RUNS)
 	@for kind in vibrated pulsed; do for m in $(C1D_MODELS); do \
 	  echo "column1d: $$kind-$$m"; \
-	  $(VFB) run models/column1d/$$kind-$$m.scene --out $(C1D_RUNS)/$$kind-$$m --quiet || exit 1; \
+	  $(VFB) run --force models/column1d/$$kind-$$m.scene --out $(C1D_RUNS)/$$kind-$$m --quiet || exit 1; \
 	done; \
 	$(VFB) column1d-compare $(foreach m,$(C1D_MODELS),$(C1D_RUNS)/$$kind-$(m)) \
 	  --out figures --name column1d-$$kind || exit 1; done
-	$(VFB) run models/column1d/umf.scene --out $(C1D_RUNS)/umf --quiet
+	$(VFB) run --force models/column1d/umf.scene --out $(C1D_RUNS)/umf --quiet
 	cp $(C1D_RUNS)/umf/umf.png figures/column1d-umf.png
 	cp $(C1D_RUNS)/umf/umf.dat figures/column1d-umf.dat
 	sed 's/umf\.png/column1d-umf.png/; s/umf\.dat/column1d-umf.dat/' $(C1D_RUNS)/umf/umf.gp > figures/column1d-umf.gp

@@ -14,9 +14,11 @@
  *     *.gp, *.png      figures and the gnuplot scripts that made them
  *     fields/          VTK snapshots and fields/index.txt (stages with fields)
  *
- * The folder is created only after the scene has been validated, so bad
- * input writes nothing. The summary is written when the run closes, and also
- * when it fails: a failed run keeps what it had written.
+ * The folder is created only after the scene, the stage's checks, a
+ * restart's checkpoint and the output folder have passed (src/core/main.c),
+ * so bad input writes nothing. The summary is written when the run closes
+ * (a temporary renamed when complete), and also when it fails: a failed run
+ * keeps what it had written. A write that failed fails the run.
  */
 #ifndef VFB_RUN_H
 #define VFB_RUN_H

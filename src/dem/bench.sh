@@ -23,13 +23,13 @@ echo "dem bench: $N particles, $STEPS steps a run, $REPS runs each (load: $(cut 
 # a settled 50,000-particle bed to start the packed runs from (lattice start, 20 ms)
 if [ ! -s "$OUT/packed50k.csv" ]; then
   echo "preparing a settled bed of $N particles (20 ms of settling)..."
-  $VFB run $S --out "$OUT/prep50k" --quiet --set dem.particles=$N --set domain.width=$W --set dem.setup=lattice \
+  $VFB run --force $S --out "$OUT/prep50k" --quiet --set dem.particles=$N --set domain.width=$W --set dem.setup=lattice \
     --set run.t_end=0.02 --set dem.particle_snapshots=false --set output.fields=false || exit 1
   cp "$OUT/prep50k/particles.csv" "$OUT/packed50k.csv"
 fi
 if [ ! -s "$OUT/slab20k.csv" ]; then
   echo "preparing the 20,480-sphere comparison slab (20 ms of settling)..."
-  $VFB run $S --out "$OUT/prep20k" --quiet --set dem.setup=lattice --set run.t_end=0.02 \
+  $VFB run --force $S --out "$OUT/prep20k" --quiet --set dem.setup=lattice --set run.t_end=0.02 \
     --set dem.particle_snapshots=false --set output.fields=false || exit 1
   cp "$OUT/prep20k/particles.csv" "$OUT/slab20k.csv"
 fi
@@ -42,10 +42,10 @@ for case in pour packed slab20k-vibrated; do
     for r in $(seq "$REPS"); do
       d="$OUT/run-$case-$t-$r"; rm -rf "$d"
       case $case in
-        pour) $VFB run $S --out "$d" "${common[@]}" --set dem.particles=$N --set domain.width=$W --set dem.threads=$t ;;
-        packed) $VFB run $S --out "$d" "${common[@]}" --set dem.setup=file --set dem.particle_file="$OUT/packed50k.csv" \
+        pour) $VFB run --force $S --out "$d" "${common[@]}" --set dem.particles=$N --set domain.width=$W --set dem.threads=$t ;;
+        packed) $VFB run --force $S --out "$d" "${common[@]}" --set dem.setup=file --set dem.particle_file="$OUT/packed50k.csv" \
                   --set domain.width=$W --set dem.threads=$t ;;
-        slab20k-vibrated) $VFB run $S --out "$d" "${common[@]}" --set dem.setup=file --set dem.particle_file="$OUT/slab20k.csv" \
+        slab20k-vibrated) $VFB run --force $S --out "$d" "${common[@]}" --set dem.setup=file --set dem.particle_file="$OUT/slab20k.csv" \
                   --set vibration.frequency=5 --set vibration.amplitude=8e-3 --set dem.threads=$t ;;
       esac || exit 1
       rs+=("$(rate "$d")")

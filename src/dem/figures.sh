@@ -8,7 +8,7 @@ VFB=$1; B=$2/dem-figures; WHAT=${3:-all}
 mkdir -p "$B" figures
 
 if [ "$WHAT" = all ] || [ "$WHAT" = figS3 ]; then
-  $VFB run models/dem/figS3.scene --out "$B/figS3" --quiet || exit 1
+  $VFB run --force models/dem/figS3.scene --out "$B/figS3" --quiet || exit 1
   $VFB dem-figure "$B/figS3" || exit 1
   cp "$B/figS3/figS3.png" "$B/figS3/figS3.gp" "$B/figS3"/figS3_*.dat figures/
   cp "$B/figS3/series.dat" figures/figS3_series.dat

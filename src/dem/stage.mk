@@ -18,5 +18,5 @@ figures-dem-tradeoff: $(VFB)
 PAPER_TARGETS += paper-dem
 .PHONY: paper-dem
 paper-dem: $(VFB) ## dem: the full Table S2 slab (949,458 beads; days)
-	$(VFB) run models/dem/figS3-paper.scene --out $(BUILD)/paper/dem-figS3
+	$(VFB) run --force models/dem/figS3-paper.scene --out $(BUILD)/paper/dem-figS3
 	$(VFB) dem-figure $(BUILD)/paper/dem-figS3

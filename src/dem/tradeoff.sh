@@ -14,7 +14,7 @@ mkdir -p "$B"
 R=models/dem/settle.scene
 base=(--quiet --set domain.width=0.0025 --set output.fields=false --set dem.particle_snapshots=false)
 if [ ! -s "$B/packing.csv" ]; then
-  $VFB run $R --out "$B/prep" "${base[@]}" --set dem.setup=lattice --set dem.particles=600 --set run.t_end=0.06 || exit 1
+  $VFB run --force $R --out "$B/prep" "${base[@]}" --set dem.setup=lattice --set dem.particles=600 --set run.t_end=0.06 || exit 1
   cp "$B/prep/particles.csv" "$B/packing.csv"
 fi
 common=("${base[@]}" --set dem.setup=file --set dem.particle_file="$B/packing.csv"
@@ -26,12 +26,12 @@ row() { echo "$1 $2 $3 $4 $(awk -v t="$3" 'BEGIN{print 1/t}') $(sed -n 's/^bed_h
 for E in 1e7 3e6 1e6 3e5 1e5; do
   # t_R of Table S2 beads at E = 1e6 Pa: 3.20e-5 s
   dt=$(awk -v e="$E" 'BEGIN{printf "%.4g", 0.1*3.2e-5*sqrt(1e6/e)}')
-  $VFB run $R --out "$B/E$E" "${common[@]}" --set material.young_modulus=$E --set dem.dt=$dt || exit 1
+  $VFB run --force $R --out "$B/E$E" "${common[@]}" --set material.young_modulus=$E --set dem.dt=$dt || exit 1
   row E $E $dt 0.1 "$B/E$E"
 done
 for f in 0.02 0.05 0.1 0.15 0.25; do
   dt=$(awk -v f="$f" 'BEGIN{printf "%.4g", f*3.2e-5}')
-  $VFB run $R --out "$B/dt$f" "${common[@]}" --set dem.dt=$dt || exit 1
+  $VFB run --force $R --out "$B/dt$f" "${common[@]}" --set dem.dt=$dt || exit 1
   row dt 1e6 $dt $f "$B/dt$f"
 done
 awk 'NR==1{print $0, "err_h_pct err_fmax_pct"; next}

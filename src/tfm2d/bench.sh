@@ -35,7 +35,7 @@ run_case() {
   for r in 1 2 3; do
     d="$OUT/tfm2d-$name-t$th-$r"
     rm -rf "$d"
-    OMP_NUM_THREADS=$th "$VFB" run models/tfm2d/figS5-proposed.scene "$@" --set output.fields=false \
+    OMP_NUM_THREADS=$th "$VFB" run --force models/tfm2d/figS5-proposed.scene "$@" --set output.fields=false \
       --out "$d" --quiet >/dev/null 2>&1
     vals+=("$(key "$d" "$k")")
     [ "$name" = 4mm ] && echo "# 4 mm run $r, $th thread(s): status $(key "$d" status), wall $(key "$d" wall_s) s, $(key "$d" steps) steps, $(key "$d" cell_updates_per_s) cell-updates/s"
@@ -60,7 +60,7 @@ run_case() {
       d="$OUT/tfm2d-1mm-full-$r"
       rm -rf "$d"
       echo "bench: full 1 mm scene, run $r of $nfull ($(date -u +%T) UTC)" >&2
-      OMP_NUM_THREADS=2 "$VFB" run models/tfm2d/figS5-proposed.scene --out "$d" --quiet >/dev/null 2>&1
+      OMP_NUM_THREADS=2 "$VFB" run --force models/tfm2d/figS5-proposed.scene --out "$d" --quiet >/dev/null 2>&1
       echo "# 1 mm 10 s run $r, 2 threads: status $(key "$d" status), wall $(key "$d" wall_s) s, $(key "$d" steps) steps + $(key "$d" rejected_steps) retries, max_eps_s $(key "$d" max_eps_s), dp_over_weight $(key "$d" dp_over_weight)"
       walls+=("$(key "$d" wall_s)")
     done

@@ -26,7 +26,7 @@ PAPER_TARGETS  += paper-tfm2d
 
 figures-tfm2d: $(VFB)
 	@mkdir -p figures $(TFM2D_FIG)
-	@printf '%s\n' $(TFM2D_SCENES) | xargs -P 2 -I{} env $(TFM2D_ENV) OMP_NUM_THREADS=1 $(VFB) run models/tfm2d/{}.scene \
+	@printf '%s\n' $(TFM2D_SCENES) | xargs -P 2 -I{} env $(TFM2D_ENV) OMP_NUM_THREADS=1 $(VFB) run --force models/tfm2d/{}.scene \
 	  --set grid.dx=0.004 --set run.t_end=5 --set output.interval=0.025 --out $(TFM2D_FIG)/{} --quiet
 	$(VFB) tfm2d-figure --out figures --name figS5 --t0 4.6 --period 0.2 \
 	  $(TFM2D_FIG)/figS5-schaeffer $(TFM2D_FIG)/figS5-srivastava $(TFM2D_FIG)/figS5-proposed
@@ -38,7 +38,7 @@ bench-tfm2d: $(TFM2D_VFB)
 
 paper-tfm2d: $(TFM2D_VFB)
 	@mkdir -p figures $(BUILD)/tfm2d-paper
-	@printf '%s\n' $(TFM2D_SCENES) | xargs -P 1 -I{} env $(TFM2D_ENV) $(TFM2D_VFB) run models/tfm2d/{}.scene \
+	@printf '%s\n' $(TFM2D_SCENES) | xargs -P 1 -I{} env $(TFM2D_ENV) $(TFM2D_VFB) run --force models/tfm2d/{}.scene \
 	  --set output.interval=0.025 --out $(BUILD)/tfm2d-paper/{}
 	$(VFB) tfm2d-figure --out figures --name figS5-1mm --t0 9.2 --period 0.2 \
 	  $(BUILD)/tfm2d-paper/figS5-schaeffer $(BUILD)/tfm2d-paper/figS5-srivastava $(BUILD)/tfm2d-paper/figS5-proposed
@@ -53,7 +53,7 @@ PAPER_TARGETS += tradeoff-tfm2d
 .PHONY: tradeoff-tfm2d
 tradeoff-tfm2d: $(TFM2D_VFB)
 	@mkdir -p figures $(BUILD)/tfm2d-tradeoff
-	@for dx in 0.004 0.002 0.001; do $(TFM2D_ENV) $(TFM2D_VFB) run models/tfm2d/figS5-proposed.scene --set grid.dx=$$dx \
+	@for dx in 0.004 0.002 0.001; do $(TFM2D_ENV) $(TFM2D_VFB) run --force models/tfm2d/figS5-proposed.scene --set grid.dx=$$dx \
 	  --set run.t_end=$(TFM2D_TRADE_T) --set output.interval=0.05 --out $(BUILD)/tfm2d-tradeoff/dx$$dx --quiet; done
 	$(VFB) tfm2d-tradeoff --out figures --from $$(awk "BEGIN{print $(TFM2D_TRADE_T)/3}") --to $(TFM2D_TRADE_T) \
 	  $(BUILD)/tfm2d-tradeoff/dx0.004 $(BUILD)/tfm2d-tradeoff/dx0.002 $(BUILD)/tfm2d-tradeoff/dx0.001
