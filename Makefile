@@ -161,8 +161,32 @@ $(PGO_VFB): $(LIB_SRC) $(MAIN_SRC) $(wildcard src/*/*.h) scripts/build-pgo Makef
 pgo: $(PGO_VFB) ## build-pgo/vfb: the release build guided by a profile of tfm2d runs (a minute)
 endif
 
+# The fuzz target of the readers (tests/fuzz/fuzz_readers.c: scenes, VTK
+# snapshots, tfm2d checkpoints): clang's libFuzzer with ASan and UBSan, the
+# library built into build-fuzz/. `make fuzz` runs it FUZZ_SECONDS (an hour)
+# on FUZZ_JOBS processes from the seed corpus that tests/fuzz.sh makes; `make
+# SAN=1 test` runs a fixed number of inputs (tests/fuzz.sh). Crashes land in
+# build-fuzz/ as crash-*; rerun one with build-fuzz/fuzz_readers FILE.
+FUZZ_BUILD   := build-fuzz
+FUZZ_BIN     := $(FUZZ_BUILD)/fuzz_readers
+FUZZ_FLAGS   := -O1 -g -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+FUZZ_SECONDS ?= 3600
+FUZZ_JOBS    ?= 2
+.PHONY: fuzz fuzz-build
+fuzz-build: $(FUZZ_BIN) ## build the fuzz target of the readers (clang libFuzzer) into build-fuzz/
+$(FUZZ_BIN): tests/fuzz/fuzz_readers.c $(LIB_SRC) $(wildcard src/*/*.h)
+	@$(MAKE) --no-print-directory CC=clang AR=ar BUILD=$(FUZZ_BUILD) \
+	  OPTFLAGS="$(FUZZ_FLAGS) -fsanitize=fuzzer-no-link" $(FUZZ_BUILD)/libvfb.a
+	clang -std=c11 -D_GNU_SOURCE $(FUZZ_FLAGS) -fsanitize=fuzzer -fopenmp -Isrc $(PKG_CFLAGS) \
+	  -o $@ $< $(FUZZ_BUILD)/libvfb.a $(LDLIBS)
+
+fuzz: deps $(FUZZ_BIN) ## fuzz the scene, VTK and checkpoint readers for FUZZ_SECONDS (3600)
+	@bash tests/fuzz.sh --corpus-only
+	cd $(FUZZ_BUILD) && ASAN_OPTIONS=detect_leaks=1 ./fuzz_readers -max_total_time=$(FUZZ_SECONDS) \
+	  -jobs=$(FUZZ_JOBS) -workers=$(FUZZ_JOBS) -max_len=200000 -print_final_stats=1 corpus
+
 format: ## clang-format every C source in place
-	clang-format -i $(wildcard src/*/*.c src/*/*.h tests/*.c tests/*.h notebooks-c/*.c)
+	clang-format -i $(wildcard src/*/*.c src/*/*.h tests/*.c tests/*.h tests/fuzz/*.c notebooks-c/*.c)
 
 lint: ## cppcheck and clang-tidy
 	cppcheck --quiet --enable=warning,performance,portability --inline-suppr \

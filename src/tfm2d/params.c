@@ -83,6 +83,9 @@ static const vfb_param_def tfm2d_defs[] = {
         "x-uniformity; 0 for an exactly uniform bed"),
     NUM("tfm2d", "eps_cap_factor", "10", 1, 0, VFB_P_NOMAX, "-",
         "eps_s_cap: packing where p_f of a bed at rest is this many bed weights per area"),
+    NUM("tfm2d", "eps_cap_stress_min", "5e3", 0, 0, VFB_P_NOMAX, "Pa",
+        "eps_s_cap's p_f is at least this: a shallow bed's landing stresses exceed ten bed "
+        "weights (below 10 W = 14.3 kPa of every scene in models/tfm2d)"),
     CHOICE("tfm2d", "limiter", "superbee", "superbee|van_leer|upwind",
            "TVD limiter of the eps_s face values (MFiX discretization scheme 2 = Superbee)"),
     BOOL("tfm2d", "implicit_solids_pressure", "true",

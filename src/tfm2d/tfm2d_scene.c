@@ -57,8 +57,18 @@ int vfb_tfm2d_params_from_scene(const vfb_scene *sc, vfb_tfm2d_params *P) {
   P->implicit_solids_pressure = vfb_scene_bool(sc, "tfm2d.implicit_solids_pressure");
   P->implicit_viscous = vfb_scene_bool(sc, "tfm2d.implicit_viscous");
   P->weight_per_area = vfb_bed_weight_per_area(sc);
-  double cap = vfb_friction_eps_s_cap(P->friction, &P->fric, P->weight_per_area,
-                                      vfb_scene_num(sc, "tfm2d.eps_cap_factor"));
+  /* the cap's stress: eps_cap_factor bed weights, but at least
+     tfm2d.eps_cap_stress_min. A shallow bed landing on the plate presses it
+     with more than ten of its small weights (lesson 06's 7 mm bed, W = 94
+     Pa: 11.7 W at the plate at t = 0.2256 s, where the cap of 10 W stopped
+     the run with every step rejected down to dt_min; the solver holds the
+     packing below a cap of 30 W or more). Deeper beds keep their cap to
+     the bit (the same call). */
+  double factor = vfb_scene_num(sc, "tfm2d.eps_cap_factor");
+  double stress_min = vfb_scene_num(sc, "tfm2d.eps_cap_stress_min");
+  double cap = factor * P->weight_per_area >= stress_min
+                   ? vfb_friction_eps_s_cap(P->friction, &P->fric, P->weight_per_area, factor)
+                   : vfb_friction_eps_s_cap(P->friction, &P->fric, stress_min, 1.0);
   P->theta_pde = vfb_scene_is(sc, "kinetic.theta", "pde");
   P->theta_init = vfb_scene_num(sc, "kinetic.theta_init");
   P->wall_friction = vfb_scene_is(sc, "tfm2d.wall_friction", "coulomb");
