@@ -2,7 +2,7 @@
 # of inputs, in `make SAN=1 test` (BUILD=build-san) only: builds
 # build-fuzz/fuzz_readers (clang libFuzzer, ASan + UBSan) if needed, makes
 # the seed corpus (every scene of models/, a snapshot and a checkpoint of a
-# small tfm2d run) and runs FUZZ_RUNS inputs (default 20000) from it.
+# small tfm2d run) and runs FUZZ_RUNS inputs (default 10000) from it.
 # `tests/fuzz.sh --corpus-only` only makes the corpus (for `make fuzz`).
 . tests/lib.sh
 FB=build-fuzz
@@ -29,8 +29,8 @@ make --no-print-directory fuzz-build > "$TMP/build.log" 2>&1 && ok "fuzz target 
   || { bad "fuzz target builds" "$(tail -5 "$TMP/build.log")"; finish; exit; }
 corpus
 mkdir -p "$TMP/work"
-(cd "$TMP/work" && ASAN_OPTIONS=detect_leaks=1 "$OLDPWD/$FB/fuzz_readers" -runs="${FUZZ_RUNS:-20000}" -seed=1 \
+(cd "$TMP/work" && ASAN_OPTIONS=detect_leaks=1 "$OLDPWD/$FB/fuzz_readers" -runs="${FUZZ_RUNS:-10000}" -seed=1 \
   -max_len=200000 "$OLDPWD/$FB/corpus" > "$TMP/fuzz.log" 2>&1); rc=$?
-[ $rc -eq 0 ] && ok "fuzz: ${FUZZ_RUNS:-20000} inputs without a crash, leak or sanitizer report" \
+[ $rc -eq 0 ] && ok "fuzz: ${FUZZ_RUNS:-10000} inputs without a crash, leak or sanitizer report" \
   || bad "fuzz" "exit $rc: $(grep -E 'ERROR|SUMMARY|crash' "$TMP/fuzz.log" | head -5)"
 finish

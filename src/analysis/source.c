@@ -228,6 +228,10 @@ static int read_vtk(vfb_frame_source *s, int k, vfb_frame *f) {
               s->paths[k]);
   }
   size_t n = (size_t)fld.nx * (size_t)fld.nz;
+  if (n == 0) {
+    vfb_vtk_free(&fld);
+    VFB_ERROR(VFB_EINVAL, "%s: a snapshot without cells; allowed: nx, nz >= 1", s->paths[k]);
+  }
   /* a run that blew up (NaN, inf) or overpacked is not a bed without bubbles */
   for (size_t c = 0; c < n; c++) {
     double e = fld.data[ie][c];
