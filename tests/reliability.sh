@@ -235,6 +235,9 @@ expect_exit 2 "S3: dt_min above the automatic dt_max" "$VFB" check $F --set tfm2
 expect_exit 2 "S3: --out ''" "$VFB" run models/closures/fig6g.scene --out ""
 expect_exit 2 "S3: analyze --figure-frame beyond the frames" "$VFB" analyze "$TMP/a" --out "$TMP/a/an" --figure-frame 99
 expect_stderr "--figure-frame 99: there are 5 frames" "S3: says how many frames"
+expect_exit 2 "S3: tfm2d-figure --t0 nan" "$VFB" tfm2d-figure --out "$TMP/tf" --t0 nan "$TMP/a"
+expect_stderr "--t0 'nan' is not a number" "S3: --t0 nan named"
+nothing_written "S3: tfm2d-figure writes nothing" "$TMP/tf"
 # a failing run says "run failed" once (the write error of 4.)
 n=$(grep -c "run failed" "$TMP/full/log.txt")
 [ "$n" -eq 1 ] && ok "S3: 'run failed' said once" || bad "S3: run failed" "$n times"

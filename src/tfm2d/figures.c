@@ -55,21 +55,34 @@ static int nearest_snapshot(const char *run, double t, char *file, size_t n, dou
   return VFB_SUCCESS;
 }
 
+/* --t0 and --period: finite numbers, t0 >= 0, period > 0 (0 and a message if not) */
+static int figure_number(const char *opt, const char *text, bool positive, double *v) {
+  char *end = NULL;
+  double x = strtod(text, &end);
+  if (end == text || *end || !isfinite(x) || x < 0 || (positive && !(x > 0))) {
+    fprintf(stderr, "vfb tfm2d-figure: %s '%s' is not a number; allowed: a time in s %s\n", opt,
+            text, positive ? "> 0" : ">= 0");
+    return 0;
+  }
+  *v = x;
+  return 1;
+}
+
 static int figure_main(int argc, char **argv) {
   const char *out = "figures", *name = "figS5";
   double t0 = 2.6, period = 0.2;
   const char *runs[MAX_RUNS];
   int nrun = 0;
   for (int i = 1; i < argc; i++) {
-    if (!strcmp(argv[i], "--out") && i + 1 < argc)
+    if (!strcmp(argv[i], "--out") && i + 1 < argc && argv[i + 1][0])
       out = argv[++i];
     else if (!strcmp(argv[i], "--name") && i + 1 < argc)
       name = argv[++i];
-    else if (!strcmp(argv[i], "--t0") && i + 1 < argc)
-      t0 = atof(argv[++i]);
-    else if (!strcmp(argv[i], "--period") && i + 1 < argc)
-      period = atof(argv[++i]);
-    else if (argv[i][0] != '-' && nrun < MAX_RUNS)
+    else if (!strcmp(argv[i], "--t0") && i + 1 < argc) {
+      if (!figure_number("--t0", argv[++i], false, &t0)) return 2;
+    } else if (!strcmp(argv[i], "--period") && i + 1 < argc) {
+      if (!figure_number("--period", argv[++i], true, &period)) return 2;
+    } else if (argv[i][0] != '-' && nrun < MAX_RUNS)
       runs[nrun++] = argv[i];
     else {
       fprintf(stderr,
