@@ -203,7 +203,10 @@ sig "column1d SIGINT" INT 130 "$TMP/c1" series.dat "$VFB" run models/column1d/vi
 grep -q "resume with" "$TMP/c1/summary.txt" && ok "12: column1d: says how to resume" || bad "12: column1d reason" "$(grep reason "$TMP/c1/summary.txt")"
 expect_exit 0 "12: column1d: the interrupted run resumes" "$VFB" run models/column1d/vibrated-srivastava.scene \
   --set run.t_end="$(awk '/^t = / { print $3 + 0.05 }' "$TMP/c1/checkpoint.txt")" --set column1d.figures=false \
-  --restart "$TMP/c1" --quiet
+  --restart "$TMP/c1" --out "$TMP/c1/" --quiet
+[ "$(grep -v '^#' "$TMP/c1/series.dat" | head -1 | awk '{print $1 + 0}')" = 0 ] \
+  && ok "12/S3: column1d resumed with --out D/ keeps its series from t = 0" \
+  || bad "12/S3: column1d series" "$(grep -v '^#' "$TMP/c1/series.dat" | head -2)"
 sig "column1d SIGTERM" TERM 143 "$TMP/c2" series.dat "$VFB" run models/column1d/vibrated-srivastava.scene \
   --set run.t_end=100 --set column1d.figures=false --out "$TMP/c2" --quiet
 sig "dem SIGINT" INT 130 "$TMP/d1" log.txt "$VFB" run models/dem/settle.scene --set dem.particles=600 \

@@ -25,6 +25,7 @@
 #include "core/stage.h"
 #include "core/status.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -86,7 +87,10 @@ static int checkpoint_write(const run_ctx *r, double t, const double *y) {
   char tmp[4200];
   snprintf(tmp, sizeof tmp, "%s.tmp", r->ck_path);
   FILE *f = fopen(tmp, "w");
-  if (!f) return VFB_EIO;
+  if (!f) {
+    vfb_run_write_error(r->run, tmp, errno);
+    VFB_ERROR(VFB_EIO, "cannot write '%s': %s", tmp, strerror(errno));
+  }
   int n = vfb_column_size(r->col);
   fprintf(f,
           "# vfb column1d checkpoint\nt = %.17g\nn = %d\nmass0 = %.17g\nmax_drift = %.17g\n"
@@ -95,8 +99,14 @@ static int checkpoint_write(const run_ctx *r, double t, const double *y) {
           t, n, r->mass0, r->max_drift, r->max_eps, r->sum_dp, r->sum_sigma, r->sum_surface,
           r->n_avg);
   for (int k = 0; k < n; k++) fprintf(f, "%.17g\n", y[k]);
-  int bad = ferror(f);
-  if (fclose(f) || bad || rename(tmp, r->ck_path)) return VFB_EIO;
+  int bad = ferror(f) ? (errno ? errno : EIO) : 0;
+  if (fclose(f) && !bad) bad = errno ? errno : EIO;
+  if (!bad && rename(tmp, r->ck_path)) bad = errno ? errno : EIO;
+  if (bad) { /* the last checkpoint stays; the run fails when it closes */
+    remove(tmp);
+    vfb_run_write_error(r->run, tmp, bad);
+    VFB_ERROR(VFB_EIO, "cannot write '%s': %s", tmp, strerror(bad));
+  }
   return VFB_SUCCESS;
 }
 
@@ -380,8 +390,9 @@ static int column1d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options
   vfb_column_stats stats;
   int st = y_end ? vfb_column_integrate(&col, &in, y_end, &stats) : VFB_ENOMEM;
   vfb_progress_end(&r.prog);
-  fclose(r.series);
-  fclose(r.column);
+  /* a failed write of the tables fails the run (vfb_run_close) */
+  vfb_run_check_close(run, r.series, vfb_run_path(run, "series.dat", path, sizeof path));
+  vfb_run_check_close(run, r.column, vfb_run_path(run, "column.dat", path, sizeof path));
   if (y_end) put_stats(run, &stats);
   vfb_run_summary_num(run, "solids_mass_rel_drift", r.max_drift);
   vfb_run_summary_num(run, "max_eps_s", r.max_eps);

@@ -447,6 +447,8 @@ static int cmd_run(int argc, char **argv) {
   else
     snprintf(dir, sizeof dir, "runs/%s", vfb_scene_name(sc));
   bool resume_here = o.restart && same_dir(dir, o.restart);
+  /* the same spelling as --restart: stages compare the paths of their files */
+  if (resume_here) snprintf(dir, sizeof dir, "%s", o.restart);
   if (!resume_here && (st = check_out_folder(dir, o.force, "output folder"))) {
     vfb_scene_free(sc);
     return st;

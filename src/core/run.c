@@ -216,7 +216,7 @@ int vfb_run_close(vfb_run *run) {
     vfb_run_write_error(run, vfb_run_path(run, "log.txt", lp, sizeof lp), errno);
   }
   /* a failed write fails the run: the summary says which file and why */
-  if (run->write_err[0] && run->failed != 1) {
+  if (run->write_err[0] && !run->failed) {
     snprintf(run->reason, sizeof run->reason, "%.1000s", run->write_err);
     run->failed = 1;
   }
