@@ -51,7 +51,7 @@ paper-tfm2d: $(TFM2D_VFB)
 	  $(VFB) tfm2d-figure --out figures --name fig$$f-$$g --t0 9.6 --period 0.2 \
 	    $(BUILD)/tfm2d-paper/fig$$f-schaeffer-$$g-D2 $(BUILD)/tfm2d-paper/fig$$f-srivastava-$$g-D2 \
 	    $(BUILD)/tfm2d-paper/fig$$f-proposed-$$g-D2 || exit 1; done; done
-	$(TFM2D_ENV) $(TFM2D_VFB) run models/tfm2d/mfix-authors.scene --set run.t_end=0.2 \
+	$(TFM2D_ENV) $(TFM2D_VFB) run --force models/tfm2d/mfix-authors.scene --set run.t_end=0.2 \
 	  --set tfm2d.series_interval=0.001 --set output.fields=false --out $(BUILD)/tfm2d-paper/mfix-authors --quiet
 	@awk '!/^#/ && NF { print $$1, $$2, $$3 }' $(BUILD)/tfm2d-paper/mfix-authors/timeseries.dat \
 	  > figures/mfix-authors-dp.dat
@@ -65,7 +65,7 @@ PAPER_TARGETS += tradeoff-tfm2d
 .PHONY: tradeoff-tfm2d
 tradeoff-tfm2d: $(TFM2D_VFB)
 	@mkdir -p figures $(BUILD)/tfm2d-tradeoff
-	@for dx in 0.004 0.002 0.001; do $(TFM2D_ENV) $(TFM2D_VFB) run models/tfm2d/figS5-proposed.scene --set grid.dx=$$dx \
+	@for dx in 0.004 0.002 0.001; do $(TFM2D_ENV) $(TFM2D_VFB) run --force models/tfm2d/figS5-proposed.scene --set grid.dx=$$dx \
 	  --set run.t_end=$(TFM2D_TRADE_T) --set output.interval=0.05 --out $(BUILD)/tfm2d-tradeoff/dx$$dx --quiet; done
 	$(VFB) tfm2d-tradeoff --out figures --from $$(awk "BEGIN{print $(TFM2D_TRADE_T)/3}") --to $(TFM2D_TRADE_T) \
 	  $(BUILD)/tfm2d-tradeoff/dx0.004 $(BUILD)/tfm2d-tradeoff/dx0.002 $(BUILD)/tfm2d-tradeoff/dx0.001
