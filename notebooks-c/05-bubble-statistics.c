@@ -282,9 +282,11 @@ int main(void) {
 
   /** ## On a two-fluid run
 
-  Now a simulation. We run the paper's Fig. S5 scene with the proposed
-  frictional model at classroom resolution (4 mm cells, 50 x 40) for 5 s, as
-  `vfb run models/tfm2d/figS5-proposed.scene --set grid.dx=0.004 --set
+  Now a simulation. We run the Fig. S5 bed with the proposed frictional
+  model, in its purely 2D variant (no front and back walls; the paper's
+  quasi-2D setup, `figS5-proposed.scene`, is measured on three grids in
+  src/tfm2d/README.md), at classroom resolution (4 mm cells, 50 x 40) for 5 s, as
+  `vfb run models/tfm2d/figS5-proposed-2d.scene --set grid.dx=0.004 --set
   run.t_end=5` would (about a minute on two cores), and measure it as
   `vfb analyze RUN --from 2` does: the first 2 s are the start-up
   transient, the frequency and the periodic boundary come from the run's
@@ -296,7 +298,7 @@ int main(void) {
   } else {
     const char *sets[] = {"grid.dx=0.004", "run.t_end=5", "output.interval=0.02"};
     vfb_scene *sc = NULL;
-    check(vfb_scene_load(VFB_ROOT "/models/tfm2d/figS5-proposed.scene", sets, 3, &sc));
+    check(vfb_scene_load(VFB_ROOT "/models/tfm2d/figS5-proposed-2d.scene", sets, 3, &sc));
     vfb_run *run = NULL;
     check(vfb_run_open("tfm2d-figS5-proposed", sc, &run));
     vfb_run_set_quiet(run, 1);

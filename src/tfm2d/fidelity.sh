@@ -4,15 +4,16 @@
 # models at the paper's setup (models/tfm2d/figS5-*.scene, figS6-*.scene) on
 # the cell sizes asked for, and the proposed Fig. S5 at several depths
 # between the walls on the 2 mm grid; every run measured by `vfb analyze`
-# with its frozen defaults, from t = 2 s (the start-up transient skipped).
+# with its frozen defaults, from t = 2 s (the start-up transient skipped), in
+# segments of 50 frames (1 s: the mean and sd over 8 segments).
 #
 # Usage: fidelity.sh VFB RUN_DIR OUT_DIR "DX..." "DEPTH..." [T_END [NAME]]
 #   DX in m (e.g. "0.004" for make figures, "0.004 0.002 0.001" for make
 #   paper), DEPTH in m on the 2 mm grid (e.g. "0.005 0.01"; the 2 mm depth is
 #   the grid study's own run; "" for none).
 # Runs go two at a time on one thread each (FIDELITY_JOBS, default 2); a run
-# folder whose summary says status = ok for the same t_end is kept, so an
-# interrupted study resumes. Writes OUT_DIR/NAME.dat (NAME default
+# folder whose summary says status = ok for the same t_end is kept (only
+# analysed again), so an interrupted study resumes. Writes OUT_DIR/NAME.dat (NAME default
 # tfm2d-fidelity; one row per run, gnuplot-readable), NAME.md (the README's
 # table) and, from the .dat, NAME.png with its editable NAME.gp.
 set -u
@@ -37,11 +38,12 @@ done
 run_one() {
   set -- $1
   local d="$RUNS/$1"
-  if [ "$(key "$d" status)" = ok ] && [ "$(key "$d" t_reached_s)" = "$T_END" ]; then return 0; fi
-  rm -rf "$d"
-  OMP_NUM_THREADS=1 "$VFB" run "models/tfm2d/$2.scene" --set grid.dx="$3" --set domain.depth="$4" \
-    --set run.t_end="$T_END" --set output.interval=0.02 --out "$d" --quiet >"$d.log" 2>&1
-  "$VFB" analyze "$d" --from 2 --no-figure >"$d.analysis.log" 2>&1
+  if ! { [ "$(key "$d" status)" = ok ] && [ "$(key "$d" t_reached_s)" = "$T_END" ]; }; then
+    rm -rf "$d"
+    OMP_NUM_THREADS=1 "$VFB" run "models/tfm2d/$2.scene" --set grid.dx="$3" --set domain.depth="$4" \
+      --set run.t_end="$T_END" --set output.interval=0.02 --out "$d" --quiet >"$d.log" 2>&1
+  fi
+  "$VFB" analyze "$d" --from 2 --segment 50 --no-figure >"$d.analysis.log" 2>&1
 }
 export -f run_one key
 export VFB RUNS T_END
@@ -83,16 +85,16 @@ function pm(a, b) { return (a == "nan" ? "–" : sprintf("%.3g", a)) (b == "nan"
   printf "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.3f | %.3g | %s |\n", $1, $2, $3, $4,
     pm($5, $6), pm($7, $8), pm($9, $10), pm($11, $12), pm($13, $14), pm($15, $16), pm($17, $18),
     pm($19, $20), $21, $22, $23
-}' "$dat" >"$OUT/tfm2d-fidelity.md"
+}' "$dat" >"$OUT/$NAME.md"
 
 # the figure: the lattice index and D_b against the cell size, per figure and model
 gp="$OUT/$NAME.gp"
 sed "s/tfm2d-fidelity/$NAME/g" >"$gp" <<'EOF'
 # tfm2d grid study (src/tfm2d/fidelity.sh): edit and rerun in this folder with
 # gnuplot tfm2d-fidelity.gp (reads tfm2d-fidelity.dat, draws tfm2d-fidelity.png)
-set terminal pngcairo size 1400,820 font 'sans,11'
+set terminal pngcairo size 1400,ROWS_PX font 'sans,11'
 set output 'tfm2d-fidelity.png'
-set multiplot layout 2,3 title "The paper's continuum case on 4, 2 and 1 mm cells (2 mm deep) and at 2, 5, 10 mm depth (2 mm cells)"
+set multiplot layout ROWS,3 title "The paper's continuum case on 4, 2 and 1 mm cells (2 mm deep) and at 2, 5, 10 mm depth (2 mm cells)"
 set key top left font ',9'
 set grid
 set logscale x 2
@@ -111,8 +113,33 @@ do for [f in "figS5 figS6"] {
   plot for [m in "proposed schaeffer srivastava"] 'tfm2d-fidelity.dat' using ((sel(f, m, 2)) ? $3 : 1/0):21 with linespoints title m.' dp/W', \
        for [m in "proposed schaeffer srivastava"] 'tfm2d-fidelity.dat' using ((sel(f, m, 2)) ? $3 : 1/0):19 with linespoints dashtype 2 title m.' roughness'
 }
+EOF
+if [ -n "$DEPTHS" ]; then
+  rows=3
+  sed "s/tfm2d-fidelity/$NAME/g" >>"$gp" <<'EOF'
+# the depth between the walls (figS5-proposed on the 2 mm grid)
+unset logscale x
+set xrange [1:11]
+set xlabel 'depth between the walls D [mm]'
+seld(v) = (strcol(1) eq 'figS5' && strcol(2) eq 'proposed' && $3 == 2) ? v : 1/0
+set title 'figS5 proposed, 2 mm cells: lattice index against D'
+set ylabel 'lattice index'
+plot 'tfm2d-fidelity.dat' using (seld($4)):17:18 with yerrorlines title 'proposed'
+set title 'D_b and lambda_H against D'
+set ylabel '[mm]'
+plot 'tfm2d-fidelity.dat' using (seld($4)):5:6 with yerrorlines title 'D_b', \
+     '' using (seld($4)):9:10 with yerrorlines title 'lambda_H'
+set title 'bubbles per frame against D'
+set ylabel 'bubbles per frame'
+plot 'tfm2d-fidelity.dat' using (seld($4)):22 with linespoints title 'proposed'
+EOF
+else
+  rows=2
+fi
+cat >>"$gp" <<'EOF'
 unset multiplot
 set output
 EOF
+sed -i "s/ROWS_PX/$((rows * 395))/; s/layout ROWS,/layout $rows,/" "$gp"
 if command -v gnuplot >/dev/null; then (cd "$OUT" && gnuplot "$NAME.gp"); fi
 echo "wrote $dat, $OUT/$NAME.md and $OUT/$NAME.png"
