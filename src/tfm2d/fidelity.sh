@@ -11,7 +11,10 @@
 #   DX in m (e.g. "0.004" for make figures, "0.004 0.002 0.001" for make
 #   paper), DEPTH in m on the 2 mm grid (e.g. "0.005 0.01"; the 2 mm depth is
 #   the grid study's own run; "" for none).
-# Runs go two at a time on one thread each (FIDELITY_JOBS, default 2); a run
+# FIDELITY_ANALYSE_ONLY=1 runs nothing and measures the runs that are there
+# (an interrupted one up to where it stopped: its status and t_reached_s are
+# in the table). Runs go two at a time on one thread each (FIDELITY_JOBS,
+# default 2); a run
 # folder whose summary says status = ok for the same t_end is kept (only
 # analysed again), so an interrupted study resumes. Writes OUT_DIR/NAME.dat (NAME default
 # tfm2d-fidelity; one row per run, gnuplot-readable), NAME.md (the README's
@@ -38,7 +41,9 @@ done
 run_one() {
   set -- $1
   local d="$RUNS/$1"
-  if ! { [ "$(key "$d" status)" = ok ] && [ "$(key "$d" t_reached_s)" = "$T_END" ]; }; then
+  if [ -n "${FIDELITY_ANALYSE_ONLY:-}" ]; then
+    [ -f "$d/summary.txt" ] || return 0
+  elif ! { [ "$(key "$d" status)" = ok ] && [ "$(key "$d" t_reached_s)" = "$T_END" ]; }; then
     rm -rf "$d"
     OMP_NUM_THREADS=1 "$VFB" run "models/tfm2d/$2.scene" --set grid.dx="$3" --set domain.depth="$4" \
       --set run.t_end="$T_END" --set output.interval=0.02 --out "$d" --quiet >"$d.log" 2>&1
@@ -46,7 +51,7 @@ run_one() {
   "$VFB" analyze "$d" --from 2 --segment 50 --no-figure >"$d.analysis.log" 2>&1
 }
 export -f run_one key
-export VFB RUNS T_END
+export VFB RUNS T_END FIDELITY_ANALYSE_ONLY
 printf '%s\n' "${jobs[@]}" | xargs -P "$JOBS" -I{} bash -c 'run_one "$@"' _ {}
 
 dat="$OUT/$NAME.dat"
@@ -56,7 +61,7 @@ dat="$OUT/$NAME.dat"
   echo "# (each quantity the mean and sd over segments; nan where nothing was measured)"
   echo "# fig model dx_mm depth_mm d_b_mm d_b_sd u_b_m_s u_b_sd lambda_h_mm lambda_h_sd lambda_v_mm" \
     "lambda_v_sd r2_compact r2_sd r1_compact r1_sd lattice_index lattice_sd roughness_mm" \
-    "roughness_sd dp_over_weight bubbles_per_frame structure status rejected_steps wall_s"
+    "roughness_sd dp_over_weight bubbles_per_frame structure status rejected_steps wall_s t_reached_s"
   for j in "${jobs[@]}"; do
     set -- $j
     d="$RUNS/$1"
@@ -67,7 +72,7 @@ dat="$OUT/$NAME.dat"
     for k in d_b_mm d_b_mm_sd u_b_m_s u_b_m_s_sd lambda_h_mm lambda_h_mm_sd lambda_v_mm \
       lambda_v_mm_sd r2_compact r2_compact_sd r1_compact r1_compact_sd lattice_index \
       lattice_index_sd surface_roughness_mm surface_roughness_mm_sd dp_over_weight \
-      bubbles_per_frame structure status rejected_steps wall_s; do
+      bubbles_per_frame structure status rejected_steps wall_s t_reached_s; do
       v=$(key "$d" "$k")
       printf ' %s' "${v:-nan}"
     done
@@ -77,12 +82,12 @@ dat="$OUT/$NAME.dat"
 
 # the README's table
 awk 'BEGIN {
-  print "| fig | model | dx mm | D mm | D_b mm | u_b m/s | λ_H mm | λ_V mm | r2c | r1c | lattice index | roughness mm | dp/W | bubbles/frame | structure |"
-  print "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+  print "| fig | model | dx mm | D mm | t s | D_b mm | u_b m/s | λ_H mm | λ_V mm | r2c | r1c | lattice index | roughness mm | dp/W | bubbles/frame | structure |"
+  print "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 }
 function pm(a, b) { return (a == "nan" ? "–" : sprintf("%.3g", a)) (b == "nan" || a == "nan" ? "" : sprintf(" ± %.2g", b)) }
 !/^#/ {
-  printf "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.3f | %.3g | %s |\n", $1, $2, $3, $4,
+  printf "| %s | %s | %s | %s | %.3g | %s | %s | %s | %s | %s | %s | %s | %s | %.3f | %.3g | %s |\n", $1, $2, $3, $4, $27,
     pm($5, $6), pm($7, $8), pm($9, $10), pm($11, $12), pm($13, $14), pm($15, $16), pm($17, $18),
     pm($19, $20), $21, $22, $23
 }' "$dat" >"$OUT/$NAME.md"
