@@ -1,5 +1,5 @@
 # figS6: eps_s maps, rows = frictional models, columns = phases over two cycles
-# (t0 = 4.6 s, period 0.2 s, step period/4); made by vfb tfm2d-figure
+# (t0 = 9.6 s, period 0.2 s, step period/4); made by vfb tfm2d-figure
 # edit and rerun in this folder: gnuplot figS6.gp (draws figS6.png)
 set terminal pngcairo size 1600,620 font ',10'
 set output 'figS6.png'

@@ -1,0 +1,25 @@
+# tfm2d grid study (src/tfm2d/fidelity.sh): edit and rerun in this folder with
+# gnuplot tfm2d-fidelity-4mm.gp (reads tfm2d-fidelity-4mm.dat, draws tfm2d-fidelity-4mm.png)
+set terminal pngcairo size 1400,790 font 'sans,11'
+set output 'tfm2d-fidelity-4mm.png'
+set multiplot layout 2,3 title "The paper's continuum case on 4, 2 and 1 mm cells (2 mm deep) and at 2, 5, 10 mm depth (2 mm cells)"
+set key top left font ',9'
+set grid
+set logscale x 2
+set xrange [0.8:5]
+set xlabel 'cell size dx [mm]'
+sel(f, m, D) = (strcol(1) eq f && strcol(2) eq m && $4 == D) ? 1 : 0
+do for [f in "figS5 figS6"] {
+  set title f.': lattice index r2c - r1c (compact bubbles)'
+  set ylabel 'lattice index'
+  plot for [m in "proposed schaeffer srivastava"] 'tfm2d-fidelity-4mm.dat' using ((sel(f, m, 2)) ? $3 : 1/0):17:18 with yerrorlines title m
+  set title f.': bubble diameter D_b'
+  set ylabel 'D_b [mm]'
+  plot for [m in "proposed schaeffer srivastava"] 'tfm2d-fidelity-4mm.dat' using ((sel(f, m, 2)) ? $3 : 1/0):5:6 with yerrorlines title m
+  set title f.': dp/W and surface roughness'
+  set ylabel 'dp/W, roughness [mm]'
+  plot for [m in "proposed schaeffer srivastava"] 'tfm2d-fidelity-4mm.dat' using ((sel(f, m, 2)) ? $3 : 1/0):21 with linespoints title m.' dp/W', \
+       for [m in "proposed schaeffer srivastava"] 'tfm2d-fidelity-4mm.dat' using ((sel(f, m, 2)) ? $3 : 1/0):19 with linespoints dashtype 2 title m.' roughness'
+}
+unset multiplot
+set output
