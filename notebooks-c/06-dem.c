@@ -337,7 +337,8 @@ int main(void) {
                               "flow.u_mf_model=wen_yu"};
     check(run_scene(VFB_ROOT "/models/dem/figS3.scene", dem_sets, 5, "dem-bed") == 0,
           "DEM run of the bed");
-    check(run_scene(VFB_ROOT "/models/tfm2d/figS5-proposed-2d.scene", tfm_sets, 9, "tfm2d-bed") == 0,
+    check(run_scene(VFB_ROOT "/models/tfm2d/figS5-proposed-2d.scene", tfm_sets, 9, "tfm2d-bed") ==
+              0,
           "two-fluid run of the same bed");
     double t_dem = last_eps_map("dem-bed", "eps-dem.dat");
     double t_tfm = last_eps_map("tfm2d-bed", "eps-tfm2d.dat");

@@ -61,9 +61,7 @@ static fixture load(void) {
   return F;
 }
 
-static void unload(fixture *F) {
-  free(F->tx), free(F->tz), free(F->f), free(F->x0);
-}
+static void unload(fixture *F) { free(F->tx), free(F->tz), free(F->f), free(F->x0); }
 
 static vfb_mg *operator_of(const fixture *F) {
   size_t n = (size_t)F->nx * (size_t)F->nz;

@@ -174,8 +174,8 @@ static void test_jj_specularity_limits(void **state) {
     double p1 = solids_x_momentum(S, &mass, &pint, &umin);
     /* F2 of that cell in the last step against the formula */
     double g0 = vfb_g0(S->P.kin.rdf, e);
-    double f2 = M_PI * sqrt(3.0) / 6.0 * S->P.specularity * S->P.rho_s * e /
-                S->P.fric.eps_s_max * g0 * sqrt(th);
+    double f2 = M_PI * sqrt(3.0) / 6.0 * S->P.specularity * S->P.rho_s * e / S->P.fric.eps_s_max *
+                g0 * sqrt(th);
     print_message("JJ, specularity %.1f, phi_w = 0: momentum %.4g -> %.4g kg m/s per m, the "
                   "walls' impulse %.4g; F2 of cell (%d, %d) %.4g kg/(m^2 s), formula %.4g\n",
                   S->P.specularity, p0, p1, impulse, ci, cj,

@@ -1696,8 +1696,8 @@ int vfb_tfm2d_theta_solve(vfb_tfm2d *S, double dt) {
           double uc = 0.5 * (AT(S->us, i, j) + AT(S->us, i + 1, j)),
                  wc = 0.5 * (AT(S->ws, i, j) + AT(S->ws, i, j + 1));
           double ec = vfb_min(e1, P->fric.eps_s_max - 1e-6);
-          double kc = M_PI * sqrt(3.0) / 6.0 * P->specularity * P->rho_s * e1 /
-                      P->fric.eps_s_max * vfb_g0(P->kin.rdf, ec) * sqrt(the);
+          double kc = M_PI * sqrt(3.0) / 6.0 * P->specularity * P->rho_s * e1 / P->fric.eps_s_max *
+                      vfb_g0(P->kin.rdf, ec) * sqrt(the);
           double dw = sqrt(3.0) * M_PI / 4.0 * (1.0 - P->e_wall * P->e_wall) * P->rho_s * e1 /
                       P->fric.eps_s_max * vfb_g0(P->kin.rdf, ec) * sqrt(the);
           rhs += h2 * 2.0 / P->depth * kc * (uc * uc + wc * wc);

@@ -121,14 +121,14 @@ typedef struct {
   double weight_per_area;        /* (rho_s - rho_g) g0 eps_s H [Pa] */
   bool theta_pde;                /* kinetic.theta = pde: the transport equation of Theta */
   double theta_init;             /* its initial value [m^2/s^2] (kinetic.theta_init) */
-  bool wall_friction;     /* tfm2d.wall_friction != none: depth-averaged front/back walls */
-  bool wall_jj;           /* ... = johnson_jackson (else coulomb) */
-  bool wall_gas_friction; /* and the gas no-slip term 12 mu_g / D^2 */
-  double specularity;     /* Johnson-Jackson specularity phi' (tfm2d.wall_specularity) */
-  double e_wall;          /* particle-wall restitution e_w (tfm2d.wall_restitution) */
-  double tan_phi_w;       /* tan(material.phi_w_deg) */
-  double depth;           /* domain.depth D [m] */
-  double wall_slip;       /* tfm2d.wall_slip_velocity: Coulomb regularization [m/s] */
+  bool wall_friction;            /* tfm2d.wall_friction != none: depth-averaged front/back walls */
+  bool wall_jj;                  /* ... = johnson_jackson (else coulomb) */
+  bool wall_gas_friction;        /* and the gas no-slip term 12 mu_g / D^2 */
+  double specularity;            /* Johnson-Jackson specularity phi' (tfm2d.wall_specularity) */
+  double e_wall;                 /* particle-wall restitution e_w (tfm2d.wall_restitution) */
+  double tan_phi_w;              /* tan(material.phi_w_deg) */
+  double depth;                  /* domain.depth D [m] */
+  double wall_slip;              /* tfm2d.wall_slip_velocity: Coulomb regularization [m/s] */
 } vfb_tfm2d_params;
 
 /* One row of the checks after a try (tfm2d.c, check_state): its first
@@ -148,7 +148,7 @@ typedef struct {
   double *wall_sn, *wall_kc; /* Johnson-Jackson walls, per cell: the frictional normal stress
                                 [Pa] and the collisional coefficient (pi sqrt3 / 6) phi' rho_s
                                 (eps_s / eps_s,max) g0 sqrt(Theta) [kg/(m^2 s)] */
-  double *xB, *zB; /* face drag coefficient of the step (predictor; reused by the face systems) */
+  double *xB, *zB;   /* face drag coefficient of the step (predictor; reused by the face systems) */
   double *xVc, *zVc; /* explicit cross-derivative viscous force of u_s^n on the faces */
   double *xA, *zA;   /* the predictor's solids advection term eps_s rho_s (u.grad) u_s^n (reused
                         by the face systems) */
