@@ -5,8 +5,9 @@
 . tests/lib.sh
 F=models/tfm2d/figS5-proposed.scene
 SC=models/tfm2d/settled.scene
-# 8 x 40 cells of 4 mm, U_mf by Wen-Yu (no U_mf column): a run of 0.05 s in well under a second
-SMALL=(--set grid.dx=0.004 --set domain.width=0.032 --set flow.u_over_umf=1.5
+# 8 x 40 cells of 4 mm, U_mf by Wen-Yu (no U_mf column): a run of 0.05 s in well under a
+# second; legacy ASCII snapshots, which the checks below edit
+SMALL=(--set grid.dx=0.004 --set domain.width=0.032 --set flow.u_over_umf=1.5 --set output.format=vtk-legacy
   --set tfm2d.average_from=0.01 --set flow.u_mf_model=wen_yu --quiet)
 
 # nothing_written NAME DIR: DIR was not created

@@ -86,8 +86,20 @@ else bad "restarted collection" "$(cat "$TMP/r/fields/fields.pvd")"; fi
 # vfb analyze and the figure command read both formats alike
 expect_exit 0 "analyze the vti run" "$VFB" analyze "$TMP/x" --frequency 5 --out "$TMP/ax"
 expect_exit 0 "analyze the legacy run" "$VFB" analyze "$TMP/l" --frequency 5 --out "$TMP/al"
-if diff <(grep -v -e wall_s -e '^source' "$TMP/ax/summary.txt") \
-        <(grep -v -e wall_s -e '^source' "$TMP/al/summary.txt") > /dev/null; then
+# the same keys; the same values to 1e-6 relative plus 1e-6 in the key's
+# unit (the legacy file holds 9 digits: a statistic of differences of them,
+# as the roughness of a flat surface, 6e-4 mm, may differ in its last digit)
+same_stats() {
+  paste -d'|' <(grep -v -e wall_s -e '^source' "$1") <(grep -v -e wall_s -e '^source' "$2") |
+    awk -F'|' '{ split($1, a, " = "); split($2, b, " = ");
+      if (a[1] != b[1]) exit 1
+      if (a[2] == b[2]) next
+      if (a[2] + 0 == a[2] && b[2] + 0 == b[2]) {
+        d = a[2] - b[2]; m = (a[2] < 0 ? -a[2] : a[2]); if (d < 0) d = -d
+        if (d <= 1e-6 * m + 1e-6) next }
+      exit 1 }'
+}
+if same_stats "$TMP/ax/summary.txt" "$TMP/al/summary.txt"; then
   ok "analyze: the same statistics from either format"
 else bad "analyze" "$(diff "$TMP/ax/summary.txt" "$TMP/al/summary.txt" | head -6)"; fi
 cp -r "$TMP/x" "$TMP/n" && rm "$TMP/n/fields/index.txt"
