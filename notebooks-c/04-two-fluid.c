@@ -55,28 +55,9 @@ Why implicit? Three time scales are far below the step $\Delta t = 10^{-4}$ s
 #include <stdlib.h>
 #include <string.h>
 
-static vfb_tfm2d *make(const char *sets) {
-  vfb_scene *sc = NULL;
-  if (vfb_scene_load(VFB_ROOT "/models/tfm2d/settled.scene", NULL, 0, &sc)) {
-    fprintf(stderr, "%s\n", vfb_last_error());
-    exit(2);
-  }
-  char buf[1024];
-  snprintf(buf, sizeof buf, "%s", sets);
-  int k = 1;
-  for (char *tok = strtok(buf, ";"); tok; tok = strtok(NULL, ";"))
-    if (vfb_scene_set(sc, tok, k++)) {
-      fprintf(stderr, "%s\n", vfb_last_error());
-      exit(2);
-    }
-  vfb_tfm2d_params P;
-  if (vfb_tfm2d_params_from_scene(sc, &P)) {
-    fprintf(stderr, "%s\n", vfb_last_error());
-    exit(2);
-  }
-  vfb_scene_free(sc);
-  return vfb_tfm2d_create(&P);
-}
+static vfb_tfm2d *load(const char *scene, const char *sets);
+/* a bed of models/tfm2d/settled.scene with the overrides `sets` */
+static vfb_tfm2d *make(const char *sets) { return load("settled", sets); }
 
 /** ## Experiment 1: a bed settling onto the plate, with and without implicit p_s
 A narrow bed (32 mm, 4 mm cells) starts at $\varepsilon_s = 0.55$ with no gas
@@ -204,6 +185,7 @@ print what the plate and the walls carry and how rough the bed surface is
 (the sd across x of the height where eps_s first exceeds 0.3 from the top),
 and draw the last two vibration periods.
 */
+/* models/tfm2d/SCENE.scene with the overrides `sets` ("sec.key=value;...") */
 static vfb_tfm2d *load(const char *scene, const char *sets) {
   char path[512];
   snprintf(path, sizeof path, VFB_ROOT "/models/tfm2d/%s.scene", scene);
