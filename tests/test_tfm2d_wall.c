@@ -23,27 +23,34 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* Janssen with coefficient 1 (sigma_n = p_s), the walls fully mobilized:
- * dp/dz = -w - (2 tan phi_w / D) p, p(H) = 0, so the plate carries
- * W (L/H)(1 - exp(-H/L)), L = D / (2 tan phi_w): the least it can carry. */
-static void test_bed_at_rest_walls_share(void **state) {
-  (void)state;
-  vfb_tfm2d *S = make("flow.u=0;tfm2d.wall_friction=coulomb;domain.depth=0.002", NULL);
+/* A bed at rest 2 mm deep between walls of the kind `wall` (0.5 s): the
+ * walls carry a real share, plate + walls = weight (1 %), and the plate
+ * carries at least Janssen's fully mobilized bound (coefficient 1, sigma_n
+ * = p_s: dp/dz = -w - (2 tan phi_w / D) p, p(H) = 0, so the plate carries
+ * W (L/H)(1 - exp(-H/L)), L = D / (2 tan phi_w)). */
+static void bed_at_rest_walls_share(const char *wall) {
+  char sets[256];
+  snprintf(sets, sizeof sets, "flow.u=0;tfm2d.wall_friction=%s;domain.depth=0.002", wall);
+  vfb_tfm2d *S = make(sets, NULL);
   if (vfb_tfm2d_advance(S, 0.5)) fail_msg("%s", vfb_last_error());
-  double W = vfb_tfm2d_weight(S), plate = vfb_tfm2d_plate_stress(S), wall = vfb_tfm2d_wall_force(S);
+  double W = vfb_tfm2d_weight(S), plate = vfb_tfm2d_plate_stress(S),
+         wall_f = vfb_tfm2d_wall_force(S);
   double H = vfb_tfm2d_bed_height(S), L = S->P.depth / (2.0 * S->P.tan_phi_w);
   double janssen = L / H * (1.0 - exp(-H / L));
-  print_message(
-      "bed at rest, D = 2 mm: plate %.4f W, walls %.4f W, sum %.4f W; Janssen (fully mobilized) "
-      "plate >= %.4f W; max |u_s| %.2e m/s\n",
-      plate / W, wall / W, (plate + wall) / W, janssen, vfb_tfm2d_max_us(S));
-  /* the walls carry a real share, and plate + walls = weight (1 %) */
-  assert_true(wall > 0.1 * W);
-  assert_rel(plate + wall, W, 0.01);
+  print_message("%s bed at rest, D = 2 mm: plate %.4f W, walls %.4f W, sum %.4f W; Janssen (fully "
+                "mobilized) plate >= %.4f W; max |u_s| %.2e m/s\n",
+                wall, plate / W, wall_f / W, (plate + wall_f) / W, janssen, vfb_tfm2d_max_us(S));
+  assert_true(wall_f > 0.1 * W);
+  assert_rel(plate + wall_f, W, 0.01);
   assert_true(plate >= (janssen - 0.01) * W);
   vfb_tfm2d_free(S);
+}
+
+static void test_bed_at_rest_walls_share(void **state) {
+  (void)state;
+  bed_at_rest_walls_share("coulomb");
   /* a deep bed (D = 1 m): the walls carry below 1 % */
-  S = make("flow.u=0;tfm2d.wall_friction=coulomb;domain.depth=1", NULL);
+  vfb_tfm2d *S = make("flow.u=0;tfm2d.wall_friction=coulomb;domain.depth=1", NULL);
   if (vfb_tfm2d_advance(S, 0.5)) fail_msg("%s", vfb_last_error());
   assert_rel(vfb_tfm2d_plate_stress(S), vfb_tfm2d_weight(S), 0.01);
   vfb_tfm2d_free(S);
@@ -115,18 +122,7 @@ static void test_sliding_bed_coulomb_deceleration(void **state) {
  * Coulomb's. */
 static void test_jj_bed_at_rest_keeps_wall_share(void **state) {
   (void)state;
-  vfb_tfm2d *S = make("flow.u=0;tfm2d.wall_friction=johnson_jackson;domain.depth=0.002", NULL);
-  if (vfb_tfm2d_advance(S, 0.5)) fail_msg("%s", vfb_last_error());
-  double W = vfb_tfm2d_weight(S), plate = vfb_tfm2d_plate_stress(S), wall = vfb_tfm2d_wall_force(S);
-  double H = vfb_tfm2d_bed_height(S), L = S->P.depth / (2.0 * S->P.tan_phi_w);
-  double janssen = L / H * (1.0 - exp(-H / L));
-  print_message("JJ bed at rest, D = 2 mm: plate %.4f W, walls %.4f W, sum %.4f W; Janssen plate "
-                ">= %.4f W\n",
-                plate / W, wall / W, (plate + wall) / W, janssen);
-  assert_true(wall > 0.1 * W);
-  assert_rel(plate + wall, W, 0.01);
-  assert_true(plate >= (janssen - 0.01) * W);
-  vfb_tfm2d_free(S);
+  bed_at_rest_walls_share("johnson_jackson");
 }
 
 /* the x-momentum the walls take in the step just made, per m of depth:
