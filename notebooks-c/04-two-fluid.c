@@ -311,9 +311,12 @@ int main(void) {
   /** ![The proposed model's Fig. S5 bed at 4 mm, purely 2D (top) and between
   walls (bottom), over the last two vibration periods](04-two-fluid/walls.png)
 
-  With the walls the plate carries less than the bed's weight (the walls
-  take the rest), and the bed bubbles in more and smaller bubbles, its
-  surface flatter. At this resolution both beds still bubble; on the paper's
+  In a bubbling, vibrated bed the walls' mean share is small (its sign
+  follows the plate: over these two periods some −0.05 W, the walls pulling
+  the bed down as it lifts); what they change is the flow: the quasi-2D bed
+  bubbles in more and smaller bubbles, and its surface is flatter (a
+  roughness of about 0.8 mm against 1.9 mm without walls, printed above).
+  At this resolution both beds still bubble; on the paper's
   2 mm and 1 mm grids the difference is the whole story: without walls the
   bed heaps into a standing wave whose crest reaches the top of the domain,
   with them it bubbles in a lattice of small bubbles under a flat surface
