@@ -47,7 +47,7 @@ awk -v d="$d" 'BEGIN { exit !(d < 1e-3) }' && ok "restarted eps_s agrees to $d" 
 n1=$(grep -vc '^#' "$TMP/rs/series.dat"); n2=$(grep -vc '^#' "$TMP/full/series.dat")
 [ "$n1" -eq "$n2" ] && ok "series.dat has the same $n1 rows" || bad "series rows" "$n1 vs $n2"
 expect_exit 2 "restart with other cells" "$VFB" run $V $CK --set column1d.cells=80 --set run.t_end=1.0 --restart "$TMP/rs" --out "$TMP/rs2"
-expect_stderr "unknowns .* allowed: a checkpoint of the same column" "restart mismatch message"
+expect_stderr "of another scene \(column1d.cells: the checkpoint.s 40, this scene.s 80\)" "restart mismatch message"
 [ ! -e "$TMP/rs2" ] && ok "refused restart writes nothing" || bad "refused restart writes nothing" "$(ls "$TMP/rs2")"
 
 expect_exit 0 "tradeoff" "$VFB" tradeoff $S --grid 10,20 --rtol 1e-3,1e-4 --set run.t_end=0.2 --out "$TMP/trade"

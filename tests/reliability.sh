@@ -86,6 +86,84 @@ expect_exit 0 "2: the untouched checkpoint restarts" "$VFB" run $SC "${SMALL[@]}
   --set output.fields=false --restart "$TMP/r"
 rm -rf "$TMP/r" && cp -r "$TMP/r0" "$TMP/r"
 
+# -- 2. dem and column1d: the envelope of core/checkpoint.h (version, scene
+# identity, size, checksum) around their state, the fields checked on load
+# ckpatch.py FILE WHAT VALUE [fix]: t = the clock, eps = dem: x of particle 0,
+# column1d: eps_s of cell 0; `fix` mends the checksum
+cat > "$TMP/ckpatch.py" <<'EOF'
+import struct, sys
+path, what, value = sys.argv[1], sys.argv[2], sys.argv[3]
+b = open(path, 'rb').read()
+l1 = b.index(b'\n') + 1
+l2 = b.index(b'\n', l1) + 1
+idn = int(b[l1:l2].split()[1])
+l3 = b.index(b'\n', l2 + idn) + 1
+bodyn = int(b[l2 + idn:l3].split()[1])
+head, body = b[:l2 + idn], bytearray(b[l3:l3 + bodyn])
+if b.startswith(b'vfb checkpoint dem '):
+    struct.pack_into('<d', body, 28 if what == 't' else 60, float(value))
+else:
+    lines = bytes(body).split(b'\n')
+    k = [i for i, x in enumerate(lines) if x.startswith(b't = ')][0] if what == 't' else lines.index(b'y') + 1
+    lines[k] = (b't = ' if what == 't' else b'') + value.encode()
+    body = bytearray(b'\n'.join(lines))
+out = head + b'body %d\n' % len(body) + bytes(body)
+if len(sys.argv) > 4:
+    h = 0xcbf29ce484222325
+    for c in out:
+        h = ((h ^ c) * 0x100000001b3) & 0xffffffffffffffff
+    out += b'checksum %016x\n' % h
+else:
+    out += b[l3 + bodyn:]
+open(path, 'wb').write(out)
+EOF
+DEM=(models/dem/settle.scene --set dem.particles=600 --set domain.width=0.0025 --set dem.threads=1 --quiet)
+COL=(models/column1d/vibrated-srivastava.scene --set column1d.cells=40 --set column1d.figures=false
+  --set run.checkpoint_interval=0.1 --quiet)
+expect_exit 0 "2: dem: a run with a checkpoint" "$VFB" run "${DEM[@]}" --set run.t_end=0.002 --out "$TMP/dk"
+expect_exit 0 "2: column1d: a run with a checkpoint" "$VFB" run "${COL[@]}" --set run.t_end=0.15 --out "$TMP/ck"
+cp -r "$TMP/dk" "$TMP/dk0" && cp -r "$TMP/ck" "$TMP/ck0"
+# stage_refused NAME ARGS-ARRAY DIR CHECKPOINT REGEX [vfb arguments]: a restart
+# from $TMP/DIR exits 2, says REGEX and touches nothing there
+stage_refused() {
+  local name=$1 dir=$3 ckf=$4 re=$5
+  local -n sargs=$2
+  shift 5
+  expect_exit 2 "$name: exit 2" "$VFB" run "${sargs[@]}" --restart "$TMP/$dir" "$@"
+  expect_stderr "$re" "$name: says what differs"
+  for k in summary.txt scene.resolved log.txt; do
+    same_file "$name: $k untouched" "$TMP/$dir/$k" "$TMP/${dir}0/$k"
+  done
+  cp "$TMP/${dir}0/$ckf" "$TMP/$dir/$ckf"
+}
+for s in "dem DEM dk checkpoint.bin material.rho_p=3000 material.rho_p: the checkpoint's 2500, this scene's 3000" \
+  "column1d COL ck checkpoint.txt friction.model=schaeffer friction.model: the checkpoint's srivastava, this scene's schaeffer"; do
+  read -r n S d ckf other what <<< "$s"
+  f="$TMP/$d/$ckf"
+  for v in nan -5; do
+    python3 "$TMP/ckpatch.py" "$f" t $v
+    stage_refused "2: $n: time $v" $S $d $ckf "checksum does not match"
+    python3 "$TMP/ckpatch.py" "$f" t $v fix
+    stage_refused "2: $n: time $v, checksum mended" $S $d $ckf "checkpoint's time $v s is not a time of a run"
+  done
+  python3 "$TMP/ckpatch.py" "$f" eps nan fix
+  stage_refused "2: $n: a field NaN, checksum mended" $S $d $ckf "checkpoint's (position|eps_s) = nan .* is not finite"
+  python3 "$TMP/ckpatch.py" "$f" eps 1.5 fix
+  [ $n = column1d ] && stage_refused "2: $n: eps_s 1.5, checksum mended" $S $d $ckf "eps_s = 1.5 of cell 0 is out of range"
+  cp "$TMP/${d}0/$ckf" "$f"
+  printf 'garbage' >> "$f"
+  stage_refused "2: $n: bytes appended" $S $d $ckf "has [0-9]+ bytes, its header says [0-9]+"
+  head -c 2000 "$TMP/${d}0/$ckf" > "$f"
+  stage_refused "2: $n: truncated" $S $d $ckf "has 2000 bytes, its header says"
+  stage_refused "2: $n: another scene" $S $d $ckf "of another scene \($what\)" --set "$other"
+done
+stage_refused "2: dem: run.t_end below the checkpoint's time" DEM dk checkpoint.bin \
+  "is at t = 0.002 s, after run.t_end = 0.001 s" --set run.t_end=0.001
+expect_exit 0 "2: dem: the untouched checkpoint restarts" "$VFB" run "${DEM[@]}" --set run.t_end=0.003 \
+  --restart "$TMP/dk"
+expect_exit 0 "2: column1d: the untouched checkpoint restarts" "$VFB" run "${COL[@]}" --set run.t_end=0.2 \
+  --restart "$TMP/ck"
+
 # -- 3. a refused restart touches nothing
 restart_refused "3: restart with another grid" "of another scene \(grid.dx" --set grid.dx=0.008
 restart_refused "3: restart into another --out" "of another scene" --set friction.model=schaeffer --out "$TMP/r3"

@@ -20,6 +20,7 @@
  */
 #include "column1d/column1d.h"
 
+#include "core/checkpoint.h"
 #include "core/constants.h"
 #include "core/output.h"
 #include "core/stage.h"
@@ -30,8 +31,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 typedef struct {
+  const vfb_scene *sc;
   const vfb_column *col;
   vfb_run *run;
   FILE *series, *column;
@@ -77,20 +80,24 @@ static int ramp_push(run_ctx *r, double u, double dp, double eps_mean, double sp
  * ## Checkpoints
  * Every run.checkpoint_interval of simulated time (at a sample) the state and
  * the running sums go to checkpoint.txt (written to a temporary file and
- * renamed, so a crash leaves the previous one): `key = value` lines, then
- * `y` and the 2N - 1 unknowns, one a line, to 17 digits. `vfb run SCENE
+ * renamed, so a crash leaves the previous one): in the text envelope of
+ * core/checkpoint.h (format version, the scene identity, size, checksum),
+ * `key = value` lines, then `y` and the 2N - 1 unknowns, one a line, to 17
+ * digits. A restart refuses a checkpoint of another scene, a changed or
+ * damaged file and a value out of range before anything is written. `vfb run SCENE
  * --restart DIR` starts CVODE afresh from it (order 1 again, so the
  * continuation agrees with an uninterrupted run to the tolerances, not bit
  * for bit) and keeps the rows of series.dat and column.dat up to its time.
  */
+#define CK_VERSION 2
+
 static int checkpoint_write(const run_ctx *r, double t, const double *y) {
   char tmp[4200];
   snprintf(tmp, sizeof tmp, "%s.tmp", r->ck_path);
-  FILE *f = fopen(tmp, "w");
-  if (!f) {
-    vfb_run_write_error(r->run, tmp, errno);
-    VFB_ERROR(VFB_EIO, "cannot write '%s': %s", tmp, strerror(errno));
-  }
+  char *body = NULL;
+  size_t body_n = 0;
+  FILE *f = open_memstream(&body, &body_n);
+  if (!f) VFB_ERROR(VFB_ENOMEM, "%s: out of memory writing the checkpoint", r->ck_path);
   int n = vfb_column_size(r->col);
   fprintf(f,
           "# vfb column1d checkpoint\nt = %.17g\nn = %d\nmass0 = %.17g\nmax_drift = %.17g\n"
@@ -99,28 +106,48 @@ static int checkpoint_write(const run_ctx *r, double t, const double *y) {
           t, n, r->mass0, r->max_drift, r->max_eps, r->sum_dp, r->sum_sigma, r->sum_surface,
           r->n_avg);
   for (int k = 0; k < n; k++) fprintf(f, "%.17g\n", y[k]);
-  int bad = ferror(f) ? (errno ? errno : EIO) : 0;
-  if (fclose(f) && !bad) bad = errno ? errno : EIO;
-  if (!bad && rename(tmp, r->ck_path)) bad = errno ? errno : EIO;
-  if (bad) { /* the last checkpoint stays; the run fails when it closes */
-    remove(tmp);
-    vfb_run_write_error(r->run, tmp, bad);
-    VFB_ERROR(VFB_EIO, "cannot write '%s': %s", tmp, strerror(bad));
+  char *id = fclose(f) == 0 ? vfb_scene_identity(r->sc) : NULL;
+  if (!id) {
+    free(body);
+    VFB_ERROR(VFB_ENOMEM, "%s: out of memory writing the checkpoint", r->ck_path);
   }
-  return VFB_SUCCESS;
+  /* through a temporary renamed when complete: a failed write keeps the last one */
+  int bad = 0,
+      st = vfb_checkpoint_write(r->ck_path, "column1d", CK_VERSION, id, body, body_n, &bad);
+  free(body);
+  free(id);
+  if (st) vfb_run_write_error(r->run, tmp, bad); /* the run fails when it closes */
+  return st;
 }
 
-static int checkpoint_read(const char *dir, run_ctx *r, double *t0, double *y) {
+/* Read DIR/checkpoint.txt and check it against the scene: its envelope
+ * (version, identity, size, checksum, core/checkpoint.h), the unknowns of
+ * this column, every value finite and eps_s in [0, 1]. */
+static int checkpoint_read(const vfb_scene *sc, const char *dir, run_ctx *r, double *t0,
+                           double *y) {
   char path[4200], line[256];
   snprintf(path, sizeof path, "%s/checkpoint.txt", dir);
-  FILE *f = fopen(path, "r");
-  if (!f)
+  struct stat sb;
+  if (stat(path, &sb) != 0)
     VFB_ERROR(VFB_EINVAL,
               "--restart %s: no checkpoint.txt there; allowed: a column1d run "
               "folder with a checkpoint",
               dir);
   int n = -1, want = vfb_column_size(r->col), got = 0, in_y = 0, lineno = 0;
+  char *id = vfb_scene_identity(sc);
+  if (!id) VFB_ERROR(VFB_ENOMEM, "column1d: out of memory");
+  vfb_checkpoint ck;
+  int st =
+      vfb_checkpoint_read(path, "column1d", CK_VERSION, id, 40 * (size_t)want + (1u << 20), &ck);
+  free(id);
+  if (st) return st;
+  FILE *f = fmemopen((void *)ck.body, ck.body_n, "r");
+  if (!f) {
+    vfb_checkpoint_free(&ck);
+    VFB_ERROR(VFB_ENOMEM, "column1d: out of memory");
+  }
   *t0 = NAN;
+  double mass0 = 1, drift = 0, max_eps = 0;
   while (fgets(line, sizeof line, f)) {
     lineno++;
     if (line[0] == '#') continue;
@@ -138,24 +165,46 @@ static int checkpoint_read(const char *dir, run_ctx *r, double *t0, double *y) {
       else if (!strcmp(key, "n"))
         n = (int)v;
       else if (!strcmp(key, "mass0"))
-        r->mass0 = v, r->have_mass0 = 1;
+        mass0 = r->mass0 = v, r->have_mass0 = 1;
       else if (!strcmp(key, "max_drift"))
-        r->max_drift = v;
+        drift = r->max_drift = v;
       else if (!strcmp(key, "max_eps"))
-        r->max_eps = v;
+        max_eps = r->max_eps = v;
       /* the time means are summed again from the rows kept (keep_rows) */
     } else {
       fclose(f);
-      VFB_ERROR(VFB_EINVAL, "%s:%d: cannot read '%.40s'; allowed: key = value, then y", path,
+      vfb_checkpoint_free(&ck);
+      VFB_ERROR(VFB_EINVAL,
+                "%s: line %d of the state: cannot read '%.40s'; allowed: key = value, then y", path,
                 lineno, line);
     }
   }
   fclose(f);
-  if (n != want || got != want || !isfinite(*t0))
+  vfb_checkpoint_free(&ck);
+  if (n != want || got != want)
     VFB_ERROR(VFB_EINVAL,
               "%s: %d unknowns (%d read) at t = %g, the scene has %d; allowed: a checkpoint of "
               "the same column (column1d.cells)",
               path, n, got, *t0, want);
+  if (!isfinite(*t0) || *t0 < 0 || *t0 > 1e9)
+    VFB_ERROR(VFB_EINVAL,
+              "%s: the checkpoint's time %g s is not a time of a run; allowed: a finite time >= 0",
+              path, *t0);
+  if (!isfinite(mass0) || !(mass0 > 0) || !isfinite(drift) || drift < 0 || !isfinite(max_eps) ||
+      max_eps < 0 || max_eps > 1)
+    VFB_ERROR(VFB_EINVAL,
+              "%s: the checkpoint's sums (mass0 = %g, max_drift = %g, max_eps = %g) are not of a "
+              "run; allowed: a checkpoint of a healthy run",
+              path, mass0, drift, max_eps);
+  for (int k = 0; k < want; k++) {
+    /* eps_i = y[2i] in [0, 1] (the integrator's round-off below 0 allowed), w_j only finite */
+    bool eps = k % 2 == 0;
+    if (!isfinite(y[k]) || (eps && (y[k] < -1e-3 || y[k] > 1)))
+      VFB_ERROR(VFB_EINVAL,
+                "%s: the checkpoint's %s = %g %s %d is %s; allowed: a checkpoint of a healthy run",
+                path, eps ? "eps_s" : "w_s", y[k], eps ? "of cell" : "at face",
+                eps ? k / 2 : (k + 1) / 2, isfinite(y[k]) ? "out of range" : "not finite");
+  }
   return VFB_SUCCESS;
 }
 
@@ -330,6 +379,7 @@ static int column1d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options
   char path[4096];
   run_ctx r;
   memset(&r, 0, sizeof r);
+  r.sc = sc;
   r.col = &col;
   r.run = run;
   double t_end = vfb_scene_num(sc, "run.t_end");
@@ -342,7 +392,7 @@ static int column1d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options
   if (opt->restart) {
     y0 = malloc(sizeof(double) * (size_t)n_y);
     if (!y0) VFB_ERROR(VFB_ENOMEM, "column1d: out of memory");
-    int cst = checkpoint_read(opt->restart, &r, &t0, y0);
+    int cst = checkpoint_read(sc, opt->restart, &r, &t0, y0);
     if (!cst && !(t0 < t_end))
       cst = vfb_scene_fail(sc, "run.t_end",
                            "the checkpoint is at t = %g s, the run ends at %g s; allowed: t_end > "
@@ -463,8 +513,8 @@ static void column1d_check(const vfb_scene *sc, FILE *out) {
           vfb_friction_eps_s_cap(m, &p, w, vfb_scene_num(sc, "column1d.cap_factor")));
 }
 
-/* --restart DIR: DIR's checkpoint has this column's unknowns, all finite, at
- * a time before run.t_end (before anything is written). */
+/* --restart DIR: DIR's checkpoint is of this scene (checkpoint_read) at a
+ * time before run.t_end (before anything is written). */
 static int column1d_restart_check(const vfb_scene *sc, const char *dir) {
   vfb_column col;
   memset(&col, 0, sizeof col);
@@ -474,14 +524,7 @@ static int column1d_restart_check(const vfb_scene *sc, const char *dir) {
   r.col = &col;
   double t0 = 0, *y = malloc(sizeof(double) * (size_t)vfb_column_size(&col));
   if (!y) VFB_ERROR(VFB_ENOMEM, "column1d: out of memory");
-  int st = checkpoint_read(dir, &r, &t0, y);
-  for (int k = 0; !st && k < vfb_column_size(&col); k++)
-    if (!isfinite(y[k])) {
-      vfb_error_set("%s/checkpoint.txt: unknown %d is not finite; allowed: a checkpoint of a "
-                    "healthy run",
-                    dir, k);
-      st = VFB_EINVAL;
-    }
+  int st = checkpoint_read(sc, dir, &r, &t0, y);
   free(y);
   if (!st && !(t0 < vfb_scene_num(sc, "run.t_end")))
     st = vfb_scene_fail(sc, "run.t_end",

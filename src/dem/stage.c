@@ -21,6 +21,7 @@
 
 #include "closures/closures.h"
 #include "closures/flow.h"
+#include "core/checkpoint.h"
 #include "core/constants.h"
 #include "core/output.h"
 #include "core/status.h"
@@ -31,9 +32,11 @@
 #include "dem/umf.h"
 
 #include <math.h>
+#include <stdarg.h>
 #include <omp.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 typedef struct {
   double t0, t1;            /* averaging window */
@@ -44,9 +47,12 @@ typedef struct {
   double time; /* integrated time */
 } averages;
 
-/* Checkpoint file: CK_MAGIC, the particle count, the engine state
- * (vfb_dem_state_write), the gas state, then this stage's running sums. */
+/* Checkpoint file: the envelope of core/checkpoint.h (kind "dem", version
+ * CK_VERSION, the scene identity, size, checksum) around the body: CK_MAGIC,
+ * the particle count, the engine state (vfb_dem_state_write), the gas
+ * state, then this stage's running sums. */
 static const char CK_MAGIC[8] = {'V', 'F', 'B', 'D', 'E', 'M', '0', '1'};
+#define CK_VERSION 2
 
 /* What the stage keeps across a restart besides the engine and the gas. */
 typedef struct {
@@ -57,14 +63,16 @@ typedef struct {
   double t_on, t_off, n0[3], vn_before, vn_after; /* setup = pair */
 } stage_state;
 
-static int write_checkpoint(vfb_run *run, const vfb_dem *s, const vfb_dem_cfd *cfd,
-                            const vfb_dem_gas *gas, bool coupled, bool column, bool any_gas,
-                            const stage_state *X, const vfb_dem_umf *umf) {
-  char path[4200], tmp[4300];
+static int write_checkpoint(const vfb_scene *sc, vfb_run *run, const vfb_dem *s,
+                            const vfb_dem_cfd *cfd, const vfb_dem_gas *gas, bool coupled,
+                            bool column, bool any_gas, const stage_state *X,
+                            const vfb_dem_umf *umf) {
+  char path[4200];
   vfb_run_path(run, "checkpoint.bin", path, sizeof path);
-  snprintf(tmp, sizeof tmp, "%s.tmp", path);
-  FILE *f = fopen(tmp, "wb");
-  if (!f) VFB_ERROR(VFB_EIO, "%s: cannot write the checkpoint", tmp);
+  char *body = NULL;
+  size_t body_n = 0;
+  FILE *f = open_memstream(&body, &body_n);
+  if (!f) VFB_ERROR(VFB_ENOMEM, "%s: out of memory writing the checkpoint", path);
   int n = s->n, st = VFB_SUCCESS;
   bool ok = fwrite(CK_MAGIC, 1, 8, f) == 8 && fwrite(&n, sizeof n, 1, f) == 1;
   if (ok) st = vfb_dem_state_write(s, f);
@@ -85,10 +93,16 @@ static int write_checkpoint(vfb_run *run, const vfb_dem *s, const vfb_dem_cfd *c
          fwrite(umf->n_dp, sizeof(int), L, f) == L && fwrite(umf->n_bed, sizeof(int), L, f) == L;
   }
   if (fclose(f)) ok = false;
-  if (st) return st;
-  if (!ok) VFB_ERROR(VFB_EIO, "%s: checkpoint write failed", tmp);
-  if (rename(tmp, path)) VFB_ERROR(VFB_EIO, "%s: cannot rename the checkpoint", path);
-  return VFB_SUCCESS;
+  char *id = ok && !st ? vfb_scene_identity(sc) : NULL;
+  if (!st && (!ok || !id)) {
+    free(body);
+    free(id);
+    VFB_ERROR(VFB_ENOMEM, "%s: out of memory writing the checkpoint", path);
+  }
+  if (!st) st = vfb_checkpoint_write(path, "dem", CK_VERSION, id, body, body_n, NULL);
+  free(body);
+  free(id);
+  return st;
 }
 
 static int read_stage_state(FILE *ck, stage_state *X, vfb_dem_umf *umf) {
@@ -243,6 +257,48 @@ static int setup_particles(const vfb_scene *sc, vfb_dem *s, vfb_run *run) {
   return VFB_SUCCESS;
 }
 
+/* The particles a run of the scene holds (the setup's count). */
+static int scene_capacity(const vfb_scene *sc, long *cap) {
+  *cap = vfb_dem_particle_count(sc);
+  if (vfb_scene_is(sc, "dem.setup", "pair")) *cap = 2;
+  if (vfb_scene_is(sc, "dem.setup", "file")) {
+    char path[4096];
+    double *rows;
+    int n;
+    vfb_dem_particle_path(sc, path, sizeof path);
+    VFB_TRY(vfb_dem_read_csv(path, &rows, &n));
+    free(rows);
+    *cap = n;
+  }
+  return VFB_SUCCESS;
+}
+
+/* Read the checkpoint at path and check its envelope against the scene
+ * (version, identity, size, checksum): the body's offset in *off, and the
+ * file in *out when not NULL (free it). A checkpoint is at most 4 kB a
+ * particle (the engine state with some 100 neighbours each), 64 bytes a
+ * gas cell and 1 MB more. */
+static int ck_open(const vfb_scene *sc, const char *path, long cap, size_t *off,
+                   vfb_checkpoint *out) {
+  double gx = vfb_scene_num(sc, "grid.dx");
+  double cells = ceil(vfb_scene_num(sc, "domain.width") / gx + 3) *
+                 ceil(vfb_scene_num(sc, "domain.height") / gx + 3);
+  double max = 4096.0 * ((double)cap + 2) + 64 * 2 * cells + (1 << 20);
+  char *id = vfb_scene_identity(sc);
+  if (!id) VFB_ERROR(VFB_ENOMEM, "dem: out of memory");
+  vfb_checkpoint ck;
+  int st = vfb_checkpoint_read(path, "dem", CK_VERSION, id, max < 1e15 ? (size_t)max : (size_t)1e15,
+                               &ck);
+  free(id);
+  if (st) return st;
+  *off = ck.body_off;
+  if (out)
+    *out = ck;
+  else
+    vfb_checkpoint_free(&ck);
+  return VFB_SUCCESS;
+}
+
 static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt) {
   int threads = (int)vfb_scene_int(sc, "dem.threads");
   if (threads > 0) omp_set_num_threads(threads);
@@ -252,33 +308,25 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
   vfb_vibration_from_scene(sc, &vib);
   bool gravity = vfb_scene_bool(sc, "dem.gravity");
   double d = vfb_scene_num(sc, "material.d_p");
-  long cap = vfb_dem_particle_count(sc);
-  if (vfb_scene_is(sc, "dem.setup", "pair")) cap = 2;
-  if (vfb_scene_is(sc, "dem.setup", "file")) {
-    char path[4096];
-    double *rows;
-    int n;
-    vfb_dem_particle_path(sc, path, sizeof path);
-    VFB_TRY(vfb_dem_read_csv(path, &rows, &n));
-    free(rows);
-    cap = n;
-  }
-  /* --restart DIR: the state of DIR/checkpoint.bin replaces the setup */
+  long cap;
+  VFB_TRY(scene_capacity(sc, &cap));
+  /* --restart DIR: the state of DIR/checkpoint.bin replaces the setup (its
+     envelope and fields were checked before the run folder was written,
+     dem_restart_check; the body is read from the file from its offset) */
   FILE *ck = NULL;
   if (opt && opt->restart) {
     char ckp[4200];
     snprintf(ckp, sizeof ckp, "%s/checkpoint.bin", opt->restart);
-    ck = fopen(ckp, "rb");
+    size_t off = 0;
+    int est = ck_open(sc, ckp, cap, &off, NULL);
+    ck = est ? NULL : fopen(ckp, "rb");
     char magic[8];
     int n_ck = 0;
-    if (!ck || fread(magic, 1, 8, ck) != 8 || memcmp(magic, CK_MAGIC, 8) ||
-        fread(&n_ck, sizeof n_ck, 1, ck) != 1) {
+    if (!ck || fseek(ck, (long)off, SEEK_SET) || fread(magic, 1, 8, ck) != 8 ||
+        memcmp(magic, CK_MAGIC, 8) || fread(&n_ck, sizeof n_ck, 1, ck) != 1) {
       if (ck) fclose(ck);
       char why[4400];
-      snprintf(why, sizeof why,
-               "%s: no dem checkpoint to restart from; allowed: the folder of "
-               "a dem run (it writes checkpoint.bin at run.checkpoint_interval and at the end)",
-               ckp);
+      snprintf(why, sizeof why, "%s", est ? vfb_last_error() : "dem: the checkpoint is unreadable");
       vfb_run_fail(run, why);
       VFB_ERROR(VFB_EINVAL, "%s", why);
     }
@@ -605,10 +653,11 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
       vfb_progress_update(&prog, s.time, extra);
     }
     if (k > 0 && k < n_steps && k % ck_every == 0 &&
-        (st = write_checkpoint(run, &s, &cfd, &gas, coupled_gas, column_gas, any_gas, &X, umf)))
+        (st = write_checkpoint(sc, run, &s, &cfd, &gas, coupled_gas, column_gas, any_gas, &X, umf)))
       goto fail;
     if (vfb_interrupted() && k < n_steps) { /* SIGINT/SIGTERM: keep the state, say how to go on */
-      if ((st = write_checkpoint(run, &s, &cfd, &gas, coupled_gas, column_gas, any_gas, &X, umf)))
+      if ((st = write_checkpoint(sc, run, &s, &cfd, &gas, coupled_gas, column_gas, any_gas, &X,
+                                 umf)))
         goto fail;
       char why[4400];
       snprintf(why, sizeof why,
@@ -678,7 +727,7 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
     vfb_run_summary_num(run, "dp_plate_last_Pa", cfd.dp_plate);
   }
   /* the last state, so that a run can be extended with --restart */
-  if ((st = write_checkpoint(run, &s, &cfd, &gas, coupled_gas, column_gas, any_gas, &X, umf)))
+  if ((st = write_checkpoint(sc, run, &s, &cfd, &gas, coupled_gas, column_gas, any_gas, &X, umf)))
     goto fail;
   if (umf) {
     vfb_umf_params up;
@@ -758,24 +807,192 @@ void vfb_dem_bed_stats(const vfb_dem *s, double *h_bed, double *eps_bulk) {
   bed_stats(s, h_bed, eps_bulk);
 }
 
-/* --restart DIR: DIR holds a dem checkpoint (a regular file with the
- * format's magic and a particle count), checked before anything is written. */
+/* Record a refusal of a checkpoint: VFB_EINVAL. */
+static int ck_bad(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+static int ck_bad(const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  vfb_error_vset(fmt, ap);
+  va_end(ap);
+  return VFB_EINVAL;
+}
+
+/* n doubles from f into a fresh array (*out, free it); false if short. */
+static bool ck_doubles(FILE *f, size_t n, double **out) {
+  *out = malloc((n ? n : 1) * sizeof(double));
+  // cppcheck-suppress IOWithoutPositioning
+  return *out && fread(*out, sizeof(double), n, f) == n;
+}
+
+/* Every value of a checkpoint's field (n values, `per` a particle or cell)
+ * finite and in [lo, hi]. */
+static int ck_field(const char *path, const char *name, const char *unit, const double *v, size_t n,
+                    int per, double lo, double hi) {
+  for (size_t i = 0; i < n; i++)
+    if (!isfinite(v[i]) || v[i] < lo || v[i] > hi)
+      VFB_ERROR(VFB_EINVAL,
+                "%s: the checkpoint's %s = %g of %s %zu is %s; allowed: a checkpoint of a "
+                "healthy run",
+                path, name, v[i], unit, i / (size_t)per,
+                isfinite(v[i]) ? "out of range" : "not finite");
+  return VFB_SUCCESS;
+}
+
+/* The interior values of a gas2d field of the checkpoint finite and in
+ * [lo, hi] (the halos are filled again before they are read). */
+static int ck_grid(const char *path, const char *name, const vfb_grid2d *g, vfb_field_kind k,
+                   const double *f, double lo, double hi) {
+  for (int j = 0; j < vfb_grid2d_rows(g, k); j++)
+    for (int i = 0; i < g->nx; i++) {
+      double v = f[vfb_grid2d_at(g, i, j)];
+      if (!isfinite(v) || v < lo || v > hi)
+        VFB_ERROR(VFB_EINVAL,
+                  "%s: the checkpoint's %s = %g at cell (%d, %d) is %s; allowed: a checkpoint "
+                  "of a healthy run",
+                  path, name, v, i, j, isfinite(v) ? "out of range" : "not finite");
+    }
+  return VFB_SUCCESS;
+}
+
+/* The body of a dem checkpoint: the engine state (its clock, every
+ * particle's position, velocities, radius, mass), the gas state and the
+ * stage's sums, checked field by field; exactly the bytes the scene's run
+ * reads. */
+static int ck_check_body(const vfb_scene *sc, const char *path, const vfb_checkpoint *ck,
+                         long cap) {
+  FILE *f = fmemopen((void *)ck->body, ck->body_n, "rb");
+  if (!f) VFB_ERROR(VFB_ENOMEM, "dem: out of memory");
+  char magic[8];
+  int n_ck = -1;
+  // cppcheck-suppress IOWithoutPositioning
+  if (fread(magic, 1, 8, f) != 8 || memcmp(magic, CK_MAGIC, 8) ||
+      fread(&n_ck, sizeof n_ck, 1, f) != 1 || n_ck < 0 || n_ck > cap) {
+    fclose(f);
+    VFB_ERROR(VFB_EINVAL,
+              "%s: the checkpoint holds %d particles, the scene %ld; allowed: a checkpoint of the "
+              "same scene",
+              path, n_ck, cap);
+  }
+  vfb_dem_law law;
+  vfb_dem_law_from_scene(sc, &law);
+  double d = vfb_scene_num(sc, "material.d_p");
+  vfb_dem s;
+  int st =
+      vfb_dem_init(&s, n_ck, vfb_scene_num(sc, "domain.width"), vfb_scene_num(sc, "domain.depth"),
+                   vfb_scene_num(sc, "domain.height"), vfb_scene_bool(sc, "dem.top_wall"), &law,
+                   vfb_scene_num(sc, "dem.dt"), vfb_scene_num(sc, "dem.skin") * d);
+  if (st) {
+    fclose(f);
+    return st;
+  }
+  if ((st = vfb_dem_state_read(&s, f))) vfb_error_set("%s: %s", path, vfb_last_error());
+  size_t n = (size_t)s.n, n3 = 3 * n;
+  if (!st && (!isfinite(s.time) || s.time < 0 || s.time > 1e9))
+    st = ck_bad("%s: the checkpoint's time %g s is not a time of a run; allowed: a finite time "
+                ">= 0",
+                path, s.time);
+  if (!st && (s.steps < 0 || s.list_builds < 0 || !isfinite(s.g)))
+    st = ck_bad("%s: the checkpoint's step count or gravity is not of a run", path);
+  if (!st) st = ck_field(path, "position", "particle", s.x, n3, 3, -1e9, 1e9);
+  if (!st) st = ck_field(path, "velocity", "particle", s.v, n3, 3, -INFINITY, INFINITY);
+  if (!st) st = ck_field(path, "angular velocity", "particle", s.w, n3, 3, -INFINITY, INFINITY);
+  if (!st) st = ck_field(path, "radius", "particle", s.r, n, 1, 1e-300, 1e9);
+  if (!st) st = ck_field(path, "mass", "particle", s.m, n, 1, 1e-300, INFINITY);
+  if (!st) st = ck_field(path, "moment of inertia", "particle", s.inertia, n, 1, 1e-300, INFINITY);
+  if (!st) st = ck_field(path, "contact force", "particle", s.fc, n3, 3, -INFINITY, INFINITY);
+  if (!st && s.f_gas)
+    st = ck_field(path, "gas force", "particle", s.f_gas, n3, 3, -INFINITY, INFINITY);
+  double t = s.time;
+  vfb_dem_free(&s);
+  /* the gas */
+  bool coupled = vfb_scene_is(sc, "dem.gas", "coupled"),
+       column = vfb_scene_is(sc, "dem.gas", "column");
+  double *a = NULL, *b = NULL, *c = NULL, *e = NULL;
+  if (!st && coupled) {
+    int dims[2];
+    // cppcheck-suppress IOWithoutPositioning
+    bool ok = fread(dims, sizeof(int), 2, f) == 2 && dims[0] > 0 && dims[1] > 0 &&
+              (double)dims[0] * dims[1] < 1e12;
+    vfb_grid2d g = {ok ? dims[0] : 1, ok ? dims[1] : 1, 0, (ok ? dims[0] : 1) + 2 * VFB_HALO};
+    size_t nc = vfb_grid2d_size(&g, VFB_FIELD_CELL), nxf = vfb_grid2d_size(&g, VFB_FIELD_XFACE),
+           nzf = vfb_grid2d_size(&g, VFB_FIELD_ZFACE);
+    ok = ok && (double)(nc + nxf + nzf) * 8 <= (double)ck->body_n && ck_doubles(f, nxf, &a) &&
+         ck_doubles(f, nzf, &b) && ck_doubles(f, nc, &c) && ck_doubles(f, nc, &e);
+    int steps = 0;
+    double diag[13];
+    // cppcheck-suppress IOWithoutPositioning
+    ok = ok && fread(&steps, sizeof steps, 1, f) == 1 && fread(diag, sizeof(double), 13, f) == 13;
+    if (!ok)
+      st = ck_bad("%s: the checkpoint's gas part is truncated; allowed: a checkpoint of the "
+                  "same scene",
+                  path);
+    if (!st) st = ck_grid(path, "gas velocity u_g", &g, VFB_FIELD_XFACE, a, -INFINITY, INFINITY);
+    if (!st) st = ck_grid(path, "gas velocity w_g", &g, VFB_FIELD_ZFACE, b, -INFINITY, INFINITY);
+    if (!st) st = ck_grid(path, "gas pressure", &g, VFB_FIELD_CELL, c, -INFINITY, INFINITY);
+    if (!st) st = ck_grid(path, "gas fraction", &g, VFB_FIELD_CELL, e, -1e-9, 1 + 1e-9);
+    if (!st) st = ck_field(path, "gas diagnostics", "value", diag, 13, 1, -INFINITY, INFINITY);
+  } else if (!st && !vfb_scene_is(sc, "dem.gas", "none")) {
+    double gx = vfb_scene_num(sc, "grid.dx");
+    size_t nx = (size_t)fmax(1, floor(vfb_scene_num(sc, "domain.width") / gx + 0.5)),
+           nz = (size_t)fmax(1, ceil(vfb_scene_num(sc, "domain.height") / gx)), nc = nx * nz;
+    bool ok = ck_doubles(f, nc, &a) && ck_doubles(f, 1, &b);
+    if (column) ok = ok && ck_doubles(f, nc, &c) && ck_doubles(f, nc, &e);
+    if (!ok)
+      st = ck_bad("%s: the checkpoint's gas part is truncated; allowed: a checkpoint of the "
+                  "same scene",
+                  path);
+    if (!st) st = ck_field(path, "eps_s", "gas cell", a, nc, 1, -1e-9, 1);
+    if (!st) st = ck_field(path, "gas pressure gradient", "value", b, 1, 1, -INFINITY, INFINITY);
+    if (!st && column)
+      st = ck_field(path, "gas velocity", "gas cell", c, nc, 1, -INFINITY, INFINITY);
+    if (!st && column)
+      st = ck_field(path, "gas pressure gradient", "gas cell", e, nc, 1, -INFINITY, INFINITY);
+  }
+  free(a);
+  free(b);
+  free(c);
+  free(e);
+  /* the stage's sums and the U_mf protocol's levels: the rest, to the byte */
+  size_t rest = sizeof(stage_state);
+  if (vfb_scene_is(sc, "dem.protocol", "umf"))
+    rest += (size_t)vfb_scene_int(sc, "dem.umf_levels") * (3 * sizeof(double) + 2 * sizeof(int));
+  long pos = ftell(f);
+  fclose(f);
+  if (!st && (pos < 0 || (size_t)pos + rest != ck->body_n))
+    VFB_ERROR(VFB_EINVAL,
+              "%s: the checkpoint's state has %zu bytes, a run of this scene %zu; allowed: a "
+              "checkpoint of the same scene",
+              path, ck->body_n, (size_t)(pos < 0 ? 0 : pos) + rest);
+  if (st) return st;
+  double t_end = vfb_scene_num(sc, "run.t_end");
+  if (t > t_end * (1 + 1e-12))
+    return vfb_scene_fail(sc, "run.t_end",
+                          "the checkpoint %s is at t = %.9g s, after run.t_end = %g s; allowed: "
+                          "run.t_end >= %.9g",
+                          path, t, t_end, t);
+  return VFB_SUCCESS;
+}
+
+/* --restart DIR: DIR's dem checkpoint is of this scene (version, identity,
+ * size, checksum), with finite fields in range and its time not after
+ * run.t_end; checked before anything is written. */
 static int dem_restart_check(const vfb_scene *sc, const char *dir) {
-  (void)sc;
   char ckp[4200];
   snprintf(ckp, sizeof ckp, "%s/checkpoint.bin", dir);
-  FILE *ck = fopen(ckp, "rb");
-  char magic[8];
-  int n_ck = 0;
-  bool ok = ck && fread(magic, 1, 8, ck) == 8 && !memcmp(magic, CK_MAGIC, 8) &&
-            fread(&n_ck, sizeof n_ck, 1, ck) == 1 && n_ck >= 0;
-  if (ck) fclose(ck);
-  if (!ok)
+  struct stat sb;
+  if (stat(ckp, &sb) != 0)
     VFB_ERROR(VFB_EINVAL,
               "%s: no dem checkpoint to restart from; allowed: the folder of a dem run (it "
               "writes checkpoint.bin at run.checkpoint_interval and at the end)",
               ckp);
-  return VFB_SUCCESS;
+  long cap;
+  VFB_TRY(scene_capacity(sc, &cap));
+  size_t off;
+  vfb_checkpoint ck;
+  VFB_TRY(ck_open(sc, ckp, cap, &off, &ck));
+  int st = ck_check_body(sc, ckp, &ck, cap);
+  vfb_checkpoint_free(&ck);
+  return st;
 }
 
 const vfb_stage vfb_stage_dem = {"dem", dem_run, dem_check, dem_restart_check, NULL};

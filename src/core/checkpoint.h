@@ -1,0 +1,41 @@
+/**
+ * # Checkpoint files: version, scene identity, size, checksum
+ *
+ * The envelope of the dem and column1d checkpoints (tfm2d's binary format 3
+ * carries the same in its own header, src/tfm2d/tfm2d.c):
+ *
+ *     vfb checkpoint KIND VERSION\n
+ *     identity N\n      N bytes: the scene's identity (vfb_scene_identity)
+ *     body N\n          N bytes: the stage's state (text or binary)
+ *     checksum HEX\n    FNV-1a (vfb_hash64) of every byte before this line
+ *
+ * A file is written to PATH.tmp and renamed only when complete. Reading it
+ * checks, in this order, the kind and version, the size (truncated or with
+ * bytes appended), the checksum and the identity (a mismatch names the
+ * first key that differs); the stage then checks the fields of its body.
+ */
+#ifndef VFB_CHECKPOINT_H
+#define VFB_CHECKPOINT_H
+
+#include <stddef.h>
+
+typedef struct {
+  char *buf;        /* the whole file (malloc'd) */
+  const char *body; /* the stage's state, inside buf */
+  size_t body_n;    /* its bytes */
+  size_t body_off;  /* its offset in the file */
+} vfb_checkpoint;
+
+/* Write body (n bytes) with kind, version and identity to path (through
+ * path.tmp). VFB_EIO with the path and errno (also in *err when not NULL). */
+int vfb_checkpoint_write(const char *path, const char *kind, int version, const char *identity,
+                         const void *body, size_t n, int *err);
+
+/* Read path and check its envelope against kind, version and identity;
+ * a file over max_bytes or not a regular file is refused. VFB_EINVAL with
+ * what differs ("PATH: ..."). Free ck with vfb_checkpoint_free. */
+int vfb_checkpoint_read(const char *path, const char *kind, int version, const char *identity,
+                        size_t max_bytes, vfb_checkpoint *ck);
+void vfb_checkpoint_free(vfb_checkpoint *ck);
+
+#endif
