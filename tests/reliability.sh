@@ -320,6 +320,26 @@ expect_stderr "--figure-frame 99: there are 5 frames" "S3: says how many frames"
 expect_exit 2 "S3: tfm2d-figure --t0 nan" "$VFB" tfm2d-figure --out "$TMP/tf" --t0 nan "$TMP/a"
 expect_stderr "--t0 'nan' is not a number" "S3: --t0 nan named"
 nothing_written "S3: tfm2d-figure writes nothing" "$TMP/tf"
+# -- S3: every subcommand checks its input before it creates --out
+mkdir -p "$TMP/notarun"
+s3_out() {
+  local name=$1; shift
+  rm -rf "$TMP/s3"
+  expect_exit 2 "S3: $name exits 2" "$VFB" "$@"
+  nothing_written "S3: $name creates no --out" "$TMP/s3"
+}
+s3_out "closures with a bad --set" closures models/closures/fig6g.scene --set friction.delta=abc --out "$TMP/s3"
+s3_out "tradeoff --grid x" tradeoff models/column1d/vibrated-srivastava.scene --grid x --out "$TMP/s3"
+s3_out "column1d-compare of a folder that is not a run" column1d-compare --out "$TMP/s3" "$TMP/notarun"
+s3_out "tfm2d-figure of a folder without snapshots" tfm2d-figure --out "$TMP/s3" "$TMP/notarun"
+s3_out "tfm2d-tradeoff --from nan" tfm2d-tradeoff --out "$TMP/s3" --from nan "$TMP/a" "$TMP/a"
+s3_out "tfm2d-tradeoff of folders that are not runs" tfm2d-tradeoff --out "$TMP/s3" "$TMP/notarun" "$TMP/notarun"
+s3_out "dem-figure of a folder without snapshots" dem-figure "$TMP/notarun" --out "$TMP/s3"
+s3_out "dem-figure --from nan" dem-figure "$TMP/notarun" --from nan --out "$TMP/s3"
+s3_out "export liggghts of a scene that is not dem" export liggghts models/closures/fig6g.scene --out "$TMP/s3"
+s3_out "import liggghts of a folder that is not an export" import liggghts "$TMP/notarun" --out "$TMP/s3"
+s3_out "analyze of a folder without snapshots" analyze "$TMP/notarun" --out "$TMP/s3"
+s3_out "analyze --make-synthetic --pattern bogus" analyze --make-synthetic "$TMP/s3" --pattern bogus
 # a failing run says "run failed" once (the write error of 4.)
 n=$(grep -c "run failed" "$TMP/full/log.txt")
 [ "$n" -eq 1 ] && ok "S3: 'run failed' said once" || bad "S3: run failed" "$n times"

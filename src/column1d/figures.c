@@ -111,6 +111,20 @@ int vfb_column1d_compare(int nrun, char *const *runs, const char *out, const cha
   if (nrun < 1 || nrun > 6) VFB_ERROR(VFB_EINVAL, "column1d-compare: 1 to 6 run folders");
   char stems[6][512], labels[6][64];
   double t0 = 0, t1 = 0, length = 0.16;
+  if (strlen(name) > 400) VFB_ERROR(VFB_EINVAL, "column1d-compare: --name is too long");
+  /* every run read before the output folder is made */
+  for (int k = 0; k < nrun; k++) {
+    char sp[4096];
+    snprintf(sp, sizeof sp, "%s/summary.txt", runs[k]);
+    if (vfb_summary_read(sp, "friction", labels[k], sizeof labels[k]))
+      VFB_ERROR(VFB_EINVAL, "%s: no column1d summary (friction)", sp);
+    for (int j = 0; j < 2; j++) {
+      snprintf(sp, sizeof sp, "%s/%s", runs[k], j ? "series.dat" : "column.dat");
+      FILE *f = fopen(sp, "r");
+      if (!f) VFB_ERROR(VFB_EINVAL, "cannot read %s; allowed: a column1d run folder", sp);
+      fclose(f);
+    }
+  }
   VFB_TRY(vfb_mkdir_p(out));
   for (int k = 0; k < nrun; k++) {
     char sp[4096], v[128];

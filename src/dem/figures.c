@@ -78,9 +78,16 @@ static int dem_figure_main(int argc, char **argv) {
   for (int i = 1; i < argc; i++) {
     if (!strcmp(argv[i], "--out") && i + 1 < argc)
       out = argv[++i];
-    else if (!strcmp(argv[i], "--from") && i + 1 < argc)
-      from = atof(argv[++i]);
-    else if (!strcmp(argv[i], "--help")) {
+    else if (!strcmp(argv[i], "--from") && i + 1 < argc) {
+      char *end = NULL;
+      const char *text = argv[++i];
+      from = strtod(text, &end);
+      if (end == text || *end || !isfinite(from) || from < 0) {
+        fprintf(stderr, "vfb dem-figure: --from '%s' is not a number; allowed: a time in s >= 0\n",
+                text);
+        return 2;
+      }
+    } else if (!strcmp(argv[i], "--help")) {
       printf("usage: vfb dem-figure RUN_DIR [--out DIR] [--from T]\n"
              "  SI Fig. S3 from a dem run: particles coloured by contact force over weight at\n"
              "  eight phases of two vibration cycles from T (default: the last two), and the\n"
@@ -100,7 +107,6 @@ static int dem_figure_main(int argc, char **argv) {
     return 2;
   }
   if (!out) out = run_dir;
-  vfb_mkdir_p(out);
   double f_vib = 5, t_end = 0, lx = 0.01, lz = 0.03, amp = 0;
   read_resolved(run_dir, "vibration.frequency", &f_vib);
   read_resolved(run_dir, "vibration.amplitude", &amp);
@@ -113,6 +119,19 @@ static int dem_figure_main(int argc, char **argv) {
   double zmax = 0;
   char names[8][300];
   double times[8];
+  /* the eight snapshots found before the output folder is made */
+  for (int k = 0; k < 8; k++) {
+    char file[256];
+    double t_found;
+    if (nearest_snapshot(run_dir, from + k * 0.25 * period, file, sizeof file, &t_found)) {
+      fprintf(stderr, "vfb dem-figure: %s\n", vfb_last_error());
+      return 2;
+    }
+  }
+  if (vfb_mkdir_p(out)) {
+    fprintf(stderr, "vfb dem-figure: %s\n", vfb_last_error());
+    return 1;
+  }
   for (int k = 0; k < 8; k++) {
     char file[256];
     double t_want = from + k * 0.25 * period, t_found = NAN;

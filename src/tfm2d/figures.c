@@ -96,6 +96,16 @@ static int figure_main(int argc, char **argv) {
     fprintf(stderr, "usage: vfb tfm2d-figure --out DIR --name NAME --t0 T --period P RUN...\n");
     return 2;
   }
+  /* every run's snapshots found before the output folder is made */
+  for (int r = 0; r < nrun; r++)
+    for (int c = 0; c < NCOL; c++) {
+      char file[4300];
+      double tf;
+      if (nearest_snapshot(runs[r], t0 + c * period / 4.0, file, sizeof file, &tf)) {
+        vfb_error_print();
+        return 2;
+      }
+    }
   if (vfb_mkdir_p(out)) {
     vfb_error_print();
     return 6;
@@ -366,11 +376,12 @@ static int tradeoff_main(int argc, char **argv) {
   for (int i = 1; i < argc; i++) {
     if (!strcmp(argv[i], "--out") && i + 1 < argc)
       out = argv[++i];
-    else if (!strcmp(argv[i], "--from") && i + 1 < argc)
-      t_from = atof(argv[++i]);
-    else if (!strcmp(argv[i], "--to") && i + 1 < argc)
-      t_to = atof(argv[++i]);
-    else if (!strcmp(argv[i], "--threshold") && i + 1 < argc) {
+    else if (!strcmp(argv[i], "--from") && i + 1 < argc) {
+      /* a time >= 0 (the bound is open: -1e-9 lets 0 in) */
+      if (!number_arg("--from", argv[++i], -1e-9, 1e9, &t_from)) return 2;
+    } else if (!strcmp(argv[i], "--to") && i + 1 < argc) {
+      if (!number_arg("--to", argv[++i], 0, 1e9, &t_to)) return 2;
+    } else if (!strcmp(argv[i], "--threshold") && i + 1 < argc) {
       if (!number_arg("--threshold", argv[++i], 0, 1, &to.threshold)) return 2;
     } else if (!strcmp(argv[i], "--min-d") && i + 1 < argc) {
       if (!number_arg("--min-d", argv[++i], 0, 1, &to.min_d)) return 2;
