@@ -10,10 +10,13 @@
  * a half-way point. Then a snapshot large enough to be formatted in
  * parallel is written on one and on two threads: the same bytes, and read
  * back it gives the grid, the time and each number as strtod reads "%.9g".
+ * A bad value or line is reported with the line it is on, the data lines
+ * counted.
  */
 #include "vfb_test.h"
 
 #include "core/output.h"
+#include "core/status.h"
 
 #include <math.h>
 #include <omp.h>
@@ -188,11 +191,47 @@ static void test_snapshot_threads_and_read_back(void **state) {
   unlink(two);
 }
 
+/* A legacy VTK file with `data` after the header (lines 1-13: the header,
+ * the TIME field data on line 10, LOOKUP_TABLE on line 13) fails to read
+ * with "PATH:LINE: " and `what` in the message. */
+static void expect_vtk_error(const char *data, int line, const char *what) {
+  char path[] = "/tmp/vfb-test-vtkline.XXXXXX";
+  int fd = mkstemp(path);
+  assert_true(fd >= 0);
+  FILE *f = fdopen(fd, "w");
+  assert_non_null(f);
+  fprintf(f,
+          "# vtk DataFile Version 3.0\ntitle\nASCII\nDATASET STRUCTURED_POINTS\n"
+          "DIMENSIONS 3 3 1\nSPACING 1 1 1\nORIGIN 0 0 0\nFIELD FieldData 1\n"
+          "TIME 1 1 double\n0.5\nCELL_DATA 4\nSCALARS eps_s double 1\nLOOKUP_TABLE default\n%s",
+          data);
+  fclose(f);
+  vfb_field2d r;
+  assert_int_equal(vfb_vtk_read(path, &r), 2);
+  char want[64];
+  snprintf(want, sizeof want, "%s:%d: ", path, line);
+  if (!strstr(vfb_last_error(), want) || !strstr(vfb_last_error(), what))
+    fail_msg("'%s': expected '%s' and '%s'", vfb_last_error(), want, what);
+  unlink(path);
+}
+
+/* The line numbers of errors count the data lines (the values are read
+ * across newlines). */
+static void test_read_error_lines(void **state) {
+  (void)state;
+  expect_vtk_error("0.1 0.2\n0.3 abc\n", 15, "value 3 missing");
+  expect_vtk_error("0.1\n0.2\n\n0.3\nxyz\n", 18, "value 3 missing");
+  expect_vtk_error("0.1 0.2\n0.3 0.4\n\nJUNK\n", 17, "unexpected line 'JUNK'");
+  expect_vtk_error("0.1 0.2 0.3 0.4\nJUNK\n", 15, "unexpected line 'JUNK'");
+  expect_vtk_error("0.1 0.2\n", 14, "value 2 missing");
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_format_edges),
       cmocka_unit_test(test_format_random),
       cmocka_unit_test(test_snapshot_threads_and_read_back),
+      cmocka_unit_test(test_read_error_lines),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -4,11 +4,13 @@
 #include "core/status.h"
 #include "core/vtk_xml.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <float.h>
 #include <limits.h>
 #include <math.h>
 #include <stdarg.h>
+#include <stdbool.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -289,22 +291,45 @@ int vfb_field_index(const vfb_field2d *f, const char *name) {
   return -1;
 }
 
+/* line: the line of the last character read (for FILE:LINE), counting the
+ * data lines that vtk_number reads too; nl: that character was a newline
+ * (the next one starts line + 1). */
 typedef struct {
   FILE *fp;
   const char *path;
   int line;
+  bool nl;
   char buf[4096];
 } vtk_reader;
 
 static char *vtk_line(vtk_reader *r) {
   while (fgets(r->buf, sizeof r->buf, r->fp)) {
-    r->line++;
+    size_t n = strlen(r->buf);
+    if (r->nl) r->line++; /* a line longer than buf goes on without a new number */
+    r->nl = n > 0 && r->buf[n - 1] == '\n';
+    while (n > 0 && (r->buf[n - 1] == '\n' || r->buf[n - 1] == '\r')) r->buf[--n] = 0;
     char *p = r->buf;
     while (*p == ' ' || *p == '\t') p++;
     if (*p == '\n' || *p == '\r' || *p == 0) continue;
     return p;
   }
   return NULL;
+}
+
+/* The next number of a data block into *x (false if there is none): the
+ * blanks and newlines before it are counted, so that an error names the
+ * line of the bad value. */
+static bool vtk_number(vtk_reader *r, double *x) {
+  int c;
+  while ((c = getc(r->fp)) != EOF && isspace(c)) {
+    if (r->nl) r->line++;
+    r->nl = c == '\n';
+  }
+  if (c == EOF) return false;
+  if (r->nl) r->line++;
+  r->nl = false;
+  ungetc(c, r->fp);
+  return fscanf(r->fp, "%lf", x) == 1;
 }
 
 #define VTK_FAIL(r, ...)                                                                           \
@@ -321,6 +346,7 @@ int vfb_vtk_read(const char *path, vfb_field2d *f) {
   if (vfb_path_is_vti(path)) return vfb_vti_read(path, f);
   memset(f, 0, sizeof *f);
   vtk_reader r = {0};
+  r.nl = true; /* the first character is on line 1 */
   r.path = path;
   r.fp = fopen(path, "r");
   if (!r.fp)
@@ -350,7 +376,7 @@ int vfb_vtk_read(const char *path, vfb_field2d *f) {
         if (!l || sscanf(l, "%63s %d %d", name, &nc, &nt) != 3) VTK_FAIL(&r, "bad field array");
         for (int v = 0; v < nc * nt; v++) {
           double x;
-          if (fscanf(r.fp, "%lf", &x) != 1) VTK_FAIL(&r, "bad field value");
+          if (!vtk_number(&r, &x)) VTK_FAIL(&r, "bad field value");
           if (!strcmp(name, "TIME") && v == 0) {
             f->time = x;
             have_time = true;
@@ -388,7 +414,7 @@ int vfb_vtk_read(const char *path, vfb_field2d *f) {
       snprintf(f->names[f->nfields], sizeof f->names[0], "%.31s", name);
       f->data[f->nfields++] = d;
       for (size_t i = 0; i < ncell; i++)
-        if (fscanf(r.fp, "%lf", &d[i]) != 1) VTK_FAIL(&r, "field %s: value %zu missing", name, i);
+        if (!vtk_number(&r, &d[i])) VTK_FAIL(&r, "field %s: value %zu missing", name, i);
     } else if (!strncmp(l, "POINT_DATA", 10)) {
       VTK_FAIL(&r, "POINT_DATA is not supported; allowed: CELL_DATA");
     } else {
