@@ -12,14 +12,14 @@ sel(f, m, D) = (strcol(1) eq f && strcol(2) eq m && $4 == D) ? 1 : 0
 do for [f in "figS5 figS6"] {
   set title f.': lattice index r2c - r1c (compact bubbles)'
   set ylabel 'lattice index'
-  plot for [m in "proposed schaeffer srivastava"] 'tfm2d-fidelity-4mm.dat' using ((sel(f, m, 2)) ? $3 : 1/0):17:18 with yerrorlines title m
+  plot for [m in "proposed schaeffer srivastava"] 'tfm2d-fidelity-4mm.dat' using ((sel(f, m, 2)) ? $3 : 1/0):17:18 with yerrorbars pointsize 1.5 title m
   set title f.': bubble diameter D_b'
   set ylabel 'D_b [mm]'
-  plot for [m in "proposed schaeffer srivastava"] 'tfm2d-fidelity-4mm.dat' using ((sel(f, m, 2)) ? $3 : 1/0):5:6 with yerrorlines title m
+  plot for [m in "proposed schaeffer srivastava"] 'tfm2d-fidelity-4mm.dat' using ((sel(f, m, 2)) ? $3 : 1/0):5:6 with yerrorbars pointsize 1.5 title m
   set title f.': dp/W and surface roughness'
   set ylabel 'dp/W, roughness [mm]'
-  plot for [m in "proposed schaeffer srivastava"] 'tfm2d-fidelity-4mm.dat' using ((sel(f, m, 2)) ? $3 : 1/0):21 with linespoints title m.' dp/W', \
-       for [m in "proposed schaeffer srivastava"] 'tfm2d-fidelity-4mm.dat' using ((sel(f, m, 2)) ? $3 : 1/0):19 with linespoints dashtype 2 title m.' roughness'
+  plot for [m in "proposed schaeffer srivastava"] 'tfm2d-fidelity-4mm.dat' using ((sel(f, m, 2)) ? $3 : 1/0):21 with points pointsize 1.5 title m.' dp/W', \
+       for [m in "proposed schaeffer srivastava"] 'tfm2d-fidelity-4mm.dat' using ((sel(f, m, 2)) ? $3 : 1/0):19 with points pointsize 1.5 title m.' roughness'
 }
 unset multiplot
 set output

@@ -86,6 +86,10 @@ awk 'BEGIN {
   print "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 }
 function pm(a, b) { return (a == "nan" ? "–" : sprintf("%.3g", a)) (b == "nan" || a == "nan" ? "" : sprintf(" ± %.2g", b)) }
+!/^#/ && $24 == "nan" {
+  printf "| %s | %s | %s | %s | – | not run | | | | | | | | | | |\n", $1, $2, $3, $4
+  next
+}
 !/^#/ {
   printf "| %s | %s | %s | %s | %.3g | %s | %s | %s | %s | %s | %s | %s | %s | %.3f | %.3g | %s |\n", $1, $2, $3, $4, $27,
     pm($5, $6), pm($7, $8), pm($9, $10), pm($11, $12), pm($13, $14), pm($15, $16), pm($17, $18),
@@ -109,14 +113,14 @@ sel(f, m, D) = (strcol(1) eq f && strcol(2) eq m && $4 == D) ? 1 : 0
 do for [f in "figS5 figS6"] {
   set title f.': lattice index r2c - r1c (compact bubbles)'
   set ylabel 'lattice index'
-  plot for [m in "proposed schaeffer srivastava"] 'tfm2d-fidelity.dat' using ((sel(f, m, 2)) ? $3 : 1/0):17:18 with yerrorlines title m
+  plot for [m in "proposed schaeffer srivastava"] 'tfm2d-fidelity.dat' using ((sel(f, m, 2)) ? $3 : 1/0):17:18 with yerrorbars pointsize 1.5 title m
   set title f.': bubble diameter D_b'
   set ylabel 'D_b [mm]'
-  plot for [m in "proposed schaeffer srivastava"] 'tfm2d-fidelity.dat' using ((sel(f, m, 2)) ? $3 : 1/0):5:6 with yerrorlines title m
+  plot for [m in "proposed schaeffer srivastava"] 'tfm2d-fidelity.dat' using ((sel(f, m, 2)) ? $3 : 1/0):5:6 with yerrorbars pointsize 1.5 title m
   set title f.': dp/W and surface roughness'
   set ylabel 'dp/W, roughness [mm]'
-  plot for [m in "proposed schaeffer srivastava"] 'tfm2d-fidelity.dat' using ((sel(f, m, 2)) ? $3 : 1/0):21 with linespoints title m.' dp/W', \
-       for [m in "proposed schaeffer srivastava"] 'tfm2d-fidelity.dat' using ((sel(f, m, 2)) ? $3 : 1/0):19 with linespoints dashtype 2 title m.' roughness'
+  plot for [m in "proposed schaeffer srivastava"] 'tfm2d-fidelity.dat' using ((sel(f, m, 2)) ? $3 : 1/0):21 with points pointsize 1.5 title m.' dp/W', \
+       for [m in "proposed schaeffer srivastava"] 'tfm2d-fidelity.dat' using ((sel(f, m, 2)) ? $3 : 1/0):19 with points pointsize 1.5 title m.' roughness'
 }
 EOF
 if [ -n "$DEPTHS" ]; then
@@ -129,14 +133,14 @@ set xlabel 'depth between the walls D [mm]'
 seld(v) = (strcol(1) eq 'figS5' && strcol(2) eq 'proposed' && $3 == 2) ? v : 1/0
 set title 'figS5 proposed, 2 mm cells: lattice index against D'
 set ylabel 'lattice index'
-plot 'tfm2d-fidelity.dat' using (seld($4)):17:18 with yerrorlines title 'proposed'
+plot 'tfm2d-fidelity.dat' using (seld($4)):17:18 with yerrorbars pointsize 1.5 title 'proposed'
 set title 'D_b and lambda_H against D'
 set ylabel '[mm]'
-plot 'tfm2d-fidelity.dat' using (seld($4)):5:6 with yerrorlines title 'D_b', \
-     '' using (seld($4)):9:10 with yerrorlines title 'lambda_H'
+plot 'tfm2d-fidelity.dat' using (seld($4)):5:6 with yerrorbars pointsize 1.5 title 'D_b', \
+     '' using (seld($4)):9:10 with yerrorbars pointsize 1.5 title 'lambda_H'
 set title 'bubbles per frame against D'
 set ylabel 'bubbles per frame'
-plot 'tfm2d-fidelity.dat' using (seld($4)):22 with linespoints title 'proposed'
+plot 'tfm2d-fidelity.dat' using (seld($4)):22 with points pointsize 1.5 title 'proposed'
 EOF
 else
   rows=2
