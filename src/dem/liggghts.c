@@ -575,7 +575,8 @@ static int import_liggghts(const char *dir, const char *out) {
   memset(&fields, 0, sizeof fields);
   bool want_fields = vfb_scene_bool(sc, "output.fields");
   FILE *pindex = NULL, *ppvd = NULL;
-  char pdir[4400], idx[4400];
+  /* the folder's name shorter than the paths made from it (no truncation) */
+  char pdir[4096], idx[4200];
   vfb_run_path(run, "particles", pdir, sizeof pdir);
   st = vfb_mkdir_p(pdir);
   snprintf(idx, sizeof idx, "%s/index.txt", pdir);
@@ -613,12 +614,12 @@ static int import_liggghts(const char *dir, const char *out) {
       for (int i = 0; i < s.n; i++) weight += s.m[i];
     s.time = dumps[k].step * dt;
     s.g = gravity ? vfb_gravity(&vib, s.time) : 0.0;
-    char name[64];
+    char name[64], file[4200];
     const char *ext = fmt.xml ? "vtp" : "vtk";
-    snprintf(name, sizeof name, "%s/%05d.%s", pdir, k, ext);
-    st = fmt.xml ? vfb_dem_write_vtp(&s, name, &fmt) : vfb_dem_write_vtk(&s, name);
-    if (st) break;
     snprintf(name, sizeof name, "%05d.%s", k, ext);
+    snprintf(file, sizeof file, "%s/%s", pdir, name);
+    st = fmt.xml ? vfb_dem_write_vtp(&s, file, &fmt) : vfb_dem_write_vtk(&s, file);
+    if (st) break;
     if (fprintf(pindex, "%s %.9g\n", name, s.time) < 0 || fflush(pindex)) {
       vfb_error_set("cannot write '%s'", idx);
       st = VFB_EIO;
