@@ -828,6 +828,7 @@ static bool ck_doubles(FILE *f, size_t n, double **out) {
  * finite and in [lo, hi]. */
 static int ck_field(const char *path, const char *name, const char *unit, const double *v, size_t n,
                     int per, double lo, double hi) {
+  if (n && !v) VFB_ERROR(VFB_EINVAL, "%s: the checkpoint's %s was not read", path, name);
   for (size_t i = 0; i < n; i++)
     if (!isfinite(v[i]) || v[i] < lo || v[i] > hi)
       VFB_ERROR(VFB_EINVAL,
@@ -842,6 +843,7 @@ static int ck_field(const char *path, const char *name, const char *unit, const 
  * [lo, hi] (the halos are filled again before they are read). */
 static int ck_grid(const char *path, const char *name, const vfb_grid2d *g, vfb_field_kind k,
                    const double *f, double lo, double hi) {
+  if (!f) VFB_ERROR(VFB_EINVAL, "%s: the checkpoint's %s was not read", path, name);
   for (int j = 0; j < vfb_grid2d_rows(g, k); j++)
     for (int i = 0; i < g->nx; i++) {
       double v = f[vfb_grid2d_at(g, i, j)];
