@@ -126,6 +126,17 @@ static void drag_stiffness(void) {
   }
 }
 
+/* eps_s of S as a gnuplot image table "i j eps_s", one block per row */
+static void write_eps_map(const vfb_tfm2d *S, const char *path) {
+  FILE *o = fopen(path, "w");
+  for (int j = 0; o && j < S->P.nz; j++) {
+    for (int i = 0; i < S->P.nx; i++)
+      fprintf(o, "%d %d %.4f\n", i, j, S->eps[vfb_grid2d_at(&S->g, i, j)]);
+    fputc('\n', o);
+  }
+  if (o) fclose(o);
+}
+
 /** ## Figs. S5 and S6 at classroom resolution
 The three models on the 50 × 40 grid; eight snapshots over two cycles of the
 vibration (S5) or of the gas pulsation (S6), one colour scale.
@@ -151,13 +162,7 @@ static void figure(const char *name, const char *forcing, double t0, double t_en
       if (t > t_end || vfb_tfm2d_advance(S, t)) break;
       char dat[64];
       snprintf(dat, sizeof dat, "%s-%d-%d.dat", name, m, c);
-      FILE *o = fopen(dat, "w");
-      for (int j = 0; o && j < S->P.nz; j++) {
-        for (int i = 0; i < S->P.nx; i++)
-          fprintf(o, "%d %d %.4f\n", i, j, S->eps[vfb_grid2d_at(&S->g, i, j)]);
-        fputc('\n', o);
-      }
-      if (o) fclose(o);
+      write_eps_map(S, dat);
       fprintf(g, "set title '%s %d/4 T'\nplot '%s' using 1:2:3 with image notitle\n", models[m], c,
               dat);
     }
@@ -253,13 +258,7 @@ static void walls_experiment(double t_end) {
       wall += vfb_tfm2d_wall_force(S) / W, n++;
       char dat[64];
       snprintf(dat, sizeof dat, "walls-%d-%d.dat", r, c);
-      FILE *o = fopen(dat, "w");
-      for (int j = 0; o && j < S->P.nz; j++) {
-        for (int i = 0; i < S->P.nx; i++)
-          fprintf(o, "%d %d %.4f\n", i, j, S->eps[vfb_grid2d_at(&S->g, i, j)]);
-        fputc('\n', o);
-      }
-      if (o) fclose(o);
+      write_eps_map(S, dat);
       if (g)
         fprintf(g, "set title '%s %d/4 T'\nplot '%s' using 1:2:3 with image notitle\n",
                 r ? "walls" : "2D", c, dat);
