@@ -67,11 +67,11 @@ static void settle(const char *label, const char *sets, double t_end) {
   vfb_tfm2d *S = make(sets);
   int st = vfb_tfm2d_advance(S, t_end);
   if (st)
-    printf("%-28s STOPPED at t = %.4f s:\n    %.220s\n", label, S->t, vfb_last_error());
+    printf("%-28s STOPPED at t = %.4f s:\n    %.220s\n", label, vfb_tfm2d_time(S), vfb_last_error());
   else
     printf(
         "%-28s t = %.2f s: max |u_s| = %.2e m/s, plate stress / weight = %.4f, max eps_s = %.4f\n",
-        label, S->t, vfb_tfm2d_max_us(S), vfb_tfm2d_plate_stress(S) / vfb_tfm2d_weight(S),
+        label, vfb_tfm2d_time(S), vfb_tfm2d_max_us(S), vfb_tfm2d_plate_stress(S) / vfb_tfm2d_weight(S),
         vfb_tfm2d_max_eps(S, NULL, NULL));
   vfb_tfm2d_free(S);
 }
@@ -129,9 +129,9 @@ static void drag_stiffness(void) {
 /* eps_s of S as a gnuplot image table "i j eps_s", one block per row */
 static void write_eps_map(const vfb_tfm2d *S, const char *path) {
   FILE *o = fopen(path, "w");
-  for (int j = 0; o && j < S->P.nz; j++) {
-    for (int i = 0; i < S->P.nx; i++)
-      fprintf(o, "%d %d %.4f\n", i, j, S->eps[vfb_grid2d_at(&S->g, i, j)]);
+  for (int j = 0; o && j < vfb_tfm2d_params_of(S)->nz; j++) {
+    for (int i = 0; i < vfb_tfm2d_params_of(S)->nx; i++)
+      fprintf(o, "%d %d %.4f\n", i, j, vfb_tfm2d_field_const(S, VFB_TFM2D_EPS_S)[vfb_grid2d_at(vfb_tfm2d_grid(S), i, j)]);
     fputc('\n', o);
   }
   if (o) fclose(o);
@@ -218,13 +218,13 @@ static vfb_tfm2d *load(const char *scene, const char *sets) {
 
 /* sd across x of the surface height (first eps_s > 0.3 from the top) [m] */
 static double surface_roughness(const vfb_tfm2d *S) {
-  int nx = S->P.nx, nz = S->P.nz;
+  int nx = vfb_tfm2d_params_of(S)->nx, nz = vfb_tfm2d_params_of(S)->nz;
   double sum = 0, sum2 = 0;
   for (int i = 0; i < nx; i++) {
     double z = 0;
     for (int j = nz - 1; j >= 0; j--)
-      if (S->eps[vfb_grid2d_at(&S->g, i, j)] > 0.3) {
-        z = (j + 1) * S->P.h;
+      if (vfb_tfm2d_field_const(S, VFB_TFM2D_EPS_S)[vfb_grid2d_at(vfb_tfm2d_grid(S), i, j)] > 0.3) {
+        z = (j + 1) * vfb_tfm2d_params_of(S)->h;
         break;
       }
     sum += z, sum2 += z * z;

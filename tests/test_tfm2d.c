@@ -5,7 +5,7 @@
  * weight; solids mass is conserved to round-off; at U = 1.5 U_mf the gas
  * carries the bed; mirror symmetry survives; NaN and overpacking stop the
  * run with the time, the cell, the variable and a hint; the extremes run or
- * stop cleanly. And the multigrid solver against its own residual.
+ * stop cleanly. The multigrid and the gas step: test_multigrid.c.
  */
 #include "tfm2d_fixture.h"
 #include "vfb_test.h"
@@ -13,239 +13,18 @@
 #include "core/constants.h"
 #include "core/scene.h"
 #include "core/status.h"
-#include "tfm2d/gas2d.h"
-#include "tfm2d/multigrid.h"
 #include "tfm2d/tfm2d.h"
-#include <omp.h>
 
 #include <stdlib.h>
 #include <string.h>
 
 static void all_finite(const vfb_tfm2d *S) {
-  size_t n = vfb_grid2d_size(&S->g, VFB_FIELD_CELL);
+  size_t n = vfb_grid2d_size(vfb_tfm2d_grid(S), VFB_FIELD_CELL);
   for (size_t k = 0; k < n; k++) {
-    if (!isfinite(S->eps[k])) fail_msg("eps_s not finite at %zu", k);
-    if (!isfinite(S->p[k])) fail_msg("p_g not finite at %zu", k);
+    if (!isfinite(vfb_tfm2d_field_const(S, VFB_TFM2D_EPS_S)[k]))
+      fail_msg("eps_s not finite at %zu", k);
+    if (!isfinite(vfb_tfm2d_field_const(S, VFB_TFM2D_P_G)[k])) fail_msg("p_g not finite at %zu", k);
   }
-}
-
-/* ---------------------------------------------------------------- multigrid */
-/* Coefficients varying over 4 decades, as K across bed and freeboard, and a
- * smooth right-hand side. */
-static void contrast_problem(vfb_mg *mg, int nx, int nz, double *f) {
-  double *tx = vfb_mg_tx(mg), *tz = vfb_mg_tz(mg), *dg = vfb_mg_diag(mg);
-  srand(7);
-  for (int k = 0; k < nx * nz; k++) {
-    int j = k / nx;
-    double big = j < nz / 2 ? 1.0 : 1e-4;
-    tx[k] = big * (0.5 + rand() / (double)RAND_MAX);
-    dg[k] = 0;
-  }
-  for (int k = 0; k < nx * (nz + 1); k++) {
-    int j = k / nx;
-    double big = j <= nz / 2 ? 1.0 : 1e-4;
-    tz[k] = j == 0 ? 0.0 : big * (0.5 + rand() / (double)RAND_MAX);
-  }
-  for (int k = 0; k < nx * nz; k++) f[k] = sin(0.1 * k) + 0.3;
-}
-
-/* |f - A x| / |f| recomputed independently of the CG recursion */
-static double true_residual(vfb_mg *mg, const double *f, const double *x, int n) {
-  double *r = calloc((size_t)n, sizeof(double));
-  vfb_mg_residual(mg, f, x, r);
-  double rn = 0, fn = 0;
-  for (int k = 0; k < n; k++) rn += r[k] * r[k], fn += f[k] * f[k];
-  free(r);
-  return sqrt(rn / fn);
-}
-
-static void test_multigrid_residual(void **state) {
-  (void)state;
-  int nx = 64, nz = 48;
-  vfb_mg *mg = vfb_mg_create(nx, nz);
-  assert_non_null(mg);
-  assert_true(vfb_mg_levels(mg) >= 3);
-  double *f = calloc((size_t)nx * nz, sizeof(double)), *x = calloc((size_t)nx * nz, sizeof(double));
-  contrast_problem(mg, nx, nz, f);
-  assert_int_equal(vfb_mg_setup(mg), VFB_SUCCESS);
-  vfb_mg_report rep;
-  assert_int_equal(vfb_mg_solve(mg, f, x, 1e-10, 0, 100, &rep), VFB_SUCCESS);
-  /* round-off bound: coefficients over 4 decades lose ~1e-9 of |f| */
-  double rel = true_residual(mg, f, x, nx * nz);
-  if (!(rel <= 1e-8)) fail_msg("true residual %g of |f|", rel);
-  assert_true(rep.iterations <= 40); /* O(N): a few tens, not hundreds */
-  free(f);
-  free(x);
-  vfb_mg_free(mg);
-}
-
-/* The W-cycle preconditioner: the same tolerance in fewer iterations than the
- * V-cycle, and the W truncated below the first coarse level
- * (vfb_mg_set_w_depth 1, the gas pressure's default) in between; and a grid
- * large enough for the threaded region (above VFB_MG_PAR_MIN_CELLS) gives bit
- * for bit the same answer on 1 and 2 threads, with each cycle. */
-static void test_multigrid_w_cycle_and_threads(void **state) {
-  (void)state;
-  int nx = 96, nz = 80, n = nx * nz;
-  vfb_mg *mg = vfb_mg_create(nx, nz);
-  assert_non_null(mg);
-  assert_true(vfb_mg_levels(mg) >= 4); /* so that depth 1 truncates the W */
-  double *f = calloc((size_t)n, sizeof(double)), *x[3][2];
-  contrast_problem(mg, nx, nz, f);
-  static const char *const name[3] = {"V", "W", "W to depth 1"};
-  static const int cycle[3] = {1, 2, 2}, depth[3] = {0, 0, 1};
-  int its[3][2], threads0 = omp_get_max_threads();
-  for (int cyc = 0; cyc < 3; cyc++) {
-    vfb_mg_set_cycle(mg, cycle[cyc]);
-    vfb_mg_set_w_depth(mg, depth[cyc]);
-    for (int th = 0; th < 2; th++) {
-      omp_set_num_threads(th + 1);
-      x[cyc][th] = calloc((size_t)n, sizeof(double));
-      vfb_mg_report rep;
-      assert_int_equal(vfb_mg_setup(mg), VFB_SUCCESS);
-      assert_int_equal(vfb_mg_solve(mg, f, x[cyc][th], 1e-10, 0, 100, &rep), VFB_SUCCESS);
-      its[cyc][th] = rep.iterations;
-      double rel = true_residual(mg, f, x[cyc][th], n);
-      if (!(rel <= 1e-8))
-        fail_msg("%s cycle, %d thread(s): true residual %g of |f|", name[cyc], th + 1, rel);
-    }
-    if (memcmp(x[cyc][0], x[cyc][1], sizeof(double) * (size_t)n))
-      fail_msg("%s cycle: 1 and 2 threads differ", name[cyc]);
-    assert_int_equal(its[cyc][0], its[cyc][1]);
-  }
-  print_message("multigrid 96 x 80: V %d, W %d, W to depth 1 %d iterations (1 and 2 threads "
-                "identical)\n",
-                its[0][0], its[1][0], its[2][0]);
-  omp_set_num_threads(threads0);
-  if (!(its[1][0] < its[0][0])) fail_msg("W-cycle %d iterations, V-cycle %d", its[1][0], its[0][0]);
-  if (!(its[1][0] <= its[2][0] && its[2][0] <= its[0][0]))
-    fail_msg("W to depth 1: %d iterations, not between W (%d) and V (%d)", its[2][0], its[1][0],
-             its[0][0]);
-  /* the truncation changes the preconditioner (the same solution to the tolerance, not bit
-     for bit) */
-  if (!memcmp(x[1][0], x[2][0], sizeof(double) * (size_t)n))
-    fail_msg("W to depth 1 gave the full W's iterates: the depth is not applied");
-  for (int cyc = 0; cyc < 3; cyc++)
-    for (int th = 0; th < 2; th++) free(x[cyc][th]);
-  free(f);
-  vfb_mg_free(mg);
-}
-
-/* |f - A x| / |f| from the operator as multigrid.h defines it, written out
- * here from the caller's (natural-layout) coefficients: independent of the
- * solver's own layout and residual. */
-static double operator_residual(vfb_mg *mg, int nx, int nz, const double *f, const double *x) {
-  const double *tx = vfb_mg_tx(mg), *tz = vfb_mg_tz(mg), *dg = vfb_mg_diag(mg);
-  double rn = 0, fn = 0;
-  for (int j = 0; j < nz; j++)
-    for (int i = 0; i < nx; i++) {
-      int p = j * nx + i, w = j * nx + (i + nx - 1) % nx, e = j * nx + (i + 1) % nx;
-      double xp = x[p], a = dg[p] * xp;
-      if (nx > 1) a += tx[p] * (xp - x[w]) + tx[e] * (xp - x[e]);
-      a += tz[p] * (xp - (j > 0 ? x[p - nx] : 0.0));
-      a += tz[p + nx] * (xp - (j < nz - 1 ? x[p + nx] : 0.0));
-      rn += (f[p] - a) * (f[p] - a);
-      fn += f[p] * f[p];
-    }
-  return sqrt(rn / fn);
-}
-
-/* Grids of every kind of level: even rows (the parity-split layout of
- * multigrid.c) and odd ones (natural), 2 x 2, 2 x 1, 1 x 2, 3 and 5
- * aggregation, a single column and a single row, with and without a
- * diagonal: each solves to 1e-8; its residual, computed here from the
- * operator multigrid.h defines, is the solver's own (vfb_mg_residual) and
- * below 5e-8 of |f| (the CG recursion's 1e-8 plus the round-off of
- * coefficients over 4 decades: 1.9e-8 at 200 x 160); 1 and 2 threads give
- * the same bits. */
-static void test_multigrid_grid_shapes(void **state) {
-  (void)state;
-  static const int shape[][2] = {{200, 160}, {50, 40}, {64, 45}, {45, 64}, {30, 18}, {100, 5},
-                                 {12, 7},    {7, 12},  {4, 4},   {2, 9},   {1, 10},  {10, 1}};
-  int threads0 = omp_get_max_threads();
-  for (size_t s = 0; s < sizeof shape / sizeof shape[0]; s++) {
-    int nx = shape[s][0], nz = shape[s][1], n = nx * nz;
-    for (int with_diag = 0; with_diag < 2; with_diag++) {
-      vfb_mg *mg = vfb_mg_create(nx, nz);
-      assert_non_null(mg);
-      double *f = calloc((size_t)n, sizeof(double)), *x[2];
-      contrast_problem(mg, nx, nz, f);
-      double *dg = vfb_mg_diag(mg), *tz = vfb_mg_tz(mg);
-      if (with_diag)
-        for (int k = 0; k < n; k++) dg[k] = 1e-3 * (1 + k % 5);
-      else
-        for (int i = 0; i < nx; i++) tz[nz * nx + i] = 1.0; /* Dirichlet at the top */
-      vfb_mg_set_cycle(mg, 1 + with_diag);
-      vfb_mg_set_w_depth(mg, with_diag);
-      int its[2];
-      for (int th = 0; th < 2; th++) {
-        omp_set_num_threads(th + 1);
-        x[th] = calloc((size_t)n, sizeof(double));
-        vfb_mg_report rep;
-        assert_int_equal(vfb_mg_setup(mg), VFB_SUCCESS);
-        if (vfb_mg_solve(mg, f, x[th], 1e-8, 0, 200, &rep))
-          fail_msg("%d x %d (diag %d): %s", nx, nz, with_diag, vfb_last_error());
-        its[th] = rep.iterations;
-        double rel = operator_residual(mg, nx, nz, f, x[th]);
-        double own = true_residual(mg, f, x[th], n);
-        if (!(fabs(own - rel) <= 1e-6 * rel + 1e-15))
-          fail_msg("%d x %d (diag %d): the solver's A x differs from multigrid.h's operator "
-                   "(residual %g against %g)",
-                   nx, nz, with_diag, own, rel);
-        if (!(rel <= 5e-8))
-          fail_msg("%d x %d (diag %d), %d thread(s): residual %g of |f| after %d iterations", nx,
-                   nz, with_diag, th + 1, rel, rep.iterations);
-      }
-      if (memcmp(x[0], x[1], sizeof(double) * (size_t)n))
-        fail_msg("%d x %d (diag %d): 1 and 2 threads differ", nx, nz, with_diag);
-      assert_int_equal(its[0], its[1]);
-      free(x[0]);
-      free(x[1]);
-      free(f);
-      vfb_mg_free(mg);
-    }
-  }
-  omp_set_num_threads(threads0);
-}
-
-/* vfb_mg_setup_diag after a change of the diagonal alone: the operator of a
- * full setup, bit for bit (the same iterates), on 1 and 2 threads. */
-static void test_multigrid_setup_diag(void **state) {
-  (void)state;
-  int nx = 96, nz = 80, n = nx * nz, threads0 = omp_get_max_threads();
-  vfb_mg *mg = vfb_mg_create(nx, nz);
-  assert_non_null(mg);
-  double *f = calloc((size_t)n, sizeof(double));
-  contrast_problem(mg, nx, nz, f);
-  vfb_mg_set_cycle(mg, 2);
-  vfb_mg_set_w_depth(mg, 1);
-  for (int th = 0; th < 2; th++) {
-    omp_set_num_threads(th + 1);
-    double *xa = calloc((size_t)n, sizeof(double)), *xb = calloc((size_t)n, sizeof(double));
-    double *dg = vfb_mg_diag(mg);
-    for (int k = 0; k < n; k++) dg[k] = 1e-3 * (1 + k % 7);
-    assert_int_equal(vfb_mg_setup(mg), VFB_SUCCESS);
-    for (int k = 0; k < n; k++) dg[k] = 1e-2 * (1 + (k * 3) % 11); /* a new diagonal */
-    assert_int_equal(vfb_mg_setup_diag(mg), VFB_SUCCESS);
-    vfb_mg_report ra, rb;
-    assert_int_equal(vfb_mg_solve(mg, f, xa, 1e-10, 0, 100, &ra), VFB_SUCCESS);
-    assert_int_equal(vfb_mg_setup(mg), VFB_SUCCESS);
-    assert_int_equal(vfb_mg_solve(mg, f, xb, 1e-10, 0, 100, &rb), VFB_SUCCESS);
-    assert_int_equal(ra.iterations, rb.iterations);
-    if (memcmp(xa, xb, sizeof(double) * (size_t)n))
-      fail_msg("%d thread(s): setup_diag and setup give different iterates", th + 1);
-    /* and it did take the new diagonal: the solve with the old one differs */
-    for (int k = 0; k < n; k++) dg[k] = 1e-3 * (1 + k % 7);
-    assert_int_equal(vfb_mg_setup(mg), VFB_SUCCESS);
-    for (int k = 0; k < n; k++) xb[k] = 0;
-    assert_int_equal(vfb_mg_solve(mg, f, xb, 1e-10, 0, 100, &rb), VFB_SUCCESS);
-    assert_true(memcmp(xa, xb, sizeof(double) * (size_t)n) != 0);
-    free(xa);
-    free(xb);
-  }
-  omp_set_num_threads(threads0);
-  free(f);
-  vfb_mg_free(mg);
 }
 
 /* ---------------------------------------------------------------- bed at rest */
@@ -257,7 +36,7 @@ static void settled_bed(const char *model) {
   if (vfb_tfm2d_advance(S, 0.5)) fail_msg("%s: %s", model, vfb_last_error());
   double umax = 0;
   /* from 0.5 s on, the bed is still */
-  while (S->t < 0.6 - 1e-12) {
+  while (vfb_tfm2d_time(S) < 0.6 - 1e-12) {
     assert_int_equal(vfb_tfm2d_step(S, 0.6), VFB_SUCCESS);
     umax = fmax(umax, vfb_tfm2d_max_us(S));
   }
@@ -269,7 +48,7 @@ static void settled_bed(const char *model) {
   assert_rel(vfb_tfm2d_plate_stress(S), vfb_tfm2d_weight(S), 0.01);
   /* solids mass: round-off only */
   assert_rel(vfb_tfm2d_solids_volume(S), v0, 1e-10);
-  assert_true(vfb_tfm2d_max_eps(S, NULL, NULL) <= S->P.eps_s_cap);
+  assert_true(vfb_tfm2d_max_eps(S, NULL, NULL) <= vfb_tfm2d_params_of(S)->eps_s_cap);
   all_finite(S);
   vfb_tfm2d_free(S);
 }
@@ -288,15 +67,15 @@ static void test_fluidized_dp_equals_weight(void **state) {
   double v0 = vfb_tfm2d_solids_volume(S);
   assert_int_equal(vfb_tfm2d_advance(S, 0.5), VFB_SUCCESS);
   double sum = 0, wsum = 0;
-  while (S->t < 1.5 - 1e-12) {
-    double t0 = S->t;
+  while (vfb_tfm2d_time(S) < 1.5 - 1e-12) {
+    double t0 = vfb_tfm2d_time(S);
     assert_int_equal(vfb_tfm2d_step(S, 1.5), VFB_SUCCESS);
-    sum += vfb_tfm2d_plate_dp(S) * (S->t - t0);
-    wsum += S->t - t0;
+    sum += vfb_tfm2d_plate_dp(S) * (vfb_tfm2d_time(S) - t0);
+    wsum += vfb_tfm2d_time(S) - t0;
   }
   assert_rel(sum / wsum, vfb_tfm2d_weight(S), 0.02);
   assert_rel(vfb_tfm2d_solids_volume(S), v0, 1e-10);
-  assert_true(vfb_tfm2d_max_eps(S, NULL, NULL) <= S->P.eps_s_cap);
+  assert_true(vfb_tfm2d_max_eps(S, NULL, NULL) <= vfb_tfm2d_params_of(S)->eps_s_cap);
   vfb_tfm2d_free(S);
 }
 
@@ -314,15 +93,16 @@ static void newton_run(const char *tol, double *iters, double *dp_mean) {
            tol);
   vfb_tfm2d *S = make(sets, NULL);
   double sum = 0, wsum = 0;
-  while (S->t < 0.4 - 1e-12) {
-    double t0 = S->t;
+  while (vfb_tfm2d_time(S) < 0.4 - 1e-12) {
+    double t0 = vfb_tfm2d_time(S);
     if (vfb_tfm2d_step(S, 0.4)) fail_msg("newton_tol %s: %s", tol, vfb_last_error());
-    if (S->t > 0.2) {
-      sum += vfb_tfm2d_plate_dp(S) * (S->t - t0);
-      wsum += S->t - t0;
+    if (vfb_tfm2d_time(S) > 0.2) {
+      sum += vfb_tfm2d_plate_dp(S) * (vfb_tfm2d_time(S) - t0);
+      wsum += vfb_tfm2d_time(S) - t0;
     }
   }
-  *iters = (double)S->newton_iterations_all / (double)S->steps;
+  *iters = (double)vfb_tfm2d_counters_of(S).newton_iterations_all /
+           (double)vfb_tfm2d_counters_of(S).steps;
   *dp_mean = sum / wsum / vfb_tfm2d_weight(S);
   all_finite(S);
   vfb_tfm2d_free(S);
@@ -355,8 +135,8 @@ static void test_gas_volume_balance(void **state) {
   for (int k = 0; k < 200; k++) {
     assert_int_equal(vfb_tfm2d_step(S, 1.0), VFB_SUCCESS);
     double imb = vfb_tfm2d_mixture_imbalance(S);
-    assert_true(S->gas_rhs_norm > 0);
-    double ratio = imb / (S->P.mg_rtol * S->gas_rhs_norm);
+    assert_true(vfb_tfm2d_counters_of(S).gas_rhs_norm > 0);
+    double ratio = imb / (vfb_tfm2d_params_of(S)->mg_rtol * vfb_tfm2d_counters_of(S).gas_rhs_norm);
     if (ratio > worst) worst = ratio;
   }
   print_message(
@@ -378,7 +158,11 @@ static void test_gas_volume_balance(void **state) {
  * inflow through the outlet dies out; at the static pressure it lives on. */
 static double outlet_inflow(const vfb_tfm2d *S) {
   double m = 0;
-  for (int i = 0; i < S->P.nx; i++) m = fmax(m, -S->wg[vfb_grid2d_at(&S->g, i, S->P.nz)]);
+  for (int i = 0; i < vfb_tfm2d_params_of(S)->nx; i++)
+    m = fmax(
+        m,
+        -vfb_tfm2d_field_const(
+            S, VFB_TFM2D_U_G_Z)[vfb_grid2d_at(vfb_tfm2d_grid(S), i, vfb_tfm2d_params_of(S)->nz)]);
   return m;
 }
 
@@ -390,8 +174,9 @@ static void test_outlet_backflow(void **state) {
                                   : "tfm2d.outlet_backflow=static_pressure",
                         NULL);
     assert_int_equal(vfb_tfm2d_advance(S, 0.05), VFB_SUCCESS);
-    int nz = S->P.nz, j0 = (int)(0.13 / S->P.h);
-    for (int j = j0; j <= nz; j++) S->wg[vfb_grid2d_at(&S->g, 3, j)] = -3.0;
+    int nz = vfb_tfm2d_params_of(S)->nz, j0 = (int)(0.13 / vfb_tfm2d_params_of(S)->h);
+    for (int j = j0; j <= nz; j++)
+      vfb_tfm2d_field(S, VFB_TFM2D_U_G_Z)[vfb_grid2d_at(vfb_tfm2d_grid(S), 3, j)] = -3.0;
     inflow0 = outlet_inflow(S);
     assert_int_equal(vfb_tfm2d_advance(S, 0.07), VFB_SUCCESS);
     inflow[mode] = outlet_inflow(S);
@@ -429,17 +214,20 @@ static void test_mirror_symmetry(void **state) {
       double x = (i + 0.5) * P.h, z = (j + 0.5) * P.h;
       double d1 = hypot(x - (0.5 * P.width - 0.012), z - 0.03),
              d2 = hypot(x - (0.5 * P.width + 0.012), z - 0.03);
-      if (d1 < 0.008 || d2 < 0.008) S->eps[vfb_grid2d_at(&S->g, i, j)] = 0.1;
+      if (d1 < 0.008 || d2 < 0.008)
+        vfb_tfm2d_field(S, VFB_TFM2D_EPS_S)[vfb_grid2d_at(vfb_tfm2d_grid(S), i, j)] = 0.1;
     }
   double v0 = vfb_tfm2d_solids_volume(S);
   assert_int_equal(vfb_tfm2d_advance(S, 0.05), VFB_SUCCESS);
   double worst = 0, moved = 0;
   for (int j = 0; j < P.nz; j++)
     for (int i = 0; i < nx; i++) {
-      double a = S->eps[vfb_grid2d_at(&S->g, i, j)],
-             b = S->eps[vfb_grid2d_at(&S->g, nx - 1 - i, j)];
+      double a = vfb_tfm2d_field(S, VFB_TFM2D_EPS_S)[vfb_grid2d_at(vfb_tfm2d_grid(S), i, j)],
+             b = vfb_tfm2d_field(S,
+                                 VFB_TFM2D_EPS_S)[vfb_grid2d_at(vfb_tfm2d_grid(S), nx - 1 - i, j)];
       worst = fmax(worst, fabs(a - b));
-      moved = fmax(moved, fabs(S->us[vfb_grid2d_at(&S->g, i, j)]));
+      moved = fmax(
+          moved, fabs(vfb_tfm2d_field(S, VFB_TFM2D_U_S_X)[vfb_grid2d_at(vfb_tfm2d_grid(S), i, j)]));
     }
   if (!(worst <= 1e-10)) fail_msg("mirror asymmetry %g", worst);
   assert_true(moved > 1e-4); /* the state did evolve (the test can fail) */
@@ -452,15 +240,15 @@ static void test_nan_stops_with_cell(void **state) {
   (void)state;
   vfb_tfm2d *S = make("flow.u_over_umf=1.5;tfm2d.dt_min=1e-6", NULL);
   assert_int_equal(vfb_tfm2d_advance(S, 0.01), VFB_SUCCESS);
-  double keep = S->t;
-  S->eps[vfb_grid2d_at(&S->g, 3, 5)] = NAN;
+  double keep = vfb_tfm2d_time(S);
+  vfb_tfm2d_field(S, VFB_TFM2D_EPS_S)[vfb_grid2d_at(vfb_tfm2d_grid(S), 3, 5)] = NAN;
   int st = vfb_tfm2d_step(S, 1.0);
   assert_int_equal(st, VFB_ESOLVER);
   const char *m = vfb_last_error();
   assert_non_null(strstr(m, "t = "));
   assert_non_null(strstr(m, "cell"));
   assert_non_null(strstr(m, "hint"));
-  assert_true(S->t == keep);
+  assert_true(vfb_tfm2d_time(S) == keep);
   vfb_tfm2d_free(S);
 }
 
@@ -474,14 +262,13 @@ static void test_overpacking_stops(void **state) {
   (void)state;
   vfb_tfm2d_params P;
   vfb_tfm2d *S = make("flow.u=0;tfm2d.dt_min=1e-6", &P);
-  S->P.eps_s_cap = 0.58; /* a bound the settling bed must cross */
+  vfb_tfm2d_params_edit(S)->eps_s_cap = 0.58; /* a bound the settling bed must cross */
   long notes = 0;
-  S->note = count_note;
-  S->note_ctx = &notes;
+  vfb_tfm2d_set_note(S, count_note, &notes);
   int st = vfb_tfm2d_advance(S, 0.5);
   /* every back-off reported, the several of the last step included */
-  assert_true(S->rejected >= 2);
-  assert_int_equal(notes, S->rejected);
+  assert_true(vfb_tfm2d_counters_of(S).rejected >= 2);
+  assert_int_equal(notes, vfb_tfm2d_counters_of(S).rejected);
   assert_int_equal(st, VFB_ESOLVER);
   const char *m = vfb_last_error();
   assert_non_null(strstr(m, "overpacking"));
@@ -499,10 +286,10 @@ static void test_overpacking_stops(void **state) {
  * cells whose friction was under half its critical-state value (p_f/p_c <
  * 1/2; every cell for Schaeffer); never below dt / 4. Values by hand. */
 static void set_cell(vfb_tfm2d *S, int i, int j, double eps_n, double eps, double fr) {
-  size_t k = vfb_grid2d_at(&S->g, i, j);
-  S->eps_n[k] = eps_n;
-  S->eps[k] = eps;
-  S->fr_ratio[k] = fr;
+  size_t k = vfb_grid2d_at(vfb_tfm2d_grid(S), i, j);
+  vfb_tfm2d_field(S, VFB_TFM2D_EPS_S_OLD)[k] = eps_n;
+  vfb_tfm2d_field(S, VFB_TFM2D_EPS_S)[k] = eps;
+  vfb_tfm2d_field(S, VFB_TFM2D_FR_RATIO)[k] = fr;
 }
 
 static void test_compaction_dt(void **state) {
@@ -513,10 +300,11 @@ static void test_compaction_dt(void **state) {
     char sets[128];
     snprintf(sets, sizeof sets, "friction.model=%s", models[m]);
     vfb_tfm2d *S = make(sets, NULL);
-    double cap = S->P.eps_s_cap;
-    assert_true(S->P.dt_compaction == 0.5); /* the default */
-    for (int j = 0; j < S->P.nz; j++)
-      for (int i = 0; i < S->P.nx; i++) set_cell(S, i, j, 0.55, 0.55 - 1e-3 * (i % 2), 0.0);
+    double cap = vfb_tfm2d_params_of(S)->eps_s_cap;
+    assert_true(vfb_tfm2d_params_of(S)->dt_compaction == 0.5); /* the default */
+    for (int j = 0; j < vfb_tfm2d_params_of(S)->nz; j++)
+      for (int i = 0; i < vfb_tfm2d_params_of(S)->nx; i++)
+        set_cell(S, i, j, 0.55, 0.55 - 1e-3 * (i % 2), 0.0);
     /* nothing compacts (or cells dilate): no limit */
     assert_true(isinf(vfb_tfm2d_compaction_dt(S, dt)));
     /* a cell held by friction compacts at 100 /s: a limit for Schaeffer only */
@@ -537,7 +325,7 @@ static void test_compaction_dt(void **state) {
     set_cell(S, 1, 30, cap - 1e-3, cap - 1e-6, 0.0); /* 5e-8 s: floored */
     assert_rel(vfb_tfm2d_compaction_dt(S, dt), 0.25 * dt, 1e-12);
     /* switched off */
-    S->P.dt_compaction = 0;
+    vfb_tfm2d_params_edit(S)->dt_compaction = 0;
     assert_true(isinf(vfb_tfm2d_compaction_dt(S, dt)));
     vfb_tfm2d_free(S);
   }
@@ -552,8 +340,8 @@ static void test_compaction_reject(void **state) {
     char sets[128];
     snprintf(sets, sizeof sets, "friction.model=%s", models[m]);
     vfb_tfm2d *S = make(sets, NULL);
-    double cap = S->P.eps_s_cap, en = 0.62, gap = cap - en;
-    assert_true(S->P.compaction_reject == 0.9); /* the default */
+    double cap = vfb_tfm2d_params_of(S)->eps_s_cap, en = 0.62, gap = cap - en;
+    assert_true(vfb_tfm2d_params_of(S)->compaction_reject == 0.9); /* the default */
     /* no friction, 95 % of the gap closed: retried; 85 %: accepted */
     set_cell(S, 3, 7, en, en + 0.95 * gap, 0.0);
     assert_true(vfb_tfm2d_compacted_unsupported(S, 3, 7));
@@ -571,9 +359,9 @@ static void test_compaction_reject(void **state) {
     assert_false(vfb_tfm2d_compacted_unsupported(S, 3, 7));
     /* another fraction, and off */
     set_cell(S, 3, 7, en, en + 0.85 * gap, 0.0);
-    S->P.compaction_reject = 0.8;
+    vfb_tfm2d_params_edit(S)->compaction_reject = 0.8;
     assert_true(vfb_tfm2d_compacted_unsupported(S, 3, 7));
-    S->P.compaction_reject = 0;
+    vfb_tfm2d_params_edit(S)->compaction_reject = 0;
     set_cell(S, 3, 7, en, en + 0.999 * gap, 0.0);
     assert_false(vfb_tfm2d_compacted_unsupported(S, 3, 7));
     vfb_tfm2d_free(S);
@@ -584,22 +372,23 @@ static void test_compaction_reject(void **state) {
 static void run_extreme(const char *extra, double t_end) {
   vfb_tfm2d *S = make(extra, NULL);
   double v0 = vfb_tfm2d_solids_volume(S);
-  bool above = vfb_tfm2d_max_eps(S, NULL, NULL) > S->P.eps_s_cap;
+  bool above = vfb_tfm2d_max_eps(S, NULL, NULL) > vfb_tfm2d_params_of(S)->eps_s_cap;
   int st = vfb_tfm2d_advance(S, t_end);
   if (st) {
     const char *m = vfb_last_error();
     if (!strstr(m, "cell") || !strstr(m, "hint")) fail_msg("unclear stop: %s", m);
-    print_message("extreme [%s] stopped at t = %.4f s: %.160s\n", extra, S->t, m);
+    print_message("extreme [%s] stopped at t = %.4f s: %.160s\n", extra, vfb_tfm2d_time(S), m);
   } else {
-    print_message("extreme [%s] ran to %.3f s, max eps_s %.5f (cap %.5f)\n", extra, S->t,
-                  vfb_tfm2d_max_eps(S, NULL, NULL), S->P.eps_s_cap);
+    print_message("extreme [%s] ran to %.3f s, max eps_s %.5f (cap %.5f)\n", extra,
+                  vfb_tfm2d_time(S), vfb_tfm2d_max_eps(S, NULL, NULL),
+                  vfb_tfm2d_params_of(S)->eps_s_cap);
   }
   all_finite(S);
   /* a bed that starts above its own cap must stop at once, never run on */
   if (above)
     assert_int_equal(st, VFB_ESOLVER);
   else
-    assert_true(vfb_tfm2d_max_eps(S, NULL, NULL) <= S->P.eps_s_cap);
+    assert_true(vfb_tfm2d_max_eps(S, NULL, NULL) <= vfb_tfm2d_params_of(S)->eps_s_cap);
   assert_rel(vfb_tfm2d_solids_volume(S), v0, 1e-10);
   vfb_tfm2d_free(S);
 }
@@ -630,9 +419,10 @@ static void test_extreme_gamma3_dt_max(void **state) {
  * bed surface where eps < eps_ref / 2 */
 static double bubble_z(const vfb_tfm2d *S, double eps_ref, double z_max) {
   double sw = 0, sz = 0;
-  for (int j = 0; j < S->P.nz; j++)
-    for (int i = 0; i < S->P.nx; i++) {
-      double z = (j + 0.5) * S->P.h, e = S->eps[vfb_grid2d_at(&S->g, i, j)];
+  for (int j = 0; j < vfb_tfm2d_params_of(S)->nz; j++)
+    for (int i = 0; i < vfb_tfm2d_params_of(S)->nx; i++) {
+      double z = (j + 0.5) * vfb_tfm2d_params_of(S)->h,
+             e = vfb_tfm2d_field_const(S, VFB_TFM2D_EPS_S)[vfb_grid2d_at(vfb_tfm2d_grid(S), i, j)];
       if (z < z_max && e < 0.5 * eps_ref) {
         sw += eps_ref - e;
         sz += (eps_ref - e) * z;
@@ -655,7 +445,9 @@ static void test_single_bubble_davidson_harrison(void **state) {
   /* settle the bed at U_mf first (it packs to the proposed model's packing) */
   if (vfb_tfm2d_advance(S, 0.1)) fail_msg("settle: %s", vfb_last_error());
   double eps_ref = 0;
-  for (int i = 0; i < P.nx; i++) eps_ref += S->eps[vfb_grid2d_at(&S->g, i, (int)(0.05 / P.h))];
+  for (int i = 0; i < P.nx; i++)
+    eps_ref +=
+        vfb_tfm2d_field(S, VFB_TFM2D_EPS_S)[vfb_grid2d_at(vfb_tfm2d_grid(S), i, (int)(0.05 / P.h))];
   eps_ref /= P.nx;
   /* empty a circle of diameter D: the solids go to the top of the bed (mass
      is kept by adding them evenly to the cells just below the surface) */
@@ -664,21 +456,21 @@ static void test_single_bubble_davidson_harrison(void **state) {
     for (int i = 0; i < P.nx; i++) {
       double x = (i + 0.5) * P.h, z = (j + 0.5) * P.h;
       if (hypot(x - xc, z - zc) < 0.5 * D) {
-        removed += S->eps[vfb_grid2d_at(&S->g, i, j)];
-        S->eps[vfb_grid2d_at(&S->g, i, j)] = 0.0;
+        removed += vfb_tfm2d_field(S, VFB_TFM2D_EPS_S)[vfb_grid2d_at(vfb_tfm2d_grid(S), i, j)];
+        vfb_tfm2d_field(S, VFB_TFM2D_EPS_S)[vfb_grid2d_at(vfb_tfm2d_grid(S), i, j)] = 0.0;
       }
     }
   /* the removed solids as a layer on top of the bed, row by row at eps_ref */
   double H = vfb_tfm2d_bed_height(S);
   for (int j = (int)(H / P.h); j < P.nz && removed > 0; j++)
     for (int i = 0; i < P.nx && removed > 0; i++) {
-      double *e = &S->eps[vfb_grid2d_at(&S->g, i, j)];
+      double *e = &vfb_tfm2d_field(S, VFB_TFM2D_EPS_S)[vfb_grid2d_at(vfb_tfm2d_grid(S), i, j)];
       double add = fmin(fmax(eps_ref - *e, 0.0), removed);
       *e += add;
       removed -= add;
     }
   H = vfb_tfm2d_bed_height(S);
-  double t0 = S->t + 0.03, t1 = S->t + 0.12;
+  double t0 = vfb_tfm2d_time(S) + 0.03, t1 = vfb_tfm2d_time(S) + 0.12;
   if (vfb_tfm2d_advance(S, t0)) fail_msg("rise: %s", vfb_last_error());
   double z0 = bubble_z(S, eps_ref, H - 0.01);
   if (vfb_tfm2d_advance(S, t1)) fail_msg("rise: %s", vfb_last_error());
@@ -692,36 +484,8 @@ static void test_single_bubble_davidson_harrison(void **state) {
   vfb_tfm2d_free(S);
 }
 
-/* gas2d: gas through a fixed uniform packing (solids at rest) reaches the
- * Darcy-Forchheimer balance dp/dz = -beta U / eps_g^2 - rho_g g exactly. */
-static void test_gas2d_darcy(void **state) {
-  (void)state;
-  vfb_grid2d g = {8, 16, 0.004, 8 + 2 * VFB_HALO};
-  vfb_gas2d *G = vfb_gas2d_create(&g, 1.2);
-  assert_non_null(G);
-  double *eg = vfb_grid2d_alloc(&g, VFB_FIELD_CELL), *bx = vfb_grid2d_alloc(&g, VFB_FIELD_XFACE);
-  double *bz = vfb_grid2d_alloc(&g, VFB_FIELD_ZFACE), *us = vfb_grid2d_alloc(&g, VFB_FIELD_XFACE);
-  double *ws = vfb_grid2d_alloc(&g, VFB_FIELD_ZFACE);
-  double e = 0.45, beta = 3.2e4, U = 0.05;
-  for (size_t k = 0; k < vfb_grid2d_size(&g, VFB_FIELD_CELL); k++) eg[k] = e;
-  for (size_t k = 0; k < vfb_grid2d_size(&g, VFB_FIELD_XFACE); k++) bx[k] = beta;
-  for (size_t k = 0; k < vfb_grid2d_size(&g, VFB_FIELD_ZFACE); k++) bz[k] = beta;
-  for (int it = 0; it < 200; it++)
-    assert_int_equal(vfb_gas2d_step(G, eg, eg, bx, bz, us, ws, U, 9.81, 1e-3, 1e-12), VFB_SUCCESS);
-  double grad = (G->p[vfb_grid2d_at(&g, 3, 10)] - G->p[vfb_grid2d_at(&g, 3, 2)]) / (8 * g.h);
-  assert_rel(grad, -beta * U / (e * e) - 1.2 * 9.81, 1e-8);
-  assert_rel(G->wg[vfb_grid2d_at(&g, 5, 7)], U / e, 1e-8);
-  free(eg), free(bx), free(bz), free(us), free(ws);
-  vfb_gas2d_free(G);
-}
-
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_multigrid_residual),
-      cmocka_unit_test(test_multigrid_w_cycle_and_threads),
-      cmocka_unit_test(test_multigrid_setup_diag),
-      cmocka_unit_test(test_multigrid_grid_shapes),
-      cmocka_unit_test(test_gas2d_darcy),
       cmocka_unit_test(test_settled_bed_at_rest),
       cmocka_unit_test(test_fluidized_dp_equals_weight),
       cmocka_unit_test(test_newton_tol),

@@ -22,22 +22,25 @@
 /* A homogeneous state for the Theta equation alone: eps_s uniform in every
  * cell, no fluxes, no drag (no gas), solids velocity u(z) = rate (z - L/2). */
 static void homogeneous(vfb_tfm2d *S, double eps, double theta, double rate) {
-  size_t nc = vfb_grid2d_size(&S->g, VFB_FIELD_CELL), nxf = vfb_grid2d_size(&S->g, VFB_FIELD_XFACE),
-         nzf = vfb_grid2d_size(&S->g, VFB_FIELD_ZFACE);
+  size_t nc = vfb_grid2d_size(vfb_tfm2d_grid(S), VFB_FIELD_CELL),
+         nxf = vfb_grid2d_size(vfb_tfm2d_grid(S), VFB_FIELD_XFACE),
+         nzf = vfb_grid2d_size(vfb_tfm2d_grid(S), VFB_FIELD_ZFACE);
   for (size_t k = 0; k < nc; k++) {
-    S->eps[k] = S->eps_n[k] = eps;
-    S->theta[k] = theta;
-    S->beta_c[k] = 0;
+    vfb_tfm2d_field(S, VFB_TFM2D_EPS_S)[k] = vfb_tfm2d_field(S, VFB_TFM2D_EPS_S_OLD)[k] = eps;
+    vfb_tfm2d_field(S, VFB_TFM2D_THETA)[k] = theta;
+    vfb_tfm2d_field(S, VFB_TFM2D_BETA_CELL)[k] = 0;
   }
-  for (size_t k = 0; k < nxf; k++) S->xF[k] = 0;
-  for (size_t k = 0; k < nzf; k++) S->zF[k] = S->ws[k] = 0;
-  for (int j = 0; j < S->P.nz; j++)
-    for (int i = 0; i < S->P.nx; i++)
-      S->us[vfb_grid2d_at(&S->g, i, j)] = rate * ((j + 0.5) * S->P.h - 0.5 * S->P.height);
+  for (size_t k = 0; k < nxf; k++) vfb_tfm2d_field(S, VFB_TFM2D_FLUX_S_X)[k] = 0;
+  for (size_t k = 0; k < nzf; k++)
+    vfb_tfm2d_field(S, VFB_TFM2D_FLUX_S_Z)[k] = vfb_tfm2d_field(S, VFB_TFM2D_U_S_Z)[k] = 0;
+  for (int j = 0; j < vfb_tfm2d_params_of(S)->nz; j++)
+    for (int i = 0; i < vfb_tfm2d_params_of(S)->nx; i++)
+      vfb_tfm2d_field(S, VFB_TFM2D_U_S_X)[vfb_grid2d_at(vfb_tfm2d_grid(S), i, j)] =
+          rate * ((j + 0.5) * vfb_tfm2d_params_of(S)->h - 0.5 * vfb_tfm2d_params_of(S)->height);
 }
 
 static double theta_at(const vfb_tfm2d *S, int i, int j) {
-  return S->theta[vfb_grid2d_at(&S->g, i, j)];
+  return vfb_tfm2d_field_const(S, VFB_TFM2D_THETA)[vfb_grid2d_at(vfb_tfm2d_grid(S), i, j)];
 }
 
 /* Haff's law: (3/2) eps rho dTheta/dt = -gamma = -K Theta^(3/2), so
@@ -48,16 +51,16 @@ static void test_haff_cooling(void **state) {
   vfb_tfm2d *S = make("kinetic.theta=pde", NULL);
   double eps = 0.55, th0 = 1e-3;
   homogeneous(S, eps, th0, 0.0);
-  double gam0 = vfb_lun_dissipation(&S->P.kin, eps, th0);
-  double c = 2.0 / 3.0 * gam0 / (eps * S->P.rho_s * pow(th0, 1.5));
+  double gam0 = vfb_lun_dissipation(&vfb_tfm2d_params_of(S)->kin, eps, th0);
+  double c = 2.0 / 3.0 * gam0 / (eps * vfb_tfm2d_params_of(S)->rho_s * pow(th0, 1.5));
   double t_end = 4.0 / (c * sqrt(th0)); /* Theta falls to Theta0 / 9 */
   int n = 400;
   double dt = t_end / n, worst = 0;
   for (int k = 1; k <= n; k++) {
     assert_int_equal(vfb_tfm2d_theta_solve(S, dt), VFB_SUCCESS);
     double exact = th0 / pow(1.0 + 0.5 * c * sqrt(th0) * k * dt, 2);
-    for (int j = 0; j < S->P.nz; j += 7)
-      for (int i = 0; i < S->P.nx; i += 3)
+    for (int j = 0; j < vfb_tfm2d_params_of(S)->nz; j += 7)
+      for (int i = 0; i < vfb_tfm2d_params_of(S)->nx; i += 3)
         worst = fmax(worst, fabs(theta_at(S, i, j) / exact - 1.0));
   }
   print_message(
@@ -85,16 +88,16 @@ static void test_simple_shear_reaches_algebraic(void **state) {
   int it;
   for (it = 0; it < 5000; it++) {
     assert_int_equal(vfb_tfm2d_theta_solve(S, dt), VFB_SUCCESS);
-    double th = theta_at(S, 3, S->P.nz / 2);
+    double th = theta_at(S, 3, vfb_tfm2d_params_of(S)->nz / 2);
     if (it > 10 && fabs(th - prev) < 1e-9 * th) break;
     prev = th;
   }
-  double th = theta_at(S, 3, S->P.nz / 2);
+  double th = theta_at(S, 3, vfb_tfm2d_params_of(S)->nz / 2);
   double sds = 0.5 * rate * rate; /* D:D for simple shear, tr D = 0 */
-  double m1 = vfb_lun_shear_viscosity(&S->P.kin, eps, 1.0, 0.0),
-         g1 = vfb_lun_dissipation(&S->P.kin, eps, 1.0);
+  double m1 = vfb_lun_shear_viscosity(&vfb_tfm2d_params_of(S)->kin, eps, 1.0, 0.0),
+         g1 = vfb_lun_dissipation(&vfb_tfm2d_params_of(S)->kin, eps, 1.0);
   double th_balance = 2.0 * m1 * sds / g1;
-  double th_alg = vfb_theta_algebraic(&S->P.kin, eps, 0.0, sds);
+  double th_alg = vfb_theta_algebraic(&vfb_tfm2d_params_of(S)->kin, eps, 0.0, sds);
   print_message(
       "simple shear %.0f 1/s, eps_s %.2f: PDE %.5e after %d steps, Lun balance %.5e (%.2e), "
       "algebraic %.5e (%.2e)\n",
@@ -112,26 +115,34 @@ static void test_theta_extremes(void **state) {
   vfb_tfm2d *S = make("kinetic.theta=pde", NULL);
   homogeneous(S, 0.6, 1e-4, 1e4);
   for (int k = 0; k < 50; k++) assert_int_equal(vfb_tfm2d_theta_solve(S, 1e-4), VFB_SUCCESS);
-  size_t nc = vfb_grid2d_size(&S->g, VFB_FIELD_CELL);
+  size_t nc = vfb_grid2d_size(vfb_tfm2d_grid(S), VFB_FIELD_CELL);
   for (size_t k = 0; k < nc; k++)
-    assert_true(isfinite(S->theta[k]) && S->theta[k] >= 0 && S->theta[k] <= S->P.theta_max);
-  assert_true(theta_at(S, 1, S->P.nz / 2) == S->P.theta_max);
+    assert_true(isfinite(vfb_tfm2d_field(S, VFB_TFM2D_THETA)[k]) &&
+                vfb_tfm2d_field(S, VFB_TFM2D_THETA)[k] >= 0 &&
+                vfb_tfm2d_field(S, VFB_TFM2D_THETA)[k] <= vfb_tfm2d_params_of(S)->theta_max);
+  assert_true(theta_at(S, 1, vfb_tfm2d_params_of(S)->nz / 2) == vfb_tfm2d_params_of(S)->theta_max);
   homogeneous(S, 0.3, 0.0, 50.0);
   assert_int_equal(vfb_tfm2d_theta_solve(S, 1e-4), VFB_SUCCESS);
-  assert_true(theta_at(S, 1, S->P.nz / 2) > 0);
+  assert_true(theta_at(S, 1, vfb_tfm2d_params_of(S)->nz / 2) > 0);
   /* checkerboard of empty and full cells, random large fluxes */
   homogeneous(S, 0.5, 1e-3, 5.0);
   unsigned r = 12345;
-  for (int j = 0; j < S->P.nz; j++)
-    for (int i = 0; i < S->P.nx; i++) {
-      S->eps_n[vfb_grid2d_at(&S->g, i, j)] = (i + j) % 2 ? 0.0 : 0.6;
+  for (int j = 0; j < vfb_tfm2d_params_of(S)->nz; j++)
+    for (int i = 0; i < vfb_tfm2d_params_of(S)->nx; i++) {
+      vfb_tfm2d_field(S, VFB_TFM2D_EPS_S_OLD)[vfb_grid2d_at(vfb_tfm2d_grid(S), i, j)] =
+          (i + j) % 2 ? 0.0 : 0.6;
       r = r * 1103515245u + 12345u;
-      S->xF[vfb_grid2d_at(&S->g, i, j)] = ((double)(r >> 8) / (1u << 24) - 0.5) * 10.0;
+      vfb_tfm2d_field(S, VFB_TFM2D_FLUX_S_X)[vfb_grid2d_at(vfb_tfm2d_grid(S), i, j)] =
+          ((double)(r >> 8) / (1u << 24) - 0.5) * 10.0;
       r = r * 1103515245u + 12345u;
-      if (j > 0) S->zF[vfb_grid2d_at(&S->g, i, j)] = ((double)(r >> 8) / (1u << 24) - 0.5) * 10.0;
+      if (j > 0)
+        vfb_tfm2d_field(S, VFB_TFM2D_FLUX_S_Z)[vfb_grid2d_at(vfb_tfm2d_grid(S), i, j)] =
+            ((double)(r >> 8) / (1u << 24) - 0.5) * 10.0;
     }
   assert_int_equal(vfb_tfm2d_theta_solve(S, 1e-3), VFB_SUCCESS);
-  for (size_t k = 0; k < nc; k++) assert_true(isfinite(S->theta[k]) && S->theta[k] >= 0);
+  for (size_t k = 0; k < nc; k++)
+    assert_true(isfinite(vfb_tfm2d_field(S, VFB_TFM2D_THETA)[k]) &&
+                vfb_tfm2d_field(S, VFB_TFM2D_THETA)[k] >= 0);
   vfb_tfm2d_free(S);
 }
 
@@ -147,14 +158,15 @@ static void test_settled_bed_pde(void **state) {
     double v0 = vfb_tfm2d_solids_volume(S);
     if (vfb_tfm2d_advance(S, 0.5)) fail_msg("%s: %s", models[m], vfb_last_error());
     double umax = 0, thmax = 0;
-    while (S->t < 0.6 - 1e-12) {
+    while (vfb_tfm2d_time(S) < 0.6 - 1e-12) {
       assert_int_equal(vfb_tfm2d_step(S, 0.6), VFB_SUCCESS);
       umax = fmax(umax, vfb_tfm2d_max_us(S));
     }
-    size_t nc = vfb_grid2d_size(&S->g, VFB_FIELD_CELL);
+    size_t nc = vfb_grid2d_size(vfb_tfm2d_grid(S), VFB_FIELD_CELL);
     for (size_t k = 0; k < nc; k++) {
-      assert_true(isfinite(S->theta[k]) && S->theta[k] >= 0);
-      thmax = fmax(thmax, S->theta[k]);
+      assert_true(isfinite(vfb_tfm2d_field(S, VFB_TFM2D_THETA)[k]) &&
+                  vfb_tfm2d_field(S, VFB_TFM2D_THETA)[k] >= 0);
+      thmax = fmax(thmax, vfb_tfm2d_field(S, VFB_TFM2D_THETA)[k]);
     }
     print_message("settled (pde) %-10s max |u_s| %.2e m/s, plate stress / W %.5f, max Theta %.2e\n",
                   models[m], umax, vfb_tfm2d_plate_stress(S) / vfb_tfm2d_weight(S), thmax);
@@ -174,16 +186,20 @@ static void run_extreme(const char *extra, double t_end) {
   if (st) {
     const char *m = vfb_last_error();
     if (!strstr(m, "cell") || !strstr(m, "hint")) fail_msg("unclear stop: %s", m);
-    print_message("extreme (pde) [%s] stopped at t = %.4f s: %.160s\n", extra, S->t, m);
+    print_message("extreme (pde) [%s] stopped at t = %.4f s: %.160s\n", extra, vfb_tfm2d_time(S),
+                  m);
   } else {
-    print_message("extreme (pde) [%s] ran to %.3f s, max eps_s %.5f (cap %.5f)\n", extra, S->t,
-                  vfb_tfm2d_max_eps(S, NULL, NULL), S->P.eps_s_cap);
-    assert_true(vfb_tfm2d_max_eps(S, NULL, NULL) <= S->P.eps_s_cap);
+    print_message("extreme (pde) [%s] ran to %.3f s, max eps_s %.5f (cap %.5f)\n", extra,
+                  vfb_tfm2d_time(S), vfb_tfm2d_max_eps(S, NULL, NULL),
+                  vfb_tfm2d_params_of(S)->eps_s_cap);
+    assert_true(vfb_tfm2d_max_eps(S, NULL, NULL) <= vfb_tfm2d_params_of(S)->eps_s_cap);
   }
-  size_t nc = vfb_grid2d_size(&S->g, VFB_FIELD_CELL);
+  size_t nc = vfb_grid2d_size(vfb_tfm2d_grid(S), VFB_FIELD_CELL);
   for (size_t k = 0; k < nc; k++) {
-    assert_true(isfinite(S->eps[k]) && isfinite(S->p[k]));
-    assert_true(isfinite(S->theta[k]) && S->theta[k] >= 0);
+    assert_true(isfinite(vfb_tfm2d_field(S, VFB_TFM2D_EPS_S)[k]) &&
+                isfinite(vfb_tfm2d_field(S, VFB_TFM2D_P_G)[k]));
+    assert_true(isfinite(vfb_tfm2d_field(S, VFB_TFM2D_THETA)[k]) &&
+                vfb_tfm2d_field(S, VFB_TFM2D_THETA)[k] >= 0);
   }
   assert_rel(vfb_tfm2d_solids_volume(S), v0, 1e-10);
   vfb_tfm2d_free(S);
@@ -223,9 +239,11 @@ static void test_restart_and_algebraic_untouched(void **state) {
   remove(ck);
   assert_int_equal(vfb_tfm2d_advance(A, 0.08), VFB_SUCCESS);
   assert_int_equal(vfb_tfm2d_advance(B, 0.08), VFB_SUCCESS);
-  size_t nc = vfb_grid2d_size(&A->g, VFB_FIELD_CELL);
-  assert_memory_equal(A->theta, B->theta, nc * sizeof(double));
-  assert_memory_equal(A->eps, B->eps, nc * sizeof(double));
+  size_t nc = vfb_grid2d_size(vfb_tfm2d_grid(A), VFB_FIELD_CELL);
+  assert_memory_equal(vfb_tfm2d_field(A, VFB_TFM2D_THETA), vfb_tfm2d_field(B, VFB_TFM2D_THETA),
+                      nc * sizeof(double));
+  assert_memory_equal(vfb_tfm2d_field(A, VFB_TFM2D_EPS_S), vfb_tfm2d_field(B, VFB_TFM2D_EPS_S),
+                      nc * sizeof(double));
   vfb_tfm2d_free(A);
   vfb_tfm2d_free(B);
   const char *alg = "flow.u_over_umf=1.37;vibration.frequency=5;vibration.amplitude=4.5e-3";
@@ -234,7 +252,8 @@ static void test_restart_and_algebraic_untouched(void **state) {
   vfb_tfm2d *C = make(alg, NULL), *D = make(alg2, NULL);
   assert_int_equal(vfb_tfm2d_advance(C, 0.03), VFB_SUCCESS);
   assert_int_equal(vfb_tfm2d_advance(D, 0.03), VFB_SUCCESS);
-  assert_memory_equal(C->eps, D->eps, nc * sizeof(double));
+  assert_memory_equal(vfb_tfm2d_field(C, VFB_TFM2D_EPS_S), vfb_tfm2d_field(D, VFB_TFM2D_EPS_S),
+                      nc * sizeof(double));
   vfb_tfm2d_free(C);
   vfb_tfm2d_free(D);
 }

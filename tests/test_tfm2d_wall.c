@@ -35,7 +35,8 @@ static void bed_at_rest_walls_share(const char *wall) {
   if (vfb_tfm2d_advance(S, 0.5)) fail_msg("%s", vfb_last_error());
   double W = vfb_tfm2d_weight(S), plate = vfb_tfm2d_plate_stress(S),
          wall_f = vfb_tfm2d_wall_force(S);
-  double H = vfb_tfm2d_bed_height(S), L = S->P.depth / (2.0 * S->P.tan_phi_w);
+  double H = vfb_tfm2d_bed_height(S),
+         L = vfb_tfm2d_params_of(S)->depth / (2.0 * vfb_tfm2d_params_of(S)->tan_phi_w);
   double janssen = L / H * (1.0 - exp(-H / L));
   print_message("%s bed at rest, D = 2 mm: plate %.4f W, walls %.4f W, sum %.4f W; Janssen (fully "
                 "mobilized) plate >= %.4f W; max |u_s| %.2e m/s\n",
@@ -59,17 +60,18 @@ static void test_bed_at_rest_walls_share(void **state) {
 static double solids_x_momentum(const vfb_tfm2d *S, double *mass, double *ps_int, double *umin) {
   double m = 0, mom = 0, pint = 0;
   *umin = 1e30;
-  for (int j = 0; j < S->P.nz; j++)
-    for (int i = 0; i < S->P.nx; i++) {
-      double e = S->eps[vfb_grid2d_at(&S->g, i, j)];
-      double ef = 0.5 * (e + S->eps[vfb_grid2d_at(&S->g, i - 1, j)]);
-      double u = S->us[vfb_grid2d_at(&S->g, i, j)];
-      m += ef * S->P.rho_s;
-      mom += ef * S->P.rho_s * u;
-      pint += S->ps[vfb_grid2d_at(&S->g, i, j)];
+  for (int j = 0; j < vfb_tfm2d_params_of(S)->nz; j++)
+    for (int i = 0; i < vfb_tfm2d_params_of(S)->nx; i++) {
+      double e = vfb_tfm2d_field_const(S, VFB_TFM2D_EPS_S)[vfb_grid2d_at(vfb_tfm2d_grid(S), i, j)];
+      double ef = 0.5 * (e + vfb_tfm2d_field_const(
+                                 S, VFB_TFM2D_EPS_S)[vfb_grid2d_at(vfb_tfm2d_grid(S), i - 1, j)]);
+      double u = vfb_tfm2d_field_const(S, VFB_TFM2D_U_S_X)[vfb_grid2d_at(vfb_tfm2d_grid(S), i, j)];
+      m += ef * vfb_tfm2d_params_of(S)->rho_s;
+      mom += ef * vfb_tfm2d_params_of(S)->rho_s * u;
+      pint += vfb_tfm2d_field_const(S, VFB_TFM2D_P_S)[vfb_grid2d_at(vfb_tfm2d_grid(S), i, j)];
       if (ef > 0.1) *umin = fmin(*umin, u);
     }
-  double a = S->P.h * S->P.h;
+  double a = vfb_tfm2d_params_of(S)->h * vfb_tfm2d_params_of(S)->h;
   *mass = m * a;
   *ps_int = pint * a;
   return mom * a;
@@ -86,22 +88,24 @@ static void test_sliding_bed_coulomb_deceleration(void **state) {
   (void)state;
   vfb_tfm2d *S = make("flow.u=0;tfm2d.wall_friction=coulomb;domain.depth=0.02", NULL);
   if (vfb_tfm2d_advance(S, 0.3)) fail_msg("%s", vfb_last_error());
-  size_t nxf = vfb_grid2d_size(&S->g, VFB_FIELD_XFACE);
+  size_t nxf = vfb_grid2d_size(vfb_tfm2d_grid(S), VFB_FIELD_XFACE);
   double u0 = 0.2;
-  for (size_t k = 0; k < nxf; k++) S->us[k] += u0, S->ug[k] += u0;
+  for (size_t k = 0; k < nxf; k++)
+    vfb_tfm2d_field(S, VFB_TFM2D_U_S_X)[k] += u0, vfb_tfm2d_field(S, VFB_TFM2D_U_G_X)[k] += u0;
   double mass, pint, umin;
   double p0 = solids_x_momentum(S, &mass, &pint, &umin);
-  double decel = 2.0 * S->P.tan_phi_w * pint / (S->P.depth * mass);
-  double t0 = S->t, t1 = t0 + 0.25 * u0 / decel;
+  double decel =
+      2.0 * vfb_tfm2d_params_of(S)->tan_phi_w * pint / (vfb_tfm2d_params_of(S)->depth * mass);
+  double t0 = vfb_tfm2d_time(S), t1 = t0 + 0.25 * u0 / decel;
   if (vfb_tfm2d_advance(S, t1)) fail_msg("%s", vfb_last_error());
   double p1 = solids_x_momentum(S, &mass, &pint, &umin);
-  double measured = (p0 - p1) / mass / (S->t - t0);
+  double measured = (p0 - p1) / mass / (vfb_tfm2d_time(S) - t0);
   print_message(
       "sliding bed: deceleration %.4f m/s^2, Coulomb %.4f m/s^2 (ratio %.4f); stop time %.3f s\n",
       measured, decel, measured / decel, u0 / decel);
   assert_rel(measured, decel, 0.03);
   double t_stop = t0 + 1.5 * u0 / decel, worst_neg = 0, prev = p1;
-  while (S->t < t_stop - 1e-12) {
+  while (vfb_tfm2d_time(S) < t_stop - 1e-12) {
     assert_int_equal(vfb_tfm2d_step(S, t_stop), VFB_SUCCESS);
     double pm = solids_x_momentum(S, &mass, &pint, &umin);
     assert_true(pm <= prev * (1.0 + 1e-12));
@@ -129,12 +133,13 @@ static void test_jj_bed_at_rest_keeps_wall_share(void **state) {
  * sum over the x-faces of k_w u_s^{n+1} h^2 dt (k_w implicit, xW) */
 static double wall_x_impulse(const vfb_tfm2d *S, double dt) {
   double s = 0;
-  for (int j = 0; j < S->P.nz; j++)
-    for (int i = 0; i < S->P.nx; i++) {
-      size_t k = vfb_grid2d_at(&S->g, i, j);
-      s += S->xW[k] * S->us[k];
+  for (int j = 0; j < vfb_tfm2d_params_of(S)->nz; j++)
+    for (int i = 0; i < vfb_tfm2d_params_of(S)->nx; i++) {
+      size_t k = vfb_grid2d_at(vfb_tfm2d_grid(S), i, j);
+      s += vfb_tfm2d_field_const(S, VFB_TFM2D_WALL_COEF_X)[k] *
+           vfb_tfm2d_field_const(S, VFB_TFM2D_U_S_X)[k];
     }
-  return s * S->P.h * S->P.h * dt;
+  return s * vfb_tfm2d_params_of(S)->h * vfb_tfm2d_params_of(S)->h * dt;
 }
 
 /* An agitated bed (bubbling at 2 U_mf, Theta from its equation) set sliding
@@ -154,34 +159,39 @@ static void test_jj_specularity_limits(void **state) {
     snprintf(sets, sizeof sets, "%s;tfm2d.wall_specularity=%s", base, c == 0 ? "0" : "0.3");
     vfb_tfm2d *S = make(sets, NULL);
     if (vfb_tfm2d_advance(S, 0.3)) fail_msg("%s", vfb_last_error());
-    size_t nxf = vfb_grid2d_size(&S->g, VFB_FIELD_XFACE);
-    for (size_t k = 0; k < nxf; k++) S->us[k] += 0.2, S->ug[k] += 0.2;
+    size_t nxf = vfb_grid2d_size(vfb_tfm2d_grid(S), VFB_FIELD_XFACE);
+    for (size_t k = 0; k < nxf; k++)
+      vfb_tfm2d_field(S, VFB_TFM2D_U_S_X)[k] += 0.2, vfb_tfm2d_field(S, VFB_TFM2D_U_G_X)[k] += 0.2;
     double mass, pint, umin;
-    double p0 = solids_x_momentum(S, &mass, &pint, &umin), t0 = S->t, impulse = 0;
+    double p0 = solids_x_momentum(S, &mass, &pint, &umin), t0 = vfb_tfm2d_time(S), impulse = 0;
     int ci = 0, cj = 0;
     double e = 0, th = 0;
-    while (S->t < t0 + 0.02 - 1e-12) {
-      double t_prev = S->t;
+    while (vfb_tfm2d_time(S) < t0 + 0.02 - 1e-12) {
+      double t_prev = vfb_tfm2d_time(S);
       /* the densest cell's eps_s^n and Theta^n, from which the step takes F2 */
-      e = vfb_tfm2d_max_eps(S, &ci, &cj), th = S->theta[vfb_grid2d_at(&S->g, ci, cj)];
+      e = vfb_tfm2d_max_eps(S, &ci, &cj),
+      th = vfb_tfm2d_field(S, VFB_TFM2D_THETA)[vfb_grid2d_at(vfb_tfm2d_grid(S), ci, cj)];
       assert_int_equal(vfb_tfm2d_step(S, t0 + 0.02), VFB_SUCCESS);
-      impulse += wall_x_impulse(S, S->t - t_prev);
+      impulse += wall_x_impulse(S, vfb_tfm2d_time(S) - t_prev);
     }
     double p1 = solids_x_momentum(S, &mass, &pint, &umin);
     /* F2 of that cell in the last step against the formula */
-    double g0 = vfb_g0(S->P.kin.rdf, e);
-    double f2 = M_PI * sqrt(3.0) / 6.0 * S->P.specularity * S->P.rho_s * e / S->P.fric.eps_s_max *
-                g0 * sqrt(th);
+    double g0 = vfb_g0(vfb_tfm2d_params_of(S)->kin.rdf, e);
+    double f2 = M_PI * sqrt(3.0) / 6.0 * vfb_tfm2d_params_of(S)->specularity *
+                vfb_tfm2d_params_of(S)->rho_s * e / vfb_tfm2d_params_of(S)->fric.eps_s_max * g0 *
+                sqrt(th);
     print_message("JJ, specularity %.1f, phi_w = 0: momentum %.4g -> %.4g kg m/s per m, the "
                   "walls' impulse %.4g; F2 of cell (%d, %d) %.4g kg/(m^2 s), formula %.4g\n",
-                  S->P.specularity, p0, p1, impulse, ci, cj,
-                  S->wall_kc[vfb_grid2d_at(&S->g, ci, cj)], f2);
+                  vfb_tfm2d_params_of(S)->specularity, p0, p1, impulse, ci, cj,
+                  vfb_tfm2d_field(S, VFB_TFM2D_WALL_KC)[vfb_grid2d_at(vfb_tfm2d_grid(S), ci, cj)],
+                  f2);
     if (c == 0) {
       assert_true(impulse == 0.0);
       assert_true(fabs(p1 - p0) < 0.01 * p0);
     } else {
       assert_true(th > 0);
-      assert_rel(S->wall_kc[vfb_grid2d_at(&S->g, ci, cj)], f2, 1e-9);
+      assert_rel(vfb_tfm2d_field(S, VFB_TFM2D_WALL_KC)[vfb_grid2d_at(vfb_tfm2d_grid(S), ci, cj)],
+                 f2, 1e-9);
       assert_true(impulse > 0.2 * p0); /* the walls brake it */
       assert_rel(p0 - p1, impulse, 0.02);
     }

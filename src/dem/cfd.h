@@ -43,7 +43,7 @@
 #define VFB_DEM_CFD_H
 
 #include "dem/dem.h"
-#include "tfm2d/gas2d.h"
+#include "grid2d/gas2d.h"
 
 #include <stdio.h>
 

@@ -12,7 +12,7 @@
 #include "core/stage.h"
 #include "core/status.h"
 #include "core/vtk_xml.h"
-#include "tfm2d/tfm2d.h"
+#include "tfm2d/tfm2d_internal.h"
 
 #include <errno.h>
 #include <math.h>

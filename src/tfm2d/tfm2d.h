@@ -71,8 +71,8 @@
 #include "closures/closures.h"
 #include "closures/flow.h"
 #include "core/scene.h"
-#include "tfm2d/grid2d.h"
-#include "tfm2d/multigrid.h"
+#include "grid2d/grid2d.h"
+#include "grid2d/multigrid.h"
 
 #include <stdbool.h>
 #include <stdio.h>
@@ -131,78 +131,60 @@ typedef struct {
   double wall_slip;              /* tfm2d.wall_slip_velocity: Coulomb regularization [m/s] */
 } vfb_tfm2d_params;
 
-/* One row of the checks after a try (tfm2d.c, check_state): its first
- * failing cell and face (codes, 0 none) and its largest speeds. */
-typedef struct {
-  int cell, cell_i, face, face_i;
-  double v_s, v_g;
-} vfb_tfm2d_row_check;
+/* The solver (its state is private to the stage: tfm2d_internal.h; the
+ * accessors below give what tests, lessons and the run driver need). */
+typedef struct vfb_tfm2d vfb_tfm2d;
 
+/* ---- accessors (tests, lessons, the run driver) */
+const vfb_tfm2d_params *vfb_tfm2d_params_of(const vfb_tfm2d *S);
+/* The parameters, to change a bound or a switch between steps (tests,
+ * lessons); what vfb_tfm2d_create derived from them is not recomputed. */
+vfb_tfm2d_params *vfb_tfm2d_params_edit(vfb_tfm2d *S);
+const vfb_grid2d *vfb_tfm2d_grid(const vfb_tfm2d *S);
+double vfb_tfm2d_time(const vfb_tfm2d *S); /* [s] */
+/* The fields a test or a lesson reads or sets (grid2d layout; cells, x- or
+ * z-faces as named). The velocities and fluxes are double-buffered: a
+ * pointer holds until the next step. */
+typedef enum {
+  VFB_TFM2D_EPS_S,       /* eps_s (cells) */
+  VFB_TFM2D_EPS_S_OLD,   /* eps_s^n of the step (cells) */
+  VFB_TFM2D_P_G,         /* gas pressure, gauge [Pa] (cells) */
+  VFB_TFM2D_P_S,         /* solids pressure [Pa] (cells) */
+  VFB_TFM2D_THETA,       /* granular temperature [m^2/s^2] (cells) */
+  VFB_TFM2D_FR_RATIO,    /* p_f / p_c of the lagged strain (cells; NaN where not computed) */
+  VFB_TFM2D_BETA_CELL,   /* cell drag coefficient [kg/(m^3 s)] (Theta PDE) */
+  VFB_TFM2D_WALL_SN,     /* Johnson-Jackson frictional normal stress [Pa] (cells) */
+  VFB_TFM2D_WALL_KC,     /* Johnson-Jackson collisional coefficient [kg/(m^2 s)] (cells) */
+  VFB_TFM2D_U_S_X,       /* solids velocity (x-faces) [m/s] */
+  VFB_TFM2D_U_G_X,       /* gas velocity (x-faces) [m/s] */
+  VFB_TFM2D_U_S_Z,       /* solids velocity (z-faces) [m/s] */
+  VFB_TFM2D_U_G_Z,       /* gas velocity (z-faces) [m/s] */
+  VFB_TFM2D_FLUX_S_X,    /* solids volume flux eps_s u_s of the step (x-faces) [m/s] */
+  VFB_TFM2D_FLUX_S_Z,    /* the same on the z-faces */
+  VFB_TFM2D_WALL_COEF_X, /* implicit wall coefficient of the solids (x-faces) [kg/(m^3 s)] */
+  VFB_TFM2D_WALL_COEF_Z  /* the same on the z-faces */
+} vfb_tfm2d_field_id;
+double *vfb_tfm2d_field(vfb_tfm2d *S, vfb_tfm2d_field_id id);
+const double *vfb_tfm2d_field_const(const vfb_tfm2d *S, vfb_tfm2d_field_id id);
+/* The counters of a run. */
 typedef struct {
-  vfb_tfm2d_params P;
-  vfb_grid2d g;
-  /* cell fields */
-  double *eps, *eps_n, *p, *ps, *ps_n, *cps, *mu, *lam, *theta, *sds, *divu, *phi;
-  double *beta_c, *k_theta; /* cell drag coefficient and granular conductivity (Theta PDE only) */
-  double *xW, *zW; /* implicit wall-friction coefficient of the solids on the faces [kg/(m^3 s)] */
-  double *wall_sn, *wall_kc; /* Johnson-Jackson walls, per cell: the frictional normal stress
-                                [Pa] and the collisional coefficient (pi sqrt3 / 6) phi' rho_s
-                                (eps_s / eps_s,max) g0 sqrt(Theta) [kg/(m^2 s)] */
-  double *xB, *zB;   /* face drag coefficient of the step (predictor; reused by the face systems) */
-  double *xVc, *zVc; /* explicit cross-derivative viscous force of u_s^n on the faces */
-  double *xA, *zA;   /* the predictor's solids advection term eps_s rho_s (u.grad) u_s^n (reused
-                        by the face systems) */
-  /* x-face fields */
-  double *us, *ug, *us_star, *jx, *ex;
-  double *xs_hat, *xg_hat, *xGs, *xGg, *xHs, *xHg, *xJhat, *xK, *xL, *xF;
-  /* z-face fields */
-  double *ws, *wg, *ws_star, *jz, *ez;
-  double *zs_hat, *zg_hat, *zGs, *zGg, *zHs, *zHg, *zJhat, *zK, *zL, *zF;
-  /* saved state for a retried step (theta, where it has its own equation;
-     eps and p are kept in eps_n and p_start) */
-  double *save;
-  size_t save_n;
-  /* the other buffers of the state's velocities and fluxes (us, ug, jx, ws,
-     wg, jz in that order): a try's velocities() swaps them in and writes the
-     new values there, so that a rejected try swaps back instead of every
-     step copying the old ones (copy_state) */
-  double *vel_other[6];
-  bool vel_swapped; /* this try has swapped them */
-  vfb_mg *mg_p, *mg_phi, *mg_u, *mg_w;
-  double *buf_f, *buf_x;          /* packed rhs / solution */
-  double *buf_f2, *buf_x2;        /* the second pair (the z-momentum predictor, solved beside x) */
-  double *row_scratch;            /* 3 per row: per-row reductions in a fixed order */
-  double *row_pad;                /* nx + 2 per row: a row of a packed field with its x ghosts */
-  double *row_sum;                /* 1 per row: vfb_tfm2d_volume_max's sums */
-  vfb_tfm2d_row_check *row_check; /* nz + 1 rows: the checks after a try */
-  double v_s_max, v_g_max;        /* largest |u_s| (where eps_s > 1e-6), |u_g| of the last check */
-  double *p_prev,
-      *p_start; /* p of the step before the last (state: checkpointed) and at this try's start */
-  double *
-      fr_ratio; /* p_f / p_c of the strain of u_s^n (S&S, proposed): the Newton's friction at fixed strain */
-  double dt_prev; /* dt of the last accepted step (0 before the first) */
-  double t, dt;
-  long steps, rejected;
-  long mg_iterations; /* CG iterations of the last step (all solves) */
-  double
-      gas_rhs_norm; /* ||h div J0||_2 of the last gas pressure solve [m^2/s]: its tolerance is mg_rtol times this */
+  double t, dt, dt_prev;  /* time, the next try's dt and the last accepted one [s] */
+  long steps, rejected;   /* accepted steps, retried tries */
+  long mg_iterations;     /* CG iterations of the last step (all solves) */
   long mg_iterations_all; /* since start */
-  double solids_volume0;  /* initial sum eps h^2 [m^2] */
-  char last_note[256];    /* why the last step was retried (empty if not) */
-  /* where the wall time goes (omp_get_wtime, accepted and rejected tries), in
-     the order of the step: closures, predictor, face systems, solids pressure
-     (Newton), gas pressure, velocities + update, Theta, checks */
-  double phase_s[VFB_TFM2D_NPHASES];
-  long newton_iterations_all;          /* Newton iterations of the solids pressure since start */
-  long outer_extra;                    /* outer iterations beyond the first since start */
-  long cg_by_phase[VFB_TFM2D_NPHASES]; /* CG iterations by phase since start */
-  /* called with each back-off as it happens, e.g. two in one step (may be NULL) */
-  void (*note)(void *note_ctx, const char *text);
-  void *note_ctx;
-  /* the scene identity a checkpoint carries and must match on reading
-     (vfb_scene_identity; the caller's, NULL for none) */
-  const char *identity;
-} vfb_tfm2d;
+  long newton_iterations_all, outer_extra;
+  double gas_rhs_norm;               /* ||h div J0||_2 of the last gas pressure solve [m^2/s] */
+  double solids_volume0;             /* initial sum eps_s h^2 [m^2] */
+  double phase_s[VFB_TFM2D_NPHASES]; /* wall time by phase (vfb_tfm2d_phase_names) [s] */
+  long cg_by_phase[VFB_TFM2D_NPHASES];
+} vfb_tfm2d_counters;
+vfb_tfm2d_counters vfb_tfm2d_counters_of(const vfb_tfm2d *S);
+/* Called with each back-off as it happens (NULL: none). */
+void vfb_tfm2d_set_note(vfb_tfm2d *S, void (*note)(void *note_ctx, const char *text),
+                        void *note_ctx);
+/* The scene identity a checkpoint carries and must match on reading
+ * (vfb_scene_identity; NULL for none); the string must outlive S. */
+void vfb_tfm2d_set_identity(vfb_tfm2d *S, const char *identity);
 
 /* Parameters from a scene (VFB_EINVAL with a message when something does not fit). */
 int vfb_tfm2d_params_from_scene(const vfb_scene *sc, vfb_tfm2d_params *P);

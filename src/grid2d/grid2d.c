@@ -1,7 +1,7 @@
 /**
  * # The 2D grid: allocation and the one halo-filling function (grid2d.h)
  */
-#include "tfm2d/grid2d.h"
+#include "grid2d/grid2d.h"
 
 #include <stdlib.h>
 #include <string.h>

@@ -39,8 +39,8 @@
  * every sum is taken in a fixed order, so results depend neither on timing
  * nor on the number of threads (bit-for-bit restarts, tests/test_tfm2d.c).
  */
-#ifndef VFB_TFM2D_MULTIGRID_H
-#define VFB_TFM2D_MULTIGRID_H
+#ifndef VFB_GRID2D_MULTIGRID_H
+#define VFB_GRID2D_MULTIGRID_H
 
 typedef struct vfb_mg vfb_mg;
 

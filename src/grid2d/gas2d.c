@@ -1,7 +1,7 @@
 /**
  * # The gas phase given the solids (gas2d.h)
  */
-#include "tfm2d/gas2d.h"
+#include "grid2d/gas2d.h"
 
 #include "core/status.h"
 

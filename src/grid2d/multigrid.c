@@ -1,7 +1,7 @@
 /**
  * # Geometric multigrid-preconditioned CG (see multigrid.h)
  */
-#include "tfm2d/multigrid.h"
+#include "grid2d/multigrid.h"
 
 #include "core/status.h"
 #include "core/vectorize.h"
@@ -31,10 +31,8 @@
  * threshold of 1000 within a solve was faster in alternating tries but not
  * over whole 1 mm runs, and was reverted (src/tfm2d/README.md).
  * Every sum is taken in the same order on any number of threads. */
-#ifndef VFB_MG_PAR_MIN_CELLS
 #define VFB_MG_PAR_MIN_CELLS 3000
-#endif
-#define MG_FOR _Pragma("omp for schedule(static) nowait")
+#define MG_FOR               _Pragma("omp for schedule(static) nowait")
 
 /* The team's barrier. libgomp's costs 1.6-1.8 us on this machine (measured
  * 2026-12-15, 2 threads, 200,000 barriers; 0.35 us once on another
@@ -89,22 +87,16 @@ static void sync_wait(mg_sync *s) {
  * layout, AVX-512: 0.43 ns per cell in float, 0.81 in double). The
  * preconditioner need only be a fixed symmetric approximation of A^-1:
  * rounding it to float changes the iterates, not what they converge to
- * (the solves keep their tolerances; tests/test_tfm2d.c solves to 1e-10).
- * -DMG_DOUBLE_PRECONDITIONER makes it double: then, with -DMG_SERIAL_DOT,
- * the earlier all-double arithmetic to the bit. The coarsest level is factored
- * and solved in double. */
-#ifdef MG_DOUBLE_PRECONDITIONER
-typedef double mg_real;
-#else
+ * (the solves keep their tolerances; tests/test_multigrid.c solves to
+ * 1e-10). The coarsest level is factored and solved in double. */
 typedef float mg_real;
-#endif
 
 #define MG_T   double
 #define MG_SUF d
-#include "tfm2d/multigrid_apply.h"
+#include "grid2d/multigrid_apply.h"
 #define MG_T   mg_real
 #define MG_SUF r
-#include "tfm2d/multigrid_apply.h"
+#include "grid2d/multigrid_apply.h"
 
 /* The layout of a level's vectors. In the natural layout cell (i, j) is at
  * j nx + i. A level with an even nx of at least 4 cells (not the coarsest)
@@ -119,8 +111,7 @@ typedef float mg_real;
  * and in mg_real (wtx, wtz, wdiag) for the cycle. The CG works on the
  * finest level's natural arrays in double; its residual enters the cycle,
  * and the cycle's answer leaves it, in the passes that write them
- * (level_row_from, level_row_to). -DMG_NO_SPLIT keeps every level natural
- * (the same values: a check of the split code). */
+ * (level_row_from, level_row_to). */
 typedef struct {
   int nx, nz, n;
   int rx, rz;                 /* coarsening factors (1 or 2) from this level to the next */
@@ -139,9 +130,7 @@ typedef struct {
 
 #define MG_MAX_LEVELS     16
 #define MG_COARSEST_CELLS 64
-#ifndef MG_SWEEPS
-#define MG_SWEEPS 2 /* smoothing sweeps (red+black) before and after the coarse correction */
-#endif
+#define MG_SWEEPS         2 /* smoothing sweeps (red+black) before and after the coarse correction */
 
 struct vfb_mg {
   int nlev;
@@ -213,10 +202,8 @@ static void level_free(mg_level *L) {
  * bandwidth 25: measured 7 % of a 4 mm run), else 1. */
 static int coarsening_factor(int n) {
   if (n % 2 == 0 && n >= 4) return 2;
-#ifndef MG_ODD_FACTORS_OFF
   if (n % 3 == 0 && n >= 6) return 3;
   if (n % 5 == 0 && n >= 10) return 5;
-#endif
   return 1;
 }
 
@@ -251,9 +238,6 @@ vfb_mg *vfb_mg_create(int nx, int nz) {
   atomic_init(&mg->sync.generation, 0u);
   for (int l = 0; l < nlev; l++) {
     bool split = l + 1 < nlev && dims[l][0] % 2 == 0 && dims[l][0] >= 4;
-#ifdef MG_NO_SPLIT
-    split = false;
-#endif
     mg_level *L = &mg->lev[l];
     mg->nlev = l + 1;
     if (level_alloc(L, dims[l][0], dims[l][1], l > 0, split)) {
@@ -418,21 +402,14 @@ static void level_dsum(mg_level *L) {
  * cell, as much as a Gauss-Seidel pair (a 200 x 160 W-cycle CG solve, both
  * threads: 0.70-0.74 of the earlier code's time with them, 0.79-0.81 without,
  * src/tfm2d/README.md). The CG's dot products are all taken on natural
- * rows. -DMG_SERIAL_DOT takes the one chain in the order of i (with
- * -DMG_DOUBLE_PRECONDITIONER the earlier all-double arithmetic, to the bit). */
+ * rows. */
 static inline double row_dot(const double *restrict a, const double *restrict b, int nx) {
-#ifdef MG_SERIAL_DOT
-  double s = 0;
-  for (int i = 0; i < nx; i++) s += a[i] * b[i];
-  return s;
-#else
   double s[8] = {0, 0, 0, 0, 0, 0, 0, 0};
   int i = 0;
   for (; i + 8 <= nx; i += 8)
     for (int k = 0; k < 8; k++) s[k] += a[i + k] * b[i + k];
   for (int k = 0; i < nx; i++, k++) s[k] += a[i] * b[i];
   return ((s[0] + s[4]) + (s[2] + s[6])) + ((s[1] + s[5]) + (s[3] + s[7]));
-#endif
 }
 static double sum_rows(const double *rowsum, int nz) {
   double s = 0;
@@ -834,7 +811,7 @@ static inline void aggregate_row(const double *f, int fx, int rx, int rz, int J,
 
 /* The same for an mg_real vector of a level of either layout (the coarse
  * row natural): the restriction of a whole residual, which only levels
- * aggregated other than 2 x 2 take (and -DMG_FULL_RESIDUAL); the sums in
+ * aggregated other than 2 x 2 take; the sums in
  * aggregate_row's order. */
 static inline void aggregate_level_row(const mg_level *L, const mg_real *f, int J, int nc,
                                        mg_real *restrict out) {
@@ -916,23 +893,14 @@ static inline void restrict_pair_split(const mg_level *L, const mg_real *x, cons
  * no array of it); other aggregations take the whole residual into L->r,
  * row by row. Either way each coarse row is made from its own fine rows, so
  * no barrier stands between the residual and the restriction; a split
- * coarse level gets each row natural first, then split.
- * -DMG_FULL_RESIDUAL takes the whole residual everywhere (here and in the
- * W-cycle's second visit): the arithmetic of the earlier code,
- * to the bit, for checking that the other changes of that rewrite are
- * byte-equal (the measurements are in git log). */
+ * coarse level gets each row natural first, then split. */
 static void restrict_residual(const mg_level *L, mg_level *C, const mg_real *x, const mg_real *b,
                               int colour) {
   int fx = L->nx, rx = L->rx, rz = L->rz, nc = C->nx;
   MG_FOR
   for (int J = 0; J < C->nz; J++) {
     mg_real *restrict cb = (C->split ? C->nat : C->b) + (size_t)J * nc;
-#ifdef MG_FULL_RESIDUAL
-    (void)rx;
-    if (1) {
-#else
     if (!(rx == 2 && rz == 2 && fx >= 4)) {
-#endif
       for (int k = 0; k < rz; k++)
         apply_row_r(&L->op, x, rz * J + k, b + (size_t)(rz * J + k) * fx,
                     L->r + (size_t)(rz * J + k) * fx);

@@ -15,11 +15,11 @@
  * tfm2d solver does not call this (it couples both phases per face); it
  * shares the grid and the multigrid.
  */
-#ifndef VFB_TFM2D_GAS2D_H
-#define VFB_TFM2D_GAS2D_H
+#ifndef VFB_GRID2D_GAS2D_H
+#define VFB_GRID2D_GAS2D_H
 
-#include "tfm2d/grid2d.h"
-#include "tfm2d/multigrid.h"
+#include "grid2d/grid2d.h"
+#include "grid2d/multigrid.h"
 
 typedef struct {
   vfb_grid2d g;

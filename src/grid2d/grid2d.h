@@ -20,8 +20,8 @@
  * decomposition (MPI) changes this function and the linear solver, not the
  * physics that reads the halo.
  */
-#ifndef VFB_TFM2D_GRID2D_H
-#define VFB_TFM2D_GRID2D_H
+#ifndef VFB_GRID2D_GRID2D_H
+#define VFB_GRID2D_GRID2D_H
 
 #include <stddef.h>
 
