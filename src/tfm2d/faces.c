@@ -47,7 +47,8 @@ face_eliminate(double ea, double a_s, double a_g, double beta, double bs, double
 
 /* The per-face 2x2 systems (partial elimination of drag): x-face row j and
  * interior z-face row j, written for the vectorizer as the predictor's rows
- * (the limiter and the scene's flags constants of each instance). */
+ * (the limiter and the scene's flags constants of each instance; twins
+ * for the vectorizer, as the predictor's: predictor.c). */
 static inline VFB_ALWAYS_INLINE void face_x_row(vfb_tfm2d *S, const step_ctx *C, int j,
                                                 vfb_limiter lim, bool implicit, bool wall) {
   const vfb_tfm2d_params *P = &S->P;

@@ -11,7 +11,11 @@
  * instance. The drag takes a pass of its own over the row first, in blocks
  * (vfb_drag_beta_n: Wen-Yu's powers through libmvec). Each other value is
  * the one the per-face code computed before (src/tfm2d/README.md,
- * "Design decisions"). */
+ * "Design decisions"). The x and z kernels stay twins, written out: in each
+ * every neighbour's offset (+-1 along a row, +-s across rows) and the
+ * boundary rows are fixed at compile time, which is what lets the loop
+ * vectorize; a kernel with the direction as a parameter would index with
+ * a run-time stride. A change to one twin is a change to both. */
 static inline VFB_ALWAYS_INLINE void pred_x_row(vfb_tfm2d *S, const step_ctx *C, int j,
                                                 bool implicit, bool wall) {
   const vfb_tfm2d_params *P = &S->P;

@@ -111,145 +111,171 @@ static double tfm2d_output_bytes(const vfb_scene *sc) {
   return bytes;
 }
 
-static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt) {
+/* One run of the stage: the solver, the scene's output settings, the files
+ * open and the sums kept across a restart (run_extra). */
+typedef struct {
   vfb_tfm2d_params P;
-  int st = vfb_tfm2d_params_from_scene(sc, &P);
+  vfb_tfm2d *S;
+  char *identity;
+  double t_end, out_dt, ser_dt, ck_dt, avg_from;
+  bool fields;
+  char path[4200], fdir[4200], ckpath[4200]; /* timeseries.dat, fields/, checkpoint.bin */
+  run_extra X;
+  FILE *ts;
+  vfb_series ser;
+  bool ser_open;
+  double *buf;          /* the cell fields of a snapshot */
+  double t_start;       /* 0, or where a restart resumed */
+  double wall, write_s; /* solver wall time of this process, and its part writing snapshots */
+  long steps0;          /* steps before this process */
+} tfm2d_job;
+
+/* The solver from the scene and the scene's output settings. */
+static int job_setup(const vfb_scene *sc, vfb_run *run, tfm2d_job *J) {
+  int st = vfb_tfm2d_params_from_scene(sc, &J->P);
   if (st) {
     vfb_run_fail(run, vfb_last_error());
     return st;
   }
-  char *identity = vfb_scene_identity(sc);
-  vfb_tfm2d *S = identity ? vfb_tfm2d_create(&P) : NULL;
-  if (!S) {
-    free(identity);
+  J->identity = vfb_scene_identity(sc);
+  J->S = J->identity ? vfb_tfm2d_create(&J->P) : NULL;
+  if (!J->S) {
     vfb_run_fail(run, "out of memory");
     return VFB_ENOMEM;
   }
-  S->identity = identity;
-  S->note = log_note;
-  S->note_ctx = run;
-  double t_end = vfb_scene_num(sc, "run.t_end");
-  double out_dt = vfb_scene_num(sc, "output.interval");
-  double ser_dt = vfb_scene_num(sc, "tfm2d.series_interval");
-  double ck_dt = vfb_scene_num(sc, "run.checkpoint_interval");
-  double avg_from = vfb_scene_is_auto(sc, "tfm2d.average_from")
-                        ? fmin(1.0, 0.5 * t_end)
-                        : vfb_scene_num(sc, "tfm2d.average_from");
-  bool fields = vfb_scene_bool(sc, "output.fields");
-  char path[4200], fdir[4200], ckpath[4200];
-  vfb_run_path(run, "timeseries.dat", path, sizeof path);
-  vfb_run_path(run, "fields", fdir, sizeof fdir);
-  vfb_run_path(run, "checkpoint.bin", ckpath, sizeof ckpath);
+  vfb_tfm2d_set_identity(J->S, J->identity);
+  vfb_tfm2d_set_note(J->S, log_note, run);
+  J->t_end = vfb_scene_num(sc, "run.t_end");
+  J->out_dt = vfb_scene_num(sc, "output.interval");
+  J->ser_dt = vfb_scene_num(sc, "tfm2d.series_interval");
+  J->ck_dt = vfb_scene_num(sc, "run.checkpoint_interval");
+  J->avg_from = vfb_scene_is_auto(sc, "tfm2d.average_from")
+                    ? fmin(1.0, 0.5 * J->t_end)
+                    : vfb_scene_num(sc, "tfm2d.average_from");
+  J->fields = vfb_scene_bool(sc, "output.fields");
+  vfb_run_path(run, "timeseries.dat", J->path, sizeof J->path);
+  vfb_run_path(run, "fields", J->fdir, sizeof J->fdir);
+  vfb_run_path(run, "checkpoint.bin", J->ckpath, sizeof J->ckpath);
+  J->X = (run_extra){0, 0, J->ck_dt, 0, 0, 0, 0, 0, 0};
+  return VFB_SUCCESS;
+}
 
-  run_extra X = {0, 0, ck_dt, 0, 0, 0, 0, 0, 0};
-  FILE *ts = NULL;
-  vfb_series ser;
-  bool ser_open = false;
+/* Fresh: the time series' header. Restart: the checkpoint read and checked,
+ * the time series and the snapshot index cut back to its time. Then the
+ * snapshot series. */
+static int job_open_outputs(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt,
+                            tfm2d_job *J) {
+  vfb_tfm2d *S = J->S;
+  int st;
   if (opt && opt->restart) {
     char rp[4200];
     snprintf(rp, sizeof rp, "%s/checkpoint.bin", opt->restart);
-    if ((st = vfb_tfm2d_checkpoint_read(S, rp, &X, sizeof X)) || (st = extra_check(rp, &X))) {
+    if ((st = vfb_tfm2d_checkpoint_read(S, rp, &J->X, sizeof J->X)) ||
+        (st = extra_check(rp, &J->X))) {
       vfb_run_fail(run, vfb_last_error());
-      vfb_tfm2d_free(S);
-      free(identity);
       return st;
     }
     char idx[4300];
-    snprintf(idx, sizeof idx, "%s/index.txt", fdir);
+    snprintf(idx, sizeof idx, "%s/index.txt", J->fdir);
     if (access(idx, F_OK) == 0) {
       FILE *fi = vfb_table_truncate(idx, S->t, 1, NULL);
       if (fi) fclose(fi);
     }
-    ts = vfb_table_truncate(path, S->t, 0, NULL);
+    J->ts = vfb_table_truncate(J->path, S->t, 0, NULL);
     vfb_run_log(run, "tfm2d: restarted from %s at t = %.6f s (step %ld)", rp, S->t, S->steps);
   } else {
-    ts = vfb_table_open(
-        path,
+    J->ts = vfb_table_open(
+        J->path,
         "tfm2d time series: plate dp = gas pressure at the plate minus the gas column; "
         "stress = dp + solids normal stress on the plate; W = bed weight per area",
         "t_s dp_plate_Pa dp_over_weight plate_stress_over_weight bed_height_m "
         "solids_volume_m2 max_eps_s dt_s cg_iterations U_m_s g_m_s2");
   }
-  if (!ts) {
+  if (!J->ts) {
     vfb_run_fail(run, vfb_last_error()[0] ? vfb_last_error() : "cannot write timeseries.dat");
-    vfb_tfm2d_free(S);
-    free(identity);
     return VFB_EIO;
   }
-  if (fields) {
+  if (J->fields) {
     vfb_out_format fmt;
     vfb_out_format_from_scene(sc, &fmt);
-    if ((st = vfb_series_open_format(&ser, fdir, opt && opt->restart, &fmt))) {
+    if ((st = vfb_series_open_format(&J->ser, J->fdir, opt && opt->restart, &fmt))) {
       vfb_run_fail(run, vfb_last_error());
-      fclose(ts);
-      vfb_tfm2d_free(S);
-      free(identity);
       return st;
     }
-    ser_open = true;
+    J->ser_open = true;
   }
+  return VFB_SUCCESS;
+}
+
+/* Steps to run.t_end: the run sums, the time series, the snapshots and the
+ * checkpoints at their intervals, the progress line; a signal writes a
+ * checkpoint and stops. */
+static int job_loop(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt, tfm2d_job *J) {
+  vfb_tfm2d *S = J->S;
+  const vfb_tfm2d_params *P = &J->P;
+  run_extra *X = &J->X;
   vfb_run_log(
       run,
       "tfm2d: %d x %d cells of %.3g mm, friction %s, U_mf = %.4g m/s (%s), U = %.4g m/s, "
       "A = %.3g mm, f = %.3g Hz (Gamma %.3f), eps_s_cap = %.5f, dt_max = %.3g s, %s limiter",
-      P.nx, P.nz, P.h * 1e3, vfb_friction_name(P.friction), P.flow.u_mf, P.flow.u_mf_how, P.flow.u,
-      P.vib.amplitude * 1e3, P.vib.frequency, vfb_vibration_gamma(&P.vib), P.eps_s_cap, P.dt_max,
-      vfb_scene_str(sc, "tfm2d.limiter"));
-  double *buf = malloc(sizeof(double) * 8 * (size_t)P.nx * (size_t)P.nz);
+      P->nx, P->nz, P->h * 1e3, vfb_friction_name(P->friction), P->flow.u_mf, P->flow.u_mf_how,
+      P->flow.u, P->vib.amplitude * 1e3, P->vib.frequency, vfb_vibration_gamma(&P->vib),
+      P->eps_s_cap, P->dt_max, vfb_scene_str(sc, "tfm2d.limiter"));
+  J->buf = malloc(sizeof(double) * 8 * (size_t)P->nx * (size_t)P->nz);
   vfb_progress prog;
   bool show = !(opt && opt->quiet) && vfb_scene_bool(sc, "run.progress") && isatty(2);
-  double t_start = S->t; /* 0, or where a restart resumed */
-  vfb_progress_start(&prog, S->t, t_end, show);
+  J->t_start = S->t;
+  vfb_progress_start(&prog, S->t, J->t_end, show);
   vfb_interrupt_install(); /* SIGINT/SIGTERM: checkpoint, summary, stop after this step */
-  double wall0 = vfb_wall_time(), write_s = 0;
-  long steps0 = S->steps;
+  double wall0 = vfb_wall_time();
+  J->steps0 = S->steps;
   if (S->t == 0) {
-    series_row(ts, S);
-    if (fields) write_fields(S, &ser, buf, &write_s);
-    X.next_field = out_dt;
-    X.next_series = ser_dt;
+    series_row(J->ts, S);
+    if (J->fields) write_fields(S, &J->ser, J->buf, &J->write_s);
+    X->next_field = J->out_dt;
+    X->next_series = J->ser_dt;
   }
-  st = VFB_SUCCESS;
-  while (S->t < t_end - 1e-12) {
-    double stop = fmin(t_end, fmin(X.next_field, fmin(X.next_series, X.next_ckpt)));
-    if (!fields) stop = fmin(t_end, fmin(X.next_series, X.next_ckpt));
+  int st = VFB_SUCCESS;
+  while (S->t < J->t_end - 1e-12) {
+    double stop = fmin(J->t_end, fmin(X->next_field, fmin(X->next_series, X->next_ckpt)));
+    if (!J->fields) stop = fmin(J->t_end, fmin(X->next_series, X->next_ckpt));
     double t0 = S->t;
     st = vfb_tfm2d_step(S, stop);
     if (st) break;
     double dp = vfb_tfm2d_plate_dp(S), dtt = S->t - t0;
-    X.dp_sum_all += dp * dtt;
-    X.dp_w_all += dtt;
-    if (S->t > avg_from) {
-      X.dp_sum += dp * dtt;
-      X.dp_w += dtt;
+    X->dp_sum_all += dp * dtt;
+    X->dp_w_all += dtt;
+    if (S->t > J->avg_from) {
+      X->dp_sum += dp * dtt;
+      X->dp_w += dtt;
     }
     double me, vol;
     vfb_tfm2d_volume_max(S, &vol, &me);
-    if (me > X.max_eps) X.max_eps = me;
+    if (me > X->max_eps) X->max_eps = me;
     double drift = fabs(vol - S->solids_volume0) / S->solids_volume0;
-    if (drift > X.max_drift) X.max_drift = drift;
-    if (S->t >= X.next_series - 1e-12) {
-      series_row(ts, S);
-      if (fflush(ts) != 0 || ferror(ts)) {
-        vfb_error_set("cannot write '%s': %s", path, strerror(errno ? errno : EIO));
+    if (drift > X->max_drift) X->max_drift = drift;
+    if (S->t >= X->next_series - 1e-12) {
+      series_row(J->ts, S);
+      if (fflush(J->ts) != 0 || ferror(J->ts)) {
+        vfb_error_set("cannot write '%s': %s", J->path, strerror(errno ? errno : EIO));
         st = VFB_EIO;
         break;
       }
-      X.next_series += ser_dt;
+      X->next_series += J->ser_dt;
     }
-    if (fields && S->t >= X.next_field - 1e-12) {
-      if ((st = write_fields(S, &ser, buf, &write_s))) break;
-      X.next_field += out_dt;
+    if (J->fields && S->t >= X->next_field - 1e-12) {
+      if ((st = write_fields(S, &J->ser, J->buf, &J->write_s))) break;
+      X->next_field += J->out_dt;
     }
-    if (S->t >= X.next_ckpt - 1e-12) {
-      X.next_ckpt += ck_dt;
-      if ((st = vfb_tfm2d_checkpoint_write(S, ckpath, &X, sizeof X))) break;
+    if (S->t >= X->next_ckpt - 1e-12) {
+      X->next_ckpt += J->ck_dt;
+      if ((st = vfb_tfm2d_checkpoint_write(S, J->ckpath, X, sizeof *X))) break;
     }
     char extra[96];
     snprintf(extra, sizeof extra, "dt %.2g s, max eps_s %.4f", S->dt, me);
     vfb_progress_update(&prog, S->t, extra);
     if (vfb_interrupted()) { /* SIGINT/SIGTERM: keep the state and say how to go on */
-      if ((st = vfb_tfm2d_checkpoint_write(S, ckpath, &X, sizeof X))) break;
+      if ((st = vfb_tfm2d_checkpoint_write(S, J->ckpath, X, sizeof *X))) break;
       char why[600];
       snprintf(why, sizeof why,
                "interrupted by a signal at t = %.6f s (checkpoint written); resume with "
@@ -261,16 +287,26 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
     }
   }
   vfb_progress_end(&prog);
-  double wall = vfb_wall_time() - wall0;
-  long steps = S->steps - steps0;
-  double cells = (double)P.nx * P.nz;
+  J->wall = vfb_wall_time() - wall0;
+  return st;
+}
+
+/* summary.txt: the counts, where the time went, conservation, the pressure
+ * drop over the bed weight, the flow. */
+static void job_summary(vfb_run *run, const tfm2d_job *J) {
+  const vfb_tfm2d *S = J->S;
+  const vfb_tfm2d_params *P = &J->P;
+  const run_extra *X = &J->X;
+  double wall = J->wall;
+  long steps = S->steps - J->steps0;
+  double cells = (double)P->nx * P->nz;
   vfb_run_summary_num(run, "steps", (double)S->steps);
   vfb_run_summary_num(run, "rejected_steps", (double)S->rejected);
   vfb_run_summary_num(run, "cells", cells);
   vfb_run_summary_num(run, "solver_wall_s", wall);
-  if (fields) { /* the part of solver_wall_s spent writing snapshots */
-    vfb_run_summary_num(run, "fields_write_s", write_s);
-    vfb_run_summary_num(run, "fields_snapshots", ser.count);
+  if (J->fields) { /* the part of solver_wall_s spent writing snapshots */
+    vfb_run_summary_num(run, "fields_write_s", J->write_s);
+    vfb_run_summary_num(run, "fields_snapshots", J->ser.count);
   }
   vfb_run_summary_num(run, "cell_updates_per_s", wall > 0 ? cells * steps / wall : 0);
   vfb_run_summary_num(run, "cg_iterations_per_step",
@@ -288,26 +324,31 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
     vfb_run_summary_num(run, key, (double)S->cg_by_phase[k]);
   }
   vfb_run_summary_num(run, "t_reached_s", S->t);
-  vfb_run_summary_num(run, "t_start_s", t_start); /* wall_s covers t_start_s .. t_reached_s */
-  vfb_run_summary_num(run, "solids_mass_rel_drift", X.max_drift);
-  vfb_run_summary_num(run, "max_eps_s", X.max_eps);
-  vfb_run_summary_num(run, "eps_s_cap", P.eps_s_cap);
+  vfb_run_summary_num(run, "t_start_s", J->t_start); /* wall_s covers t_start_s .. t_reached_s */
+  vfb_run_summary_num(run, "solids_mass_rel_drift", X->max_drift);
+  vfb_run_summary_num(run, "max_eps_s", X->max_eps);
+  vfb_run_summary_num(run, "eps_s_cap", P->eps_s_cap);
   vfb_run_summary_num(run, "weight_per_area_Pa", vfb_tfm2d_weight(S));
   double W = vfb_tfm2d_weight(S);
   vfb_run_summary_num(run, "dp_over_weight",
-                      X.dp_w > 0       ? X.dp_sum / X.dp_w / W
-                      : X.dp_w_all > 0 ? X.dp_sum_all / X.dp_w_all / W
-                                       : NAN);
-  vfb_run_summary_num(run, "average_from_s", X.dp_w > 0 ? avg_from : 0);
-  vfb_run_summary_num(run, "u_mf_m_s", P.flow.u_mf);
-  vfb_run_summary_str(run, "u_mf_how", P.flow.u_mf_how);
-  vfb_run_summary_num(run, "U_m_s", P.flow.u);
+                      X->dp_w > 0       ? X->dp_sum / X->dp_w / W
+                      : X->dp_w_all > 0 ? X->dp_sum_all / X->dp_w_all / W
+                                        : NAN);
+  vfb_run_summary_num(run, "average_from_s", X->dp_w > 0 ? J->avg_from : 0);
+  vfb_run_summary_num(run, "u_mf_m_s", P->flow.u_mf);
+  vfb_run_summary_str(run, "u_mf_how", P->flow.u_mf_how);
+  vfb_run_summary_num(run, "U_m_s", P->flow.u);
   vfb_run_summary_num(run, "bed_height_m", vfb_tfm2d_bed_height(S));
   vfb_run_summary_num(run, "plate_stress_over_weight", vfb_tfm2d_plate_stress(S) / W);
   vfb_run_summary_num(run, "max_u_s_m_s", vfb_tfm2d_max_us(S));
-  vfb_run_summary_str(run, "friction", vfb_friction_name(P.friction));
+  vfb_run_summary_str(run, "friction", vfb_friction_name(P->friction));
+}
+
+/* The last checkpoint, how the run ended in the log, the files closed. */
+static int job_finish(vfb_run *run, tfm2d_job *J, int st) {
+  vfb_tfm2d *S = J->S;
   if (!st) {
-    st = vfb_tfm2d_checkpoint_write(S, ckpath, &X, sizeof X);
+    st = vfb_tfm2d_checkpoint_write(S, J->ckpath, &J->X, sizeof J->X);
     if (st) vfb_run_log(run, "tfm2d: %s", vfb_last_error());
   }
   if (st == VFB_EINTR) {
@@ -317,17 +358,42 @@ static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *o
     vfb_run_fail(run, vfb_last_error());
     if (st != VFB_EIO && st != VFB_ENOMEM) st = VFB_ESOLVER;
   } else {
+    double cells = (double)J->P.nx * J->P.nz;
+    long steps = S->steps - J->steps0;
     vfb_run_log(run,
                 "tfm2d: done, t = %.4f s, %ld steps (%ld rejected), %.3g cell-updates/s, max eps_s "
                 "%.5f (cap %.5f)",
-                S->t, S->steps, S->rejected, wall > 0 ? cells * steps / wall : 0, X.max_eps,
-                P.eps_s_cap);
+                S->t, S->steps, S->rejected, J->wall > 0 ? cells * steps / J->wall : 0,
+                J->X.max_eps, J->P.eps_s_cap);
   }
-  if (ser_open) vfb_series_close(&ser);
-  if (vfb_run_check_close(run, ts, path) && !st) st = VFB_EIO;
-  free(buf);
-  vfb_tfm2d_free(S);
-  free(identity);
+  if (J->ser_open) vfb_series_close(&J->ser);
+  J->ser_open = false;
+  if (vfb_run_check_close(run, J->ts, J->path) && !st) st = VFB_EIO;
+  J->ts = NULL;
+  return st;
+}
+
+static void job_free(tfm2d_job *J) {
+  if (J->ser_open) vfb_series_close(&J->ser);
+  if (J->ts) fclose(J->ts);
+  free(J->buf);
+  vfb_tfm2d_free(J->S);
+  free(J->identity);
+}
+
+static int tfm2d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt) {
+  tfm2d_job J;
+  memset(&J, 0, sizeof J);
+  int st = job_setup(sc, run, &J);
+  if (!st) st = job_open_outputs(sc, run, opt, &J);
+  if (st) {
+    job_free(&J);
+    return st;
+  }
+  st = job_loop(sc, run, opt, &J);
+  job_summary(run, &J);
+  st = job_finish(run, &J, st);
+  job_free(&J);
   return st;
 }
 

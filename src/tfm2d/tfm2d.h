@@ -11,42 +11,47 @@
  * frame (closures/flow.h).
  *
  * ## One time step (algorithm; notebooks-c/04-two-fluid.c explains why)
- * 1. Cell closures from eps_s^n and the strain of u_s^n: algebraic Theta,
+ *
+ * Each step has its file in src/tfm2d/ (named in brackets); state.c holds
+ * the state and its copies for a retry, step.c the tries, their checks and
+ * the dt control, diagnostics.c and checkpoint.c the rest.
+ * 1. [cell_closures.c] Cell closures from eps_s^n and the strain of u_s^n: algebraic Theta,
  *    Lun et al. pressure and viscosities, the scene's frictional model;
  *    p_s = p_kin + p_f, c = dp_s/deps_s at fixed strain; mu_s capped at
  *    tfm2d.mu_s_max.
- * 2. Solids momentum predictor u_s*: implicit in the viscous stress (the
+ * 2. [predictor.c] Solids momentum predictor u_s*: implicit in the viscous stress (the
  *    normal and the shear derivative of each component implicit, the cross
  *    derivatives explicit, as MFiX), implicit in drag against u_g^n, old
  *    pressures. Two multigrid solves (x and z components).
- * 3. Per face, the 2 x 2 momentum system of both phases with the drag
+ * 3. [faces.c] Per face, the 2 x 2 momentum system of both phases with the drag
  *    implicit (partial elimination), viscous force of u_s*, gravity,
  *    upwind advection:  u_k = uhat_k - G_k grad p - H_k grad phi, where
  *    phi = p_s^{n+1} - p_s^n.
- * 4. The solids continuity with the solids pressure implicit through
+ * 4. [solids_pressure.c] The solids continuity with the solids pressure implicit through
  *    dp_s/deps_s (phi = c (eps^{n+1} - eps^n), Newton iterations): with the
  *    mixture flux J held at its latest value, the gas pressure is eliminated
  *    face by face, which gives the drag-limited solids mobility
  *    E = e (1-e) eps_g / (det A K) ~ eps_s eps_g^2 / beta. One multigrid
  *    solve (Helmholtz) per Newton iteration.
- * 5. The pressure equation: div(eps_s u_s + eps_g u_g) = 0 with the face
+ * 5. [gas_pressure.c] The pressure equation: div(eps_s u_s + eps_g u_g) = 0 with the face
  *    fractions of the transport, a variable-coefficient Poisson equation
  *    (multigrid), Neumann (flux U) at the distributor, Dirichlet at the top.
- * 6. Velocities, fluxes F = e u_s with e the TVD (van Leer or Superbee) face
+ * 6. [transport.c] Velocities, fluxes F = e u_s with e the TVD (van Leer or Superbee) face
  *    value of eps_s^n upwind of u_s*, and the conservative update
  *    eps^{n+1} = eps^n - dt div F (solids mass exact to round-off).
  * Steps 4-6 repeat `tfm2d.outer_iterations` times with J updated.
- * Only with tfm2d.wall_friction = coulomb (the SI's runs were D = 2 mm deep
- * between a front and a back wall): in steps 2 and 3 the depth average of
- * the two walls' Coulomb stress tan(phi_w) sigma_n on the solids, sigma_n =
- * p_s (the local normal solids stress, wall normal stress taken equal to
- * it: Janssen coefficient 1), i.e. the force per volume -(2 tan(phi_w) p_s /
- * D) u_s / |u_s|, is implicit: k_w u_s^{n+1} with k_w = 2 tan(phi_w) p_s^n /
- * (D max(|u_s^n|, tfm2d.wall_slip_velocity)) on the diagonal, so it brakes
- * but can never reverse a velocity (below the regularization speed the
- * stress is proportional to the slip). Optionally the gas: the plane
- * Poiseuille wall stress of a gap D, -eps_g 12 mu_g u_g / D^2, also implicit.
- * 7. Only with kinetic.theta = pde: the granular-temperature equation
+ * The front and back walls (tfm2d.wall_friction; the SI's runs were D = 2 mm
+ * deep between them), depth-averaged, in steps 2 and 3, implicit as a
+ * coefficient k_w u_s^{n+1} on the diagonal, so that they brake but never
+ * reverse a velocity. `coulomb`: the stress tan(phi_w) p_s of both walls,
+ * k_w = 2 tan(phi_w) p_s^n / (D max(|u_s^n|, tfm2d.wall_slip_velocity)).
+ * `johnson_jackson` (the paper scenes'): MFiX's partial slip, the same
+ * frictional part with sigma_f the model's p_c (Schaeffer: p_f) plus the
+ * collisional 2 F2 / D, F2 = (pi sqrt3 / 6) phi' rho_s (eps_s / eps_s,max)
+ * g0 sqrt(Theta) (cell_closures.c, jj_wall_row), with the walls' slip work
+ * and dissipation in step 7. Optionally the gas: the plane Poiseuille
+ * stress of a gap D, -eps_g 12 mu_g u_g / D^2, implicit in the same way.
+ * 7. [theta.c] Only with kinetic.theta = pde: the granular-temperature equation
  *      (3/2)[d(eps_s rho_s Theta)/dt + div(eps_s rho_s u_s Theta)]
  *        = (-p_kin I + tau_kin):grad u_s + div(k_s grad Theta) - gamma - 3 beta Theta
  *    (Lun et al. as MFiX LUN_1984, docs/closures.md section 5; friction produces
@@ -59,7 +64,7 @@
  *    compression work explicit. All explicit parts are >= 0 and the matrix
  *    is an M-matrix, so Theta stays >= 0; it is capped at tfm2d.theta_max.
  *    Steps 1-6 then use this Theta (no algebraic Theta).
- * The step is rejected and retried with dt/2 (logged) when a solve fails, a
+ * [step.c] The step is rejected and retried with dt/2 (logged) when a solve fails, a
  * value is not finite, eps_s leaves [-1e-9, eps_cap], a cell without
  * frictional support closes more than tfm2d.compaction_reject of its gap to
  * eps_cap, or the CFL number exceeds its bound; below dt_min the run stops
