@@ -31,13 +31,13 @@
  * preconditions it in float, its levels with an even row length split by
  * the parity of i (each colour of a row one contiguous half: the sweeps
  * vectorize); the coarsest factored in double (multigrid.c). Work per cycle is O(N); with the CG acceleration the iterations are
- * nearly independent of N (tests/test_tfm2d.c bounds them). OpenMP over rows,
+ * nearly independent of N (tests/test_multigrid.c bounds them). OpenMP over rows,
  * one parallel region per setup and per solve (grids of 3000 cells and more),
  * synchronized by a spinning barrier of our own (libgomp's costs 5 times
  * more here, multigrid.c), each Gauss-Seidel pair of colours one pass over
  * each thread's block of rows;
  * every sum is taken in a fixed order, so results depend neither on timing
- * nor on the number of threads (bit-for-bit restarts, tests/test_tfm2d.c).
+ * nor on the number of threads (tests/test_multigrid.c).
  */
 #ifndef VFB_GRID2D_MULTIGRID_H
 #define VFB_GRID2D_MULTIGRID_H

@@ -22,7 +22,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* One row of the checks after a try (tfm2d.c, check_state): its first
+/* One row of the checks after a try (step.c, check_state): its first
  * failing cell and face (codes, 0 none) and its largest speeds. */
 typedef struct {
   int cell, cell_i, face, face_i;

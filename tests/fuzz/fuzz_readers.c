@@ -37,7 +37,7 @@ static int put(const uint8_t *d, size_t n) {
   return fclose(f) == 0 && w == n ? 0 : -1;
 }
 
-/* The header of format 3 (tfm2d.c): 6 x 4 bytes, then 3 x 8 bytes. */
+/* The header of format 3 (src/tfm2d/checkpoint.c): 6 x 4 bytes, then 3 x 8 bytes. */
 enum { HDR = 48 };
 
 static void checkpoint(uint8_t *d, size_t n, int mend) {
