@@ -1,3 +1,10 @@
+/**
+ * # The driving from a scene: U(t) and g(t)
+ *
+ * U_mf comes from the closure the scene names (Wen-Yu, Ergun, a number);
+ * a measured U_mf (auto) is a stage's: the stage hands the number to
+ * vfb_flow_from_scene_umf.
+ */
 #include "closures/flow.h"
 
 #include "closures/closures.h"
@@ -10,21 +17,27 @@
 int vfb_flow_from_scene(const vfb_scene *sc, vfb_flow *flow) {
   vfb_umf_params up;
   vfb_umf_from_scene(sc, &up);
-  flow->eps_s_mf = NAN;
-  if (vfb_scene_is(sc, "flow.u_mf_model", "wen_yu")) {
-    flow->u_mf = vfb_umf_wen_yu(&up);
-    snprintf(flow->u_mf_how, sizeof flow->u_mf_how, "wen_yu");
-  } else if (vfb_scene_is(sc, "flow.u_mf_model", "ergun")) {
-    flow->eps_s_mf = vfb_scene_num(sc, "bed.eps_s_init");
-    flow->u_mf = vfb_umf_ergun(&up, flow->eps_s_mf);
-    snprintf(flow->u_mf_how, sizeof flow->u_mf_how, "ergun at eps_s = %.4g", flow->eps_s_mf);
-  } else if (vfb_scene_is(sc, "flow.u_mf_model", "value")) {
-    flow->u_mf = vfb_scene_num(sc, "flow.u_mf_value");
-    snprintf(flow->u_mf_how, sizeof flow->u_mf_how, "value");
-  } else {
-    VFB_TRY(vfb_umf_auto(sc, &flow->u_mf, &flow->eps_s_mf));
-    snprintf(flow->u_mf_how, sizeof flow->u_mf_how, "measured");
+  if (vfb_scene_is(sc, "flow.u_mf_model", "wen_yu"))
+    return vfb_flow_from_scene_umf(sc, vfb_umf_wen_yu(&up), NAN, "wen_yu", flow);
+  if (vfb_scene_is(sc, "flow.u_mf_model", "ergun")) {
+    double eps_s = vfb_scene_num(sc, "bed.eps_s_init");
+    char how[64];
+    snprintf(how, sizeof how, "ergun at eps_s = %.4g", eps_s);
+    return vfb_flow_from_scene_umf(sc, vfb_umf_ergun(&up, eps_s), eps_s, how, flow);
   }
+  if (vfb_scene_is(sc, "flow.u_mf_model", "value"))
+    return vfb_flow_from_scene_umf(sc, vfb_scene_num(sc, "flow.u_mf_value"), NAN, "value", flow);
+  return vfb_scene_fail(sc, "flow.u_mf_model",
+                        "u_mf_model = auto is measured by a stage, not given by a closure (the "
+                        "stage's parameters resolve it: vfb_column1d_flow_from_scene); allowed "
+                        "here: wen_yu, ergun, value");
+}
+
+int vfb_flow_from_scene_umf(const vfb_scene *sc, double u_mf, double eps_s_mf, const char *how,
+                            vfb_flow *flow) {
+  flow->u_mf = u_mf;
+  flow->eps_s_mf = eps_s_mf;
+  snprintf(flow->u_mf_how, sizeof flow->u_mf_how, "%s", how);
   const char *mode = vfb_scene_str(sc, "flow.mode");
   flow->mode = mode[0] == 'r'   ? VFB_FLOW_RAMP
                : mode[0] == 'p' ? VFB_FLOW_PULSED

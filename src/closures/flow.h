@@ -8,8 +8,11 @@
  *   ramp      U goes linearly from u_start to u over [0, t_end]
  *   pulsed    U = U_avg - U_amp sin(2 pi f_flow t)   (SI, Fig. S6)
  * Velocities may be given as multiples of U_mf; U_mf is Wen-Yu, Ergun at
- * bed.eps_s_init, a number, or measured (auto: the column1d decreasing-U
- * procedure, vfb_umf_auto).
+ * bed.eps_s_init, a number, or measured (auto). The closures give the first
+ * three; a measured U_mf is a stage's (the column1d decreasing-U procedure):
+ * the stage's parameters measure it and hand the number to
+ * vfb_flow_from_scene_umf (vfb_column1d_flow_from_scene does both). The
+ * closures call into no stage.
  */
 #ifndef VFB_FLOW_H
 #define VFB_FLOW_H
@@ -35,16 +38,18 @@ typedef struct {
   double amplitude; /* [m] */
 } vfb_vibration;
 
-/* Resolve the scene's flow (U_mf included). VFB_EINVAL with a message. */
+/* Resolve the scene's flow with the U_mf of flow.u_mf_model = wen_yu, ergun
+ * or value. VFB_EINVAL with a message (auto included: a stage measures it). */
 int vfb_flow_from_scene(const vfb_scene *sc, vfb_flow *flow);
+/* The scene's flow at a U_mf given by the caller (eps_s_mf: its packing, NAN
+ * when not measured; how: as u_mf_how says it). */
+int vfb_flow_from_scene_umf(const vfb_scene *sc, double u_mf, double eps_s_mf, const char *how,
+                            vfb_flow *flow);
 double vfb_flow_u(const vfb_flow *flow, double t);
 void vfb_vibration_from_scene(const vfb_scene *sc, vfb_vibration *vib);
 /* g(t) [m/s^2]; 9.81 without vibration. */
 double vfb_gravity(const vfb_vibration *vib, double t);
 /* Gamma = (2 pi f)^2 A / g. */
 double vfb_vibration_gamma(const vfb_vibration *vib);
-
-/* Provided by the column1d stage: U_mf measured by slowly lowering U. */
-int vfb_umf_auto(const vfb_scene *sc, double *u_mf, double *eps_s_mf);
 
 #endif

@@ -221,5 +221,11 @@ int vfb_column_umf(const vfb_column *c, double u_start, double ramp_time, vfb_um
  * decreasing ramp; `weight` W [Pa]. */
 int vfb_umf_analyze(vfb_umf_result *r, double weight);
 void vfb_umf_result_free(vfb_umf_result *r);
+/* flow.u_mf_model = auto: U_mf (and the packing there) measured by slowly
+ * lowering U in a coarse column of the scene's material and model. */
+int vfb_umf_auto(const vfb_scene *sc, double *u_mf, double *eps_s_mf);
+/* The scene's flow for any stage: U_mf measured (vfb_umf_auto) when
+ * flow.u_mf_model = auto, else the closures' (vfb_flow_from_scene). */
+int vfb_column1d_flow_from_scene(const vfb_scene *sc, vfb_flow *flow);
 
 #endif

@@ -364,7 +364,7 @@ static int umf_report(const vfb_scene *sc, vfb_run *run, const vfb_column *c, ru
 
 static int column1d_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt) {
   vfb_flow flow;
-  VFB_TRY(vfb_flow_from_scene(sc, &flow));
+  VFB_TRY(vfb_column1d_flow_from_scene(sc, &flow));
   vfb_column col;
   VFB_TRY(vfb_column_from_scene(sc, &flow, &col));
   vfb_run_log(run,

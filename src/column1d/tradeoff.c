@@ -149,7 +149,7 @@ static int cmd_tradeoff(int argc, char **argv) {
     }
   vfb_flow flow;
   vfb_column c;
-  int st = vfb_flow_from_scene(sc, &flow);
+  int st = vfb_column1d_flow_from_scene(sc, &flow);
   if (!st) st = vfb_column_from_scene(sc, &flow, &c);
   if (st) {
     fprintf(stderr, "%s\n", vfb_last_error());

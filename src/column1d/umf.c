@@ -26,7 +26,9 @@
  * to 0, with the strain-rate floor zeta_min raised to column1d.umf_zeta_min
  * (1 1/s: with the default 1e-3 the proposed model's column takes 25 times
  * longer, for a U_mf 0.2 % lower). Nothing is cached: each call measures
- * again (about a second).
+ * again (about a second). `vfb_column1d_flow_from_scene` is where a stage's
+ * parameters get their flow: it measures U_mf when the scene says auto and
+ * hands the number to the closures' flow (vfb_flow_from_scene_umf).
  */
 #include "column1d/column1d.h"
 
@@ -207,4 +209,11 @@ int vfb_umf_auto(const vfb_scene *sc, double *u_mf, double *eps_s_mf) {
   *u_mf = r.u_mf;
   *eps_s_mf = r.eps_s_mf;
   return VFB_SUCCESS;
+}
+
+int vfb_column1d_flow_from_scene(const vfb_scene *sc, vfb_flow *flow) {
+  if (!vfb_scene_is(sc, "flow.u_mf_model", "auto")) return vfb_flow_from_scene(sc, flow);
+  double u_mf, eps_s_mf;
+  VFB_TRY(vfb_umf_auto(sc, &u_mf, &eps_s_mf));
+  return vfb_flow_from_scene_umf(sc, u_mf, eps_s_mf, "measured", flow);
 }

@@ -21,6 +21,7 @@
 
 #include "closures/closures.h"
 #include "closures/flow.h"
+#include "column1d/column1d.h"
 #include "core/checkpoint.h"
 #include "core/constants.h"
 #include "core/output.h"
@@ -363,7 +364,7 @@ static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt
   bool any_gas = !vfb_scene_is(sc, "dem.gas", "none");
   vfb_flow flow;
   memset(&flow, 0, sizeof flow);
-  if ((column_gas || coupled_gas) && (st = vfb_flow_from_scene(sc, &flow))) {
+  if ((column_gas || coupled_gas) && (st = vfb_column1d_flow_from_scene(sc, &flow))) {
     vfb_run_fail(run, vfb_last_error());
     vfb_dem_free(&s);
     return st;

@@ -3,6 +3,7 @@
  */
 #include "tfm2d/tfm2d.h"
 
+#include "column1d/column1d.h"
 #include "core/constants.h"
 #include "core/status.h"
 
@@ -25,7 +26,7 @@ int vfb_tfm2d_params_from_scene(const vfb_scene *sc, vfb_tfm2d_params *P) {
   vfb_drag_from_scene(sc, &P->drag, &P->dragp);
   vfb_kinetic_from_scene(sc, &P->kin);
   vfb_friction_from_scene(sc, &P->friction, &P->fric);
-  VFB_TRY(vfb_flow_from_scene(sc, &P->flow));
+  VFB_TRY(vfb_column1d_flow_from_scene(sc, &P->flow));
   vfb_vibration_from_scene(sc, &P->vib);
   P->bed_height = vfb_scene_num(sc, "bed.height");
   P->eps_s_init = vfb_scene_num(sc, "bed.eps_s_init");
