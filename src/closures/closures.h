@@ -33,6 +33,7 @@
 
 #include <math.h>
 #include <stdbool.h>
+#include <stdio.h>
 
 /* x^y, by repeated squaring when y is a whole number from 0 to 64 (the
  * packing exponent n_pc = 10 of Table S3), else pow: the frictional
@@ -225,5 +226,11 @@ void vfb_friction_from_scene(const struct vfb_scene *sc, vfb_friction_model *mod
 void vfb_umf_from_scene(const struct vfb_scene *sc, vfb_umf_params *p);
 /* Bed weight per area, buoyancy included: (rho_p - rho_g) eps_s g H [Pa]. */
 double vfb_bed_weight_per_area(const struct vfb_scene *sc);
+/* `vfb check`, "derived numbers:": Ar, U_mf (Wen-Yu, Ergun, the one used),
+ * tau_p, the terminal velocity, Gamma, the bed weight, eps_s_cap. */
+void vfb_closures_print_derived(const struct vfb_scene *sc, FILE *f);
+/* `vfb check`, "physics switched on:": the stage, vibration, gas flow, the
+ * frictional model, Theta, the drag. */
+void vfb_closures_print_switches(const struct vfb_scene *sc, FILE *f);
 
 #endif

@@ -17,8 +17,10 @@
 #include "closures/closures.h"
 
 #include "closures/flow.h"
+#include "core/cli.h"
 #include "core/constants.h"
 #include "core/output.h"
+#include "core/run.h"
 #include "core/stage.h"
 #include "core/status.h"
 
@@ -195,3 +197,55 @@ static int closures_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options
 }
 
 const vfb_stage vfb_stage_closures = {"closures", closures_run, NULL, NULL, NULL};
+
+/* `vfb closures SCENE`: the tables and figures into --out DIR, no run folder. */
+static const char usage_closures[] =
+    "usage: vfb closures SCENE [--set section.key=value]... [--out DIR]\n"
+    "  Tabulate the closures over eps_s for the scene's parameters ([closures] section):\n"
+    "  DIR/fig6g.dat (eps_s p_schaeffer p_srivastava p_proposed), DIR/closures.dat,\n"
+    "  DIR/fig6g.gp and fig6g.png. DIR defaults to runs/<scene name>/.\n";
+
+static int cmd_closures(int argc, char **argv) {
+  vfb_cli_opts o;
+  int st = vfb_cli_parse(argc, argv, "so", &o, usage_closures);
+  if (st) return st;
+  if (o.help) {
+    fputs(usage_closures, stdout);
+    return 0;
+  }
+  if ((st = vfb_cli_need_scene(&o, usage_closures))) return st;
+  vfb_scene *sc;
+  if ((st = vfb_cli_load_scene(&o, &sc))) return st;
+  char dir[PATH_MAX];
+  if (o.out)
+    snprintf(dir, sizeof dir, "%s", o.out);
+  else
+    snprintf(dir, sizeof dir, "runs/%s", vfb_scene_name(sc));
+  st = vfb_mkdir_p(dir);
+  if (!st) st = vfb_closures_tabulate(sc, dir, 1);
+  vfb_scene_free(sc);
+  if (st) {
+    vfb_error_print();
+    return 1;
+  }
+  printf("wrote %s/fig6g.dat, fig6g.gp, fig6g.png, closures.dat\n", dir);
+  return 0;
+}
+
+const vfb_command vfb_closures_commands[] = {
+    {"closures", "tabulate the closures over eps_s (Fig. 6G)", cmd_closures},
+    {NULL, NULL, NULL},
+};
+
+/* `vfb check` of a closures scene: the derived numbers and the switches. */
+static void closures_check(const vfb_scene *sc, FILE *out) {
+  vfb_closures_print_derived(sc, out);
+  vfb_closures_print_switches(sc, out);
+}
+
+static const char *const closures_sections[] = {"run",      "material", "gas", "drag", "kinetic",
+                                                "friction", "bed",      "closures", NULL};
+
+const vfb_stage_entry vfb_stage_entry_closures = {
+    "closures", &vfb_stage_closures, vfb_closures_commands, closures_sections, closures_check,
+    false};

@@ -1,9 +1,10 @@
 /**
  * # Scene keys of the column1d stage
  *
- * Keys of this stage only ([column1d]); shared keys (material, gas, drag,
- * friction, bed, domain.height = the column height L, vibration, flow) are in
- * src/core/params.c. The model is described in src/column1d/column1d.h.
+ * Keys of this stage only ([column1d]); shared keys (material, gas, bed,
+ * domain.height = the column height L, vibration, flow) are in
+ * src/core/params.c, the closures' (drag, kinetic, friction) in
+ * src/closures/params.c. The model is described in src/column1d/column1d.h.
  */
 #include "core/scene.h"
 
@@ -60,4 +61,9 @@ static int column1d_validate(const vfb_scene *sc) {
   return VFB_SUCCESS;
 }
 
-const vfb_param_table vfb_params_column1d = {"column1d", column1d_defs, column1d_validate};
+/* A restart may change what and how often the run writes. */
+static const char *const column1d_restart_keys[] = {
+    "column1d.sample_interval", "column1d.average_from", "column1d.figures", NULL};
+
+const vfb_param_table vfb_params_column1d = {"column1d", column1d_defs, column1d_validate,
+                                             column1d_restart_keys};

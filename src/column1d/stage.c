@@ -536,3 +536,19 @@ static int column1d_restart_check(const vfb_scene *sc, const char *dir) {
 
 const vfb_stage vfb_stage_column1d = {"column1d", column1d_run, column1d_check,
                                       column1d_restart_check, NULL};
+
+/* `vfb check` of a column1d scene: the closures' numbers, then the column's. */
+static void column1d_check_scene(const vfb_scene *sc, FILE *out) {
+  vfb_closures_print_derived(sc, out);
+  vfb_closures_print_switches(sc, out);
+  column1d_check(sc, out);
+}
+
+/* domain: its height is the column's */
+static const char *const column1d_sections[] = {
+    "run", "material", "gas", "drag", "kinetic", "friction", "bed", "domain", "vibration", "flow",
+    "column1d", NULL};
+
+const vfb_stage_entry vfb_stage_entry_column1d = {"column1d",           &vfb_stage_column1d,
+                                                  vfb_column1d_commands, column1d_sections,
+                                                  column1d_check_scene, false};

@@ -6,8 +6,7 @@
  * (a scene, a value) prints one line `FILE:LINE: what; allowed` and exits 2;
  * a failed run exits 1.
  */
-#include "closures/closures.h"
-#include "closures/flow.h"
+#include "core/cli.h"
 #include "core/constants.h"
 #include "core/fpe.h"
 #include "core/output.h"
@@ -29,126 +28,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#define EXIT_USAGE 2
-#define MAX_SETS   256
-
-int vfb_closures_tabulate(const vfb_scene *sc, const char *dir, int make_figures);
-
-/* ------------------------------------------------------------------ */
-/* Option helpers                                                      */
-
-typedef struct {
-  const char *scene;
-  const char *out;
-  const char *restart;
-  const char *sets[MAX_SETS];
-  int nset;
-  const char *varies[32];
-  int nvary;
-  int jobs;
-  int quiet;
-  int force;
-  int help;
-} cli_opts;
-
-/* Returns the value of an option given as "--name VALUE" or "--name=VALUE". */
-static const char *opt_value(int argc, char **argv, int *i, const char *name) {
-  size_t len = strlen(name);
-  if (!strncmp(argv[*i], name, len)) {
-    if (argv[*i][len] == '=') return argv[*i] + len + 1;
-    if (argv[*i][len] == 0) {
-      if (*i + 1 >= argc) return NULL;
-      return argv[++*i];
-    }
-  }
-  return NULL;
-}
-
-static int is_opt(const char *arg, const char *name) {
-  size_t len = strlen(name);
-  return !strncmp(arg, name, len) && (arg[len] == 0 || arg[len] == '=');
-}
-
-/* Parse the options that a command accepts (a string of flags: o=out,
- * s=set, v=vary, j=jobs, r=restart, q=quiet, f=force). */
-static int parse_opts(int argc, char **argv, const char *accept, cli_opts *o, const char *usage) {
-  memset(o, 0, sizeof *o);
-  for (int i = 1; i < argc; i++) {
-    const char *a = argv[i];
-    const char *v;
-    if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-      o->help = 1;
-      return 0;
-    }
-    if (strchr(accept, 'o') && is_opt(a, "--out")) {
-      if (!(v = opt_value(argc, argv, &i, "--out"))) goto missing;
-      if (!v[0]) {
-        fprintf(stderr, "vfb: --out needs a folder name; allowed: --out DIR\n%s", usage);
-        return EXIT_USAGE;
-      }
-      o->out = v;
-    } else if (strchr(accept, 's') && is_opt(a, "--set")) {
-      if (!(v = opt_value(argc, argv, &i, "--set"))) goto missing;
-      if (o->nset >= MAX_SETS) goto bad;
-      o->sets[o->nset++] = v;
-    } else if (strchr(accept, 'v') && is_opt(a, "--vary")) {
-      if (!(v = opt_value(argc, argv, &i, "--vary"))) goto missing;
-      if (o->nvary >= 32) goto bad;
-      o->varies[o->nvary++] = v;
-    } else if (strchr(accept, 'j') && is_opt(a, "--jobs")) {
-      if (!(v = opt_value(argc, argv, &i, "--jobs"))) goto missing;
-      char *end;
-      long j = strtol(v, &end, 10);
-      if (*end || j < 1 || j > 1024) {
-        fprintf(stderr, "vfb: --jobs %s: allowed: an integer from 1 to 1024\n%s", v, usage);
-        return EXIT_USAGE;
-      }
-      o->jobs = (int)j;
-    } else if (strchr(accept, 'r') && is_opt(a, "--restart")) {
-      if (!(v = opt_value(argc, argv, &i, "--restart"))) goto missing;
-      if (!v[0]) {
-        fprintf(stderr, "vfb: --restart needs a run folder; allowed: --restart DIR\n%s", usage);
-        return EXIT_USAGE;
-      }
-      o->restart = v;
-    } else if (strchr(accept, 'q') && !strcmp(a, "--quiet")) {
-      o->quiet = 1;
-    } else if (strchr(accept, 'f') && !strcmp(a, "--force")) {
-      o->force = 1;
-    } else if (a[0] == '-' && a[1]) {
-      fprintf(stderr, "vfb: unknown option '%s'\n%s", a, usage);
-      return EXIT_USAGE;
-    } else if (!o->scene) {
-      o->scene = a;
-    } else {
-      fprintf(stderr, "vfb: unexpected argument '%s'\n%s", a, usage);
-      return EXIT_USAGE;
-    }
-    continue;
-  missing:
-    fprintf(stderr, "vfb: option '%s' needs a value\n%s", a, usage);
-    return EXIT_USAGE;
-  bad:
-    fprintf(stderr, "vfb: too many '%s' options\n%s", a, usage);
-    return EXIT_USAGE;
-  }
-  return 0;
-}
-
-static int need_scene(const cli_opts *o, const char *usage) {
-  if (o->scene) return 0;
-  fprintf(stderr, "vfb: a SCENE file is needed\n%s", usage);
-  return EXIT_USAGE;
-}
-
-static int load_scene(const cli_opts *o, vfb_scene **sc) {
-  int st = vfb_scene_load(o->scene, o->sets, o->nset, sc);
-  if (st) {
-    fprintf(stderr, "%s\n", vfb_last_error());
-    return st == VFB_EINVAL ? EXIT_USAGE : 1;
-  }
-  return 0;
-}
+#define EXIT_USAGE VFB_EXIT_USAGE
+#define MAX_SETS   VFB_CLI_MAX_SETS
 
 /* ------------------------------------------------------------------ */
 /* Run folders                                                         */
@@ -264,122 +145,29 @@ static int check_out_folder(const char *dir, int force, const char *what) {
 /* vfb check                                                           */
 
 static const char usage_check[] =
-    "usage: vfb check SCENE [--set section.key=value]...\n"
-    "  Parse and validate SCENE; print every resolved parameter (defaults included,\n"
-    "  with units), the derived numbers (U_mf, Gamma, Ar, tau_p, ...) and which physics\n"
-    "  the scene switches on. Exit 0 if valid, 2 with FILE:LINE: message if not.\n";
-
-static void print_derived(const vfb_scene *sc, FILE *f) {
-  vfb_umf_params up;
-  vfb_umf_from_scene(sc, &up);
-  vfb_vibration vib;
-  vfb_vibration_from_scene(sc, &vib);
-  vfb_friction_model fm;
-  vfb_friction_params fp;
-  vfb_friction_from_scene(sc, &fm, &fp);
-  double eps = vfb_scene_num(sc, "bed.eps_s_init");
-  double w = vfb_bed_weight_per_area(sc);
-  fprintf(f, "\nderived numbers:\n");
-  fprintf(f, "  %-34s %12.6g  %s\n", "Archimedes number Ar", vfb_archimedes(&up), "-");
-  fprintf(f, "  %-34s %12.6g  %s\n", "U_mf Wen-Yu", vfb_umf_wen_yu(&up), "m/s");
-  fprintf(f, "  %-34s %12.6g  %s (at eps_s = %g)\n", "U_mf Ergun force balance",
-          vfb_umf_ergun(&up, eps), "m/s", eps);
-  fprintf(f, "  %-34s %12.6g  %s\n", "particle relaxation time tau_p",
-          vfb_particle_relaxation_time(&up), "s");
-  fprintf(f, "  %-34s %12.6g  %s\n", "terminal velocity (single particle)",
-          vfb_terminal_velocity(&up), "m/s");
-  fprintf(f, "  %-34s %12.6g  %s\n", "Gamma = (2 pi f)^2 A / g", vfb_vibration_gamma(&vib), "-");
-  fprintf(f, "  %-34s %12.6g  %s\n", "peak plate speed 2 pi f A",
-          2 * M_PI * vib.frequency * vib.amplitude, "m/s");
-  fprintf(f, "  %-34s %12.6g  %s\n", "bed weight per area", w, "Pa");
-  if (fm != VFB_FRICTION_NONE)
-    fprintf(f, "  %-34s %12.6g  %s (p_f at rest = 10 x bed weight)\n", "eps_s_cap",
-            vfb_friction_eps_s_cap(fm, &fp, w, 10.0), "-");
-  vfb_flow flow;
-  if (!vfb_scene_is(sc, "flow.u_mf_model", "auto") && vfb_flow_from_scene(sc, &flow) == 0) {
-    fprintf(f, "  %-34s %12.6g  %s (%s)\n", "U_mf used", flow.u_mf, "m/s", flow.u_mf_how);
-    fprintf(f, "  %-34s %12.6g  %s\n", "U (or U_avg)", flow.u, "m/s");
-  }
-  if (vfb_scene_is(sc, "run.stage", "dem")) {
-    double r = 0.5 * vfb_scene_num(sc, "material.d_p"), rho = vfb_scene_num(sc, "material.rho_p");
-    double e = vfb_scene_num(sc, "material.young_modulus");
-    double nu = vfb_scene_num(sc, "material.poisson_ratio");
-    double g = e / (2.0 * (1.0 + nu));
-    double t_r = M_PI * r * sqrt(rho / g) / (0.1631 * nu + 0.8766);
-    fprintf(f, "  %-34s %12.6g  %s\n", "Rayleigh time t_R", t_r, "s");
-    fprintf(f, "  %-34s %12.6g  %s\n", "dt / t_R", vfb_scene_num(sc, "dem.dt") / t_r, "-");
-    fprintf(f, "  %-34s %12.6g  %s\n", "particle mass", rho * 4.0 / 3.0 * M_PI * r * r * r, "kg");
-  }
-  fprintf(f, "\nphysics switched on:\n");
-  fprintf(f, "  stage       %s\n", vfb_scene_str(sc, "run.stage"));
-  if (vib.amplitude > 0)
-    fprintf(f, "  vibration   yes: f = %g Hz, A = %g m, Gamma = %.3g\n", vib.frequency,
-            vib.amplitude, vfb_vibration_gamma(&vib));
-  else
-    fprintf(f, "  vibration   no\n");
-  double u = vfb_scene_num(sc, "flow.u"), k = vfb_scene_num(sc, "flow.u_over_umf");
-  if (u > 0 || k > 0 || !vfb_scene_is(sc, "flow.mode", "constant"))
-    fprintf(f, "  gas flow    yes: %s\n", vfb_scene_str(sc, "flow.mode"));
-  else
-    fprintf(f, "  gas flow    no (U = 0)\n");
-  fprintf(f, "  friction    %s\n", vfb_scene_str(sc, "friction.model"));
-  fprintf(f, "  Theta       %s\n", vfb_scene_str(sc, "kinetic.theta"));
-  fprintf(f, "  drag        %s\n", vfb_scene_str(sc, "drag.model"));
-}
+    "usage: vfb check SCENE [--set section.key=value]... [--all]\n"
+    "  Parse and validate SCENE; print the resolved parameters of the sections that the\n"
+    "  scene's [run] stage reads (defaults included, with units), the derived numbers\n"
+    "  (U_mf, Gamma, Ar, tau_p, ...) and which physics the scene switches on.\n"
+    "  --all prints every section, those of the other stages too.\n"
+    "  Exit 0 if valid, 2 with FILE:LINE: message if not.\n";
 
 static int cmd_check(int argc, char **argv) {
-  cli_opts o;
-  int st = parse_opts(argc, argv, "s", &o, usage_check);
+  vfb_cli_opts o;
+  int st = vfb_cli_parse(argc, argv, "sa", &o, usage_check);
   if (st) return st;
   if (o.help) {
     fputs(usage_check, stdout);
     return 0;
   }
-  if ((st = need_scene(&o, usage_check))) return st;
+  if ((st = vfb_cli_need_scene(&o, usage_check))) return st;
   vfb_scene *sc;
-  if ((st = load_scene(&o, &sc))) return st;
+  if ((st = vfb_cli_load_scene(&o, &sc))) return st;
   printf("scene %s (%s): valid\n\n", vfb_scene_name(sc), vfb_scene_path(sc));
-  vfb_scene_print(sc, stdout);
-  print_derived(sc, stdout);
-  const vfb_stage *stage = vfb_stage_find(vfb_scene_str(sc, "run.stage"));
+  const vfb_stage_entry *stage = vfb_stage_entry_find(vfb_scene_str(sc, "run.stage"));
+  vfb_scene_print_sections(sc, stdout, o.all || !stage ? NULL : stage->sections);
   if (stage && stage->check) stage->check(sc, stdout);
   vfb_scene_free(sc);
-  return 0;
-}
-
-/* ------------------------------------------------------------------ */
-/* vfb closures                                                        */
-
-static const char usage_closures[] =
-    "usage: vfb closures SCENE [--set section.key=value]... [--out DIR]\n"
-    "  Tabulate the closures over eps_s for the scene's parameters ([closures] section):\n"
-    "  DIR/fig6g.dat (eps_s p_schaeffer p_srivastava p_proposed), DIR/closures.dat,\n"
-    "  DIR/fig6g.gp and fig6g.png. DIR defaults to runs/<scene name>/.\n";
-
-static int cmd_closures(int argc, char **argv) {
-  cli_opts o;
-  int st = parse_opts(argc, argv, "so", &o, usage_closures);
-  if (st) return st;
-  if (o.help) {
-    fputs(usage_closures, stdout);
-    return 0;
-  }
-  if ((st = need_scene(&o, usage_closures))) return st;
-  vfb_scene *sc;
-  if ((st = load_scene(&o, &sc))) return st;
-  char dir[PATH_MAX];
-  if (o.out)
-    snprintf(dir, sizeof dir, "%s", o.out);
-  else
-    snprintf(dir, sizeof dir, "runs/%s", vfb_scene_name(sc));
-  st = vfb_mkdir_p(dir);
-  if (!st) st = vfb_closures_tabulate(sc, dir, 1);
-  vfb_scene_free(sc);
-  if (st) {
-    vfb_error_print();
-    return 1;
-  }
-  printf("wrote %s/fig6g.dat, fig6g.gp, fig6g.png, closures.dat\n", dir);
   return 0;
 }
 
@@ -399,16 +187,16 @@ static const char usage_run[] =
     "  anything is written. SIGINT/SIGTERM stop with status = interrupted (exit 130/143).\n";
 
 static int cmd_run(int argc, char **argv) {
-  cli_opts o;
-  int st = parse_opts(argc, argv, "sorqf", &o, usage_run);
+  vfb_cli_opts o;
+  int st = vfb_cli_parse(argc, argv, "sorqf", &o, usage_run);
   if (st) return st;
   if (o.help) {
     fputs(usage_run, stdout);
     return 0;
   }
-  if ((st = need_scene(&o, usage_run))) return st;
+  if ((st = vfb_cli_need_scene(&o, usage_run))) return st;
   vfb_scene *sc;
-  if ((st = load_scene(&o, &sc))) return st;
+  if ((st = vfb_cli_load_scene(&o, &sc))) return st;
   const vfb_stage *stage = vfb_stage_find(vfb_scene_str(sc, "run.stage"));
   if (!stage) {
     fprintf(stderr, "vfb: stage '%s' is not available\n", vfb_scene_str(sc, "run.stage"));
@@ -426,10 +214,17 @@ static int cmd_run(int argc, char **argv) {
       return EXIT_USAGE;
     }
     if (!stage->restart_check) {
+      char with[256] = "";
+      for (int i = 0, n = 0; vfb_stage_registry[i]; i++) {
+        const vfb_stage *s = vfb_stage_registry[i]->stage;
+        if (!s || !s->restart_check) continue;
+        size_t len = strlen(with);
+        snprintf(with + len, sizeof with - len, "%s%s", n++ ? ", " : "", s->name);
+      }
       fprintf(stderr,
-              "vfb: --restart: the %s stage has no checkpoints; allowed: --restart with the "
-              "column1d, tfm2d or dem stage\n",
-              stage->name);
+              "vfb: --restart: the %s stage has no checkpoints; allowed: --restart with a stage "
+              "that has them (%s)\n",
+              stage->name, with);
       vfb_scene_free(sc);
       return EXIT_USAGE;
     }
@@ -543,14 +338,14 @@ static int split_vary(const char *spec, vary_axis *ax) {
 }
 
 static int cmd_sweep(int argc, char **argv) {
-  cli_opts o;
-  int st = parse_opts(argc, argv, "sovjf", &o, usage_sweep);
+  vfb_cli_opts o;
+  int st = vfb_cli_parse(argc, argv, "sovjf", &o, usage_sweep);
   if (st) return st;
   if (o.help) {
     fputs(usage_sweep, stdout);
     return 0;
   }
-  if ((st = need_scene(&o, usage_sweep))) return st;
+  if ((st = vfb_cli_need_scene(&o, usage_sweep))) return st;
   if (o.nvary == 0) {
     fprintf(stderr, "vfb: sweep needs at least one --vary\n%s", usage_sweep);
     return EXIT_USAGE;
@@ -789,17 +584,10 @@ typedef struct {
 
 static const core_cmd core_cmds[] = {
     {"check", "validate a scene; print its parameters and derived numbers", cmd_check},
-    {"closures", "tabulate the closures over eps_s (Fig. 6G)", cmd_closures},
     {"run", "run a scene with the solver its [run] stage names", cmd_run},
     {"sweep", "run every combination of varied parameters; tabulate summaries", cmd_sweep},
     {NULL, NULL, NULL},
 };
-
-static const vfb_command *const *stage_cmds(void) {
-  static const vfb_command *const lists[] = {vfb_column1d_commands, vfb_tfm2d_commands,
-                                             vfb_analysis_commands, vfb_dem_commands, NULL};
-  return lists;
-}
 
 static void usage(FILE *f) {
   fprintf(f, "usage: vfb COMMAND [options]   (vfb COMMAND --help for each)\n\n"
@@ -807,8 +595,9 @@ static void usage(FILE *f) {
              "commands:\n");
   for (int i = 0; core_cmds[i].name; i++)
     fprintf(f, "  %-10s %s\n", core_cmds[i].name, core_cmds[i].summary);
-  for (const vfb_command *const *l = stage_cmds(); *l; l++)
-    for (const vfb_command *c = *l; c->name; c++) fprintf(f, "  %-10s %s\n", c->name, c->summary);
+  for (int i = 0; vfb_stage_registry[i]; i++)
+    for (const vfb_command *c = vfb_stage_registry[i]->commands; c && c->name; c++)
+      fprintf(f, "  %-10s %s\n", c->name, c->summary);
 }
 
 int main(int argc, char **argv) {
@@ -833,8 +622,8 @@ int main(int argc, char **argv) {
   }
   for (int i = 0; core_cmds[i].name; i++)
     if (!strcmp(argv[1], core_cmds[i].name)) return core_cmds[i].fn(argc - 1, argv + 1);
-  for (const vfb_command *const *l = stage_cmds(); *l; l++)
-    for (const vfb_command *c = *l; c->name; c++)
+  for (int i = 0; vfb_stage_registry[i]; i++)
+    for (const vfb_command *c = vfb_stage_registry[i]->commands; c && c->name; c++)
       if (!strcmp(argv[1], c->name)) return c->main(argc - 1, argv + 1);
   fprintf(stderr, "vfb: unknown command '%s'\n", argv[1]);
   usage(stderr);

@@ -742,10 +742,19 @@ void vfb_scene_write(const vfb_scene *sc, FILE *f, const char *only_section) {
   }
 }
 
-void vfb_scene_print(const vfb_scene *sc, FILE *f) {
+static bool listed(const char *const *sections, const char *section) {
+  for (int i = 0; sections[i]; i++)
+    if (!strcmp(sections[i], section)) return true;
+  return false;
+}
+
+void vfb_scene_print(const vfb_scene *sc, FILE *f) { vfb_scene_print_sections(sc, f, NULL); }
+
+void vfb_scene_print_sections(const vfb_scene *sc, FILE *f, const char *const *sections) {
   const char *last = "";
   for (size_t i = 0; i < sc->n; i++) {
     const vfb_value *v = &sc->vals[i];
+    if (sections && !listed(sections, v->def->section)) continue;
     if (strcmp(last, v->def->section)) {
       fprintf(f, "[%s]\n", v->def->section);
       last = v->def->section;
@@ -758,29 +767,16 @@ void vfb_scene_print(const vfb_scene *sc, FILE *f) {
 /* ---------------------------------------------------------------------- */
 /* Identity (checkpoints)                                                  */
 
-/* Keys that a restart may change: the length of the run, its name, what
- * and how often it writes, the threads. Everything else is the physics. */
+/* Keys that a restart may change: each table lists them (the length of the
+ * run, its name, what and how often it writes, the threads). Everything else
+ * is the physics. */
 static bool identity_skips(const vfb_param_def *d) {
-  static const char *const sections[] = {"output", "closures", "analysis"};
-  static const char *const keys[] = {"run.t_end",
-                                     "run.name",
-                                     "run.checkpoint_interval",
-                                     "run.progress",
-                                     "tfm2d.series_interval",
-                                     "tfm2d.average_from",
-                                     "column1d.sample_interval",
-                                     "column1d.average_from",
-                                     "column1d.figures",
-                                     "dem.threads",
-                                     "dem.stats_interval",
-                                     "dem.average_window",
-                                     "dem.particle_snapshots"};
-  for (size_t i = 0; i < sizeof sections / sizeof sections[0]; i++)
-    if (!strcmp(d->section, sections[i])) return true;
-  char skey[160];
-  snprintf(skey, sizeof skey, "%s.%s", d->section, d->key);
-  for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++)
-    if (!strcmp(skey, keys[i])) return true;
+  size_t sl = strlen(d->section);
+  for (int t = 0; vfb_param_tables[t]; t++)
+    for (const char *const *k = vfb_param_tables[t]->restart_keys; k && *k; k++)
+      if (!strncmp(*k, d->section, sl) && (*k)[sl] == '.' &&
+          (!strcmp(*k + sl + 1, "*") || !strcmp(*k + sl + 1, d->key)))
+        return true;
   return false;
 }
 

@@ -9,11 +9,12 @@
  * ## Parameter tables
  * Every key that any stage understands is declared once, in a table of
  * `vfb_param_def` (type, default, range, unit, one line of documentation).
- * The core tables (run, material, gas, drag, kinetic, friction, bed, domain,
- * grid, flow, vibration, output, closures, dem material) live in
- * src/core/params.c; a stage adds its own keys in src/<stage>/params.c and
- * lists its table in `vfb_param_tables` (src/core/params.c). The parser
- * rejects every section and key that no table declares.
+ * The common tables (run, material, gas, bed, domain, grid, vibration, flow,
+ * output) live in src/core/params.c; the closures' keys (drag, kinetic,
+ * friction, closures) in src/closures/params.c; a stage adds its own keys in
+ * src/<stage>/params.c. src/stages/registry.c lists every table in
+ * `vfb_param_tables`. The parser rejects every section and key that no table
+ * declares.
  *
  * ## Errors
  * Every bad input gives one message `FILE:LINE: what is wrong; what is
@@ -69,12 +70,17 @@ typedef struct vfb_scene vfb_scene;
 typedef int (*vfb_scene_validator)(const vfb_scene *sc);
 
 typedef struct {
-  const char *name;             /* "core", "column1d", ... */
+  const char *name;             /* "common", "column1d", ... */
   const vfb_param_def *defs;    /* terminated by a {NULL} entry */
   vfb_scene_validator validate; /* may be NULL */
+  /* The keys a restart may change ("section.key", or "section.*" for the
+   * whole section; NULL-terminated, or NULL for none): left out of the
+   * checkpoints' identity. */
+  const char *const *restart_keys;
 } vfb_param_table;
 
-/* The NULL-terminated list of all tables (src/core/params.c). */
+/* The NULL-terminated list of all tables, in the order scene.resolved writes
+ * them (src/stages/registry.c). */
 extern const vfb_param_table *const vfb_param_tables[];
 
 /* Parse `path` (with includes) and apply `nset` overrides "section.key=value".
@@ -114,6 +120,8 @@ int vfb_scene_fail(const vfb_scene *sc, const char *skey, const char *fmt, ...)
 void vfb_scene_write(const vfb_scene *sc, FILE *f, const char *only_section);
 /* Print the parameters a human wants to see (aligned, with units). */
 void vfb_scene_print(const vfb_scene *sc, FILE *f);
+/* The same for the sections listed ({NULL}-terminated; NULL: all). */
+void vfb_scene_print_sections(const vfb_scene *sc, FILE *f, const char *const *sections);
 
 /* The scene's identity for checkpoints: "section.key = value" lines (numbers
  * to all digits) of every key that decides the physics, i.e. all but what a

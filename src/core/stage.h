@@ -9,6 +9,15 @@
  *
  * A stage may add subcommands (`vfb tradeoff`, `vfb analyze`): each stage
  * folder defines `vfb_<stage>_commands`, a {NULL}-terminated array.
+ *
+ * ## The registry
+ * Each folder above the core (closures, column1d, tfm2d, analysis, dem)
+ * fills one `vfb_stage_entry`: its solver, its subcommands, the sections its
+ * runs read and its `vfb check` printer. `vfb_stage_registry` lists them
+ * (src/stages/registry.c, the one place that names every stage, with the
+ * parameter tables in the order of scene.resolved); the core only iterates
+ * it: `vfb run` and `vfb check` find the scene's stage there, `vfb --help`
+ * lists the commands of every entry.
  */
 #ifndef VFB_STAGE_H
 #define VFB_STAGE_H
@@ -16,6 +25,7 @@
 #include "core/run.h"
 #include "core/scene.h"
 
+#include <stdbool.h>
 #include <stdio.h>
 
 typedef struct {
@@ -42,14 +52,35 @@ typedef struct {
   int (*main)(int argc, char **argv); /* argv[0] is the command name; returns exit status */
 } vfb_command;
 
-extern const vfb_stage vfb_stage_closures, vfb_stage_column1d, vfb_stage_tfm2d, vfb_stage_dem;
-extern const vfb_command vfb_column1d_commands[], vfb_tfm2d_commands[], vfb_analysis_commands[],
-    vfb_dem_commands[];
+typedef struct {
+  const char *name;            /* the folder: "tfm2d" */
+  const vfb_stage *stage;      /* its `vfb run` solver, or NULL (commands only) */
+  const vfb_command *commands; /* its subcommands ({NULL}-terminated), or NULL */
+  /* The sections a run of the stage reads ({NULL}-terminated): what `vfb
+   * check` lists (all sections with --all). */
+  const char *const *sections;
+  /* `vfb check`: the derived numbers, the physics switched on and the stage's
+   * own lines (may be NULL). */
+  void (*check)(const vfb_scene *sc, FILE *out);
+  /* The bed lies in the [domain] box (bed.height <= domain.height is checked). */
+  bool bed_in_domain;
+} vfb_stage_entry;
 
+/* Every entry, NULL-terminated (src/stages/registry.c). */
+extern const vfb_stage_entry *const vfb_stage_registry[];
+
+/* The entry whose stage `[run] stage` names (NULL if none). */
+const vfb_stage_entry *vfb_stage_entry_find(const char *name);
 /* The stage a scene names (NULL if none). */
 const vfb_stage *vfb_stage_find(const char *name);
+/* Does a run of the entry's stage read `section`? */
+bool vfb_stage_reads(const vfb_stage_entry *e, const char *section);
 
 /* Path of the running vfb program (for sweeps that spawn runs). */
 extern const char *vfb_program_path;
 
 #endif
+
+/* The stages by name (vfb_stage_tfm2d, vfb_analysis_commands, ...), for the
+ * programs that call one directly and include this header for them. */
+#include "stages/registry.h"

@@ -1,15 +1,18 @@
 /**
  * # Scene keys of the dem stage
  *
- * Keys of this stage only; the shared ones (material, domain, vibration, the
- * time steps dem.dt, dem.dt_cfd and dem.dt_max_rayleigh) are in
- * src/core/params.c. The validator refuses a time step above the safe
+ * Keys of this stage: the time steps dem.dt, dem.dt_cfd and
+ * dem.dt_max_rayleigh (a table of their own, where scene.resolved has always
+ * listed them) and the rest of [dem]; the shared ones (material, domain,
+ * vibration) are in src/core/params.c. The validator refuses a time step above the safe
  * fraction of the Rayleigh time, a box too small for the particles, and (for
  * `setup = file`) a particle file with overlapping particles or particles
  * outside the box, each with FILE:LINE and exit status 2.
  */
 #include "core/scene.h"
 
+#include "closures/closures.h"
+#include "core/stage.h"
 #include "core/status.h"
 #include "dem/dem.h"
 #include "dem/dem_scene.h"
@@ -20,6 +23,15 @@
 
 #define POS    (VFB_P_MIN_OPEN | VFB_P_NOMAX)
 #define NONNEG VFB_P_NOMAX
+
+static const vfb_param_def dem_step_defs[] = {
+    /* the time steps (Table S2) */
+    {"dem", "dt", VFB_P_NUM, "2e-6", 0, 0, POS, NULL, "s", "DEM time step (Table S2)"},
+    {"dem", "dt_cfd", VFB_P_NUM, "1e-4", 0, 0, POS, NULL, "s", "CFD (gas) time step (Table S2)"},
+    {"dem", "dt_max_rayleigh", VFB_P_NUM, "0.2", 0, 1, VFB_P_MIN_OPEN, NULL, "-",
+     "largest allowed dt as a fraction of the Rayleigh time"},
+    {NULL, NULL, 0, NULL, 0, 0, 0, NULL, NULL, NULL},
+};
 
 static const vfb_param_def dem_defs[] = {
     {"dem", "setup", VFB_P_CHOICE, "pour", 0, 0, 0, "pour|lattice|file|pair", "-",
@@ -256,4 +268,32 @@ long vfb_dem_particle_count(const vfb_scene *sc) {
   return (long)floor(v / (M_PI / 6 * d * d * d));
 }
 
-const vfb_param_table vfb_params_dem = {"dem", dem_defs, dem_validate};
+/* A restart may change the threads and what and how often the run writes. */
+static const char *const dem_restart_keys[] = {"dem.threads", "dem.stats_interval",
+                                               "dem.average_window", "dem.particle_snapshots",
+                                               NULL};
+
+const vfb_param_table vfb_params_dem_steps = {"dem_steps", dem_step_defs, NULL, NULL};
+const vfb_param_table vfb_params_dem = {"dem", dem_defs, dem_validate, dem_restart_keys};
+
+/* `vfb check` of a dem scene: the closures' numbers, the particles' time
+ * scales, the switches and the stage's lines. */
+static void dem_check_scene(const vfb_scene *sc, FILE *out) {
+  vfb_closures_print_derived(sc, out);
+  double r = 0.5 * vfb_scene_num(sc, "material.d_p"), rho = vfb_scene_num(sc, "material.rho_p");
+  double t_r = vfb_dem_rayleigh_time(r, rho, vfb_scene_num(sc, "material.young_modulus"),
+                                     vfb_scene_num(sc, "material.poisson_ratio"));
+  fprintf(out, "  %-34s %12.6g  %s\n", "Rayleigh time t_R", t_r, "s");
+  fprintf(out, "  %-34s %12.6g  %s\n", "dt / t_R", vfb_scene_num(sc, "dem.dt") / t_r, "-");
+  fprintf(out, "  %-34s %12.6g  %s\n", "particle mass", rho * 4.0 / 3.0 * M_PI * r * r * r,
+          "kg");
+  vfb_closures_print_switches(sc, out);
+  vfb_stage_dem.check(sc, out);
+}
+
+static const char *const dem_sections[] = {"run",    "material",  "gas",  "drag",   "bed",
+                                           "domain", "grid",      "vibration", "flow",
+                                           "output", "dem",       NULL};
+
+const vfb_stage_entry vfb_stage_entry_dem = {"dem",           &vfb_stage_dem, vfb_dem_commands,
+                                             dem_sections,    dem_check_scene, true};

@@ -5,8 +5,10 @@
  * bed, domain, grid, vibration, flow, output, run) are in src/core/params.c.
  */
 #include "core/params_def.h"
+#include "closures/closures.h"
 #include "core/run.h"
 #include "core/scene.h"
+#include "core/stage.h"
 
 #include "core/status.h"
 
@@ -189,4 +191,24 @@ static int tfm2d_validate(const vfb_scene *sc) {
   return VFB_SUCCESS;
 }
 
-const vfb_param_table vfb_params_tfm2d = {"tfm2d", tfm2d_defs, tfm2d_validate};
+/* A restart may change what and how often the run writes. */
+static const char *const tfm2d_restart_keys[] = {"tfm2d.series_interval", "tfm2d.average_from",
+                                                 NULL};
+
+const vfb_param_table vfb_params_tfm2d = {"tfm2d", tfm2d_defs, tfm2d_validate,
+                                          tfm2d_restart_keys};
+
+/* `vfb check` of a tfm2d scene: the closures' numbers, then the grid's. */
+static void tfm2d_check_scene(const vfb_scene *sc, FILE *out) {
+  vfb_closures_print_derived(sc, out);
+  vfb_closures_print_switches(sc, out);
+  vfb_stage_tfm2d.check(sc, out);
+}
+
+static const char *const tfm2d_sections[] = {
+    "run",    "material", "gas",       "drag", "kinetic", "friction", "bed",
+    "domain", "grid",     "vibration", "flow", "output",  "tfm2d",    NULL};
+
+const vfb_stage_entry vfb_stage_entry_tfm2d = {"tfm2d",           &vfb_stage_tfm2d,
+                                               vfb_tfm2d_commands, tfm2d_sections,
+                                               tfm2d_check_scene, true};
