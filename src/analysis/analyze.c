@@ -135,61 +135,6 @@ const char *vfb_structure_classify(const vfb_bubble_summary *s) {
   return "irregular";
 }
 
-/* ---- summary.txt: add or replace keys, keep the other lines ---- */
-
-int vfb_summary_update(const char *path, const char *const *keys, const double *values, int n) {
-  return vfb_summary_update_text(path, keys, values, NULL, n);
-}
-
-int vfb_summary_update_text(const char *path, const char *const *keys, const double *values,
-                            const char *const *texts, int n) {
-  char *old = NULL;
-  size_t old_len = 0;
-  FILE *f = fopen(path, "r");
-  if (f) {
-    if (fseek(f, 0, SEEK_END) == 0) {
-      long len = ftell(f);
-      if (len > 0) {
-        old = malloc((size_t)len + 1);
-        rewind(f);
-        if (old) old_len = fread(old, 1, (size_t)len, f);
-        if (old) old[old_len] = 0;
-      }
-    }
-    fclose(f);
-  }
-  char tmp[4200];
-  snprintf(tmp, sizeof tmp, "%s.tmp", path);
-  FILE *o = fopen(tmp, "w");
-  if (!o) {
-    free(old);
-    VFB_ERROR(VFB_EIO, "cannot write '%s': %s", tmp, strerror(errno));
-  }
-  /* Old lines whose key is not ours, in their order. */
-  for (char *p = old; p && *p;) {
-    size_t len = strcspn(p, "\n");
-    size_t klen = strcspn(p, " =\t\n");
-    bool ours = false;
-    for (int k = 0; k < n; k++)
-      if (strlen(keys[k]) == klen && !strncmp(p, keys[k], klen)) ours = true;
-    if (!ours) fprintf(o, "%.*s\n", (int)len, p);
-    p += len;
-    if (*p == '\n') p++;
-  }
-  for (int k = 0; k < n; k++) {
-    if (texts && texts[k])
-      fprintf(o, "%s = %s\n", keys[k], texts[k]);
-    else if (isfinite(values[k]))
-      fprintf(o, "%s = %.6g\n", keys[k], values[k]);
-    else
-      fprintf(o, "%s = nan\n", keys[k]);
-  }
-  free(old);
-  if (fclose(o) != 0 || rename(tmp, path) != 0)
-    VFB_ERROR(VFB_EIO, "cannot write '%s': %s", path, strerror(errno));
-  return VFB_SUCCESS;
-}
-
 /* ---- Writers ---- */
 
 static void fmt_num(FILE *f, double v) {

@@ -61,6 +61,8 @@
 #ifndef VFB_ANALYSIS_BUBBLES_H
 #define VFB_ANALYSIS_BUBBLES_H
 
+#include "core/summary.h"
+
 #include <stdbool.h>
 #include <stddef.h>
 
@@ -246,13 +248,7 @@ typedef struct {
 int vfb_analyze(vfb_frame_source *src, const vfb_bubble_opts *o, const vfb_analysis_output *out,
                 vfb_bubble_summary *sum);
 
-/* Add or replace `key = value` lines of a summary.txt (created if absent);
- * the other lines are kept. */
-int vfb_summary_update(const char *path, const char *const *keys, const double *values, int n);
-/* The same with text values: texts[k] non-NULL is written instead of
- * values[k] (texts may be NULL). */
-int vfb_summary_update_text(const char *path, const char *const *keys, const double *values,
-                            const char *const *texts, int n);
+/* The keys of summary.txt are added with vfb_summary_update (src/core/summary.h). */
 
 /* ---- Synthetic beds (tests, lesson, figure) ---- */
 typedef enum {

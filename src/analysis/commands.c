@@ -166,34 +166,143 @@ static void read_run_scene(const char *run_dir, run_scene *rs) {
 
 /* ---- vfb analyze ---- */
 
-static int cmd_analyze(int argc, char **argv) {
-  /* NAN is this command's documented "not measurable" (no bubble, no
-   * partner, one frame), compared and averaged on purpose: the floating-point
-   * traps of the debug build would stop it, so they are off here. */
-  vfb_fpe_disable();
-  const char *run_dir = NULL, *frames = NULL, *out_dir = NULL, *synth = NULL;
-  double fps = NAN, px = NAN, frequency = NAN;
-  bool bubble_light = true, periodic = true, periodic_given = false, threshold_given = false;
-  bool figure = true, min_area_given = false;
-  vfb_pattern pattern = VFB_PATTERN_LATTICE;
-  double synth_dx = NAN;
-  int synth_count = 100, figure_frame = -1;
-  double t_from = 0;
+/* The command line of vfb analyze. */
+typedef struct {
+  const char *run_dir, *frames, *out_dir, *synth;
+  double fps, px, frequency;
+  bool bubble_light, periodic, periodic_given, threshold_given, figure, min_area_given;
+  vfb_pattern pattern;
+  double synth_dx;
+  int synth_count, figure_frame;
+  double t_from;
   vfb_bubble_opts o;
-  vfb_bubble_opts_default(&o);
+  char out_buf[4200], desc[4400];
+} analyze_cli;
+
+/* Options of the source (a run, frames, a synthetic bed) and of the outputs:
+ * 0, EXIT_USAGE with a message, or -1 when `name` is none of them. */
+static int parse_source_option(analyze_cli *c, const char *name, const char *v) {
+  int st = 0;
+  if (!strcmp(name, "--frames"))
+    c->frames = v;
+  else if (!strcmp(name, "--out"))
+    c->out_dir = v;
+  else if (!strcmp(name, "--make-synthetic"))
+    c->synth = v;
+  else if (!strcmp(name, "--pattern")) {
+    int p = 0;
+    while (p < 4 && strcmp(v, vfb_pattern_name((vfb_pattern)p))) p++;
+    if (p == 4) {
+      fprintf(stderr, "vfb analyze: --pattern %s: allowed: lattice, columns, layers or random\n",
+              v);
+      st = EXIT_USAGE;
+    }
+    c->pattern = (vfb_pattern)p;
+  } else if (!strcmp(name, "--dx")) {
+    st = parse_num(name, v, 0, 0.1, true, "a cell size > 0 [m], a divisor of 0.1 m", &c->synth_dx);
+    if (!st && fabs(0.1 / c->synth_dx - lround(0.1 / c->synth_dx)) > 1e-6) {
+      fprintf(stderr, "vfb analyze: --dx %s: allowed: a divisor of 0.1 m (0.004, 0.002, ...)\n",
+              v);
+      st = EXIT_USAGE;
+    }
+  } else if (!strcmp(name, "--count"))
+    st = parse_int(name, v, 1, 100000, "an integer from 1 to 100000", &c->synth_count);
+  else if (!strcmp(name, "--fps"))
+    st = parse_num(name, v, 0, 1e7, true, "a frame rate > 0 [1/s]", &c->fps);
+  else if (!strcmp(name, "--px"))
+    st = parse_num(name, v, 0, 1e3, true, "a pixel size > 0 [m]", &c->px);
+  else if (!strcmp(name, "--frequency"))
+    st = parse_num(name, v, 0, 1e6, true, "a frequency > 0 [Hz]", &c->frequency);
+  else if (!strcmp(name, "--bubbles"))
+    st = parse_onoff(name, v, "light", "dark", &c->bubble_light);
+  else if (!strcmp(name, "--from"))
+    st = parse_num(name, v, 0, 1e9, false, "a time >= 0 [s]", &c->t_from);
+  else if (!strcmp(name, "--figure-frame"))
+    st = parse_int(name, v, 0, 100000000, "a frame index >= 0", &c->figure_frame);
+  else
+    return -1;
+  return st;
+}
+
+/* Options of the detection and the statistics (vfb_bubble_opts): 0,
+ * EXIT_USAGE with a message, or -1 when `name` is none of them. */
+static int parse_detection_option(analyze_cli *c, const char *name, const char *v) {
+  vfb_bubble_opts *o = &c->o;
+  int st = 0;
+  if (!strcmp(name, "--threshold")) {
+    st = parse_num(name, v, 0, 1, false, "a number from 0 to 1", &o->threshold);
+    c->threshold_given = true;
+  } else if (!strcmp(name, "--connectivity")) {
+    st = parse_int(name, v, 4, 8, "8 or 4", &o->connectivity);
+    if (!st && o->connectivity != 4 && o->connectivity != 8) {
+      fprintf(stderr, "vfb analyze: --connectivity %s: allowed: 8 or 4\n", v);
+      st = EXIT_USAGE;
+    }
+  } else if (!strcmp(name, "--min-area")) {
+    st = parse_num(name, v, 0, 1e12, false, "a number of cells >= 0", &o->min_area);
+    c->min_area_given = true;
+  } else if (!strcmp(name, "--min-diameter"))
+    st = parse_num(name, v, 0, 1, false, "a diameter >= 0 [m]", &o->min_diameter);
+  else if (!strcmp(name, "--periodic")) {
+    st = parse_onoff(name, v, "on", "off", &c->periodic);
+    c->periodic_given = true;
+  } else if (!strcmp(name, "--surface"))
+    st = parse_onoff(name, v, "on", "off", &o->find_surface);
+  else if (!strcmp(name, "--region")) {
+    double r[4];
+    char tail;
+    if (sscanf(v, "%lf,%lf,%lf,%lf%c", &r[0], &r[1], &r[2], &r[3], &tail) != 4 ||
+        !(r[1] > r[0]) || !(r[3] > r[2])) {
+      fprintf(stderr,
+              "vfb analyze: --region %s: allowed: X0,X1,Z0,Z1 in m with X0 < X1, "
+              "Z0 < Z1\n",
+              v);
+      st = EXIT_USAGE;
+    } else {
+      memcpy(o->region, r, sizeof r);
+      o->region_set = true;
+    }
+  } else if (!strcmp(name, "--lag"))
+    st = parse_int(name, v, 1, 10000000, "an integer number of frames >= 1", &o->lag);
+  else if (!strcmp(name, "--lag-1t"))
+    st = parse_int(name, v, 1, 10000000, "an integer number of frames >= 1", &o->lag_1t);
+  else if (!strcmp(name, "--map")) {
+    bool bin = true; /* parse_onoff leaves it unset on a bad value */
+    st = parse_onoff(name, v, "binary", "grayscale", &bin);
+    o->grayscale_map = !bin;
+  } else if (!strcmp(name, "--segment"))
+    st = parse_int(name, v, 1, 100000000, "an integer number of frames >= 1", &o->segment);
+  else if (!strcmp(name, "--max-jump"))
+    st = parse_num(name, v, 0, 1e3, false, "a distance >= 0 [m] (0: the bubble's D)",
+                   &o->max_jump);
+  else
+    return -1;
+  return st;
+}
+
+/* Parse the command line into *c: 0, EXIT_USAGE with a message, or -1 when
+ * --help printed the usage. */
+static int parse_analyze_args(int argc, char **argv, analyze_cli *c) {
+  memset(c, 0, sizeof *c);
+  c->fps = c->px = c->frequency = c->synth_dx = NAN;
+  c->bubble_light = c->periodic = c->figure = true;
+  c->pattern = VFB_PATTERN_LATTICE;
+  c->synth_count = 100;
+  c->figure_frame = -1;
+  vfb_bubble_opts_default(&c->o);
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
     if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
       fputs(usage_analyze, stdout);
-      return 0;
+      return -1;
     }
     if (!strcmp(a, "--no-figure")) {
-      figure = false;
+      c->figure = false;
       continue;
     }
     if (a[0] != '-') {
-      if (run_dir) return usage_error("unexpected argument '%s'%s", a, "");
-      run_dir = a;
+      if (c->run_dir) return usage_error("unexpected argument '%s'%s", a, "");
+      c->run_dir = a;
       continue;
     }
     /* Every other option takes a value: "--opt V" or "--opt=V". */
@@ -208,224 +317,185 @@ static int cmd_analyze(int argc, char **argv) {
       if (i + 1 < argc) v = argv[++i];
     }
     if (!v) return usage_error("option '%s' needs a value%s", name, "");
-    int st = 0;
-    if (!strcmp(name, "--frames"))
-      frames = v;
-    else if (!strcmp(name, "--out"))
-      out_dir = v;
-    else if (!strcmp(name, "--make-synthetic"))
-      synth = v;
-    else if (!strcmp(name, "--pattern")) {
-      int p = 0;
-      while (p < 4 && strcmp(v, vfb_pattern_name((vfb_pattern)p))) p++;
-      if (p == 4) {
-        fprintf(stderr, "vfb analyze: --pattern %s: allowed: lattice, columns, layers or random\n",
-                v);
-        st = EXIT_USAGE;
-      }
-      pattern = (vfb_pattern)p;
-    } else if (!strcmp(name, "--dx")) {
-      st = parse_num(name, v, 0, 0.1, true, "a cell size > 0 [m], a divisor of 0.1 m", &synth_dx);
-      if (!st && fabs(0.1 / synth_dx - lround(0.1 / synth_dx)) > 1e-6) {
-        fprintf(stderr, "vfb analyze: --dx %s: allowed: a divisor of 0.1 m (0.004, 0.002, ...)\n",
-                v);
-        st = EXIT_USAGE;
-      }
-    } else if (!strcmp(name, "--count"))
-      st = parse_int(name, v, 1, 100000, "an integer from 1 to 100000", &synth_count);
-    else if (!strcmp(name, "--fps"))
-      st = parse_num(name, v, 0, 1e7, true, "a frame rate > 0 [1/s]", &fps);
-    else if (!strcmp(name, "--px"))
-      st = parse_num(name, v, 0, 1e3, true, "a pixel size > 0 [m]", &px);
-    else if (!strcmp(name, "--frequency"))
-      st = parse_num(name, v, 0, 1e6, true, "a frequency > 0 [Hz]", &frequency);
-    else if (!strcmp(name, "--bubbles"))
-      st = parse_onoff(name, v, "light", "dark", &bubble_light);
-    else if (!strcmp(name, "--threshold")) {
-      st = parse_num(name, v, 0, 1, false, "a number from 0 to 1", &o.threshold);
-      threshold_given = true;
-    } else if (!strcmp(name, "--connectivity")) {
-      st = parse_int(name, v, 4, 8, "8 or 4", &o.connectivity);
-      if (!st && o.connectivity != 4 && o.connectivity != 8) {
-        fprintf(stderr, "vfb analyze: --connectivity %s: allowed: 8 or 4\n", v);
-        st = EXIT_USAGE;
-      }
-    } else if (!strcmp(name, "--min-area")) {
-      st = parse_num(name, v, 0, 1e12, false, "a number of cells >= 0", &o.min_area);
-      min_area_given = true;
-    } else if (!strcmp(name, "--min-diameter"))
-      st = parse_num(name, v, 0, 1, false, "a diameter >= 0 [m]", &o.min_diameter);
-    else if (!strcmp(name, "--periodic")) {
-      st = parse_onoff(name, v, "on", "off", &periodic);
-      periodic_given = true;
-    } else if (!strcmp(name, "--surface"))
-      st = parse_onoff(name, v, "on", "off", &o.find_surface);
-    else if (!strcmp(name, "--region")) {
-      double r[4];
-      char tail;
-      if (sscanf(v, "%lf,%lf,%lf,%lf%c", &r[0], &r[1], &r[2], &r[3], &tail) != 4 ||
-          !(r[1] > r[0]) || !(r[3] > r[2])) {
-        fprintf(stderr,
-                "vfb analyze: --region %s: allowed: X0,X1,Z0,Z1 in m with X0 < X1, "
-                "Z0 < Z1\n",
-                v);
-        st = EXIT_USAGE;
-      } else {
-        memcpy(o.region, r, sizeof r);
-        o.region_set = true;
-      }
-    } else if (!strcmp(name, "--lag"))
-      st = parse_int(name, v, 1, 10000000, "an integer number of frames >= 1", &o.lag);
-    else if (!strcmp(name, "--lag-1t"))
-      st = parse_int(name, v, 1, 10000000, "an integer number of frames >= 1", &o.lag_1t);
-    else if (!strcmp(name, "--map")) {
-      bool bin = true; /* parse_onoff leaves it unset on a bad value */
-      st = parse_onoff(name, v, "binary", "grayscale", &bin);
-      o.grayscale_map = !bin;
-    } else if (!strcmp(name, "--segment"))
-      st = parse_int(name, v, 1, 100000000, "an integer number of frames >= 1", &o.segment);
-    else if (!strcmp(name, "--max-jump"))
-      st =
-          parse_num(name, v, 0, 1e3, false, "a distance >= 0 [m] (0: the bubble's D)", &o.max_jump);
-    else if (!strcmp(name, "--from"))
-      st = parse_num(name, v, 0, 1e9, false, "a time >= 0 [s]", &t_from);
-    else if (!strcmp(name, "--figure-frame"))
-      st = parse_int(name, v, 0, 100000000, "a frame index >= 0", &figure_frame);
-    else
-      return usage_error("unknown option '%s'%s", name, "");
+    int st = parse_source_option(c, name, v);
+    if (st < 0) st = parse_detection_option(c, name, v);
+    if (st < 0) return usage_error("unknown option '%s'%s", name, "");
     if (st) return st;
   }
+  if (c->min_area_given) c->o.min_diameter = 0; /* the explicit count replaces the diameter */
+  return 0;
+}
 
-  if (min_area_given) o.min_diameter = 0; /* the explicit count replaces the diameter */
-  if (synth) {
-    vfb_synthetic_bed sb;
-    vfb_synthetic_default(&sb);
-    if (isfinite(synth_dx)) vfb_synthetic_grid(&sb, synth_dx, pattern);
-    sb.pattern = pattern;
-    if (isfinite(frequency)) sb.frequency = frequency;
-    if (isfinite(fps)) sb.fps = fps;
-    int st = vfb_synthetic_run(&sb, synth_count, synth);
-    if (st) {
-      vfb_error_print();
-      return st == VFB_EINVAL ? EXIT_USAGE : 1;
-    }
-    printf("wrote %d snapshots of a synthetic %s bed into %s/fields (%g mm cells, D = %g mm, "
-           "lambda_H = %g mm, u_b = %g m/s, lambda_V = %g mm)\n",
-           synth_count, vfb_pattern_name(pattern), synth, 1e3 * sb.dx, 1e3 * sb.diameter,
-           1e3 * sb.lambda_h, sb.u_rise, 1e3 * sb.u_rise / sb.frequency);
-    return 0;
+/* --make-synthetic DIR: write the snapshots of a synthetic bed. */
+static int make_synthetic(const analyze_cli *c) {
+  vfb_synthetic_bed sb;
+  vfb_synthetic_default(&sb);
+  if (isfinite(c->synth_dx)) vfb_synthetic_grid(&sb, c->synth_dx, c->pattern);
+  sb.pattern = c->pattern;
+  if (isfinite(c->frequency)) sb.frequency = c->frequency;
+  if (isfinite(c->fps)) sb.fps = c->fps;
+  int st = vfb_synthetic_run(&sb, c->synth_count, c->synth);
+  if (st) {
+    vfb_error_print();
+    return st == VFB_EINVAL ? EXIT_USAGE : 1;
   }
-  if (!!run_dir == !!frames) return usage_error("give either RUN_DIR or --frames DIR%s%s", "", "");
+  printf("wrote %d snapshots of a synthetic %s bed into %s/fields (%g mm cells, D = %g mm, "
+         "lambda_H = %g mm, u_b = %g m/s, lambda_V = %g mm)\n",
+         c->synth_count, vfb_pattern_name(c->pattern), c->synth, 1e3 * sb.dx, 1e3 * sb.diameter,
+         1e3 * sb.lambda_h, sb.u_rise, 1e3 * sb.u_rise / sb.frequency);
+  return 0;
+}
 
-  vfb_frame_source *src = NULL;
-  char out_buf[4200], summary[4300], desc[4400];
+/* Open the frames (--frames DIR) or the run's snapshots, with the output
+ * folder, the description and what the run's scene says (frequency,
+ * periodic x): 0, or the exit status with a message. */
+static int open_source(analyze_cli *c, vfb_frame_source **src) {
   int st;
-  if (frames) {
-    if (!isfinite(fps))
+  if (c->frames) {
+    if (!isfinite(c->fps))
       return usage_error("--frames needs --fps F (frames per second)%s%s", "", "");
-    if (!isfinite(px)) return usage_error("--frames needs --px M (pixel size in m)%s%s", "", "");
-    if (!isfinite(frequency) && !o.lag)
+    if (!isfinite(c->px))
+      return usage_error("--frames needs --px M (pixel size in m)%s%s", "", "");
+    if (!isfinite(c->frequency) && !c->o.lag)
       return usage_error("--frames needs --frequency HZ (or --lag N)%s%s", "", "");
-    if (!threshold_given) o.threshold = 0.5;
-    o.periodic_x = periodic_given ? periodic : false;
-    st = vfb_source_open_png(frames, fps, px, bubble_light, &src);
-    if (!out_dir) {
-      size_t l = strlen(frames);
-      while (l > 1 && frames[l - 1] == '/') l--;
-      snprintf(out_buf, sizeof out_buf, "%.*s-analysis", (int)l, frames);
-      out_dir = out_buf;
+    if (!c->threshold_given) c->o.threshold = 0.5;
+    c->o.periodic_x = c->periodic_given ? c->periodic : false;
+    st = vfb_source_open_png(c->frames, c->fps, c->px, c->bubble_light, src);
+    if (!c->out_dir) {
+      size_t l = strlen(c->frames);
+      while (l > 1 && c->frames[l - 1] == '/') l--;
+      snprintf(c->out_buf, sizeof c->out_buf, "%.*s-analysis", (int)l, c->frames);
+      c->out_dir = c->out_buf;
     }
-    snprintf(desc, sizeof desc, "camera frames %s (%g fps, %g m/px, %s bubbles)", frames, fps, px,
-             bubble_light ? "light" : "dark");
+    snprintf(c->desc, sizeof c->desc, "camera frames %s (%g fps, %g m/px, %s bubbles)", c->frames,
+             c->fps, c->px, c->bubble_light ? "light" : "dark");
   } else {
     run_scene rs;
-    read_run_scene(run_dir, &rs);
-    if (!isfinite(frequency)) {
+    read_run_scene(c->run_dir, &rs);
+    if (!isfinite(c->frequency)) {
       if (rs.vib_amplitude > 0 && rs.vib_frequency > 0)
-        frequency = rs.vib_frequency;
+        c->frequency = rs.vib_frequency;
       else if (rs.pulsed && rs.flow_frequency > 0)
-        frequency = rs.flow_frequency;
+        c->frequency = rs.flow_frequency;
     }
-    o.periodic_x = periodic_given ? periodic : (rs.periodic >= 0 ? rs.periodic == 1 : true);
-    st = vfb_source_open_run(run_dir, &src);
-    if (!out_dir) out_dir = run_dir;
-    snprintf(desc, sizeof desc, "eps_s snapshots of run %s (eps_g = 1 - eps_s)", run_dir);
+    c->o.periodic_x =
+        c->periodic_given ? c->periodic : (rs.periodic >= 0 ? rs.periodic == 1 : true);
+    st = vfb_source_open_run(c->run_dir, src);
+    if (!c->out_dir) c->out_dir = c->run_dir;
+    snprintf(c->desc, sizeof c->desc, "eps_s snapshots of run %s (eps_g = 1 - eps_s)",
+             c->run_dir);
   }
   if (st) {
     vfb_error_print();
     return st == VFB_EINVAL ? EXIT_USAGE : 1;
   }
-  if (t_from > 0 && vfb_source_skip_before(src, t_from) > 0 && vfb_source_count(src) == 0) {
+  return 0;
+}
+
+/* The frame rate of a run: the median spacing of the first snapshot times
+ * (from the index; from the files when it has none). 0, or the exit status
+ * with a message. */
+static int measure_frame_rate(vfb_frame_source *src, int n, double *fps) {
+  enum { NT = 64 };
+  double t[NT], dt[NT];
+  int m = n < NT ? n : NT, st = 0;
+  vfb_frame f0 = {0};
+  for (int k = 0; !st && k < m; k++) {
+    t[k] = vfb_source_time(src, k);
+    if (!isfinite(t[k]) && !(st = vfb_source_read(src, k, &f0))) t[k] = f0.time;
+  }
+  vfb_frame_free(&f0);
+  if (st) {
+    vfb_error_print();
+    return st == VFB_EINVAL ? EXIT_USAGE : 1;
+  }
+  for (int k = 1; k < m; k++) dt[k - 1] = t[k] - t[k - 1];
+  gsl_sort(dt, 1, (size_t)(m - 1));
+  double med = gsl_stats_median_from_sorted_data(dt, 1, (size_t)(m - 1));
+  if (med > 0) *fps = 1.0 / med;
+  return 0;
+}
+
+/* The lags from the frame rate and the frequency: one and two periods. */
+static void set_lags(analyze_cli *c) {
+  if (!isfinite(c->frequency) || !isfinite(c->fps)) return;
+  vfb_bubble_opts *o = &c->o;
+  double per = c->fps / c->frequency;
+  if (!o->lag_1t) o->lag_1t = (int)lround(per);
+  if (!o->lag) o->lag = 2 * (int)lround(per);
+  if (fabs(per - lround(per)) > 0.05)
+    fprintf(stderr,
+            "vfb analyze: warning: %g frames per vibration period is not an integer; "
+            "lags rounded to %d and %d frames\n",
+            per, o->lag_1t, o->lag);
+}
+
+/* The headline numbers on stdout. */
+static void print_results(const analyze_cli *c, const vfb_bubble_summary *sum,
+                          const char *summary) {
+  const vfb_bubble_opts *o = &c->o;
+  if (!o->lag)
+    fprintf(stderr, "vfb analyze: warning: no vibration frequency known (give --frequency or "
+                    "--lag); correlations are nan\n");
+  printf("%d frames, %d segments, %.2f bubbles per frame\n", sum->frames, sum->segments,
+         sum->count.mean);
+  printf("D_b = %.3g mm (sd over segments %.2g), u_b = %.3g m/s, lambda_H = %.3g mm, "
+         "lambda_V = %.3g mm\n",
+         1e3 * sum->d_b.mean, 1e3 * sum->d_b.sd, sum->u_b.mean, 1e3 * sum->lambda_h.mean,
+         1e3 * sum->lambda_v.mean);
+  printf("correlation %.3f at %d frames, %.3f at %d frames\n", sum->r.mean, o->lag,
+         sum->r_1t.mean, o->lag_1t);
+  printf("structure %s: compact bubbles r2c %.3f, r1c %.3f, lattice index %.3f, compact "
+         "fraction %.3f; surface roughness %.3g mm\n",
+         vfb_structure_classify(sum), sum->r_c.mean, sum->r_1t_c.mean, sum->lattice_index.mean,
+         sum->compact_fraction.mean, 1e3 * sum->surface_sd.mean);
+  printf("wrote %s/bubbles.dat, tracks.dat, bubbles.md%s; keys in %s\n", c->out_dir,
+         c->figure ? ", bubbles_frame.png" : "", summary);
+}
+
+/* vfb analyze: parse, open the frames, the frame rate and lags, measure,
+ * report. */
+static int cmd_analyze(int argc, char **argv) {
+  /* NAN is this command's documented "not measurable" (no bubble, no
+   * partner, one frame), compared and averaged on purpose: the floating-point
+   * traps of the debug build would stop it, so they are off here. */
+  vfb_fpe_disable();
+  analyze_cli c;
+  int st = parse_analyze_args(argc, argv, &c);
+  if (st) return st < 0 ? 0 : st;
+  if (c.synth) return make_synthetic(&c);
+  if (!!c.run_dir == !!c.frames)
+    return usage_error("give either RUN_DIR or --frames DIR%s%s", "", "");
+  vfb_frame_source *src = NULL;
+  if ((st = open_source(&c, &src))) return st;
+  if (c.t_from > 0 && vfb_source_skip_before(src, c.t_from) > 0 && vfb_source_count(src) == 0) {
     vfb_source_close(src);
     return usage_error("--from leaves no frame; allowed: a time before the last snapshot%s%s", "",
                        "");
   }
-  /* Lags from the frame rate and the frequency. */
   int n = vfb_source_count(src);
-  if (figure && figure_frame >= n) {
+  if (c.figure && c.figure_frame >= n) {
     vfb_source_close(src);
     fprintf(stderr, "vfb analyze: --figure-frame %d: there are %d frames; allowed: 0 to %d\n",
-            figure_frame, n, n - 1);
+            c.figure_frame, n, n - 1);
     return EXIT_USAGE;
   }
-  if (!isfinite(fps) && n >= 2) {
-    /* The frame rate of a run: the median spacing of the first snapshot
-     * times (from the index; from the files when it has none). */
-    enum { NT = 64 };
-    double t[NT], dt[NT];
-    int m = n < NT ? n : NT;
-    vfb_frame f0 = {0};
-    for (int k = 0; !st && k < m; k++) {
-      t[k] = vfb_source_time(src, k);
-      if (!isfinite(t[k]) && !(st = vfb_source_read(src, k, &f0))) t[k] = f0.time;
-    }
-    vfb_frame_free(&f0);
-    if (st) {
-      vfb_error_print();
-      vfb_source_close(src);
-      return st == VFB_EINVAL ? EXIT_USAGE : 1;
-    }
-    for (int k = 1; k < m; k++) dt[k - 1] = t[k] - t[k - 1];
-    gsl_sort(dt, 1, (size_t)(m - 1));
-    double med = gsl_stats_median_from_sorted_data(dt, 1, (size_t)(m - 1));
-    if (med > 0) fps = 1.0 / med;
+  if (!isfinite(c.fps) && n >= 2 && (st = measure_frame_rate(src, n, &c.fps))) {
+    vfb_source_close(src);
+    return st;
   }
-  if (isfinite(frequency) && isfinite(fps)) {
-    double per = fps / frequency;
-    if (!o.lag_1t) o.lag_1t = (int)lround(per);
-    if (!o.lag) o.lag = 2 * (int)lround(per);
-    if (fabs(per - lround(per)) > 0.05)
-      fprintf(stderr,
-              "vfb analyze: warning: %g frames per vibration period is not an integer; "
-              "lags rounded to %d and %d frames\n",
-              per, o.lag_1t, o.lag);
-  }
-  snprintf(summary, sizeof summary, "%s/summary.txt", out_dir);
-  vfb_analysis_output out = {out_dir, summary, figure_frame, figure, frequency, desc};
+  set_lags(&c);
+  char summary[4300];
+  snprintf(summary, sizeof summary, "%s/summary.txt", c.out_dir);
+  vfb_analysis_output out = {c.out_dir, summary, c.figure_frame, c.figure, c.frequency, c.desc};
   vfb_bubble_summary sum;
-  st = vfb_analyze(src, &o, &out, &sum);
+  st = vfb_analyze(src, &c.o, &out, &sum);
   vfb_source_close(src);
   if (st) {
     vfb_error_print();
     return st == VFB_EINVAL ? EXIT_USAGE : 1;
   }
-  if (!o.lag)
-    fprintf(stderr, "vfb analyze: warning: no vibration frequency known (give --frequency or "
-                    "--lag); correlations are nan\n");
-  printf("%d frames, %d segments, %.2f bubbles per frame\n", sum.frames, sum.segments,
-         sum.count.mean);
-  printf("D_b = %.3g mm (sd over segments %.2g), u_b = %.3g m/s, lambda_H = %.3g mm, "
-         "lambda_V = %.3g mm\n",
-         1e3 * sum.d_b.mean, 1e3 * sum.d_b.sd, sum.u_b.mean, 1e3 * sum.lambda_h.mean,
-         1e3 * sum.lambda_v.mean);
-  printf("correlation %.3f at %d frames, %.3f at %d frames\n", sum.r.mean, o.lag, sum.r_1t.mean,
-         o.lag_1t);
-  printf("structure %s: compact bubbles r2c %.3f, r1c %.3f, lattice index %.3f, compact "
-         "fraction %.3f; surface roughness %.3g mm\n",
-         vfb_structure_classify(&sum), sum.r_c.mean, sum.r_1t_c.mean, sum.lattice_index.mean,
-         sum.compact_fraction.mean, 1e3 * sum.surface_sd.mean);
-  printf("wrote %s/bubbles.dat, tracks.dat, bubbles.md%s; keys in %s\n", out_dir,
-         figure ? ", bubbles_frame.png" : "", summary);
+  print_results(&c, &sum, summary);
   return 0;
 }
 

@@ -255,9 +255,7 @@ int vfb_synthetic_run(const vfb_synthetic_bed *s, int frames, const char *run_di
           s->u_rise / s->frequency, s->dx, s->frequency);
   fclose(sc);
   snprintf(path, sizeof path, "%s/summary.txt", run_dir);
-  FILE *su = fopen(path, "w");
-  if (!su) VFB_ERROR(VFB_EIO, "cannot write '%s'", path);
-  fprintf(su, "status = ok\nstage = synthetic\nwall_s = 0\n");
-  fclose(su);
-  return VFB_SUCCESS;
+  static const char *const keys[] = {"status", "stage", "wall_s"};
+  static const char *const values[] = {"ok", "synthetic", "0"};
+  return vfb_summary_write(path, keys, values, 3);
 }

@@ -1,6 +1,7 @@
 #include "core/run.h"
 
 #include "core/status.h"
+#include "core/summary.h"
 
 #include <signal.h>
 
@@ -208,9 +209,8 @@ int vfb_interrupted(void) { return interrupt_flag != 0; }
 
 int vfb_run_close(vfb_run *run) {
   if (!run) return VFB_SUCCESS;
-  char path[PATH_MAX + 64], tmp[PATH_MAX + 80];
+  char path[PATH_MAX + 64];
   vfb_run_path(run, "summary.txt", path, sizeof path);
-  snprintf(tmp, sizeof tmp, "%s.tmp", path);
   if (run->log && fflush(run->log) != 0) {
     char lp[PATH_MAX + 64];
     vfb_run_write_error(run, vfb_run_path(run, "log.txt", lp, sizeof lp), errno);
@@ -220,55 +220,31 @@ int vfb_run_close(vfb_run *run) {
     snprintf(run->reason, sizeof run->reason, "%.1000s", run->write_err);
     run->failed = 1;
   }
-  int st = VFB_SUCCESS;
-  /* the summary goes to a temporary renamed when complete: a full disk leaves
-     the previous summary (or none), never a truncated one */
-  FILE *f = fopen(tmp, "w");
-  int err = 0;
-  if (f) {
-    fprintf(f, "status = %s\n", run->failed == 2 ? "interrupted" : run->failed ? "failed" : "ok");
-    if (run->failed) {
-      for (char *p = run->reason; *p; p++)
-        if (*p == '\n') *p = ' ';
-      fprintf(f, "reason = %s\n", run->reason);
-    }
-    fprintf(f, "wall_s = %.6g\n", vfb_run_elapsed(run));
-    for (int i = 0; i < run->n; i++) fprintf(f, "%s = %s\n", run->keys[i], run->vals[i]);
-    if (ferror(f)) err = errno ? errno : EIO;
-    if (fclose(f) != 0 && !err) err = errno ? errno : EIO;
-    if (!err && rename(tmp, path) != 0) err = errno ? errno : EIO;
-    if (err) remove(tmp);
-  } else {
-    err = errno ? errno : EIO;
+  /* status, the reason of a failure, wall_s, then the stage's entries */
+  const char *keys[VFB_SUMMARY_MAX + 3], *vals[VFB_SUMMARY_MAX + 3];
+  char wall[32];
+  int n = 0;
+  keys[n] = "status";
+  vals[n++] = run->failed == 2 ? "interrupted" : run->failed ? "failed" : "ok";
+  if (run->failed) {
+    for (char *p = run->reason; *p; p++)
+      if (*p == '\n') *p = ' ';
+    keys[n] = "reason";
+    vals[n++] = run->reason;
   }
-  if (err) {
-    vfb_error_set("cannot write '%s': %s", path, strerror(err));
-    st = VFB_EIO;
-  } else if (run->write_err[0]) {
+  snprintf(wall, sizeof wall, "%.6g", vfb_run_elapsed(run));
+  keys[n] = "wall_s";
+  vals[n++] = wall;
+  for (int i = 0; i < run->n; i++) {
+    keys[n] = run->keys[i];
+    vals[n++] = run->vals[i];
+  }
+  int st = vfb_summary_write(path, keys, vals, n);
+  if (!st && run->write_err[0]) {
     vfb_error_set("%s", run->write_err);
     st = VFB_EIO;
   }
   if (run->log) fclose(run->log);
   free(run);
   return st;
-}
-
-int vfb_summary_read(const char *path, const char *key, char *value, size_t n) {
-  FILE *f = fopen(path, "r");
-  if (!f) return -1;
-  char line[1024];
-  size_t kl = strlen(key);
-  int found = -1;
-  while (fgets(line, sizeof line, f)) {
-    if (strncmp(line, key, kl) || (line[kl] != ' ' && line[kl] != '=')) continue;
-    char *eq = strchr(line, '=');
-    if (!eq) continue;
-    eq++;
-    while (*eq == ' ') eq++;
-    eq[strcspn(eq, "\r\n")] = 0;
-    snprintf(value, n, "%s", eq);
-    found = 0;
-  }
-  fclose(f);
-  return found;
 }

@@ -17,13 +17,15 @@
  * The folder is created only after the scene, the stage's checks, a
  * restart's checkpoint and the output folder have passed (src/core/main.c),
  * so bad input writes nothing. The summary is written when the run closes
- * (a temporary renamed when complete), and also when it fails: a failed run
- * keeps what it had written. A write that failed fails the run.
+ * (by src/core/summary.h: a temporary renamed when complete), and also when
+ * it fails: a failed run keeps what it had written. A write that failed
+ * fails the run.
  */
 #ifndef VFB_RUN_H
 #define VFB_RUN_H
 
 #include "core/scene.h"
+#include "core/summary.h"
 
 #include <stdio.h>
 
@@ -80,7 +82,6 @@ double vfb_physical_memory(void);
 /* mkdir -p. */
 int vfb_mkdir_p(const char *dir);
 
-/* Read `key = value` from a summary.txt (returns 0 if found). */
-int vfb_summary_read(const char *path, const char *key, char *value, size_t n);
+/* summary.txt itself (its writer, vfb_summary_read) is src/core/summary.h. */
 
 #endif
