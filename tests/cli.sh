@@ -69,6 +69,29 @@ expect_stdout "Gamma = .* 0.4527" "check prints Gamma"
 expect_exit 0 "check a DEM scene" "$VFB" check "$S" --set run.stage=dem
 expect_stdout "Rayleigh time t_R +3.1999[0-9]*e-05" "check prints the Rayleigh time for DEM"
 
+# check lists the sections that the scene's stage reads; --all lists every one
+expect_exit 0 "check --help" "$VFB" check --help
+expect_stdout "--all" "check --help documents --all"
+T2=models/tfm2d/figS5-proposed.scene
+expect_exit 0 "check a tfm2d scene" "$VFB" check "$T2"
+expect_stdout '^\[tfm2d\]$' "a tfm2d check lists [tfm2d]"
+expect_stdout '^\[friction\]$' "a tfm2d check lists the closures it uses ([friction])"
+expect_stdout '^\[output\]$' "a tfm2d check lists [output]"
+grep -Eq '^\[(dem|column1d|closures)\]$' "$TMP/out" && bad "a tfm2d check lists no [dem], [column1d] or [closures] keys" "$(grep -E '^\[' "$TMP/out" | tr '\n' ' ')" \
+  || ok "a tfm2d check lists no [dem], [column1d] or [closures] keys"
+grep -Eq '^  (dt_cfd|umf_cells|particles|gamma_dot) ' "$TMP/out" && bad "a tfm2d check prints no dem, column1d or closures key" "$(grep -E '^  (dt_cfd|umf_cells|particles|gamma_dot) ' "$TMP/out")" \
+  || ok "a tfm2d check prints no dem, column1d or closures key"
+expect_stdout "U_mf Wen-Yu" "a tfm2d check still prints the derived numbers"
+expect_exit 0 "check --all of a tfm2d scene" "$VFB" check "$T2" --all
+expect_stdout '^\[dem\]$' "check --all lists [dem]"
+expect_stdout '^\[column1d\]$' "check --all lists [column1d]"
+expect_stdout '^  umf_cells ' "check --all prints column1d.umf_cells"
+expect_stdout '^  dt_cfd ' "check --all prints dem.dt_cfd"
+expect_exit 0 "check a dem scene" "$VFB" check models/dem/settle.scene
+expect_stdout '^\[dem\]$' "a dem check lists [dem]"
+grep -Eq '^\[(tfm2d|column1d|friction)\]$' "$TMP/out" && bad "a dem check lists no [tfm2d], [column1d] or [friction]" "$(grep -E '^\[' "$TMP/out" | tr '\n' ' ')" \
+  || ok "a dem check lists no [tfm2d], [column1d] or [friction]"
+
 # closures: Fig. 6G table
 expect_exit 0 "closures" "$VFB" closures "$S" --out "$TMP/f6"
 head=$(grep -v '^# [A-Z(i]' "$TMP/f6/fig6g.dat" | head -1)

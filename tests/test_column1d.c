@@ -33,7 +33,7 @@ static vfb_scene *scene(const char *extra) { return scene_n(40, extra); }
 
 static void column(const vfb_scene *sc, vfb_column *c) {
   vfb_flow flow;
-  assert_int_equal(vfb_flow_from_scene(sc, &flow), VFB_SUCCESS);
+  assert_int_equal(vfb_column1d_flow_from_scene(sc, &flow), VFB_SUCCESS);
   assert_int_equal(vfb_column_from_scene(sc, &flow, c), VFB_SUCCESS);
 }
 
@@ -216,6 +216,16 @@ static void test_umf(void **state) {
     double u_auto, e_auto;
     assert_int_equal(vfb_umf_auto(sc, &u_auto, &e_auto), VFB_SUCCESS);
     assert_rel(u_auto, r.u_mf, 1e-9);
+    if (k == 1) {
+      /* flow.u_mf_model = auto is the stage's measurement, not a closure's:
+         the closures refuse it, column1d measures it and hands it on */
+      assert_int_equal(vfb_scene_set(sc, "flow.u_mf_model=auto", 1), VFB_SUCCESS);
+      vfb_flow flow;
+      assert_int_equal(vfb_flow_from_scene(sc, &flow), VFB_EINVAL);
+      assert_int_equal(vfb_column1d_flow_from_scene(sc, &flow), VFB_SUCCESS);
+      assert_true(flow.u_mf == u_auto && flow.eps_s_mf == e_auto);
+      assert_string_equal(flow.u_mf_how, "measured");
+    }
     vfb_umf_result_free(&r);
     vfb_scene_free(sc);
   }

@@ -34,7 +34,7 @@ static vfb_scene *scene(const char *model, const char *extra) {
 
 static void column(const vfb_scene *sc, vfb_column *c) {
   vfb_flow flow;
-  assert_int_equal(vfb_flow_from_scene(sc, &flow), VFB_SUCCESS);
+  assert_int_equal(vfb_column1d_flow_from_scene(sc, &flow), VFB_SUCCESS);
   assert_int_equal(vfb_column_from_scene(sc, &flow, c), VFB_SUCCESS);
 }
 

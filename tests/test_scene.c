@@ -9,6 +9,7 @@
 #include "vfb_test.h"
 
 #include "core/scene.h"
+#include "core/stage.h"
 #include "core/status.h"
 
 #include <stdlib.h>
@@ -232,6 +233,50 @@ static int teardown(void **state) {
   return system(cmd) == 0 ? 0 : -1;
 }
 
+/* The registry: [run] stage offers exactly the registered stages, in order;
+ * each entry's sections are declared by some table; each stage has a check. */
+static void test_registry(void **state) {
+  (void)state;
+  char names[256] = "";
+  for (int i = 0; vfb_stage_registry[i]; i++) {
+    const vfb_stage_entry *e = vfb_stage_registry[i];
+    for (int k = 0; e->sections && e->sections[k]; k++) {
+      bool declared = false;
+      for (int t = 0; vfb_param_tables[t]; t++)
+        for (const vfb_param_def *d = vfb_param_tables[t]->defs; d->section; d++)
+          declared |= !strcmp(d->section, e->sections[k]);
+      assert_true(declared);
+    }
+    if (!e->stage) continue;
+    assert_non_null(e->check);
+    assert_ptr_equal(vfb_stage_find(e->stage->name), e->stage);
+    size_t len = strlen(names);
+    snprintf(names + len, sizeof names - len, "%s%s", len ? "|" : "", e->stage->name);
+  }
+  assert_string_equal(vfb_param_find("run", "stage")->choices, names);
+  assert_null(vfb_stage_find("nonesuch"));
+}
+
+/* The identity of a checkpoint: the physics, without what a restart may change. */
+static void test_identity_keys(void **state) {
+  (void)state;
+  vfb_scene *sc = vfb_scene_defaults();
+  char *id = vfb_scene_identity(sc);
+  assert_non_null(id);
+  static const char *const physics[] = {"run.stage = ", "friction.delta = ", "dem.dt = ",
+                                        "column1d.cells = ", "tfm2d.", "flow.u = "};
+  static const char *const restart[] = {"run.t_end = ",         "output.",
+                                        "closures.",            "tfm2d.series_interval = ",
+                                        "column1d.figures = ",  "dem.threads = ",
+                                        "column1d.average_from"};
+  for (size_t k = 0; k < sizeof physics / sizeof physics[0]; k++)
+    assert_non_null(strstr(id, physics[k]));
+  for (size_t k = 0; k < sizeof restart / sizeof restart[0]; k++)
+    assert_null(strstr(id, restart[k]));
+  free(id);
+  vfb_scene_free(sc);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_defaults_and_getters),
@@ -243,6 +288,8 @@ int main(void) {
       cmocka_unit_test(test_duplicates_and_includes),
       cmocka_unit_test(test_missing_file),
       cmocka_unit_test(test_set_overrides),
+      cmocka_unit_test(test_registry),
+      cmocka_unit_test(test_identity_keys),
   };
   return cmocka_run_group_tests_name("scene", tests, setup, teardown);
 }

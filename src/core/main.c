@@ -337,145 +337,145 @@ static int split_vary(const char *spec, vary_axis *ax) {
   return ax->n > 0 ? 0 : -1;
 }
 
-static int cmd_sweep(int argc, char **argv) {
+/* A sweep: its command line, the varied axes, every combination's --set
+ * overrides (combination c, axis a: combo_sets[c * nvary + a]), the folder. */
+typedef struct {
   vfb_cli_opts o;
-  int st = vfb_cli_parse(argc, argv, "sovjf", &o, usage_sweep);
-  if (st) return st;
-  if (o.help) {
-    fputs(usage_sweep, stdout);
-    return 0;
-  }
-  if ((st = vfb_cli_need_scene(&o, usage_sweep))) return st;
-  if (o.nvary == 0) {
-    fprintf(stderr, "vfb: sweep needs at least one --vary\n%s", usage_sweep);
-    return EXIT_USAGE;
-  }
-  vary_axis ax[32];
-  memset(ax, 0, sizeof ax);
-  long ncombo = 1;
-  int rc = 0;
-  char **combo_sets = NULL;
-  size_t nslots = 0;
-  vfb_scene *base = NULL;
-  for (int a = 0; a < o.nvary; a++) {
-    if (split_vary(o.varies[a], &ax[a])) {
-      fprintf(stderr, "vfb: --vary '%s': allowed: section.key=v1,v2,...\n%s", o.varies[a],
+  vary_axis ax[VFB_CLI_MAX_VARY];
+  long ncombo;
+  char **combo_sets;
+  size_t nslots;
+  vfb_scene *base; /* the first combination's scene */
+  char dir[PATH_MAX];
+  int jobs;
+} sweep_plan;
+
+/* The --vary axes: each section.key=v1,v2,... once; at most 10000 runs. */
+static int sweep_parse_axes(sweep_plan *p) {
+  p->ncombo = 1;
+  for (int a = 0; a < p->o.nvary; a++) {
+    if (split_vary(p->o.varies[a], &p->ax[a])) {
+      fprintf(stderr, "vfb: --vary '%s': allowed: section.key=v1,v2,...\n%s", p->o.varies[a],
               usage_sweep);
-      rc = EXIT_USAGE;
-      goto done;
+      return EXIT_USAGE;
     }
     for (int b = 0; b < a; b++)
-      if (!strcmp(ax[b].key, ax[a].key)) {
+      if (!strcmp(p->ax[b].key, p->ax[a].key)) {
         fprintf(stderr, "vfb: --vary %s is given twice; allowed: each key in one --vary\n",
-                ax[a].key);
-        rc = EXIT_USAGE;
-        goto done;
+                p->ax[a].key);
+        return EXIT_USAGE;
       }
-    ncombo *= ax[a].n;
-    if (ncombo > 10000) {
+    p->ncombo *= p->ax[a].n;
+    if (p->ncombo > 10000) {
       fprintf(stderr, "vfb: sweep of more than 10000 runs refused; allowed: fewer combinations\n");
-      rc = EXIT_USAGE;
-      goto done;
+      return EXIT_USAGE;
     }
   }
-  /* Validate every combination before anything is written. */
-  if (ncombo < 1 || o.nvary < 1 || o.nvary > 32) {
-    rc = EXIT_USAGE;
-    goto done;
-  }
-  nslots = (size_t)ncombo * (size_t)o.nvary;
-  combo_sets = calloc(nslots, sizeof *combo_sets);
-  if (!combo_sets) {
-    rc = 1;
-    goto done;
-  }
-  for (long c = 0; c < ncombo; c++) {
+  if (p->ncombo < 1 || p->o.nvary < 1 || p->o.nvary > VFB_CLI_MAX_VARY) return EXIT_USAGE;
+  return 0;
+}
+
+/* Every combination's overrides, each validated as a scene (the stage checks
+ * included) before anything is written; the first one's scene is kept. */
+static int sweep_validate_combinations(sweep_plan *p) {
+  const vfb_cli_opts *o = &p->o;
+  p->nslots = (size_t)p->ncombo * (size_t)o->nvary;
+  p->combo_sets = calloc(p->nslots, sizeof *p->combo_sets);
+  if (!p->combo_sets) return 1;
+  for (long c = 0; c < p->ncombo; c++) {
     long rem = c;
-    const char *sets[MAX_SETS + 32];
+    const char *sets[MAX_SETS + VFB_CLI_MAX_VARY];
     int ns = 0;
-    for (int i = 0; i < o.nset; i++) sets[ns++] = o.sets[i];
-    for (int a = o.nvary - 1; a >= 0; a--) {
-      int idx = (int)(rem % ax[a].n);
-      rem /= ax[a].n;
+    for (int i = 0; i < o->nset; i++) sets[ns++] = o->sets[i];
+    for (int a = o->nvary - 1; a >= 0; a--) {
+      int idx = (int)(rem % p->ax[a].n);
+      rem /= p->ax[a].n;
       char buf[512];
-      snprintf(buf, sizeof buf, "%s=%s", ax[a].key, ax[a].vals[idx]);
-      combo_sets[c * o.nvary + a] = strdup(buf); /* NOLINT: freed at done: */
+      snprintf(buf, sizeof buf, "%s=%s", p->ax[a].key, p->ax[a].vals[idx]);
+      p->combo_sets[c * o->nvary + a] = strdup(buf); /* NOLINT: freed by sweep_free */
     }
-    for (int a = 0; a < o.nvary; a++) sets[ns++] = combo_sets[c * o.nvary + a];
+    for (int a = 0; a < o->nvary; a++) sets[ns++] = p->combo_sets[c * o->nvary + a];
     vfb_scene *sc;
-    st = vfb_scene_load(o.scene, sets, ns, &sc);
+    int st = vfb_scene_load(o->scene, sets, ns, &sc);
     if (st) {
       fprintf(stderr, "vfb sweep: combination %ld (", c);
-      for (int a = 0; a < o.nvary; a++)
-        fprintf(stderr, "%s%s", a ? ", " : "", combo_sets[c * o.nvary + a]);
+      for (int a = 0; a < o->nvary; a++)
+        fprintf(stderr, "%s%s", a ? ", " : "", p->combo_sets[c * o->nvary + a]);
       fprintf(stderr, "): %s\n", vfb_last_error());
-      rc = st == VFB_EINVAL ? EXIT_USAGE : 1;
-      goto done;
+      return st == VFB_EINVAL ? EXIT_USAGE : 1;
     }
     if (c == 0)
-      base = sc;
+      p->base = sc;
     else
       vfb_scene_free(sc);
   }
-  char dir[PATH_MAX];
-  if (o.out)
-    snprintf(dir, sizeof dir, "%s", o.out);
+  return 0;
+}
+
+/* The sweep folder: refused when it holds something else, cleared with
+ * --force, created. */
+static int sweep_prepare_folder(sweep_plan *p) {
+  if (p->o.out)
+    snprintf(p->dir, sizeof p->dir, "%s", p->o.out);
   else
-    snprintf(dir, sizeof dir, "runs/%s-sweep", vfb_scene_name(base));
-  if ((rc = check_out_folder(dir, o.force, "sweep folder"))) goto done;
-  if (o.force && dir_state(dir) == 2 && clear_run_folder(dir)) {
+    snprintf(p->dir, sizeof p->dir, "runs/%s-sweep", vfb_scene_name(p->base));
+  int rc = check_out_folder(p->dir, p->o.force, "sweep folder");
+  if (rc) return rc;
+  if ((p->o.force && dir_state(p->dir) == 2 && clear_run_folder(p->dir)) ||
+      vfb_mkdir_p(p->dir)) {
     vfb_error_print();
-    rc = 1;
-    goto done;
+    return 1;
   }
-  if (vfb_mkdir_p(dir)) {
-    vfb_error_print();
-    rc = 1;
-    goto done;
+  return 0;
+}
+
+/* In the child: `vfb run` of combination c into DIR/run-NNN/, its stderr
+ * into DIR/run-NNN.stderr. Does not return. */
+static void sweep_exec_run(const sweep_plan *p, long c) {
+  const vfb_cli_opts *o = &p->o;
+  char out[PATH_MAX + 32], logp[PATH_MAX + 64];
+  snprintf(out, sizeof out, "%s/run-%03ld", p->dir, c);
+  char *args[2 * (MAX_SETS + VFB_CLI_MAX_VARY) + 8];
+  int na = 0;
+  args[na++] = (char *)vfb_program_path;
+  args[na++] = (char *)"run";
+  args[na++] = (char *)o->scene;
+  for (int i = 0; i < o->nset; i++) {
+    args[na++] = (char *)"--set";
+    args[na++] = (char *)o->sets[i];
   }
-  int jobs = o.jobs ? o.jobs : (int)sysconf(_SC_NPROCESSORS_ONLN);
-  if (jobs < 1) jobs = 1;
-  fprintf(stderr, "vfb sweep: %ld runs, %d at a time, into %s\n", ncombo, jobs, dir);
-  double t0 = vfb_wall_time();
-  long next = 0, running = 0, done = 0, failed = 0;
-  while (done < ncombo) {
-    while (running < jobs && next < ncombo) {
+  for (int a = 0; a < o->nvary; a++) {
+    args[na++] = (char *)"--set";
+    args[na++] = p->combo_sets[c * o->nvary + a];
+  }
+  args[na++] = (char *)"--out";
+  args[na++] = out;
+  args[na++] = (char *)"--quiet";
+  args[na] = NULL;
+  snprintf(logp, sizeof logp, "%s/run-%03ld.stderr", p->dir, c);
+  /* N single-threaded runs on N cores; passive OpenMP waiting (spinning
+     threads cost up to 7x on a loaded 2-core machine) unless the user says */
+  if (p->jobs > 1) setenv("OMP_NUM_THREADS", "1", 0);
+  setenv("OMP_WAIT_POLICY", "PASSIVE", 0);
+  if (!freopen(logp, "w", stderr)) _exit(1);
+  if (!freopen("/dev/null", "w", stdout)) _exit(1);
+  execv(vfb_program_path, args);
+  _exit(127);
+}
+
+/* Run every combination, `jobs` at a time, with a progress line; *failed
+ * counts the runs that did not exit 0. 1 when a run cannot be started. */
+static int sweep_run_all(const sweep_plan *p, double t0, long *failed) {
+  long next = 0, running = 0, done = 0;
+  *failed = 0;
+  while (done < p->ncombo) {
+    while (running < p->jobs && next < p->ncombo) {
       pid_t pid = fork();
       if (pid < 0) {
         perror("vfb: fork");
-        rc = 1;
-        goto done;
+        return 1;
       }
-      if (pid == 0) {
-        char out[PATH_MAX + 32], logp[PATH_MAX + 64];
-        snprintf(out, sizeof out, "%s/run-%03ld", dir, next);
-        char *args[2 * (MAX_SETS + 32) + 8];
-        int na = 0;
-        args[na++] = (char *)vfb_program_path;
-        args[na++] = (char *)"run";
-        args[na++] = (char *)o.scene;
-        for (int i = 0; i < o.nset; i++) {
-          args[na++] = (char *)"--set";
-          args[na++] = (char *)o.sets[i];
-        }
-        for (int a = 0; a < o.nvary; a++) {
-          args[na++] = (char *)"--set";
-          args[na++] = combo_sets[next * o.nvary + a];
-        }
-        args[na++] = (char *)"--out";
-        args[na++] = out;
-        args[na++] = (char *)"--quiet";
-        args[na] = NULL;
-        snprintf(logp, sizeof logp, "%s/run-%03ld.stderr", dir, next);
-        /* N single-threaded runs on N cores; passive OpenMP waiting (spinning
-           threads cost up to 7x on a loaded 2-core machine) unless the user says */
-        if (jobs > 1) setenv("OMP_NUM_THREADS", "1", 0);
-        setenv("OMP_WAIT_POLICY", "PASSIVE", 0);
-        if (!freopen(logp, "w", stderr)) _exit(1);
-        if (!freopen("/dev/null", "w", stdout)) _exit(1);
-        execv(vfb_program_path, args);
-        _exit(127);
-      }
+      if (pid == 0) sweep_exec_run(p, next);
       next++;
       running++;
     }
@@ -484,17 +484,23 @@ static int cmd_sweep(int argc, char **argv) {
     if (w < 0) break;
     running--;
     done++;
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) failed++;
-    fprintf(stderr, "\r  %ld/%ld runs done (%ld failed), %.1f s", done, ncombo, failed,
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) ++*failed;
+    fprintf(stderr, "\r  %ld/%ld runs done (%ld failed), %.1f s", done, p->ncombo, *failed,
             vfb_wall_time() - t0);
   }
   fprintf(stderr, "\n");
-  /* Collect the numeric summary keys, in the order of the first run that has them. */
-  char keys[128][64];
+  return 0;
+}
+
+#define SWEEP_MAX_KEYS 128
+
+/* The numeric summary keys of the runs, in the order of the first run that
+ * has them. */
+static int sweep_collect_keys(const sweep_plan *p, char keys[SWEEP_MAX_KEYS][64]) {
   int nkeys = 0;
-  for (long c = 0; c < ncombo; c++) {
+  for (long c = 0; c < p->ncombo; c++) {
     char path[PATH_MAX + 64], line[1024];
-    snprintf(path, sizeof path, "%s/run-%03ld/summary.txt", dir, c);
+    snprintf(path, sizeof path, "%s/run-%03ld/summary.txt", p->dir, c);
     FILE *f = fopen(path, "r");
     if (!f) continue;
     while (fgets(line, sizeof line, f)) {
@@ -505,30 +511,35 @@ static int cmd_sweep(int argc, char **argv) {
       if (end == v && strcmp(v, "nan")) continue;
       int have = 0;
       for (int i = 0; i < nkeys; i++) have |= !strcmp(keys[i], k);
-      if (!have && nkeys < 128) snprintf(keys[nkeys++], sizeof keys[0], "%s", k);
+      if (!have && nkeys < SWEEP_MAX_KEYS) snprintf(keys[nkeys++], sizeof keys[0], "%s", k);
     }
     fclose(f);
   }
+  return nkeys;
+}
+
+/* DIR/sweep.dat: one row per run, the varied values, ok and the keys. */
+static int sweep_write_table(const sweep_plan *p, char keys[SWEEP_MAX_KEYS][64], int nkeys) {
+  const vfb_cli_opts *o = &p->o;
   char path[PATH_MAX + 64];
-  snprintf(path, sizeof path, "%s/sweep.dat", dir);
+  snprintf(path, sizeof path, "%s/sweep.dat", p->dir);
   FILE *f = fopen(path, "w");
   if (!f) {
     perror("vfb: sweep.dat");
-    rc = 1;
-    goto done;
+    return 1;
   }
-  fprintf(f, "# vfb sweep of %s: one row per run (run-NNN/), ok = 1 when status = ok\n", o.scene);
+  fprintf(f, "# vfb sweep of %s: one row per run (run-NNN/), ok = 1 when status = ok\n", o->scene);
   fprintf(f, "# run");
-  for (int a = 0; a < o.nvary; a++) fprintf(f, " %s", ax[a].key);
+  for (int a = 0; a < o->nvary; a++) fprintf(f, " %s", p->ax[a].key);
   fprintf(f, " ok");
   for (int i = 0; i < nkeys; i++) fprintf(f, " %s", keys[i]);
   fprintf(f, "\n");
-  for (long c = 0; c < ncombo; c++) {
+  for (long c = 0; c < p->ncombo; c++) {
     char sp[PATH_MAX + 64], v[512];
-    snprintf(sp, sizeof sp, "%s/run-%03ld/summary.txt", dir, c);
+    snprintf(sp, sizeof sp, "%s/run-%03ld/summary.txt", p->dir, c);
     fprintf(f, "%ld", c);
-    for (int a = 0; a < o.nvary; a++)
-      fprintf(f, " %s", strchr(combo_sets[c * o.nvary + a], '=') + 1);
+    for (int a = 0; a < o->nvary; a++)
+      fprintf(f, " %s", strchr(p->combo_sets[c * o->nvary + a], '=') + 1);
     int ok = vfb_summary_read(sp, "status", v, sizeof v) == 0 && !strcmp(v, "ok");
     fprintf(f, " %d", ok);
     for (int i = 0; i < nkeys; i++) {
@@ -540,37 +551,82 @@ static int cmd_sweep(int argc, char **argv) {
     fprintf(f, "\n");
   }
   fclose(f);
-  /* Figure: each numeric summary key against the first varied value. */
-  int npanel = 0, first = 2 + o.nvary + 1; /* first summary column (1-based) */
+  return 0;
+}
+
+/* DIR/sweep.gp and sweep.png: each numeric summary key (wall_s left out, 9
+ * at most) against the first varied value. */
+static void sweep_write_figure(const sweep_plan *p, char keys[SWEEP_MAX_KEYS][64], int nkeys) {
+  int npanel = 0, first = 2 + p->o.nvary + 1; /* first summary column (1-based) */
   for (int i = 0; i < nkeys && npanel < 9; i++)
     if (strcmp(keys[i], "wall_s")) npanel++;
   int cols = npanel > 4 ? 3 : npanel > 1 ? 2 : 1, rows = (npanel + cols - 1) / cols;
-  f = vfb_gp_open(dir, "sweep", 420 * cols + 40, 320 * rows + 40, "enhanced font 'Sans,10'",
-                  "summary keys of each run against %s (vfb sweep)", ax[0].key);
-  if (f) {
-    fprintf(f, "set datafile missing 'nan'\n");
-    fprintf(f, "set multiplot layout %d,%d title 'vfb sweep: %s'\n", rows > 0 ? rows : 1, cols,
-            o.scene);
-    for (int i = 0, p = 0; i < nkeys && p < npanel; i++) {
-      if (!strcmp(keys[i], "wall_s")) continue;
-      fprintf(f, "set xlabel '%s' noenhanced\nset ylabel '%s' noenhanced\n", ax[0].key, keys[i]);
-      fprintf(f, "plot 'sweep.dat' u 2:%d w lp pt 7 notitle\n", first + i);
-      p++;
-    }
-    fprintf(f, "unset multiplot\n");
-    fclose(f);
-    if (npanel > 0 && vfb_gnuplot(dir, "sweep.gp")) vfb_error_print();
+  FILE *f = vfb_gp_open(p->dir, "sweep", 420 * cols + 40, 320 * rows + 40,
+                        "enhanced font 'Sans,10'", "summary keys of each run against %s (vfb sweep)",
+                        p->ax[0].key);
+  if (!f) return;
+  fprintf(f, "set datafile missing 'nan'\n");
+  fprintf(f, "set multiplot layout %d,%d title 'vfb sweep: %s'\n", rows > 0 ? rows : 1, cols,
+          p->o.scene);
+  for (int i = 0, k = 0; i < nkeys && k < npanel; i++) {
+    if (!strcmp(keys[i], "wall_s")) continue;
+    fprintf(f, "set xlabel '%s' noenhanced\nset ylabel '%s' noenhanced\n", p->ax[0].key, keys[i]);
+    fprintf(f, "plot 'sweep.dat' u 2:%d w lp pt 7 notitle\n", first + i);
+    k++;
   }
-  printf("%ld runs (%ld failed) in %.1f s: %s/sweep.dat\n", ncombo, failed, vfb_wall_time() - t0,
-         dir);
-  rc = failed ? 1 : 0;
-done:
-  vfb_scene_free(base);
-  if (combo_sets)
-    for (size_t k = 0; k < nslots; k++) free(combo_sets[k]);
-  free(combo_sets);
-  for (int a = 0; a < o.nvary; a++)
-    for (int i = 0; i < ax[a].n; i++) free(ax[a].vals[i]);
+  fprintf(f, "unset multiplot\n");
+  fclose(f);
+  if (npanel > 0 && vfb_gnuplot(p->dir, "sweep.gp")) vfb_error_print();
+}
+
+static void sweep_free(sweep_plan *p) {
+  vfb_scene_free(p->base);
+  if (p->combo_sets)
+    for (size_t k = 0; k < p->nslots; k++) free(p->combo_sets[k]);
+  free(p->combo_sets);
+  for (int a = 0; a < p->o.nvary; a++)
+    for (int i = 0; i < p->ax[a].n; i++) free(p->ax[a].vals[i]);
+}
+
+/* vfb sweep: parse, validate every combination, prepare the folder, run,
+ * tabulate the summaries, draw them. */
+static int cmd_sweep(int argc, char **argv) {
+  static sweep_plan p; /* the --set and --vary slots (70 kB): not on the stack */
+  memset(&p, 0, sizeof p);
+  int rc = vfb_cli_parse(argc, argv, "sovjf", &p.o, usage_sweep);
+  if (rc) return rc;
+  if (p.o.help) {
+    fputs(usage_sweep, stdout);
+    return 0;
+  }
+  if ((rc = vfb_cli_need_scene(&p.o, usage_sweep))) return rc;
+  if (p.o.nvary == 0) {
+    fprintf(stderr, "vfb: sweep needs at least one --vary\n%s", usage_sweep);
+    return EXIT_USAGE;
+  }
+  if ((rc = sweep_parse_axes(&p)) || (rc = sweep_validate_combinations(&p)) ||
+      (rc = sweep_prepare_folder(&p))) {
+    sweep_free(&p);
+    return rc;
+  }
+  p.jobs = p.o.jobs ? p.o.jobs : (int)sysconf(_SC_NPROCESSORS_ONLN);
+  if (p.jobs < 1) p.jobs = 1;
+  fprintf(stderr, "vfb sweep: %ld runs, %d at a time, into %s\n", p.ncombo, p.jobs, p.dir);
+  double t0 = vfb_wall_time();
+  long failed = 0;
+  char keys[SWEEP_MAX_KEYS][64];
+  int nkeys = 0;
+  if (!(rc = sweep_run_all(&p, t0, &failed))) {
+    nkeys = sweep_collect_keys(&p, keys);
+    rc = sweep_write_table(&p, keys, nkeys);
+  }
+  if (!rc) {
+    sweep_write_figure(&p, keys, nkeys);
+    printf("%ld runs (%ld failed) in %.1f s: %s/sweep.dat\n", p.ncombo, failed,
+           vfb_wall_time() - t0, p.dir);
+    rc = failed ? 1 : 0;
+  }
+  sweep_free(&p);
   return rc;
 }
 

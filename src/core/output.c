@@ -514,3 +514,24 @@ void vfb_progress_end(vfb_progress *p) {
   if (p->enabled) fprintf(stderr, "\n");
   p->enabled = false;
 }
+
+int vfb_snapshot_nearest(const char *index, double t, char *name, size_t n, double *t_found) {
+  FILE *f = fopen(index, "r");
+  if (!f) return -1;
+  char line[512], best[256] = "";
+  double best_t = INFINITY;
+  while (fgets(line, sizeof line, f)) {
+    if (line[0] == '#') continue;
+    char file[256];
+    double tt;
+    if (sscanf(line, "%255s %lf", file, &tt) == 2 && fabs(tt - t) < fabs(best_t - t)) {
+      best_t = tt;
+      snprintf(best, sizeof best, "%s", file);
+    }
+  }
+  fclose(f);
+  if (!best[0]) return -2;
+  snprintf(name, n, "%s", best);
+  *t_found = best_t;
+  return 0;
+}

@@ -111,6 +111,12 @@ typedef struct {
 int vfb_series_open(vfb_series *s, const char *dir, bool append);
 int vfb_series_write(vfb_series *s, const vfb_field2d *f, const char *title);
 void vfb_series_close(vfb_series *s);
+/* The snapshot of an index (fields/index.txt, particles/index.txt: `NAME
+ * TIME` lines, `#` comments) nearest to time t: its file name into `name`,
+ * its time into *t_found (the first of equally near ones). -1 when the index
+ * cannot be opened, -2 when it lists no snapshot, 0 found; no message (the
+ * caller says what the index is). */
+int vfb_snapshot_nearest(const char *index, double t, char *name, size_t n, double *t_found);
 
 /* ---- Progress line on a terminal ---- */
 typedef struct {

@@ -27,24 +27,13 @@
 static int nearest_snapshot(const char *run_dir, double t, char *name, size_t n, double *t_found) {
   char path[4200];
   snprintf(path, sizeof path, "%s/particles/index.txt", run_dir);
-  FILE *f = fopen(path, "r");
-  if (!f)
+  int found = vfb_snapshot_nearest(path, t, name, n, t_found);
+  if (found == -1)
     VFB_ERROR(VFB_EINVAL,
               "%s: no particle snapshots; allowed: a dem run with "
               "dem.particle_snapshots = true",
               path);
-  char line[512], file[256];
-  double tt, best = INFINITY;
-  while (fgets(line, sizeof line, f)) {
-    if (line[0] == '#' || sscanf(line, "%255s %lf", file, &tt) != 2) continue;
-    if (fabs(tt - t) < best) {
-      best = fabs(tt - t);
-      snprintf(name, n, "%s", file);
-      *t_found = tt;
-    }
-  }
-  fclose(f);
-  if (!isfinite(best)) VFB_ERROR(VFB_EINVAL, "%s: empty index", path);
+  if (found) VFB_ERROR(VFB_EINVAL, "%s: empty index", path);
   return VFB_SUCCESS;
 }
 

@@ -32,26 +32,13 @@
 
 /* the snapshot file of a run nearest to time t */
 static int nearest_snapshot(const char *run, double t, char *file, size_t n, double *tf) {
-  char idx[4200];
+  char idx[4200], name[256];
   snprintf(idx, sizeof idx, "%s/fields/index.txt", run);
-  FILE *f = fopen(idx, "r");
-  if (!f)
+  int found = vfb_snapshot_nearest(idx, t, name, sizeof name, tf);
+  if (found == -1)
     VFB_ERROR(VFB_EINVAL, "%s: no snapshots (fields/index.txt); allowed: a tfm2d run folder", run);
-  char line[512], best[256] = "";
-  double bt = INFINITY;
-  while (fgets(line, sizeof line, f)) {
-    if (line[0] == '#') continue;
-    char name[256];
-    double tt;
-    if (sscanf(line, "%255s %lf", name, &tt) == 2 && fabs(tt - t) < fabs(bt - t)) {
-      bt = tt;
-      snprintf(best, sizeof best, "%s", name);
-    }
-  }
-  fclose(f);
-  if (!best[0]) VFB_ERROR(VFB_EINVAL, "%s: empty fields/index.txt", run);
-  snprintf(file, n, "%s/fields/%s", run, best);
-  *tf = bt;
+  if (found) VFB_ERROR(VFB_EINVAL, "%s: empty fields/index.txt", run);
+  snprintf(file, n, "%s/fields/%s", run, name);
   return VFB_SUCCESS;
 }
 
