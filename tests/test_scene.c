@@ -263,11 +263,14 @@ static void test_identity_keys(void **state) {
   vfb_scene *sc = vfb_scene_defaults();
   char *id = vfb_scene_identity(sc);
   assert_non_null(id);
-  static const char *const physics[] = {"run.stage = ", "friction.delta = ", "dem.dt = ",
-                                        "column1d.cells = ", "tfm2d.", "flow.u = "};
-  static const char *const restart[] = {"run.t_end = ",         "output.",
-                                        "closures.",            "tfm2d.series_interval = ",
-                                        "column1d.figures = ",  "dem.threads = ",
+  static const char *const physics[] = {
+      "run.stage = ", "friction.delta = ", "dem.dt = ", "column1d.cells = ", "tfm2d.", "flow.u = "};
+  static const char *const restart[] = {"run.t_end = ",
+                                        "output.",
+                                        "closures.",
+                                        "tfm2d.series_interval = ",
+                                        "column1d.figures = ",
+                                        "dem.threads = ",
                                         "column1d.average_from"};
   for (size_t k = 0; k < sizeof physics / sizeof physics[0]; k++)
     assert_non_null(strstr(id, physics[k]));

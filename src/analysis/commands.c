@@ -201,8 +201,7 @@ static int parse_source_option(analyze_cli *c, const char *name, const char *v) 
   } else if (!strcmp(name, "--dx")) {
     st = parse_num(name, v, 0, 0.1, true, "a cell size > 0 [m], a divisor of 0.1 m", &c->synth_dx);
     if (!st && fabs(0.1 / c->synth_dx - lround(0.1 / c->synth_dx)) > 1e-6) {
-      fprintf(stderr, "vfb analyze: --dx %s: allowed: a divisor of 0.1 m (0.004, 0.002, ...)\n",
-              v);
+      fprintf(stderr, "vfb analyze: --dx %s: allowed: a divisor of 0.1 m (0.004, 0.002, ...)\n", v);
       st = EXIT_USAGE;
     }
   } else if (!strcmp(name, "--count"))
@@ -251,8 +250,8 @@ static int parse_detection_option(analyze_cli *c, const char *name, const char *
   else if (!strcmp(name, "--region")) {
     double r[4];
     char tail;
-    if (sscanf(v, "%lf,%lf,%lf,%lf%c", &r[0], &r[1], &r[2], &r[3], &tail) != 4 ||
-        !(r[1] > r[0]) || !(r[3] > r[2])) {
+    if (sscanf(v, "%lf,%lf,%lf,%lf%c", &r[0], &r[1], &r[2], &r[3], &tail) != 4 || !(r[1] > r[0]) ||
+        !(r[3] > r[2])) {
       fprintf(stderr,
               "vfb analyze: --region %s: allowed: X0,X1,Z0,Z1 in m with X0 < X1, "
               "Z0 < Z1\n",
@@ -273,8 +272,7 @@ static int parse_detection_option(analyze_cli *c, const char *name, const char *
   } else if (!strcmp(name, "--segment"))
     st = parse_int(name, v, 1, 100000000, "an integer number of frames >= 1", &o->segment);
   else if (!strcmp(name, "--max-jump"))
-    st = parse_num(name, v, 0, 1e3, false, "a distance >= 0 [m] (0: the bubble's D)",
-                   &o->max_jump);
+    st = parse_num(name, v, 0, 1e3, false, "a distance >= 0 [m] (0: the bubble's D)", &o->max_jump);
   else
     return -1;
   return st;
@@ -354,8 +352,7 @@ static int open_source(analyze_cli *c, vfb_frame_source **src) {
   if (c->frames) {
     if (!isfinite(c->fps))
       return usage_error("--frames needs --fps F (frames per second)%s%s", "", "");
-    if (!isfinite(c->px))
-      return usage_error("--frames needs --px M (pixel size in m)%s%s", "", "");
+    if (!isfinite(c->px)) return usage_error("--frames needs --px M (pixel size in m)%s%s", "", "");
     if (!isfinite(c->frequency) && !c->o.lag)
       return usage_error("--frames needs --frequency HZ (or --lag N)%s%s", "", "");
     if (!c->threshold_given) c->o.threshold = 0.5;
@@ -382,8 +379,7 @@ static int open_source(analyze_cli *c, vfb_frame_source **src) {
         c->periodic_given ? c->periodic : (rs.periodic >= 0 ? rs.periodic == 1 : true);
     st = vfb_source_open_run(c->run_dir, src);
     if (!c->out_dir) c->out_dir = c->run_dir;
-    snprintf(c->desc, sizeof c->desc, "eps_s snapshots of run %s (eps_g = 1 - eps_s)",
-             c->run_dir);
+    snprintf(c->desc, sizeof c->desc, "eps_s snapshots of run %s (eps_g = 1 - eps_s)", c->run_dir);
   }
   if (st) {
     vfb_error_print();
@@ -443,8 +439,8 @@ static void print_results(const analyze_cli *c, const vfb_bubble_summary *sum,
          "lambda_V = %.3g mm\n",
          1e3 * sum->d_b.mean, 1e3 * sum->d_b.sd, sum->u_b.mean, 1e3 * sum->lambda_h.mean,
          1e3 * sum->lambda_v.mean);
-  printf("correlation %.3f at %d frames, %.3f at %d frames\n", sum->r.mean, o->lag,
-         sum->r_1t.mean, o->lag_1t);
+  printf("correlation %.3f at %d frames, %.3f at %d frames\n", sum->r.mean, o->lag, sum->r_1t.mean,
+         o->lag_1t);
   printf("structure %s: compact bubbles r2c %.3f, r1c %.3f, lattice index %.3f, compact "
          "fraction %.3f; surface roughness %.3g mm\n",
          vfb_structure_classify(sum), sum->r_c.mean, sum->r_1t_c.mean, sum->lattice_index.mean,

@@ -19,5 +19,5 @@ const vfb_param_table vfb_params_analysis = {"analysis", analysis_defs, NULL,
                                              analysis_restart_keys};
 
 /* The analysis runs no scene: its commands only. */
-const vfb_stage_entry vfb_stage_entry_analysis = {"analysis", NULL, vfb_analysis_commands, NULL,
-                                                  NULL,       false};
+const vfb_stage_entry vfb_stage_entry_analysis = {"analysis", NULL, vfb_analysis_commands,
+                                                  NULL,       NULL, false};

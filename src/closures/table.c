@@ -243,9 +243,9 @@ static void closures_check(const vfb_scene *sc, FILE *out) {
   vfb_closures_print_switches(sc, out);
 }
 
-static const char *const closures_sections[] = {"run",      "material", "gas", "drag", "kinetic",
-                                                "friction", "bed",      "closures", NULL};
+static const char *const closures_sections[] = {
+    "run", "material", "gas", "drag", "kinetic", "friction", "bed", "closures", NULL};
 
 const vfb_stage_entry vfb_stage_entry_closures = {
-    "closures", &vfb_stage_closures, vfb_closures_commands, closures_sections, closures_check,
-    false};
+    "closures",        &vfb_stage_closures, vfb_closures_commands,
+    closures_sections, closures_check,      false};

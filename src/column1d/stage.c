@@ -545,10 +545,10 @@ static void column1d_check_scene(const vfb_scene *sc, FILE *out) {
 }
 
 /* domain: its height is the column's */
-static const char *const column1d_sections[] = {
-    "run", "material", "gas", "drag", "kinetic", "friction", "bed", "domain", "vibration", "flow",
-    "column1d", NULL};
+static const char *const column1d_sections[] = {"run",       "material", "gas",      "drag",
+                                                "kinetic",   "friction", "bed",      "domain",
+                                                "vibration", "flow",     "column1d", NULL};
 
-const vfb_stage_entry vfb_stage_entry_column1d = {"column1d",           &vfb_stage_column1d,
-                                                  vfb_column1d_commands, column1d_sections,
-                                                  column1d_check_scene, false};
+const vfb_stage_entry vfb_stage_entry_column1d = {
+    "column1d",        &vfb_stage_column1d,  vfb_column1d_commands,
+    column1d_sections, column1d_check_scene, false};

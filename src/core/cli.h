@@ -13,15 +13,15 @@
 
 #include "core/scene.h"
 
-#define VFB_EXIT_USAGE 2
+#define VFB_EXIT_USAGE   2
 #define VFB_CLI_MAX_SETS 256
 #define VFB_CLI_MAX_VARY 32
 
 typedef struct {
-  const char *scene;                   /* the one positional argument */
-  const char *out;                     /* --out DIR */
-  const char *restart;                 /* --restart DIR */
-  const char *sets[VFB_CLI_MAX_SETS];  /* --set section.key=value */
+  const char *scene;                  /* the one positional argument */
+  const char *out;                    /* --out DIR */
+  const char *restart;                /* --restart DIR */
+  const char *sets[VFB_CLI_MAX_SETS]; /* --set section.key=value */
   int nset;
   const char *varies[VFB_CLI_MAX_VARY]; /* --vary section.key=v1,v2,... */
   int nvary;

@@ -421,8 +421,7 @@ static int sweep_prepare_folder(sweep_plan *p) {
     snprintf(p->dir, sizeof p->dir, "runs/%s-sweep", vfb_scene_name(p->base));
   int rc = check_out_folder(p->dir, p->o.force, "sweep folder");
   if (rc) return rc;
-  if ((p->o.force && dir_state(p->dir) == 2 && clear_run_folder(p->dir)) ||
-      vfb_mkdir_p(p->dir)) {
+  if ((p->o.force && dir_state(p->dir) == 2 && clear_run_folder(p->dir)) || vfb_mkdir_p(p->dir)) {
     vfb_error_print();
     return 1;
   }
@@ -561,9 +560,9 @@ static void sweep_write_figure(const sweep_plan *p, char keys[SWEEP_MAX_KEYS][64
   for (int i = 0; i < nkeys && npanel < 9; i++)
     if (strcmp(keys[i], "wall_s")) npanel++;
   int cols = npanel > 4 ? 3 : npanel > 1 ? 2 : 1, rows = (npanel + cols - 1) / cols;
-  FILE *f = vfb_gp_open(p->dir, "sweep", 420 * cols + 40, 320 * rows + 40,
-                        "enhanced font 'Sans,10'", "summary keys of each run against %s (vfb sweep)",
-                        p->ax[0].key);
+  FILE *f =
+      vfb_gp_open(p->dir, "sweep", 420 * cols + 40, 320 * rows + 40, "enhanced font 'Sans,10'",
+                  "summary keys of each run against %s (vfb sweep)", p->ax[0].key);
   if (!f) return;
   fprintf(f, "set datafile missing 'nan'\n");
   fprintf(f, "set multiplot layout %d,%d title 'vfb sweep: %s'\n", rows > 0 ? rows : 1, cols,

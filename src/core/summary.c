@@ -9,8 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-int vfb_summary_write(const char *path, const char *const *keys, const char *const *values,
-                      int n) {
+int vfb_summary_write(const char *path, const char *const *keys, const char *const *values, int n) {
   char tmp[4200];
   snprintf(tmp, sizeof tmp, "%s.tmp", path);
   FILE *f = fopen(tmp, "w");

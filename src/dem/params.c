@@ -269,9 +269,8 @@ long vfb_dem_particle_count(const vfb_scene *sc) {
 }
 
 /* A restart may change the threads and what and how often the run writes. */
-static const char *const dem_restart_keys[] = {"dem.threads", "dem.stats_interval",
-                                               "dem.average_window", "dem.particle_snapshots",
-                                               NULL};
+static const char *const dem_restart_keys[] = {
+    "dem.threads", "dem.stats_interval", "dem.average_window", "dem.particle_snapshots", NULL};
 
 const vfb_param_table vfb_params_dem_steps = {"dem_steps", dem_step_defs, NULL, NULL};
 const vfb_param_table vfb_params_dem = {"dem", dem_defs, dem_validate, dem_restart_keys};
@@ -285,15 +284,13 @@ static void dem_check_scene(const vfb_scene *sc, FILE *out) {
                                      vfb_scene_num(sc, "material.poisson_ratio"));
   fprintf(out, "  %-34s %12.6g  %s\n", "Rayleigh time t_R", t_r, "s");
   fprintf(out, "  %-34s %12.6g  %s\n", "dt / t_R", vfb_scene_num(sc, "dem.dt") / t_r, "-");
-  fprintf(out, "  %-34s %12.6g  %s\n", "particle mass", rho * 4.0 / 3.0 * M_PI * r * r * r,
-          "kg");
+  fprintf(out, "  %-34s %12.6g  %s\n", "particle mass", rho * 4.0 / 3.0 * M_PI * r * r * r, "kg");
   vfb_closures_print_switches(sc, out);
   vfb_stage_dem.check(sc, out);
 }
 
-static const char *const dem_sections[] = {"run",    "material",  "gas",  "drag",   "bed",
-                                           "domain", "grid",      "vibration", "flow",
-                                           "output", "dem",       NULL};
+static const char *const dem_sections[] = {"run",  "material",  "gas",  "drag",   "bed", "domain",
+                                           "grid", "vibration", "flow", "output", "dem", NULL};
 
-const vfb_stage_entry vfb_stage_entry_dem = {"dem",           &vfb_stage_dem, vfb_dem_commands,
-                                             dem_sections,    dem_check_scene, true};
+const vfb_stage_entry vfb_stage_entry_dem = {"dem",        &vfb_stage_dem,  vfb_dem_commands,
+                                             dem_sections, dem_check_scene, true};

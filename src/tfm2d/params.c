@@ -195,8 +195,7 @@ static int tfm2d_validate(const vfb_scene *sc) {
 static const char *const tfm2d_restart_keys[] = {"tfm2d.series_interval", "tfm2d.average_from",
                                                  NULL};
 
-const vfb_param_table vfb_params_tfm2d = {"tfm2d", tfm2d_defs, tfm2d_validate,
-                                          tfm2d_restart_keys};
+const vfb_param_table vfb_params_tfm2d = {"tfm2d", tfm2d_defs, tfm2d_validate, tfm2d_restart_keys};
 
 /* `vfb check` of a tfm2d scene: the closures' numbers, then the grid's. */
 static void tfm2d_check_scene(const vfb_scene *sc, FILE *out) {
@@ -205,10 +204,9 @@ static void tfm2d_check_scene(const vfb_scene *sc, FILE *out) {
   vfb_stage_tfm2d.check(sc, out);
 }
 
-static const char *const tfm2d_sections[] = {
-    "run",    "material", "gas",       "drag", "kinetic", "friction", "bed",
-    "domain", "grid",     "vibration", "flow", "output",  "tfm2d",    NULL};
+static const char *const tfm2d_sections[] = {"run",      "material", "gas",    "drag", "kinetic",
+                                             "friction", "bed",      "domain", "grid", "vibration",
+                                             "flow",     "output",   "tfm2d",  NULL};
 
-const vfb_stage_entry vfb_stage_entry_tfm2d = {"tfm2d",           &vfb_stage_tfm2d,
-                                               vfb_tfm2d_commands, tfm2d_sections,
-                                               tfm2d_check_scene, true};
+const vfb_stage_entry vfb_stage_entry_tfm2d = {
+    "tfm2d", &vfb_stage_tfm2d, vfb_tfm2d_commands, tfm2d_sections, tfm2d_check_scene, true};
