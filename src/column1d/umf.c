@@ -213,7 +213,7 @@ int vfb_umf_auto(const vfb_scene *sc, double *u_mf, double *eps_s_mf) {
 
 int vfb_column1d_flow_from_scene(const vfb_scene *sc, vfb_flow *flow) {
   if (!vfb_scene_is(sc, "flow.u_mf_model", "auto")) return vfb_flow_from_scene(sc, flow);
-  double u_mf, eps_s_mf;
+  double u_mf = NAN, eps_s_mf = NAN;
   VFB_TRY(vfb_umf_auto(sc, &u_mf, &eps_s_mf));
   return vfb_flow_from_scene_umf(sc, u_mf, eps_s_mf, "measured", flow);
 }

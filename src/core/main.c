@@ -174,10 +174,10 @@ static int cmd_check(int argc, char **argv) {
 /* ------------------------------------------------------------------ */
 /* vfb run                                                             */
 
-static const char usage_run[] =
+static const char usage_run_fmt[] =
     "usage: vfb run SCENE [--set section.key=value]... [--out DIR] [--restart DIR] [--force]\n"
     "               [--quiet]\n"
-    "  Run a scene with the solver its [run] stage names (closures, column1d, tfm2d, dem).\n"
+    "  Run a scene with the solver its [run] stage names (%s).\n"
     "  Writes DIR (default runs/<scene name>/): scene.resolved, log.txt, tables, figures\n"
     "  and summary.txt (status, wall_s and the stage's headline numbers).\n"
     "  A DIR that is not empty is refused unless --force, which clears the old run first.\n"
@@ -186,7 +186,21 @@ static const char usage_run[] =
     "  Every check (the scene, the stage's, the checkpoint, the disk space) passes before\n"
     "  anything is written. SIGINT/SIGTERM stop with status = interrupted (exit 130/143).\n";
 
+/* The usage of vfb run, with the stages of the registry. */
+static const char *usage_run_text(void) {
+  static char text[sizeof usage_run_fmt + 256];
+  char names[256] = "";
+  for (int i = 0; vfb_stage_registry[i]; i++) {
+    const vfb_stage *s = vfb_stage_registry[i]->stage;
+    size_t len = strlen(names);
+    if (s) snprintf(names + len, sizeof names - len, "%s%s", len ? ", " : "", s->name);
+  }
+  snprintf(text, sizeof text, usage_run_fmt, names);
+  return text;
+}
+
 static int cmd_run(int argc, char **argv) {
+  const char *usage_run = usage_run_text();
   vfb_cli_opts o;
   int st = vfb_cli_parse(argc, argv, "sorqf", &o, usage_run);
   if (st) return st;

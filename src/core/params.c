@@ -24,7 +24,6 @@
 
 #define POS           (VFB_P_MIN_OPEN | VFB_P_NOMAX)    /* > 0 */
 #define NONNEG        (VFB_P_NOMAX)                     /* >= 0 */
-#define ANY           (VFB_P_NOMIN | VFB_P_NOMAX)       /* any finite number */
 #define FRACTION_OPEN (VFB_P_MIN_OPEN | VFB_P_MAX_OPEN) /* (0,1) */
 
 static const vfb_param_def common_defs[] = {
