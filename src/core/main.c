@@ -7,7 +7,6 @@
  * a failed run exits 1.
  */
 #include "core/cli.h"
-#include "core/constants.h"
 #include "core/fpe.h"
 #include "core/output.h"
 #include "core/run.h"
