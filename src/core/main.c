@@ -6,9 +6,7 @@
  * (a scene, a value) prints one line `FILE:LINE: what; allowed` and exits 2;
  * a failed run exits 1.
  */
-#include "closures/closures.h"
-#include "closures/flow.h"
-#include "core/constants.h"
+#include "core/cli.h"
 #include "core/fpe.h"
 #include "core/output.h"
 #include "core/run.h"
@@ -29,126 +27,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#define EXIT_USAGE 2
-#define MAX_SETS   256
-
-int vfb_closures_tabulate(const vfb_scene *sc, const char *dir, int make_figures);
-
-/* ------------------------------------------------------------------ */
-/* Option helpers                                                      */
-
-typedef struct {
-  const char *scene;
-  const char *out;
-  const char *restart;
-  const char *sets[MAX_SETS];
-  int nset;
-  const char *varies[32];
-  int nvary;
-  int jobs;
-  int quiet;
-  int force;
-  int help;
-} cli_opts;
-
-/* Returns the value of an option given as "--name VALUE" or "--name=VALUE". */
-static const char *opt_value(int argc, char **argv, int *i, const char *name) {
-  size_t len = strlen(name);
-  if (!strncmp(argv[*i], name, len)) {
-    if (argv[*i][len] == '=') return argv[*i] + len + 1;
-    if (argv[*i][len] == 0) {
-      if (*i + 1 >= argc) return NULL;
-      return argv[++*i];
-    }
-  }
-  return NULL;
-}
-
-static int is_opt(const char *arg, const char *name) {
-  size_t len = strlen(name);
-  return !strncmp(arg, name, len) && (arg[len] == 0 || arg[len] == '=');
-}
-
-/* Parse the options that a command accepts (a string of flags: o=out,
- * s=set, v=vary, j=jobs, r=restart, q=quiet, f=force). */
-static int parse_opts(int argc, char **argv, const char *accept, cli_opts *o, const char *usage) {
-  memset(o, 0, sizeof *o);
-  for (int i = 1; i < argc; i++) {
-    const char *a = argv[i];
-    const char *v;
-    if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-      o->help = 1;
-      return 0;
-    }
-    if (strchr(accept, 'o') && is_opt(a, "--out")) {
-      if (!(v = opt_value(argc, argv, &i, "--out"))) goto missing;
-      if (!v[0]) {
-        fprintf(stderr, "vfb: --out needs a folder name; allowed: --out DIR\n%s", usage);
-        return EXIT_USAGE;
-      }
-      o->out = v;
-    } else if (strchr(accept, 's') && is_opt(a, "--set")) {
-      if (!(v = opt_value(argc, argv, &i, "--set"))) goto missing;
-      if (o->nset >= MAX_SETS) goto bad;
-      o->sets[o->nset++] = v;
-    } else if (strchr(accept, 'v') && is_opt(a, "--vary")) {
-      if (!(v = opt_value(argc, argv, &i, "--vary"))) goto missing;
-      if (o->nvary >= 32) goto bad;
-      o->varies[o->nvary++] = v;
-    } else if (strchr(accept, 'j') && is_opt(a, "--jobs")) {
-      if (!(v = opt_value(argc, argv, &i, "--jobs"))) goto missing;
-      char *end;
-      long j = strtol(v, &end, 10);
-      if (*end || j < 1 || j > 1024) {
-        fprintf(stderr, "vfb: --jobs %s: allowed: an integer from 1 to 1024\n%s", v, usage);
-        return EXIT_USAGE;
-      }
-      o->jobs = (int)j;
-    } else if (strchr(accept, 'r') && is_opt(a, "--restart")) {
-      if (!(v = opt_value(argc, argv, &i, "--restart"))) goto missing;
-      if (!v[0]) {
-        fprintf(stderr, "vfb: --restart needs a run folder; allowed: --restart DIR\n%s", usage);
-        return EXIT_USAGE;
-      }
-      o->restart = v;
-    } else if (strchr(accept, 'q') && !strcmp(a, "--quiet")) {
-      o->quiet = 1;
-    } else if (strchr(accept, 'f') && !strcmp(a, "--force")) {
-      o->force = 1;
-    } else if (a[0] == '-' && a[1]) {
-      fprintf(stderr, "vfb: unknown option '%s'\n%s", a, usage);
-      return EXIT_USAGE;
-    } else if (!o->scene) {
-      o->scene = a;
-    } else {
-      fprintf(stderr, "vfb: unexpected argument '%s'\n%s", a, usage);
-      return EXIT_USAGE;
-    }
-    continue;
-  missing:
-    fprintf(stderr, "vfb: option '%s' needs a value\n%s", a, usage);
-    return EXIT_USAGE;
-  bad:
-    fprintf(stderr, "vfb: too many '%s' options\n%s", a, usage);
-    return EXIT_USAGE;
-  }
-  return 0;
-}
-
-static int need_scene(const cli_opts *o, const char *usage) {
-  if (o->scene) return 0;
-  fprintf(stderr, "vfb: a SCENE file is needed\n%s", usage);
-  return EXIT_USAGE;
-}
-
-static int load_scene(const cli_opts *o, vfb_scene **sc) {
-  int st = vfb_scene_load(o->scene, o->sets, o->nset, sc);
-  if (st) {
-    fprintf(stderr, "%s\n", vfb_last_error());
-    return st == VFB_EINVAL ? EXIT_USAGE : 1;
-  }
-  return 0;
-}
+#define EXIT_USAGE VFB_EXIT_USAGE
+#define MAX_SETS   VFB_CLI_MAX_SETS
 
 /* ------------------------------------------------------------------ */
 /* Run folders                                                         */
@@ -264,132 +144,39 @@ static int check_out_folder(const char *dir, int force, const char *what) {
 /* vfb check                                                           */
 
 static const char usage_check[] =
-    "usage: vfb check SCENE [--set section.key=value]...\n"
-    "  Parse and validate SCENE; print every resolved parameter (defaults included,\n"
-    "  with units), the derived numbers (U_mf, Gamma, Ar, tau_p, ...) and which physics\n"
-    "  the scene switches on. Exit 0 if valid, 2 with FILE:LINE: message if not.\n";
-
-static void print_derived(const vfb_scene *sc, FILE *f) {
-  vfb_umf_params up;
-  vfb_umf_from_scene(sc, &up);
-  vfb_vibration vib;
-  vfb_vibration_from_scene(sc, &vib);
-  vfb_friction_model fm;
-  vfb_friction_params fp;
-  vfb_friction_from_scene(sc, &fm, &fp);
-  double eps = vfb_scene_num(sc, "bed.eps_s_init");
-  double w = vfb_bed_weight_per_area(sc);
-  fprintf(f, "\nderived numbers:\n");
-  fprintf(f, "  %-34s %12.6g  %s\n", "Archimedes number Ar", vfb_archimedes(&up), "-");
-  fprintf(f, "  %-34s %12.6g  %s\n", "U_mf Wen-Yu", vfb_umf_wen_yu(&up), "m/s");
-  fprintf(f, "  %-34s %12.6g  %s (at eps_s = %g)\n", "U_mf Ergun force balance",
-          vfb_umf_ergun(&up, eps), "m/s", eps);
-  fprintf(f, "  %-34s %12.6g  %s\n", "particle relaxation time tau_p",
-          vfb_particle_relaxation_time(&up), "s");
-  fprintf(f, "  %-34s %12.6g  %s\n", "terminal velocity (single particle)",
-          vfb_terminal_velocity(&up), "m/s");
-  fprintf(f, "  %-34s %12.6g  %s\n", "Gamma = (2 pi f)^2 A / g", vfb_vibration_gamma(&vib), "-");
-  fprintf(f, "  %-34s %12.6g  %s\n", "peak plate speed 2 pi f A",
-          2 * M_PI * vib.frequency * vib.amplitude, "m/s");
-  fprintf(f, "  %-34s %12.6g  %s\n", "bed weight per area", w, "Pa");
-  if (fm != VFB_FRICTION_NONE)
-    fprintf(f, "  %-34s %12.6g  %s (p_f at rest = 10 x bed weight)\n", "eps_s_cap",
-            vfb_friction_eps_s_cap(fm, &fp, w, 10.0), "-");
-  vfb_flow flow;
-  if (!vfb_scene_is(sc, "flow.u_mf_model", "auto") && vfb_flow_from_scene(sc, &flow) == 0) {
-    fprintf(f, "  %-34s %12.6g  %s (%s)\n", "U_mf used", flow.u_mf, "m/s", flow.u_mf_how);
-    fprintf(f, "  %-34s %12.6g  %s\n", "U (or U_avg)", flow.u, "m/s");
-  }
-  if (vfb_scene_is(sc, "run.stage", "dem")) {
-    double r = 0.5 * vfb_scene_num(sc, "material.d_p"), rho = vfb_scene_num(sc, "material.rho_p");
-    double e = vfb_scene_num(sc, "material.young_modulus");
-    double nu = vfb_scene_num(sc, "material.poisson_ratio");
-    double g = e / (2.0 * (1.0 + nu));
-    double t_r = M_PI * r * sqrt(rho / g) / (0.1631 * nu + 0.8766);
-    fprintf(f, "  %-34s %12.6g  %s\n", "Rayleigh time t_R", t_r, "s");
-    fprintf(f, "  %-34s %12.6g  %s\n", "dt / t_R", vfb_scene_num(sc, "dem.dt") / t_r, "-");
-    fprintf(f, "  %-34s %12.6g  %s\n", "particle mass", rho * 4.0 / 3.0 * M_PI * r * r * r, "kg");
-  }
-  fprintf(f, "\nphysics switched on:\n");
-  fprintf(f, "  stage       %s\n", vfb_scene_str(sc, "run.stage"));
-  if (vib.amplitude > 0)
-    fprintf(f, "  vibration   yes: f = %g Hz, A = %g m, Gamma = %.3g\n", vib.frequency,
-            vib.amplitude, vfb_vibration_gamma(&vib));
-  else
-    fprintf(f, "  vibration   no\n");
-  double u = vfb_scene_num(sc, "flow.u"), k = vfb_scene_num(sc, "flow.u_over_umf");
-  if (u > 0 || k > 0 || !vfb_scene_is(sc, "flow.mode", "constant"))
-    fprintf(f, "  gas flow    yes: %s\n", vfb_scene_str(sc, "flow.mode"));
-  else
-    fprintf(f, "  gas flow    no (U = 0)\n");
-  fprintf(f, "  friction    %s\n", vfb_scene_str(sc, "friction.model"));
-  fprintf(f, "  Theta       %s\n", vfb_scene_str(sc, "kinetic.theta"));
-  fprintf(f, "  drag        %s\n", vfb_scene_str(sc, "drag.model"));
-}
+    "usage: vfb check SCENE [--set section.key=value]... [--all]\n"
+    "  Parse and validate SCENE; print the resolved parameters of the sections that the\n"
+    "  scene's [run] stage reads (defaults included, with units), the derived numbers\n"
+    "  (U_mf, Gamma, Ar, tau_p, ...) and which physics the scene switches on.\n"
+    "  --all prints every section, those of the other stages too.\n"
+    "  Exit 0 if valid, 2 with FILE:LINE: message if not.\n";
 
 static int cmd_check(int argc, char **argv) {
-  cli_opts o;
-  int st = parse_opts(argc, argv, "s", &o, usage_check);
+  vfb_cli_opts o;
+  int st = vfb_cli_parse(argc, argv, "sa", &o, usage_check);
   if (st) return st;
   if (o.help) {
     fputs(usage_check, stdout);
     return 0;
   }
-  if ((st = need_scene(&o, usage_check))) return st;
+  if ((st = vfb_cli_need_scene(&o, usage_check))) return st;
   vfb_scene *sc;
-  if ((st = load_scene(&o, &sc))) return st;
+  if ((st = vfb_cli_load_scene(&o, &sc))) return st;
   printf("scene %s (%s): valid\n\n", vfb_scene_name(sc), vfb_scene_path(sc));
-  vfb_scene_print(sc, stdout);
-  print_derived(sc, stdout);
-  const vfb_stage *stage = vfb_stage_find(vfb_scene_str(sc, "run.stage"));
+  const vfb_stage_entry *stage = vfb_stage_entry_find(vfb_scene_str(sc, "run.stage"));
+  vfb_scene_print_sections(sc, stdout, o.all || !stage ? NULL : stage->sections);
   if (stage && stage->check) stage->check(sc, stdout);
   vfb_scene_free(sc);
   return 0;
 }
 
 /* ------------------------------------------------------------------ */
-/* vfb closures                                                        */
-
-static const char usage_closures[] =
-    "usage: vfb closures SCENE [--set section.key=value]... [--out DIR]\n"
-    "  Tabulate the closures over eps_s for the scene's parameters ([closures] section):\n"
-    "  DIR/fig6g.dat (eps_s p_schaeffer p_srivastava p_proposed), DIR/closures.dat,\n"
-    "  DIR/fig6g.gp and fig6g.png. DIR defaults to runs/<scene name>/.\n";
-
-static int cmd_closures(int argc, char **argv) {
-  cli_opts o;
-  int st = parse_opts(argc, argv, "so", &o, usage_closures);
-  if (st) return st;
-  if (o.help) {
-    fputs(usage_closures, stdout);
-    return 0;
-  }
-  if ((st = need_scene(&o, usage_closures))) return st;
-  vfb_scene *sc;
-  if ((st = load_scene(&o, &sc))) return st;
-  char dir[PATH_MAX];
-  if (o.out)
-    snprintf(dir, sizeof dir, "%s", o.out);
-  else
-    snprintf(dir, sizeof dir, "runs/%s", vfb_scene_name(sc));
-  st = vfb_mkdir_p(dir);
-  if (!st) st = vfb_closures_tabulate(sc, dir, 1);
-  vfb_scene_free(sc);
-  if (st) {
-    vfb_error_print();
-    return 1;
-  }
-  printf("wrote %s/fig6g.dat, fig6g.gp, fig6g.png, closures.dat\n", dir);
-  return 0;
-}
-
-/* ------------------------------------------------------------------ */
 /* vfb run                                                             */
 
-static const char usage_run[] =
+static const char usage_run_fmt[] =
     "usage: vfb run SCENE [--set section.key=value]... [--out DIR] [--restart DIR] [--force]\n"
     "               [--quiet]\n"
-    "  Run a scene with the solver its [run] stage names (closures, column1d, tfm2d, dem).\n"
+    "  Run a scene with the solver its [run] stage names (%s).\n"
     "  Writes DIR (default runs/<scene name>/): scene.resolved, log.txt, tables, figures\n"
     "  and summary.txt (status, wall_s and the stage's headline numbers).\n"
     "  A DIR that is not empty is refused unless --force, which clears the old run first.\n"
@@ -398,17 +185,31 @@ static const char usage_run[] =
     "  Every check (the scene, the stage's, the checkpoint, the disk space) passes before\n"
     "  anything is written. SIGINT/SIGTERM stop with status = interrupted (exit 130/143).\n";
 
+/* The usage of vfb run, with the stages of the registry. */
+static const char *usage_run_text(void) {
+  static char text[sizeof usage_run_fmt + 256];
+  char names[256] = "";
+  for (int i = 0; vfb_stage_registry[i]; i++) {
+    const vfb_stage *s = vfb_stage_registry[i]->stage;
+    size_t len = strlen(names);
+    if (s) snprintf(names + len, sizeof names - len, "%s%s", len ? ", " : "", s->name);
+  }
+  snprintf(text, sizeof text, usage_run_fmt, names);
+  return text;
+}
+
 static int cmd_run(int argc, char **argv) {
-  cli_opts o;
-  int st = parse_opts(argc, argv, "sorqf", &o, usage_run);
+  const char *usage_run = usage_run_text();
+  vfb_cli_opts o;
+  int st = vfb_cli_parse(argc, argv, "sorqf", &o, usage_run);
   if (st) return st;
   if (o.help) {
     fputs(usage_run, stdout);
     return 0;
   }
-  if ((st = need_scene(&o, usage_run))) return st;
+  if ((st = vfb_cli_need_scene(&o, usage_run))) return st;
   vfb_scene *sc;
-  if ((st = load_scene(&o, &sc))) return st;
+  if ((st = vfb_cli_load_scene(&o, &sc))) return st;
   const vfb_stage *stage = vfb_stage_find(vfb_scene_str(sc, "run.stage"));
   if (!stage) {
     fprintf(stderr, "vfb: stage '%s' is not available\n", vfb_scene_str(sc, "run.stage"));
@@ -426,10 +227,17 @@ static int cmd_run(int argc, char **argv) {
       return EXIT_USAGE;
     }
     if (!stage->restart_check) {
+      char with[256] = "";
+      for (int i = 0, n = 0; vfb_stage_registry[i]; i++) {
+        const vfb_stage *s = vfb_stage_registry[i]->stage;
+        if (!s || !s->restart_check) continue;
+        size_t len = strlen(with);
+        snprintf(with + len, sizeof with - len, "%s%s", n++ ? ", " : "", s->name);
+      }
       fprintf(stderr,
-              "vfb: --restart: the %s stage has no checkpoints; allowed: --restart with the "
-              "column1d, tfm2d or dem stage\n",
-              stage->name);
+              "vfb: --restart: the %s stage has no checkpoints; allowed: --restart with a stage "
+              "that has them (%s)\n",
+              stage->name, with);
       vfb_scene_free(sc);
       return EXIT_USAGE;
     }
@@ -542,145 +350,144 @@ static int split_vary(const char *spec, vary_axis *ax) {
   return ax->n > 0 ? 0 : -1;
 }
 
-static int cmd_sweep(int argc, char **argv) {
-  cli_opts o;
-  int st = parse_opts(argc, argv, "sovjf", &o, usage_sweep);
-  if (st) return st;
-  if (o.help) {
-    fputs(usage_sweep, stdout);
-    return 0;
-  }
-  if ((st = need_scene(&o, usage_sweep))) return st;
-  if (o.nvary == 0) {
-    fprintf(stderr, "vfb: sweep needs at least one --vary\n%s", usage_sweep);
-    return EXIT_USAGE;
-  }
-  vary_axis ax[32];
-  memset(ax, 0, sizeof ax);
-  long ncombo = 1;
-  int rc = 0;
-  char **combo_sets = NULL;
-  size_t nslots = 0;
-  vfb_scene *base = NULL;
-  for (int a = 0; a < o.nvary; a++) {
-    if (split_vary(o.varies[a], &ax[a])) {
-      fprintf(stderr, "vfb: --vary '%s': allowed: section.key=v1,v2,...\n%s", o.varies[a],
+/* A sweep: its command line, the varied axes, every combination's --set
+ * overrides (combination c, axis a: combo_sets[c * nvary + a]), the folder. */
+typedef struct {
+  vfb_cli_opts o;
+  vary_axis ax[VFB_CLI_MAX_VARY];
+  long ncombo;
+  char **combo_sets;
+  size_t nslots;
+  vfb_scene *base; /* the first combination's scene */
+  char dir[PATH_MAX];
+  int jobs;
+} sweep_plan;
+
+/* The --vary axes: each section.key=v1,v2,... once; at most 10000 runs. */
+static int sweep_parse_axes(sweep_plan *p) {
+  p->ncombo = 1;
+  for (int a = 0; a < p->o.nvary; a++) {
+    if (split_vary(p->o.varies[a], &p->ax[a])) {
+      fprintf(stderr, "vfb: --vary '%s': allowed: section.key=v1,v2,...\n%s", p->o.varies[a],
               usage_sweep);
-      rc = EXIT_USAGE;
-      goto done;
+      return EXIT_USAGE;
     }
     for (int b = 0; b < a; b++)
-      if (!strcmp(ax[b].key, ax[a].key)) {
+      if (!strcmp(p->ax[b].key, p->ax[a].key)) {
         fprintf(stderr, "vfb: --vary %s is given twice; allowed: each key in one --vary\n",
-                ax[a].key);
-        rc = EXIT_USAGE;
-        goto done;
+                p->ax[a].key);
+        return EXIT_USAGE;
       }
-    ncombo *= ax[a].n;
-    if (ncombo > 10000) {
+    p->ncombo *= p->ax[a].n;
+    if (p->ncombo > 10000) {
       fprintf(stderr, "vfb: sweep of more than 10000 runs refused; allowed: fewer combinations\n");
-      rc = EXIT_USAGE;
-      goto done;
+      return EXIT_USAGE;
     }
   }
-  /* Validate every combination before anything is written. */
-  if (ncombo < 1 || o.nvary < 1 || o.nvary > 32) {
-    rc = EXIT_USAGE;
-    goto done;
-  }
-  nslots = (size_t)ncombo * (size_t)o.nvary;
-  combo_sets = calloc(nslots, sizeof *combo_sets);
-  if (!combo_sets) {
-    rc = 1;
-    goto done;
-  }
-  for (long c = 0; c < ncombo; c++) {
+  if (p->ncombo < 1 || p->o.nvary < 1 || p->o.nvary > VFB_CLI_MAX_VARY) return EXIT_USAGE;
+  return 0;
+}
+
+/* Every combination's overrides, each validated as a scene (the stage checks
+ * included) before anything is written; the first one's scene is kept. */
+static int sweep_validate_combinations(sweep_plan *p) {
+  const vfb_cli_opts *o = &p->o;
+  p->nslots = (size_t)p->ncombo * (size_t)o->nvary;
+  p->combo_sets = calloc(p->nslots, sizeof *p->combo_sets);
+  if (!p->combo_sets) return 1;
+  for (long c = 0; c < p->ncombo; c++) {
     long rem = c;
-    const char *sets[MAX_SETS + 32];
+    const char *sets[MAX_SETS + VFB_CLI_MAX_VARY];
     int ns = 0;
-    for (int i = 0; i < o.nset; i++) sets[ns++] = o.sets[i];
-    for (int a = o.nvary - 1; a >= 0; a--) {
-      int idx = (int)(rem % ax[a].n);
-      rem /= ax[a].n;
+    for (int i = 0; i < o->nset; i++) sets[ns++] = o->sets[i];
+    for (int a = o->nvary - 1; a >= 0; a--) {
+      int idx = (int)(rem % p->ax[a].n);
+      rem /= p->ax[a].n;
       char buf[512];
-      snprintf(buf, sizeof buf, "%s=%s", ax[a].key, ax[a].vals[idx]);
-      combo_sets[c * o.nvary + a] = strdup(buf); /* NOLINT: freed at done: */
+      snprintf(buf, sizeof buf, "%s=%s", p->ax[a].key, p->ax[a].vals[idx]);
+      p->combo_sets[c * o->nvary + a] = strdup(buf); /* NOLINT: freed by sweep_free */
     }
-    for (int a = 0; a < o.nvary; a++) sets[ns++] = combo_sets[c * o.nvary + a];
+    for (int a = 0; a < o->nvary; a++) sets[ns++] = p->combo_sets[c * o->nvary + a];
     vfb_scene *sc;
-    st = vfb_scene_load(o.scene, sets, ns, &sc);
+    int st = vfb_scene_load(o->scene, sets, ns, &sc);
     if (st) {
       fprintf(stderr, "vfb sweep: combination %ld (", c);
-      for (int a = 0; a < o.nvary; a++)
-        fprintf(stderr, "%s%s", a ? ", " : "", combo_sets[c * o.nvary + a]);
+      for (int a = 0; a < o->nvary; a++)
+        fprintf(stderr, "%s%s", a ? ", " : "", p->combo_sets[c * o->nvary + a]);
       fprintf(stderr, "): %s\n", vfb_last_error());
-      rc = st == VFB_EINVAL ? EXIT_USAGE : 1;
-      goto done;
+      return st == VFB_EINVAL ? EXIT_USAGE : 1;
     }
     if (c == 0)
-      base = sc;
+      p->base = sc;
     else
       vfb_scene_free(sc);
   }
-  char dir[PATH_MAX];
-  if (o.out)
-    snprintf(dir, sizeof dir, "%s", o.out);
+  return 0;
+}
+
+/* The sweep folder: refused when it holds something else, cleared with
+ * --force, created. */
+static int sweep_prepare_folder(sweep_plan *p) {
+  if (p->o.out)
+    snprintf(p->dir, sizeof p->dir, "%s", p->o.out);
   else
-    snprintf(dir, sizeof dir, "runs/%s-sweep", vfb_scene_name(base));
-  if ((rc = check_out_folder(dir, o.force, "sweep folder"))) goto done;
-  if (o.force && dir_state(dir) == 2 && clear_run_folder(dir)) {
+    snprintf(p->dir, sizeof p->dir, "runs/%s-sweep", vfb_scene_name(p->base));
+  int rc = check_out_folder(p->dir, p->o.force, "sweep folder");
+  if (rc) return rc;
+  if ((p->o.force && dir_state(p->dir) == 2 && clear_run_folder(p->dir)) || vfb_mkdir_p(p->dir)) {
     vfb_error_print();
-    rc = 1;
-    goto done;
+    return 1;
   }
-  if (vfb_mkdir_p(dir)) {
-    vfb_error_print();
-    rc = 1;
-    goto done;
+  return 0;
+}
+
+/* In the child: `vfb run` of combination c into DIR/run-NNN/, its stderr
+ * into DIR/run-NNN.stderr. Does not return. */
+static void sweep_exec_run(const sweep_plan *p, long c) {
+  const vfb_cli_opts *o = &p->o;
+  char out[PATH_MAX + 32], logp[PATH_MAX + 64];
+  snprintf(out, sizeof out, "%s/run-%03ld", p->dir, c);
+  char *args[2 * (MAX_SETS + VFB_CLI_MAX_VARY) + 8];
+  int na = 0;
+  args[na++] = (char *)vfb_program_path;
+  args[na++] = (char *)"run";
+  args[na++] = (char *)o->scene;
+  for (int i = 0; i < o->nset; i++) {
+    args[na++] = (char *)"--set";
+    args[na++] = (char *)o->sets[i];
   }
-  int jobs = o.jobs ? o.jobs : (int)sysconf(_SC_NPROCESSORS_ONLN);
-  if (jobs < 1) jobs = 1;
-  fprintf(stderr, "vfb sweep: %ld runs, %d at a time, into %s\n", ncombo, jobs, dir);
-  double t0 = vfb_wall_time();
-  long next = 0, running = 0, done = 0, failed = 0;
-  while (done < ncombo) {
-    while (running < jobs && next < ncombo) {
+  for (int a = 0; a < o->nvary; a++) {
+    args[na++] = (char *)"--set";
+    args[na++] = p->combo_sets[c * o->nvary + a];
+  }
+  args[na++] = (char *)"--out";
+  args[na++] = out;
+  args[na++] = (char *)"--quiet";
+  args[na] = NULL;
+  snprintf(logp, sizeof logp, "%s/run-%03ld.stderr", p->dir, c);
+  /* N single-threaded runs on N cores; passive OpenMP waiting (spinning
+     threads cost up to 7x on a loaded 2-core machine) unless the user says */
+  if (p->jobs > 1) setenv("OMP_NUM_THREADS", "1", 0);
+  setenv("OMP_WAIT_POLICY", "PASSIVE", 0);
+  if (!freopen(logp, "w", stderr)) _exit(1);
+  if (!freopen("/dev/null", "w", stdout)) _exit(1);
+  execv(vfb_program_path, args);
+  _exit(127);
+}
+
+/* Run every combination, `jobs` at a time, with a progress line; *failed
+ * counts the runs that did not exit 0. 1 when a run cannot be started. */
+static int sweep_run_all(const sweep_plan *p, double t0, long *failed) {
+  long next = 0, running = 0, done = 0;
+  *failed = 0;
+  while (done < p->ncombo) {
+    while (running < p->jobs && next < p->ncombo) {
       pid_t pid = fork();
       if (pid < 0) {
         perror("vfb: fork");
-        rc = 1;
-        goto done;
+        return 1;
       }
-      if (pid == 0) {
-        char out[PATH_MAX + 32], logp[PATH_MAX + 64];
-        snprintf(out, sizeof out, "%s/run-%03ld", dir, next);
-        char *args[2 * (MAX_SETS + 32) + 8];
-        int na = 0;
-        args[na++] = (char *)vfb_program_path;
-        args[na++] = (char *)"run";
-        args[na++] = (char *)o.scene;
-        for (int i = 0; i < o.nset; i++) {
-          args[na++] = (char *)"--set";
-          args[na++] = (char *)o.sets[i];
-        }
-        for (int a = 0; a < o.nvary; a++) {
-          args[na++] = (char *)"--set";
-          args[na++] = combo_sets[next * o.nvary + a];
-        }
-        args[na++] = (char *)"--out";
-        args[na++] = out;
-        args[na++] = (char *)"--quiet";
-        args[na] = NULL;
-        snprintf(logp, sizeof logp, "%s/run-%03ld.stderr", dir, next);
-        /* N single-threaded runs on N cores; passive OpenMP waiting (spinning
-           threads cost up to 7x on a loaded 2-core machine) unless the user says */
-        if (jobs > 1) setenv("OMP_NUM_THREADS", "1", 0);
-        setenv("OMP_WAIT_POLICY", "PASSIVE", 0);
-        if (!freopen(logp, "w", stderr)) _exit(1);
-        if (!freopen("/dev/null", "w", stdout)) _exit(1);
-        execv(vfb_program_path, args);
-        _exit(127);
-      }
+      if (pid == 0) sweep_exec_run(p, next);
       next++;
       running++;
     }
@@ -689,17 +496,23 @@ static int cmd_sweep(int argc, char **argv) {
     if (w < 0) break;
     running--;
     done++;
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) failed++;
-    fprintf(stderr, "\r  %ld/%ld runs done (%ld failed), %.1f s", done, ncombo, failed,
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) ++*failed;
+    fprintf(stderr, "\r  %ld/%ld runs done (%ld failed), %.1f s", done, p->ncombo, *failed,
             vfb_wall_time() - t0);
   }
   fprintf(stderr, "\n");
-  /* Collect the numeric summary keys, in the order of the first run that has them. */
-  char keys[128][64];
+  return 0;
+}
+
+#define SWEEP_MAX_KEYS 128
+
+/* The numeric summary keys of the runs, in the order of the first run that
+ * has them. */
+static int sweep_collect_keys(const sweep_plan *p, char keys[SWEEP_MAX_KEYS][64]) {
   int nkeys = 0;
-  for (long c = 0; c < ncombo; c++) {
+  for (long c = 0; c < p->ncombo; c++) {
     char path[PATH_MAX + 64], line[1024];
-    snprintf(path, sizeof path, "%s/run-%03ld/summary.txt", dir, c);
+    snprintf(path, sizeof path, "%s/run-%03ld/summary.txt", p->dir, c);
     FILE *f = fopen(path, "r");
     if (!f) continue;
     while (fgets(line, sizeof line, f)) {
@@ -710,30 +523,35 @@ static int cmd_sweep(int argc, char **argv) {
       if (end == v && strcmp(v, "nan")) continue;
       int have = 0;
       for (int i = 0; i < nkeys; i++) have |= !strcmp(keys[i], k);
-      if (!have && nkeys < 128) snprintf(keys[nkeys++], sizeof keys[0], "%s", k);
+      if (!have && nkeys < SWEEP_MAX_KEYS) snprintf(keys[nkeys++], sizeof keys[0], "%s", k);
     }
     fclose(f);
   }
+  return nkeys;
+}
+
+/* DIR/sweep.dat: one row per run, the varied values, ok and the keys. */
+static int sweep_write_table(const sweep_plan *p, char keys[SWEEP_MAX_KEYS][64], int nkeys) {
+  const vfb_cli_opts *o = &p->o;
   char path[PATH_MAX + 64];
-  snprintf(path, sizeof path, "%s/sweep.dat", dir);
+  snprintf(path, sizeof path, "%s/sweep.dat", p->dir);
   FILE *f = fopen(path, "w");
   if (!f) {
     perror("vfb: sweep.dat");
-    rc = 1;
-    goto done;
+    return 1;
   }
-  fprintf(f, "# vfb sweep of %s: one row per run (run-NNN/), ok = 1 when status = ok\n", o.scene);
+  fprintf(f, "# vfb sweep of %s: one row per run (run-NNN/), ok = 1 when status = ok\n", o->scene);
   fprintf(f, "# run");
-  for (int a = 0; a < o.nvary; a++) fprintf(f, " %s", ax[a].key);
+  for (int a = 0; a < o->nvary; a++) fprintf(f, " %s", p->ax[a].key);
   fprintf(f, " ok");
   for (int i = 0; i < nkeys; i++) fprintf(f, " %s", keys[i]);
   fprintf(f, "\n");
-  for (long c = 0; c < ncombo; c++) {
+  for (long c = 0; c < p->ncombo; c++) {
     char sp[PATH_MAX + 64], v[512];
-    snprintf(sp, sizeof sp, "%s/run-%03ld/summary.txt", dir, c);
+    snprintf(sp, sizeof sp, "%s/run-%03ld/summary.txt", p->dir, c);
     fprintf(f, "%ld", c);
-    for (int a = 0; a < o.nvary; a++)
-      fprintf(f, " %s", strchr(combo_sets[c * o.nvary + a], '=') + 1);
+    for (int a = 0; a < o->nvary; a++)
+      fprintf(f, " %s", strchr(p->combo_sets[c * o->nvary + a], '=') + 1);
     int ok = vfb_summary_read(sp, "status", v, sizeof v) == 0 && !strcmp(v, "ok");
     fprintf(f, " %d", ok);
     for (int i = 0; i < nkeys; i++) {
@@ -745,37 +563,82 @@ static int cmd_sweep(int argc, char **argv) {
     fprintf(f, "\n");
   }
   fclose(f);
-  /* Figure: each numeric summary key against the first varied value. */
-  int npanel = 0, first = 2 + o.nvary + 1; /* first summary column (1-based) */
+  return 0;
+}
+
+/* DIR/sweep.gp and sweep.png: each numeric summary key (wall_s left out, 9
+ * at most) against the first varied value. */
+static void sweep_write_figure(const sweep_plan *p, char keys[SWEEP_MAX_KEYS][64], int nkeys) {
+  int npanel = 0, first = 2 + p->o.nvary + 1; /* first summary column (1-based) */
   for (int i = 0; i < nkeys && npanel < 9; i++)
     if (strcmp(keys[i], "wall_s")) npanel++;
   int cols = npanel > 4 ? 3 : npanel > 1 ? 2 : 1, rows = (npanel + cols - 1) / cols;
-  f = vfb_gp_open(dir, "sweep", 420 * cols + 40, 320 * rows + 40, "enhanced font 'Sans,10'",
-                  "summary keys of each run against %s (vfb sweep)", ax[0].key);
-  if (f) {
-    fprintf(f, "set datafile missing 'nan'\n");
-    fprintf(f, "set multiplot layout %d,%d title 'vfb sweep: %s'\n", rows > 0 ? rows : 1, cols,
-            o.scene);
-    for (int i = 0, p = 0; i < nkeys && p < npanel; i++) {
-      if (!strcmp(keys[i], "wall_s")) continue;
-      fprintf(f, "set xlabel '%s' noenhanced\nset ylabel '%s' noenhanced\n", ax[0].key, keys[i]);
-      fprintf(f, "plot 'sweep.dat' u 2:%d w lp pt 7 notitle\n", first + i);
-      p++;
-    }
-    fprintf(f, "unset multiplot\n");
-    fclose(f);
-    if (npanel > 0 && vfb_gnuplot(dir, "sweep.gp")) vfb_error_print();
+  FILE *f =
+      vfb_gp_open(p->dir, "sweep", 420 * cols + 40, 320 * rows + 40, "enhanced font 'Sans,10'",
+                  "summary keys of each run against %s (vfb sweep)", p->ax[0].key);
+  if (!f) return;
+  fprintf(f, "set datafile missing 'nan'\n");
+  fprintf(f, "set multiplot layout %d,%d title 'vfb sweep: %s'\n", rows > 0 ? rows : 1, cols,
+          p->o.scene);
+  for (int i = 0, k = 0; i < nkeys && k < npanel; i++) {
+    if (!strcmp(keys[i], "wall_s")) continue;
+    fprintf(f, "set xlabel '%s' noenhanced\nset ylabel '%s' noenhanced\n", p->ax[0].key, keys[i]);
+    fprintf(f, "plot 'sweep.dat' u 2:%d w lp pt 7 notitle\n", first + i);
+    k++;
   }
-  printf("%ld runs (%ld failed) in %.1f s: %s/sweep.dat\n", ncombo, failed, vfb_wall_time() - t0,
-         dir);
-  rc = failed ? 1 : 0;
-done:
-  vfb_scene_free(base);
-  if (combo_sets)
-    for (size_t k = 0; k < nslots; k++) free(combo_sets[k]);
-  free(combo_sets);
-  for (int a = 0; a < o.nvary; a++)
-    for (int i = 0; i < ax[a].n; i++) free(ax[a].vals[i]);
+  fprintf(f, "unset multiplot\n");
+  fclose(f);
+  if (npanel > 0 && vfb_gnuplot(p->dir, "sweep.gp")) vfb_error_print();
+}
+
+static void sweep_free(sweep_plan *p) {
+  vfb_scene_free(p->base);
+  if (p->combo_sets)
+    for (size_t k = 0; k < p->nslots; k++) free(p->combo_sets[k]);
+  free(p->combo_sets);
+  for (int a = 0; a < p->o.nvary; a++)
+    for (int i = 0; i < p->ax[a].n; i++) free(p->ax[a].vals[i]);
+}
+
+/* vfb sweep: parse, validate every combination, prepare the folder, run,
+ * tabulate the summaries, draw them. */
+static int cmd_sweep(int argc, char **argv) {
+  static sweep_plan p; /* the --set and --vary slots (70 kB): not on the stack */
+  memset(&p, 0, sizeof p);
+  int rc = vfb_cli_parse(argc, argv, "sovjf", &p.o, usage_sweep);
+  if (rc) return rc;
+  if (p.o.help) {
+    fputs(usage_sweep, stdout);
+    return 0;
+  }
+  if ((rc = vfb_cli_need_scene(&p.o, usage_sweep))) return rc;
+  if (p.o.nvary == 0) {
+    fprintf(stderr, "vfb: sweep needs at least one --vary\n%s", usage_sweep);
+    return EXIT_USAGE;
+  }
+  if ((rc = sweep_parse_axes(&p)) || (rc = sweep_validate_combinations(&p)) ||
+      (rc = sweep_prepare_folder(&p))) {
+    sweep_free(&p);
+    return rc;
+  }
+  p.jobs = p.o.jobs ? p.o.jobs : (int)sysconf(_SC_NPROCESSORS_ONLN);
+  if (p.jobs < 1) p.jobs = 1;
+  fprintf(stderr, "vfb sweep: %ld runs, %d at a time, into %s\n", p.ncombo, p.jobs, p.dir);
+  double t0 = vfb_wall_time();
+  long failed = 0;
+  char keys[SWEEP_MAX_KEYS][64];
+  int nkeys = 0;
+  if (!(rc = sweep_run_all(&p, t0, &failed))) {
+    nkeys = sweep_collect_keys(&p, keys);
+    rc = sweep_write_table(&p, keys, nkeys);
+  }
+  if (!rc) {
+    sweep_write_figure(&p, keys, nkeys);
+    printf("%ld runs (%ld failed) in %.1f s: %s/sweep.dat\n", p.ncombo, failed,
+           vfb_wall_time() - t0, p.dir);
+    rc = failed ? 1 : 0;
+  }
+  sweep_free(&p);
   return rc;
 }
 
@@ -789,17 +652,10 @@ typedef struct {
 
 static const core_cmd core_cmds[] = {
     {"check", "validate a scene; print its parameters and derived numbers", cmd_check},
-    {"closures", "tabulate the closures over eps_s (Fig. 6G)", cmd_closures},
     {"run", "run a scene with the solver its [run] stage names", cmd_run},
     {"sweep", "run every combination of varied parameters; tabulate summaries", cmd_sweep},
     {NULL, NULL, NULL},
 };
-
-static const vfb_command *const *stage_cmds(void) {
-  static const vfb_command *const lists[] = {vfb_column1d_commands, vfb_tfm2d_commands,
-                                             vfb_analysis_commands, vfb_dem_commands, NULL};
-  return lists;
-}
 
 static void usage(FILE *f) {
   fprintf(f, "usage: vfb COMMAND [options]   (vfb COMMAND --help for each)\n\n"
@@ -807,8 +663,9 @@ static void usage(FILE *f) {
              "commands:\n");
   for (int i = 0; core_cmds[i].name; i++)
     fprintf(f, "  %-10s %s\n", core_cmds[i].name, core_cmds[i].summary);
-  for (const vfb_command *const *l = stage_cmds(); *l; l++)
-    for (const vfb_command *c = *l; c->name; c++) fprintf(f, "  %-10s %s\n", c->name, c->summary);
+  for (int i = 0; vfb_stage_registry[i]; i++)
+    for (const vfb_command *c = vfb_stage_registry[i]->commands; c && c->name; c++)
+      fprintf(f, "  %-10s %s\n", c->name, c->summary);
 }
 
 int main(int argc, char **argv) {
@@ -833,8 +690,8 @@ int main(int argc, char **argv) {
   }
   for (int i = 0; core_cmds[i].name; i++)
     if (!strcmp(argv[1], core_cmds[i].name)) return core_cmds[i].fn(argc - 1, argv + 1);
-  for (const vfb_command *const *l = stage_cmds(); *l; l++)
-    for (const vfb_command *c = *l; c->name; c++)
+  for (int i = 0; vfb_stage_registry[i]; i++)
+    for (const vfb_command *c = vfb_stage_registry[i]->commands; c && c->name; c++)
       if (!strcmp(argv[1], c->name)) return c->main(argc - 1, argv + 1);
   fprintf(stderr, "vfb: unknown command '%s'\n", argv[1]);
   usage(stderr);
