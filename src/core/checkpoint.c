@@ -177,3 +177,13 @@ damaged:
   VFB_ERROR(VFB_EINVAL,
             "%s: the checkpoint's header is damaged; allowed: a checkpoint as vfb wrote it", path);
 }
+
+int vfb_checkpoint_check_t_end(const vfb_scene *sc, const char *path, double t) {
+  double t_end = vfb_scene_num(sc, "run.t_end");
+  if (t > t_end * (1 + 1e-12))
+    return vfb_scene_fail(sc, "run.t_end",
+                          "the checkpoint %s is at t = %.9g s, after run.t_end = %g s; allowed: "
+                          "run.t_end >= %.9g",
+                          path, t, t_end, t);
+  return VFB_SUCCESS;
+}

@@ -17,6 +17,8 @@
 #ifndef VFB_CHECKPOINT_H
 #define VFB_CHECKPOINT_H
 
+#include "core/scene.h"
+
 #include <stddef.h>
 
 typedef struct {
@@ -37,5 +39,10 @@ int vfb_checkpoint_write(const char *path, const char *kind, int version, const 
 int vfb_checkpoint_read(const char *path, const char *kind, int version, const char *identity,
                         size_t max_bytes, vfb_checkpoint *ck);
 void vfb_checkpoint_free(vfb_checkpoint *ck);
+
+/* A checkpoint of the scene's run at time t [s] (read from path) can go on
+ * only if t is not after run.t_end (a relative 1e-12 allowed): else
+ * VFB_EINVAL through vfb_scene_fail on run.t_end, with path and both times. */
+int vfb_checkpoint_check_t_end(const vfb_scene *sc, const char *path, double t);
 
 #endif

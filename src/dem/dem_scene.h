@@ -15,6 +15,12 @@ void vfb_dem_law_from_scene(const vfb_scene *sc, vfb_dem_law *law);
 long vfb_dem_particle_count(const vfb_scene *sc);
 /* The particle file's path (as given, else beside the scene). */
 const char *vfb_dem_particle_path(const vfb_scene *sc, char *buf, size_t n);
+/* The particles a run of the scene holds: 2 for dem.setup = pair, the
+ * particle file's rows for file, else vfb_dem_particle_count. */
+int vfb_dem_scene_capacity(const vfb_scene *sc, long *cap);
+/* vfb_dem_init for the scene: its box (domain.*), lid, material, dem.dt and
+ * dem.skin, room for cap particles. */
+int vfb_dem_init_for_scene(const vfb_scene *sc, vfb_dem *s, int cap);
 /* The scene's initial particles (dem.setup pour, lattice, file or pair) added
  * to s (made by vfb_dem_init for the scene's box), as `vfb run` places them. */
 int vfb_dem_setup_from_scene(const vfb_scene *sc, vfb_dem *s);

@@ -260,24 +260,9 @@ static int write_data(const vfb_scene *sc, const vfb_dem *s, const char *dir) {
 
 /* Make the engine of the scene's box with the scene's initial particles. */
 static int scene_particles(const vfb_scene *sc, vfb_dem *s) {
-  vfb_dem_law law;
-  vfb_dem_law_from_scene(sc, &law);
-  long cap = vfb_dem_particle_count(sc);
-  if (vfb_scene_is(sc, "dem.setup", "pair")) cap = 2;
-  if (vfb_scene_is(sc, "dem.setup", "file")) {
-    char path[4096];
-    double *rows;
-    int n;
-    vfb_dem_particle_path(sc, path, sizeof path);
-    VFB_TRY(vfb_dem_read_csv(path, &rows, &n));
-    free(rows);
-    cap = n;
-  }
-  double d = vfb_scene_num(sc, "material.d_p");
-  VFB_TRY(vfb_dem_init(s, (int)cap, vfb_scene_num(sc, "domain.width"),
-                       vfb_scene_num(sc, "domain.depth"), vfb_scene_num(sc, "domain.height"),
-                       vfb_scene_bool(sc, "dem.top_wall"), &law, vfb_scene_num(sc, "dem.dt"),
-                       vfb_scene_num(sc, "dem.skin") * d));
+  long cap;
+  VFB_TRY(vfb_dem_scene_capacity(sc, &cap));
+  VFB_TRY(vfb_dem_init_for_scene(sc, s, (int)cap));
   int st = vfb_dem_setup_from_scene(sc, s);
   if (st) vfb_dem_free(s);
   return st;

@@ -63,10 +63,47 @@ typedef struct {
   double t_on, t_off, n0[3], vn_before, vn_after; /* setup = pair */
 } stage_state;
 
-static int write_checkpoint(const vfb_scene *sc, vfb_run *run, const vfb_dem *s,
-                            const vfb_dem_cfd *cfd, const vfb_dem_gas *gas, bool coupled,
-                            bool column, bool any_gas, const stage_state *X,
-                            const vfb_dem_umf *umf) {
+/* One `vfb run` of the stage: the scene, the engine, its gas, the outputs
+ * and the sums, from the setup to the summary. */
+typedef struct {
+  const vfb_scene *sc;
+  vfb_run *run;
+  const vfb_run_options *opt;
+  bool restart; /* --restart: the state comes from the checkpoint */
+  FILE *ck;     /* the checkpoint while it is read, else NULL */
+  vfb_dem_law law;
+  vfb_vibration vib;
+  bool gravity, pair;
+  double d_p, t_rayleigh;
+  vfb_dem s;
+  /* gas */
+  bool any_gas, column_gas, coupled_gas;
+  double dt_cfd;
+  vfb_dem_gas gas;
+  vfb_dem_cfd cfd;
+  vfb_flow flow;
+  vfb_dem_umf umf_steps, *umf; /* umf: &umf_steps with dem.protocol = umf */
+  /* the step grid: steps between outputs, statistics, gas steps, checkpoints */
+  long n_steps, out_every, stats_every, cfd_every, avg_from, ck_every;
+  /* outputs */
+  vfb_progress prog;
+  vfb_out_format fmt;
+  bool want_fields;
+  vfb_series fields;
+  FILE *series_dat, *pindex, *ppvd;
+  /* sums, and what the summary reads */
+  stage_state X;
+  double weight; /* sum of the masses [kg] */
+  double wall_s;
+  long steps0; /* the step the loop started from (a restarted run times its own steps) */
+} dem_run_ctx;
+
+/* The run's state into checkpoint.bin (the envelope of core/checkpoint.h). */
+static int write_checkpoint(const dem_run_ctx *c) {
+  const vfb_dem *s = &c->s;
+  const vfb_dem_gas *gas = &c->gas;
+  const vfb_dem_umf *umf = c->umf;
+  vfb_run *run = c->run;
   char path[4200];
   vfb_run_path(run, "checkpoint.bin", path, sizeof path);
   char *body = NULL;
@@ -76,16 +113,16 @@ static int write_checkpoint(const vfb_scene *sc, vfb_run *run, const vfb_dem *s,
   int n = s->n, st = VFB_SUCCESS;
   bool ok = fwrite(CK_MAGIC, 1, 8, f) == 8 && fwrite(&n, sizeof n, 1, f) == 1;
   if (ok) st = vfb_dem_state_write(s, f);
-  if (ok && !st && coupled) st = vfb_dem_cfd_state_write(cfd, f);
-  if (ok && !st && any_gas && !coupled) {
+  if (ok && !st && c->coupled_gas) st = vfb_dem_cfd_state_write(&c->cfd, f);
+  if (ok && !st && c->any_gas && !c->coupled_gas) {
     size_t nc = (size_t)gas->nx * gas->nz;
     ok = fwrite(gas->eps_s, sizeof(double), nc, f) == nc &&
          fwrite(&gas->dp_dz, sizeof(double), 1, f) == 1;
-    if (column)
+    if (c->column_gas)
       ok = ok && fwrite(gas->u_gz, sizeof(double), nc, f) == nc &&
            fwrite(gas->dpdz, sizeof(double), nc, f) == nc;
   }
-  if (ok && !st) ok = fwrite(X, sizeof *X, 1, f) == 1;
+  if (ok && !st) ok = fwrite(&c->X, sizeof c->X, 1, f) == 1;
   if (ok && !st && umf) {
     size_t L = (size_t)umf->levels;
     ok = fwrite(umf->dp, sizeof(double), L, f) == L &&
@@ -93,7 +130,7 @@ static int write_checkpoint(const vfb_scene *sc, vfb_run *run, const vfb_dem *s,
          fwrite(umf->n_dp, sizeof(int), L, f) == L && fwrite(umf->n_bed, sizeof(int), L, f) == L;
   }
   if (fclose(f)) ok = false;
-  char *id = ok && !st ? vfb_scene_identity(sc) : NULL;
+  char *id = ok && !st ? vfb_scene_identity(c->sc) : NULL;
   if (!st && (!ok || !id)) {
     free(body);
     free(id);
@@ -159,8 +196,8 @@ static double gas_dp(const vfb_dem_gas *gas) {
 }
 
 /* The inflow now: the scene's U(t), or the steps of dem.protocol = umf. */
-static double inflow(const vfb_flow *flow, const vfb_dem_umf *umf, double t) {
-  return umf ? vfb_dem_umf_u(umf, t) : vfb_flow_u(flow, t);
+static double inflow(const dem_run_ctx *c, double t) {
+  return c->umf ? vfb_dem_umf_u(c->umf, t) : vfb_flow_u(&c->flow, t);
 }
 
 static int write_fields(const vfb_dem *s, vfb_series *series, double dx) {
@@ -258,7 +295,7 @@ static int setup_particles(const vfb_scene *sc, vfb_dem *s, vfb_run *run) {
 }
 
 /* The particles a run of the scene holds (the setup's count). */
-static int scene_capacity(const vfb_scene *sc, long *cap) {
+int vfb_dem_scene_capacity(const vfb_scene *sc, long *cap) {
   *cap = vfb_dem_particle_count(sc);
   if (vfb_scene_is(sc, "dem.setup", "pair")) *cap = 2;
   if (vfb_scene_is(sc, "dem.setup", "file")) {
@@ -271,6 +308,15 @@ static int scene_capacity(const vfb_scene *sc, long *cap) {
     *cap = n;
   }
   return VFB_SUCCESS;
+}
+
+int vfb_dem_init_for_scene(const vfb_scene *sc, vfb_dem *s, int cap) {
+  vfb_dem_law law;
+  vfb_dem_law_from_scene(sc, &law);
+  double d = vfb_scene_num(sc, "material.d_p");
+  return vfb_dem_init(s, cap, vfb_scene_num(sc, "domain.width"), vfb_scene_num(sc, "domain.depth"),
+                      vfb_scene_num(sc, "domain.height"), vfb_scene_bool(sc, "dem.top_wall"), &law,
+                      vfb_scene_num(sc, "dem.dt"), vfb_scene_num(sc, "dem.skin") * d);
 }
 
 /* Read the checkpoint at path and check its envelope against the scene
@@ -299,492 +345,545 @@ static int ck_open(const vfb_scene *sc, const char *path, long cap, size_t *off,
   return VFB_SUCCESS;
 }
 
-static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt) {
+/* --restart DIR: open DIR/checkpoint.bin at the engine state (its envelope
+ * and fields were checked before the run folder was written,
+ * dem_restart_check); *cap becomes its particle count. */
+static int restart_open(dem_run_ctx *c, long *cap) {
+  char ckp[4200];
+  snprintf(ckp, sizeof ckp, "%s/checkpoint.bin", c->opt->restart);
+  size_t off = 0;
+  VFB_TRY(ck_open(c->sc, ckp, *cap, &off, NULL));
+  c->ck = fopen(ckp, "rb");
+  char magic[8];
+  int n_ck = 0;
+  if (!c->ck || fseek(c->ck, (long)off, SEEK_SET) || fread(magic, 1, 8, c->ck) != 8 ||
+      memcmp(magic, CK_MAGIC, 8) || fread(&n_ck, sizeof n_ck, 1, c->ck) != 1)
+    VFB_ERROR(VFB_EINVAL, "dem: the checkpoint is unreadable");
+  *cap = n_ck;
+  return VFB_SUCCESS;
+}
+
+/* The engine of the scene's box with the setup's particles, or the
+ * checkpoint's state. */
+static int setup_engine(dem_run_ctx *c) {
+  const vfb_scene *sc = c->sc;
+  long cap;
+  VFB_TRY(vfb_dem_scene_capacity(sc, &cap));
+  if (c->restart && restart_open(c, &cap) != VFB_SUCCESS) return VFB_EINVAL;
+  VFB_TRY(vfb_dem_init_for_scene(sc, &c->s, (int)cap));
+  c->s.tilt = vfb_scene_num(sc, "dem.tilt_deg") * M_PI / 180;
+  c->s.plane = vfb_scene_bool(sc, "dem.plane");
+  c->s.g = c->gravity ? vfb_gravity(&c->vib, 0) : 0.0;
+  return c->ck ? vfb_dem_state_read(&c->s, c->ck) : setup_particles(sc, &c->s, c->run);
+}
+
+/* The inflow U(t) of [flow] and, with dem.protocol = umf, its steps from
+ * fluidized down (umf.c). */
+static int setup_flow(dem_run_ctx *c) {
+  const vfb_scene *sc = c->sc;
+  if (c->column_gas || c->coupled_gas) VFB_TRY(vfb_flow_from_scene(sc, &c->flow));
+  if (!vfb_scene_is(sc, "dem.protocol", "umf")) return VFB_SUCCESS;
+  VFB_TRY(vfb_dem_umf_init(&c->umf_steps, (int)vfb_scene_int(sc, "dem.umf_levels"),
+                           vfb_scene_num(sc, "dem.umf_u_start_over_umf") * c->flow.u_mf,
+                           vfb_scene_num(sc, "dem.umf_u_end_over_umf") * c->flow.u_mf,
+                           vfb_scene_num(sc, "run.t_end")));
+  c->umf = &c->umf_steps;
+  vfb_run_log(c->run,
+              "U_mf protocol: %d steps of %.4g s from U = %.4g to %.4g m/s (U_mf,ref = %.4g "
+              "m/s, %s)",
+              c->umf->levels, c->umf->t_level, c->umf->u_start, c->umf->u_end, c->flow.u_mf,
+              c->flow.u_mf_how);
+  return VFB_SUCCESS;
+}
+
+/* The gas of dem.gas (none: nothing): the cell grid, the coupled gas2d
+ * solver or the column gas, their state from the checkpoint or their first
+ * step, and the first gas forces. */
+static int setup_gas(dem_run_ctx *c) {
+  const vfb_scene *sc = c->sc;
+  vfb_dem *s = &c->s;
+  vfb_dem_gas *gas = &c->gas;
+  if (!c->any_gas) return VFB_SUCCESS;
+  vfb_drag_model dm;
+  vfb_drag_params dp;
+  vfb_drag_from_scene(sc, &dm, &dp);
+  gas->rho_g = dp.rho_g;
+  gas->mu_g = dp.mu_g;
+  gas->drag_model = (int)dm;
+  gas->u_g[2] = vfb_scene_num(sc, "dem.gas_u_z");
+  double gx = vfb_scene_num(sc, "grid.dx");
+  gas->nx = (int)fmax(1, floor(s->lx / gx + 0.5));
+  gas->nz = (int)fmax(1, ceil(s->lz / gx));
+  gas->dx = s->lx / gas->nx;
+  gas->dz = gx;
+  gas->dp_dz = -gas->rho_g * s->g;
+  size_t nc = (size_t)gas->nx * gas->nz;
+  gas->eps_s = calloc(nc, sizeof(double));
+  if (c->column_gas) {
+    gas->u_gz = calloc(nc, sizeof(double));
+    gas->dpdz = calloc(nc, sizeof(double));
+  }
+  if (!gas->eps_s || (c->column_gas && (!gas->u_gz || !gas->dpdz)))
+    VFB_ERROR(VFB_ENOMEM, "dem: out of memory for the gas grid");
+  vfb_dem_eps_s_cells(s, gas->nx, gas->nz, gas->dx, gas->dz, gas->eps_s);
+  if (c->coupled_gas) {
+    VFB_TRY(vfb_dem_cfd_init(&c->cfd, s, gx, gas->rho_g, gas->mu_g, gas->drag_model));
+    VFB_TRY(c->ck ? vfb_dem_cfd_state_read(&c->cfd, c->ck)
+                  : vfb_dem_cfd_step(&c->cfd, s, inflow(c, 0), s->g, c->dt_cfd));
+    vfb_run_log(c->run,
+                "coupled gas (gas2d): %d x %d cells of %g m, U = %.4g m/s (U_mf = %.4g m/s, %s)",
+                c->cfd.g.nx, c->cfd.g.nz, c->cfd.g.h, inflow(c, 0), c->flow.u_mf, c->flow.u_mf_how);
+  }
+  if (c->column_gas && !c->ck) {
+    vfb_dem_gas_column_update(s, gas, inflow(c, 0), s->g);
+    vfb_run_log(c->run, "column gas: U = %.4g m/s (U_mf = %.4g m/s, %s)", inflow(c, 0),
+                c->flow.u_mf, c->flow.u_mf_how);
+  }
+  if (c->ck && !c->coupled_gas) {
+    bool ok = fread(gas->eps_s, sizeof(double), nc, c->ck) == nc &&
+              fread(&gas->dp_dz, sizeof(double), 1, c->ck) == 1;
+    if (c->column_gas)
+      ok = ok && fread(gas->u_gz, sizeof(double), nc, c->ck) == nc &&
+           fread(gas->dpdz, sizeof(double), nc, c->ck) == nc;
+    if (!ok) VFB_ERROR(VFB_EIO, "dem: the checkpoint's gas part is truncated");
+  }
+  if (!c->coupled_gas && !c->ck) VFB_TRY(vfb_dem_gas_forces(s, gas));
+  return VFB_SUCCESS;
+}
+
+/* Steps to run.t_end, and every how many steps the run writes, samples,
+ * steps the gas and checkpoints; the averaging window's first step. */
+static void setup_step_grid(dem_run_ctx *c) {
+  const vfb_scene *sc = c->sc;
+  double dt = c->s.dt;
+  double t_end = vfb_scene_num(sc, "run.t_end");
+  double out_dt = vfb_scene_num(sc, "output.interval");
+  double stats_dt = vfb_scene_num(sc, "dem.stats_interval");
+  double avg_window = vfb_scene_num(sc, "dem.average_window");
+  c->n_steps = (long)ceil(t_end / dt - 1e-9);
+  c->out_every = (long)fmax(1, floor(out_dt / dt + 0.5));
+  c->stats_every = (long)fmax(1, floor(stats_dt / dt + 0.5));
+  c->cfd_every = (long)fmax(1, floor(c->dt_cfd / dt + 0.5));
+  c->avg_from = (long)fmax(0, c->n_steps - floor(avg_window / dt + 0.5));
+  c->ck_every = (long)fmax(1, floor(vfb_scene_num(sc, "run.checkpoint_interval") / dt + 0.5));
+  /* the window's sums carry over a restart only if it is the same window */
+  if (c->X.avg_from != c->avg_from) {
+    if (c->X.avg_from >= 0 && c->s.steps >= c->avg_from)
+      vfb_run_log(c->run, "dem: the averaging window differs from the checkpoint's; its means "
+                          "start again at the restart");
+    memset(&c->X.avg, 0, sizeof c->X.avg);
+    c->X.avg_from = c->avg_from;
+  }
+}
+
+/* Everything before the first step: the engine with its particles (or the
+ * checkpoint's state), the inflow, the gas, the stage's sums and the step
+ * grid. The checkpoint is read to its end and closed. */
+static int setup_run(dem_run_ctx *c) {
+  const vfb_scene *sc = c->sc;
   int threads = (int)vfb_scene_int(sc, "dem.threads");
   if (threads > 0) omp_set_num_threads(threads);
-  vfb_dem_law law;
-  vfb_dem_law_from_scene(sc, &law);
-  vfb_vibration vib;
-  vfb_vibration_from_scene(sc, &vib);
-  bool gravity = vfb_scene_bool(sc, "dem.gravity");
-  double d = vfb_scene_num(sc, "material.d_p");
-  long cap;
-  VFB_TRY(scene_capacity(sc, &cap));
-  /* --restart DIR: the state of DIR/checkpoint.bin replaces the setup (its
-     envelope and fields were checked before the run folder was written,
-     dem_restart_check; the body is read from the file from its offset) */
-  FILE *ck = NULL;
-  if (opt && opt->restart) {
-    char ckp[4200];
-    snprintf(ckp, sizeof ckp, "%s/checkpoint.bin", opt->restart);
-    size_t off = 0;
-    int est = ck_open(sc, ckp, cap, &off, NULL);
-    ck = est ? NULL : fopen(ckp, "rb");
-    char magic[8];
-    int n_ck = 0;
-    if (!ck || fseek(ck, (long)off, SEEK_SET) || fread(magic, 1, 8, ck) != 8 ||
-        memcmp(magic, CK_MAGIC, 8) || fread(&n_ck, sizeof n_ck, 1, ck) != 1) {
-      if (ck) fclose(ck);
-      char why[4400];
-      snprintf(why, sizeof why, "%s", est ? vfb_last_error() : "dem: the checkpoint is unreadable");
-      vfb_run_fail(run, why);
-      VFB_ERROR(VFB_EINVAL, "%s", why);
-    }
-    cap = n_ck;
-  }
-  vfb_dem s;
-  int st = vfb_dem_init(&s, (int)cap, vfb_scene_num(sc, "domain.width"),
-                        vfb_scene_num(sc, "domain.depth"), vfb_scene_num(sc, "domain.height"),
-                        vfb_scene_bool(sc, "dem.top_wall"), &law, vfb_scene_num(sc, "dem.dt"),
-                        vfb_scene_num(sc, "dem.skin") * d);
-  if (st) {
-    if (ck) fclose(ck);
-    vfb_run_fail(run, vfb_last_error());
-    return st;
-  }
-  s.tilt = vfb_scene_num(sc, "dem.tilt_deg") * M_PI / 180;
-  s.plane = vfb_scene_bool(sc, "dem.plane");
-  s.g = gravity ? vfb_gravity(&vib, 0) : 0.0;
-  if ((st = ck ? vfb_dem_state_read(&s, ck) : setup_particles(sc, &s, run))) {
-    if (ck) fclose(ck);
-    vfb_run_fail(run, vfb_last_error());
-    vfb_dem_free(&s);
-    return st;
-  }
+  vfb_dem_law_from_scene(sc, &c->law);
+  vfb_vibration_from_scene(sc, &c->vib);
+  c->gravity = vfb_scene_bool(sc, "dem.gravity");
+  c->pair = vfb_scene_is(sc, "dem.setup", "pair");
+  c->d_p = vfb_scene_num(sc, "material.d_p");
+  c->restart = c->opt && c->opt->restart;
+  VFB_TRY(setup_engine(c));
+  c->dt_cfd = vfb_scene_num(sc, "dem.dt_cfd");
+  c->column_gas = vfb_scene_is(sc, "dem.gas", "column");
+  c->coupled_gas = vfb_scene_is(sc, "dem.gas", "coupled");
+  c->any_gas = !vfb_scene_is(sc, "dem.gas", "none");
+  VFB_TRY(setup_flow(c));
+  VFB_TRY(setup_gas(c));
 
-  /* gas: only when the scene asks for it */
-  vfb_dem_gas gas;
-  memset(&gas, 0, sizeof gas);
-  double dt_cfd = vfb_scene_num(sc, "dem.dt_cfd");
-  bool column_gas = vfb_scene_is(sc, "dem.gas", "column");
-  bool coupled_gas = vfb_scene_is(sc, "dem.gas", "coupled");
-  vfb_dem_cfd cfd;
-  memset(&cfd, 0, sizeof cfd);
-  bool any_gas = !vfb_scene_is(sc, "dem.gas", "none");
-  vfb_flow flow;
-  memset(&flow, 0, sizeof flow);
-  if ((column_gas || coupled_gas) && (st = vfb_flow_from_scene(sc, &flow))) {
-    vfb_run_fail(run, vfb_last_error());
-    vfb_dem_free(&s);
-    return st;
+  vfb_dem *s = &c->s;
+  c->t_rayleigh = vfb_dem_rayleigh_time(0.5 * c->d_p * (1 - vfb_scene_num(sc, "dem.d_spread")),
+                                        c->law.rho_p, c->law.young, c->law.poisson);
+  vfb_run_log(c->run,
+              "dem: %d particles, box %g x %g x %g m, dt = %g s = %.3g t_R, %d threads, %d force "
+              "chunks",
+              s->n, s->lx, s->ly, s->lz, s->dt, s->dt / c->t_rayleigh, omp_get_max_threads(),
+              s->n / VFB_DEM_CHUNK_SIZE > 1
+                  ? s->n / VFB_DEM_CHUNK_SIZE - (s->n / VFB_DEM_CHUNK_SIZE) % 2
+                  : 1);
+  c->X.t_on = c->X.t_off = -1;
+  c->X.n0[0] = 1;
+  c->X.vn_after = NAN;
+  c->X.avg_from = -1;
+  if (c->ck) {
+    VFB_TRY(read_stage_state(c->ck, &c->X, c->umf));
+    fclose(c->ck);
+    c->ck = NULL;
+    vfb_run_log(c->run, "dem: restarted from %s/checkpoint.bin at t = %.9g s (step %ld)",
+                c->opt->restart, s->time, s->steps);
   }
-  /* dem.protocol = umf: U in steps from fluidized down (umf.c) */
-  vfb_dem_umf umf_steps, *umf = NULL;
-  memset(&umf_steps, 0, sizeof umf_steps);
-  if (vfb_scene_is(sc, "dem.protocol", "umf")) {
-    if ((st = vfb_dem_umf_init(&umf_steps, (int)vfb_scene_int(sc, "dem.umf_levels"),
-                               vfb_scene_num(sc, "dem.umf_u_start_over_umf") * flow.u_mf,
-                               vfb_scene_num(sc, "dem.umf_u_end_over_umf") * flow.u_mf,
-                               vfb_scene_num(sc, "run.t_end")))) {
-      vfb_run_fail(run, vfb_last_error());
-      vfb_dem_free(&s);
-      return st;
-    }
-    umf = &umf_steps;
-    vfb_run_log(run,
-                "U_mf protocol: %d steps of %.4g s from U = %.4g to %.4g m/s (U_mf,ref = %.4g "
-                "m/s, %s)",
-                umf->levels, umf->t_level, umf->u_start, umf->u_end, flow.u_mf, flow.u_mf_how);
-  }
-  if (!vfb_scene_is(sc, "dem.gas", "none")) {
-    vfb_drag_model dm;
-    vfb_drag_params dp;
-    vfb_drag_from_scene(sc, &dm, &dp);
-    gas.rho_g = dp.rho_g;
-    gas.mu_g = dp.mu_g;
-    gas.drag_model = (int)dm;
-    gas.u_g[2] = vfb_scene_num(sc, "dem.gas_u_z");
-    double gx = vfb_scene_num(sc, "grid.dx");
-    gas.nx = (int)fmax(1, floor(s.lx / gx + 0.5));
-    gas.nz = (int)fmax(1, ceil(s.lz / gx));
-    gas.dx = s.lx / gas.nx;
-    gas.dz = gx;
-    gas.dp_dz = -gas.rho_g * s.g;
-    gas.eps_s = calloc((size_t)gas.nx * gas.nz, sizeof(double));
-    if (column_gas) {
-      gas.u_gz = calloc((size_t)gas.nx * gas.nz, sizeof(double));
-      gas.dpdz = calloc((size_t)gas.nx * gas.nz, sizeof(double));
-    }
-    if (!gas.eps_s || (column_gas && (!gas.u_gz || !gas.dpdz))) {
-      free(gas.eps_s);
-      free(gas.u_gz);
-      free(gas.dpdz);
-      if (umf) vfb_dem_umf_free(umf);
-      vfb_dem_free(&s);
-      VFB_ERROR(VFB_ENOMEM, "dem: out of memory for the gas grid");
-    }
-    vfb_dem_eps_s_cells(&s, gas.nx, gas.nz, gas.dx, gas.dz, gas.eps_s);
-    if (coupled_gas) {
-      if ((st = vfb_dem_cfd_init(&cfd, &s, gx, gas.rho_g, gas.mu_g, gas.drag_model)) ||
-          (st = ck ? vfb_dem_cfd_state_read(&cfd, ck)
-                   : vfb_dem_cfd_step(&cfd, &s, inflow(&flow, umf, 0), s.g, dt_cfd))) {
-        if (ck) fclose(ck);
-        vfb_run_fail(run, vfb_last_error());
-        vfb_dem_cfd_free(&cfd);
-        free(gas.eps_s);
-        free(gas.u_gz); /* NULL here (dem.gas is coupled, not column); freed as elsewhere */
-        free(gas.dpdz);
-        if (umf) vfb_dem_umf_free(umf);
-        vfb_dem_free(&s);
-        return st;
-      }
-      vfb_run_log(run,
-                  "coupled gas (gas2d): %d x %d cells of %g m, U = %.4g m/s (U_mf = %.4g m/s, %s)",
-                  cfd.g.nx, cfd.g.nz, cfd.g.h, inflow(&flow, umf, 0), flow.u_mf, flow.u_mf_how);
-    }
-    if (column_gas && !ck) {
-      vfb_dem_gas_column_update(&s, &gas, inflow(&flow, umf, 0), s.g);
-      vfb_run_log(run, "column gas: U = %.4g m/s (U_mf = %.4g m/s, %s)", inflow(&flow, umf, 0),
-                  flow.u_mf, flow.u_mf_how);
-    }
-    if (ck && !coupled_gas) {
-      size_t nc = (size_t)gas.nx * gas.nz;
-      bool ok = fread(gas.eps_s, sizeof(double), nc, ck) == nc &&
-                fread(&gas.dp_dz, sizeof(double), 1, ck) == 1;
-      if (column_gas)
-        ok = ok && fread(gas.u_gz, sizeof(double), nc, ck) == nc &&
-             fread(gas.dpdz, sizeof(double), nc, ck) == nc;
-      if (!ok) {
-        fclose(ck);
-        free(gas.eps_s);
-        free(gas.u_gz);
-        free(gas.dpdz);
-        if (umf) vfb_dem_umf_free(umf);
-        vfb_dem_free(&s);
-        vfb_run_fail(run, "dem: the checkpoint's gas part is truncated");
-        VFB_ERROR(VFB_EIO, "dem: the checkpoint's gas part is truncated");
-      }
-    }
-    if (!coupled_gas && !ck && (st = vfb_dem_gas_forces(&s, &gas))) {
-      vfb_run_fail(run, vfb_last_error());
-      free(gas.eps_s);
-      free(gas.u_gz);
-      free(gas.dpdz);
-      if (umf) vfb_dem_umf_free(umf);
-      vfb_dem_free(&s);
-      return st;
-    }
-  }
+  setup_step_grid(c);
+  return VFB_SUCCESS;
+}
 
-  double t_r = vfb_dem_rayleigh_time(0.5 * d * (1 - vfb_scene_num(sc, "dem.d_spread")), law.rho_p,
-                                     law.young, law.poisson);
-  vfb_run_log(
-      run,
-      "dem: %d particles, box %g x %g x %g m, dt = %g s = %.3g t_R, %d threads, %d force "
-      "chunks",
-      s.n, s.lx, s.ly, s.lz, s.dt, s.dt / t_r, omp_get_max_threads(),
-      s.n / VFB_DEM_CHUNK_SIZE > 1 ? s.n / VFB_DEM_CHUNK_SIZE - (s.n / VFB_DEM_CHUNK_SIZE) % 2 : 1);
-
-  /* outputs */
+/* series.dat, fields/ and particles/ (new, or cut back to the checkpoint's
+ * time on a restart), and the first forces of a new run. */
+static int open_outputs(dem_run_ctx *c) {
+  const vfb_scene *sc = c->sc;
+  vfb_run *run = c->run;
+  vfb_dem *s = &c->s;
   char path[4200];
-  vfb_progress prog;
-  memset(&prog, 0, sizeof prog);
-  vfb_series fields;
-  memset(&fields, 0, sizeof fields);
-  FILE *pindex = NULL, *ppvd = NULL;
-  vfb_out_format fmt;
-  vfb_out_format_from_scene(sc, &fmt);
-  FILE *series_dat = NULL;
-  stage_state X;
-  memset(&X, 0, sizeof X);
-  X.t_on = X.t_off = -1;
-  X.n0[0] = 1;
-  X.vn_after = NAN;
-  X.avg_from = -1;
-  if (ck) {
-    st = read_stage_state(ck, &X, umf);
-    fclose(ck);
-    ck = NULL;
-    if (st) goto fail;
-    vfb_run_log(run, "dem: restarted from %s/checkpoint.bin at t = %.9g s (step %ld)", opt->restart,
-                s.time, s.steps);
-  }
-  series_dat =
-      opt && opt->restart
-          ? vfb_table_truncate(vfb_run_path(run, "series.dat", path, sizeof path), s.time, 0, NULL)
+  vfb_out_format_from_scene(sc, &c->fmt);
+  c->series_dat =
+      c->restart
+          ? vfb_table_truncate(vfb_run_path(run, "series.dat", path, sizeof path), s->time, 0, NULL)
           : vfb_table_open(vfb_run_path(run, "series.dat", path, sizeof path),
                            "vfb dem time series (SI units); F_* = force of the particles "
                            "on the wall, z component; W = weight m g(t); W0 = m 9.81",
                            "t g E_kin h_bed F_bottom_z F_walls_y_z W dp_gas W0_per_area");
-  if (!(opt && opt->restart) && (st = vfb_dem_forces(&s))) goto fail;
-  bool want_fields = vfb_scene_bool(sc, "output.fields");
-  bool want_particles = vfb_scene_bool(sc, "dem.particle_snapshots");
+  if (!c->restart) VFB_TRY(vfb_dem_forces(s));
+  c->want_fields = vfb_scene_bool(sc, "output.fields");
   /* snapshots kept on a restart: those before the checkpoint, and the one at
    * it if it lies on the output.interval grid (not the end-of-run extra) */
-  long out_every0 = (long)fmax(1, floor(vfb_scene_num(sc, "output.interval") / s.dt + 0.5));
-  double t_keep = s.steps % out_every0 == 0 ? s.time : s.time - 0.5 * s.dt;
-  if (want_fields) {
+  double t_keep = s->steps % c->out_every == 0 ? s->time : s->time - 0.5 * s->dt;
+  if (c->want_fields) {
     vfb_run_path(run, "fields", path, sizeof path);
-    if (opt && opt->restart) {
+    if (c->restart) {
       char idx[4300];
       snprintf(idx, sizeof idx, "%s/index.txt", path);
       FILE *fi = vfb_table_truncate(idx, t_keep, 1, NULL);
       if (fi) fclose(fi);
     }
-    if ((st = vfb_series_open_format(&fields, path, opt && opt->restart, &fmt))) goto fail;
+    VFB_TRY(vfb_series_open_format(&c->fields, path, c->restart, &c->fmt));
   }
-  if (want_particles) {
-    vfb_run_path(run, "particles", path, sizeof path);
-    vfb_mkdir_p(path);
-    vfb_run_path(run, "particles/index.txt", path, sizeof path);
-    if (opt && opt->restart) {
-      pindex = vfb_table_truncate(path, t_keep, 1, &X.pcount);
-    } else {
-      pindex = fopen(path, "w");
-      if (pindex) fprintf(pindex, "# file time\n");
-    }
-    if (pindex && fmt.xml) {
-      char pvd[4200];
-      fflush(pindex);
-      vfb_run_path(run, "particles/particles.pvd", pvd, sizeof pvd);
-      if (!(ppvd = vfb_pvd_open(pvd, path, ".vtp"))) {
-        st = VFB_EIO;
-        goto fail;
-      }
-    }
+  if (!vfb_scene_bool(sc, "dem.particle_snapshots")) return VFB_SUCCESS;
+  vfb_run_path(run, "particles", path, sizeof path);
+  vfb_mkdir_p(path);
+  vfb_run_path(run, "particles/index.txt", path, sizeof path);
+  if (c->restart) {
+    c->pindex = vfb_table_truncate(path, t_keep, 1, &c->X.pcount);
+  } else {
+    c->pindex = fopen(path, "w");
+    if (c->pindex) fprintf(c->pindex, "# file time\n");
   }
+  if (c->pindex && c->fmt.xml) {
+    char pvd[4200];
+    fflush(c->pindex);
+    vfb_run_path(run, "particles/particles.pvd", pvd, sizeof pvd);
+    if (!(c->ppvd = vfb_pvd_open(pvd, path, ".vtp"))) return VFB_EIO;
+  }
+  return VFB_SUCCESS;
+}
 
-  double t_end = vfb_scene_num(sc, "run.t_end");
-  double out_dt = vfb_scene_num(sc, "output.interval");
-  double stats_dt = vfb_scene_num(sc, "dem.stats_interval");
-  double avg_window = vfb_scene_num(sc, "dem.average_window");
-  long n_steps = (long)ceil(t_end / s.dt - 1e-9);
-  long out_every = (long)fmax(1, floor(out_dt / s.dt + 0.5));
-  long stats_every = (long)fmax(1, floor(stats_dt / s.dt + 0.5));
-  long cfd_every = (long)fmax(1, floor(dt_cfd / s.dt + 0.5));
-  long avg_from = (long)fmax(0, n_steps - floor(avg_window / s.dt + 0.5));
-  long ck_every = (long)fmax(1, floor(vfb_scene_num(sc, "run.checkpoint_interval") / s.dt + 0.5));
-  /* the window's sums carry over a restart only if it is the same window */
-  if (X.avg_from != avg_from) {
-    if (X.avg_from >= 0 && s.steps >= avg_from)
-      vfb_run_log(run, "dem: the averaging window differs from the checkpoint's; its means start "
-                       "again at the restart");
-    memset(&X.avg, 0, sizeof X.avg);
-    X.avg_from = avg_from;
+/* A gas step (every dem.dt_cfd): the coupled gas2d step with the exchange
+ * balance, or the column or uniform gas; the gas forces held until the
+ * next. */
+static int gas_step(dem_run_ctx *c) {
+  vfb_dem *s = &c->s;
+  vfb_dem_gas *gas = &c->gas;
+  if (c->coupled_gas) {
+    vfb_dem_cfd *cfd = &c->cfd;
+    VFB_TRY(vfb_dem_cfd_step(cfd, s, inflow(c, s->time), s->g, c->dt_cfd));
+    if (c->umf) vfb_dem_umf_add_dp(c->umf, s->time, cfd->dp_plate);
+    for (int d = 0; d < 3; d += 2) {
+      double e = fabs(cfd->drag_on_particles[d] + cfd->pressure_on_particles[d] -
+                      cfd->drag_on_gas[d] - cfd->pressure_on_gas[d]) /
+                 (c->weight * VFB_G0_EARTH);
+      c->X.exch_max = fmax(c->X.exch_max, e);
+    }
+    return VFB_SUCCESS;
   }
-  bool pair = vfb_scene_is(sc, "dem.setup", "pair");
+  if (c->column_gas) {
+    vfb_dem_gas_column_update(s, gas, inflow(c, s->time), s->g);
+    if (c->umf) vfb_dem_umf_add_dp(c->umf, s->time, gas_dp(gas));
+  } else {
+    vfb_dem_eps_s_cells(s, gas->nx, gas->nz, gas->dx, gas->dz, gas->eps_s);
+    gas->dp_dz = -gas->rho_g * s->g;
+  }
+  return vfb_dem_gas_forces(s, gas);
+}
 
-  vfb_progress_start(&prog, s.time, t_end,
-                     !(opt && opt->quiet) && vfb_scene_bool(sc, "run.progress"));
+/* Step k (> 0): g(t) at the step's end, the gas step when due, then the
+ * engine's velocity-Verlet step. */
+static int advance(dem_run_ctx *c, long k) {
+  vfb_dem *s = &c->s;
+  s->g = c->gravity ? vfb_gravity(&c->vib, s->time + s->dt) : 0.0;
+  if (c->any_gas && k % c->cfd_every == 0) VFB_TRY(gas_step(c));
+  /* the sums of contact-force magnitudes only where they are read
+   * (statistics rows, snapshots), the elastic energy never: both cost */
+  s->track_fc_sum = k % c->stats_every == 0 || k % c->out_every == 0 || k == c->n_steps;
+  s->track_energy = false;
+  return vfb_dem_step(s);
+}
+
+/* setup = pair: the times the beads touch and part, the normal at the
+ * touch and the normal velocities before and after. */
+static void watch_collision(dem_run_ctx *c) {
+  const vfb_dem *s = &c->s;
+  stage_state *X = &c->X;
+  double dx = s->x[3] - s->x[0], dy = s->x[4] - s->x[1], dz = s->x[5] - s->x[2];
+  double dist = sqrt(dx * dx + dy * dy + dz * dz);
+  bool touching = dist < s->r[0] + s->r[1];
+  if (touching && X->t_on < 0) {
+    X->t_on = s->time;
+    X->n0[0] = -dx / dist;
+    X->n0[1] = -dy / dist;
+    X->n0[2] = -dz / dist;
+    X->vn_before = vfb_scene_num(c->sc, "dem.impact_speed") * X->n0[0]; /* approach: < 0 */
+  }
+  if (!touching && X->t_on >= 0 && X->t_off < 0) {
+    X->t_off = s->time;
+    X->vn_after = (s->v[0] - s->v[3]) * X->n0[0] + (s->v[1] - s->v[4]) * X->n0[1] +
+                  (s->v[2] - s->v[5]) * X->n0[2];
+  }
+}
+
+/* A row of series.dat; in the averaging window, the sample of the bed
+ * height, bulk eps_s and contact force over weight for the means. */
+static void write_series_row(dem_run_ctx *c, long k) {
+  const vfb_dem *s = &c->s;
+  averages *avg = &c->X.avg;
+  double h, eb;
+  bed_stats(s, &h, &eb);
+  if (c->umf) vfb_dem_umf_add_bed(c->umf, s->time, h, eb);
+  if (k >= c->avg_from) {
+    double fm = 0, fx = 0;
+    for (int i = 0; i < s->n; i++) {
+      double fow = s->fc_sum[i] / (s->m[i] * VFB_G0_EARTH);
+      fm += fow / s->n;
+      fx = fmax(fx, fow);
+    }
+    avg->h_bed += h;
+    avg->eps_s += eb;
+    avg->fow_mean += fm;
+    avg->fow_max += fx;
+    avg->samples++;
+  }
+  fprintf(c->series_dat, "%.9g %.6g %.6g %.6g %.6g %.6g %.6g %.6g %.6g\n", s->time, s->g,
+          vfb_dem_kinetic_energy(s), h, s->wall_force[0][2],
+          s->wall_force[1][2] + s->wall_force[2][2], c->weight * s->g,
+          c->column_gas ? gas_dp(&c->gas) : (c->coupled_gas ? c->cfd.dp_plate : 0.0),
+          c->weight * VFB_G0_EARTH / (s->lx * s->ly));
+}
+
+/* The snapshots of an output step (fields, particles) and the progress line. */
+static int write_snapshots(dem_run_ctx *c) {
+  const vfb_dem *s = &c->s;
+  if (c->want_fields) VFB_TRY(write_fields(s, &c->fields, vfb_scene_num(c->sc, "grid.dx")));
+  if (c->pindex) VFB_TRY(write_particles(s, c->run, &c->X.pcount, c->pindex, &c->fmt, c->ppvd));
+  char extra[96];
+  snprintf(extra, sizeof extra, "%d particles, KE %.3g J", s->n, vfb_dem_kinetic_energy(s));
+  vfb_progress_update(&c->prog, s->time, extra);
+  return VFB_SUCCESS;
+}
+
+/* SIGINT/SIGTERM: keep the state in a checkpoint, say how to go on (VFB_EINTR). */
+static int stop_on_signal(dem_run_ctx *c) {
+  VFB_TRY(write_checkpoint(c));
+  char why[4400];
+  snprintf(why, sizeof why,
+           "interrupted by a signal at t = %.9g s (checkpoint written); resume with vfb run "
+           "SCENE --restart %s",
+           c->s.time, vfb_run_dir(c->run));
+  vfb_run_interrupted(c->run, why);
+  return VFB_EINTR;
+}
+
+/* The time loop: step 0 (a new run's initial state) or the step after the
+ * checkpoint's, to run.t_end; the wall time of the loop in c->wall_s. */
+static int run_steps(dem_run_ctx *c) {
+  vfb_dem *s = &c->s;
+  vfb_progress_start(&c->prog, s->time, vfb_scene_num(c->sc, "run.t_end"),
+                     !(c->opt && c->opt->quiet) && vfb_scene_bool(c->sc, "run.progress"));
   double wall0 = vfb_wall_time();
-  long steps0 = s.steps; /* a restarted run times its own steps */
-  double weight = 0;
-  for (int i = 0; i < s.n; i++) weight += s.m[i];
-  for (long k = opt && opt->restart ? s.steps + 1 : 0; k <= n_steps; k++) {
-    if (k > 0) {
-      s.g = gravity ? vfb_gravity(&vib, s.time + s.dt) : 0.0;
-      if (any_gas && k % cfd_every == 0) {
-        if (coupled_gas) {
-          if ((st = vfb_dem_cfd_step(&cfd, &s, inflow(&flow, umf, s.time), s.g, dt_cfd))) goto fail;
-          if (umf) vfb_dem_umf_add_dp(umf, s.time, cfd.dp_plate);
-          for (int d = 0; d < 3; d += 2) {
-            double e = fabs(cfd.drag_on_particles[d] + cfd.pressure_on_particles[d] -
-                            cfd.drag_on_gas[d] - cfd.pressure_on_gas[d]) /
-                       (weight * VFB_G0_EARTH);
-            X.exch_max = fmax(X.exch_max, e);
-          }
-        } else {
-          if (column_gas) {
-            vfb_dem_gas_column_update(&s, &gas, inflow(&flow, umf, s.time), s.g);
-            if (umf) vfb_dem_umf_add_dp(umf, s.time, gas_dp(&gas));
-          } else {
-            vfb_dem_eps_s_cells(&s, gas.nx, gas.nz, gas.dx, gas.dz, gas.eps_s);
-            gas.dp_dz = -gas.rho_g * s.g;
-          }
-          if ((st = vfb_dem_gas_forces(&s, &gas))) goto fail;
-        }
-      }
-      /* the sums of contact-force magnitudes only where they are read
-       * (statistics rows, snapshots), the elastic energy never: both cost */
-      s.track_fc_sum = k % stats_every == 0 || k % out_every == 0 || k == n_steps;
-      s.track_energy = false;
-      if ((st = vfb_dem_step(&s))) goto fail;
-    }
-    if (pair) {
-      double dx = s.x[3] - s.x[0], dy = s.x[4] - s.x[1], dz = s.x[5] - s.x[2];
-      double dist = sqrt(dx * dx + dy * dy + dz * dz);
-      bool touching = dist < s.r[0] + s.r[1];
-      if (touching && X.t_on < 0) {
-        X.t_on = s.time;
-        X.n0[0] = -dx / dist;
-        X.n0[1] = -dy / dist;
-        X.n0[2] = -dz / dist;
-        X.vn_before = vfb_scene_num(sc, "dem.impact_speed") * X.n0[0]; /* approach: < 0 */
-      }
-      if (!touching && X.t_on >= 0 && X.t_off < 0) {
-        X.t_off = s.time;
-        X.vn_after =
-            (s.v[0] - s.v[3]) * X.n0[0] + (s.v[1] - s.v[4]) * X.n0[1] + (s.v[2] - s.v[5]) * X.n0[2];
-      }
-    }
-    if (k >= avg_from && k > 0) {
+  c->steps0 = s->steps;
+  c->weight = 0;
+  for (int i = 0; i < s->n; i++) c->weight += s->m[i];
+  for (long k = c->restart ? s->steps + 1 : 0; k <= c->n_steps; k++) {
+    if (k > 0) VFB_TRY(advance(c, k));
+    if (c->pair) watch_collision(c);
+    if (k >= c->avg_from && k > 0) {
       for (int w = 0; w < 4; w++)
-        for (int c = 0; c < 3; c++) X.avg.wall[w][c] += s.wall_force[w][c] * s.dt;
-      X.avg.time += s.dt;
+        for (int d = 0; d < 3; d++) c->X.avg.wall[w][d] += s->wall_force[w][d] * s->dt;
+      c->X.avg.time += s->dt;
     }
-    if (k % stats_every == 0 && series_dat) {
-      double h, eb;
-      bed_stats(&s, &h, &eb);
-      if (umf) vfb_dem_umf_add_bed(umf, s.time, h, eb);
-      if (k >= avg_from) {
-        double fm = 0, fx = 0;
-        for (int i = 0; i < s.n; i++) {
-          double fow = s.fc_sum[i] / (s.m[i] * VFB_G0_EARTH);
-          fm += fow / s.n;
-          fx = fmax(fx, fow);
-        }
-        X.avg.h_bed += h;
-        X.avg.eps_s += eb;
-        X.avg.fow_mean += fm;
-        X.avg.fow_max += fx;
-        X.avg.samples++;
-      }
-      fprintf(series_dat, "%.9g %.6g %.6g %.6g %.6g %.6g %.6g %.6g %.6g\n", s.time, s.g,
-              vfb_dem_kinetic_energy(&s), h, s.wall_force[0][2],
-              s.wall_force[1][2] + s.wall_force[2][2], weight * s.g,
-              column_gas ? gas_dp(&gas) : (coupled_gas ? cfd.dp_plate : 0.0),
-              weight * VFB_G0_EARTH / (s.lx * s.ly));
-    }
-    if (k % out_every == 0 || k == n_steps) {
-      if (want_fields && (st = write_fields(&s, &fields, vfb_scene_num(sc, "grid.dx")))) goto fail;
-      if (pindex && (st = write_particles(&s, run, &X.pcount, pindex, &fmt, ppvd))) goto fail;
-      char extra[96];
-      snprintf(extra, sizeof extra, "%d particles, KE %.3g J", s.n, vfb_dem_kinetic_energy(&s));
-      vfb_progress_update(&prog, s.time, extra);
-    }
-    if (k > 0 && k < n_steps && k % ck_every == 0 &&
-        (st = write_checkpoint(sc, run, &s, &cfd, &gas, coupled_gas, column_gas, any_gas, &X, umf)))
-      goto fail;
-    if (vfb_interrupted() && k < n_steps) { /* SIGINT/SIGTERM: keep the state, say how to go on */
-      if ((st = write_checkpoint(sc, run, &s, &cfd, &gas, coupled_gas, column_gas, any_gas, &X,
-                                 umf)))
-        goto fail;
-      char why[4400];
-      snprintf(why, sizeof why,
-               "interrupted by a signal at t = %.9g s (checkpoint written); resume with vfb run "
-               "SCENE --restart %s",
-               s.time, vfb_run_dir(run));
-      vfb_run_interrupted(run, why);
-      st = VFB_EINTR;
-      goto fail;
-    }
+    if (k % c->stats_every == 0 && c->series_dat) write_series_row(c, k);
+    if (k % c->out_every == 0 || k == c->n_steps) VFB_TRY(write_snapshots(c));
+    if (k > 0 && k < c->n_steps && k % c->ck_every == 0) VFB_TRY(write_checkpoint(c));
+    if (vfb_interrupted() && k < c->n_steps) return stop_on_signal(c);
   }
-  vfb_progress_end(&prog);
-  double wall = vfb_wall_time() - wall0;
+  vfb_progress_end(&c->prog);
+  c->wall_s = vfb_wall_time() - wall0;
+  return VFB_SUCCESS;
+}
 
-  vfb_run_summary_num(run, "particles", s.n);
-  vfb_run_summary_num(run, "steps", (double)s.steps);
-  vfb_run_summary_num(run, "step_wall_s", wall);
-  vfb_run_summary_num(run, "particle_steps_per_s", s.n * (double)(s.steps - steps0) / wall);
+/* Summary: the engine's counts and speed. */
+static void summary_engine(dem_run_ctx *c) {
+  const vfb_dem *s = &c->s;
+  vfb_run *run = c->run;
+  vfb_run_summary_num(run, "particles", s->n);
+  vfb_run_summary_num(run, "steps", (double)s->steps);
+  vfb_run_summary_num(run, "step_wall_s", c->wall_s);
+  vfb_run_summary_num(run, "particle_steps_per_s",
+                      s->n * (double)(s->steps - c->steps0) / c->wall_s);
   vfb_run_summary_num(run, "threads", omp_get_max_threads());
-  vfb_run_summary_num(run, "list_builds", (double)s.list_builds);
-  vfb_run_summary_num(run, "dt_over_rayleigh", s.dt / t_r);
-  vfb_run_summary_num(run, "kinetic_energy_J", vfb_dem_kinetic_energy(&s));
-  if (pair) {
-    double v = vfb_scene_num(sc, "dem.impact_speed");
-    vfb_run_summary_num(run, "impact_speed", v);
-    if (X.t_off > 0) {
-      double e = -X.vn_after / X.vn_before;
-      double m = s.m[0];
-      double t_h = vfb_dem_hertz_time(0.5 * m, 0.5 * s.r[0], law.y_star, -X.vn_before);
-      vfb_run_summary_num(run, "restitution_measured", e);
-      vfb_run_summary_num(run, "contact_time_s", X.t_off - X.t_on);
-      vfb_run_summary_num(run, "contact_time_hertz_s", t_h);
-      vfb_run_log(run, "collision at %g m/s: e = %.5f (scene %g), contact %.4g s (Hertz %.4g s)", v,
-                  e, law.restitution, X.t_off - X.t_on, t_h);
-    } else {
-      vfb_run_log(run, "the particles did not separate before t_end");
-      vfb_run_summary_str(run, "restitution_measured", "nan");
-    }
-  } else if (X.avg.samples > 0) {
-    /* window means: bed height (expansion), contact force over weight */
-    vfb_run_summary_num(run, "bed_height_mean_m", X.avg.h_bed / X.avg.samples);
-    vfb_run_summary_num(run, "eps_s_bulk_mean", X.avg.eps_s / X.avg.samples);
-    vfb_run_summary_num(run, "force_over_weight_mean", X.avg.fow_mean / X.avg.samples);
-    vfb_run_summary_num(run, "force_over_weight_max_mean", X.avg.fow_max / X.avg.samples);
-  }
-  if (!pair && X.avg.time > 0 && gravity && vib.amplitude == 0) {
-    double w = weight * vfb_gravity(&vib, s.time);
-    double bottom = -X.avg.wall[0][2] / X.avg.time,
-           walls = 0.0 - (X.avg.wall[1][2] + X.avg.wall[2][2]) / X.avg.time;
-    double h, eb;
-    bed_stats(&s, &h, &eb);
-    vfb_run_summary_num(run, "weight_N", w);
-    vfb_run_summary_num(run, "bottom_force_N", bottom);
-    vfb_run_summary_num(run, "wall_force_N", walls);
-    vfb_run_summary_num(run, "support_over_weight", (bottom + walls) / w);
-    vfb_run_summary_num(run, "wall_share", walls / w);
-    vfb_run_summary_num(run, "bed_height_m", h);
-    vfb_run_summary_num(run, "eps_s_bulk", eb);
-    vfb_run_log(run,
-                "support: bottom %.4g N + walls %.4g N = %.5f x weight; wall share %.3f; "
-                "bed %.4g m, eps_s %.3f",
-                bottom, walls, (bottom + walls) / w, walls / w, h, eb);
-  }
-  if (coupled_gas) {
-    vfb_run_summary_num(run, "gas_steps", cfd.steps);
-    vfb_run_summary_num(run, "exchange_imbalance_max", X.exch_max);
-    vfb_run_summary_num(run, "dp_plate_last_Pa", cfd.dp_plate);
-  }
-  /* the last state, so that a run can be extended with --restart */
-  if ((st = write_checkpoint(sc, run, &s, &cfd, &gas, coupled_gas, column_gas, any_gas, &X, umf)))
-    goto fail;
-  if (umf) {
-    vfb_umf_params up;
-    vfb_umf_from_scene(sc, &up);
-    double w_area = weight * VFB_G0_EARTH / (s.lx * s.ly);
-    double h_grid = coupled_gas ? cfd.g.nz * cfd.g.h : gas.nz * gas.dz;
-    st = vfb_dem_umf_finish(umf, &up, w_area, gas.rho_g * VFB_G0_EARTH * h_grid, flow.u_mf,
-                            vfb_run_dir(run));
-    if (st) goto fail;
-    vfb_run_summary_num(run, "u_mf", umf->u_mf);
-    vfb_run_summary_num(run, "u_mf_wen_yu", umf->u_mf_wen_yu);
-    vfb_run_summary_num(run, "u_mf_ergun_at_packing", umf->u_mf_ergun);
-    vfb_run_summary_num(run, "eps_s_packed", umf->eps_packed);
-    vfb_run_summary_num(run, "dp_plateau_over_weight", umf->plateau);
-    vfb_run_summary_num(run, "umf_fixed_bed_steps", umf->fixed_steps);
-    vfb_run_log(run,
-                "U_mf = %.4g m/s from the knee (plateau dp/W = %.4f, %d fixed-bed steps); "
-                "Wen-Yu %.4g m/s, Ergun at the measured eps_s = %.3f: %.4g m/s",
-                umf->u_mf, umf->plateau, umf->fixed_steps, umf->u_mf_wen_yu, umf->eps_packed,
-                umf->u_mf_ergun);
-    if (!isfinite(umf->u_mf))
-      vfb_run_log(run, "no knee found: no step fell below the plateau; hint: a lower "
-                       "dem.umf_u_end_over_umf or longer steps (run.t_end)");
-    if (vfb_gnuplot_available() && vfb_gnuplot(vfb_run_dir(run), "umf.gp"))
-      vfb_run_log(run, "gnuplot failed on umf.gp (umf.dat is written)");
-    vfb_dem_umf_free(umf);
-    umf = NULL;
-  }
-  vfb_run_path(run, "particles.csv", path, sizeof path);
-  st = vfb_dem_write_csv(&s, path);
-  if (series_dat) fclose(series_dat);
-  if (want_fields) vfb_series_close(&fields);
-  if (pindex) fclose(pindex);
-  if (ppvd) vfb_pvd_close(ppvd);
-  free(gas.eps_s);
-  free(gas.u_gz);
-  free(gas.dpdz);
-  vfb_dem_cfd_free(&cfd);
-  vfb_dem_free(&s);
-  if (st) vfb_run_fail(run, vfb_last_error());
-  return st;
+  vfb_run_summary_num(run, "list_builds", (double)s->list_builds);
+  vfb_run_summary_num(run, "dt_over_rayleigh", s->dt / c->t_rayleigh);
+  vfb_run_summary_num(run, "kinetic_energy_J", vfb_dem_kinetic_energy(s));
+}
 
-fail:
-  vfb_progress_end(&prog);
-  if (umf) vfb_dem_umf_free(umf);
-  if (series_dat) fclose(series_dat);
-  if (fields.index) vfb_series_close(&fields);
-  if (pindex) fclose(pindex);
-  if (ppvd) vfb_pvd_close(ppvd);
+/* Summary, setup = pair: the measured restitution and contact time beside Hertz's. */
+static void summary_collision(dem_run_ctx *c) {
+  const vfb_dem *s = &c->s;
+  const stage_state *X = &c->X;
+  vfb_run *run = c->run;
+  double v = vfb_scene_num(c->sc, "dem.impact_speed");
+  vfb_run_summary_num(run, "impact_speed", v);
+  if (X->t_off > 0) {
+    double e = -X->vn_after / X->vn_before;
+    double m = s->m[0];
+    double t_h = vfb_dem_hertz_time(0.5 * m, 0.5 * s->r[0], c->law.y_star, -X->vn_before);
+    vfb_run_summary_num(run, "restitution_measured", e);
+    vfb_run_summary_num(run, "contact_time_s", X->t_off - X->t_on);
+    vfb_run_summary_num(run, "contact_time_hertz_s", t_h);
+    vfb_run_log(run, "collision at %g m/s: e = %.5f (scene %g), contact %.4g s (Hertz %.4g s)", v,
+                e, c->law.restitution, X->t_off - X->t_on, t_h);
+  } else {
+    vfb_run_log(run, "the particles did not separate before t_end");
+    vfb_run_summary_str(run, "restitution_measured", "nan");
+  }
+}
+
+/* Summary: the averaging window's means (bed height, contact force over weight). */
+static void summary_window(dem_run_ctx *c) {
+  const averages *avg = &c->X.avg;
+  vfb_run_summary_num(c->run, "bed_height_mean_m", avg->h_bed / avg->samples);
+  vfb_run_summary_num(c->run, "eps_s_bulk_mean", avg->eps_s / avg->samples);
+  vfb_run_summary_num(c->run, "force_over_weight_mean", avg->fow_mean / avg->samples);
+  vfb_run_summary_num(c->run, "force_over_weight_max_mean", avg->fow_max / avg->samples);
+}
+
+/* Summary without vibration: the weight carried by the floor and the side
+ * walls over the window, and the final bed. */
+static void summary_support(dem_run_ctx *c) {
+  const averages *avg = &c->X.avg;
+  vfb_run *run = c->run;
+  double w = c->weight * vfb_gravity(&c->vib, c->s.time);
+  double bottom = -avg->wall[0][2] / avg->time,
+         walls = 0.0 - (avg->wall[1][2] + avg->wall[2][2]) / avg->time;
+  double h, eb;
+  bed_stats(&c->s, &h, &eb);
+  vfb_run_summary_num(run, "weight_N", w);
+  vfb_run_summary_num(run, "bottom_force_N", bottom);
+  vfb_run_summary_num(run, "wall_force_N", walls);
+  vfb_run_summary_num(run, "support_over_weight", (bottom + walls) / w);
+  vfb_run_summary_num(run, "wall_share", walls / w);
+  vfb_run_summary_num(run, "bed_height_m", h);
+  vfb_run_summary_num(run, "eps_s_bulk", eb);
+  vfb_run_log(run,
+              "support: bottom %.4g N + walls %.4g N = %.5f x weight; wall share %.3f; "
+              "bed %.4g m, eps_s %.3f",
+              bottom, walls, (bottom + walls) / w, walls / w, h, eb);
+}
+
+/* dem.protocol = umf: U_mf from the steps (umf.dat, umf.gp, umf.png) into
+ * the summary. */
+static int finish_umf(dem_run_ctx *c) {
+  vfb_dem_umf *umf = c->umf;
+  vfb_run *run = c->run;
+  vfb_umf_params up;
+  vfb_umf_from_scene(c->sc, &up);
+  double w_area = c->weight * VFB_G0_EARTH / (c->s.lx * c->s.ly);
+  double h_grid = c->coupled_gas ? c->cfd.g.nz * c->cfd.g.h : c->gas.nz * c->gas.dz;
+  VFB_TRY(vfb_dem_umf_finish(umf, &up, w_area, c->gas.rho_g * VFB_G0_EARTH * h_grid, c->flow.u_mf,
+                             vfb_run_dir(run)));
+  vfb_run_summary_num(run, "u_mf", umf->u_mf);
+  vfb_run_summary_num(run, "u_mf_wen_yu", umf->u_mf_wen_yu);
+  vfb_run_summary_num(run, "u_mf_ergun_at_packing", umf->u_mf_ergun);
+  vfb_run_summary_num(run, "eps_s_packed", umf->eps_packed);
+  vfb_run_summary_num(run, "dp_plateau_over_weight", umf->plateau);
+  vfb_run_summary_num(run, "umf_fixed_bed_steps", umf->fixed_steps);
+  vfb_run_log(run,
+              "U_mf = %.4g m/s from the knee (plateau dp/W = %.4f, %d fixed-bed steps); "
+              "Wen-Yu %.4g m/s, Ergun at the measured eps_s = %.3f: %.4g m/s",
+              umf->u_mf, umf->plateau, umf->fixed_steps, umf->u_mf_wen_yu, umf->eps_packed,
+              umf->u_mf_ergun);
+  if (!isfinite(umf->u_mf))
+    vfb_run_log(run, "no knee found: no step fell below the plateau; hint: a lower "
+                     "dem.umf_u_end_over_umf or longer steps (run.t_end)");
+  if (vfb_gnuplot_available() && vfb_gnuplot(vfb_run_dir(run), "umf.gp"))
+    vfb_run_log(run, "gnuplot failed on umf.gp (umf.dat is written)");
+  return VFB_SUCCESS;
+}
+
+/* After the loop: the summary, the last checkpoint (so that a run can be
+ * extended with --restart) and the U_mf protocol's result. */
+static int write_summary(dem_run_ctx *c) {
+  summary_engine(c);
+  if (c->pair)
+    summary_collision(c);
+  else if (c->X.avg.samples > 0)
+    summary_window(c);
+  if (!c->pair && c->X.avg.time > 0 && c->gravity && c->vib.amplitude == 0) summary_support(c);
+  if (c->coupled_gas) {
+    vfb_run_summary_num(c->run, "gas_steps", c->cfd.steps);
+    vfb_run_summary_num(c->run, "exchange_imbalance_max", c->X.exch_max);
+    vfb_run_summary_num(c->run, "dp_plate_last_Pa", c->cfd.dp_plate);
+  }
+  VFB_TRY(write_checkpoint(c));
+  return c->umf ? finish_umf(c) : VFB_SUCCESS;
+}
+
+/* The final state in particles.csv. */
+static int write_final_particles(dem_run_ctx *c) {
+  char path[4200];
+  vfb_run_path(c->run, "particles.csv", path, sizeof path);
+  return vfb_dem_write_csv(&c->s, path);
+}
+
+static void close_outputs(dem_run_ctx *c) {
+  if (c->series_dat) fclose(c->series_dat);
+  if (c->fields.index) vfb_series_close(&c->fields);
+  if (c->pindex) fclose(c->pindex);
+  if (c->ppvd) vfb_pvd_close(c->ppvd);
+  c->series_dat = c->pindex = c->ppvd = NULL;
+}
+
+static void free_run(dem_run_ctx *c) {
+  if (c->ck) fclose(c->ck);
+  c->ck = NULL;
+  if (c->umf) vfb_dem_umf_free(c->umf);
+  c->umf = NULL;
+  free(c->gas.eps_s);
+  free(c->gas.u_gz);
+  free(c->gas.dpdz);
+  vfb_dem_cfd_free(&c->cfd);
+  vfb_dem_free(&c->s);
+}
+
+static int dem_run(const vfb_scene *sc, vfb_run *run, const vfb_run_options *opt) {
+  dem_run_ctx c;
+  memset(&c, 0, sizeof c);
+  c.sc = sc;
+  c.run = run;
+  c.opt = opt;
+  int st = setup_run(&c);
+  if (st) {
+    vfb_run_fail(run, vfb_last_error());
+    free_run(&c);
+    return st;
+  }
+  st = open_outputs(&c);
+  if (!st) st = run_steps(&c);
+  if (!st) st = write_summary(&c);
+  if (!st) {
+    st = write_final_particles(&c);
+    close_outputs(&c);
+    free_run(&c);
+    if (st) vfb_run_fail(run, vfb_last_error());
+    return st;
+  }
+  vfb_progress_end(&c.prog);
+  close_outputs(&c);
   if (st != VFB_EINTR) vfb_run_fail(run, vfb_last_error());
-  vfb_run_path(run, "particles.csv", path, sizeof path);
-  vfb_dem_write_csv(&s, path); /* keep the last state */
-  free(gas.eps_s);
-  free(gas.u_gz);
-  free(gas.dpdz);
-  vfb_dem_cfd_free(&cfd);
-  vfb_dem_free(&s);
+  write_final_particles(&c); /* keep the last state */
+  free_run(&c);
   return st;
 }
 
@@ -875,14 +974,8 @@ static int ck_check_body(const vfb_scene *sc, const char *path, const vfb_checkp
               "same scene",
               path, n_ck, cap);
   }
-  vfb_dem_law law;
-  vfb_dem_law_from_scene(sc, &law);
-  double d = vfb_scene_num(sc, "material.d_p");
   vfb_dem s;
-  int st =
-      vfb_dem_init(&s, n_ck, vfb_scene_num(sc, "domain.width"), vfb_scene_num(sc, "domain.depth"),
-                   vfb_scene_num(sc, "domain.height"), vfb_scene_bool(sc, "dem.top_wall"), &law,
-                   vfb_scene_num(sc, "dem.dt"), vfb_scene_num(sc, "dem.skin") * d);
+  int st = vfb_dem_init_for_scene(sc, &s, n_ck);
   if (st) {
     fclose(f);
     return st;
@@ -966,13 +1059,7 @@ static int ck_check_body(const vfb_scene *sc, const char *path, const vfb_checkp
               "checkpoint of the same scene",
               path, ck->body_n, (size_t)(pos < 0 ? 0 : pos) + rest);
   if (st) return st;
-  double t_end = vfb_scene_num(sc, "run.t_end");
-  if (t > t_end * (1 + 1e-12))
-    return vfb_scene_fail(sc, "run.t_end",
-                          "the checkpoint %s is at t = %.9g s, after run.t_end = %g s; allowed: "
-                          "run.t_end >= %.9g",
-                          path, t, t_end, t);
-  return VFB_SUCCESS;
+  return vfb_checkpoint_check_t_end(sc, path, t);
 }
 
 /* --restart DIR: DIR's dem checkpoint is of this scene (version, identity,
@@ -988,7 +1075,7 @@ static int dem_restart_check(const vfb_scene *sc, const char *dir) {
               "writes checkpoint.bin at run.checkpoint_interval and at the end)",
               ckp);
   long cap;
-  VFB_TRY(scene_capacity(sc, &cap));
+  VFB_TRY(vfb_dem_scene_capacity(sc, &cap));
   size_t off;
   vfb_checkpoint ck;
   VFB_TRY(ck_open(sc, ckp, cap, &off, &ck));

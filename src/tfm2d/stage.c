@@ -8,6 +8,7 @@
  * run.checkpoint_interval (and at the end), summary.txt. `--restart DIR`
  * resumes from DIR/checkpoint.bin bit for bit.
  */
+#include "core/checkpoint.h"
 #include "core/output.h"
 #include "core/stage.h"
 #include "core/status.h"
@@ -90,13 +91,7 @@ static int tfm2d_restart_check(const vfb_scene *sc, const char *dir) {
                                        sizeof(run_extra), &t);
   free(id);
   if (st) return st;
-  double t_end = vfb_scene_num(sc, "run.t_end");
-  if (t > t_end * (1 + 1e-12))
-    return vfb_scene_fail(sc, "run.t_end",
-                          "the checkpoint %s is at t = %.9g s, after run.t_end = %g s; allowed: "
-                          "run.t_end >= %.9g",
-                          path, t, t_end, t);
-  return VFB_SUCCESS;
+  return vfb_checkpoint_check_t_end(sc, path, t);
 }
 
 /* What a run writes: the snapshots, the time series and the checkpoint. */
