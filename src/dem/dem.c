@@ -211,10 +211,11 @@ static int index_chunks(vfb_dem *s) {
   return VFB_SUCCESS;
 }
 
-/* Linked cells by counting sort (x slowest), the particles reordered by cell
- * when sorting is on, then each particle's half list: the partners j > i
- * within r_i + r_j + skin. The tangential history moves from the old list. */
-static int build_lists(vfb_dem *s) {
+/* Linked cells by counting sort (x slowest): the cell grid of the current
+ * positions (cells at least 2 r_max + skin wide) into s, every particle's
+ * cell into cell_of (n ints), the particles of each cell into s->cell_part
+ * from s->cell_start. */
+static int bin_particles(vfb_dem *s, int *cell_of) {
   int n = s->n;
   double rmax = 0, zmax = 0;
   for (int i = 0; i < n; i++) {
@@ -241,13 +242,8 @@ static int build_lists(vfb_dem *s) {
     s->cell_part = malloc((size_t)s->cap * sizeof(int) + 1);
     if (!s->cell_part) VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the cell list");
   }
-  int *cell_of = malloc((size_t)n * sizeof(int) + 1);
   int *fill = malloc((size_t)ncell * sizeof(int) + 1);
-  if (!cell_of || !fill) {
-    free(cell_of);
-    free(fill);
-    VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the cell list");
-  }
+  if (!fill) VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the cell list");
   memset(s->cell_start, 0, (size_t)(ncell + 1) * sizeof(int));
   for (int i = 0; i < n; i++) {
     int cx = (int)(s->x[3 * i] / csx), cy = (int)(s->x[3 * i + 1] / csy),
@@ -266,54 +262,55 @@ static int build_lists(vfb_dem *s) {
   s->ncy = ncy;
   s->ncz = ncz;
   s->cell_size = cs;
+  return VFB_SUCCESS;
+}
 
-  /* spatial sort: particle k of the new order is cell_part[k] of the old */
-  int *old_of_new = NULL;
-  if (s->sort && n >= VFB_DEM_SORT_MIN) {
-    old_of_new = malloc((size_t)n * sizeof(int));
-    double *scratch = malloc(12 * (size_t)n * sizeof(double));
-    if (!old_of_new || !scratch) {
-      free(old_of_new);
-      free(scratch);
-      free(cell_of);
-      VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the sort buffers");
-    }
-    memcpy(old_of_new, s->cell_part, (size_t)n * sizeof(int));
-    permute_d(s->x, 3, old_of_new, n, scratch);
-    permute_d(s->v, 3, old_of_new, n, scratch);
-    permute_d(s->w, 3, old_of_new, n, scratch);
-    permute_d(s->r, 1, old_of_new, n, scratch);
-    permute_d(s->m, 1, old_of_new, n, scratch);
-    permute_d(s->inertia, 1, old_of_new, n, scratch);
-    permute_d(s->wall_xi, 12, old_of_new, n, scratch);
-    if (s->f_gas) permute_d(s->f_gas, 3, old_of_new, n, scratch);
-    /* the int and byte arrays through an int scratch */
-    int *iscr = malloc((size_t)n * sizeof(int) + 1);
-    if (!iscr) {
-      free(old_of_new);
-      free(scratch);
-      free(cell_of);
-      VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the sort buffers");
-    }
-    for (int k = 0; k < n; k++) iscr[k] = s->id[old_of_new[k]];
-    memcpy(s->id, iscr, (size_t)n * sizeof(int));
-    for (int k = 0; k < n; k++) iscr[k] = cell_of[old_of_new[k]];
-    memcpy(cell_of, iscr, (size_t)n * sizeof(int));
-    for (int k = 0; k < n; k++) iscr[k] = s->wall_on[old_of_new[k]];
-    for (int k = 0; k < n; k++) s->wall_on[k] = (unsigned char)iscr[k];
-    free(iscr);
-    for (int k = 0; k < n; k++) s->cell_part[k] = k;
+/* Spatial sort: the particles reordered by cell, particle k of the new
+ * order being cell_part[k] of the old (*old_of_new, n ints: free it);
+ * cell_of follows, and the cells then hold 0, 1, ... n-1 in order. */
+static int sort_by_cell(vfb_dem *s, int *cell_of, int **old_of_new) {
+  int n = s->n;
+  int *old = malloc((size_t)n * sizeof(int));
+  double *scratch = malloc(12 * (size_t)n * sizeof(double));
+  /* the int and byte arrays through an int scratch */
+  int *iscr = malloc((size_t)n * sizeof(int) + 1);
+  if (!old || !scratch || !iscr) {
+    free(old);
     free(scratch);
+    free(iscr);
+    VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the sort buffers");
   }
+  memcpy(old, s->cell_part, (size_t)n * sizeof(int));
+  permute_d(s->x, 3, old, n, scratch);
+  permute_d(s->v, 3, old, n, scratch);
+  permute_d(s->w, 3, old, n, scratch);
+  permute_d(s->r, 1, old, n, scratch);
+  permute_d(s->m, 1, old, n, scratch);
+  permute_d(s->inertia, 1, old, n, scratch);
+  permute_d(s->wall_xi, 12, old, n, scratch);
+  if (s->f_gas) permute_d(s->f_gas, 3, old, n, scratch);
+  for (int k = 0; k < n; k++) iscr[k] = s->id[old[k]];
+  memcpy(s->id, iscr, (size_t)n * sizeof(int));
+  for (int k = 0; k < n; k++) iscr[k] = cell_of[old[k]];
+  memcpy(cell_of, iscr, (size_t)n * sizeof(int));
+  for (int k = 0; k < n; k++) iscr[k] = s->wall_on[old[k]];
+  for (int k = 0; k < n; k++) s->wall_on[k] = (unsigned char)iscr[k];
+  free(iscr);
+  for (int k = 0; k < n; k++) s->cell_part[k] = k;
+  free(scratch);
+  *old_of_new = old;
+  return VFB_SUCCESS;
+}
 
-  /* half list in CSR form (pass 1 counts, pass 2 fills) */
+/* The pair search: each particle's half list, the partners j > i in its
+ * and the neighbouring cells within r_i + r_j + skin, in CSR form
+ * (*start: n + 1 ints, *nbr: start[n]; free them). Pass 1 counts, pass 2
+ * fills. */
+static int search_pairs(const vfb_dem *s, const int *cell_of, int **start_out, int **nbr_out) {
+  const int n = s->n, ncx = s->ncx, ncy = s->ncy, ncz = s->ncz;
   int *start = malloc(((size_t)n + 1) * sizeof(int));
   int *nbr = NULL;
-  if (!start) {
-    free(old_of_new);
-    free(cell_of);
-    VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the neighbour list");
-  }
+  if (!start) VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the neighbour list");
   start[0] = 0;
   for (int pass = 0; pass < 2; pass++) {
 #pragma omp parallel for schedule(static) if (n >= VFB_DEM_PARALLEL_MIN)
@@ -353,14 +350,11 @@ static int build_lists(vfb_dem *s) {
       nbr = malloc(((size_t)start[n] + 1) * sizeof(int));
       if (!nbr) {
         free(start);
-        free(old_of_new);
-        free(cell_of);
         VFB_ERROR(VFB_ENOMEM, "dem: cannot grow the neighbour list");
       }
     }
   }
-  free(cell_of);
-  /* sort each list by j (a deterministic order whatever the cell layout) */
+  /* each list sorted by j (a deterministic order whatever the cell layout) */
   for (int i = 0; i < n; i++)
     for (int a = start[i] + 1; a < start[i + 1]; a++) {
       int v = nbr[a], b = a - 1;
@@ -370,8 +364,65 @@ static int build_lists(vfb_dem *s) {
       }
       nbr[b + 1] = v;
     }
-  /* pair data of the new list; the history moves over from the old one
-   * (the old list names particles by their order before this build) */
+  *start_out = start;
+  *nbr_out = nbr;
+  return VFB_SUCCESS;
+}
+
+/* The tangential history of the new list (start, nbr) from the old one in
+ * s, which names particles by their order before this build (old_of_new;
+ * NULL: the same order): xi_new and act_new per entry. */
+static void carry_history(const vfb_dem *s, const int *start, const int *nbr, const int *old_of_new,
+                          double *xi_new, unsigned char *act_new) {
+  const int n = s->n, n_old = s->n_list;
+  const int *os = s->nbr_start, *on = s->nbr;
+#pragma omp parallel for schedule(static) if (n >= VFB_DEM_PARALLEL_MIN)
+  for (int i = 0; i < n; i++) {
+    int oi = old_of_new ? old_of_new[i] : i;
+    for (int e = start[i]; e < start[i + 1]; e++) {
+      int oj = old_of_new ? old_of_new[nbr[e]] : nbr[e];
+      int a = oi < oj ? oi : oj, b = oi < oj ? oj : oi;
+      if (a >= n_old || b >= n_old) continue;
+      int lo = os[a], hi = os[a + 1]; /* binary search for b in a's sorted old list */
+      while (lo < hi) {
+        int mid = (lo + hi) / 2;
+        if (on[mid] < b)
+          lo = mid + 1;
+        else
+          hi = mid;
+      }
+      if (lo < os[a + 1] && on[lo] == b && s->pair_active[lo]) {
+        /* the history is the shear of the lower index's side; the pair's
+         * sides swap when the sort swaps their order */
+        double sg = oi < oj ? 1.0 : -1.0;
+        xi_new[3 * e] = sg * s->pair_xi[3 * (size_t)lo];
+        xi_new[3 * e + 1] = sg * s->pair_xi[3 * (size_t)lo + 1];
+        xi_new[3 * e + 2] = sg * s->pair_xi[3 * (size_t)lo + 2];
+        act_new[e] = 1;
+      }
+    }
+  }
+}
+
+/* A new Verlet list: the particles binned into linked cells, reordered by
+ * cell when sorting is on, then each particle's half list (the pair
+ * search); the tangential history moves over from the old list, and the
+ * chunk index follows. */
+static int build_lists(vfb_dem *s) {
+  int n = s->n;
+  int *cell_of = malloc((size_t)n * sizeof(int) + 1);
+  if (!cell_of) VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the cell list");
+  int st = bin_particles(s, cell_of);
+  int *old_of_new = NULL;
+  if (!st && s->sort && n >= VFB_DEM_SORT_MIN) st = sort_by_cell(s, cell_of, &old_of_new);
+  int *start = NULL, *nbr = NULL;
+  if (!st) st = search_pairs(s, cell_of, &start, &nbr);
+  free(cell_of);
+  if (st) {
+    free(old_of_new);
+    return st;
+  }
+  /* pair data of the new list */
   size_t ne = (size_t)start[n];
   double *xi_new = calloc(3 * ne + 3, sizeof(double));
   unsigned char *act_new = calloc(ne + 1, 1);
@@ -383,36 +434,7 @@ static int build_lists(vfb_dem *s) {
     free(old_of_new);
     VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the pair data");
   }
-  if (s->pair_xi && s->nbr_start) {
-    int n_old = s->n_list;
-    const int *os = s->nbr_start, *on = s->nbr;
-#pragma omp parallel for schedule(static) if (n >= VFB_DEM_PARALLEL_MIN)
-    for (int i = 0; i < n; i++) {
-      int oi = old_of_new ? old_of_new[i] : i;
-      for (int e = start[i]; e < start[i + 1]; e++) {
-        int oj = old_of_new ? old_of_new[nbr[e]] : nbr[e];
-        int a = oi < oj ? oi : oj, b = oi < oj ? oj : oi;
-        if (a >= n_old || b >= n_old) continue;
-        int lo = os[a], hi = os[a + 1]; /* binary search for b in a's sorted old list */
-        while (lo < hi) {
-          int mid = (lo + hi) / 2;
-          if (on[mid] < b)
-            lo = mid + 1;
-          else
-            hi = mid;
-        }
-        if (lo < os[a + 1] && on[lo] == b && s->pair_active[lo]) {
-          /* the history is the shear of the lower index's side; the pair's
-           * sides swap when the sort swaps their order */
-          double sg = oi < oj ? 1.0 : -1.0;
-          xi_new[3 * e] = sg * s->pair_xi[3 * (size_t)lo];
-          xi_new[3 * e + 1] = sg * s->pair_xi[3 * (size_t)lo + 1];
-          xi_new[3 * e + 2] = sg * s->pair_xi[3 * (size_t)lo + 2];
-          act_new[e] = 1;
-        }
-      }
-    }
-  }
+  if (s->pair_xi && s->nbr_start) carry_history(s, start, nbr, old_of_new, xi_new, act_new);
   free(old_of_new);
   free(s->nbr);
   free(s->nbr_start);
@@ -477,6 +499,223 @@ static inline double wall_contact(vfb_dem *s, int i, int w, double gap, const do
   return e;
 }
 
+/* What one force pass reads of the particles and the contact law, for the
+ * pair loop (taken by value, so that it lives in registers). */
+typedef struct {
+  const int *start, *nbr, *cross_slot;
+  const double *x, *v, *w, *r, *m;
+  double *acc, *pxi, *cf, *fc_n; /* accumulators, histories, cross slots, normal forces */
+  unsigned char *act;            /* the pairs in contact */
+  double lx, dt, mu, y_star, g_star, damp_n, damp_t;
+  double r_eff_mono, m_eff_mono; /* R* and m* of one bead size (mono) */
+  bool mono, track, want_e, want_mag;
+} force_pass;
+
+/* The distance test of the list entries e0..e1-1 of particle i (at xi,
+ * radius ri): the touching ones into touch_e and their separation (x, y,
+ * z, squared distance) into touch_d, without a branch (the test is
+ * unpredictable); the count is returned. An entry no longer touching has
+ * its history cleared. */
+static inline int touching_pairs(const force_pass P, const double *xi_, double ri, int e0, int e1,
+                                 int *touch_e, double *touch_d) {
+  int nt = 0;
+  for (int e = e0; e < e1; e++) {
+    const double *xj = P.x + 3 * P.nbr[e];
+    double d0 = wrap_dx(xi_[0] - xj[0], P.lx), d1 = xi_[1] - xj[1], d2 = xi_[2] - xj[2];
+    double dist2 = d0 * d0 + d1 * d1 + d2 * d2, rsum = ri + P.r[P.nbr[e]];
+    /* 0 or 1 (the ?: lets the static analyzer see it; the same code) */
+    const int touch = dist2 < rsum * rsum ? 1 : 0;
+    touch_e[nt] = e;
+    touch_d[4 * nt] = d0;
+    touch_d[4 * nt + 1] = d1;
+    touch_d[4 * nt + 2] = d2;
+    touch_d[4 * nt + 3] = dist2;
+    nt += touch;
+    if (P.act[e] > touch) { /* contact over: history cleared */
+      P.act[e] = 0;
+      double *xi = P.pxi + 3 * (size_t)e;
+      xi[0] = xi[1] = xi[2] = 0.0;
+    }
+  }
+  return nt;
+}
+
+/* The pair force of the touching entry e (partner j, separation d: x, y,
+ * z, squared distance) of particle i: Hertz-Mindlin (contact_law.h, the
+ * same law as vfb_dem_contact_inline, written out for the pair loop), the
+ * history updated; +F on i's accumulator a (force, |F| sum, torque) and
+ * fcn, -F on j when j is in the chunk (below hi), else into j's slot. */
+static inline void pair_force(const force_pass P, int i, int e, const double *d, int hi, double *a,
+                              double *fcn, double *e_el) {
+  const int j = P.nbr[e];
+  const double d0 = d[0], d1 = d[1], d2 = d[2], dist2 = d[3];
+  const double *vi = P.v + 3 * i, *wi = P.w + 3 * i;
+  const double ri = P.r[i], mi = P.m[i];
+  const double rj = P.r[j], rsum = ri + rj;
+  double *xi = P.pxi + 3 * (size_t)e;
+  double dist = sqrt(dist2), inv = 1.0 / dist;
+  double n0 = d0 * inv, n1 = d1 * inv, n2 = d2 * inv;
+  double delta = rsum - dist;
+  const double *vj = P.v + 3 * j, *wj = P.w + 3 * j;
+  double r_eff, m_eff;
+  if (P.mono) {
+    r_eff = P.r_eff_mono;
+    m_eff = P.m_eff_mono;
+  } else {
+    r_eff = ri * rj / rsum;
+    m_eff = mi * P.m[j] / (mi + P.m[j]);
+  }
+  /* contact-point velocity of i relative to j: v_i - v_j - (R_i w_i + R_j w_j) x n */
+  double q0 = ri * wi[0] + rj * wj[0], q1 = ri * wi[1] + rj * wj[1], q2 = ri * wi[2] + rj * wj[2];
+  double vr0 = vi[0] - vj[0] - (q1 * n2 - q2 * n1);
+  double vr1 = vi[1] - vj[1] - (q2 * n0 - q0 * n2);
+  double vr2 = vi[2] - vj[2] - (q0 * n1 - q1 * n0);
+  double sq = sqrt(r_eff * delta);
+  double k_n = (4.0 / 3.0) * P.y_star * sq, k_t = 8.0 * P.g_star * sq;
+  double root = sqrt(sq * m_eff);
+  double gamma_n = root * P.damp_n, gamma_t = root * P.damp_t;
+  double v_n = vr0 * n0 + vr1 * n1 + vr2 * n2;
+  double fn = k_n * delta - gamma_n * v_n;
+  double vt0 = vr0 - v_n * n0, vt1 = vr1 - v_n * n1, vt2 = vr2 - v_n * n2;
+  double x0 = xi[0] + vt0 * P.dt, x1 = xi[1] + vt1 * P.dt, x2 = xi[2] + vt2 * P.dt;
+  double xn = x0 * n0 + x1 * n1 + x2 * n2;
+  x0 -= xn * n0;
+  x1 -= xn * n1;
+  x2 -= xn * n2;
+  double ft0 = -k_t * x0 - gamma_t * vt0, ft1 = -k_t * x1 - gamma_t * vt1,
+         ft2 = -k_t * x2 - gamma_t * vt2;
+  double ft_sq = ft0 * ft0 + ft1 * ft1 + ft2 * ft2, ft_limit = P.mu * fabs(fn);
+  if (ft_sq > ft_limit * ft_limit) {
+    double scale = ft_limit / sqrt(ft_sq);
+    ft0 *= scale;
+    ft1 *= scale;
+    ft2 *= scale;
+    x0 = k_t > 0 ? -(ft0 + gamma_t * vt0) / k_t : 0.0;
+    x1 = k_t > 0 ? -(ft1 + gamma_t * vt1) / k_t : 0.0;
+    x2 = k_t > 0 ? -(ft2 + gamma_t * vt2) / k_t : 0.0;
+  }
+  xi[0] = x0;
+  xi[1] = x1;
+  xi[2] = x2;
+  P.act[e] = 1;
+  if (P.want_e) *e_el += 0.4 * k_n * delta * delta + 0.5 * k_t * (x0 * x0 + x1 * x1 + x2 * x2);
+  double F0 = fn * n0 + ft0, F1 = fn * n1 + ft1, F2 = fn * n2 + ft2;
+  double mag = P.want_mag ? sqrt(F0 * F0 + F1 * F1 + F2 * F2) : 0.0;
+  /* n x F_t: the torque on i is -R_i n x F_t, on j -R_j n x F_t */
+  double c0 = n1 * ft2 - n2 * ft1, c1 = n2 * ft0 - n0 * ft2, c2 = n0 * ft1 - n1 * ft0;
+  a[0] += F0;
+  a[1] += F1;
+  a[2] += F2;
+  a[3] += mag;
+  a[4] -= ri * c0;
+  a[5] -= ri * c1;
+  a[6] -= ri * c2;
+  if (P.track) {
+    fcn[0] += fn * n0;
+    fcn[1] += fn * n1;
+    fcn[2] += fn * n2;
+  }
+  if (j < hi) {
+    double *aj = P.acc + 8 * (size_t)j;
+    aj[0] -= F0;
+    aj[1] -= F1;
+    aj[2] -= F2;
+    aj[3] += mag;
+    aj[4] -= rj * c0;
+    aj[5] -= rj * c1;
+    aj[6] -= rj * c2;
+    if (P.track) {
+      P.fc_n[3 * j] -= fn * n0;
+      P.fc_n[3 * j + 1] -= fn * n1;
+      P.fc_n[3 * j + 2] -= fn * n2;
+    }
+  } else {
+    double *p = P.cf + 10 * (size_t)P.cross_slot[e];
+    p[0] = F0;
+    p[1] = F1;
+    p[2] = F2;
+    p[3] = c0;
+    p[4] = c1;
+    p[5] = c2;
+    p[6] = mag;
+    p[7] = fn * n0;
+    p[8] = fn * n1;
+    p[9] = fn * n2;
+  }
+}
+
+/* The wall forces on particle i (at xi, radius ri): bottom z = 0, y = 0,
+ * y = Ly, lid z = Lz, each only when touching; into i's accumulator a and
+ * fcn, the walls' forces wf (4 x 3), the elastic energy e_el. */
+static inline void wall_forces(vfb_dem *s, int i, const double *xi_, double ri, double *a,
+                               double *fcn, double *wf, double *e_el) {
+  static const double n_bottom[3] = {0, 0, 1}, n_y0[3] = {0, 1, 0}, n_y1[3] = {0, -1, 0},
+                      n_top[3] = {0, 0, -1};
+  if (xi_[2] < ri || s->wall_on[i]) {
+    *e_el += wall_contact(s, i, 0, xi_[2], n_bottom, a, fcn, wf + 0);
+    *e_el += wall_contact(s, i, 1, xi_[1], n_y0, a, fcn, wf + 3);
+    *e_el += wall_contact(s, i, 2, s->ly - xi_[1], n_y1, a, fcn, wf + 6);
+    if (s->top_wall) *e_el += wall_contact(s, i, 3, s->lz - xi_[2], n_top, a, fcn, wf + 9);
+  } else {
+    if (xi_[1] < ri) *e_el += wall_contact(s, i, 1, xi_[1], n_y0, a, fcn, wf + 3);
+    if (s->ly - xi_[1] < ri) *e_el += wall_contact(s, i, 2, s->ly - xi_[1], n_y1, a, fcn, wf + 6);
+    if (s->top_wall && s->lz - xi_[2] < ri)
+      *e_el += wall_contact(s, i, 3, s->lz - xi_[2], n_top, a, fcn, wf + 9);
+  }
+}
+
+/* Particle i's contact force (a: force, |F| sum) and its normal part fcn
+ * into fc, fc_sum, fc_n; then gravity (gx, gz: the tilted g) and the gas
+ * force (drag + pressure gradient, once per gas step by vfb_dem_gas_forces,
+ * held over the DEM sub-steps) added to a. */
+static inline void body_forces(vfb_dem *s, int i, bool track, double gx, double gz, double *a,
+                               const double *fcn) {
+  const double mi = s->m[i];
+  s->fc[3 * i] = a[0];
+  s->fc[3 * i + 1] = a[1];
+  s->fc[3 * i + 2] = a[2];
+  s->fc_sum[i] = a[3];
+  if (track) {
+    s->fc_n[3 * i] = fcn[0];
+    s->fc_n[3 * i + 1] = fcn[1];
+    s->fc_n[3 * i + 2] = fcn[2];
+  }
+  a[0] += mi * gx;
+  a[2] += mi * gz;
+  if (s->f_gas) {
+    a[0] += s->f_gas[3 * i];
+    a[1] += s->f_gas[3 * i + 1];
+    a[2] += s->f_gas[3 * i + 2];
+  }
+}
+
+/* The cross-chunk slots added to their targets, per target in source order
+ * (a slot of a pair not in contact is stale and skipped). */
+static void add_cross_slots(vfb_dem *s) {
+  const int ng = s->n_cross_groups, nchunk = s->nchunk;
+  const bool track = s->track_fc_n;
+  double *acc = s->acc;
+  const double *cf = s->cross_f;
+#pragma omp parallel for schedule(static) if (ng > 256 && nchunk > 1)
+  for (int g = 0; g < ng; g++) {
+    int j = s->cross_tgt[g];
+    double *aj = acc + 8 * (size_t)j;
+    double rj = s->r[j];
+    for (int q = s->cross_gstart[g]; q < s->cross_gstart[g + 1]; q++) {
+      if (!s->pair_active[s->cross_e[q]]) continue;
+      const double *p = cf + 10 * (size_t)q;
+      for (int k = 0; k < 3; k++) {
+        aj[k] -= p[k];
+        s->fc[3 * j + k] -= p[k];
+        aj[4 + k] -= rj * p[3 + k];
+        if (track) s->fc_n[3 * j + k] -= p[7 + k];
+      }
+      aj[3] += p[6];
+      s->fc_sum[j] += p[6];
+    }
+  }
+}
+
 /* Forces for the current positions and (half-step) velocities. Each chunk
  * (in parallel) zeroes its particles' accumulators, then visits its pairs
  * in order: +F on i, -F on j when j is in the chunk, else into j's slot;
@@ -489,217 +728,70 @@ static int forces(vfb_dem *s, bool rebuild) {
   const double gx = s->g * sin(s->tilt), gz = -s->g * cos(s->tilt);
   const int nchunk = s->nchunk;
   double e_part[VFB_DEM_MAX_CHUNKS], wf_part[VFB_DEM_MAX_CHUNKS][12];
-  const int *start = s->nbr_start, *nbr = s->nbr;
-  const double *X = s->x, *V = s->v, *W = s->w, *R = s->r, *M = s->m;
-  double *acc = s->acc, *pxi = s->pair_xi, *cf = s->cross_f;
-  unsigned char *act = s->pair_active;
-  const bool track = s->track_fc_n, mono = s->mono && s->n > 0;
-  const bool want_e = s->track_energy, want_mag = s->track_fc_sum;
-  const double lx = s->lx, dt = s->dt, mu = s->law.friction;
-  const double y_star = s->law.y_star, g_star = s->law.g_star;
-  const double damp_n = s->law.damp_n, damp_t = s->law.damp_t;
-  const double r_eff_mono = mono ? 0.5 * R[0] : 0, m_eff_mono = mono ? 0.5 * M[0] : 0;
-#pragma omp parallel for schedule(static) if (nchunk > 1)
+  const bool mono = s->mono && s->n > 0;
+  force_pass P = {.start = s->nbr_start,
+                  .nbr = s->nbr,
+                  .cross_slot = s->cross_slot,
+                  .x = s->x,
+                  .v = s->v,
+                  .w = s->w,
+                  .r = s->r,
+                  .m = s->m,
+                  .acc = s->acc,
+                  .pxi = s->pair_xi,
+                  .cf = s->cross_f,
+                  .fc_n = s->fc_n,
+                  .act = s->pair_active,
+                  .lx = s->lx,
+                  .dt = s->dt,
+                  .mu = s->law.friction,
+                  .y_star = s->law.y_star,
+                  .g_star = s->law.g_star,
+                  .damp_n = s->law.damp_n,
+                  .damp_t = s->law.damp_t,
+                  .r_eff_mono = mono ? 0.5 * s->r[0] : 0,
+                  .m_eff_mono = mono ? 0.5 * s->m[0] : 0,
+                  .mono = mono,
+                  .track = s->track_fc_n,
+                  .want_e = s->track_energy,
+                  .want_mag = s->track_fc_sum};
+  /* P private to each thread: a copy in registers, which the stores of the
+   * pair loop cannot alias */
+#pragma omp parallel for schedule(static) if (nchunk > 1) firstprivate(P)
   for (int c = 0; c < nchunk; c++) {
     const int lo = s->chunk_lo[c], hi = s->chunk_lo[c + 1];
-    memset(acc + 8 * (size_t)lo, 0, 8 * (size_t)(hi - lo) * sizeof(double));
-    if (track) memset(s->fc_n + 3 * (size_t)lo, 0, 3 * (size_t)(hi - lo) * sizeof(double));
+    memset(P.acc + 8 * (size_t)lo, 0, 8 * (size_t)(hi - lo) * sizeof(double));
+    if (P.track) memset(P.fc_n + 3 * (size_t)lo, 0, 3 * (size_t)(hi - lo) * sizeof(double));
     double e_el = 0, wf[12] = {0};
     for (int i = lo; i < hi; i++) {
-      const double *xi_ = X + 3 * i, *vi = V + 3 * i, *wi = W + 3 * i;
-      const double ri = R[i], mi = M[i];
-      double *ai = acc + 8 * (size_t)i;
+      const double *xi_ = P.x + 3 * i;
+      const double ri = P.r[i];
+      double *ai = P.acc + 8 * (size_t)i;
       double a[7] = {ai[0], ai[1], ai[2], ai[3], ai[4], ai[5], ai[6]};
       double fcn[3] = {0, 0, 0};
-      if (track) {
-        fcn[0] = s->fc_n[3 * i];
-        fcn[1] = s->fc_n[3 * i + 1];
-        fcn[2] = s->fc_n[3 * i + 2];
+      if (P.track) {
+        fcn[0] = P.fc_n[3 * i];
+        fcn[1] = P.fc_n[3 * i + 1];
+        fcn[2] = P.fc_n[3 * i + 2];
       }
-      /* in blocks: first the distance test of every entry, collecting the
-       * touching ones without a branch (the test is unpredictable), then
-       * the contact law for those */
-      for (int e0 = start[i]; e0 < start[i + 1]; e0 += VFB_DEM_BLOCK) {
-        const int e1 = e0 + VFB_DEM_BLOCK < start[i + 1] ? e0 + VFB_DEM_BLOCK : start[i + 1];
-        int touch_e[VFB_DEM_BLOCK], nt = 0;
+      /* in blocks: first the distance test of every entry, then the pair
+       * force of the touching ones */
+      for (int e0 = P.start[i]; e0 < P.start[i + 1]; e0 += VFB_DEM_BLOCK) {
+        const int e1 = e0 + VFB_DEM_BLOCK < P.start[i + 1] ? e0 + VFB_DEM_BLOCK : P.start[i + 1];
+        int touch_e[VFB_DEM_BLOCK];
         double touch_d[4 * VFB_DEM_BLOCK];
-        for (int e = e0; e < e1; e++) {
-          const double *xj = X + 3 * nbr[e];
-          double d0 = wrap_dx(xi_[0] - xj[0], lx), d1 = xi_[1] - xj[1], d2 = xi_[2] - xj[2];
-          double dist2 = d0 * d0 + d1 * d1 + d2 * d2, rsum = ri + R[nbr[e]];
-          /* 0 or 1 (the ?: lets the static analyzer see it; the same code) */
-          const int touch = dist2 < rsum * rsum ? 1 : 0;
-          touch_e[nt] = e;
-          touch_d[4 * nt] = d0;
-          touch_d[4 * nt + 1] = d1;
-          touch_d[4 * nt + 2] = d2;
-          touch_d[4 * nt + 3] = dist2;
-          nt += touch;
-          if (act[e] > touch) { /* contact over: history cleared */
-            act[e] = 0;
-            double *xi = pxi + 3 * (size_t)e;
-            xi[0] = xi[1] = xi[2] = 0.0;
-          }
-        }
-        for (int q = 0; q < nt; q++) {
-          const int e = touch_e[q], j = nbr[e];
-          const double d0 = touch_d[4 * q], d1 = touch_d[4 * q + 1], d2 = touch_d[4 * q + 2],
-                       dist2 = touch_d[4 * q + 3];
-          const double rj = R[j], rsum = ri + rj;
-          double *xi = pxi + 3 * (size_t)e;
-          /* Hertz-Mindlin (contact_law.h, the same law as
-         * vfb_dem_contact_inline, written out for the pair loop) */
-          double dist = sqrt(dist2), inv = 1.0 / dist;
-          double n0 = d0 * inv, n1 = d1 * inv, n2 = d2 * inv;
-          double delta = rsum - dist;
-          const double *vj = V + 3 * j, *wj = W + 3 * j;
-          double r_eff, m_eff;
-          if (mono) {
-            r_eff = r_eff_mono;
-            m_eff = m_eff_mono;
-          } else {
-            r_eff = ri * rj / rsum;
-            m_eff = mi * M[j] / (mi + M[j]);
-          }
-          /* contact-point velocity of i relative to j: v_i - v_j - (R_i w_i + R_j w_j) x n */
-          double q0 = ri * wi[0] + rj * wj[0], q1 = ri * wi[1] + rj * wj[1],
-                 q2 = ri * wi[2] + rj * wj[2];
-          double vr0 = vi[0] - vj[0] - (q1 * n2 - q2 * n1);
-          double vr1 = vi[1] - vj[1] - (q2 * n0 - q0 * n2);
-          double vr2 = vi[2] - vj[2] - (q0 * n1 - q1 * n0);
-          double sq = sqrt(r_eff * delta);
-          double k_n = (4.0 / 3.0) * y_star * sq, k_t = 8.0 * g_star * sq;
-          double root = sqrt(sq * m_eff);
-          double gamma_n = root * damp_n, gamma_t = root * damp_t;
-          double v_n = vr0 * n0 + vr1 * n1 + vr2 * n2;
-          double fn = k_n * delta - gamma_n * v_n;
-          double vt0 = vr0 - v_n * n0, vt1 = vr1 - v_n * n1, vt2 = vr2 - v_n * n2;
-          double x0 = xi[0] + vt0 * dt, x1 = xi[1] + vt1 * dt, x2 = xi[2] + vt2 * dt;
-          double xn = x0 * n0 + x1 * n1 + x2 * n2;
-          x0 -= xn * n0;
-          x1 -= xn * n1;
-          x2 -= xn * n2;
-          double ft0 = -k_t * x0 - gamma_t * vt0, ft1 = -k_t * x1 - gamma_t * vt1,
-                 ft2 = -k_t * x2 - gamma_t * vt2;
-          double ft_sq = ft0 * ft0 + ft1 * ft1 + ft2 * ft2, ft_limit = mu * fabs(fn);
-          if (ft_sq > ft_limit * ft_limit) {
-            double scale = ft_limit / sqrt(ft_sq);
-            ft0 *= scale;
-            ft1 *= scale;
-            ft2 *= scale;
-            x0 = k_t > 0 ? -(ft0 + gamma_t * vt0) / k_t : 0.0;
-            x1 = k_t > 0 ? -(ft1 + gamma_t * vt1) / k_t : 0.0;
-            x2 = k_t > 0 ? -(ft2 + gamma_t * vt2) / k_t : 0.0;
-          }
-          xi[0] = x0;
-          xi[1] = x1;
-          xi[2] = x2;
-          act[e] = 1;
-          if (want_e) e_el += 0.4 * k_n * delta * delta + 0.5 * k_t * (x0 * x0 + x1 * x1 + x2 * x2);
-          double F0 = fn * n0 + ft0, F1 = fn * n1 + ft1, F2 = fn * n2 + ft2;
-          double mag = want_mag ? sqrt(F0 * F0 + F1 * F1 + F2 * F2) : 0.0;
-          /* n x F_t: the torque on i is -R_i n x F_t, on j -R_j n x F_t */
-          double c0 = n1 * ft2 - n2 * ft1, c1 = n2 * ft0 - n0 * ft2, c2 = n0 * ft1 - n1 * ft0;
-          a[0] += F0;
-          a[1] += F1;
-          a[2] += F2;
-          a[3] += mag;
-          a[4] -= ri * c0;
-          a[5] -= ri * c1;
-          a[6] -= ri * c2;
-          if (track) {
-            fcn[0] += fn * n0;
-            fcn[1] += fn * n1;
-            fcn[2] += fn * n2;
-          }
-          if (j < hi) {
-            double *aj = acc + 8 * (size_t)j;
-            aj[0] -= F0;
-            aj[1] -= F1;
-            aj[2] -= F2;
-            aj[3] += mag;
-            aj[4] -= rj * c0;
-            aj[5] -= rj * c1;
-            aj[6] -= rj * c2;
-            if (track) {
-              s->fc_n[3 * j] -= fn * n0;
-              s->fc_n[3 * j + 1] -= fn * n1;
-              s->fc_n[3 * j + 2] -= fn * n2;
-            }
-          } else {
-            double *p = cf + 10 * (size_t)s->cross_slot[e];
-            p[0] = F0;
-            p[1] = F1;
-            p[2] = F2;
-            p[3] = c0;
-            p[4] = c1;
-            p[5] = c2;
-            p[6] = mag;
-            p[7] = fn * n0;
-            p[8] = fn * n1;
-            p[9] = fn * n2;
-          }
-        }
+        const int nt = touching_pairs(P, xi_, ri, e0, e1, touch_e, touch_d);
+        for (int q = 0; q < nt; q++)
+          pair_force(P, i, touch_e[q], touch_d + 4 * q, hi, a, fcn, &e_el);
       }
-      /* walls: bottom z = 0, y = 0, y = Ly, lid z = Lz (only when touching) */
-      static const double n_bottom[3] = {0, 0, 1}, n_y0[3] = {0, 1, 0}, n_y1[3] = {0, -1, 0},
-                          n_top[3] = {0, 0, -1};
-      if (xi_[2] < ri || s->wall_on[i]) {
-        e_el += wall_contact(s, i, 0, xi_[2], n_bottom, a, fcn, wf + 0);
-        e_el += wall_contact(s, i, 1, xi_[1], n_y0, a, fcn, wf + 3);
-        e_el += wall_contact(s, i, 2, s->ly - xi_[1], n_y1, a, fcn, wf + 6);
-        if (s->top_wall) e_el += wall_contact(s, i, 3, s->lz - xi_[2], n_top, a, fcn, wf + 9);
-      } else {
-        if (xi_[1] < ri) e_el += wall_contact(s, i, 1, xi_[1], n_y0, a, fcn, wf + 3);
-        if (s->ly - xi_[1] < ri)
-          e_el += wall_contact(s, i, 2, s->ly - xi_[1], n_y1, a, fcn, wf + 6);
-        if (s->top_wall && s->lz - xi_[2] < ri)
-          e_el += wall_contact(s, i, 3, s->lz - xi_[2], n_top, a, fcn, wf + 9);
-      }
-      /* contact force, then gravity and the gas force (drag + pressure
-       * gradient, once per gas step by vfb_dem_gas_forces, held over the
-       * DEM sub-steps) */
-      s->fc[3 * i] = a[0];
-      s->fc[3 * i + 1] = a[1];
-      s->fc[3 * i + 2] = a[2];
-      s->fc_sum[i] = a[3];
-      if (track) {
-        s->fc_n[3 * i] = fcn[0];
-        s->fc_n[3 * i + 1] = fcn[1];
-        s->fc_n[3 * i + 2] = fcn[2];
-      }
-      a[0] += mi * gx;
-      a[2] += mi * gz;
-      if (s->f_gas) {
-        a[0] += s->f_gas[3 * i];
-        a[1] += s->f_gas[3 * i + 1];
-        a[2] += s->f_gas[3 * i + 2];
-      }
+      wall_forces(s, i, xi_, ri, a, fcn, wf, &e_el);
+      body_forces(s, i, P.track, gx, gz, a, fcn);
       for (int k = 0; k < 7; k++) ai[k] = a[k];
     }
     e_part[c] = e_el;
     memcpy(wf_part[c], wf, sizeof wf);
   }
-  /* the cross-chunk slots, per target in source order */
-  const int ng = s->n_cross_groups;
-#pragma omp parallel for schedule(static) if (ng > 256 && nchunk > 1)
-  for (int g = 0; g < ng; g++) {
-    int j = s->cross_tgt[g];
-    double *aj = acc + 8 * (size_t)j;
-    double rj = R[j];
-    for (int q = s->cross_gstart[g]; q < s->cross_gstart[g + 1]; q++) {
-      if (!act[s->cross_e[q]]) continue; /* not in contact: the slot is stale */
-      const double *p = cf + 10 * (size_t)q;
-      for (int k = 0; k < 3; k++) {
-        aj[k] -= p[k];
-        s->fc[3 * j + k] -= p[k];
-        aj[4 + k] -= rj * p[3 + k];
-        if (track) s->fc_n[3 * j + k] -= p[7 + k];
-      }
-      aj[3] += p[6];
-      s->fc_sum[j] += p[6];
-    }
-  }
+  add_cross_slots(s);
   double e_el = 0, wfs[12] = {0};
   for (int c = 0; c < nchunk; c++) {
     e_el += e_part[c];
