@@ -887,6 +887,17 @@ double vfb_dem_max_speed(const vfb_dem *s) {
   return sqrt(v2);
 }
 
+void vfb_dem_force_over_weight(const vfb_dem *s, double *mean, double *max) {
+  double fm = 0, fx = 0;
+  for (int i = 0; i < s->n; i++) {
+    double fow = s->fc_sum[i] / (s->m[i] * VFB_G0_EARTH);
+    fm += fow / s->n;
+    fx = fmax(fx, fow);
+  }
+  *mean = fm;
+  *max = fx;
+}
+
 /* ------------------------------------------------------------ insertion */
 int vfb_dem_insert_random(vfb_dem *s, int n, double d, double d_spread, double z0, double z1,
                           unsigned long seed, double gap) {

@@ -207,6 +207,9 @@ double vfb_dem_kinetic_energy(const vfb_dem *s);
 double vfb_dem_potential_energy(const vfb_dem *s);
 /* Largest speed [m/s]. */
 double vfb_dem_max_speed(const vfb_dem *s);
+/* The sum of each particle's contact-force magnitudes over its weight
+ * m 9.81 (fc_sum / (m g0)): its mean and largest over the particles. */
+void vfb_dem_force_over_weight(const vfb_dem *s, double *mean, double *max);
 
 /* Random insertion without overlap into [0,lx] x [0,ly] x [z0, z1] (GSL mt19937).
  * Returns the number inserted (may be fewer than n when the region is full). */

@@ -585,13 +585,6 @@ static int import_liggghts(const char *dir, const char *out) {
     vfb_error_set("out of memory");
     st = VFB_ENOMEM;
   }
-  int nx = (int)fmax(1, floor(s.lx / vfb_scene_num(sc, "grid.dx") + 0.5));
-  int nz = (int)fmax(1, ceil(s.lz / vfb_scene_num(sc, "grid.dx")));
-  double *eps = want_fields ? malloc((size_t)nx * nz * sizeof(double)) : NULL;
-  if (want_fields && !eps) {
-    vfb_error_set("out of memory");
-    st = VFB_ENOMEM;
-  }
   for (int k = 0; k < nd && !st; k++) {
     snprintf(path, sizeof path, "%s/dump/%s", dir, dumps[k].name);
     if ((st = read_dump(path, &s, nwalls)) || (st = read_contacts(dir, dumps[k].step, &s))) break;
@@ -599,42 +592,16 @@ static int import_liggghts(const char *dir, const char *out) {
       for (int i = 0; i < s.n; i++) weight += s.m[i];
     s.time = dumps[k].step * dt;
     s.g = gravity ? vfb_gravity(&vib, s.time) : 0.0;
-    char name[64], file[4200];
-    const char *ext = fmt.xml ? "vtp" : "vtk";
-    snprintf(name, sizeof name, "%05d.%s", k, ext);
-    snprintf(file, sizeof file, "%s/%s", pdir, name);
-    st = fmt.xml ? vfb_dem_write_vtp(&s, file, &fmt) : vfb_dem_write_vtk(&s, file);
-    if (st) break;
-    if (fprintf(pindex, "%s %.9g\n", name, s.time) < 0 || fflush(pindex)) {
-      vfb_error_set("cannot write '%s'", idx);
-      st = VFB_EIO;
+    if ((st = vfb_dem_write_snapshot(&s, run, k, pindex, &fmt, ppvd))) break;
+    if (want_fields && (st = vfb_dem_write_eps_s(&s, &fields, vfb_scene_num(sc, "grid.dx"),
+                                                 "LIGGGHTS eps_s (cell-volume method)")))
       break;
-    }
-    if (ppvd && (st = vfb_pvd_add(ppvd, name, s.time))) break;
-    if (want_fields) {
-      vfb_field2d f;
-      memset(&f, 0, sizeof f);
-      f.nx = nx;
-      f.nz = nz;
-      f.dx = s.lx / nx;
-      f.dz = vfb_scene_num(sc, "grid.dx");
-      f.time = s.time;
-      f.nfields = 1;
-      snprintf(f.names[0], sizeof f.names[0], "eps_s");
-      f.data[0] = eps;
-      vfb_dem_eps_s_cells(&s, nx, nz, f.dx, f.dz, eps);
-      if ((st = vfb_series_write(&fields, &f, "LIGGGHTS eps_s (cell-volume method)"))) break;
-    }
     vfb_dem_bed_stats(&s, &h_last, &eb_last);
     h_at[k] = h_last;
     t_at[k] = s.time;
     if (s.time >= t_win - 1e-12 * t_end) {
-      double fm = 0, fx = 0;
-      for (int i = 0; i < s.n; i++) {
-        double fow = s.fc_sum[i] / (s.m[i] * VFB_G0_EARTH);
-        fm += fow / s.n;
-        fx = fmax(fx, fow);
-      }
+      double fm, fx;
+      vfb_dem_force_over_weight(&s, &fm, &fx);
       win_h += h_last;
       win_fm += fm;
       win_fx += fx;
@@ -756,7 +723,6 @@ static int import_liggghts(const char *dir, const char *out) {
   if (fields.index) vfb_series_close(&fields);
   if (pindex) fclose(pindex);
   if (ppvd && vfb_pvd_close(ppvd) && !st) st = VFB_EIO;
-  free(eps);
   free(h_at);
   free(t_at);
   free(dumps);

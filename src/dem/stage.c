@@ -93,7 +93,7 @@ typedef struct {
   FILE *series_dat, *pindex, *ppvd;
   /* sums, and what the summary reads */
   stage_state X;
-  double weight; /* sum of the masses [kg] */
+  double mass; /* of all the particles [kg] */
   double wall_s;
   long steps0; /* the step the loop started from (a restarted run times its own steps) */
 } dem_run_ctx;
@@ -200,7 +200,7 @@ static double inflow(const dem_run_ctx *c, double t) {
   return c->umf ? vfb_dem_umf_u(c->umf, t) : vfb_flow_u(&c->flow, t);
 }
 
-static int write_fields(const vfb_dem *s, vfb_series *series, double dx) {
+int vfb_dem_write_eps_s(const vfb_dem *s, vfb_series *series, double dx, const char *title) {
   int nx = (int)floor(s->lx / dx + 0.5), nz = (int)ceil(s->lz / dx);
   if (nx < 1) nx = 1;
   if (nz < 1) nz = 1;
@@ -216,25 +216,24 @@ static int write_fields(const vfb_dem *s, vfb_series *series, double dx) {
   f.data[0] = malloc((size_t)nx * nz * sizeof(double));
   if (!f.data[0]) VFB_ERROR(VFB_ENOMEM, "dem: out of memory for the eps_s field");
   vfb_dem_eps_s_cells(s, nx, nz, f.dx, f.dz, f.data[0]);
-  int st = vfb_series_write(series, &f, "vfb dem eps_s (cell-volume method)");
+  int st = vfb_series_write(series, &f, title);
   free(f.data[0]);
   return st;
 }
 
-static int write_particles(const vfb_dem *s, vfb_run *run, int *count, FILE *index,
+int vfb_dem_write_snapshot(const vfb_dem *s, vfb_run *run, int k, FILE *index,
                            const vfb_out_format *fmt, FILE *pvd) {
   char name[64], path[4200];
   const char *ext = fmt->xml ? "vtp" : "vtk";
-  snprintf(name, sizeof name, "particles/%05d.%s", *count, ext);
+  snprintf(name, sizeof name, "particles/%05d.%s", k, ext);
   vfb_run_path(run, name, path, sizeof path);
   VFB_TRY(fmt->xml ? vfb_dem_write_vtp(s, path, fmt) : vfb_dem_write_vtk(s, path));
-  if (fprintf(index, "%05d.%s %.9g\n", *count, ext, s->time) < 0 || fflush(index) != 0)
+  if (fprintf(index, "%05d.%s %.9g\n", k, ext, s->time) < 0 || fflush(index) != 0)
     VFB_ERROR(VFB_EIO, "cannot write particles/index.txt");
   if (pvd) {
-    snprintf(name, sizeof name, "%05d.%s", *count, ext);
+    snprintf(name, sizeof name, "%05d.%s", k, ext);
     VFB_TRY(vfb_pvd_add(pvd, name, s->time));
   }
-  (*count)++;
   return VFB_SUCCESS;
 }
 
@@ -584,7 +583,7 @@ static int gas_step(dem_run_ctx *c) {
     for (int d = 0; d < 3; d += 2) {
       double e = fabs(cfd->drag_on_particles[d] + cfd->pressure_on_particles[d] -
                       cfd->drag_on_gas[d] - cfd->pressure_on_gas[d]) /
-                 (c->weight * VFB_G0_EARTH);
+                 (c->mass * VFB_G0_EARTH);
       c->X.exch_max = fmax(c->X.exch_max, e);
     }
     return VFB_SUCCESS;
@@ -643,12 +642,8 @@ static void write_series_row(dem_run_ctx *c, long k) {
   bed_stats(s, &h, &eb);
   if (c->umf) vfb_dem_umf_add_bed(c->umf, s->time, h, eb);
   if (k >= c->avg_from) {
-    double fm = 0, fx = 0;
-    for (int i = 0; i < s->n; i++) {
-      double fow = s->fc_sum[i] / (s->m[i] * VFB_G0_EARTH);
-      fm += fow / s->n;
-      fx = fmax(fx, fow);
-    }
+    double fm, fx;
+    vfb_dem_force_over_weight(s, &fm, &fx);
     avg->h_bed += h;
     avg->eps_s += eb;
     avg->fow_mean += fm;
@@ -657,16 +652,21 @@ static void write_series_row(dem_run_ctx *c, long k) {
   }
   fprintf(c->series_dat, "%.9g %.6g %.6g %.6g %.6g %.6g %.6g %.6g %.6g\n", s->time, s->g,
           vfb_dem_kinetic_energy(s), h, s->wall_force[0][2],
-          s->wall_force[1][2] + s->wall_force[2][2], c->weight * s->g,
+          s->wall_force[1][2] + s->wall_force[2][2], c->mass * s->g,
           c->column_gas ? gas_dp(&c->gas) : (c->coupled_gas ? c->cfd.dp_plate : 0.0),
-          c->weight * VFB_G0_EARTH / (s->lx * s->ly));
+          c->mass * VFB_G0_EARTH / (s->lx * s->ly));
 }
 
 /* The snapshots of an output step (fields, particles) and the progress line. */
 static int write_snapshots(dem_run_ctx *c) {
   const vfb_dem *s = &c->s;
-  if (c->want_fields) VFB_TRY(write_fields(s, &c->fields, vfb_scene_num(c->sc, "grid.dx")));
-  if (c->pindex) VFB_TRY(write_particles(s, c->run, &c->X.pcount, c->pindex, &c->fmt, c->ppvd));
+  if (c->want_fields)
+    VFB_TRY(vfb_dem_write_eps_s(s, &c->fields, vfb_scene_num(c->sc, "grid.dx"),
+                                "vfb dem eps_s (cell-volume method)"));
+  if (c->pindex) {
+    VFB_TRY(vfb_dem_write_snapshot(s, c->run, c->X.pcount, c->pindex, &c->fmt, c->ppvd));
+    c->X.pcount++;
+  }
   char extra[96];
   snprintf(extra, sizeof extra, "%d particles, KE %.3g J", s->n, vfb_dem_kinetic_energy(s));
   vfb_progress_update(&c->prog, s->time, extra);
@@ -693,8 +693,8 @@ static int run_steps(dem_run_ctx *c) {
                      !(c->opt && c->opt->quiet) && vfb_scene_bool(c->sc, "run.progress"));
   double wall0 = vfb_wall_time();
   c->steps0 = s->steps;
-  c->weight = 0;
-  for (int i = 0; i < s->n; i++) c->weight += s->m[i];
+  c->mass = 0;
+  for (int i = 0; i < s->n; i++) c->mass += s->m[i];
   for (long k = c->restart ? s->steps + 1 : 0; k <= c->n_steps; k++) {
     if (k > 0) VFB_TRY(advance(c, k));
     if (c->pair) watch_collision(c);
@@ -764,7 +764,7 @@ static void summary_window(dem_run_ctx *c) {
 static void summary_support(dem_run_ctx *c) {
   const averages *avg = &c->X.avg;
   vfb_run *run = c->run;
-  double w = c->weight * vfb_gravity(&c->vib, c->s.time);
+  double w = c->mass * vfb_gravity(&c->vib, c->s.time);
   double bottom = -avg->wall[0][2] / avg->time,
          walls = 0.0 - (avg->wall[1][2] + avg->wall[2][2]) / avg->time;
   double h, eb;
@@ -789,7 +789,7 @@ static int finish_umf(dem_run_ctx *c) {
   vfb_run *run = c->run;
   vfb_umf_params up;
   vfb_umf_from_scene(c->sc, &up);
-  double w_area = c->weight * VFB_G0_EARTH / (c->s.lx * c->s.ly);
+  double w_area = c->mass * VFB_G0_EARTH / (c->s.lx * c->s.ly);
   double h_grid = c->coupled_gas ? c->cfd.g.nz * c->cfd.g.h : c->gas.nz * c->gas.dz;
   VFB_TRY(vfb_dem_umf_finish(umf, &up, w_area, c->gas.rho_g * VFB_G0_EARTH * h_grid, c->flow.u_mf,
                              vfb_run_dir(run)));
