@@ -232,7 +232,7 @@ static int bin_particles(vfb_dem *s, int *cell_of) {
   int ncz = (int)floor(zmax / cs) + 1;
   if (ncz < 1) ncz = 1;
   int ncell = ncx * ncy * ncz;
-  if (ncell + 1 > s->ncell_cap) {
+  if (ncell + 1 > s->ncell_cap || !s->cell_start) {
     free(s->cell_start);
     s->ncell_cap = ncell + 1;
     s->cell_start = malloc((size_t)s->ncell_cap * sizeof(int));
@@ -242,7 +242,7 @@ static int bin_particles(vfb_dem *s, int *cell_of) {
     s->cell_part = malloc((size_t)s->cap * sizeof(int) + 1);
     if (!s->cell_part) VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the cell list");
   }
-  int *fill = malloc((size_t)ncell * sizeof(int) + 1);
+  int *fill = calloc((size_t)ncell + 1, sizeof(int)); /* the next free place of each cell */
   if (!fill) VFB_ERROR(VFB_ENOMEM, "dem: cannot allocate the cell list");
   memset(s->cell_start, 0, (size_t)(ncell + 1) * sizeof(int));
   for (int i = 0; i < n; i++) {
@@ -692,11 +692,11 @@ static inline void body_forces(vfb_dem *s, int i, bool track, double gx, double 
 /* The cross-chunk slots added to their targets, per target in source order
  * (a slot of a pair not in contact is stale and skipped). */
 static void add_cross_slots(vfb_dem *s) {
-  const int ng = s->n_cross_groups, nchunk = s->nchunk;
+  const int ng = s->n_cross_groups;
   const bool track = s->track_fc_n;
   double *acc = s->acc;
   const double *cf = s->cross_f;
-#pragma omp parallel for schedule(static) if (ng > 256 && nchunk > 1)
+#pragma omp parallel for schedule(static) if (ng > 256 && s->nchunk > 1)
   for (int g = 0; g < ng; g++) {
     int j = s->cross_tgt[g];
     double *aj = acc + 8 * (size_t)j;
