@@ -109,8 +109,8 @@ int vfb_checkpoint_read(const char *path, const char *kind, int version, const c
     free(b);
     VFB_ERROR(VFB_EINVAL,
               "%s: not a %s checkpoint of this version of vfb (an earlier format or another "
-              "file); allowed: a checkpoint.%s written by vfb run",
-              path, kind, !strcmp(kind, "column1d") ? "txt" : "bin");
+              "file); allowed: a %s written by vfb run",
+              path, kind, strrchr(path, '/') ? strrchr(path, '/') + 1 : path);
   }
   const char *p = b + ml;
   size_t ver, id_n, body_n;
