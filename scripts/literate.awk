@@ -1,6 +1,8 @@
 # Literate C to Markdown (the Basilisk convention): a line that starts, after
 # blanks, with /** opens prose, */ closes it; everything else is C code, put in
-# ```c fences. A leading " * " or the block's indentation is stripped from prose.
+# ```c fences. A leading " * " (an asterisk and a blank, or a lone asterisk) or
+# the block's indentation is stripped from prose; an asterisk that starts a
+# word (*emphasis*, **bold**) stays.
 # A code line `NOTEBOOK_OUTPUT();` (notebooks-c/notebook.h) ends its chunk and
 # leaves the line @@NOTEBOOK-OUTPUT@@, where scripts/notebook puts what the
 # program printed up to that mark.
@@ -28,7 +30,7 @@ BEGIN { prose = 0; ncode = 0 }
   if (prose) {
     closing = (line ~ /\*\/[ \t]*$/)
     if (closing) sub(/[ \t]*\*\/[ \t]*$/, "", line)
-    if (line ~ /^[ \t]*\* ?/ && line !~ /^[ \t]*\*\*/) sub(/^[ \t]*\* ?/, "", line)
+    if (line ~ /^[ \t]*\*([ \t]|$)/) sub(/^[ \t]*\*[ \t]?/, "", line)
     else { k = 0; while (k < indent && substr(line, 1, 1) ~ /[ \t]/) { line = substr(line, 2); k++ } }
     if (!(closing && line ~ /^[ \t]*$/)) print line
     if (closing) { print ""; prose = 0 }
