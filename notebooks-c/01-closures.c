@@ -16,6 +16,7 @@ We use vfb's closure library: pure functions of scalars in SI units.
 #include "core/output.h"
 #include "core/scene.h"
 #include "core/status.h"
+#include "lesson.h"
 #include "notebook.h"
 
 #include <math.h>
@@ -48,19 +49,12 @@ with Schaeffer's packing term added above $\varepsilon_{s,max} - \delta$ so
 that the bed cannot overpack.
 
 We load the paper's inputs for Fig. 6G from a scene file (γ̇ = 65 1/s,
-Θ = 1e-4 m²/s², ∇·u_s = −10 1/s, so that Eq. S3 gives n = 1.03):
+Θ = 1e-4 m²/s², ∇·u_s = −10 1/s, so that Eq. S3 gives n = 1.03).
+`lesson_scene` (notebooks-c/lesson.h, shared by the lessons) loads a scene
+with overrides, or stops the lesson with the library's message:
 */
-static vfb_scene *load(const char *path) {
-  vfb_scene *sc = NULL;
-  if (vfb_scene_load(path, NULL, 0, &sc) != VFB_SUCCESS) {
-    fprintf(stderr, "%s\n", vfb_last_error());
-    exit(2);
-  }
-  return sc;
-}
-
 int main(void) {
-  vfb_scene *sc = load(VFB_ROOT "/models/closures/fig6g.scene");
+  vfb_scene *sc = lesson_scene(VFB_ROOT "/models/closures/fig6g.scene", NULL, 0);
   vfb_friction_model model;
   vfb_friction_params fp;
   vfb_friction_from_scene(sc, &model, &fp);

@@ -39,6 +39,7 @@ five diagonals.
 #include "core/scene.h"
 #include "core/stage.h"
 #include "core/status.h"
+#include "lesson.h"
 #include "notebook.h"
 
 #include <gsl/gsl_eigen.h>
@@ -51,15 +52,6 @@ five diagonals.
 #include <string.h>
 
 static int quick; /* VFB_NOTEBOOK_TEST: keep it to a few seconds */
-
-static vfb_scene *load(const char *path, const char *const *sets, int nset) {
-  vfb_scene *sc = NULL;
-  if (vfb_scene_load(path, sets, nset, &sc) != VFB_SUCCESS) {
-    fprintf(stderr, "%s\n", vfb_last_error());
-    exit(2);
-  }
-  return sc;
-}
 
 static void column(const vfb_scene *sc, vfb_column *c) {
   vfb_flow flow;
@@ -142,7 +134,7 @@ static int gap_cb(void *user, double t, const double *y, const vfb_column_diag *
 static void piston_versus_column(void) {
   const char *sets[6] = {"column1d.cells=80", "vibration.amplitude=0.02", "vibration.frequency=5",
                          "flow.u_over_umf=1", "flow.u_mf_model=value",    "flow.u_mf_value=0.0425"};
-  vfb_scene *sc = load(VFB_ROOT "/models/column1d/static.scene", sets, 6);
+  vfb_scene *sc = lesson_scene(VFB_ROOT "/models/column1d/static.scene", sets, 6);
   vfb_column c;
   column(sc, &c);
   gap_probe g = {0.4, 0.0};
@@ -185,7 +177,7 @@ static void eigen_report(const char *model, double *cap_out) {
   sets[0] = s1;
   sets[1] = "column1d.cells=40";
   sets[2] = "column1d.figures=false";
-  vfb_scene *sc = load(VFB_ROOT "/models/column1d/static.scene", sets, 3);
+  vfb_scene *sc = lesson_scene(VFB_ROOT "/models/column1d/static.scene", sets, 3);
   vfb_column c;
   column(sc, &c);
   int n = vfb_column_size(&c);
@@ -253,22 +245,6 @@ $A = 4.5$ mm, $U/U_{mf} = 1.37$ with $U_{mf}$ measured for each model, see
 Lesson 3) through the same `vfb run` machinery and put the space-time maps of
 $\varepsilon_s(z,t)$ side by side on one colour scale.
 */
-static int run_scene(const char *path, const char *dir, const char *const *sets, int nset) {
-  vfb_scene *sc = load(path, sets, nset);
-  vfb_run *run;
-  if (vfb_run_open(dir, sc, &run)) {
-    fprintf(stderr, "%s\n", vfb_last_error());
-    exit(1);
-  }
-  vfb_run_set_quiet(run, 1);
-  vfb_run_options opt = {NULL, 1};
-  int st = vfb_stage_column1d.run(sc, run, &opt);
-  if (st) vfb_run_fail(run, vfb_last_error());
-  vfb_run_close(run);
-  vfb_scene_free(sc);
-  return st;
-}
-
 static void summary_line(const char *dir) {
   char p[512], v[4][64];
   const char *keys[4] = {"u_mf_auto", "dp_over_weight", "surface_mean", "cvode_steps"};
@@ -282,6 +258,17 @@ static void summary_line(const char *dir) {
 int main(void) {
   quick = getenv("VFB_NOTEBOOK_TEST") != NULL;
   piston_versus_column();
+  NOTEBOOK_OUTPUT();
+
+  /** The porous piston and the column agree on lift-off: at $\Gamma = 2$ and
+  $U = U_{mf}$ the plug flies up to 5.5 mm above the plate (at the column's
+  packing, 0.62 to 0.63), the column's bed 5.1 mm; the column's bed is not
+  rigid (its lower layers loosen as the gap opens), which the piston cannot
+  say. With $U = 0$ the gap can only fill with gas drawn down through the
+  bed, and both models lift the bed far less (piston 1.9 mm, column 1.8 mm):
+  the gas, not gravity alone, decides.
+
+  Now the Jacobian of each model's settled bed: */
   const char *models[3] = {"schaeffer", "srivastava", "proposed"};
   double caps[3];
   printf("Jacobian eigenvalues of a settled bed (40 cells, 4 mm):\n");
@@ -290,8 +277,21 @@ int main(void) {
   for (int m = 0; m < 3; m++) eigen_report(models[m], &caps[m]);
   printf("eps_s_cap (p_f at rest = 10 W): schaeffer %.5f, srivastava %.5f, proposed %.5f\n",
          caps[0], caps[1], caps[2]);
+  NOTEBOOK_OUTPUT();
 
-  /* the vibrated columns: coarse and short under `make test` */
+  /** The eigenvalues bear the estimate out. Schaeffer's and the proposed
+  model's packed beds carry elastic waves: imaginary parts up to
+  $9\times10^3$ and $4\times10^3$ 1/s, spectral radii $1.3$ to
+  $1.5\times10^4$ 1/s, so that an explicit method would be limited to steps
+  of about 0.14 ms. S&S has the largest spectral radius, about $10^5$ 1/s,
+  and it is real: near rest its frictional pressure switches with the sign
+  of $\partial w/\partial z$ over $|\partial w/\partial z| \sim \zeta_{min}$
+  (Eq. S2), which acts like a normal viscosity of order $p_c/\zeta_{min}$ and
+  damps. CVODE takes mean steps of 0.2 to 1 ms over the first second,
+  settling included, and much longer ones once the bed rests.
+
+  The vibrated columns, run as `vfb run` does (coarse and short under `make
+  test`), and their space-time maps side by side: */
   char *dirs[3];
   static char buf[3][64];
   const char *sets_quick[3] = {"column1d.cells=40", "run.t_end=0.6", "column1d.figures=false"};
@@ -300,17 +300,38 @@ int main(void) {
     snprintf(path, sizeof path, VFB_ROOT "/models/column1d/vibrated-%s.scene", models[m]);
     snprintf(buf[m], sizeof buf[m], "vibrated-%s", models[m]);
     dirs[m] = buf[m];
-    if (run_scene(path, buf[m], sets_quick, quick ? 3 : 0)) {
+    if (lesson_run(path, sets_quick, quick ? 3 : 0, buf[m])) {
       fprintf(stderr, "%s: %s\n", path, vfb_last_error());
       return 1;
     }
   }
-  printf("\nvibrated columns (%s):\n", quick ? "40 cells, 0.6 s" : "160 cells, 1.4 s");
+  printf("vibrated columns (%s):\n", quick ? "40 cells, 0.6 s" : "160 cells, 1.4 s");
   for (int m = 0; m < 3; m++) summary_line(dirs[m]);
   if (vfb_gnuplot_available() && vfb_column1d_compare(3, dirs, ".", "vibrated-column"))
     fprintf(stderr, "figure: %s\n", vfb_last_error());
+  NOTEBOOK_OUTPUT();
 
-  /* speed against accuracy: `vfb tradeoff` on the S&S column (see below) */
+  /** ![The vibrated column: eps_s(z, t) over two cycles for the three
+  frictional models, and under each the plate pressure drop over the bed
+  weight and the bed surface](02-vibrated-column/vibrated-column.png)
+
+  With the Schaeffer and the proposed models the bed stays packed near
+  $\varepsilon_{s,max}$ and gas layers open at the plate and rise through it,
+  one or two per cycle: without any solids pressure below the friction
+  onset, a 1D fluidized bed is unstable and the gas gathers into voids (the
+  1D shadow of the bubbles). S&S has a solids pressure from
+  $\varepsilon_{s,minf} = 0.5$ on; its bed expands to about 0.56 and carries
+  density waves instead. The plate pressure drop follows $g(t)$: the bed is
+  heavier in the plate frame during the upward acceleration.
+
+  ## Speed against accuracy
+
+  `vfb tradeoff models/column1d/vibrated-srivastava.scene --set
+  run.t_end=0.4` runs $N = 25 \dots 400$ and rtol $= 10^{-3}\dots10^{-8}$
+  and plots the error of $\varepsilon_s(z,t)$ over the last cycle against the
+  wall time, taking the finest run as the reference (also in
+  figures/column1d-tradeoff.png, `make figures`). We call the command's own
+  function: */
   char *targs[] = {"tradeoff", VFB_ROOT "/models/column1d/vibrated-srivastava.scene",
                    "--grid",   quick ? "20,40,80" : "25,50,100,200,400",
                    "--rtol",   quick ? "1e-3,1e-5" : "1e-3,1e-4,1e-5,1e-6,1e-8",
@@ -319,59 +340,18 @@ int main(void) {
                    NULL};
   if (vfb_column1d_commands[0].main(10, targs) != 0) return 1;
   NOTEBOOK_OUTPUT();
+
+  /** ![L1 error of eps_s(z, t) over the last cycle against wall time, one
+  line per N](02-vibrated-column/column1d-tradeoff.png)
+
+  The error is set by $N$ (first-order upwinding) long before rtol matters:
+  at $N = 200$ the runs with rtol $10^{-3}$ and $10^{-8}$ differ by less than
+  the grid error, and cost 0.4 and 1.7 s. Choose the grid for accuracy, and
+  the loosest rtol that keeps CVODE's error below it. */
   return 0;
 }
 
-/** ## Results
-
-The porous piston and the column agree on lift-off: at $\Gamma = 2$ and
-$U = U_{mf}$ the plug flies up to 5.5 mm above the plate (at the column's
-packing, 0.62 to 0.63), the column's bed 5.1 mm; the column's bed is not
-rigid (its lower layers loosen as the gap opens), which the piston cannot
-say. With $U = 0$ the gap can only fill with gas drawn down through the bed,
-and both models lift the bed far less (piston 1.9 mm, column 1.8 mm, both
-measured when we wrote this lesson): the gas, not gravity alone, decides.
-
-The eigenvalues bear the estimate out. Schaeffer's and the proposed model's
-packed beds carry elastic waves: imaginary parts up to $9\times10^3$ and
-$4\times10^3$ 1/s, spectral radii $1.3$ to $1.5\times10^4$ 1/s, so that an
-explicit method would be limited to steps of about 0.14 ms. S&S has the
-largest spectral radius, about $10^5$ 1/s, and it is real: near rest its
-frictional pressure switches with the sign of $\partial w/\partial z$ over
-$|\partial w/\partial z| \sim \zeta_{min}$ (Eq. S2), which acts like a
-normal viscosity of order $p_c/\zeta_{min}$ and damps. CVODE takes mean
-steps of 0.2 to 1 ms over the first second, settling included, and much
-longer ones once the bed rests.
-
-![The vibrated column: eps_s(z, t) over two cycles for the three frictional
-models, and under each the plate pressure drop over the bed weight and the
-bed surface](02-vibrated-column/vibrated-column.png)
-
-With the Schaeffer and the proposed models the bed stays packed near
-$\varepsilon_{s,max}$ and gas layers open at the plate and rise through it,
-one or two per cycle: without any solids pressure below the friction onset,
-a 1D fluidized bed is unstable and the gas gathers into voids (the 1D shadow
-of the bubbles). S&S has a solids pressure from $\varepsilon_{s,minf} = 0.5$
-on; its bed expands to about 0.56 and carries density waves instead. The
-plate pressure drop follows $g(t)$: the bed is heavier in the plate frame
-during the upward acceleration.
-
-## Speed against accuracy
-
-![L1 error of eps_s(z, t) over the last cycle against wall time, one line
-per N](02-vibrated-column/column1d-tradeoff.png)
-
-`vfb tradeoff models/column1d/vibrated-srivastava.scene --set run.t_end=0.4`
-(called above) runs $N = 25 \dots 400$ and rtol $= 10^{-3}\dots10^{-8}$ and
-plots the error of $\varepsilon_s(z,t)$ over the last cycle against the wall
-time, taking the finest run as the reference (also in
-figures/column1d-tradeoff.png, `make figures`). The error is set by $N$
-(first-order upwinding) long before rtol matters: at $N = 200$ the runs with
-rtol $10^{-3}$ and $10^{-8}$ differ by less than the grid error, and cost 0.4
-and 1.7 s. Choose the grid for accuracy, and the loosest rtol that keeps
-CVODE's error below it.
-
-## Exercises
+/** ## Exercises
 
 1. In the porous piston, set $U = 0$ and then $U = 2U_{mf}$: how does the
    largest gap change, and why does $\varepsilon_s = 0.63$ lift higher than

@@ -21,20 +21,12 @@ It knows the particle and the gas but not how the bed is packed.
 #include "core/output.h"
 #include "core/scene.h"
 #include "core/status.h"
+#include "lesson.h"
 #include "notebook.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
-
-static vfb_scene *load(const char *path, const char *const *sets, int nset) {
-  vfb_scene *sc = NULL;
-  if (vfb_scene_load(path, sets, nset, &sc) != VFB_SUCCESS) {
-    fprintf(stderr, "%s\n", vfb_last_error());
-    exit(2);
-  }
-  return sc;
-}
 
 /** ## A force balance: Ergun at the packing of the bed
 
@@ -70,7 +62,7 @@ static double umf_column(const char *model, FILE *all) {
   char s1[64];
   snprintf(s1, sizeof s1, "friction.model=%s", model);
   const char *sets[2] = {s1, "column1d.cells=40"};
-  vfb_scene *sc = load(VFB_ROOT "/models/column1d/umf.scene", sets, 2);
+  vfb_scene *sc = lesson_scene(VFB_ROOT "/models/column1d/umf.scene", sets, 2);
   vfb_flow flow;
   vfb_column c;
   if (vfb_flow_from_scene(sc, &flow) || vfb_column_from_scene(sc, &flow, &c)) {
@@ -97,23 +89,36 @@ static double umf_column(const char *model, FILE *all) {
 }
 
 int main(void) {
-  vfb_scene *base = load(VFB_ROOT "/models/column1d/umf.scene", NULL, 0);
+  vfb_scene *base = lesson_scene(VFB_ROOT "/models/column1d/umf.scene", NULL, 0);
   vfb_umf_params up;
   vfb_umf_from_scene(base, &up);
   printf("Ar = %.4g, Wen-Yu U_mf = %.5f m/s\n\n", vfb_archimedes(&up), vfb_umf_wen_yu(&up));
   ergun_table(&up);
+  NOTEBOOK_OUTPUT();
+
+  /** The correlation (0.046 m/s) is a fit to many powders and knows nothing
+  of this bed's packing; Ergun gives the same 0.046 m/s at
+  $\varepsilon_s \approx 0.617$, the packing it implies. The force balance is
+  exact for a uniform packed bed, but needs the packing, and $U_{mf}$
+  changes by a factor of two between 0.55 and 0.64.
+
+  Now the column, once per frictional model; the $\Delta p(U)$ curves go to
+  one table, `umf-models.dat`: */
   FILE *all =
       vfb_table_open("umf-models.dat", "dp/W against U while U is lowered, one block per model",
                      "U dp_over_weight");
   if (!all) return 1;
   const char *models[3] = {"schaeffer", "proposed", "srivastava"};
   double u[3];
-  printf("\nthe column (40 cells, 10 s ramp):\n"
+  printf("the column (40 cells, 10 s ramp):\n"
          "  model        U_mf [m/s] eps_s,mf   Ergun there   difference  steps\n");
   for (int m = 0; m < 3; m++) u[m] = umf_column(models[m], all);
   fclose(all);
   printf("\nU/U_mf = 1.37 gives U = %.4f (schaeffer), %.4f (proposed), %.4f (srivastava) m/s\n",
          1.37 * u[0], 1.37 * u[1], 1.37 * u[2]);
+  NOTEBOOK_OUTPUT();
+
+  /** We plot the three curves, with Wen–Yu's value as a dotted line: */
   FILE *gp = vfb_gp_open(".", "umf-models", 800, 540, "font ',11'",
                          "dp/W against U for the three frictional models (notebook 03)");
   if (gp) {
@@ -129,34 +134,28 @@ int main(void) {
   }
   vfb_scene_free(base);
   NOTEBOOK_OUTPUT();
-  return 0;
-}
 
-/** ## Results
+  /** ![Delta p / W against U while U is lowered, for the three frictional
+  models; the dotted line is Wen-Yu](03-minimum-fluidization/umf-models.png)
 
-![Delta p / W against U while U is lowered, for the three frictional models;
-the dotted line is Wen-Yu](03-minimum-fluidization/umf-models.png)
-
-The three answers differ for three reasons.
-
-- **The correlation** (0.046 m/s) is a fit to many powders and knows
-  nothing of this bed's packing; Ergun gives the same 0.046 m/s at
-  $\varepsilon_s \approx 0.617$, the packing it implies.
-- **The force balance** is exact for a uniform packed bed, but needs the
-  packing, and $U_{mf}$ changes by a factor of two between 0.55 and 0.64.
-- **The column** measures $U_{mf}$ where its own frictional model leaves the
+  The column measures $U_{mf}$ where its own frictional model leaves the
   bed: Schaeffer lets it pack to 0.636 (0.039 m/s), the proposed model to
   0.626 (0.043 m/s), S&S only to 0.56 (0.075 m/s). The measured values agree
   with Ergun at the measured packing to within 1 % for Schaeffer and the
   proposed model; S&S is 2.8 % off, because its bed has no sharp knee: its
-  frictional pressure grows continuously from 0.5, so it carries part of the
-  bed already above $U_{mf}$ and keeps compacting as $U$ falls.
+  frictional pressure grows continuously from 0.5, so it carries part of
+  the bed already above $U_{mf}$ and keeps compacting as $U$ falls.
 
-So "$U/U_{mf} = 1.37$" means a different gas velocity for each model. That
-is why `flow.u_mf_model = auto` measures $U_{mf}$ per scene: the comparison
-of models in Lesson 2 is at the same *excess* gas velocity, as in the paper.
+  So the three answers differ for three reasons: the correlation knows no
+  packing, the force balance needs one, and the column makes its own. And
+  "$U/U_{mf} = 1.37$" means a different gas velocity for each model. That
+  is why `flow.u_mf_model = auto` measures $U_{mf}$ per scene: the
+  comparison of models in Lesson 2 is at the same *excess* gas velocity, as
+  in the paper. */
+  return 0;
+}
 
-## Exercises
+/** ## Exercises
 
 1. Ramp faster (5 s, 2 s): when does the measured $U_{mf}$ start to depend
    on the ramp? Which model needs the slowest ramp, and why?
