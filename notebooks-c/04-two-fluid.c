@@ -43,6 +43,7 @@ Why implicit? Three time scales are far below the step $\Delta t = 10^{-4}$ s
 - the viscous time $\Delta x^2\rho_s\varepsilon_s/\mu_s$ with frictional
   viscosities of 100 Pa s: some $10^{-5}$ s at 1 mm.
 */
+#include "lesson.h"
 #include "notebook.h"
 
 #include "core/output.h"
@@ -85,8 +86,7 @@ With the 2 × 2 system of both phases solved per face (partial elimination, as
 the solver does), any $\Delta t$ gives the steady slip of the drag law.
 */
 static void drag_stiffness(void) {
-  vfb_scene *sc = NULL;
-  if (vfb_scene_load(VFB_ROOT "/models/tfm2d/settled.scene", NULL, 0, &sc)) exit(2);
+  vfb_scene *sc = lesson_scene(VFB_ROOT "/models/tfm2d/settled.scene", NULL, 0);
   vfb_tfm2d_params P;
   if (vfb_tfm2d_params_from_scene(sc, &P)) exit(2);
   vfb_scene_free(sc);
@@ -194,19 +194,7 @@ and draw the last two vibration periods.
 static vfb_tfm2d *load(const char *scene, const char *sets) {
   char path[512];
   snprintf(path, sizeof path, VFB_ROOT "/models/tfm2d/%s.scene", scene);
-  vfb_scene *sc = NULL;
-  if (vfb_scene_load(path, NULL, 0, &sc)) {
-    fprintf(stderr, "%s\n", vfb_last_error());
-    exit(2);
-  }
-  char buf[512];
-  snprintf(buf, sizeof buf, "%s", sets);
-  int k = 1;
-  for (char *tok = strtok(buf, ";"); tok; tok = strtok(NULL, ";"))
-    if (vfb_scene_set(sc, tok, k++)) {
-      fprintf(stderr, "%s\n", vfb_last_error());
-      exit(2);
-    }
+  vfb_scene *sc = lesson_scene_sets(path, sets);
   vfb_tfm2d_params P;
   if (vfb_tfm2d_params_from_scene(sc, &P)) {
     fprintf(stderr, "%s\n", vfb_last_error());
@@ -283,6 +271,7 @@ int main(void) {
   /** With every implicit piece on, the bed comes to rest on the plate: */
   snprintf(sets, sizeof sets, "%s", narrow);
   settle("implicit p_s, implicit visc", sets, quick ? 0.3 : 0.6);
+  NOTEBOOK_OUTPUT();
   /** With the solids pressure explicit, the stiff packing pressure is
   integrated explicitly: the bed does not come to rest (it rattles on its own
   packing pressure, the plate stress swings far from the weight), or, on
@@ -290,6 +279,7 @@ int main(void) {
   hint: */
   snprintf(sets, sizeof sets, "%s;tfm2d.implicit_solids_pressure=false;tfm2d.dt_min=1e-6", narrow);
   settle("explicit p_s", sets, quick ? 0.3 : 0.6);
+  NOTEBOOK_OUTPUT();
   /** With the solids viscous stress explicit (frictional viscosities reach
   the 100 Pa s cap; the explicit limit at 4 mm is dt < dx^2 rho eps/(8 mu),
   about 3e-5 s, ten times below the step used) the bed does not settle
@@ -297,12 +287,9 @@ int main(void) {
   variable and a hint: */
   snprintf(sets, sizeof sets, "%s;tfm2d.implicit_viscous=false;tfm2d.dt_min=1e-6", narrow);
   settle("explicit viscous", sets, quick ? 0.3 : 0.6);
+  NOTEBOOK_OUTPUT();
+  /** The drag, one face by hand (Experiment 2): */
   drag_stiffness();
-  /** In the figures the flow has developed for 1.6 s (`make figures` draws
-  them after 4.6 s from runs of the scene files); the scene's measured U_mf
-  (`flow.u_mf_model = auto`) sets U. Fig. S5: vibration at 5 Hz, 4.5 mm,
-  U = 1.37 U_mf; Fig. S6: no vibration, the gas pulsed at 5 Hz,
-  U = (1.54 - 1.25 sin 2 pi f t) U_mf. */
   NOTEBOOK_OUTPUT();
   /** Now the two Fig. S5 beds, without and with the walls: */
   walls_experiment(quick ? 0.4 : 3.0);

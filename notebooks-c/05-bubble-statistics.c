@@ -23,6 +23,7 @@ for a folder of camera frames.
 #include "core/run.h"
 #include "core/stage.h"
 #include "core/status.h"
+#include "lesson.h"
 #include "notebook.h"
 
 #include <math.h>
@@ -297,17 +298,8 @@ int main(void) {
     printf("\n(test mode: the tfm2d run and its analysis are skipped)\n");
   } else {
     const char *sets[] = {"grid.dx=0.004", "run.t_end=5", "output.interval=0.02"};
-    vfb_scene *sc = NULL;
-    check(vfb_scene_load(VFB_ROOT "/models/tfm2d/figS5-proposed-2d.scene", sets, 3, &sc));
-    vfb_run *run = NULL;
-    check(vfb_run_open("tfm2d-figS5-proposed", sc, &run));
-    vfb_run_set_quiet(run, 1);
-    vfb_run_options ro = {NULL, 1};
-    int st = vfb_stage_tfm2d.run(sc, run, &ro);
-    if (st) vfb_run_fail(run, vfb_last_error());
-    check(vfb_run_close(run));
-    vfb_scene_free(sc);
-    check(st);
+    check(lesson_run(VFB_ROOT "/models/tfm2d/figS5-proposed-2d.scene", sets, 3,
+                     "tfm2d-figS5-proposed"));
     /* The former definitions in cells, the frozen defaults, and a higher
        threshold: we measure with each and print them. */
     const char *variants[3][4] = {{"--min-area", "7.07", "--threshold", "0.8"},

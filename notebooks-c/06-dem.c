@@ -23,7 +23,9 @@ made by `make figures-dem-figS3`.
 #include "core/scene.h"
 #include "core/stage.h"
 #include "core/status.h"
+#include "../tests/dem_settling.h"
 #include "dem/dem.h"
+#include "lesson.h"
 #include "notebook.h"
 
 #include <math.h>
@@ -86,26 +88,6 @@ static void collide(double e, double v, double dt, double *e_out, double *t_out,
   }
   *e_out = (s.v[3] - s.v[0]) / v;
   vfb_dem_free(&s);
-}
-
-/* Run a scene of the repository (with --set style overrides) into out_dir,
- * as `vfb run` does; returns the stage's status. */
-static int run_scene(const char *scene, const char *const *sets, int nset, const char *out_dir) {
-  vfb_scene *sc = NULL;
-  if (vfb_scene_load(scene, sets, nset, &sc)) return 1;
-  vfb_run *run = NULL;
-  if (vfb_run_open(out_dir, sc, &run)) {
-    vfb_scene_free(sc);
-    return 1;
-  }
-  vfb_run_set_quiet(run, 1);
-  vfb_run_options ro = {NULL, 1};
-  const vfb_stage *stage = vfb_stage_find(vfb_scene_str(sc, "run.stage"));
-  int st = stage ? stage->run(sc, run, &ro) : 1;
-  if (st) vfb_run_fail(run, vfb_last_error());
-  vfb_run_close(run);
-  vfb_scene_free(sc);
-  return st;
 }
 
 /* The eps_s field of a run's last snapshot as "x z eps_s" rows (gnuplot
@@ -228,39 +210,22 @@ int main(void) {
   $$\mathbf F_d = \frac{\beta V_p}{\varepsilon_s}(\mathbf u_g - \mathbf v_p),\qquad
     \mathbf F_p = -V_p\nabla p.$$
   A lone bead falling in still air must reach the terminal velocity of the
-  drag law. (In a bed, `dem.gas = coupled` solves the gas on the tfm2d grid
+  drag law. The bead is the one tests/test_dem.c checks
+  (`test_settling_in_gas`): one 1 mm gas cell of still air around it, its
+  drag recomputed every step, in
+  [tests/dem_settling.h](../tests/dem_settling.h), which both include; here
+  it falls for 1.5 s and writes its velocity to `settling.dat`. (In a bed, `dem.gas = coupled` solves the gas on the tfm2d grid
   with the particles' drag returned to it: CFD-DEM; see src/dem/README.md.) */
   {
-    vfb_dem s;
-    double lx = 1e-3, ly = 2e-3, eps = 0;
-    if (vfb_dem_init(&s, 1, lx, ly, 1.0, false, &law, 1e-5, 1e3)) return 1;
-    double x[3] = {0.5e-3, 1e-3, 50.0}, v[3] = {0, 0, 0};
-    vfb_dem_add(&s, x, v, D);
-    vfb_dem_gas gas = {.rho_g = 1.2,
-                       .mu_g = 1.8e-5,
-                       .drag_model = VFB_DRAG_GIDASPOW,
-                       .dp_dz = -1.2 * VFB_G0_EARTH,
-                       .nx = 1,
-                       .nz = 1,
-                       .dx = lx,
-                       .dz = 1e-3,
-                       .eps_s = &eps};
-    vfb_dem_eps_s_cells(&s, 1, 1, lx, 1e-3, &eps);
-    vfb_dem_gas_forces(&s, &gas);
-    vfb_dem_forces(&s);
     FILE *fs = vfb_table_open("settling.dat", "one bead settling in still air", "t_s v_m_per_s");
-    while (s.time < 1.5) {
-      vfb_dem_step(&s);
-      vfb_dem_gas_forces(&s, &gas);
-      if (s.steps % 500 == 0) fprintf(fs, "%.4g %.6g\n", s.time, -s.v[2]);
-    }
+    dem_settling bead;
+    check(dem_settle_bead(&law, D, 1.5, fs, &bead) == 0, "settling run");
     fclose(fs);
     vfb_umf_params up = {.d_p = D, .rho_p = 2500, .rho_g = 1.2, .mu_g = 1.8e-5, .g = VFB_G0_EARTH};
     double vt = vfb_terminal_velocity(&up);
-    printf("\nsettling bead: %.4f m/s after 1.5 s; Wen-Yu terminal velocity %.4f m/s\n", -s.v[2],
-           vt);
-    check(fabs(-s.v[2] / vt - 1) < 0.02, "terminal velocity within 2 %");
-    vfb_dem_free(&s);
+    printf("\nsettling bead: %.4f m/s after 1.5 s; Wen-Yu terminal velocity %.4f m/s\n",
+           bead.v_down, vt);
+    check(fabs(bead.v_down / vt - 1) < 0.02, "terminal velocity within 2 %");
   }
   NOTEBOOK_OUTPUT();
 
@@ -335,9 +300,9 @@ int main(void) {
                               "vibration.amplitude=8e-3",
                               "flow.u_over_umf=1.39",
                               "flow.u_mf_model=wen_yu"};
-    check(run_scene(VFB_ROOT "/models/dem/figS3.scene", dem_sets, 5, "dem-bed") == 0,
+    check(lesson_run(VFB_ROOT "/models/dem/figS3.scene", dem_sets, 5, "dem-bed") == 0,
           "DEM run of the bed");
-    check(run_scene(VFB_ROOT "/models/tfm2d/figS5-proposed-2d.scene", tfm_sets, 9, "tfm2d-bed") ==
+    check(lesson_run(VFB_ROOT "/models/tfm2d/figS5-proposed-2d.scene", tfm_sets, 9, "tfm2d-bed") ==
               0,
           "two-fluid run of the same bed");
     double t_dem = last_eps_map("dem-bed", "eps-dem.dat");
@@ -419,5 +384,6 @@ int main(void) {
      and in `bubbles_per_frame`.
   */
   printf("\n%d check(s) failed\n", failures);
+  NOTEBOOK_OUTPUT();
   return failures ? 1 : 0;
 }

@@ -11,6 +11,7 @@
 #include "core/constants.h"
 #include "closures/closures.h"
 #include "dem/dem.h"
+#include "dem_settling.h"
 
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_roots.h>
@@ -257,8 +258,9 @@ static void test_incline(void **state) {
   }
 }
 
-/* A single particle settling in still gas (uniform prescribed gas, the
- * pressure gradient of the hydrostatic gas giving buoyancy) reaches the
+/* A single particle settling in still gas (tests/dem_settling.h, the bead
+ * of lesson 6 too: uniform prescribed gas, the pressure gradient of the
+ * hydrostatic gas giving buoyancy) reaches the
  * terminal velocity of the drag law within 2 %: the root v_t of
  *   beta(eps_g, v) V_p v / eps_s = (rho_p - rho_g) V_p g
  * with the eps_s of the particle's cell (cell-volume method), found by GSL
@@ -278,29 +280,10 @@ static double settle_residual(double v, void *par) {
 static void test_settling_in_gas(void **state) {
   (void)state;
   vfb_dem_law law = table_s2(0.97, 0.35);
-  vfb_dem s;
-  double lx = 1e-3, ly = 2e-3;
-  assert_int_equal(vfb_dem_init(&s, 1, lx, ly, 1.0, false, &law, 1e-5, 1e3), 0);
-  double x[3] = {0.5e-3, 1e-3, 50.0}, v[3] = {0, 0, 0};
-  vfb_dem_add(&s, x, v, D);
-  double eps = 0;
-  vfb_dem_gas gas = {.rho_g = 1.2,
-                     .mu_g = 1.8e-5,
-                     .drag_model = VFB_DRAG_GIDASPOW,
-                     .dp_dz = -1.2 * VFB_G0_EARTH,
-                     .nx = 1,
-                     .nz = 1,
-                     .dx = lx,
-                     .dz = 1e-3,
-                     .eps_s = &eps};
-  vfb_dem_eps_s_cells(&s, 1, 1, lx, 1e-3, &eps);
-  assert_rel(eps, M_PI / 6 * D * D * D / (lx * 1e-3 * ly), 1e-12);
-  assert_int_equal(vfb_dem_gas_forces(&s, &gas), 0);
-  vfb_dem_forces(&s);
-  while (s.time < 2.0) {
-    vfb_dem_step(&s);
-    assert_int_equal(vfb_dem_gas_forces(&s, &gas), 0); /* dt_cfd = dt */
-  }
+  dem_settling run;
+  assert_int_equal(dem_settle_bead(&law, D, 2.0, NULL, &run), 0); /* tests/dem_settling.h */
+  double eps = run.eps_s;
+  assert_rel(eps, M_PI / 6 * D * D * D / (run.lx * run.dz * run.ly), 1e-12);
   settle_par par = {eps, D};
   gsl_function fn = {settle_residual, &par};
   gsl_root_fsolver *solver = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
@@ -317,10 +300,9 @@ static void test_settling_in_gas(void **state) {
   vfb_umf_params up = {.d_p = D, .rho_p = 2500, .rho_g = 1.2, .mu_g = 1.8e-5, .g = VFB_G0_EARTH};
   print_message("settling: v = %.5f m/s, drag-law terminal %.5f m/s (eps_s %.2e), "
                 "Wen-Yu at eps_g = 1: %.5f m/s\n",
-                -s.v[2], v_t, eps, vfb_terminal_velocity(&up));
-  assert_rel(-s.v[2], v_t, 0.02);
-  assert_rel(-s.v[2], vfb_terminal_velocity(&up), 0.02);
-  vfb_dem_free(&s);
+                run.v_down, v_t, eps, vfb_terminal_velocity(&up));
+  assert_rel(run.v_down, v_t, 0.02);
+  assert_rel(run.v_down, vfb_terminal_velocity(&up), 0.02);
 }
 
 int main(void) {
