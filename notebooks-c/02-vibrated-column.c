@@ -358,18 +358,27 @@ int main(void) {
    0.62 at $U = U_{mf}$?
    *Hint:* compare $U$ with Ergun's $U_{mf}$ at 0.63 (4.1 cm/s) and at 0.62
    (4.5 cm/s), docs/closures.md section 8.
-   *What you should observe:* the gap grows with $U$ (at $U = 0$ the gap
-   can only fill with gas drawn down through the bed); the same $U$ is a
-   larger share of the denser plug's $U_{mf}$, so the gas carries more of its
-   weight while the gap opens.
+   *What you should observe:* the gap grows steeply with $U$. We measured
+   (set `flow.u_over_umf` in `piston_versus_column`): at $U = 0$ the plug
+   lifts 1.8 to 2.4 mm (the column 1.8 mm), the denser plug the least,
+   since the gap can only fill with gas drawn down through the bed; at
+   $U = U_{mf}$ 5.5 to 6.3 mm (the column 5.1 mm); at $U = 2U_{mf}$ 23 to
+   28 mm, while the column's bed, which loosens instead of flying as one
+   block, lifts 9.3 mm. With gas flowing, the same $U$ is a larger share of
+   the denser plug's $U_{mf}$, so the gas carries more of its weight while
+   the gap opens, and 0.63 lifts higher than 0.62.
 2. Lower `friction.zeta_min` (1 → 0.1 → 0.01 1/s) in the vibrated proposed
    scene and watch `cvode_steps`, `cvode_nonlin_fails` and the wall time in
    summary.txt. Why does a small floor hurt Newton's method?
    *Hint:* in 1D, $X = 0$ for any dilation, so p_f switches off within
    $|dw/dz| \sim \zeta_{min}$.
    *What you should observe:* the steps and the nonlinear failures grow as
-   the floor falls (10–20 times the steps at 1e-3), while the time-mean
-   Δp/W and surface hardly move (1e-5 between 0.1 and 1).
+   the floor falls, while the results hardly move. We measured (`vfb run
+   models/column1d/vibrated-proposed.scene --set friction.zeta_min=...`,
+   160 cells, 1.4 s): 29,554, 55,045 and 197,948 steps, 3,584, 9,582 and
+   44,870 nonlinear failures, 22, 32 and 112 s of wall time for
+   ζ_min = 1, 0.1 and 0.01 1/s; the time-mean Δp/W (0.953) and the mean
+   surface (106.1 mm) change only in the fourth digit.
 3. Raise `column1d.nu_n_max` from 100 to $10^4$ Pa s. Which eigenvalues move,
    and does BDF care?
    *Hint:* a viscous eigenvalue scales as $\nu_n/(\rho_s\varepsilon_s\,\Delta z^2)$.

@@ -161,23 +161,30 @@ int main(void) {
    on the ramp? Which model needs the slowest ramp, and why?
    *Hint:* look at the bed collapse after defluidization: the knee is read
    from $\Delta p(U)$ while the bed is still compacting.
-   *What you should observe:* $U_{mf}$ shifts once the ramp is as short as
-   the bed's settling; S&S, whose bed keeps compacting as U falls (it has no
-   sharp knee), needs the slowest ramp.
+   *What you should observe:* S&S, whose bed keeps compacting as U falls
+   (it has no sharp knee), needs the slowest ramp. We measured (the
+   second argument of `vfb_column_umf` in `umf_column`): Schaeffer's U_mf
+   moves by 0.03 % from 10 s to 5 s and by 0.7 % at 2 s; the proposed
+   model's by 0.7 % at 5 s and 4.8 % at 2 s; S&S's by 6.4 % at 5 s and
+   10 % at 2 s, its bed then packed less (0.566 against 0.558). At 1 s
+   Schaeffer's and S&S's fits fail: no settled sample is left on the
+   fixed-bed branch, and the message says to ramp more slowly.
 2. Use `friction.eps_s_max = 0.60` with the proposed model: predict the new
    $U_{mf}$ from the Ergun table, then measure it.
    *Hint:* a proposed bed at rest settles near
    $\varepsilon_{s,max} - \delta + (W/A_{pc})^{1/10} \approx 0.598$ here;
    read Ergun's $U_{mf}$ there (docs/closures.md section 8).
-   *What you should observe:* a measured $U_{mf}$ well above the 4.25 cm/s
-   of the default, near Ergun's 5.5 cm/s at the packing the run reports
-   (`eps_s_mf`).
+   *What you should observe:* we measured 5.62 cm/s at
+   $\varepsilon_{s,mf} = 0.596$, well above the 4.25 cm/s of the default
+   and within 1 % of Ergun's 5.58 cm/s at that packing.
 3. Why does the fluidized branch of S&S sit at $\Delta p/W \approx 0.99$
    rather than 1?
    *Hint:* at rest Δp/W plus the plate's solids stress over W is 1; compare
    the two in series.dat.
-   *What you should observe:* the plate still carries about 1 % of the bed
-   through S&S's frictional pressure, which is finite from
+   *What you should observe:* on the fluidized branch (U above 1.05 U_mf)
+   we measured a mean Δp/W of 0.982 for S&S against 0.9997 and 0.9995 for
+   Schaeffer and the proposed model: the plate still carries 1 to 2 % of
+   the S&S bed through its frictional pressure, which is finite from
    $\varepsilon_{s,minf} = 0.5$ on (Lesson 1).
 
 ## See also

@@ -306,7 +306,13 @@ int main(void) {
   2 mm and 1 mm grids the difference is the whole story: without walls the
   bed heaps into a standing wave whose crest reaches the top of the domain,
   with them it bubbles in a lattice of small bubbles under a flat surface
-  (src/tfm2d/README.md, "Fidelity and the grid study"). */
+  (src/tfm2d/README.md, "Fidelity and the grid study").
+
+  Last, Figs. S5 and S6 (`figure` above; skipped under `make test`). The
+  flow has developed for 1.6 s (`make figures` draws them after 4.6 s from
+  runs of the scene files); the scene's measured U_mf (`flow.u_mf_model =
+  auto`) sets U. Fig. S5: vibration at 5 Hz, 4.5 mm, U = 1.37 U_mf; Fig. S6:
+  no vibration, the gas pulsed at 5 Hz, U = (1.54 - 1.25 sin 2 pi f t) U_mf. */
   if (!quick) {
     figure("figS5",
            "flow.u_mf_model=auto;flow.u_over_umf=1.37;vibration.frequency=5;vibration.amplitude=4."
@@ -321,31 +327,61 @@ int main(void) {
   /** ![Fig. S5 at 4 mm, purely 2D: the three models over two vibration
   periods](04-two-fluid/figS5.png)
 
+  In Fig. S5 the beds of Schaeffer and S&S are still cut by horizontal gas
+  layers that span the whole width: the bed started without any horizontal
+  disturbance, and without a solids pressure below the friction onset the
+  gas gathers into layers, as in the column of Lesson 2. S&S's bed is
+  looser (its critical-state pressure holds it near 0.56) and stands
+  higher. Only the proposed model's upper layers have broken into rows of
+  bubbles, and its pattern repeats after one period (compare 0/4 T with
+  4/4 T).
+
   ![Fig. S6 at 4 mm, purely 2D: the three models over two periods of the
   gas pulsation](04-two-fluid/figS6.png)
 
+  With the gas pulsed instead of the plate vibrated (Fig. S6), the same
+  holds: layers in the Schaeffer and S&S beds, bubbles in the proposed one,
+  here larger and rising through the upper half of the bed at every phase.
+  At 4 mm and 2 s this is the start of the paper's picture, not a
+  reproduction of it: that needs the 1 mm grid and the walls
+  (src/tfm2d/README.md).
+
   ## Exercises
-  1. Change the vibration amplitude of Fig. S5 (Γ = (2πf)²A/g).
+  1. Change the vibration amplitude of Fig. S5 (Γ = (2πf)²A/g; 4.5 mm is
+     Γ = 0.45).
      *Hint:* `vfb run models/tfm2d/figS5-proposed.scene --set grid.dx=0.004
      --set vibration.amplitude=2e-3` (then 8e-3), and `vfb tfm2d-figure` on
-     the run. *Observe:* below Γ ≈ 0.2 the bed bubbles as without vibration,
-     irregularly; the rows of voids, one per period, need the plate's
-     downstroke to open them.
-  2. Change δ (`friction.delta`) of the proposed model. *Hint:* the packing
-     where friction holds a bed at rest is ε_max − δ; `vfb check` prints
-     eps_s_cap. *Observe:* eps_s_cap and the bed's resting packing move with
-     ε_max − δ; a larger δ gives a softer bed that compacts further under
-     its weight.
-  3. The walls. *Hint:* run `figS5-proposed.scene` at 4 mm with `--set
+     the run; `vfb analyze RUN --from 2` measures λ_V and the correlation
+     at one period.
+     *What you should observe:* at 2 mm (Γ = 0.2) the bed bubbles much as
+     without vibration, irregularly; the rows of voids, one per period,
+     need the plate's downstroke to open them, and at 8 mm (Γ = 0.8) they
+     are sharper and their spacing λ_V follows u_b/f.
+  2. Change δ (`friction.delta`) of the proposed model.
+     *Hint:* the packing where friction holds a bed at rest is
+     ε_max − δ + (W/A_pc)^(1/10) (Lesson 1); `vfb check
+     models/tfm2d/figS5-proposed.scene --set friction.delta=0.02` prints
+     eps_s_cap.
+     *What you should observe:* eps_s_cap moves down one for one with δ:
+     `vfb check` gives 0.6354, 0.6304 and 0.6204 for δ = 0.005, 0.01
+     (the default) and 0.02. A larger δ lets the bed settle looser, so the
+     bed stands higher and its U_mf rises (Lesson 3).
+  3. The walls.
+     *Hint:* run `figS5-proposed.scene` at 4 mm with `--set
      tfm2d.wall_friction=coulomb`, then with `--set domain.depth=0.01` (the
-     experiments' depth). *Observe:* Coulomb's wall stress uses the whole
-     p_s and no granular temperature, so the walls carry a share as
-     Johnson-Jackson's frictional part does at rest; at 10 mm the walls
-     carry a fifth as much, and the bubbles grow larger and fewer.
+     experiments' depth), and compare `vfb tfm2d-figure` and the walls'
+     share in summary.txt with Experiment 3.
+     *What you should observe:* Coulomb's wall stress uses the whole p_s
+     and no granular temperature, so the walls carry a share as
+     Johnson-Jackson's frictional part does at rest; at 10 mm the wall
+     stress per volume, 2τ_w/D, is a fifth of that at 2 mm, and the bed
+     bubbles in fewer, larger bubbles, closer to the purely 2D bed.
   4. Run `vfb run models/tfm2d/figS6-proposed.scene --set grid.dx=0.004`.
-     *Hint:* the gas is pulsed, the plate still. *Observe:* the voids form
-     at the plate once per pulsation period and rise; compare their spacing
-     with the vibrated bed's.
+     *Hint:* the gas is pulsed, the plate still: the voids are made by the
+     gas surge, once per pulsation period.
+     *What you should observe:* the voids form at the plate once per
+     pulsation period and rise; compare their spacing with the vibrated
+     bed's (`vfb analyze RUN --from 2` prints λ_V for both).
   */
   return 0;
 }

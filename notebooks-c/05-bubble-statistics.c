@@ -380,24 +380,35 @@ int main(void) {
   much the result moves.
 
   ## Exercises
-  1. Halve the resolution (`bed.dx = 1e-3`, `bed.nx = 100`, `bed.nz = 120`)
-     and watch the pixelation error of $D_b$ grow.
-     *Hint:* an 8 mm void is then 8 cells across instead of 16.
-     *What you should observe:* $D_b$ moves further from 8 mm than the
-     +1.7 % of 16 cells across; λ_H and λ_V, measured between centroids,
-     barely change.
+  1. Halve the resolution (`bed.dx = 1e-3`, `bed.nx = 100`, `bed.nz = 120`),
+     then halve it again (2 mm, 4 mm), and watch the pixelation error of
+     $D_b$.
+     *Hint:* an 8 mm void is then 8 cells across instead of 16; what it
+     holds depends on where its centre sits on the grid (here on a cell
+     corner, and the rows rise a whole number of cells per frame).
+     *What you should observe:* we measured $D_b$ = 8.137 mm at 0.5 mm and
+     again at 1 mm (52 cells, exactly a quarter of the 208 at 0.5 mm: the
+     same +1.7 %), then 7.82 mm at 2 mm and 7.71 mm at 4 mm (−2.3 % and
+     −3.7 %, the void two cells across; these are means over the frames'
+     bubbles, and a single bubble is off by more). λ_H and λ_V, measured
+     between centroids,
+     stay at 20.00 mm and $u_b$ at 0.1000 m/s on every grid.
   2. Set the threshold to 0.99 and to 0.3: which statistic breaks first,
      and why?
      *Hint:* the synthetic voids are empty (ε_g = 1) and the emulsion around
      them is at ε_g = 0.45.
-     *What you should observe:* at 0.99 nothing changes (the voids have
-     sharp edges; a simulation's smooth bubbles would shrink); at 0.3 the
+     *What you should observe:* we measured: at 0.99 nothing changes
+     ($D_b$ 8.137 mm, correlation 0.995, as at 0.55: the voids have sharp
+     edges; a simulation's smooth bubbles would shrink); at 0.3 the
      emulsion itself is "gas", everything joins the freeboard, no bubble is
-     left and every statistic is `nan`.
+     left and every statistic is `nan`, the correlation too.
   3. Give the lattice a lag of 15 frames: what does $r$ say?
      *Hint:* 15 frames are 1.5 vibration periods.
-     *What you should observe:* $r$ near zero or below: after a period and a
-     half each row sits half a row spacing from where it was.
+     *What you should observe:* $r = -0.08$, as at one period (10 frames;
+     the correlogram above prints it at lag 15): after a period and a half
+     each row sits half a row spacing above where a row was, so the two
+     maps do not overlap at all; two bubble maps without overlap give
+     $r = -p/(1 - p)$, $p$ the share of the bed in bubbles, here about 0.08.
 
   ## See also
   `src/analysis/README.md` (the command, its options and outputs),
