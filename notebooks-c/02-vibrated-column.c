@@ -382,23 +382,35 @@ int main(void) {
 3. Raise `column1d.nu_n_max` from 100 to $10^4$ Pa s. Which eigenvalues move,
    and does BDF care?
    *Hint:* a viscous eigenvalue scales as $\nu_n/(\rho_s\varepsilon_s\,\Delta z^2)$.
-   *What you should observe:* in `cvode_steps` and the wall time a change
-   far smaller than the hundredfold in the eigenvalues: an implicit method
-   is not limited by them for stability, only the Newton iterations feel it.
+   *What you should observe:* a change in `cvode_steps` far smaller than
+   the hundredfold in the eigenvalues of the cells where the cap acts. We
+   measured on the vibrated proposed scene 29,178 steps and 3,523
+   nonlinear failures against 29,554 and 3,584 at the default cap, and the
+   same Δp/W and surface to six digits: an implicit method is not limited
+   by these eigenvalues for stability, only the Newton iterations feel
+   them.
 4. Run the pulsed scenes (`pulsed-*.scene`): where does the bed lift off the
    plate, and what does the plate pressure do while a gas gap is open?
    *Hint:* look at the space–time map `column1d.png` and the columns Δp/W
    and plate solids stress of series.dat.
-   *What you should observe:* while a gap is open the plate carries none of
-   the bed (the solids stress on it is zero) and the gas pressure alone
-   holds it.
+   *What you should observe:* a gap opens only briefly, once per period
+   when $U$ peaks (about 2.6 $U_{mf}$), and stays below a millimetre. We
+   measured (bottom gap above 0.1 mm, after the first 0.6 s): the proposed
+   bed lifts at most 0.75 mm, S&S's 1.1 mm, Schaeffer's not at all. While
+   the gap is open the plate's solids stress falls from 26–44 Pa to 3–4 Pa
+   (0.3 % of the bed's 1429 Pa) and Δp/W rises to 1.1–1.2: the gas alone
+   carries the bed, and more than its weight, as it accelerates it
+   upwards.
 5. Switch off the vibration and set $U = 1.1\,U_{mf}$: does the bed stay
    homogeneous? Compare S&S with the proposed model.
    *Hint:* which model has a solids pressure below ε_s,max − δ to damp a
    disturbance (Lesson 1)?
    *What you should observe:* the proposed bed develops gas layers from
    round-off that rise through it (voidage waves); S&S damps them and stays
-   nearly homogeneous.
+   nearly homogeneous. We measured (`--set vibration.amplitude=0 --set
+   flow.u_over_umf=1.1 --set run.t_end=3`, final.dat below the top 5 mm
+   of the bed): ε_s from 0.445 in the proposed bed's gas layers to 0.625,
+   against 0.538 to 0.550 in S&S's.
 
 ## See also
 
