@@ -370,9 +370,13 @@ int main(void) {
      the knee with Ergun at the packing the run reports.
      *Hint:* with 10 levels only two steps lie on the fixed-bed line; the
      knee is where that line meets the plateau.
-     *What you should observe:* more steps on the fixed-bed line and a knee
-     near the 6.0 cm/s of 10 levels, below Ergun's 7.4 cm/s at the measured
-     packing (the fixed bed's drag is above Ergun's: src/dem/README.md).
+     *What you should observe:* we measured U_mf = 6.5 cm/s with 10 levels
+     (2 steps on the fixed-bed line) and 5.4 cm/s with 20 (3 steps), both
+     well below Ergun's 7.4 cm/s at the measured packing, 0.563 (the fixed
+     bed's drag is above Ergun's: src/dem/README.md). More levels in the
+     same 0.4 s make each step 20 ms short, so the knee moves by a
+     centimetre per second instead of firming up: lengthen `run.t_end` with
+     the levels.
   2. Set U to 1.39 of the *measured* DEM U_mf (`flow.u_mf_model = value`,
      `flow.u_mf_value = 0.06`) and run section 6 again: does the DEM bed
      bubble now?
