@@ -214,8 +214,9 @@ int main(void) {
   (`test_settling_in_gas`): one 1 mm gas cell of still air around it, its
   drag recomputed every step, in
   [tests/dem_settling.h](../tests/dem_settling.h), which both include; here
-  it falls for 1.5 s and writes its velocity to `settling.dat`. (In a bed, `dem.gas = coupled` solves the gas on the tfm2d grid
-  with the particles' drag returned to it: CFD-DEM; see src/dem/README.md.) */
+  it falls for 1.5 s and writes its velocity to `settling.dat`. (In a bed,
+  `dem.gas = coupled` solves the gas on the tfm2d grid with the particles'
+  drag returned to it: CFD-DEM; see src/dem/README.md.) */
   {
     FILE *fs = vfb_table_open("settling.dat", "one bead settling in still air", "t_s v_m_per_s");
     dem_settling bead;
