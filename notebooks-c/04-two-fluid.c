@@ -354,9 +354,9 @@ int main(void) {
      the run; `vfb analyze RUN --from 2` measures λ_V and the correlation
      at one period.
      *What you should observe:* at 2 mm (Γ = 0.2) the bed bubbles much as
-     without vibration, irregularly; the rows of voids, one per period,
-     need the plate's downstroke to open them, and at 8 mm (Γ = 0.8) they
-     are sharper and their spacing λ_V follows u_b/f.
+     without vibration, irregularly: the rows of voids, one per period,
+     need the plate's downstroke to open them. Compare λ_V with u_b/f at
+     each amplitude: one row leaves the plate per period where they agree.
   2. Change δ (`friction.delta`) of the proposed model.
      *Hint:* the packing where friction holds a bed at rest is
      ε_max − δ + (W/A_pc)^(1/10) (Lesson 1); `vfb check
