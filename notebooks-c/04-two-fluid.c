@@ -369,13 +369,19 @@ int main(void) {
   3. The walls.
      *Hint:* run `figS5-proposed.scene` at 4 mm with `--set
      tfm2d.wall_friction=coulomb`, then with `--set domain.depth=0.01` (the
-     experiments' depth), and compare `vfb tfm2d-figure` and the walls'
-     share in summary.txt with Experiment 3.
+     experiments' depth), and compare `vfb tfm2d-figure`, `vfb analyze` and
+     the walls' share (one minus the plate stress over the weight, a column
+     of timeseries.dat, averaged over whole periods) with Experiment 3.
      *What you should observe:* Coulomb's wall stress uses the whole p_s
-     and no granular temperature, so the walls carry a share as
-     Johnson-Jackson's frictional part does at rest; at 10 mm the wall
-     stress per volume, 2τ_w/D, is a fifth of that at 2 mm, and the bed
-     bubbles in fewer, larger bubbles, closer to the purely 2D bed.
+     and no granular temperature; at 10 mm the wall stress per volume,
+     2τ_w/D, is a fifth of that at 2 mm, and the bed bubbles in fewer,
+     larger bubbles. We measured, on 3 s runs (`--set run.t_end=3`) and
+     `vfb analyze RUN --from 2`: Johnson-Jackson walls at 2 mm 9.7 bubbles
+     a frame of D_b = 7.2 mm; Coulomb walls 10.6 of 8.2 mm; Johnson-Jackson
+     at 10 mm 8.8 of 8.8 mm, and its `structure` reads `layers` where the
+     2 mm beds read `lattice`. Over the last two periods the walls pull the
+     bed down by 0.04 W (Johnson-Jackson) and 0.05 W (Coulomb), and by
+     nothing measurable at 10 mm.
   4. Run `vfb run models/tfm2d/figS6-proposed.scene --set grid.dx=0.004`.
      *Hint:* the gas is pulsed, the plate still: the voids are made by the
      gas surge, once per pulsation period.
