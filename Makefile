@@ -198,4 +198,4 @@ clean: ## remove build folders
 	rm -rf build build-san build-debug build-*/
 
 -include $(sort $(wildcard src/*/stage.mk))
--include $(LIB_OBJ:.o=.d) $(BUILD)/obj/core/main.d $(TEST_BIN:=.d)
+-include $(LIB_OBJ:.o=.d) $(BUILD)/obj/core/main.d $(TEST_BIN:=.d) $(NB_BIN:=.d)

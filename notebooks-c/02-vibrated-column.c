@@ -38,6 +38,7 @@ five diagonals.
 #include "core/run.h"
 #include "core/scene.h"
 #include "core/stage.h"
+#include "stages/registry.h"
 #include "core/status.h"
 #include "lesson.h"
 #include "notebook.h"

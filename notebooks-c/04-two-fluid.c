@@ -68,7 +68,7 @@ static void settle(const char *label, const char *sets, double t_end) {
   vfb_tfm2d *S = make(sets);
   int st = vfb_tfm2d_advance(S, t_end);
   if (st)
-    printf("%-28s STOPPED at t = %.4f s:\n    %.220s\n", label, vfb_tfm2d_time(S), vfb_last_error());
+    printf("%-28s STOPPED at t = %.4f s:\n    %s\n", label, vfb_tfm2d_time(S), vfb_last_error());
   else
     printf(
         "%-28s t = %.2f s: max |u_s| = %.2e m/s, plate stress / weight = %.4f, max eps_s = %.4f\n",

@@ -22,6 +22,7 @@ for a folder of camera frames.
 #include "core/output.h"
 #include "core/run.h"
 #include "core/stage.h"
+#include "stages/registry.h"
 #include "core/status.h"
 #include "lesson.h"
 #include "notebook.h"

@@ -22,6 +22,7 @@ made by `make figures-dem-figS3`.
 #include "core/run.h"
 #include "core/scene.h"
 #include "core/stage.h"
+#include "stages/registry.h"
 #include "core/status.h"
 #include "../tests/dem_settling.h"
 #include "dem/dem.h"

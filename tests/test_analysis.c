@@ -20,6 +20,7 @@
 #include "core/output.h"
 #include "core/run.h"
 #include "core/stage.h"
+#include "stages/registry.h"
 #include "core/status.h"
 
 #include <png.h>

@@ -5,6 +5,7 @@
  */
 #include "core/scene.h"
 #include "core/stage.h"
+#include "stages/registry.h"
 
 #include <stddef.h>
 

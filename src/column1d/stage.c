@@ -24,6 +24,7 @@
 #include "core/constants.h"
 #include "core/output.h"
 #include "core/stage.h"
+#include "stages/registry.h"
 #include "core/status.h"
 
 #include <errno.h>

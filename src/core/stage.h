@@ -80,7 +80,3 @@ bool vfb_stage_reads(const vfb_stage_entry *e, const char *section);
 extern const char *vfb_program_path;
 
 #endif
-
-/* The stages by name (vfb_stage_tfm2d, vfb_analysis_commands, ...), for the
- * programs that call one directly and include this header for them. */
-#include "stages/registry.h"

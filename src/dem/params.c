@@ -13,6 +13,7 @@
 
 #include "closures/closures.h"
 #include "core/stage.h"
+#include "stages/registry.h"
 #include "core/status.h"
 #include "dem/dem.h"
 #include "dem/dem_scene.h"

@@ -9,6 +9,7 @@
 #include "core/run.h"
 #include "core/scene.h"
 #include "core/stage.h"
+#include "stages/registry.h"
 
 #include "core/status.h"
 
