@@ -73,6 +73,24 @@ static bool count_line(const char **p, const char *end, const char *word, size_t
   return true;
 }
 
+int vfb_checkpoint_read_bytes(FILE *f, const char *path, size_t n, char **buf) {
+  char *b = malloc(n + 1);
+  if (!b) {
+    fclose(f);
+    VFB_ERROR(VFB_ENOMEM, "%s: out of memory reading the checkpoint", path);
+  }
+  // cppcheck-suppress IOWithoutPositioning
+  size_t got = fread(b, 1, n, f);
+  fclose(f);
+  if (got != n) {
+    free(b);
+    VFB_ERROR(VFB_EINVAL, "%s: cannot read the checkpoint", path);
+  }
+  b[n] = 0;
+  *buf = b;
+  return VFB_SUCCESS;
+}
+
 int vfb_checkpoint_read(const char *path, const char *kind, int version, const char *identity,
                         size_t max_bytes, vfb_checkpoint *ck) {
   memset(ck, 0, sizeof *ck);
@@ -89,19 +107,8 @@ int vfb_checkpoint_read(const char *path, const char *kind, int version, const c
               path, kind, (long long)sb.st_size, max_bytes);
   }
   size_t n = (size_t)sb.st_size;
-  char *b = malloc(n + 1);
-  if (!b) {
-    fclose(f);
-    VFB_ERROR(VFB_ENOMEM, "%s: out of memory reading the checkpoint", path);
-  }
-  // cppcheck-suppress IOWithoutPositioning
-  size_t got = fread(b, 1, n, f);
-  fclose(f);
-  if (got != n) {
-    free(b);
-    VFB_ERROR(VFB_EINVAL, "%s: cannot read the checkpoint", path);
-  }
-  b[n] = 0;
+  char *b;
+  VFB_TRY(vfb_checkpoint_read_bytes(f, path, n, &b));
   const char *end = b + n;
   char magic[80];
   int ml = snprintf(magic, sizeof magic, "vfb checkpoint %s ", kind);

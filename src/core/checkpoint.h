@@ -20,6 +20,7 @@
 #include "core/scene.h"
 
 #include <stddef.h>
+#include <stdio.h>
 
 typedef struct {
   char *buf;        /* the whole file (malloc'd) */
@@ -38,6 +39,10 @@ int vfb_checkpoint_write(const char *path, const char *kind, int version, const 
  * what differs ("PATH: ..."). Free ck with vfb_checkpoint_free. */
 int vfb_checkpoint_read(const char *path, const char *kind, int version, const char *identity,
                         size_t max_bytes, vfb_checkpoint *ck);
+/* The n bytes of the open file f, closed here, into a new buffer (*buf, free
+ * it) with a NUL after them; VFB_ENOMEM or VFB_EINVAL ("PATH: cannot read the
+ * checkpoint") otherwise. The checkpoint readers' common part. */
+int vfb_checkpoint_read_bytes(FILE *f, const char *path, size_t n, char **buf);
 void vfb_checkpoint_free(vfb_checkpoint *ck);
 
 /* A checkpoint of the scene's run at time t [s] (read from path) can go on

@@ -223,18 +223,8 @@ static int ckpt_load(const char *path, int nx, int nz, int nstate, const char *i
               path, nx, nz, (long long)sb.st_size);
   }
   size_t n = (size_t)sb.st_size;
-  char *b = malloc(n);
-  if (!b) {
-    fclose(f);
-    VFB_ERROR(VFB_ENOMEM, "%s: out of memory reading the checkpoint", path);
-  }
-  // cppcheck-suppress IOWithoutPositioning
-  size_t got = fread(b, 1, n, f);
-  fclose(f);
-  if (got != n) {
-    free(b);
-    VFB_ERROR(VFB_EINVAL, "%s: cannot read the checkpoint", path);
-  }
+  char *b;
+  VFB_TRY(vfb_checkpoint_read_bytes(f, path, n, &b));
   uint32_t magic;
   memcpy(&magic, b, sizeof magic);
   int32_t dims[2];
