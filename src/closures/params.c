@@ -18,6 +18,76 @@
 #define ANY           (VFB_P_NOMIN | VFB_P_NOMAX)       /* any finite number */
 #define FRACTION_OPEN (VFB_P_MIN_OPEN | VFB_P_MAX_OPEN) /* (0,1) */
 
+/* [material], [gas]: shared by every stage (defaults: SI Tables S2-S4) */
+static const vfb_param_def material_defs[] = {
+    /* [material] : the particles (Tables S2, S4) */
+    NUM("material", "d_p", "238e-6", 0, 0, POS, "m", "particle diameter (Tables S2/S4: 238 um)"),
+    NUM("material", "rho_p", "2500", 0, 0, POS, "kg/m^3", "particle density (Tables S2/S4)"),
+    NUM("material", "restitution", "0.97", 0, 1, VFB_P_MIN_OPEN, "-",
+        "particle-particle restitution coefficient e in (0,1] (Tables S2/S4)"),
+    NUM("material", "phi_deg", "28.5", 0, 90, VFB_P_MIN_OPEN | VFB_P_MAX_OPEN, "deg",
+        "angle of internal friction (Table S4)"),
+    NUM("material", "phi_w_deg", "12.3", 0, 90, VFB_P_MAX_OPEN, "deg",
+        "angle of wall friction (Table S4)"),
+    NUM("material", "young_modulus", "1e6", 0, 0, POS, "Pa", "Young's modulus E (Table S2, DEM)"),
+    NUM("material", "poisson_ratio", "0.22", 0, 0.5, VFB_P_MAX_OPEN, "-",
+        "Poisson's ratio (Table S2, DEM)"),
+    NUM("material", "friction_coeff", "0.35", 0, 0, NONNEG, "-",
+        "particle friction coefficient mu (Table S2, DEM)"),
+
+    /* [gas] */
+    NUM("gas", "rho_g", "1.2", 0, 0, POS, "kg/m^3", "gas density (Tables S2/S4)"),
+    NUM("gas", "mu_g", "1.8e-5", 0, 0, POS, "Pa s", "gas viscosity (Tables S2/S4)"),
+    NUM("gas", "p_atm", "101325", 0, 0, POS, "Pa", "outlet (freeboard) pressure"),
+
+    {NULL, NULL, 0, NULL, 0, 0, 0, NULL, NULL, NULL},
+};
+
+/* [vibration], [flow]: the driving. Off unless a scene switches it on: the
+ * vibration amplitude and the gas velocity default to 0 ("physics a scene
+ * does not switch on costs nothing"); their Table S4 values are in the
+ * docs. */
+static const vfb_param_def driving_defs[] = {
+    /* [vibration] : oscillating gravity g(t) = 9.81 + (2 pi f)^2 A sin(2 pi f t) */
+    NUM("vibration", "frequency", "5", 0, 0, NONNEG, "Hz",
+        "vibration frequency f (Table S4: 5 Hz)"),
+    NUM("vibration", "amplitude", "0", 0, 0, NONNEG, "m",
+        "vibration amplitude A, 0 = off (Table S4: 4.5e-3; Table S2: 8e-3)"),
+
+    /* [flow] : superficial gas velocity at the distributor */
+    CHOICE("flow", "mode", "constant", "constant|ramp|pulsed",
+           "U(t): constant, linear ramp from u_start to u, or pulsed U_avg - U_amp sin(2 pi f t)"),
+    NUM("flow", "u", "0", 0, 0, NONNEG, "m/s", "superficial gas velocity U (or U_avg if pulsed)"),
+    NUM("flow", "u_over_umf", "0", 0, 0, NONNEG, "-",
+        "U as a multiple of U_mf (overrides u when > 0; Table S4 Fig. S5: 1.37)"),
+    NUM("flow", "u_amp", "0", 0, 0, NONNEG, "m/s", "pulsation amplitude U_amp"),
+    NUM("flow", "u_amp_over_umf", "0", 0, 0, NONNEG, "-",
+        "U_amp as a multiple of U_mf (overrides u_amp when > 0; Fig. S6: 1.25)"),
+    NUM("flow", "u_start_over_umf", "2", 0, 0, NONNEG, "-", "ramp: U at t = 0 in units of U_mf"),
+    NUM("flow", "frequency", "5", 0, 0, NONNEG, "Hz", "pulsation frequency (Fig. S6: 5 Hz)"),
+    CHOICE("flow", "u_mf_model", "wen_yu", "wen_yu|ergun|value|auto",
+           "what U_mf is: Wen-Yu, Ergun at bed.eps_s_init, flow.u_mf_value, or measured (auto)"),
+    NUM("flow", "u_mf_value", "0.0423", 0, 0, POS, "m/s",
+        "U_mf when u_mf_model = value (authors' MFiX case: 0.058/1.37)"),
+
+    {NULL, NULL, 0, NULL, 0, 0, 0, NULL, NULL, NULL},
+};
+
+/* Cross-key checks of the driving. */
+static int driving_validate(const vfb_scene *sc) {
+  if (vfb_scene_given(sc, "flow.u") && vfb_scene_given(sc, "flow.u_over_umf") &&
+      vfb_scene_num(sc, "flow.u_over_umf") > 0 && vfb_scene_num(sc, "flow.u") > 0)
+    return vfb_scene_fail(sc, "flow.u_over_umf",
+                          "both flow.u and flow.u_over_umf are given; allowed: one of them");
+  if (vfb_scene_num(sc, "vibration.amplitude") > 0 && vfb_scene_num(sc, "vibration.frequency") <= 0)
+    return vfb_scene_fail(sc, "vibration.frequency",
+                          "vibration needs a frequency > 0; allowed: frequency > 0 Hz");
+  return VFB_SUCCESS;
+}
+
+const vfb_param_table vfb_params_material = {"material", material_defs, NULL, NULL};
+const vfb_param_table vfb_params_driving = {"driving", driving_defs, driving_validate, NULL};
+
 static const vfb_param_def closure_model_defs[] = {
     /* [drag] */
     CHOICE("drag", "model", "gidaspow", "gidaspow|gidaspow_blend",

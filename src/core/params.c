@@ -1,15 +1,10 @@
 /**
  * # The common parameter tables
  *
- * Keys that the stages share: the run, the material (SI Tables S2-S4), the
- * gas, the bed and domain, the grid, the driving (vibration, gas flow) and
- * the output. Defaults are the SI's continuum case (Table S4) except the
- * driving, which a scene must switch on: the vibration amplitude and the gas
- * velocity default to 0 ("physics a scene does not switch on costs
- * nothing"); their Table S4 values are given in the docs.
- *
- * The closures' keys (drag, kinetic, friction, closures) are in
- * src/closures/params.c, a stage's own keys in src/<stage>/params.c and
+ * Keys that the stages share and that are no physics: the run, the bed and
+ * domain, the grid and the output. The physics keys (the material and the
+ * gas, SI Tables S2-S4; the driving: vibration and gas flow; the closures'
+ * drag, kinetic, friction, closures) are in src/closures/params.c, a stage's own keys in src/<stage>/params.c and
  * `[run] stage` with the stages' registry (src/stages/registry.c), which
  * lists every table.
  */
@@ -34,30 +29,11 @@ static const vfb_param_def common_defs[] = {
     NUM("run", "checkpoint_interval", "1", 0, 0, POS, "s", "simulated time between checkpoints"),
     BOOL("run", "progress", "true", "show a progress line with ETA on a terminal"),
 
-    /* [material] : the particles (Tables S2, S4) */
-    NUM("material", "d_p", "238e-6", 0, 0, POS, "m", "particle diameter (Tables S2/S4: 238 um)"),
-    NUM("material", "rho_p", "2500", 0, 0, POS, "kg/m^3", "particle density (Tables S2/S4)"),
-    NUM("material", "restitution", "0.97", 0, 1, VFB_P_MIN_OPEN, "-",
-        "particle-particle restitution coefficient e in (0,1] (Tables S2/S4)"),
-    NUM("material", "phi_deg", "28.5", 0, 90, VFB_P_MIN_OPEN | VFB_P_MAX_OPEN, "deg",
-        "angle of internal friction (Table S4)"),
-    NUM("material", "phi_w_deg", "12.3", 0, 90, VFB_P_MAX_OPEN, "deg",
-        "angle of wall friction (Table S4)"),
-    NUM("material", "young_modulus", "1e6", 0, 0, POS, "Pa", "Young's modulus E (Table S2, DEM)"),
-    NUM("material", "poisson_ratio", "0.22", 0, 0.5, VFB_P_MAX_OPEN, "-",
-        "Poisson's ratio (Table S2, DEM)"),
-    NUM("material", "friction_coeff", "0.35", 0, 0, NONNEG, "-",
-        "particle friction coefficient mu (Table S2, DEM)"),
-
-    /* [gas] */
-    NUM("gas", "rho_g", "1.2", 0, 0, POS, "kg/m^3", "gas density (Tables S2/S4)"),
-    NUM("gas", "mu_g", "1.8e-5", 0, 0, POS, "Pa s", "gas viscosity (Tables S2/S4)"),
-    NUM("gas", "p_atm", "101325", 0, 0, POS, "Pa", "outlet (freeboard) pressure"),
-
     {NULL, NULL, 0, NULL, 0, 0, 0, NULL, NULL, NULL},
 };
 
-/* The closures' [drag], [kinetic] and [friction] follow (src/closures/params.c). */
+/* The material and the gas, then the closures' [drag], [kinetic] and
+   [friction] follow (src/closures/params.c). */
 static const vfb_param_def common_bed_defs[] = {
     /* [bed] and [domain] */
     NUM("bed", "height", "0.106", 0, 0, POS, "m", "initial bed height H_B (Table S4: 106 mm)"),
@@ -70,28 +46,11 @@ static const vfb_param_def common_bed_defs[] = {
     /* [grid] */
     NUM("grid", "dx", "1e-3", 0, 0, POS, "m", "cell size (Table S4: 1 mm)"),
 
-    /* [vibration] : oscillating gravity g(t) = 9.81 + (2 pi f)^2 A sin(2 pi f t) */
-    NUM("vibration", "frequency", "5", 0, 0, NONNEG, "Hz",
-        "vibration frequency f (Table S4: 5 Hz)"),
-    NUM("vibration", "amplitude", "0", 0, 0, NONNEG, "m",
-        "vibration amplitude A, 0 = off (Table S4: 4.5e-3; Table S2: 8e-3)"),
+    {NULL, NULL, 0, NULL, 0, 0, 0, NULL, NULL, NULL},
+};
 
-    /* [flow] : superficial gas velocity at the distributor */
-    CHOICE("flow", "mode", "constant", "constant|ramp|pulsed",
-           "U(t): constant, linear ramp from u_start to u, or pulsed U_avg - U_amp sin(2 pi f t)"),
-    NUM("flow", "u", "0", 0, 0, NONNEG, "m/s", "superficial gas velocity U (or U_avg if pulsed)"),
-    NUM("flow", "u_over_umf", "0", 0, 0, NONNEG, "-",
-        "U as a multiple of U_mf (overrides u when > 0; Table S4 Fig. S5: 1.37)"),
-    NUM("flow", "u_amp", "0", 0, 0, NONNEG, "m/s", "pulsation amplitude U_amp"),
-    NUM("flow", "u_amp_over_umf", "0", 0, 0, NONNEG, "-",
-        "U_amp as a multiple of U_mf (overrides u_amp when > 0; Fig. S6: 1.25)"),
-    NUM("flow", "u_start_over_umf", "2", 0, 0, NONNEG, "-", "ramp: U at t = 0 in units of U_mf"),
-    NUM("flow", "frequency", "5", 0, 0, NONNEG, "Hz", "pulsation frequency (Fig. S6: 5 Hz)"),
-    CHOICE("flow", "u_mf_model", "wen_yu", "wen_yu|ergun|value|auto",
-           "what U_mf is: Wen-Yu, Ergun at bed.eps_s_init, flow.u_mf_value, or measured (auto)"),
-    NUM("flow", "u_mf_value", "0.0423", 0, 0, POS, "m/s",
-        "U_mf when u_mf_model = value (authors' MFiX case: 0.058/1.37)"),
-
+/* The vibration and the gas flow follow (src/closures/params.c). */
+static const vfb_param_def output_defs[] = {
     /* [output] */
     NUM("output", "interval", "0.02", 0, 0, POS, "s",
         "simulated time between snapshots (50 per second, the paper's camera rate)"),
@@ -121,7 +80,7 @@ static int common_validate(const vfb_scene *sc) {
   return VFB_SUCCESS;
 }
 
-/* Cross-key checks of the bed, the domain and the driving. */
+/* Cross-key checks of the bed and the domain. */
 static int common_bed_validate(const vfb_scene *sc) {
   const vfb_stage_entry *stage = vfb_stage_entry_find(vfb_scene_str(sc, "run.stage"));
   if (stage && stage->bed_in_domain &&
@@ -130,22 +89,16 @@ static int common_bed_validate(const vfb_scene *sc) {
                           "the bed (%g m) is taller than the domain (%g m); allowed: bed.height "
                           "<= domain.height",
                           vfb_scene_num(sc, "bed.height"), vfb_scene_num(sc, "domain.height"));
-  if (vfb_scene_given(sc, "flow.u") && vfb_scene_given(sc, "flow.u_over_umf") &&
-      vfb_scene_num(sc, "flow.u_over_umf") > 0 && vfb_scene_num(sc, "flow.u") > 0)
-    return vfb_scene_fail(sc, "flow.u_over_umf",
-                          "both flow.u and flow.u_over_umf are given; allowed: one of them");
-  if (vfb_scene_num(sc, "vibration.amplitude") > 0 && vfb_scene_num(sc, "vibration.frequency") <= 0)
-    return vfb_scene_fail(sc, "vibration.frequency",
-                          "vibration needs a frequency > 0; allowed: frequency > 0 Hz");
   return VFB_SUCCESS;
 }
 
 /* A restart may run longer, under another name, and write otherwise. */
 static const char *const common_restart_keys[] = {"run.t_end", "run.name",
                                                   "run.checkpoint_interval", "run.progress", NULL};
-static const char *const common_bed_restart_keys[] = {"output.*", NULL};
+static const char *const output_restart_keys[] = {"output.*", NULL};
 
 const vfb_param_table vfb_params_common = {"common", common_defs, common_validate,
                                            common_restart_keys};
 const vfb_param_table vfb_params_common_bed = {"common_bed", common_bed_defs, common_bed_validate,
-                                               common_bed_restart_keys};
+                                               NULL};
+const vfb_param_table vfb_params_output = {"output", output_defs, NULL, output_restart_keys};

@@ -30,15 +30,11 @@ const vfb_param_table vfb_params_run_stage = {"run.stage", run_stage_defs, NULL,
  * checkpoints' identity (which a restart compares line by line): the common
  * keys and the closures' interleave as the sections always stood. */
 const vfb_param_table *const vfb_param_tables[] = {
-    &vfb_params_run_stage,
-    &vfb_params_common,
-    &vfb_params_closure_models,
-    &vfb_params_common_bed,
-    &vfb_params_closures,
-    &vfb_params_dem_steps,
-    &vfb_params_column1d,
-    &vfb_params_tfm2d,
-    &vfb_params_analysis,
-    &vfb_params_dem,
-    NULL,
+    &vfb_params_run_stage,  &vfb_params_common,
+    &vfb_params_material,   &vfb_params_closure_models,
+    &vfb_params_common_bed, &vfb_params_driving,
+    &vfb_params_output,     &vfb_params_closures,
+    &vfb_params_dem_steps,  &vfb_params_column1d,
+    &vfb_params_tfm2d,      &vfb_params_analysis,
+    &vfb_params_dem,        NULL,
 };

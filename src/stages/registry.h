@@ -18,8 +18,9 @@ extern const vfb_stage_entry vfb_stage_entry_closures, vfb_stage_entry_column1d,
 extern const vfb_stage vfb_stage_closures, vfb_stage_column1d, vfb_stage_tfm2d, vfb_stage_dem;
 extern const vfb_command vfb_closures_commands[], vfb_column1d_commands[], vfb_tfm2d_commands[],
     vfb_analysis_commands[], vfb_dem_commands[];
-extern const vfb_param_table vfb_params_run_stage, vfb_params_common, vfb_params_closure_models,
-    vfb_params_common_bed, vfb_params_closures, vfb_params_dem_steps, vfb_params_column1d,
-    vfb_params_tfm2d, vfb_params_analysis, vfb_params_dem;
+extern const vfb_param_table vfb_params_run_stage, vfb_params_common, vfb_params_material,
+    vfb_params_driving, vfb_params_output, vfb_params_closure_models, vfb_params_common_bed,
+    vfb_params_closures, vfb_params_dem_steps, vfb_params_column1d, vfb_params_tfm2d,
+    vfb_params_analysis, vfb_params_dem;
 
 #endif
