@@ -64,6 +64,6 @@ run_case() {
       echo "# 1 mm 10 s run $r, 2 threads: status $(key "$d" status), wall $(key "$d" wall_s) s, $(key "$d" steps) steps + $(key "$d" rejected_steps) retries, max_eps_s $(key "$d" max_eps_s), dp_over_weight $(key "$d" dp_over_weight)"
       walls+=("$(key "$d" wall_s)")
     done
-    echo "1mm_10s_wall_s_median = $(printf '%s\n' "${walls[@]}" | median)   # target <= 900 s; runs: ${walls[*]}"
+    echo "1mm_10s_wall_s_median = $(printf '%s\n' "${walls[@]}" | median)   # target <= 600 s; runs: ${walls[*]}"
   fi
 } | tee "$res"
