@@ -5,7 +5,7 @@
  * sources), written for a radial distribution value g0 (and its slope dg0)
  * computed by the caller, and with Carnahan-Starling's g0 inline, so that a
  * loop over the cells of a row that calls them has no call left and the
- * compiler vectorizes it (src/tfm2d/tfm2d.c). kinetic.c and radial.c define
+ * compiler vectorizes it (src/tfm2d/cell_closures.c). kinetic.c and radial.c define
  * the library's functions through these: one copy of each formula, the same
  * numbers either way. Every function returns 0 for Theta <= 0 or eps_s <=
  * VFB_EPS_S_TINY, where the kinetic stresses vanish.

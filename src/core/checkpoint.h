@@ -2,7 +2,7 @@
  * # Checkpoint files: version, scene identity, size, checksum
  *
  * The envelope of the dem and column1d checkpoints (tfm2d's binary format 3
- * carries the same in its own header, src/tfm2d/tfm2d.c):
+ * carries the same in its own header, src/tfm2d/checkpoint.c):
  *
  *     vfb checkpoint KIND VERSION\n
  *     identity N\n      N bytes: the scene's identity (vfb_scene_identity)

@@ -9,7 +9,7 @@
 /* Row loops over a field run on the threads' static blocks of rows, the
  * blocks of the solver's own row loops (schedule(static) over j): each
  * thread writes the rows it reads next, and no row's cache lines move
- * between cores (measured at 1 mm: src/tfm2d/README.md, "Rows stay on
+ * between cores (measured at 1 mm: docs/performance.md, "Rows stay on
  * their thread"). Below this many cells, one thread. */
 #define GRID2D_OMP_MIN_CELLS 1024
 

@@ -29,7 +29,7 @@
  * 1000 or 400 within a solve) made the 1 mm gas pressure 4-10 % slower with
  * libgomp's barriers and changed nothing measurable with ours; a later
  * threshold of 1000 within a solve was faster in alternating tries but not
- * over whole 1 mm runs, and was reverted (src/tfm2d/README.md).
+ * over whole 1 mm runs, and was reverted (docs/performance.md).
  * Every sum is taken in the same order on any number of threads. */
 #define VFB_MG_PAR_MIN_CELLS 3000
 #define MG_FOR               _Pragma("omp for schedule(static) nowait")
@@ -401,7 +401,7 @@ static void level_dsum(mg_level *L) {
  * 8), combined as a tree: one chain of dependent additions costs 4 cycles a
  * cell, as much as a Gauss-Seidel pair (a 200 x 160 W-cycle CG solve, both
  * threads: 0.70-0.74 of the earlier code's time with them, 0.79-0.81 without,
- * src/tfm2d/README.md). The CG's dot products are all taken on natural
+ * docs/performance.md). The CG's dot products are all taken on natural
  * rows. */
 static inline double row_dot(const double *restrict a, const double *restrict b, int nx) {
   double s[8] = {0, 0, 0, 0, 0, 0, 0, 0};

@@ -79,7 +79,7 @@ void vfb_mg_residual(vfb_mg *mg, const double *f, const double *phi, double *r);
  * time on its own residual: still symmetric, so CG stays valid). W costs
  * about 1.5 times a V cycle on a 2D grid and pays where a V needs many
  * iterations (the gas pressure: 34-47 % fewer, measured in
- * src/tfm2d/README.md); default 1. */
+ * docs/performance.md); default 1. */
 void vfb_mg_set_cycle(vfb_mg *mg, int gamma);
 /* Truncate the W-cycle: only the coarse levels 1 .. depth (level 0 the
  * finest) are visited twice per visit of the level above them; below, the
@@ -87,7 +87,7 @@ void vfb_mg_set_cycle(vfb_mg *mg, int gamma);
  * levels under VFB_MG_PAR_MIN_CELLS run on one thread while the other waits,
  * and the full W visits them 2^l times: at 1 mm (200 x 160) depth 1 takes
  * 14 % more gas-pressure iterations than the full W but 9 % less time on 2
- * threads, the same on one (src/tfm2d/README.md). */
+ * threads, the same on one (docs/performance.md). */
 void vfb_mg_set_w_depth(vfb_mg *mg, int depth);
 /* Number of levels (1 = direct solve only). */
 int vfb_mg_levels(const vfb_mg *mg);
