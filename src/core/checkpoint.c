@@ -91,6 +91,17 @@ int vfb_checkpoint_read_bytes(FILE *f, const char *path, size_t n, char **buf) {
   return VFB_SUCCESS;
 }
 
+int vfb_checkpoint_refuse_identity(const char *path, const char *stored, size_t stored_n,
+                                   const char *identity) {
+  char *cid = strndup(stored, stored_n), what[1200];
+  vfb_identity_diff(cid ? cid : "", identity, what, sizeof what);
+  free(cid);
+  VFB_ERROR(VFB_EINVAL,
+            "%s: the checkpoint is of another scene (%s); allowed: a checkpoint of the same "
+            "scene",
+            path, what);
+}
+
 int vfb_checkpoint_read(const char *path, const char *kind, int version, const char *identity,
                         size_t max_bytes, vfb_checkpoint *ck) {
   memset(ck, 0, sizeof *ck);
@@ -165,14 +176,9 @@ int vfb_checkpoint_read(const char *path, const char *kind, int version, const c
   }
   const char *sid = identity ? identity : "";
   if (id_n != strlen(sid) || memcmp(id, sid, id_n)) {
-    char *cid = strndup(id, id_n), what[1200];
-    vfb_identity_diff(cid ? cid : "", sid, what, sizeof what);
-    free(cid);
+    int st = vfb_checkpoint_refuse_identity(path, id, id_n, sid);
     free(b);
-    VFB_ERROR(VFB_EINVAL,
-              "%s: the checkpoint is of another scene (%s); allowed: a checkpoint of the same "
-              "scene",
-              path, what);
+    return st;
   }
   ck->buf = b;
   ck->body = body;

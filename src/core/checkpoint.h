@@ -43,6 +43,11 @@ int vfb_checkpoint_read(const char *path, const char *kind, int version, const c
  * it) with a NUL after them; VFB_ENOMEM or VFB_EINVAL ("PATH: cannot read the
  * checkpoint") otherwise. The checkpoint readers' common part. */
 int vfb_checkpoint_read_bytes(FILE *f, const char *path, size_t n, char **buf);
+/* VFB_EINVAL: the checkpoint at path holds the scene identity `stored`
+ * (stored_n bytes), not `identity`; the message names the first key that
+ * differs. Every checkpoint reader's refusal of another scene. */
+int vfb_checkpoint_refuse_identity(const char *path, const char *stored, size_t stored_n,
+                                   const char *identity);
 void vfb_checkpoint_free(vfb_checkpoint *ck);
 
 /* A checkpoint of the scene's run at time t [s] (read from path) can go on

@@ -262,15 +262,9 @@ static int ckpt_load(const char *path, int nx, int nz, int nstate, const char *i
     const char *id = identity ? identity : "";
     if (h.id_hash != vfb_hash64(id, strlen(id), VFB_HASH64_INIT) || h.id_len != strlen(id) ||
         memcmp(b + sizeof h, id, h.id_len) != 0) {
-      char *cid = strndup(b + sizeof h, h.id_len);
-      char what[1200];
-      vfb_identity_diff(cid ? cid : "", id, what, sizeof what);
-      free(cid);
+      int st = vfb_checkpoint_refuse_identity(path, b + sizeof h, h.id_len, id);
       free(b);
-      VFB_ERROR(VFB_EINVAL,
-                "%s: the checkpoint is of another scene (%s); allowed: a checkpoint of the same "
-                "scene",
-                path, what);
+      return st;
     }
     if ((int)h.nstate != nstate || h.extra_n != extra_n) {
       free(b);
