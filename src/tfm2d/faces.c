@@ -56,6 +56,8 @@ static inline VFB_ALWAYS_INLINE void face_x_row(vfb_tfm2d *S, const step_ctx *C,
   const ptrdiff_t s = S->g.stride;
   const size_t k = vfb_grid2d_at(&S->g, 0, j);
   const double h = P->h, dt = C->dt, rho_s = P->rho_s, rho_g = P->rho_g, mu_g = P->mu_g;
+  const double depth = P->depth;
+  const bool gas_wall = P->wall_gas_friction;
   const double *eps = S->eps + k, *us_ = S->us + k, *ug_ = S->ug + k, *wg_ = S->wg + k;
   const double *xB = S->xB + k, *xA = S->xA + k, *xVc = S->xVc + k, *xW = S->xW + k;
   const double *ps = S->ps + k, *usr_ = S->us_star + k, *mu = S->mu + k, *lam = S->lam + k;
@@ -94,7 +96,7 @@ static inline VFB_ALWAYS_INLINE void face_x_row(vfb_tfm2d *S, const step_ctx *C,
                              tvd_face(lim, eps[i + 1], eps[i], eps[i - 1]));
     bool dilute = (eps[i - 1] < EPS_DILUTE) & (eps[i] < EPS_DILUTE);
     face_eliminate(ea, a_s, a_g, beta, bs, bg, wall ? xW[i] : 0.0,
-                   wall ? wall_coef_gas(P, eg) : 0.0, wall, dilute, e, i, ex, xs_hat, xg_hat, xGs,
+                   wall ? wall_coef_gas_of(gas_wall, mu_g, depth, eg) : 0.0, wall, dilute, e, i, ex, xs_hat, xg_hat, xGs,
                    xGg, xHs, xHg, xJhat, xK, xL);
   }
 }
@@ -106,6 +108,8 @@ static inline VFB_ALWAYS_INLINE void face_z_row(vfb_tfm2d *S, const step_ctx *C,
   const ptrdiff_t s = S->g.stride;
   const size_t k = vfb_grid2d_at(&S->g, 0, j);
   const double h = P->h, dt = C->dt, rho_s = P->rho_s, rho_g = P->rho_g, mu_g = P->mu_g;
+  const double depth = P->depth;
+  const bool gas_wall = P->wall_gas_friction;
   const double g = C->g;
   const double *eps = S->eps + k, *ws_ = S->ws + k, *wg_ = S->wg + k, *ug_ = S->ug + k;
   const double *zB = S->zB + k, *zA = S->zA + k, *zVc = S->zVc + k, *zW = S->zW + k;
@@ -143,7 +147,7 @@ static inline VFB_ALWAYS_INLINE void face_z_row(vfb_tfm2d *S, const step_ctx *C,
                              tvd_face(lim, eps[i + s], eps[i], eps[i - s]));
     bool dilute = (eps[i - s] < EPS_DILUTE) & (eps[i] < EPS_DILUTE);
     face_eliminate(ea, a_s, a_g, beta, bs, bg, wall ? zW[i] : 0.0,
-                   wall ? wall_coef_gas(P, eg) : 0.0, wall, dilute, e, i, ez, zs_hat, zg_hat, zGs,
+                   wall ? wall_coef_gas_of(gas_wall, mu_g, depth, eg) : 0.0, wall, dilute, e, i, ez, zs_hat, zg_hat, zGs,
                    zGg, zHs, zHg, zJhat, zK, zL);
   }
 }

@@ -315,9 +315,14 @@ static inline double wall_coef_jj(const vfb_tfm2d_params *P, double kc_face, dou
                                   double speed) {
   return wall_coef(P, sn_face, speed) + 2.0 * kc_face / P->depth;
 }
-/* the gas's: plane Poiseuille flow in a gap D, eps_g 12 mu_g / D^2 */
+/* the gas's: plane Poiseuille flow in a gap D, eps_g 12 mu_g / D^2 (`on`:
+ * tfm2d.wall_gas_friction; the face rows pass scalars read before their
+ * loops, which then vectorize) */
+static inline double wall_coef_gas_of(bool on, double mu_g, double depth, double eps_g) {
+  return on ? eps_g * 12.0 * mu_g / (depth * depth) : 0.0;
+}
 static inline double wall_coef_gas(const vfb_tfm2d_params *P, double eps_g) {
-  return P->wall_gas_friction ? eps_g * 12.0 * P->mu_g / (P->depth * P->depth) : 0.0;
+  return wall_coef_gas_of(P->wall_gas_friction, P->mu_g, P->depth, eps_g);
 }
 
 static inline void fill_velocity_halos(vfb_tfm2d *S) {
