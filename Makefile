@@ -140,7 +140,7 @@ figures: deps ## write every figure into figures/ (grows with each stage)
 	@$(MAKE) --no-print-directory $(FIGURE_TARGETS)
 	@echo "figures written to figures/"
 
-bench: deps ## benchmarks (medians of repeated runs) into build/bench/; includes the full 1 mm tfm2d scene 3 times (9-16 min each; TFM2D_BENCH_FULL=0 skips it)
+bench: deps ## benchmarks (medians of repeated runs) into build/bench/; includes the full 1 mm tfm2d scene 3 times (about 9 min each; TFM2D_BENCH_FULL=0 skips it)
 	@bash scripts/install-deps --bench || echo "bench: LIGGGHTS could not be installed; its comparison is skipped"
 	@$(MAKE) --no-print-directory $(VFB)
 	@$(MAKE) --no-print-directory $(BENCH_TARGETS)

@@ -6,7 +6,7 @@
 #     and on 2 threads;
 #  3. the full figS5-proposed scene (1 mm, 10 s, fields every 0.02 s as the
 #     scene writes them) on 2 threads, TFM2D_BENCH_FULL times (default 3: the
-#     median of 3; 9-16 min each on this machine, depending on its load);
+#     median of 3; about 9 min each on this machine when idle, more when loaded);
 #     TFM2D_BENCH_FULL=0 skips it.
 # VFB is build-pgo/vfb under make bench (the profile-guided build: the same
 # numbers as build/vfb; TFM2D_VFB=build/vfb to time the release build).

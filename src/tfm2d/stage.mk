@@ -57,7 +57,7 @@ paper-tfm2d: $(TFM2D_VFB)
 	  > figures/mfix-authors-dp.dat
 	@echo "wrote figures/mfix-authors-dp.dat (t, plate dp [Pa], dp/W over the first cycle)"
 
-# The 4/2/1 mm trade-off (figS5-proposed, 10 s each; about 11 min on 2 cores with build-pgo/vfb, 9.4 of them the
+# The 4/2/1 mm trade-off (figS5-proposed, 10 s each; about 10 min on 2 cores with build-pgo/vfb, 8.2 of them the
 # 1 mm run; docs/performance.md):
 # figures/tfm2d-tradeoff.{dat,gp,png}. TFM2D_TRADE_T shortens it.
 TFM2D_TRADE_T ?= 10
