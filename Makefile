@@ -191,8 +191,9 @@ format: ## clang-format every C source in place
 lint: ## cppcheck and clang-tidy
 	cppcheck --quiet --enable=warning,performance,portability --inline-suppr \
 	  --suppress=missingIncludeSystem --error-exitcode=1 -Isrc src tests
-	clang-tidy --quiet $(LIB_SRC) $(MAIN_SRC) -- -std=c11 -D_GNU_SOURCE -Isrc $(PKG_CFLAGS) 2>&1 | \
-	  grep -E '^(/|src).*(warning|error):' ; test $${PIPESTATUS[0]} -eq 0
+	@out=$$(clang-tidy --quiet $(LIB_SRC) $(MAIN_SRC) -- -std=c11 -D_GNU_SOURCE -Isrc $(PKG_CFLAGS) 2>&1); \
+	  st=$$?; if echo "$$out" | grep -E '^(/|src).*(warning|error):'; then \
+	  echo "lint: clang-tidy found the warnings above" >&2; exit 1; fi; exit $$st
 
 clean: ## remove build folders
 	rm -rf build build-san build-debug build-*/

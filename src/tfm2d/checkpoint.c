@@ -310,18 +310,18 @@ static int ckpt_load(const char *path, int nx, int nz, int nstate, const char *i
 
 int vfb_tfm2d_checkpoint_verify(const char *path, int nx, int nz, bool theta_pde,
                                 const char *identity, size_t extra_n, double *t) {
-  char *b;
-  size_t off;
-  bool v1;
+  char *b = NULL;
+  size_t off = 0;
+  bool v1 = false;
   VFB_TRY(ckpt_load(path, nx, nz, theta_pde ? 9 : 8, identity, extra_n, &b, &off, &v1, t));
   free(b);
   return VFB_SUCCESS;
 }
 
 int vfb_tfm2d_checkpoint_read(vfb_tfm2d *S, const char *path, void *extra, size_t extra_n) {
-  char *b;
-  size_t off;
-  bool v1;
+  char *b = NULL;
+  size_t off = 0;
+  bool v1 = false;
   VFB_TRY(ckpt_load(path, S->P.nx, S->P.nz, NSTATE_ALL, S->identity, extra_n, &b, &off, &v1, NULL));
   size_t n = ckpt_body_bytes(&S->g, NSTATE_ALL, extra_n, v1);
   FILE *f = fmemopen(b + off, n, "rb");
