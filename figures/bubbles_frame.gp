@@ -1,5 +1,5 @@
-# Frame 7 (t = 0.14 s) with the 15 counted bubbles outlined and numbered.
-# Edit and re-run: gnuplot bubbles_frame.gp
+# Frame 7 (t = 0.14 s) with the 15 counted bubbles outlined and numbered (vfb analyze).
+# edit and rerun in this folder: gnuplot bubbles_frame.gp (draws bubbles_frame.png)
 set terminal pngcairo size 900,1080 font ',10'
 set output 'bubbles_frame.png'
 set title 'frame 7, t = 0.14 s: 15 bubbles'

@@ -1,4 +1,6 @@
-# Frictional viscosity of the three models (columns of closures.dat).
+# Frictional viscosity of the three models (columns of closures.dat),
+# written by `vfb closures`.
+# edit and rerun in this folder: gnuplot closures-mu.gp (draws closures-mu.png)
 set terminal pngcairo size 900,650 enhanced font 'Sans,12'
 set output 'closures-mu.png'
 set logscale y

@@ -1,5 +1,5 @@
 # speed against accuracy of the column (vfb tradeoff models/column1d/vibrated-srivastava.scene)
-# edit and run: gnuplot column1d-tradeoff.gp
+# edit and rerun in this folder: gnuplot column1d-tradeoff.gp (draws column1d-tradeoff.png)
 set terminal pngcairo size 800,560 font ',11'
 set output 'column1d-tradeoff.png'
 set logscale xy

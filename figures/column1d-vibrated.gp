@@ -1,6 +1,7 @@
-# eps_s(z,t) of the vibrated column, frictional models side by side on one colour
-# scale; under each, the plate pressure drop over W and the bed surface
-# (vfb column1d-compare; edit and run: gnuplot column1d-vibrated.gp)
+# eps_s(z,t) of the vibrated column, frictional models side by side on one
+# colour scale; under each, the plate pressure drop over W and the bed
+# surface (vfb column1d-compare)
+# edit and rerun in this folder: gnuplot column1d-vibrated.gp (draws column1d-vibrated.png)
 set terminal pngcairo size 1200,760 font ',11'
 set output 'column1d-vibrated.png'
 set palette defined (0 'white', 0.15 '#fde725', 0.35 '#5ec962', 0.5 '#21918c', 0.58 '#3b528b', 0.65 '#440154')

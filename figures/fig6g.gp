@@ -1,5 +1,6 @@
 # Fig. 6G of Guo et al. (PNAS 2021): frictional solids pressure against eps_s
-# for the three models; written by `vfb closures`. Edit and run: gnuplot fig6g.gp
+# for the three models; written by `vfb closures`.
+# edit and rerun in this folder: gnuplot fig6g.gp (draws fig6g.png)
 set terminal pngcairo size 900,650 enhanced font 'Sans,12'
 set output 'fig6g.png'
 set logscale y

@@ -1,4 +1,5 @@
-# SI Fig. S3 from a vfb dem run: edit and rerun with `gnuplot figS3.gp`
+# SI Fig. S3 from a vfb dem run (vfb dem-figure)
+# edit and rerun in this folder: gnuplot figS3.gp (draws figS3.png)
 set terminal pngcairo size 1600,1100 font ',11'
 set output 'figS3.png'
 set multiplot title 'DEM slab, f = 5 Hz, A = 8 mm: contact force / weight'
@@ -11,7 +12,7 @@ set origin 0,0.655
 set size 0.25,0.31
 set title 't = 0.050 s (phase 0 deg)'
 set xrange [0:8]
-set yrange [0:14.528]
+set yrange [0:14.6006]
 set xlabel ''
 set ylabel 'z (mm)'
 unset colorbox
@@ -20,7 +21,7 @@ set origin 0.25,0.655
 set size 0.25,0.31
 set title 't = 0.100 s (phase 90 deg)'
 set xrange [0:8]
-set yrange [0:14.528]
+set yrange [0:14.6006]
 set xlabel ''
 set ylabel 'z (mm)'
 unset colorbox
@@ -29,7 +30,7 @@ set origin 0.5,0.655
 set size 0.25,0.31
 set title 't = 0.150 s (phase 180 deg)'
 set xrange [0:8]
-set yrange [0:14.528]
+set yrange [0:14.6006]
 set xlabel ''
 set ylabel 'z (mm)'
 unset colorbox
@@ -38,7 +39,7 @@ set origin 0.75,0.655
 set size 0.25,0.31
 set title 't = 0.200 s (phase 270 deg)'
 set xrange [0:8]
-set yrange [0:14.528]
+set yrange [0:14.6006]
 set xlabel ''
 set ylabel 'z (mm)'
 unset colorbox
@@ -47,7 +48,7 @@ set origin 0,0.345
 set size 0.25,0.31
 set title 't = 0.250 s (phase 0 deg)'
 set xrange [0:8]
-set yrange [0:14.528]
+set yrange [0:14.6006]
 set xlabel 'x (mm)'
 set ylabel 'z (mm)'
 unset colorbox
@@ -56,7 +57,7 @@ set origin 0.25,0.345
 set size 0.25,0.31
 set title 't = 0.300 s (phase 90 deg)'
 set xrange [0:8]
-set yrange [0:14.528]
+set yrange [0:14.6006]
 set xlabel 'x (mm)'
 set ylabel 'z (mm)'
 unset colorbox
@@ -65,7 +66,7 @@ set origin 0.5,0.345
 set size 0.25,0.31
 set title 't = 0.350 s (phase 180 deg)'
 set xrange [0:8]
-set yrange [0:14.528]
+set yrange [0:14.6006]
 set xlabel 'x (mm)'
 set ylabel 'z (mm)'
 unset colorbox
@@ -74,7 +75,7 @@ set origin 0.75,0.345
 set size 0.25,0.31
 set title 't = 0.400 s (phase 270 deg)'
 set xrange [0:8]
-set yrange [0:14.528]
+set yrange [0:14.6006]
 set xlabel 'x (mm)'
 set ylabel 'z (mm)'
 set colorbox

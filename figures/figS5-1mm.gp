@@ -1,5 +1,5 @@
 # figS5-1mm: eps_s maps, rows = frictional models, columns = phases over two cycles
-# (t0 = 9.2 s, period 0.2 s, step period/4); made by vfb tfm2d-figure
+# (t0 = 9.6 s, period 0.2 s, step period/4); made by vfb tfm2d-figure
 # edit and rerun in this folder: gnuplot figS5-1mm.gp (draws figS5-1mm.png)
 set terminal pngcairo size 1600,620 font ',10'
 set output 'figS5-1mm.png'
