@@ -72,8 +72,8 @@ static void settle(const char *label, const char *sets, double t_end) {
   else
     printf(
         "%-28s t = %.2f s: max |u_s| = %.2e m/s, plate stress / weight = %.4f, max eps_s = %.4f\n",
-        label, vfb_tfm2d_time(S), vfb_tfm2d_max_us(S), vfb_tfm2d_plate_stress(S) / vfb_tfm2d_weight(S),
-        vfb_tfm2d_max_eps(S, NULL, NULL));
+        label, vfb_tfm2d_time(S), vfb_tfm2d_max_us(S),
+        vfb_tfm2d_plate_stress(S) / vfb_tfm2d_weight(S), vfb_tfm2d_max_eps(S, NULL, NULL));
   vfb_tfm2d_free(S);
 }
 
@@ -131,7 +131,8 @@ static void write_eps_map(const vfb_tfm2d *S, const char *path) {
   FILE *o = fopen(path, "w");
   for (int j = 0; o && j < vfb_tfm2d_params_of(S)->nz; j++) {
     for (int i = 0; i < vfb_tfm2d_params_of(S)->nx; i++)
-      fprintf(o, "%d %d %.4f\n", i, j, vfb_tfm2d_field_const(S, VFB_TFM2D_EPS_S)[vfb_grid2d_at(vfb_tfm2d_grid(S), i, j)]);
+      fprintf(o, "%d %d %.4f\n", i, j,
+              vfb_tfm2d_field_const(S, VFB_TFM2D_EPS_S)[vfb_grid2d_at(vfb_tfm2d_grid(S), i, j)]);
     fputc('\n', o);
   }
   if (o) fclose(o);

@@ -96,8 +96,8 @@ static inline VFB_ALWAYS_INLINE void face_x_row(vfb_tfm2d *S, const step_ctx *C,
                              tvd_face(lim, eps[i + 1], eps[i], eps[i - 1]));
     bool dilute = (eps[i - 1] < EPS_DILUTE) & (eps[i] < EPS_DILUTE);
     face_eliminate(ea, a_s, a_g, beta, bs, bg, wall ? xW[i] : 0.0,
-                   wall ? wall_coef_gas_of(gas_wall, mu_g, depth, eg) : 0.0, wall, dilute, e, i, ex, xs_hat, xg_hat, xGs,
-                   xGg, xHs, xHg, xJhat, xK, xL);
+                   wall ? wall_coef_gas_of(gas_wall, mu_g, depth, eg) : 0.0, wall, dilute, e, i, ex,
+                   xs_hat, xg_hat, xGs, xGg, xHs, xHg, xJhat, xK, xL);
   }
 }
 
@@ -147,8 +147,8 @@ static inline VFB_ALWAYS_INLINE void face_z_row(vfb_tfm2d *S, const step_ctx *C,
                              tvd_face(lim, eps[i + s], eps[i], eps[i - s]));
     bool dilute = (eps[i - s] < EPS_DILUTE) & (eps[i] < EPS_DILUTE);
     face_eliminate(ea, a_s, a_g, beta, bs, bg, wall ? zW[i] : 0.0,
-                   wall ? wall_coef_gas_of(gas_wall, mu_g, depth, eg) : 0.0, wall, dilute, e, i, ez, zs_hat, zg_hat, zGs,
-                   zGg, zHs, zHg, zJhat, zK, zL);
+                   wall ? wall_coef_gas_of(gas_wall, mu_g, depth, eg) : 0.0, wall, dilute, e, i, ez,
+                   zs_hat, zg_hat, zGs, zGg, zHs, zHg, zJhat, zK, zL);
   }
 }
 
